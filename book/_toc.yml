@@ -1,0 +1,10 @@
+format: jb-book
+root: intro
+parts:
+  - caption: Chapters
+    chapters:
+      - file: chapters/01_lyapunov_h2
+      - file: chapters/02_switched_systems
+  - caption: Summary
+    chapters:
+      - file: chapters/90_reproduced

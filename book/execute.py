@@ -1,0 +1,84 @@
+"""Execute every notebook in ``notebooks/`` with papermill into ``book/chapters/``.
+
+Used by ``make book``. The notebooks run with ``notebooks/`` as working
+directory (as in a plain Jupyter session), in file-name order, so that the
+"reproduced" summary notebook runs last and reads the ledgers the chapters
+wrote. Timings and versions go to ``book/_generated/status.json``.
+
+Usage: python book/execute.py [--timeout SECONDS] [-p NAME VALUE ...]
+Parameters given with ``-p`` are passed to every notebook that declares them.
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import json
+import platform
+import shutil
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+
+import nbformat
+import papermill
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = ROOT / "notebooks"
+OUT = ROOT / "book" / "chapters"
+GENERATED = ROOT / "book" / "_generated"
+PACKAGES = ["numpy", "scipy", "cvxpy", "clarabel", "control", "matplotlib", "pandas",
+            "papermill", "jupyter-book"]
+
+
+def declared_parameters(path: Path) -> set[str]:
+    nb = nbformat.read(path, as_version=4)
+    names = set()
+    for cell in nb.cells:
+        if cell.cell_type == "code" and "parameters" in cell.metadata.get("tags", []):
+            for node in ast.parse(cell.source).body:
+                if isinstance(node, ast.Assign):
+                    names.update(t.id for t in node.targets if isinstance(t, ast.Name))
+    return names
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--timeout", type=int, default=1800, help="per-cell timeout [s]")
+    parser.add_argument("-p", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
+                        help="a parameter (value parsed as a Python literal when possible)")
+    args = parser.parse_args()
+    extra = {}
+    for name, value in args.p:
+        try:
+            extra[name] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            extra[name] = value
+
+    if OUT.exists():
+        shutil.rmtree(OUT)
+    OUT.mkdir(parents=True)
+    ledgers = GENERATED / "ledgers"
+    if ledgers.exists():
+        shutil.rmtree(ledgers)
+    ledgers.mkdir(parents=True)
+
+    status = {"python": platform.python_version(), "machine": platform.platform(),
+              "versions": {p: metadata.version(p) for p in PACKAGES}, "notebooks": []}
+    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
+        params = {k: v for k, v in extra.items() if k in declared_parameters(path)}
+        params["ledger_dir"] = str(ledgers)
+        print(f"executing {path.name} {params}", flush=True)
+        start = time.perf_counter()
+        papermill.execute_notebook(str(path), str(OUT / path.name), parameters=params,
+                                   kernel_name="python3", cwd=str(NOTEBOOKS),
+                                   execution_timeout=args.timeout, progress_bar=False)
+        elapsed = time.perf_counter() - start
+        print(f"  done in {elapsed:.1f} s", flush=True)
+        status["notebooks"].append({"notebook": path.name, "seconds": round(elapsed, 2)})
+    (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

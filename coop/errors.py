@@ -1,0 +1,65 @@
+"""Exceptions raised by ``coop``.
+
+Every error names the offending argument or field, so a command-line user
+or a notebook reader sees *what* was wrong and *what was expected*, never a
+silent ``inf``, ``NaN`` or ``None``.
+"""
+from __future__ import annotations
+
+
+class CoopError(Exception):
+    """Base class of every error raised deliberately by ``coop``."""
+
+
+class InputError(CoopError, ValueError):
+    """An argument has the wrong shape, type or value.
+
+    Parameters
+    ----------
+    field : str
+        Name of the offending argument or spec field (for example ``"A"``,
+        ``"subsystems[1].C"`` or ``"h"``).
+    expected : str
+        What was expected, in words.
+    got : str, optional
+        What was received, if it helps.
+    """
+
+    def __init__(self, field: str, expected: str, got: str | None = None):
+        self.field = field
+        self.expected = expected
+        self.got = got
+        msg = f"{field}: expected {expected}"
+        if got is not None:
+            msg += f", got {got}"
+        super().__init__(msg)
+
+
+class NotStableError(InputError):
+    """A system that must be asymptotically stable is not."""
+
+
+class SolverFailure(CoopError, RuntimeError):
+    """The SDP solver did not return a trustworthy optimum.
+
+    Raised for solver exceptions, numerical errors and *inaccurate* statuses,
+    which are never accepted as results.
+    """
+
+    def __init__(self, problem: str, status: str, detail: str = ""):
+        self.problem = problem
+        self.status = status
+        msg = f"{problem}: solver returned status '{status}'"
+        if detail:
+            msg += f" ({detail})"
+        super().__init__(msg)
+
+
+class Infeasible(CoopError):
+    """An LMI problem is infeasible (certified by the solver or by an exact
+    argument, which is stated in ``reason``)."""
+
+    def __init__(self, problem: str, reason: str):
+        self.problem = problem
+        self.reason = reason
+        super().__init__(f"{problem}: infeasible ({reason})")

@@ -1,0 +1,1 @@
+"""Plant models and the thesis's examples."""

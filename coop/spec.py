@@ -1,0 +1,67 @@
+"""Spec files (YAML or JSON) for the command line.
+
+A switched-system spec (``python -m coop switched SPEC``)::
+
+    h: 0.1                 # optional; when present the A matrices are continuous-time
+    H: [[-1], [1], [1]]    # shared input matrix, or give H inside each subsystem
+    subsystems:
+      - {A: [[...]], C: [[...]]}
+      - {A: [[...]], C: [[...]], H: [[...]]}
+
+Every error names the field, e.g. ``subsystems[1].C: missing``.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from .errors import InputError
+from .switched import SwitchedSystem, switched_system
+
+
+def load(path: str | Path) -> dict:
+    """Read a YAML or JSON spec file into a dict."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError("SPEC", "an existing YAML or JSON file", str(path))
+    text = path.read_text()
+    try:
+        if path.suffix.lower() == ".json":
+            data = json.loads(text)
+        else:
+            import yaml
+            data = yaml.safe_load(text)
+    except Exception as exc:  # yaml.YAMLError, json.JSONDecodeError
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError("SPEC", "valid YAML or JSON", f"a parse error: {first}") from None
+    if not isinstance(data, dict):
+        raise InputError("SPEC", "a mapping with the spec's keys", type(data).__name__)
+    return data
+
+
+def _require(mapping: dict, key: str, where: str) -> Any:
+    if not isinstance(mapping, dict):
+        raise InputError(where, "a mapping", type(mapping).__name__)
+    if key not in mapping:
+        raise InputError(f"{where}.{key}" if where else key, "a value", "missing")
+    return mapping[key]
+
+
+def switched(data: dict) -> SwitchedSystem:
+    """Build the :class:`SwitchedSystem` described by a switched-system spec."""
+    subs = _require(data, "subsystems", "")
+    if not isinstance(subs, list) or not subs:
+        raise InputError("subsystems", "a non-empty list of {A, C} entries")
+    A = [_require(s, "A", f"subsystems[{i}]") for i, s in enumerate(subs)]
+    C = [_require(s, "C", f"subsystems[{i}]") for i, s in enumerate(subs)]
+    per = [isinstance(s, dict) and "H" in s for s in subs]
+    if any(per):
+        if not all(per):
+            missing = per.index(False)
+            raise InputError(f"subsystems[{missing}].H", "a value when any subsystem has its own H",
+                             "missing")
+        return switched_system(A, C, [s["H"] for s in subs], h=data.get("h"), per_subsystem_H=True)
+    if "H" not in data:
+        raise InputError("H", "a shared H or one H per subsystem", "missing")
+    return switched_system(A, C, data["H"], h=data.get("h"), per_subsystem_H=False)

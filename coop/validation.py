@@ -1,0 +1,115 @@
+"""Input validation: the lowest layer of ``coop``.
+
+Every public function converts its inputs through these helpers, so that a
+bad argument is reported with its name and with what was expected.
+"""
+from __future__ import annotations
+
+from numbers import Integral, Real
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError
+
+
+def _describe(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        return f"array of shape {value.shape}"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def matrix(name: str, value: Any, rows: int | None = None, cols: int | None = None,
+           square: bool = False) -> np.ndarray:
+    """Return ``value`` as a finite 2-D float array, or raise :class:`InputError`.
+
+    A 1-D input is read as a column vector when ``cols == 1`` (or when its
+    length equals a required ``rows > 1``) and as a row otherwise. Scalars are 1 x 1 matrices.
+
+    Parameters
+    ----------
+    name : str
+        Name used in error messages.
+    value : array_like
+        The matrix.
+    rows, cols : int, optional
+        Required dimensions.
+    square : bool
+        Require a square matrix.
+    """
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(name, "a numeric matrix", _describe(value)) from None
+    if arr.ndim == 0:
+        arr = arr.reshape(1, 1)
+    elif arr.ndim == 1:
+        as_column = cols == 1 or (rows is not None and rows > 1 and arr.size == rows)
+        arr = arr.reshape(-1, 1) if as_column else arr.reshape(1, -1)
+    if arr.ndim != 2:
+        raise InputError(name, "a 2-D matrix", f"{arr.ndim}-D array")
+    if arr.size == 0:
+        raise InputError(name, "a non-empty matrix", f"shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(name, "finite entries", "NaN or infinite entries")
+    if square and arr.shape[0] != arr.shape[1]:
+        raise InputError(name, "a square matrix", f"shape {arr.shape}")
+    if rows is not None and arr.shape[0] != rows:
+        raise InputError(name, f"{rows} rows", f"shape {arr.shape}")
+    if cols is not None and arr.shape[1] != cols:
+        raise InputError(name, f"{cols} columns", f"shape {arr.shape}")
+    return arr
+
+
+def positive(name: str, value: Any) -> float:
+    """Return ``value`` as a finite float > 0 (a sampling period, a step)."""
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise InputError(name, "a positive number", _describe(value))
+    value = float(value)
+    if not np.isfinite(value) or value <= 0:
+        raise InputError(name, "a finite number > 0", repr(value))
+    return value
+
+
+def integer_at_least(name: str, value: Any, minimum: int) -> int:
+    """Return ``value`` as an int >= ``minimum`` (kappa >= 1, horizons)."""
+    if isinstance(value, bool) or not isinstance(value, Integral):
+        raise InputError(name, f"an integer >= {minimum}", _describe(value))
+    if value < minimum:
+        raise InputError(name, f"an integer >= {minimum}", repr(value))
+    return int(value)
+
+
+def sequence(name: str, value: Any, n_modes: int) -> tuple[int, ...]:
+    """Return a switching sequence of 0-based mode indices.
+
+    ``value`` holds 0-based indices in ``range(n_modes)``; it must be
+    non-empty. (The command line converts the thesis's 1-based indices.)
+    """
+    try:
+        seq = tuple(int(v) for v in value)
+    except (TypeError, ValueError):
+        raise InputError(name, "a sequence of integers", _describe(value)) from None
+    if not seq:
+        raise InputError(name, "a non-empty sequence", "an empty one")
+    bad = [v for v in seq if not 0 <= v < n_modes]
+    if bad:
+        raise InputError(name, f"indices in 0..{n_modes - 1}", f"{bad[0]}")
+    return seq
+
+
+def state_space(name: str, value: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Unpack a ``control.StateSpace`` (or a 4-tuple) into finite arrays."""
+    if all(hasattr(value, attr) for attr in ("A", "B", "C", "D")):
+        A, B, C, D = value.A, value.B, value.C, value.D
+    elif isinstance(value, (tuple, list)) and len(value) == 4:
+        A, B, C, D = value
+    else:
+        raise InputError(name, "a control.StateSpace or a tuple (A, B, C, D)", _describe(value))
+    A = matrix(f"{name}.A", A, square=True)
+    n = A.shape[0]
+    B = matrix(f"{name}.B", B, rows=n)
+    C = matrix(f"{name}.C", C, cols=n)
+    D = matrix(f"{name}.D", D, rows=C.shape[0], cols=B.shape[1])
+    return A, B, C, D

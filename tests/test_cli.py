@@ -1,0 +1,106 @@
+"""The command-line contract: ``python -m coop switched`` and ``reproduce table-2.1``."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "data" / "specs" / "chapter2_example.yaml"
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "coop", *args], capture_output=True, text=True,
+                          cwd=ROOT, timeout=600)
+
+
+def test_switched_json_contract(thesis):
+    res = run("switched", str(SPEC), "--kappa", "2-3", "--metzler-step", "0.5", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert set(out) == {"results", "metzler"}
+    assert [r["kappa"] for r in out["results"]] == [2, 3]
+    for r in out["results"]:
+        assert {"kappa", "guaranteed_cost", "sequence", "periodic_cost", "state_dependent_cost"} <= set(r)
+        assert all(isinstance(i, int) and i >= 1 for i in r["sequence"])  # 1-based
+    table = thesis["chapter2_example"]["table_2_1"]
+    assert out["results"][0]["guaranteed_cost"] == pytest.approx(table["guaranteed_cost_cor_2_1"][0], rel=1e-3)
+    assert {"guaranteed_cost", "Pi"} <= set(out["metzler"])
+
+
+def test_switched_without_metzler_has_no_key():
+    res = run("switched", str(SPEC), "--kappa", "2", "--json")
+    assert res.returncode == 0, res.stderr
+    assert "metzler" not in json.loads(res.stdout)
+
+
+def test_reproduce_table_2_1_json(thesis):
+    res = run("reproduce", "table-2.1", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    table = thesis["chapter2_example"]["table_2_1"]
+    assert [r["kappa"] for r in out["rows"]] == table["kappa"]
+    for r, pub in zip(out["rows"], table["guaranteed_cost_cor_2_1"]):
+        assert {"kappa", "guaranteed_cost", "periodic_cost", "state_dependent_cost", "sequence",
+                "published"} <= set(r)
+        assert r["guaranteed_cost"] == pytest.approx(pub, rel=1e-3)
+        assert r["published"]["guaranteed_cost"] == pub
+    assert out["metzler_cost"] == pytest.approx(129.91, rel=1e-3)
+
+
+def _bad(tmp_path, data, name="spec.yaml"):
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data) if name.endswith(".yaml") else json.dumps(data))
+    return run("switched", str(path), "--kappa", "2", "--json")
+
+
+GOOD = yaml.safe_load(SPEC.read_text())
+
+
+@pytest.mark.parametrize("mutate, field", [
+    (lambda d: d.pop("subsystems"), "subsystems"),
+    (lambda d: d["subsystems"][1].pop("C"), "subsystems[1].C"),
+    (lambda d: d.pop("H"), "H"),
+    (lambda d: d["subsystems"][1].__setitem__("A", [[0, 1], [1, 0]]), "subsystems[1].A"),
+    (lambda d: d["subsystems"][0].__setitem__("A", [[0, 1, 0], [1, 0, 0]]), "subsystems[0].A"),
+    (lambda d: d["subsystems"][1].__setitem__("C", [[1, "x", 2]]), "subsystems[1].C"),
+    (lambda d: d["subsystems"][1].__setitem__("C", [[1, 0]]), "subsystems[1].C"),
+    (lambda d: d.__setitem__("h", -0.1), "h"),
+    (lambda d: d.__setitem__("h", 0), "h"),
+    (lambda d: d.__setitem__("H", [[1], [float("nan")], [1]]), "H"),
+])
+def test_bad_spec_exits_2_naming_field(tmp_path, mutate, field):
+    data = json.loads(json.dumps(GOOD))
+    mutate(data)
+    res = _bad(tmp_path, data, "spec.json")
+    assert res.returncode == 2, (res.stdout, res.stderr)
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, res.stderr
+    assert "Traceback" not in res.stderr
+    assert f"error: {field}:" in lines[0], lines[0]
+
+
+def test_unparseable_and_missing_spec(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("subsystems: [\n")
+    res = run("switched", str(bad))
+    assert res.returncode == 2 and "SPEC: expected valid YAML" in res.stderr
+    res = run("switched", str(tmp_path / "nope.yaml"))
+    assert res.returncode == 2 and "SPEC: expected an existing" in res.stderr
+
+
+def test_bad_kappa_option():
+    for bad in ("0", "5-3", "x"):
+        res = run("switched", str(SPEC), "--kappa", bad)
+        assert res.returncode == 2 and "--kappa: expected" in res.stderr
+
+
+def test_per_subsystem_H_and_discrete_spec(tmp_path):
+    data = {"subsystems": [{"A": [[0.5]], "C": [[1.0]], "H": [[1.0]]},
+                           {"A": [[0.8]], "C": [[1.0]], "H": [[2.0]]}]}
+    res = _bad(tmp_path, data)
+    assert res.returncode == 0, res.stderr
+    r = json.loads(res.stdout)["results"][0]
+    assert r["guaranteed_cost"] == pytest.approx(1 / (1 - 0.25), rel=1e-6)  # m = 1: x0 = H_1 = 1

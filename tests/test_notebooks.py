@@ -1,0 +1,48 @@
+"""Notebooks: stored without outputs, each with a parameters cell, and each runs with small
+parameters (a smoke test; the full runs happen in ``make book``)."""
+import json
+from pathlib import Path
+
+import nbformat
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+SMALL = {
+    "01_lyapunov_h2.ipynb": {"n_random": 3, "margins": [1e-2, 1e-4, 0.0], "sampling_periods": [0.01]},
+    "02_switched_systems.ipynb": {"kappa_max": 3, "metzler_step": 0.5, "spread_solvers": ["CLARABEL"]},
+}
+
+
+def test_there_are_notebooks():
+    assert len(NOTEBOOKS) >= 3
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_committed_without_outputs(path):
+    nb = json.loads(path.read_text())
+    for cell in nb["cells"]:
+        if cell["cell_type"] == "code":
+            assert not cell.get("outputs"), f"{path.name} carries outputs"
+            assert cell.get("execution_count") is None, f"{path.name} carries execution counts"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_has_parameters_cell(path):
+    nb = nbformat.read(path, as_version=4)
+    tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
+    assert len(tagged) == 1
+    assert "ledger_dir" in tagged[0].source
+
+
+@pytest.mark.notebooks
+def test_notebooks_run_with_small_parameters(tmp_path):
+    papermill = pytest.importorskip("papermill")
+    ledgers = tmp_path / "ledgers"
+    for path in NOTEBOOKS:  # in order: the summary notebook reads the chapters' ledgers
+        params = dict(SMALL.get(path.name, {}), ledger_dir=str(ledgers))
+        papermill.execute_notebook(str(path), str(tmp_path / path.name), parameters=params,
+                                   kernel_name="python3", cwd=str(path.parent),
+                                   execution_timeout=600, progress_bar=False)
+    assert {p.stem for p in ledgers.glob("*.json")} >= {"01_lyapunov_h2", "02_switched_systems"}
