@@ -5,6 +5,7 @@ parts:
     chapters:
       - file: chapters/01_lyapunov_h2
       - file: chapters/02_switched_systems
+      - file: chapters/03_identification
   - caption: Summary
     chapters:
       - file: chapters/90_reproduced

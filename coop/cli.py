@@ -4,7 +4,11 @@ Commands
 --------
 ``switched SPEC --kappa 2-6 [--metzler-step 0.1] [--json]``
     Chapter-2 study of a switched system (Corollary 2.1, Theorem 2.2).
-``reproduce table-2.1 [--json]``
+``identify car --without-mass A.csv ... --with-mass C.csv ... --added-mass 0.369 [--json]``
+    Car/motor identification from step logs (eqs. 3.13-3.18).
+``identify pendulum LOG.csv --Mp 0.230 --lp 0.3302 [--json]``
+    Pendulum identification from a free-oscillation log (eqs. 3.19-3.29).
+``reproduce table-2.1 | table-3.2 | table-3.3 | table-3.4 | eq-3.30 | eq-3.33 [--json]``
     A thesis artefact beside its published values.
 
 Exit status: 0 on success; 2 for bad input (a bad spec, option or file),
@@ -16,6 +20,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+
+import numpy as np
 
 from . import spec as spec_io
 from . import study
@@ -64,14 +70,50 @@ def cmd_switched(args) -> int:
     return 0
 
 
-def cmd_reproduce(args) -> int:
-    from .reproduce.chapter2 import table_2_1
-    if args.artefact != "table-2.1":
-        raise InputError("artefact", "one of: table-2.1", repr(args.artefact))
-    result = table_2_1(progress=not (args.json or args.quiet))
-    if args.json:
-        print(json.dumps(result, indent=1))
-        return 0
+def _load_fits(paths, fit):
+    from . import identification, logs
+    out = []
+    for path in paths:
+        df = logs.read(path, "car")
+        out.append(identification.fit_step(df.time_s.to_numpy(), df.cart_position_m.to_numpy(),
+                                           df.voltage_V.to_numpy(), fit, str(path)))
+    return out
+
+
+def cmd_identify(args) -> int:
+    from . import identification, logs
+    if args.what == "car":
+        if not args.without_mass:
+            raise InputError("--without-mass", "one or more step logs without the added mass")
+        if not args.with_mass:
+            raise InputError("--with-mass", "one or more step logs with the added mass")
+        res = identification.identify_car(_load_fits(args.without_mass, args.fit),
+                                          _load_fits(args.with_mass, args.fit),
+                                          args.added_mass, args.method or "coulomb")
+        out = {"Aeq": res.Aeq, "Meq": res.Meq, "Beq": res.Beq,
+               "runs": [{"file": r.file, "gain": r.gain, "tau": r.tau}
+                        for r in res.runs_without + res.runs_with],
+               "method": res.method, "fit": args.fit}
+        if res.coulomb_N is not None:
+            out["coulomb_N"] = res.coulomb_N
+        text = (f"Aeq = {_fmt(res.Aeq)} N/V, Meq = {_fmt(res.Meq)} kg, Beq = {_fmt(res.Beq)} kg/s "
+                f"(fit: {args.fit}, combination: {res.method})")
+    else:
+        if len(args.logs) != 1:
+            raise InputError("LOG.csv", "exactly one free-oscillation log", f"{len(args.logs)} files")
+        df = logs.read(args.logs[0], "pendulum")
+        res = identification.identify_pendulum(df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(),
+                                               args.Mp, args.lp, args.g, args.method or "corrected",
+                                               args.t_max, str(args.logs[0]))
+        out = {"xi": res.xi, "omega_n": res.omega_n, "Jp": res.Jp, "Bp": res.Bp,
+               "n_extrema": res.n_extrema, "method": res.method}
+        text = (f"xi = {_fmt(res.xi)}, omega_n = {_fmt(res.omega_n)} rad/s, Jp = {_fmt(res.Jp)} kg m^2, "
+                f"Bp = {_fmt(res.Bp)} N m s/rad ({res.n_extrema} extrema, method: {res.method})")
+    print(json.dumps(out, indent=1) if args.json else text)
+    return 0
+
+
+def _print_table_2_1(result) -> None:
     print("Table 2.1 (thesis section 2.4.3): computed [published]")
     print(f"{'kappa':>5}  {'J2s Cor. 2.1':>22}  {'periodic':>22}  {'state-dependent':>22}  sequence")
     for r in result["rows"]:
@@ -85,6 +127,61 @@ def cmd_reproduce(args) -> int:
           f"with Pi = {m['Pi']}")
     print("The state-dependent column depends on which of the many optimal P[n] the solver "
           "returns; see the book, chapter 2.")
+
+
+def _print_pairs(title, rows) -> None:
+    print(title + ": computed [published]")
+    for key, (computed, published) in rows.items():
+        print(f"  {key:>8} = {_fmt(computed):>10}  [{published}]")
+
+
+def _print_matrices(title, result) -> None:
+    print(title + " (computed; published below)")
+    for key in [k for k in ("A", "B", "H") if k in result]:
+        print(f"{key} =\n{np.array2string(np.array(result[key]), precision=4, suppress_small=True)}")
+        print(f"{key} published =\n{np.array(result['published'][key])}")
+
+
+ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33")
+
+
+def cmd_reproduce(args) -> int:
+    from .reproduce import chapter3
+    if args.artefact not in ARTEFACTS:
+        raise InputError("artefact", "one of: " + ", ".join(ARTEFACTS), repr(args.artefact))
+    if args.artefact == "table-2.1":
+        from .reproduce.chapter2 import table_2_1
+        result = table_2_1(progress=not (args.json or args.quiet))
+    elif args.artefact == "table-3.2":
+        result = chapter3.table_3_2()
+    elif args.artefact == "table-3.3":
+        result = chapter3.table_3_3()
+    elif args.artefact == "table-3.4":
+        result = chapter3.table_3_4()
+    elif args.artefact == "eq-3.30":
+        result = chapter3.eq_3_30()
+    else:
+        result = chapter3.eq_3_33()
+    if args.json:
+        print(json.dumps(result, indent=1))
+    elif args.artefact == "table-2.1":
+        _print_table_2_1(result)
+    elif args.artefact == "table-3.2":
+        p = result["published"]
+        _print_pairs("Table 3.2 (virtual-lab logs)", {"Aeq": (result["Aeq"], p["Aeq_N_per_V"]),
+                     "Meq": (result["Meq"], p["Meq_kg"]), "Beq": (result["Beq"], p["Beq_kg_per_s"])})
+    elif args.artefact == "table-3.3":
+        p = result["published"]
+        _print_pairs("Table 3.3 (virtual-lab log)", {"xi": (result["xi"], p["xi"]),
+                     "omega_n": (result["omega_n"], p["omega_n_rad_per_s"]),
+                     "Bp": (result["Bp"], p["Bp"]), "Jp": (result["Jp"], p["Jp_kg_m2"])})
+    elif args.artefact == "table-3.4":
+        print("Table 3.4: quanser, identified, variation % [published variation %]")
+        for key, r in result.items():
+            print(f"  {key:>4}: {_fmt(r['quanser']):>9} {_fmt(r['identified']):>10} "
+                  f"{r['variation_percent']:+7.1f} % [{r['published']['variation_percent']:+d} %]")
+    else:
+        _print_matrices("Eq. (" + args.artefact[3:] + ")", result)
     return 0
 
 
@@ -105,8 +202,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_switched)
 
+    p = sub.add_parser("identify", help="identify the IP02 from logs (chapter 3)")
+    p.add_argument("what", choices=["car", "pendulum"])
+    p.add_argument("logs", nargs="*", help="pendulum: the free-oscillation log")
+    p.add_argument("--without-mass", nargs="+", default=[], metavar="CSV", help="car step logs")
+    p.add_argument("--with-mass", nargs="+", default=[], metavar="CSV",
+                   help="car step logs with the added mass")
+    p.add_argument("--added-mass", type=float, default=0.369, help="Mk [kg] (default 0.369)")
+    p.add_argument("--fit", default="least-squares", choices=["least-squares", "63%"],
+                   help="per-run fit (default least-squares; 63%% is the thesis's method)")
+    p.add_argument("--method", default=None,
+                   help="car: coulomb (default) or thesis; pendulum: corrected (default) or thesis")
+    p.add_argument("--Mp", type=float, default=0.230, help="pendulum mass [kg] (default 0.230)")
+    p.add_argument("--lp", type=float, default=0.3302, help="pivot to centre of mass [m] (default 0.3302)")
+    p.add_argument("--g", type=float, default=9.81, help="gravity [m/s^2]")
+    p.add_argument("--t-max", type=float, default=None, help="pendulum: use extrema before this time [s]")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_identify)
+
     p = sub.add_parser("reproduce", help="a thesis artefact beside its published values")
-    p.add_argument("artefact", help="table-2.1")
+    p.add_argument("artefact", help=", ".join(ARTEFACTS))
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_reproduce)

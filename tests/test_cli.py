@@ -104,3 +104,49 @@ def test_per_subsystem_H_and_discrete_spec(tmp_path):
     assert res.returncode == 0, res.stderr
     r = json.loads(res.stdout)["results"][0]
     assert r["guaranteed_cost"] == pytest.approx(1 / (1 - 0.25), rel=1e-6)  # m = 1: x0 = H_1 = 1
+
+
+DATA = ROOT / "data" / "ip02"
+
+
+def test_identify_car_json(thesis):
+    wo = [str(DATA / f"car_{a:.1f}V.csv") for a in (2.5, 3.0, 3.5, 4.0)]
+    wi = [str(DATA / f"car_{a:.1f}V_mass.csv") for a in (2.5, 3.0, 3.5, 4.0)]
+    res = run("identify", "car", "--without-mass", *wo, "--with-mass", *wi, "--added-mass", "0.369", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    pub = thesis["chapter3_ip02"]["table_3_2_identified_car"]
+    assert out["Aeq"] == pytest.approx(pub["Aeq_N_per_V"], rel=0.02)
+    assert out["Meq"] == pytest.approx(pub["Meq_kg"], rel=0.02)
+    assert out["Beq"] == pytest.approx(pub["Beq_kg_per_s"], rel=0.02)
+    assert len(out["runs"]) == 8 and {"file", "gain", "tau"} <= set(out["runs"][0])
+
+
+def test_identify_pendulum_json(thesis, tmp_path):
+    # a CSV without a sidecar is accepted when it has the documented columns
+    src = DATA / "pendulum_free.csv"
+    dst = tmp_path / "my_pendulum.csv"
+    dst.write_text(src.read_text())
+    res = run("identify", "pendulum", str(dst), "--Mp", "0.230", "--lp", "0.3302", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert set(out) >= {"xi", "omega_n", "Jp", "Bp"}
+    pub = thesis["chapter3_ip02"]["table_3_3_identified_pendulum"]
+    assert out["omega_n"] == pytest.approx(pub["omega_n_rad_per_s"], rel=0.02)
+
+
+def test_identify_bad_file_exits_2(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,voltage_V\n0,0\n0.1,1\n0.2,1\n")
+    res = run("identify", "car", "--without-mass", str(bad), "--with-mass", str(bad))
+    assert res.returncode == 2
+    assert res.stderr.strip().count("\n") == 0 and "column cart_position_m" in res.stderr
+    res = run("identify", "pendulum", str(tmp_path / "missing.csv"))
+    assert res.returncode == 2 and "no such file" in res.stderr
+
+
+@pytest.mark.parametrize("artefact", ["table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33"])
+def test_reproduce_chapter3(artefact):
+    res = run("reproduce", artefact, "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)

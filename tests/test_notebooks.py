@@ -45,4 +45,5 @@ def test_notebooks_run_with_small_parameters(tmp_path):
         papermill.execute_notebook(str(path), str(tmp_path / path.name), parameters=params,
                                    kernel_name="python3", cwd=str(path.parent),
                                    execution_timeout=600, progress_bar=False)
-    assert {p.stem for p in ledgers.glob("*.json")} >= {"01_lyapunov_h2", "02_switched_systems"}
+    assert {p.stem for p in ledgers.glob("*.json")} >= {"01_lyapunov_h2", "02_switched_systems",
+                                                      "03_identification"}

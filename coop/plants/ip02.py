@@ -1,0 +1,164 @@
+"""The Quanser IP02 cart-pendulum, thesis section 3.1.1.
+
+Nonlinear model, eqs. (3.1)-(3.2), with ``theta = 0`` upright:
+
+    (Mp + Meq) xc'' + Beq xc' - Mp lp cos(theta) theta'' + Mp lp sin(theta) theta'^2 = Aeq Vm
+    (Mp lp^2 + Jp) theta'' + Bp theta' - Mp lp cos(theta) xc'' - Mp lp g sin(theta) = 0
+
+Lumped constants from the motor and gear, eqs. (3.3)-(3.5); the linearisation
+about the upright point, eqs. (3.6)-(3.10), with state ``[xc, theta, xc_dot,
+theta_dot]`` and input ``Vm``. The parameter sets live in
+``ip02_parameters.json`` beside this file, with units and sources.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, replace
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .. import validation
+from ..errors import InputError
+
+STATE = ("xc [m]", "theta [rad]", "xc_dot [m/s]", "theta_dot [rad/s]")
+_DATA = Path(__file__).with_name("ip02_parameters.json")
+
+
+@lru_cache(maxsize=None)
+def parameter_file() -> dict:
+    """The parameter sets with units and provenance (``ip02_parameters.json``)."""
+    return json.loads(_DATA.read_text())
+
+
+@dataclass(frozen=True)
+class IP02Parameters:
+    """Parameters of eqs. (3.1)-(3.2). Units: kg, m, N/V, kg/s, N m s/rad, kg m^2, m/s^2."""
+
+    Mp: float
+    lp: float
+    Jp: float
+    Bp: float
+    Meq: float
+    Beq: float
+    Aeq: float
+    g: float = 9.81
+    name: str = "custom"
+
+    def __post_init__(self):
+        for field in ("Mp", "lp", "Jp", "Bp", "Meq", "Beq", "Aeq", "g"):
+            value = getattr(self, field)
+            if not (isinstance(value, (int, float)) and math.isfinite(value)):
+                raise InputError(field, "a finite number", repr(value))
+        for field in ("lp", "Meq", "Aeq", "g"):
+            if getattr(self, field) <= 0:
+                raise InputError(field, "a value > 0", repr(getattr(self, field)))
+        for field in ("Mp", "Jp", "Bp", "Beq"):
+            if getattr(self, field) < 0:
+                raise InputError(field, "a value >= 0", repr(getattr(self, field)))
+
+    def with_(self, **changes) -> "IP02Parameters":
+        """A copy with some parameters changed (e.g. ``Mp=0`` to decouple the cart, eq. 3.13)."""
+        return replace(self, **changes)
+
+
+def parameter_set(name: str) -> IP02Parameters:
+    """``"quanser"`` (Table 3.4, first column) or ``"identified"`` (Tables 3.2-3.3)."""
+    data = parameter_file()
+    if name not in ("quanser", "identified"):
+        raise InputError("parameter_set", "'quanser' or 'identified'", repr(name))
+    values = {k: v["value"] for k, v in data["common"].items()}
+    values.update({k: v["value"] for k, v in data[name].items()})
+    return IP02Parameters(name=name, **values)
+
+
+@dataclass(frozen=True)
+class LumpedConstants:
+    """``Meq``, ``Beq - Bc`` and ``Aeq`` of eqs. (3.3)-(3.5)."""
+
+    Meq: float
+    Beq_motor: float
+    Aeq: float
+
+
+def lumped_constants(Mc: float, Jm: float, Kg: float, r_mp: float, Kt: float, Km: float,
+                     Rm: float, eta_g: float, eta_m: float, Bc: float = 0.0) -> LumpedConstants:
+    """Eqs. (3.3)-(3.5): equivalent mass, viscous friction and actuation gain.
+
+    ``Meq = Mc + eta_g Kg^2 Jm / r_mp^2`` (3.3),
+    ``Beq = Bc + eta_m eta_g Kg^2 Kt Km / (r_mp^2 Rm)`` (3.4),
+    ``Aeq = eta_m eta_g Kg Kt / (r_mp Rm)`` (3.5).
+    """
+    Meq = Mc + eta_g * Kg ** 2 * Jm / r_mp ** 2
+    Beq = Bc + eta_m * eta_g * Kg ** 2 * Kt * Km / (r_mp ** 2 * Rm)
+    Aeq = eta_m * eta_g * Kg * Kt / (r_mp * Rm)
+    return LumpedConstants(Meq, Beq, Aeq)
+
+
+def quanser_lumped_constants() -> LumpedConstants:
+    """Eqs. (3.3)-(3.5) evaluated with the Quanser motor and gear data."""
+    mg = {k: v["value"] for k, v in parameter_file()["motor_gear"].items()}
+    return lumped_constants(mg["Mc"], mg["Jm"], mg["Kg"], mg["r_mp"], mg["Kt"], mg["Km"],
+                            mg["Rm"], mg["eta_g"], mg["eta_m"])
+
+
+def accelerations(p: IP02Parameters, x: np.ndarray, force: float, pendulum_torque: float = 0.0
+                  ) -> tuple[float, float]:
+    """``(xc'', theta'')`` from eqs. (3.1)-(3.2) for state ``x``.
+
+    ``force`` is the cart force ``Aeq Vm`` plus any other force on the cart
+    (e.g. Coulomb friction, negative); ``pendulum_torque`` is an extra torque
+    on the pendulum. Solves the 2 x 2 mass matrix of the coupled equations.
+    """
+    _, theta, v, omega = x
+    c, s = math.cos(theta), math.sin(theta)
+    m11 = p.Mp + p.Meq
+    m12 = -p.Mp * p.lp * c
+    m22 = p.Mp * p.lp ** 2 + p.Jp
+    r1 = force - p.Beq * v - p.Mp * p.lp * s * omega ** 2
+    r2 = pendulum_torque - p.Bp * omega + p.Mp * p.lp * p.g * s
+    det = m11 * m22 - m12 * m12
+    return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
+
+
+def nonlinear_rhs(p: IP02Parameters, x, Vm: float) -> np.ndarray:
+    """State derivative of eqs. (3.1)-(3.2) for ``x = [xc, theta, xc_dot, theta_dot]``."""
+    a, alpha = accelerations(p, x, p.Aeq * Vm)
+    return np.array([x[2], x[3], a, alpha])
+
+
+def linearised(p: IP02Parameters) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` of eqs. (3.8)-(3.10), linearised about the upright point.
+
+    ``JT = Meq (Mp lp^2 + Jp) + Jp Mp``; with the identified parameters this
+    gives eq. (3.30).
+    """
+    JT = p.Meq * (p.Mp * p.lp ** 2 + p.Jp) + p.Jp * p.Mp
+    A = np.zeros((4, 4))
+    A[0, 2] = A[1, 3] = 1.0
+    A[2, 1] = p.Mp ** 2 * p.lp ** 2 * p.g / JT
+    A[2, 2] = -p.Beq * (p.Mp * p.lp ** 2 + p.Jp) / JT
+    A[2, 3] = -p.Bp * p.Mp * p.lp / JT
+    A[3, 1] = p.Mp * p.lp * p.g * (p.Meq + p.Mp) / JT
+    A[3, 2] = -p.Beq * p.Mp * p.lp / JT
+    A[3, 3] = -p.Bp * (p.Meq + p.Mp) / JT
+    B = p.Aeq / JT * np.array([[0.0], [0.0], [p.Mp * p.lp ** 2 + p.Jp], [p.Mp * p.lp]])
+    return A, B
+
+
+def pendulum_frequency(p: IP02Parameters) -> tuple[float, float]:
+    """``(omega_n, xi)`` of the locked-cart pendulum, eq. (3.20)."""
+    J = p.Mp * p.lp ** 2 + p.Jp
+    wn = math.sqrt(p.Mp * p.lp * p.g / J)
+    return wn, p.Bp / (2 * wn * J)
+
+
+def pendulum_from_frequency(omega_n: float, xi: float, Mp: float, lp: float, g: float = 9.81
+                            ) -> tuple[float, float]:
+    """``(Jp, Bp)`` from ``omega_n`` and ``xi``, eq. (3.29)."""
+    omega_n = validation.positive("omega_n", omega_n)
+    Jp = Mp * lp * g / omega_n ** 2 - Mp * lp ** 2
+    Bp = 2 * xi * omega_n * (Mp * lp ** 2 + Jp)
+    return Jp, Bp
