@@ -8,7 +8,11 @@ Commands
     Car/motor identification from step logs (eqs. 3.13-3.18).
 ``identify pendulum LOG.csv --Mp 0.230 --lp 0.3302 [--json]``
     Pendulum identification from a free-oscillation log (eqs. 3.19-3.29).
-``reproduce table-2.1 | table-3.2 | table-3.3 | table-3.4 | eq-3.30 | eq-3.33 [--json]``
+``design SPEC --kappa 4 [--json]``
+    Theorem 4.2 co-design for N plants (chapter 4), certified.
+``analyze SPEC --sequence 1,2,1,2 --gains GAINS.json [--json]``
+    Corollary 4.1: the guaranteed cost of given gains and sequence.
+``reproduce table-2.1 | table-3.2 | table-3.3 | table-3.4 | eq-3.30 | eq-3.33 | example-4 [--json]``
     A thesis artefact beside its published values.
 
 Exit status: 0 on success; 2 for bad input (a bad spec, option or file),
@@ -142,7 +146,63 @@ def _print_matrices(title, result) -> None:
         print(f"{key} published =\n{np.array(result['published'][key])}")
 
 
-ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33")
+ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33", "example-4")
+
+
+def cmd_design(args) -> int:
+    from . import design_search
+    from .reproduce.chapter4 import design_report
+    net = spec_io.network_spec(spec_io.load(args.spec))
+    design = design_search.theorem_4_2_search(net, parse_kappa(args.kappa), solver=args.solver,
+                                              progress=not (args.json or args.quiet))
+    out = design_report(net, design, design_search.certify(net, design))
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return 0
+    _print_design(out)
+    return 0
+
+
+def _print_design(out) -> None:
+    print(f"Theorem 4.2: kappa = {out['kappa']}, sequence ({' '.join(map(str, out['sequence']))}), "
+          f"{out['sequences_feasible']} of {out['sequences_solved']} sequences feasible")
+    print(f"  guaranteed cost (Cor. 4.1, designed gains) {_fmt(out['guaranteed_cost'])}; "
+          f"SDP value {_fmt(out['sdp_cost'])}; periodic LQR for this sequence {_fmt(out['periodic_lqr_cost'])}")
+    print(f"  simulated: periodic {_fmt(out['periodic_cost'])}, coordinator (4.21) {_fmt(out['coordinator_cost'])}")
+    for p in out["plants"]:
+        print(f"  {p['name']}: L = {np.array2string(np.array(p['L']), precision=4)}, K = {p['K']}")
+    cert = out["certificate"]
+    print(f"  certificate: {'verified' if cert['verified'] else 'NOT verified'} "
+          f"(min relative LMI margin {cert['min_margin']:.2e})")
+    if out["unresolved_sequences"]:
+        print(f"  WARNING: solver failed on {out['unresolved_sequences']} whose lower bounds do not "
+              f"exclude them; the optimum is not certified over those")
+
+
+def cmd_analyze(args) -> int:
+    from . import cooperative_analysis
+    net = spec_io.network_spec(spec_io.load(args.spec))
+    try:
+        seq = [int(v) - 1 for v in args.sequence.split(",")]
+    except ValueError:
+        raise InputError("--sequence", "comma-separated 1-based plant indices, e.g. 1,2,1,2",
+                         repr(args.sequence)) from None
+    from . import validation
+    seq = validation.sequence("--sequence", seq, net.N)
+    missing = [i + 1 for i in range(net.N) if i not in seq]
+    if missing:
+        raise InputError("--sequence", "a sequence that serves every plant",
+                         f"plant(s) {missing} never served (their held inputs never decay)")
+    gains = spec_io.gains(spec_io.load(args.gains), net)
+    res = cooperative_analysis.corollary_4_1(net, gains, seq)
+    out = {"guaranteed_cost": res.cost, "plant_costs": list(res.costs), "sequence": [i + 1 for i in seq],
+           "certificate": {"verified": res.certificate.verified, "min_margin": res.certificate.min_margin}}
+    if args.json:
+        print(json.dumps(out, indent=1))
+    else:
+        print(f"Corollary 4.1: guaranteed cost {_fmt(res.cost)} for sequence "
+              f"({' '.join(map(str, out['sequence']))}); per plant {[_fmt(c) for c in res.costs]}")
+    return 0
 
 
 def cmd_reproduce(args) -> int:
@@ -160,6 +220,9 @@ def cmd_reproduce(args) -> int:
         result = chapter3.table_3_4()
     elif args.artefact == "eq-3.30":
         result = chapter3.eq_3_30()
+    elif args.artefact == "example-4":
+        from .reproduce.chapter4 import example_4
+        result = example_4()
     else:
         result = chapter3.eq_3_33()
     if args.json:
@@ -180,6 +243,13 @@ def cmd_reproduce(args) -> int:
         for key, r in result.items():
             print(f"  {key:>4}: {_fmt(r['quanser']):>9} {_fmt(r['identified']):>10} "
                   f"{r['variation_percent']:+7.1f} % [{r['published']['variation_percent']:+d} %]")
+    elif args.artefact == "example-4":
+        _print_design(result)
+        p = result["published"]
+        print(f"  published: kappa = {p['kappa']}, cost < {p['guaranteed_cost']}, sequence {p['sequence']}, "
+              f"L1 = {p['L1']}, L2 = {p['L2']}")
+        print(f"  gains' relative difference to the published ones: "
+              f"{[f'{d:.2%}' for d in result['gain_relative_difference']]}")
     else:
         _print_matrices("Eq. (" + args.artefact[3:] + ")", result)
     return 0
@@ -201,6 +271,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_switched)
+
+    p = sub.add_parser("design", help="Theorem 4.2 co-design for N plants (chapter 4)")
+    p.add_argument("spec", help="YAML or JSON network spec (see coop.spec)")
+    p.add_argument("--kappa", default="4", help="kappa or a range, e.g. 4 or 2-7 (default 4)")
+    p.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_design)
+
+    p = sub.add_parser("analyze", help="Corollary 4.1: guaranteed cost of given gains and sequence")
+    p.add_argument("spec", help="YAML or JSON network spec")
+    p.add_argument("--sequence", required=True, help="1-based, comma-separated, e.g. 1,2,1,2")
+    p.add_argument("--gains", required=True, help="JSON with the design output's 'plants' layout")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser("identify", help="identify the IP02 from logs (chapter 3)")
     p.add_argument("what", choices=["car", "pendulum"])

@@ -18,6 +18,7 @@ strict certificate with a cost above the infimum by an arbitrarily small amount.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -133,7 +134,10 @@ def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) 
     """
     solver = solver or DEFAULT_SOLVER
     try:
-        problem.solve(solver=solver, **options)
+        with warnings.catch_warnings():
+            # cvxpy warns about inaccurate solutions; the status is checked below instead
+            warnings.simplefilter("ignore", UserWarning)
+            problem.solve(solver=solver, **options)
     except cp.error.SolverError as exc:
         raise SolverFailure(name, "solver_error", str(exc).splitlines()[0] if str(exc) else "") from None
     status = problem.status
@@ -145,3 +149,27 @@ def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) 
     if status == cp.INFEASIBLE:
         raise Infeasible(name, f"certified by {solver}")
     raise SolverFailure(name, str(status), "inaccurate or incomplete results are never accepted")
+
+
+#: Clarabel settings tried in order by :func:`solve_robust`. The problems of
+#: :mod:`coop.codesign` are preconditioned by the caller, and on a few of them
+#: Clarabel's own equilibration or its default regularisation stops at
+#: ``optimal_inaccurate``; another setting then returns ``optimal``.
+CLARABEL_LADDER = ({}, {"equilibrate_enable": False}, {"static_regularization_constant": 1e-7})
+
+
+def solve_robust(problem: cp.Problem, name: str, solver: str | None = None) -> float:
+    """:func:`solve`, retried with each setting of :data:`CLARABEL_LADDER` on ``SolverFailure``.
+
+    Every attempt must still end with status ``optimal``; nothing inaccurate is
+    accepted. Raises the last failure, listing every status seen.
+    """
+    solver = solver or DEFAULT_SOLVER
+    ladder = CLARABEL_LADDER if solver.upper() == "CLARABEL" else ({},)
+    statuses = []
+    for settings in ladder:
+        try:
+            return solve(problem, name, solver, **settings)
+        except SolverFailure as exc:
+            statuses.append(f"{exc.status} with {settings or 'defaults'}")
+    raise SolverFailure(name, statuses[-1].split(" with ")[0], "; ".join(statuses))

@@ -49,6 +49,24 @@ def require_stable(name: str, A: np.ndarray, discrete: bool) -> None:
                                  f"spectral abscissa {alpha:.6g}")
 
 
+def require_stabilisable(name: str, A: np.ndarray, B: np.ndarray, discrete: bool) -> None:
+    """Raise :class:`InputError` unless ``(A, B)`` is stabilisable (PBH test).
+
+    Every eigenvalue ``lambda`` of ``A`` outside the stability region must satisfy
+    ``rank [lambda I - A, B] = n``.
+    """
+    n = A.shape[0]
+    for lam in np.linalg.eigvals(A):
+        unstable = abs(lam) >= 1 - 1e-12 if discrete else lam.real >= -1e-12
+        if not unstable:
+            continue
+        M = np.hstack([lam * np.eye(n) - A, B.astype(complex)])
+        sv = np.linalg.svd(M, compute_uv=False)
+        if sv[-1] <= 1e-9 * max(1.0, sv[0]):
+            raise InputError(name, "a stabilisable pair (A, B)",
+                             f"the mode at eigenvalue {complex(lam):.6g} cannot be moved by B")
+
+
 def lyapunov(A: Any, Q: Any, discrete: bool = False) -> np.ndarray:
     """Solve the Lyapunov equation of Lemma 2.1.
 

@@ -8,6 +8,13 @@ A switched-system spec (``python -m coop switched SPEC``)::
       - {A: [[...]], C: [[...]]}
       - {A: [[...]], C: [[...]], H: [[...]]}
 
+A network spec (``python -m coop design SPEC``), continuous-time matrices::
+
+    h: 0.2
+    plants:
+      - {name: pendulum 1, A: [[...]], B: [[...]], C: [[...]], D: [[...]], H: [[...]]}
+      - ...
+
 Every error names the field, e.g. ``subsystems[1].C: missing``.
 """
 from __future__ import annotations
@@ -16,7 +23,11 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from . import lti
 from .errors import InputError
+from .network import Network, network, plant
 from .switched import SwitchedSystem, switched_system
 
 
@@ -65,3 +76,36 @@ def switched(data: dict) -> SwitchedSystem:
     if "H" not in data:
         raise InputError("H", "a shared H or one H per subsystem", "missing")
     return switched_system(A, C, data["H"], h=data.get("h"), per_subsystem_H=False)
+
+
+def network_spec(data: dict) -> Network:
+    """Build the :class:`Network` described by a network spec; each plant must be stabilisable."""
+    h = _require(data, "h", "")
+    items = _require(data, "plants", "")
+    if not isinstance(items, list) or not items:
+        raise InputError("plants", "a non-empty list of {name, A, B, C, D, H} entries")
+    plants = []
+    for i, item in enumerate(items):
+        where = f"plants[{i}]"
+        mats = {k: _require(item, k, where) for k in ("A", "B", "C", "D", "H")}
+        p = plant(mats["A"], mats["B"], mats["C"], mats["D"], mats["H"], name=where)
+        lti.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
+        name = str(item.get("name", f"plant {i + 1}"))
+        plants.append(type(p)(p.A, p.B, p.C, p.D, p.H, name))
+    net = network(plants, h)
+    for i, sp in enumerate(net.plants):
+        lti.require_stabilisable(f"plants[{i}].(A, B) sampled with h", sp.model.A, sp.model.B, discrete=True)
+    return net
+
+
+def gains(data: dict, net: Network) -> list:
+    """``[(L_i, K_i), ...]`` from a gains file with the design output's ``plants`` layout."""
+    items = _require(data, "plants", "")
+    if not isinstance(items, list) or len(items) != net.N:
+        raise InputError("plants", f"one entry with L (and optionally K) per plant ({net.N})")
+    out = []
+    for i, item in enumerate(items):
+        L = _require(item, "L", f"plants[{i}]")
+        K = item.get("K") if isinstance(item, dict) else None
+        out.append((L, K))
+    return out

@@ -150,3 +150,64 @@ def test_reproduce_chapter3(artefact):
     res = run("reproduce", artefact, "--json")
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)
+
+
+NET_SPEC = ROOT / "data" / "specs" / "chapter4_academic.yaml"
+
+
+def test_design_json_contract(thesis, tmp_path):
+    res = run("design", str(NET_SPEC), "--kappa", "2-4", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    keys = {"kappa", "guaranteed_cost", "sequence", "plants", "sequences_solved", "sequences_feasible",
+            "certificate", "periodic_cost", "coordinator_cost", "periodic_lqr_cost"}
+    assert keys <= set(out)
+    assert out["kappa"] == 2 and out["sequence"] == [1, 2]      # ties go to the smaller kappa
+    assert out["sequences_solved"] == 4 + 8 + 16
+    assert out["certificate"]["verified"] is True
+    assert out["guaranteed_cost"] <= thesis["chapter4_academic_example"]["guaranteed_cost"]
+    assert [p["name"] for p in out["plants"]] == ["pendulum 1", "pendulum 2"]
+    gains = tmp_path / "gains.json"
+    gains.write_text(json.dumps(out))
+    res = run("analyze", str(NET_SPEC), "--sequence", "1,2", "--gains", str(gains), "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["guaranteed_cost"] == pytest.approx(out["guaranteed_cost"], rel=1e-9)
+
+
+def test_reproduce_example_4():
+    res = run("reproduce", "example-4", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["sequence"] == out["published"]["sequence"] == [1, 2, 1, 2]
+    assert max(out["gain_relative_difference"]) < 0.05
+
+
+@pytest.mark.parametrize("mutate, field", [
+    (lambda d: d.pop("plants"), "plants"),
+    (lambda d: d.pop("h"), "h"),
+    (lambda d: d["plants"][1].pop("B"), "plants[1].B"),
+    (lambda d: d["plants"][0].__setitem__("D", [[0], [0]]), "plants[0].D"),
+    # an unstabilisable plant: the cart position cannot be moved
+    (lambda d: d["plants"][1].__setitem__("B", [[0], [0], [0], [0]]), "plants[1].(A, B)"),
+])
+def test_bad_network_spec_exits_2(tmp_path, mutate, field):
+    data = yaml.safe_load(NET_SPEC.read_text())
+    mutate(data)
+    path = tmp_path / "net.json"
+    path.write_text(json.dumps(data))
+    res = run("design", str(path), "--kappa", "2", "--json")
+    assert res.returncode == 2, (res.stdout, res.stderr)
+    assert len(res.stderr.strip().splitlines()) == 1 and f"error: {field}" in res.stderr, res.stderr
+
+
+def test_analyze_bad_sequence(tmp_path):
+    gains = tmp_path / "g.json"
+    gains.write_text(json.dumps({"plants": [{"L": [[0, 0, 0, 0]]}, {"L": [[0, 0, 0, 0]]}]}))
+    res = run("analyze", str(NET_SPEC), "--sequence", "1,3", "--gains", str(gains))
+    assert res.returncode == 2 and "--sequence: expected indices" in res.stderr
+    res = run("analyze", str(NET_SPEC), "--sequence", "1,1", "--gains", str(gains))
+    assert res.returncode == 2 and "plant(s) [2] never served" in res.stderr
+    res = run("analyze", str(NET_SPEC), "--sequence", "1,2", "--gains", str(gains))
+    assert res.returncode == 1 and "not stable" in res.stderr   # zero gains do not stabilise
+    res = run("design", str(NET_SPEC), "--kappa", "1")
+    assert res.returncode == 2 and "kappa: expected kappa >= N = 2" in res.stderr

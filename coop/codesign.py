@@ -1,0 +1,217 @@
+"""Theorem 4.2: joint design of the gains and the periodic Lyapunov matrices.
+
+For one sequence and one plant ``i`` (the LMIs of Theorem 4.2 share no
+variable between plants and the objective is a sum, so the joint problem is
+one independent SDP per plant), the thesis solves
+
+    inf  Tr(W_i)
+    s.t. [[G' + G - X[n], *, *], [A G + B Y, X[n+1], *], [C G + D Y, 0, I]] > 0   (served, 4.29)
+         [[X[n], *, *], [A X[n], X[n+1], *], [C X[n], 0, I]] > 0                   (held, 4.30)
+         [[W, *], [H_aug, X[0]]] > 0                                               (4.31)
+
+with ``K_i = Y G^-1`` and ``P[n] = X[n]^-1``. Posed literally this is numerically
+hard (the infimum is not attained: ``X`` grows without bound along the held
+input), so :func:`theorem_4_2` solves an exactly equivalent, well-conditioned form:
+
+1. **Elimination of the held input at served steps.** The feedback of
+   ``u[n-1]`` can be taken zero (``K_i = [L_i, 0]``): at a served step the
+   held input affects neither ``z[n]`` nor ``eta[n+1]``. ``X[n]`` then lives
+   on ``x`` (``n x n``) at served steps and on ``eta`` at held steps, with the
+   transitions projected as in :mod:`coop.periodic_lqr`; ``G`` is ``n x n`` and
+   ``Y`` is ``m x n``. :func:`theorem_4_2_literal` keeps the literal form, used as
+   a test oracle on small cases.
+2. **Preconditioning.** Each variable is written around the periodic-LQR
+   solution of the same pattern, ``X[n] = R[n] Xs[n] R[n]'`` with
+   ``R R' = P_lqr[n]^-1``, each LMI is multiplied by the matching congruence,
+   and the objective is divided by the periodic-LQR cost. The feasible set is
+   unchanged; the SDP's data become O(1).
+
+Only solver status ``optimal`` is accepted. Every design carries a verified
+certificate (:mod:`coop.cooperative_analysis`): the gains are rebuilt, their
+exact periodic-Lyapunov cost computed, and the LMI margins rebuilt from the
+returned ``X``.
+
+``phase_dependent=True`` gives a variant beyond the thesis with one
+``(G[n], Y[n])`` per served step; it is still an LMI and it reaches the
+periodic LQR, the exact optimum for the schedule.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import cvxpy as cp
+import numpy as np
+
+from . import lmi, periodic_lqr
+from .errors import Infeasible
+from .network import SampledPlant
+
+
+@dataclass(frozen=True)
+class PlantDesign:
+    """Theorem 4.2 solved for one plant and one service pattern.
+
+    Attributes
+    ----------
+    pattern : tuple of bool
+    sdp_cost : float
+        The SDP's optimal value ``Tr(W_i)`` (the thesis's guaranteed cost).
+    L : tuple of ndarray
+        The gain ``L_i`` at each served step (all equal unless ``phase_dependent``).
+    X : tuple of ndarray
+        ``X[n]`` in reduced coordinates (``n x n`` at served steps).
+    lqr_cost : float
+        The periodic LQR's optimal cost for the pattern (a lower bound).
+    phase_dependent : bool
+    margins : dict
+        Relative eigenvalue margins of the rebuilt LMIs (4.29)-(4.31).
+    """
+
+    pattern: tuple
+    sdp_cost: float
+    L: tuple
+    X: tuple
+    lqr_cost: float
+    phase_dependent: bool
+    margins: dict
+
+    @property
+    def gain(self) -> np.ndarray:
+        """The constant gain ``L_i`` (first served step's, for a phase-dependent design)."""
+        return next(g for g in self.L if g is not None)
+
+
+def _inv_sqrt_factor(P: np.ndarray) -> np.ndarray:
+    """``R`` with ``R R' = P^-1`` (``P`` regularised if singular)."""
+    s, V = np.linalg.eigh((P + P.T) / 2)
+    floor = 1e-10 * max(1.0, float(s.max()))
+    s = np.clip(s, floor, None)
+    return V / np.sqrt(s)
+
+
+def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], phase_dependent: bool = False,
+                solver: str | None = None, lqr: periodic_lqr.PeriodicLQR | None = None) -> PlantDesign:
+    """Solve Theorem 4.2 (eqs. 4.28-4.31) for one plant and pattern, eliminated and preconditioned.
+
+    Raises
+    ------
+    Infeasible
+        If the plant is never served or the pattern cannot stabilise it
+        (from the periodic LQR, before any SDP), or if the solver certifies it.
+    SolverFailure
+        If the solver fails or is inaccurate.
+    """
+    pattern = tuple(bool(s) for s in pattern)
+    name = f"Theorem 4.2, {sp.name or 'plant'}, pattern {''.join('S' if s else 'h' for s in pattern)}"
+    lqr = lqr or periodic_lqr.solve(sp, pattern)
+    steps = periodic_lqr.reduced_steps(sp, pattern)
+    kappa = len(steps)
+    R = [_inv_sqrt_factor(P) for P in lqr.P]
+    Rinv = [np.linalg.inv(r) for r in R]
+    Xs = [cp.Variable((r.shape[0],) * 2, symmetric=True) for r in R]
+    X = [R[k] @ Xs[k] @ R[k].T for k in range(kappa)]
+    served = [k for k in range(kappa) if pattern[k]]
+    n, m = sp.n, sp.m
+    G, Y = {}, {}
+    if phase_dependent:
+        for k in served:
+            Gs, Ys = cp.Variable((n, n)), cp.Variable((m, n))
+            G[k], Y[k] = R[k] @ Gs @ R[k].T, Ys @ R[k].T
+    else:
+        k0 = served[0]
+        Gs, Ys = cp.Variable((n, n)), cp.Variable((m, n))
+        for k in served:
+            G[k], Y[k] = R[k0] @ Gs @ R[k0].T, Ys @ R[k0].T
+    nz = steps[0].C.shape[0]
+    cons = []
+    for k, st in enumerate(steps):
+        k1 = (k + 1) % kappa
+        if st.served:
+            first = G[k].T + G[k] - X[k]
+            mid = st.F @ G[k] + st.G @ Y[k]
+            out = st.C @ G[k] + st.D @ Y[k]
+        else:
+            first, mid, out = X[k], st.F @ X[k], st.C @ X[k]
+        d0, d1 = first.shape[0], X[k1].shape[0]
+        M = cp.bmat([[first, mid.T, out.T],
+                     [mid, X[k1], np.zeros((d1, nz))],
+                     [out, np.zeros((nz, d1)), np.eye(nz)]])
+        S = np.zeros((d0 + d1 + nz,) * 2)
+        S[:d0, :d0] = Rinv[k]
+        S[d0:d0 + d1, d0:d0 + d1] = Rinv[k1]
+        S[d0 + d1:, d0 + d1:] = np.eye(nz)
+        cons.append(lmi.psd(S @ M @ S.T))
+    H0 = periodic_lqr.reduced_initial(sp, pattern)
+    nw = H0.shape[1]
+    J = lqr.cost
+    Ws = cp.Variable((nw, nw), symmetric=True)
+    init = cp.bmat([[Ws, (Rinv[0] @ H0).T / np.sqrt(J)], [Rinv[0] @ H0 / np.sqrt(J), Xs[0]]])
+    cons.append(lmi.psd(init))
+    value = lmi.solve_robust(cp.Problem(cp.Minimize(cp.trace(Ws)), cons), name, solver)
+    sdp_cost = J * value
+
+    Xv = [R[k] @ ((Xs[k].value + Xs[k].value.T) / 2) @ R[k].T for k in range(kappa)]
+    Gv = {k: np.asarray(G[k].value) for k in served}
+    Yv = {k: np.asarray(Y[k].value) for k in served}
+    L = tuple(np.linalg.solve(Gv[k].T, Yv[k].T).T if k in Gv else None for k in range(kappa))
+    margins = _margins(steps, Xv, Gv, Yv, H0, float(np.trace(Ws.value)) * J)
+    return PlantDesign(pattern, sdp_cost, L, tuple(Xv), lqr.cost, phase_dependent, margins)
+
+
+def _margins(steps, X, G, Y, H0, W_trace) -> dict:
+    """Relative margins of (4.29)-(4.31) rebuilt in numpy from the returned matrices."""
+    kappa = len(steps)
+    out = {}
+    for k, st in enumerate(steps):
+        k1 = (k + 1) % kappa
+        if st.served:
+            first, mid, outp = G[k].T + G[k] - X[k], st.F @ G[k] + st.G @ Y[k], st.C @ G[k] + st.D @ Y[k]
+            label = f"(4.29) n={k}"
+        else:
+            first, mid, outp = X[k], st.F @ X[k], st.C @ X[k]
+            label = f"(4.30) n={k}"
+        nz, d1 = outp.shape[0], X[k1].shape[0]
+        M = np.block([[first, mid.T, outp.T], [mid, X[k1], np.zeros((d1, nz))],
+                      [outp, np.zeros((nz, d1)), np.eye(nz)]])
+        # congruence by the block diagonal of M keeps the margin scale-free
+        d = np.sqrt(np.clip(np.abs(np.diag(M)), 1e-300, None))
+        out[label] = lmi.relative_margin(M / np.outer(d, d))
+    # (4.31) in Schur form: W - H0' X[0]^-1 H0 >= 0 is equivalent; check trace consistency
+    bound = float(np.trace(H0.T @ np.linalg.solve(X[0], H0)))
+    out["(4.31)"] = (W_trace - bound) / max(1.0, abs(W_trace))
+    return out
+
+
+def theorem_4_2_literal(sp: SampledPlant, pattern: Sequence[bool], solver: str | None = None,
+                        margin: float = 0.0) -> tuple[float, np.ndarray]:
+    """Eqs. (4.29)-(4.31) exactly as printed, on the full ``eta`` (a test oracle).
+
+    Returns ``(Tr(W), K)`` with ``K = Y G^-1 = [L K_u]``. Numerically fragile on
+    badly scaled plants (see the module docstring); use small, well-scaled cases.
+    """
+    pattern = tuple(bool(s) for s in pattern)
+    if not any(pattern):
+        raise Infeasible("Theorem 4.2 (literal)", "the plant is never served")
+    kappa, n, m = len(pattern), sp.n, sp.m
+    d = n + m
+    As, Bs, Cs, Ds = sp.served()
+    Ah, _, Ch, _ = sp.held()
+    X = [cp.Variable((d, d), symmetric=True) for _ in range(kappa)]
+    G, Y = cp.Variable((d, d)), cp.Variable((m, d))
+    nz = Cs.shape[0]
+    cons = []
+    for k in range(kappa):
+        k1 = (k + 1) % kappa
+        if pattern[k]:
+            first, mid, out = G.T + G - X[k], As @ G + Bs @ Y, Cs @ G + Ds @ Y
+        else:
+            first, mid, out = X[k], Ah @ X[k], Ch @ X[k]
+        M = cp.bmat([[first, mid.T, out.T], [mid, X[k1], np.zeros((d, nz))],
+                     [out, np.zeros((nz, d)), np.eye(nz)]])
+        cons.append(lmi.psd(M - margin * np.eye(2 * d + nz)))
+    H = sp.H_aug
+    W = cp.Variable((H.shape[1],) * 2, symmetric=True)
+    cons.append(lmi.psd(cp.bmat([[W, H.T], [H, X[0]]])))
+    value = lmi.solve(cp.Problem(cp.Minimize(cp.trace(W)), cons), "Theorem 4.2 (literal)", solver)
+    return value, np.linalg.solve(G.value.T, Y.value.T).T

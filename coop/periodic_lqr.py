@@ -1,0 +1,141 @@
+"""The periodic LQR of one plant for a fixed service pattern (beyond the thesis).
+
+For a given pattern (the steps of the period at which the plant is served),
+the optimal controller with *phase-dependent* gains ``L[n]`` is the periodic
+LQR. It is the exact optimum for that schedule, so it bounds Theorem 4.2's
+constant-gain value from below, and its Riccati solution preconditions the
+SDP of :mod:`coop.codesign`.
+
+Coordinates. At a served step the held input ``u[n-1]`` is overwritten: it
+affects neither ``z[n]`` nor ``eta[n+1]``, so the cost-to-go there depends on
+``x`` alone. The "reduced" coordinates are therefore ``x`` (size ``n``) at
+served steps and ``eta = [x; u[n-1]]`` (size ``n + m``) at held steps, and each
+transition is projected onto the next step's coordinates:
+
+    served n -> served n+1:  x' = A_h x + B_h u
+    served n -> held n+1:    eta' = [A_h; 0] x + [B_h; I] u
+    held n   -> served n+1:  x' = [A_h, B_h] eta
+    held n   -> held n+1:    eta' = [[A_h, B_h], [0, I]] eta
+
+with outputs ``z = C_h x + D_h u`` (served) and ``z = [C_h, D_h] eta`` (held).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .errors import Infeasible, InputError
+from .network import SampledPlant
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of the reduced periodic system: ``x+ = F x + G u``, ``z = C x + D u``.
+
+    ``G`` and ``D`` have zero columns at held steps.
+    """
+
+    served: bool
+    F: np.ndarray
+    G: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+
+def reduced_steps(sp: SampledPlant, pattern: Sequence[bool]) -> list[Step]:
+    """The reduced transitions of plant ``sp`` over one period of ``pattern``."""
+    pattern = tuple(bool(s) for s in pattern)
+    if not pattern:
+        raise InputError("pattern", "a non-empty service pattern")
+    n, m = sp.n, sp.m
+    Ah, Bh, Ch, Dh = sp.model.A, sp.model.B, sp.model.C, sp.model.D
+    kappa = len(pattern)
+    steps = []
+    for k, s in enumerate(pattern):
+        nxt = pattern[(k + 1) % kappa]
+        if s:
+            F = Ah if nxt else np.vstack([Ah, np.zeros((m, n))])
+            G = Bh if nxt else np.vstack([Bh, np.eye(m)])
+            steps.append(Step(True, F, G, Ch, Dh))
+        else:
+            F = np.hstack([Ah, Bh]) if nxt else np.block([[Ah, Bh], [np.zeros((m, n)), np.eye(m)]])
+            steps.append(Step(False, F, np.zeros((F.shape[0], 0)), np.hstack([Ch, Dh]),
+                              np.zeros((Ch.shape[0], 0))))
+    return steps
+
+
+def reduced_initial(sp: SampledPlant, pattern: Sequence[bool]) -> np.ndarray:
+    """``eta[0] = [H; 0]`` in the coordinates of step 0 (``H`` itself if it is served)."""
+    return sp.plant.H if pattern[0] else sp.H_aug
+
+
+@dataclass(frozen=True)
+class PeriodicLQR:
+    """The periodic LQR of one plant and pattern.
+
+    Attributes
+    ----------
+    P : tuple of ndarray
+        Riccati solution ``P[0..kappa-1]`` in reduced coordinates.
+    L : tuple
+        Optimal gain ``L[n]`` (``u = L x``) at served steps, ``None`` at held ones.
+    cost : float
+        ``Tr(eta0' P[0] eta0)``: the exact optimal cost for this pattern.
+    iterations : int
+        Riccati sweeps over the period until convergence.
+    """
+
+    pattern: tuple
+    P: tuple
+    L: tuple
+    cost: float
+    iterations: int
+
+
+def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
+          max_periods: int = 200000) -> PeriodicLQR:
+    """Periodic Riccati recursion, swept backwards over periods until it converges.
+
+    Raises
+    ------
+    Infeasible
+        If the plant is never served (its held input is an undamped mode), or
+        the recursion diverges or does not converge (the pattern cannot
+        stabilise the plant).
+    """
+    pattern = tuple(bool(s) for s in pattern)
+    if not any(pattern):
+        raise Infeasible(f"periodic LQR of {sp.name}", f"{sp.name} is never served: its held input "
+                         "is an undamped mode of every period")
+    steps = reduced_steps(sp, pattern)
+    kappa = len(steps)
+    P_next = np.zeros((steps[0].F.shape[1],) * 2)  # value at phase 0 of the next period
+    P0_prev = None
+    for it in range(1, max_periods + 1):
+        P = [None] * kappa
+        L = [None] * kappa
+        nxt = P_next
+        for k in range(kappa - 1, -1, -1):
+            st = steps[k]
+            Q = st.F.T @ nxt @ st.F + st.C.T @ st.C
+            if st.served:
+                R = st.G.T @ nxt @ st.G + st.D.T @ st.D
+                S = st.G.T @ nxt @ st.F + st.D.T @ st.C
+                gain = -np.linalg.solve(R, S)
+                Q = Q + S.T @ gain
+                L[k] = gain
+            P[k] = (Q + Q.T) / 2
+            nxt = P[k]
+        scale = max(1.0, float(np.abs(P[0]).max()))
+        if not np.all(np.isfinite(P[0])) or scale > 1e15:
+            raise Infeasible(f"periodic LQR of {sp.name}", "the Riccati recursion diverges: "
+                             "the pattern cannot stabilise the plant")
+        if P0_prev is not None and np.abs(P[0] - P0_prev).max() <= tol * scale:
+            H0 = reduced_initial(sp, pattern)
+            cost = float(np.trace(H0.T @ P[0] @ H0))
+            return PeriodicLQR(pattern, tuple(P), tuple(L), cost, it)
+        P0_prev = P[0]
+        P_next = P[0]
+    raise Infeasible(f"periodic LQR of {sp.name}", f"no convergence in {max_periods} periods")

@@ -1,0 +1,146 @@
+"""Chapter 4: networked model (4.13-4.16), periodic LQR, Theorem 4.2 and Corollary 4.1.
+
+Regression values: section 4.1.3 (academic example, data/thesis-values.json) and the DARE
+with cross term for N = 1, kappa = 1.
+"""
+import itertools
+
+import numpy as np
+import pytest
+from scipy import linalg
+
+from coop import codesign, cooperative_analysis, design_search, network, periodic_lqr, simulate, switching
+from coop.errors import Infeasible, InputError
+from coop.plants.examples import chapter4_academic_example
+
+
+@pytest.fixture(scope="module")
+def net():
+    return chapter4_academic_example()
+
+
+def test_augmented_matrices_eq_4_14(net):
+    sp = net.plants[0]
+    A, B, C, D = sp.served()
+    n, m = sp.n, sp.m
+    assert np.allclose(A[:n, :n], sp.model.A) and np.allclose(A[:, n:], 0) and np.allclose(A[n:], 0)
+    assert np.allclose(B, np.vstack([sp.model.B, np.eye(m)]))
+    Ah, Bh, Ch, Dh = sp.held()
+    assert np.allclose(Ah, np.block([[sp.model.A, sp.model.B], [np.zeros((m, n)), np.eye(m)]]))
+    assert np.allclose(Bh, 0) and np.allclose(Dh, 0) and np.allclose(Ch, np.hstack([sp.model.C, sp.model.D]))
+    # (4.15): served closed loop with K = [L K]
+    L = np.ones((1, 4))
+    Acl, _ = sp.closed_loop(L, np.array([[0.5]]))
+    assert np.allclose(Acl[:n, :n], sp.model.A + sp.model.B @ L) and np.allclose(Acl[n:, n:], 0.5)
+
+
+def test_n1_kappa1_equals_dare_with_cross_term(net):
+    """N = 1 served at every step: Theorem 4.2 = discrete LQR with cross term (3271.94)."""
+    sp = net.plants[0]
+    m = sp.model
+    X = linalg.solve_discrete_are(m.A, m.B, m.C.T @ m.C, m.D.T @ m.D, s=m.C.T @ m.D)
+    dare = float(np.trace(sp.plant.H.T @ X @ sp.plant.H))
+    assert dare == pytest.approx(3271.94, rel=1e-5)
+    d = codesign.theorem_4_2(sp, (True,))
+    assert d.sdp_cost == pytest.approx(dare, rel=1e-3)
+    assert periodic_lqr.solve(sp, (True,)).cost == pytest.approx(dare, rel=1e-9)
+
+
+def test_academic_example_kappa_4(net, thesis):
+    pub = thesis["chapter4_academic_example"]
+    design = design_search.theorem_4_2_search(net, 4)
+    cert = design_search.certify(net, design)
+    assert [i + 1 for i in design.sequence] == pub["optimal_sequence"]
+    assert design.cost <= pub["guaranteed_cost"]                  # at most 1.5212e4
+    assert design.cost == pytest.approx(15198.59, rel=1e-4)       # DESIGN.md
+    for (L, K), key in zip(design.gains, ("L1", "L2")):
+        Lp = np.array(pub[key])
+        assert np.allclose(L, Lp, rtol=0.05, atol=0.05 * np.abs(Lp).max())
+        assert np.allclose(K, 0)
+    assert cert.verified, cert.checks
+    assert cert.periodic_cost == pytest.approx(cert.guaranteed_cost, rel=1e-3)
+    assert cert.coordinator_cost <= cert.guaranteed_cost * (1 + 1e-9)
+    # never-served sequences are pruned with a reason
+    reasons = {v.sequence: v.reason for v in design.values}
+    assert "never served" in reasons[(0, 0, 0, 0)] and "never served" in reasons[(1, 1, 1, 1)]
+
+
+def test_published_gains_cost(net, thesis):
+    pub = thesis["chapter4_academic_example"]
+    res = cooperative_analysis.corollary_4_1(net, [(pub["L1"], None), (pub["L2"], None)], (0, 1, 0, 1))
+    assert res.cost == pytest.approx(15198.66, rel=1e-4)          # DESIGN.md; <= 1.5212e4
+    assert res.cost <= pub["guaranteed_cost"]
+
+
+def test_periodic_lqr_lower_bound_and_phase_dependent(net):
+    """[1 2 2] at kappa = 3: periodic LQR 14703.20 <= Theorem 4.2 16320.76; the
+    phase-dependent variant reaches the periodic LQR."""
+    seq = (0, 1, 1)
+    thm = sum(codesign.theorem_4_2(sp, net.pattern(seq, i)).sdp_cost for i, sp in enumerate(net.plants))
+    pd = sum(codesign.theorem_4_2(sp, net.pattern(seq, i), phase_dependent=True).sdp_cost
+             for i, sp in enumerate(net.plants))
+    lqr = sum(periodic_lqr.solve(sp, net.pattern(seq, i)).cost for i, sp in enumerate(net.plants))
+    assert thm == pytest.approx(16320.76, rel=1e-4)
+    assert lqr == pytest.approx(14703.20, rel=1e-5)
+    assert pd == pytest.approx(lqr, rel=1e-5)
+
+
+def test_never_served_and_unstabilisable():
+    sp = chapter4_academic_example().plants[0]
+    with pytest.raises(Infeasible, match="never served"):
+        periodic_lqr.solve(sp, (False, False))
+    from coop import lti
+    with pytest.raises(InputError, match="stabilisable"):
+        lti.require_stabilisable("plant", np.diag([1.0, -1.0]), np.array([[0.0], [1.0]]), discrete=False)
+
+
+def _small_plant(rng, n=2):
+    A = rng.normal(size=(n, n))
+    B = rng.normal(size=(n, 1))
+    C = np.vstack([np.eye(n), np.zeros((1, n))])
+    D = np.vstack([np.zeros((n, 1)), [[1.0]]])
+    return network.plant(A, B, C, D, rng.normal(size=(n, 1)), "p")
+
+
+@pytest.mark.parametrize("seed, pattern", [(1, (True,)), (1, (True, False)), (2, (True, False, False)),
+                                           (2, (False, True, True))])
+def test_reduced_form_equals_literal_oracle(seed, pattern):
+    """The eliminated, preconditioned SDP equals eqs. (4.29)-(4.31) as printed."""
+    rng = np.random.default_rng(seed)
+    sp = network.network([_small_plant(rng)], 0.1).plants[0]
+    reduced = codesign.theorem_4_2(sp, pattern).sdp_cost
+    literal, _ = codesign.theorem_4_2_literal(sp, pattern)
+    assert reduced == pytest.approx(literal, rel=1e-4)
+
+
+def test_random_plants_bound_and_decomposition():
+    """On small random plants: the guaranteed cost is never below the simulated periodic cost,
+    and the joint design equals the sum of per-plant designs (block separability)."""
+    rng = np.random.default_rng(5)
+    for trial in range(3):
+        plants = [_small_plant(rng) for _ in range(2)]
+        net = network.network(plants, 0.1)
+        design = design_search.theorem_4_2_search(net, 3)
+        cert = design_search.certify(net, design)
+        assert design.cost >= cert.periodic_cost * (1 - 1e-6)
+        assert cert.verified, cert.checks
+        per_plant = sum(codesign.theorem_4_2(sp, net.pattern(design.sequence, i)).sdp_cost
+                        for i, sp in enumerate(net.plants))
+        assert design.cost == pytest.approx(per_plant, rel=1e-9)
+
+
+def test_coordinator_is_state_dependent_rule_on_stacked_system(net):
+    design = design_search.theorem_4_2_search(net, 2)
+    analysis = cooperative_analysis.corollary_4_1(net, design.gains, design.sequence)
+    system = cooperative_analysis.closed_loop_system(net, design.gains)
+    rule = cooperative_analysis.coordinator(system, analysis)
+    traj = simulate.switched(system, rule, system.x0()[:, 0], 200)
+    assert set(np.unique(traj.sigma)) <= {0, 1}
+    assert traj.cost <= analysis.cost * (1 + 1e-9)
+
+
+def test_corollary_4_1_unstable_gains(net):
+    with pytest.raises(Infeasible, match="not stable"):
+        cooperative_analysis.corollary_4_1(net, [(np.zeros((1, 4)), None)] * 2, (0, 1))
+    with pytest.raises(InputError, match=r"plants\[0\].L: expected 4 columns"):
+        cooperative_analysis.corollary_4_1(net, [(np.zeros((1, 3)), None)] * 2, (0, 1))
