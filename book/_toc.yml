@@ -6,6 +6,7 @@ parts:
       - file: chapters/01_lyapunov_h2
       - file: chapters/02_switched_systems
       - file: chapters/03_identification
+      - file: chapters/04_cooperative_control
   - caption: Summary
     chapters:
       - file: chapters/90_reproduced
