@@ -7,6 +7,7 @@ parts:
       - file: chapters/02_switched_systems
       - file: chapters/03_identification
       - file: chapters/04_cooperative_control
+      - file: chapters/05_experiment
   - caption: Summary
     chapters:
       - file: chapters/90_reproduced

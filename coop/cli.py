@@ -146,7 +146,8 @@ def _print_matrices(title, result) -> None:
         print(f"{key} published =\n{np.array(result['published'][key])}")
 
 
-ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33", "example-4")
+ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33", "example-4",
+             "table-4.1")
 
 
 def cmd_design(args) -> int:
@@ -223,6 +224,14 @@ def cmd_reproduce(args) -> int:
     elif args.artefact == "example-4":
         from .reproduce.chapter4 import example_4
         result = example_4()
+    elif args.artefact == "table-4.1":
+        from .reproduce import chapter4
+        ew = chapter4.experiment_weights()
+        rows = chapter4.table_4_1(ew.network, progress=not (args.json or args.quiet))
+        result = {"rows": [{k: v for k, v in r.items() if k != "design"} for r in rows],
+                  "weights": {"scales": ew.scales.tolist(),
+                              "note": "output weights recovered from the published gains and costs; "
+                                      "see the book, chapter 'The experiment'"}}
     else:
         result = chapter3.eq_3_33()
     if args.json:
@@ -243,6 +252,13 @@ def cmd_reproduce(args) -> int:
         for key, r in result.items():
             print(f"  {key:>4}: {_fmt(r['quanser']):>9} {_fmt(r['identified']):>10} "
                   f"{r['variation_percent']:+7.1f} % [{r['published']['variation_percent']:+d} %]")
+    elif args.artefact == "table-4.1":
+        print("Table 4.1 (recovered weights): computed [published]")
+        for r in result["rows"]:
+            p = r.get("published", {})
+            print(f"  kappa = {r['kappa']}: {_fmt(r['guaranteed_cost']):>8} [{p.get('guaranteed_cost')}]  "
+                  f"({' '.join(map(str, r['sequence']))}) [{' '.join(map(str, p.get('sequence', [])))}]")
+        print("  kappa = 6: the published sequence repeats [1 2 2] and cannot cost 4.1164; see the book.")
     elif args.artefact == "example-4":
         _print_design(result)
         p = result["published"]

@@ -69,3 +69,77 @@ def h2_cost(system: SwitchedSystem, rule: Rule, steps: int, m: int = 0) -> float
     """
     H = system.x0(m)
     return sum(switched(system, rule, H[:, r], steps).cost for r in range(H.shape[1]))
+
+
+@dataclass(frozen=True)
+class SampledDataTrajectory:
+    """A sampled-data run: continuous plants, inputs held between sampling instants.
+
+    Attributes
+    ----------
+    t : ndarray, (steps + 1,)
+        Sampling instants ``n h``.
+    x : tuple of ndarray
+        Each plant's continuous state at the sampling instants, ``(steps + 1, n_i)``.
+    u : tuple of ndarray
+        Each plant's input applied on ``[t_n, t_n+1)``, ``(steps, m_i)``.
+    sigma : ndarray of int, (steps,)
+        The plant served at each step (0-based).
+    """
+
+    t: np.ndarray
+    x: tuple
+    u: tuple
+    sigma: np.ndarray
+
+
+def _rk4_step(f, t, x, dt):
+    k1 = f(t, x)
+    k2 = f(t + dt / 2, x + dt / 2 * k1)
+    k3 = f(t + dt / 2, x + dt / 2 * k2)
+    k4 = f(t + dt, x + dt * k3)
+    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def sampled_data(derivatives, x0, decide, h: float, steps: int, substeps: int = 10
+                 ) -> SampledDataTrajectory:
+    """Simulate continuous plants under a zero-order hold (eq. 4.2).
+
+    Parameters
+    ----------
+    derivatives : sequence of callables
+        ``f_i(t, x_i, u_i) -> dx_i/dt`` for each plant (nonlinear models welcome).
+    x0 : sequence of array_like
+        Initial continuous states.
+    decide : callable
+        ``decide(n, t, states) -> (sigma, inputs)`` at each sampling instant,
+        from the true states (a controller applies its own sensor model).
+    h : float
+        Sampling period.
+    steps : int
+        Number of sampling periods.
+    substeps : int
+        RK4 steps per sampling period.
+    """
+    h = validation.positive("h", h)
+    steps = validation.integer_at_least("steps", steps, 1)
+    substeps = validation.integer_at_least("substeps", substeps, 1)
+    states = [np.array(x, dtype=float) for x in x0]
+    xs = [np.empty((steps + 1, s.size)) for s in states]
+    us, sigma = [], np.empty(steps, dtype=int)
+    dt = h / substeps
+    for n in range(steps):
+        t = n * h
+        for i, s in enumerate(states):
+            xs[i][n] = s
+        sig, inputs = decide(n, t, [s.copy() for s in states])
+        sigma[n] = sig
+        us.append([np.atleast_1d(np.asarray(u, dtype=float)) for u in inputs])
+        for i, f in enumerate(derivatives):
+            u = us[-1][i]
+            for k in range(substeps):
+                states[i] = _rk4_step(lambda tt, xx: f(tt, xx, u), t + k * dt, states[i], dt)
+    for i, s in enumerate(states):
+        xs[i][steps] = s
+    u_arrays = tuple(np.array([step[i] for step in us]) for i in range(len(states)))
+    return SampledDataTrajectory(np.arange(steps + 1) * h, tuple(xs), u_arrays, sigma)

@@ -13,6 +13,7 @@ SMALL = {
     "01_lyapunov_h2.ipynb": {"n_random": 3, "margins": [1e-2, 1e-4, 0.0], "sampling_periods": [0.01]},
     "02_switched_systems.ipynb": {"kappa_max": 3, "metzler_step": 0.5, "spread_solvers": ["CLARABEL"]},
     "04_cooperative_control.ipynb": {"kappa": 2, "kappa_sweep": [2, 3], "sim_steps": 40},
+    "05_experiment.ipynb": {"kappas": [2, 3, 4], "trials": 3, "horizon_s": 2.0, "weight_starts": 3},
 }
 
 
@@ -47,4 +48,5 @@ def test_notebooks_run_with_small_parameters(tmp_path):
                                    kernel_name="python3", cwd=str(path.parent),
                                    execution_timeout=600, progress_bar=False)
     assert {p.stem for p in ledgers.glob("*.json")} >= {"01_lyapunov_h2", "02_switched_systems",
-                                                      "03_identification", "04_cooperative_control"}
+                                                      "03_identification", "04_cooperative_control",
+                                                      "05_experiment"}
