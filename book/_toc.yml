@@ -11,3 +11,4 @@ parts:
   - caption: Summary
     chapters:
       - file: chapters/90_reproduced
+      - file: chapters/91_status

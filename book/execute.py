@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import ast
 import json
+import os
 import platform
 import shutil
 import sys
@@ -64,10 +65,15 @@ def main() -> int:
     ledgers.mkdir(parents=True)
 
     status = {"python": platform.python_version(), "machine": platform.platform(),
+              "processor": platform.machine(), "cores": os.cpu_count(),
+              "built": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
               "versions": {p: metadata.version(p) for p in PACKAGES}, "notebooks": []}
+    (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
     for path in sorted(NOTEBOOKS.glob("*.ipynb")):
         params = {k: v for k, v in extra.items() if k in declared_parameters(path)}
         params["ledger_dir"] = str(ledgers)
+        if "status_file" in declared_parameters(path):
+            params["status_file"] = str(GENERATED / "status.json")
         print(f"executing {path.name} {params}", flush=True)
         start = time.perf_counter()
         papermill.execute_notebook(str(path), str(OUT / path.name), parameters=params,
@@ -76,7 +82,8 @@ def main() -> int:
         elapsed = time.perf_counter() - start
         print(f"  done in {elapsed:.1f} s", flush=True)
         status["notebooks"].append({"notebook": path.name, "seconds": round(elapsed, 2)})
-    (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
+        # written after every notebook, so that the status page (run last) sees the others
+        (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
     return 0
 
 

@@ -17,6 +17,7 @@ from . import codesign, cooperative_analysis, periodic_lqr, simulate, switching,
 from .errors import CoopError, Infeasible, InputError
 from .lmi import RELATIVE_TOLERANCE
 from .network import Network
+from .periodic import monodromy_radius
 from .search import TIE_TOLERANCE, sequences, thesis_index
 from .time_varying import format_sequence
 
@@ -203,7 +204,6 @@ def _steps_for(net: Network, design: NetworkDesign, analysis) -> int:
     rho = 0.0
     for i, (sp, (L, K)) in enumerate(zip(net.plants, design.gains)):
         As = [sp.closed_loop(L, K, served=(j == i))[0] for j in design.sequence]
-        from .periodic import monodromy_radius
         rho = max(rho, monodromy_radius(As))
     periods = int(np.ceil(np.log(1e-9) / (2 * np.log(max(rho, 1e-12))))) if rho > 0 else 1
     return max(10, kappa * max(1, periods))

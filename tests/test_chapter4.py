@@ -144,3 +144,16 @@ def test_corollary_4_1_unstable_gains(net):
         cooperative_analysis.corollary_4_1(net, [(np.zeros((1, 4)), None)] * 2, (0, 1))
     with pytest.raises(InputError, match=r"plants\[0\].L: expected 4 columns"):
         cooperative_analysis.corollary_4_1(net, [(np.zeros((1, 3)), None)] * 2, (0, 1))
+
+
+def test_shipped_academic_spec_is_the_library_example():
+    """data/specs/chapter4_academic.yaml describes the same plants as coop.plants.examples."""
+    from pathlib import Path
+    from coop import spec
+    path = Path(__file__).resolve().parents[1] / "data" / "specs" / "chapter4_academic.yaml"
+    shipped = spec.network_spec(spec.load(path))
+    lib = chapter4_academic_example()
+    assert shipped.h == lib.h
+    for a, b in zip(shipped.plants, lib.plants):
+        for key in ("A", "B", "C", "D", "H"):
+            assert np.allclose(getattr(a.plant, key), getattr(b.plant, key)), (a.name, key)

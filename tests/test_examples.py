@@ -24,3 +24,14 @@ def test_suspension_reproduces_eq_3_33_to_printed_digits(thesis):
         printed = np.array(printed, float)
         # each printed entry has 2 decimals (A) or 4 (B): compare to half a unit in the last digit
         assert np.all(np.abs(computed - printed) <= 0.005 + 1e-12), (computed, printed)
+
+
+def test_shipped_chapter2_spec_is_the_library_example():
+    from pathlib import Path
+    from coop import spec
+    path = Path(__file__).resolve().parents[1] / "data" / "specs" / "chapter2_example.yaml"
+    shipped = spec.switched(spec.load(path))
+    lib = examples.chapter2_example()
+    assert shipped.h == lib.h
+    for a, b in zip(shipped.A + shipped.C + shipped.H, lib.A + lib.C + lib.H):
+        assert np.allclose(a, b)

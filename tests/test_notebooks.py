@@ -35,7 +35,8 @@ def test_has_parameters_cell(path):
     nb = nbformat.read(path, as_version=4)
     tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
     assert len(tagged) == 1
-    assert "ledger_dir" in tagged[0].source
+    if path.name[0] == "0":  # chapters record what they reproduce
+        assert "ledger_dir" in tagged[0].source
 
 
 @pytest.mark.notebooks
@@ -43,7 +44,9 @@ def test_notebooks_run_with_small_parameters(tmp_path):
     papermill = pytest.importorskip("papermill")
     ledgers = tmp_path / "ledgers"
     for path in NOTEBOOKS:  # in order: the summary notebook reads the chapters' ledgers
-        params = dict(SMALL.get(path.name, {}), ledger_dir=str(ledgers))
+        params = dict(SMALL.get(path.name, {}))
+        if path.name != "91_status.ipynb":
+            params["ledger_dir"] = str(ledgers)
         papermill.execute_notebook(str(path), str(tmp_path / path.name), parameters=params,
                                    kernel_name="python3", cwd=str(path.parent),
                                    execution_timeout=600, progress_bar=False)

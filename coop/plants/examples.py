@@ -47,9 +47,9 @@ ACADEMIC = {"m": (2.0, 4.0), "l": (1.0, 1.0), "M": (10.0, 10.0), "d": (0.5, 0.5)
             "H": ([[0], [0], [np.pi / 3], [0]], [[0], [0], [-np.pi / 4], [0]])}
 
 
-def chapter4_academic_example() -> Network:
-    """The two decoupled cart-pendulums of section 4.1.3 (eq. 4.35), sampled with h = 0.2 s."""
+def chapter4_academic_example(h: float | None = None) -> Network:
+    """The two decoupled cart-pendulums of section 4.1.3 (eq. 4.35), sampled with h (0.2 s)."""
     a = ACADEMIC
     plants = [cart_pendulum(a["m"][i], a["l"][i], a["M"][i], a["g"], a["d"][i], a["H"][i],
                             f"pendulum {i + 1}") for i in range(2)]
-    return network(plants, a["h"])
+    return network(plants, a["h"] if h is None else h)

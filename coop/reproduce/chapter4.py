@@ -1,9 +1,14 @@
-"""Chapter 4 artefacts: the academic example of section 4.1.3 (eq. 4.35), Theorem 4.2 at kappa = 4."""
+"""Chapter 4 artefacts: the academic example of section 4.1.3 (eq. 4.35) and the experiment of
+section 4.2 (recovered weights, Table 4.1)."""
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
-from .. import design_search
+from .. import codesign, design_search, weights
+from .. import network as network_mod
+from ..plants import ip02, suspension
 from ..plants.examples import chapter4_academic_example
 from .published import values
 
@@ -45,11 +50,6 @@ def example_4(kappa: int = 4, solver: str | None = None) -> dict:
 
 # --- Section 4.2: the experiment -------------------------------------------------------------
 
-from dataclasses import dataclass  # noqa: E402
-
-from .. import codesign, network as network_mod, weights  # noqa: E402
-from ..plants import ip02, suspension  # noqa: E402
-
 
 @dataclass(frozen=True)
 class ExperimentWeights:
@@ -71,7 +71,7 @@ def experiment_plants_unit():
     return (A1, B1), (A2, B2, H2)
 
 
-def experiment_weights(starts: int = 6, seed: int = 0) -> ExperimentWeights:
+def experiment_weights(starts: int = 6, seed: int = 0, h: float | None = None) -> ExperimentWeights:
     """Recover the unpublished weights behind Table 4.1 (see :mod:`coop.weights`).
 
     1. Pendulum: diagonal state weights whose 2h-LQR gain is the published L1.
@@ -80,9 +80,12 @@ def experiment_weights(starts: int = 6, seed: int = 0) -> ExperimentWeights:
     3. The two scales from Table 4.1's costs at kappa = 2, 3, 4, 5, 7 (non-negative least
        squares). kappa = 6 is left out: its published sequence [1 2 2 1 2 2] repeats
        [1 2 2] and cannot cost less than it, yet the published 4.1164 is [1 2]'s value.
+
+    ``h`` defaults to the published 0.01 s; with another ``h`` the weights are still fitted to
+    the published gains and costs (which were computed for 0.01 s), so treat it as a what-if.
     """
     pub = values()["chapter4_experiment"]
-    h = pub["h"]
+    h = pub["h"] if h is None else h
     (A1, B1), (A2, B2, H2) = experiment_plants_unit()
     L1, L2 = pub["kappa_4_gains"]["L1"], pub["kappa_4_gains"]["L2"]
     row = (A2[1:2, :], B2[1:2, :])
