@@ -45,7 +45,9 @@ def test_notebooks_run_with_small_parameters(tmp_path):
     ledgers = tmp_path / "ledgers"
     for path in NOTEBOOKS:  # in order: the summary notebook reads the chapters' ledgers
         params = dict(SMALL.get(path.name, {}))
-        if path.name != "91_status.ipynb":
+        if path.name == "91_status.ipynb":
+            params["status_file"] = str(tmp_path / "status.json")   # absent: the page says so
+        else:
             params["ledger_dir"] = str(ledgers)
         papermill.execute_notebook(str(path), str(tmp_path / path.name), parameters=params,
                                    kernel_name="python3", cwd=str(path.parent),
