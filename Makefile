@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: install book notebooks html test clean
+.PHONY: install book notebooks html test browser-test clean
 
 install: $(STAMP)
 
@@ -27,6 +27,15 @@ book: notebooks html
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+# Renders the built book in headless Chromium (Debian's package; Playwright drives it and never
+# downloads a browser). Under CI=true the browser is installed with apt-get if missing; elsewhere
+# the tests are skipped, with the reason, when there is no Chromium.
+browser-test: $(STAMP)
+	@if [ "$$CI" = "true" ] && ! command -v chromium >/dev/null; then \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; fi
+	$(BIN)/python -m pip install --quiet "playwright==1.65.3"
+	COOP_BROWSER_TESTS=1 $(BIN)/python -m pytest tests/browser -q
 
 clean:
 	rm -rf book/_build book/chapters book/_generated

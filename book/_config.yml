@@ -21,7 +21,11 @@ html:
 sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
+  local_extensions:
+    dedupe_assets: _ext
   config:
+    html_context:
+      default_mode: auto        # an empty mode is a console error in pydata-sphinx-theme
     bibtex_reference_style: author_year
     html_show_copyright: true
     nb_output_stderr: remove-warn

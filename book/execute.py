@@ -43,6 +43,21 @@ def declared_parameters(path: Path) -> set[str]:
     return names
 
 
+def tidy(path: Path, summary: bool) -> None:
+    """Tags for the book: drop papermill's injected-parameters cell (it shows this machine's
+    paths), and on the summary pages hide the code, showing only what it computed."""
+    nb = nbformat.read(path, as_version=4)
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        tags = cell.metadata.setdefault("tags", [])
+        if "injected-parameters" in tags:
+            tags.append("remove-cell")
+        elif summary:
+            tags.append("remove-input")
+    nbformat.write(nb, path)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--timeout", type=int, default=1800, help="per-cell timeout [s]")
@@ -80,6 +95,7 @@ def main() -> int:
                                    kernel_name="python3", cwd=str(NOTEBOOKS),
                                    execution_timeout=args.timeout, progress_bar=False)
         elapsed = time.perf_counter() - start
+        tidy(OUT / path.name, summary=path.name.startswith("9"))
         print(f"  done in {elapsed:.1f} s", flush=True)
         status["notebooks"].append({"notebook": path.name, "seconds": round(elapsed, 2)})
         # written after every notebook, so that the status page (run last) sees the others

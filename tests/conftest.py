@@ -1,10 +1,14 @@
 import json
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# The browser tests need the built book; `make browser-test` runs them after `make book`.
+collect_ignore = [] if os.environ.get("COOP_BROWSER_TESTS") else ["browser"]
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,106 @@
+"""The built book in a real browser (headless Chromium, Debian's package, driven by Playwright).
+
+Run after ``make book`` with ``make browser-test``. Fails on: raw TeX left unrendered, a missing
+image, a console error, a broken internal link. Saves a screenshot of every page to
+``book/_build/screenshots/``. Without Chromium or Playwright the tests are skipped with the
+reason, except under CI (``CI=true``), where they must run.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+from pathlib import Path
+from urllib.parse import unquote, urlparse
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+HTML = ROOT / "book" / "_build" / "html"
+SHOTS = ROOT / "book" / "_build" / "screenshots"
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+IN_CI = os.environ.get("CI", "").lower() == "true"
+
+
+def _requirements() -> str:
+    if not (HTML / "index.html").is_file():
+        return "the book is not built (run `make book` first)"
+    if CHROMIUM is None:
+        return "no Chromium on this machine (apt-get install chromium)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "the Python package playwright is not installed"
+    return ""
+
+
+missing = _requirements()
+if missing and IN_CI:
+    raise RuntimeError(f"browser tests must run in CI: {missing}")
+pytestmark = pytest.mark.skipif(bool(missing), reason=missing or "ok")
+
+def _is_redirect(path: Path) -> bool:
+    return 'http-equiv="refresh"' in path.read_text(errors="replace")[:2000].lower()
+
+
+PAGES = sorted(p.relative_to(HTML).as_posix() for p in HTML.rglob("*.html")
+               if p.name not in ("genindex.html", "search.html") and "_static" not in p.parts
+               and "_sources" not in p.parts and not _is_redirect(p)) if HTML.is_dir() else []
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=[
+            "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+            "--disable-background-networking", "--disable-component-update", "--disable-sync"])
+        yield b
+        b.close()
+
+
+def _ids(path: Path) -> set[str]:
+    return set(re.findall(r'\sid="([^"]+)"', path.read_text(errors="replace")))
+
+
+@pytest.mark.parametrize("page_name", PAGES)
+def test_page(browser, page_name):
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    errors: list[str] = []
+    page.on("console", lambda msg: errors.append(msg.text) if msg.type == "error" else None)
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.goto((HTML / page_name).as_uri(), wait_until="load")
+    # MathJax typesets asynchronously; wait for it if the page has math
+    if page.evaluate("() => document.querySelector('span.math, div.math') !== null"):
+        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise",
+                               timeout=20000)
+        page.evaluate("() => MathJax.startup.promise.then(() => true)")
+    raw = page.evaluate("""() => Array.from(document.querySelectorAll('span.math, div.math'))
+        .filter(e => !e.querySelector('mjx-container')).map(e => e.textContent.slice(0, 60))""")
+    assert not raw, f"{page_name}: unrendered TeX: {raw[:3]}"
+    text = page.evaluate("() => document.querySelector('main') ? document.querySelector('main').innerText : ''")
+    assert not re.search(r"\\\(|\\\[|\$\$", text), f"{page_name}: raw TeX delimiters in the text"
+    broken = page.evaluate("""() => Array.from(document.images)
+        .filter(i => !i.complete || i.naturalWidth === 0).map(i => i.getAttribute('src'))""")
+    assert not broken, f"{page_name}: missing images {broken}"
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SHOTS / (page_name.replace("/", "_").replace(".html", ".png"))), full_page=False)
+    hrefs = page.evaluate("() => Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href'))")
+    page.close()
+    assert not errors, f"{page_name}: console errors {errors[:3]}"
+    here = (HTML / page_name).parent
+    for href in hrefs:
+        url = urlparse(href)
+        if url.scheme or href.startswith("mailto:") or href.startswith("javascript:"):
+            continue
+        target = (here / unquote(url.path)).resolve() if url.path else (HTML / page_name)
+        assert target.exists(), f"{page_name}: broken link {href}"
+        if url.fragment and target.suffix == ".html":
+            assert unquote(url.fragment) in _ids(target), f"{page_name}: broken anchor {href}"
+
+
+def test_every_chapter_page_exists():
+    for name in ("intro.html", "chapters/01_lyapunov_h2.html", "chapters/02_switched_systems.html",
+                 "chapters/03_identification.html", "chapters/04_cooperative_control.html",
+                 "chapters/05_experiment.html", "chapters/90_reproduced.html", "chapters/91_status.html"):
+        assert (HTML / name).is_file(), name
