@@ -183,16 +183,8 @@ def _margins(steps, X, G, Y, H0, W_trace) -> dict:
     return out
 
 
-def theorem_4_2_literal(sp: SampledPlant, pattern: Sequence[bool], solver: str | None = None,
-                        margin: float = 0.0) -> tuple[float, np.ndarray]:
-    """Eqs. (4.29)-(4.31) exactly as printed, on the full ``eta`` (a test oracle).
-
-    Returns ``(Tr(W), K)`` with ``K = Y G^-1 = [L K_u]``. Numerically fragile on
-    badly scaled plants (see the module docstring); use small, well-scaled cases.
-    """
-    pattern = tuple(bool(s) for s in pattern)
-    if not any(pattern):
-        raise Infeasible("Theorem 4.2 (literal)", "the plant is never served")
+def _literal_lmis(sp: SampledPlant, pattern: tuple, margin: float = 0.0):
+    """Variables and constraints of eqs. (4.29)-(4.31) exactly as printed, for one plant."""
     kappa, n, m = len(pattern), sp.n, sp.m
     d = n + m
     As, Bs, Cs, Ds = sp.served()
@@ -213,5 +205,37 @@ def theorem_4_2_literal(sp: SampledPlant, pattern: Sequence[bool], solver: str |
     H = sp.H_aug
     W = cp.Variable((H.shape[1],) * 2, symmetric=True)
     cons.append(lmi.psd(cp.bmat([[W, H.T], [H, X[0]]])))
+    return W, G, Y, cons
+
+
+def theorem_4_2_literal(sp: SampledPlant, pattern: Sequence[bool], solver: str | None = None,
+                        margin: float = 0.0) -> tuple[float, np.ndarray]:
+    """Eqs. (4.29)-(4.31) exactly as printed, on the full ``eta`` (a test oracle).
+
+    Returns ``(Tr(W), K)`` with ``K = Y G^-1 = [L K_u]``. Numerically fragile on
+    badly scaled plants (see the module docstring); use small, well-scaled cases.
+    """
+    pattern = tuple(bool(s) for s in pattern)
+    if not any(pattern):
+        raise Infeasible("Theorem 4.2 (literal)", "the plant is never served")
+    W, G, Y, cons = _literal_lmis(sp, pattern, margin)
     value = lmi.solve(cp.Problem(cp.Minimize(cp.trace(W)), cons), "Theorem 4.2 (literal)", solver)
     return value, np.linalg.solve(G.value.T, Y.value.T).T
+
+
+def theorem_4_2_joint_literal(plants: Sequence[SampledPlant], sequence: Sequence[int],
+                              solver: str | None = None) -> float:
+    """The thesis's joint problem for one sequence: every plant's literal LMIs in one SDP,
+    minimising ``sum_i Tr(W_i)`` (eq. 4.28), as the appendix's ``lmi_condition`` does.
+    A test oracle for the per-plant decomposition; small, well-scaled cases only."""
+    seq = tuple(int(j) for j in sequence)
+    Ws, cons = [], []
+    for i, sp in enumerate(plants):
+        pattern = tuple(j == i for j in seq)
+        if not any(pattern):
+            raise Infeasible("Theorem 4.2 (joint)", f"plant {i + 1} is never served")
+        W, _, _, c = _literal_lmis(sp, pattern)
+        Ws.append(W)
+        cons += c
+    objective = cp.Minimize(sum(cp.trace(W) for W in Ws))
+    return lmi.solve_robust(cp.Problem(objective, cons), "Theorem 4.2 (joint, literal)", solver)

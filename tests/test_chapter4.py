@@ -115,7 +115,8 @@ def test_reduced_form_equals_literal_oracle(seed, pattern):
 
 def test_random_plants_bound_and_decomposition():
     """On small random plants: the guaranteed cost is never below the simulated periodic cost,
-    and the joint design equals the sum of per-plant designs (block separability)."""
+    and the joint SDP of the thesis (all plants' literal LMIs in one problem, as the appendix
+    solves it) equals the sum of the per-plant, eliminated designs (block separability)."""
     rng = np.random.default_rng(5)
     for trial in range(3):
         plants = [_small_plant(rng) for _ in range(2)]
@@ -124,9 +125,8 @@ def test_random_plants_bound_and_decomposition():
         cert = design_search.certify(net, design)
         assert design.cost >= cert.periodic_cost * (1 - 1e-6)
         assert cert.verified, cert.checks
-        per_plant = sum(codesign.theorem_4_2(sp, net.pattern(design.sequence, i)).sdp_cost
-                        for i, sp in enumerate(net.plants))
-        assert design.cost == pytest.approx(per_plant, rel=1e-9)
+        joint = codesign.theorem_4_2_joint_literal(net.plants, design.sequence)
+        assert joint == pytest.approx(design.cost, rel=1e-4)
 
 
 def test_coordinator_is_state_dependent_rule_on_stacked_system(net):
