@@ -21,6 +21,7 @@ html:
 sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
+    - sphinx_exercise
   local_extensions:
     dedupe_assets: _ext
   config:

@@ -10,5 +10,6 @@ parts:
       - file: chapters/05_experiment
   - caption: Summary
     chapters:
+      - file: teaching
       - file: chapters/90_reproduced
       - file: chapters/91_status

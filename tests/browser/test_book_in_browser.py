@@ -100,7 +100,7 @@ def test_page(browser, page_name):
 
 
 def test_every_chapter_page_exists():
-    for name in ("intro.html", "chapters/01_lyapunov_h2.html", "chapters/02_switched_systems.html",
+    for name in ("intro.html", "teaching.html", "chapters/01_lyapunov_h2.html", "chapters/02_switched_systems.html",
                  "chapters/03_identification.html", "chapters/04_cooperative_control.html",
                  "chapters/05_experiment.html", "chapters/90_reproduced.html", "chapters/91_status.html"):
         assert (HTML / name).is_file(), name
