@@ -150,13 +150,44 @@ ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-
              "table-4.1")
 
 
+def _fast_design(net, kappas, args):
+    """Bounded DP search (coop.sequence_search) for each kappa; the best over the range."""
+    import concurrent.futures as cf
+    from . import design_search, sequence_search
+    executor = cf.ProcessPoolExecutor(args.workers) if args.workers > 1 else None
+    try:
+        results = [sequence_search.search(net, k, args.solver, executor,
+                                          progress=not (args.json or args.quiet)) for k in kappas]
+    finally:
+        if executor is not None:
+            executor.shutdown()
+    low = min(r.cost for r in results)
+    best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
+    extra = {"search": {"engine": "fast", "workers": args.workers, "partial": any(r.partial for r in results),
+                        "certified_optimum": all(r.certified for r in results),
+                        "sdps_solved": sum(r.stats.sdps_solved for r in results),
+                        "sdps_failed": sum(r.stats.sdps_failed for r in results),
+                        "patterns": sum(r.stats.patterns for r in results),
+                        "never_serving_pruned": sum(r.stats.never_serving for r in results)}}
+    return (design_search.from_fast(best), sum(r.stats.sequences for r in results),
+            sum(r.sequences_feasible for r in results), extra)
+
+
 def cmd_design(args) -> int:
     from . import design_search
     from .reproduce.chapter4 import design_report
     net = spec_io.network_spec(spec_io.load(args.spec))
-    design = design_search.theorem_4_2_search(net, parse_kappa(args.kappa), solver=args.solver,
-                                              progress=not (args.json or args.quiet))
-    out = design_report(net, design, design_search.certify(net, design))
+    kappas = parse_kappa(args.kappa)
+    if args.workers < 1:
+        raise InputError("--workers", "an integer >= 1", repr(args.workers))
+    if args.engine == "fast":
+        design, solved, feasible, extra = _fast_design(net, kappas, args)
+    else:
+        design = design_search.theorem_4_2_search(net, kappas, solver=args.solver,
+                                                  progress=not (args.json or args.quiet))
+        solved, feasible, extra = None, None, {"search": {"engine": "exhaustive"}}
+    out = design_report(net, design, design_search.certify(net, design), solved, feasible)
+    out.update(extra)
     if args.json:
         print(json.dumps(out, indent=1))
         return 0
@@ -291,6 +322,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("design", help="Theorem 4.2 co-design for N plants (chapter 4)")
     p.add_argument("spec", help="YAML or JSON network spec (see coop.spec)")
     p.add_argument("--kappa", default="4", help="kappa or a range, e.g. 4 or 2-7 (default 4)")
+    p.add_argument("--engine", default="fast", choices=["fast", "exhaustive"],
+                   help="fast: bounded DP over patterns (default); exhaustive: every sequence, as the thesis")
+    p.add_argument("--workers", type=int, default=1, help="processes for the fast engine (default 1)")
     p.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -135,6 +135,13 @@ def theorem_4_2_search(net: Network, kappas: int | Iterable[int], phase_dependen
     return NetworkDesign(len(seq), seq, cost, parts, tuple(values), phase_dependent)
 
 
+def from_fast(result) -> NetworkDesign:
+    """A :class:`NetworkDesign` from :func:`coop.sequence_search.search` (its ``values`` hold
+    only the optimum, since the fast search never lists the sequences)."""
+    best = SequenceValue(result.sequence, result.cost, result.lower_bound)
+    return NetworkDesign(result.kappa, result.sequence, result.cost, result.plants, (best,))
+
+
 def unresolved(design: NetworkDesign) -> list[SequenceValue]:
     """Sequences whose SDP failed and whose periodic-LQR lower bound does not exceed the
     optimum found: the only ones that could hide a better design. Empty means the

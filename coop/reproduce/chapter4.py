@@ -13,8 +13,12 @@ from ..plants.examples import chapter4_academic_example
 from .published import values
 
 
-def design_report(net, design: design_search.NetworkDesign, cert: design_search.Certification) -> dict:
-    """The ``python -m coop design --json`` object for a certified design."""
+def design_report(net, design: design_search.NetworkDesign, cert: design_search.Certification,
+                  solved: int | None = None, feasible: int | None = None) -> dict:
+    """The ``python -m coop design --json`` object for a certified design.
+
+    ``solved`` and ``feasible`` override the sequence counts (the fast search covers every
+    sequence without listing them)."""
     return {
         "kappa": design.kappa,
         "guaranteed_cost": cert.guaranteed_cost,
@@ -22,8 +26,8 @@ def design_report(net, design: design_search.NetworkDesign, cert: design_search.
         "sequence": [i + 1 for i in design.sequence],
         "plants": [{"name": sp.name, "L": L.tolist(), "K": K.tolist()}
                    for sp, (L, K) in zip(net.plants, design.gains)],
-        "sequences_solved": design.n_solved,
-        "sequences_feasible": design.n_feasible,
+        "sequences_solved": design.n_solved if solved is None else solved,
+        "sequences_feasible": design.n_feasible if feasible is None else feasible,
         "certificate": {"verified": cert.verified, "min_margin": cert.min_margin,
                         "checks": cert.checks},
         "periodic_cost": cert.periodic_cost,
@@ -111,15 +115,20 @@ def experiment_weights(starts: int = 6, seed: int = 0, h: float | None = None) -
 
 def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str | None = None,
               progress: bool = False) -> list[dict]:
-    """Table 4.1 recomputed: the best Theorem 4.2 value and sequence for each kappa."""
+    """Table 4.1 recomputed: the best Theorem 4.2 value and sequence for each kappa.
+
+    Uses the fast, exact search (:mod:`coop.sequence_search`); ``tests/test_sequence_search.py``
+    checks it against the exhaustive one."""
+    from .. import sequence_search
     table = values()["chapter4_experiment"]["table_4_1"]
     out = []
     for k in kappas:
-        d = design_search.theorem_4_2_search(net, k, solver=solver, progress=progress)
-        row = {"kappa": k, "guaranteed_cost": d.cost, "sequence": [i + 1 for i in d.sequence],
-               "sequences_solved": d.n_solved, "sequences_feasible": d.n_feasible,
-               "unresolved": len(design_search.unresolved(d)),
-               "periodic_lqr_cost": d.lqr_cost, "design": d}
+        r = sequence_search.search(net, k, solver=solver, progress=progress)
+        d = design_search.from_fast(r)
+        row = {"kappa": k, "guaranteed_cost": r.cost, "sequence": [i + 1 for i in r.sequence],
+               "sequences_solved": r.stats.sequences, "sequences_feasible": r.sequences_feasible,
+               "sdps_solved": r.stats.sdps_solved, "certified": r.certified,
+               "periodic_lqr_cost": r.lower_bound, "design": d}
         if k in table["kappa"]:
             j = table["kappa"].index(k)
             row["published"] = {"guaranteed_cost": table["guaranteed_cost"][j],

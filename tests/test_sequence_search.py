@@ -1,0 +1,82 @@
+"""The fast search (bounded DP over service patterns) against the exhaustive search."""
+import concurrent.futures as cf
+
+import numpy as np
+import pytest
+
+from coop import design_search, network, sequence_search
+from coop.errors import InputError
+from coop.plants.examples import cart_pendulum, chapter4_academic_example
+
+
+def _random_net(rng, N):
+    plants = []
+    for i in range(N):
+        A = rng.normal(size=(2, 2))
+        B = rng.normal(size=(2, 1))
+        C = np.vstack([np.eye(2), np.zeros((1, 2))])
+        D = np.vstack([np.zeros((2, 1)), [[1.0]]])
+        plants.append(network.plant(A, B, C, D, rng.normal(size=(2, 1)), f"p{i + 1}"))
+    return network.network(plants, 0.1)
+
+
+@pytest.mark.parametrize("seed, N, kappa", [(0, 2, 3), (1, 2, 4), (2, 3, 3), (3, 3, 4)])
+def test_fast_equals_exhaustive(seed, N, kappa):
+    """The decomposed optimum equals the sequence-by-sequence optimum, and the same sequence wins."""
+    net = _random_net(np.random.default_rng(seed), N)
+    fast = sequence_search.search(net, kappa)
+    full = design_search.theorem_4_2_search(net, kappa)
+    assert fast.cost == pytest.approx(full.cost, rel=1e-6)
+    assert fast.sequence == full.sequence
+    assert fast.sequences_feasible == full.n_feasible
+    assert fast.certified and not fast.partial
+    assert fast.stats.sdps_solved <= N * (2 ** kappa - 1)
+
+
+def test_academic_example_and_counts():
+    net = chapter4_academic_example()
+    r = sequence_search.search(net, 4)
+    assert [i + 1 for i in r.sequence] == [1, 2, 1, 2]
+    assert r.cost == pytest.approx(15198.59, rel=1e-5)
+    assert r.stats.sequences == 16 and r.stats.never_serving == 2
+    assert r.stats.sdps_solved < 2 * 15          # the bound spares most SDPs
+    cert = design_search.certify(net, design_search.from_fast(r))
+    assert cert.verified
+
+
+def test_same_result_whatever_the_worker_count():
+    plants = [cart_pendulum(m, 1.0, 10.0, 9.8, 0.5, [[0], [0], [a], [0]], f"p{i}")
+              for i, (m, a) in enumerate([(2, 1.0), (4, -0.8), (3, 0.5)])]
+    net = network.network(plants, 0.2)
+    serial = sequence_search.search(net, 5)
+    with cf.ProcessPoolExecutor(2) as ex:
+        parallel = sequence_search.search(net, 5, executor=ex)
+    assert parallel.sequence == serial.sequence
+    assert parallel.cost == serial.cost
+
+
+class _InterruptAfter(cf.Executor):
+    """An executor that runs the LQR bounds and the first SDP round, then 'Ctrl-C'."""
+
+    def __init__(self, rounds):
+        self.calls, self.rounds = 0, rounds
+
+    def map(self, fn, items):
+        self.calls += 1
+        if self.calls > self.rounds:
+            raise KeyboardInterrupt
+        return [fn(x) for x in items]
+
+
+def test_interrupt_returns_best_so_far_marked_partial():
+    net = chapter4_academic_example()
+    r = sequence_search.search(net, 5, executor=_InterruptAfter(rounds=3))
+    assert r.partial and not r.certified
+    full = sequence_search.search(net, 5)
+    assert r.cost >= full.cost * (1 - 1e-9)      # a real design, never below the optimum
+
+
+def test_kappa_below_N():
+    net = chapter4_academic_example()
+    with pytest.raises(InputError, match="kappa >= N = 2"):
+        sequence_search.search(net, 1)
