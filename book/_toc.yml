@@ -8,8 +8,10 @@ parts:
       - file: chapters/03_identification
       - file: chapters/04_cooperative_control
       - file: chapters/05_experiment
+      - file: chapters/06_scaling
   - caption: Summary
     chapters:
       - file: teaching
       - file: chapters/90_reproduced
+      - file: performance
       - file: chapters/91_status

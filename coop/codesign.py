@@ -75,6 +75,7 @@ class PlantDesign:
     lqr_cost: float
     phase_dependent: bool
     margins: dict
+    solve_time: float = 0.0     # the solver's own reported time [s]
 
     @property
     def gain(self) -> np.ndarray:
@@ -90,19 +91,38 @@ def _inv_sqrt_factor(P: np.ndarray) -> np.ndarray:
     return V / np.sqrt(s)
 
 
-def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], phase_dependent: bool = False,
-                solver: str | None = None, lqr: periodic_lqr.PeriodicLQR | None = None) -> PlantDesign:
-    """Solve Theorem 4.2 (eqs. 4.28-4.31) for one plant and pattern, eliminated and preconditioned.
+@dataclass
+class _Built:
+    """One plant's eliminated, preconditioned SDP (variables, constraints and how to read them)."""
 
-    Raises
-    ------
-    Infeasible
-        If the plant is never served or the pattern cannot stabilise it
-        (from the periodic LQR, before any SDP), or if the solver certifies it.
-    SolverFailure
-        If the solver fails or is inaccurate.
-    """
-    pattern = tuple(bool(s) for s in pattern)
+    name: str
+    constraints: list
+    Ws: object
+    J: float
+    steps: list
+    R: list
+    Xs: list
+    G: dict
+    Y: dict
+    H0: np.ndarray
+    pattern: tuple
+    lqr: object
+    phase_dependent: bool
+
+    def design(self, solve_time: float = 0.0) -> PlantDesign:
+        kappa = len(self.steps)
+        Xv = [self.R[k] @ ((self.Xs[k].value + self.Xs[k].value.T) / 2) @ self.R[k].T for k in range(kappa)]
+        Gv = {k: np.asarray(self.G[k].value) for k in self.G}
+        Yv = {k: np.asarray(self.Y[k].value) for k in self.Y}
+        L = tuple(np.linalg.solve(Gv[k].T, Yv[k].T).T if k in Gv else None for k in range(kappa))
+        W_trace = float(np.trace(self.Ws.value)) * self.J
+        margins = _margins(self.steps, Xv, Gv, Yv, self.H0, W_trace)
+        return PlantDesign(self.pattern, W_trace, L, tuple(Xv), self.lqr.cost, self.phase_dependent,
+                           margins, solve_time)
+
+
+def _build(sp: SampledPlant, pattern: tuple, phase_dependent: bool,
+           lqr: periodic_lqr.PeriodicLQR | None) -> _Built:
     name = f"Theorem 4.2, {sp.name or 'plant'}, pattern {''.join('S' if s else 'h' for s in pattern)}"
     lqr = lqr or periodic_lqr.solve(sp, pattern)
     steps = periodic_lqr.reduced_steps(sp, pattern)
@@ -148,15 +168,47 @@ def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], phase_dependent: bool
     Ws = cp.Variable((nw, nw), symmetric=True)
     init = cp.bmat([[Ws, (Rinv[0] @ H0).T / np.sqrt(J)], [Rinv[0] @ H0 / np.sqrt(J), Xs[0]]])
     cons.append(lmi.psd(init))
-    value = lmi.solve_robust(cp.Problem(cp.Minimize(cp.trace(Ws)), cons), name, solver)
-    sdp_cost = J * value
+    return _Built(name, cons, Ws, J, steps, R, Xs, G, Y, H0, pattern, lqr, phase_dependent)
 
-    Xv = [R[k] @ ((Xs[k].value + Xs[k].value.T) / 2) @ R[k].T for k in range(kappa)]
-    Gv = {k: np.asarray(G[k].value) for k in served}
-    Yv = {k: np.asarray(Y[k].value) for k in served}
-    L = tuple(np.linalg.solve(Gv[k].T, Yv[k].T).T if k in Gv else None for k in range(kappa))
-    margins = _margins(steps, Xv, Gv, Yv, H0, float(np.trace(Ws.value)) * J)
-    return PlantDesign(pattern, sdp_cost, L, tuple(Xv), lqr.cost, phase_dependent, margins)
+
+def _solve_time(problem) -> float:
+    stats = problem.solver_stats
+    return float(stats.solve_time) if stats is not None and stats.solve_time is not None else 0.0
+
+
+def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], phase_dependent: bool = False,
+                solver: str | None = None, lqr: periodic_lqr.PeriodicLQR | None = None) -> PlantDesign:
+    """Solve Theorem 4.2 (eqs. 4.28-4.31) for one plant and pattern, eliminated and preconditioned.
+
+    Raises
+    ------
+    Infeasible
+        If the plant is never served or the pattern cannot stabilise it
+        (from the periodic LQR, before any SDP), or if the solver certifies it.
+    SolverFailure
+        If the solver fails or is inaccurate.
+    """
+    built = _build(sp, tuple(bool(s) for s in pattern), phase_dependent, lqr)
+    problem = cp.Problem(cp.Minimize(cp.trace(built.Ws)), built.constraints)
+    lmi.solve_robust(problem, built.name, solver)
+    return built.design(_solve_time(problem))
+
+
+def theorem_4_2_joint(plants: Sequence[SampledPlant], sequence: Sequence[int],
+                      solver: str | None = None) -> tuple[float, float]:
+    """One SDP for the whole sequence, joint over all plants, as the thesis's appendix poses it
+    (eliminated and preconditioned like :func:`theorem_4_2`). Returns ``(cost, solver time)``.
+
+    Equal to the sum of the per-plant values (block separability); kept as the baseline of
+    ``benchmarks/sequence_search.py``.
+    """
+    seq = tuple(int(j) for j in sequence)
+    built = [_build(sp, tuple(j == i for j in seq), False, None) for i, sp in enumerate(plants)]
+    scale = sum(b.J for b in built)
+    objective = sum(b.J * cp.trace(b.Ws) for b in built) / scale
+    problem = cp.Problem(cp.Minimize(objective), [c for b in built for c in b.constraints])
+    value = lmi.solve_robust(problem, "Theorem 4.2 (joint)", solver)
+    return value * scale, _solve_time(problem)
 
 
 def _margins(steps, X, G, Y, H0, W_trace) -> dict:

@@ -94,9 +94,60 @@ class PeriodicLQR:
     iterations: int
 
 
+def _sweep(steps, P_next):
+    """One backward Riccati sweep over the period from the value ``P_next`` at the next phase 0."""
+    kappa = len(steps)
+    P, L = [None] * kappa, [None] * kappa
+    nxt = P_next
+    for k in range(kappa - 1, -1, -1):
+        st = steps[k]
+        Q = st.F.T @ nxt @ st.F + st.C.T @ st.C
+        if st.served:
+            R = st.G.T @ nxt @ st.G + st.D.T @ st.D
+            S = st.G.T @ nxt @ st.F + st.D.T @ st.C
+            gain = -np.linalg.solve(R, S)
+            Q = Q + S.T @ gain
+            L[k] = gain
+        P[k] = (Q + Q.T) / 2
+        nxt = P[k]
+    return P, L
+
+
+def _lifted_P0(steps) -> np.ndarray | None:
+    """``P[0]`` from one DARE of the system lifted over a period (``x0 -> x[kappa]`` with all the
+    period's inputs stacked), or ``None`` if that DARE cannot be solved."""
+    d0 = steps[0].F.shape[1]
+    widths = [st.G.shape[1] for st in steps]
+    nu = sum(widths)
+    Phi, Gam = np.eye(d0), np.zeros((d0, nu))
+    Cz, Dz = [], []
+    col = 0
+    for st, w in zip(steps, widths):
+        E = np.zeros((w, nu))
+        E[:, col:col + w] = np.eye(w)
+        Cz.append(st.C @ Phi)
+        Dz.append(st.C @ Gam + st.D @ E)
+        Phi, Gam = st.F @ Phi, st.F @ Gam + st.G @ E
+        col += w
+    Cz, Dz = np.vstack(Cz), np.vstack(Dz)
+    R = Dz.T @ Dz
+    if np.linalg.matrix_rank(R) < nu:
+        return None
+    try:
+        from scipy import linalg
+        X = linalg.solve_discrete_are(Phi, Gam, Cz.T @ Cz, R, s=Cz.T @ Dz)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    return (X + X.T) / 2 if np.all(np.isfinite(X)) else None
+
+
 def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
           max_periods: int = 200000) -> PeriodicLQR:
-    """Periodic Riccati recursion, swept backwards over periods until it converges.
+    """Periodic LQR: one DARE of the lifted system, checked by one Riccati sweep; if that
+    fails, the Riccati recursion swept backwards over periods until it converges.
+
+    The lifted problem decides the whole period's inputs from ``x[0]``; for a deterministic
+    LQR that is as good as feedback at each step, so its DARE gives the periodic ``P[0]``.
 
     Raises
     ------
@@ -111,29 +162,21 @@ def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
                          "is an undamped mode of every period")
     steps = reduced_steps(sp, pattern)
     kappa = len(steps)
+    H0 = reduced_initial(sp, pattern)
+    P0 = _lifted_P0(steps)
+    if P0 is not None:
+        P, L = _sweep(steps, P0)
+        if np.abs(P[0] - P0).max() <= 1e-8 * max(1.0, float(np.abs(P0).max())):
+            return PeriodicLQR(pattern, tuple(P), tuple(L), float(np.trace(H0.T @ P[0] @ H0)), 1)
     P_next = np.zeros((steps[0].F.shape[1],) * 2)  # value at phase 0 of the next period
     P0_prev = None
     for it in range(1, max_periods + 1):
-        P = [None] * kappa
-        L = [None] * kappa
-        nxt = P_next
-        for k in range(kappa - 1, -1, -1):
-            st = steps[k]
-            Q = st.F.T @ nxt @ st.F + st.C.T @ st.C
-            if st.served:
-                R = st.G.T @ nxt @ st.G + st.D.T @ st.D
-                S = st.G.T @ nxt @ st.F + st.D.T @ st.C
-                gain = -np.linalg.solve(R, S)
-                Q = Q + S.T @ gain
-                L[k] = gain
-            P[k] = (Q + Q.T) / 2
-            nxt = P[k]
+        P, L = _sweep(steps, P_next)
         scale = max(1.0, float(np.abs(P[0]).max()))
         if not np.all(np.isfinite(P[0])) or scale > 1e15:
             raise Infeasible(f"periodic LQR of {sp.name}", "the Riccati recursion diverges: "
                              "the pattern cannot stabilise the plant")
         if P0_prev is not None and np.abs(P[0] - P0_prev).max() <= tol * scale:
-            H0 = reduced_initial(sp, pattern)
             cost = float(np.trace(H0.T @ P[0] @ H0))
             return PeriodicLQR(pattern, tuple(P), tuple(L), cost, it)
         P0_prev = P[0]

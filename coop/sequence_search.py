@@ -38,6 +38,21 @@ def _pattern(mask: int, kappa: int) -> tuple:
     return tuple(bool(mask >> k & 1) for k in range(kappa))
 
 
+def base_pattern(pattern: tuple) -> tuple:
+    """The shortest period of a pattern: ``(S h S h)`` -> ``(S h)``.
+
+    A repeated pattern has its base pattern's value (Theorem 4.2 and periodic LQR alike: the
+    repeated problem is the base problem run several times per period), so it is solved on the
+    base, which is smaller and better conditioned (a pattern served once every four steps,
+    written over eight, was seen to defeat Clarabel while its four-step base solves).
+    """
+    kappa = len(pattern)
+    for p in range(1, kappa + 1):
+        if kappa % p == 0 and pattern == pattern[:p] * (kappa // p):
+            return pattern[:p]
+    return pattern
+
+
 def _lqr_task(args):
     sp, pattern = args
     try:
@@ -65,6 +80,7 @@ class SearchStats:
     sdps_solved: int = 0
     sdps_failed: int = 0
     rounds: int = 0
+    solver_seconds: float = 0.0   # sum of the solver's own times over the SDPs solved
 
 
 @dataclass(frozen=True)
@@ -158,11 +174,16 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
 
     lower = np.full((N, full + 1), INF)
     jobs = [(i, m) for i in range(N) for m in range(1, full + 1)]
-    for (i, m), (val, _) in zip(jobs, run(_lqr_task, [(net.plants[i], _pattern(m, kappa)) for i, m in jobs])):
+    base = {(i, m): base_pattern(_pattern(m, kappa)) for i, m in jobs}
+    unique = sorted({(i, base[(i, m)]) for i, m in jobs})
+    lqr_of = dict(zip(unique, run(_lqr_task, [(net.plants[i], b) for i, b in unique])))
+    for i, m in jobs:
+        val, _ = lqr_of[(i, base[(i, m)])]
         if val is None:
             stats.lqr_infeasible += 1
         else:
             lower[i, m] = val
+    sdp_of = {}   # (plant, base pattern) -> (design or None, message)
     exact = np.full((N, full + 1), np.nan)
     designs = {}
     failures = {}
@@ -184,15 +205,22 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
             if not todo:
                 best_seq, best_cost = _sequence(masks, kappa), value
                 break
-            results = run(_sdp_task, [(net.plants[i], _pattern(m, kappa), solver) for i, m in todo])
-            for (i, m), (design, msg) in zip(todo, results):
+            new = sorted({(i, base[(i, m)]) for i, m in todo} - set(sdp_of))
+            sdp_of.update(zip(new, run(_sdp_task, [(net.plants[i], b, solver) for i, b in new])))
+            for i, m in todo:
+                design, msg = sdp_of[(i, base[(i, m)])]
                 if design is None:
                     failures[(i, m)] = msg
-                    stats.sdps_failed += 1
                 else:
                     exact[i, m] = design.sdp_cost
                     designs[(i, m)] = design
+            for key in new:
+                design = sdp_of[key][0]
+                if design is None:
+                    stats.sdps_failed += 1
+                else:
                     stats.sdps_solved += 1
+                    stats.solver_seconds += design.solve_time
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(sdps=stats.sdps_solved)

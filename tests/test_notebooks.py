@@ -14,6 +14,7 @@ SMALL = {
     "02_switched_systems.ipynb": {"kappa_max": 3, "metzler_step": 0.5, "spread_solvers": ["CLARABEL"]},
     "04_cooperative_control.ipynb": {"kappa": 2, "kappa_sweep": [2, 3], "sim_steps": 40},
     "05_experiment.ipynb": {"kappas": [2, 3, 4], "trials": 3, "horizon_s": 2.0, "weight_starts": 3},
+    "06_scaling.ipynb": {"Ns": [2], "kappas": [2, 3], "best_kappas": [3, 4]},
 }
 
 
@@ -54,4 +55,4 @@ def test_notebooks_run_with_small_parameters(tmp_path):
                                    execution_timeout=600, progress_bar=False)
     assert {p.stem for p in ledgers.glob("*.json")} >= {"01_lyapunov_h2", "02_switched_systems",
                                                       "03_identification", "04_cooperative_control",
-                                                      "05_experiment"}
+                                                      "05_experiment", "06_scaling"}

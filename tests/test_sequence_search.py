@@ -80,3 +80,25 @@ def test_kappa_below_N():
     net = chapter4_academic_example()
     with pytest.raises(InputError, match="kappa >= N = 2"):
         sequence_search.search(net, 1)
+
+
+def test_dask_distributed_executor():
+    """dask.distributed works unchanged: pass Client(LocalCluster(...)).get_executor()."""
+    distributed = pytest.importorskip("distributed")
+    net = chapter4_academic_example()
+    serial = sequence_search.search(net, 4)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        r = sequence_search.search(net, 4, executor=client.get_executor())
+    assert r.sequence == serial.sequence and r.cost == pytest.approx(serial.cost, rel=1e-9)
+
+
+@pytest.mark.parametrize("base", [(True, False), (True, False, False), (False, True, True)])
+def test_repeated_pattern_has_its_base_value(base):
+    """The premise of solving a repeated pattern on its shortest period."""
+    from coop import codesign, periodic_lqr
+    sp = chapter4_academic_example().plants[0]
+    assert sequence_search.base_pattern(base * 2) == base
+    assert codesign.theorem_4_2(sp, base * 2).sdp_cost == pytest.approx(
+        codesign.theorem_4_2(sp, base).sdp_cost, rel=1e-5)
+    assert periodic_lqr.solve(sp, base * 2).cost == pytest.approx(periodic_lqr.solve(sp, base).cost, rel=1e-9)

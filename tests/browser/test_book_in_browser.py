@@ -72,6 +72,10 @@ def test_page(browser, page_name):
     page.goto((HTML / page_name).as_uri(), wait_until="load")
     # MathJax typesets asynchronously; wait for it if the page has math
     if page.evaluate("() => document.querySelector('span.math, div.math') !== null"):
+        # (math in the navigation of a page without math of its own is not typeset: keep
+        # titles free of math)
+        assert page.evaluate("() => Array.from(document.scripts).some(s => /mathjax/i.test(s.src))"), \
+            f"{page_name}: math on the page but MathJax is not loaded (raw TeX)"
         page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise",
                                timeout=20000)
         page.evaluate("() => MathJax.startup.promise.then(() => true)")
@@ -102,5 +106,6 @@ def test_page(browser, page_name):
 def test_every_chapter_page_exists():
     for name in ("intro.html", "teaching.html", "chapters/01_lyapunov_h2.html", "chapters/02_switched_systems.html",
                  "chapters/03_identification.html", "chapters/04_cooperative_control.html",
-                 "chapters/05_experiment.html", "chapters/90_reproduced.html", "chapters/91_status.html"):
+                 "chapters/05_experiment.html", "chapters/06_scaling.html", "performance.html",
+                 "chapters/90_reproduced.html", "chapters/91_status.html"):
         assert (HTML / name).is_file(), name
