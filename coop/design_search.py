@@ -16,7 +16,7 @@ import numpy as np
 from . import codesign, cooperative_analysis, periodic_lqr, simulate, switching, validation
 from .errors import CoopError, Infeasible, InputError
 from .lmi import RELATIVE_TOLERANCE
-from .network import Network
+from .network import Network, base_pattern
 from .periodic import monodromy_radius
 from .search import TIE_TOLERANCE, sequences, thesis_index
 from .time_varying import format_sequence
@@ -71,7 +71,10 @@ class _Cache:
         self.lqr, self.design = {}, {}
 
     def plant(self, i: int, pattern: tuple):
-        """``(periodic LQR or error, Theorem 4.2 design or error)`` for plant ``i`` and a pattern."""
+        """``(periodic LQR or error, Theorem 4.2 design or error)`` for plant ``i`` and a pattern.
+
+        A repeated pattern is solved on its shortest period (:func:`coop.network.base_pattern`)."""
+        pattern = base_pattern(pattern)
         key = (i, pattern)
         if key not in self.design:
             sp = self.net.plants[i]

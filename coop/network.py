@@ -123,6 +123,21 @@ class Network:
         return tuple(j == i for j in sequence)
 
 
+def base_pattern(pattern: tuple) -> tuple:
+    """The shortest period of a pattern: ``(S h S h)`` -> ``(S h)``.
+
+    A repeated pattern has its base pattern's value (Theorem 4.2 and periodic LQR alike: the
+    repeated problem is the base problem run several times per period), so it is solved on the
+    base, which is smaller and better conditioned (a pattern served once every four steps,
+    written over eight, was seen to defeat Clarabel while its four-step base solves).
+    """
+    kappa = len(pattern)
+    for p in range(1, kappa + 1):
+        if kappa % p == 0 and pattern == pattern[:p] * (kappa // p):
+            return pattern[:p]
+    return pattern
+
+
 def network(plants: Sequence[Plant], h: Any) -> Network:
     """Sample every plant with period ``h`` (eqs. 4.8-4.12)."""
     h = validation.positive("h", h)

@@ -23,34 +23,21 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 from dataclasses import dataclass, field
+from math import comb
 from typing import Sequence
 
 import numpy as np
 
 from . import codesign, periodic_lqr, validation
 from .errors import CoopError, Infeasible, InputError
-from .network import Network
+from .network import Network, base_pattern
+from .search import thesis_index
 
 INF = float("inf")   # internal DP sentinel for infeasible patterns; never returned as a cost
 
 
 def _pattern(mask: int, kappa: int) -> tuple:
     return tuple(bool(mask >> k & 1) for k in range(kappa))
-
-
-def base_pattern(pattern: tuple) -> tuple:
-    """The shortest period of a pattern: ``(S h S h)`` -> ``(S h)``.
-
-    A repeated pattern has its base pattern's value (Theorem 4.2 and periodic LQR alike: the
-    repeated problem is the base problem run several times per period), so it is solved on the
-    base, which is smaller and better conditioned (a pattern served once every four steps,
-    written over eight, was seen to defeat Clarabel while its four-step base solves).
-    """
-    kappa = len(pattern)
-    for p in range(1, kappa + 1):
-        if kappa % p == 0 and pattern == pattern[:p] * (kappa // p):
-            return pattern[:p]
-    return pattern
 
 
 def _lqr_task(args):
@@ -167,7 +154,6 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
     full = (1 << kappa) - 1
     stats = SearchStats(sequences=N ** kappa, patterns=N * full)
     # sequences that serve every plant = surjections onto N plants
-    from math import comb
     surj = sum((-1) ** j * comb(N, j) * (N - j) ** kappa for j in range(N + 1))
     stats.never_serving = N ** kappa - surj
     run = (lambda fn, items: list(executor.map(fn, items))) if executor else (lambda fn, items: [fn(x) for x in items])
@@ -280,11 +266,7 @@ def _lowest_index_tie(net, kappa, seq, cost, exact, tol=1e-6):
     N = net.N
     solved = [[m for m in range(1, (1 << kappa)) if not np.isnan(exact[i, m])] for i in range(N)]
     best = seq
-    def index(s):
-        v = 0
-        for j in s:
-            v = v * N + j
-        return v
+
     def rec(i, used, acc, masks):
         nonlocal best
         if acc > cost * (1 + tol):
@@ -292,7 +274,7 @@ def _lowest_index_tie(net, kappa, seq, cost, exact, tol=1e-6):
         if i == N:
             if used == (1 << kappa) - 1:
                 cand = _sequence(masks, kappa)
-                if index(cand) < index(best):
+                if thesis_index(cand, N) < thesis_index(best, N):
                     best = cand
             return
         for m in solved[i]:

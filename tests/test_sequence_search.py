@@ -98,7 +98,7 @@ def test_repeated_pattern_has_its_base_value(base):
     """The premise of solving a repeated pattern on its shortest period."""
     from coop import codesign, periodic_lqr
     sp = chapter4_academic_example().plants[0]
-    assert sequence_search.base_pattern(base * 2) == base
+    assert network.base_pattern(base * 2) == base
     assert codesign.theorem_4_2(sp, base * 2).sdp_cost == pytest.approx(
         codesign.theorem_4_2(sp, base).sdp_cost, rel=1e-5)
     assert periodic_lqr.solve(sp, base * 2).cost == pytest.approx(periodic_lqr.solve(sp, base).cost, rel=1e-9)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import codesign, design_search, weights
+from .. import codesign, design_search, sequence_search, weights
 from .. import network as network_mod
 from ..plants import ip02, suspension
 from ..plants.examples import chapter4_academic_example
@@ -119,7 +119,6 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
 
     Uses the fast, exact search (:mod:`coop.sequence_search`); ``tests/test_sequence_search.py``
     checks it against the exhaustive one."""
-    from .. import sequence_search
     table = values()["chapter4_experiment"]["table_4_1"]
     out = []
     for k in kappas:
