@@ -219,6 +219,13 @@ def _print_design(out) -> None:
     if out["unresolved_sequences"]:
         print(f"  WARNING: solver failed on {out['unresolved_sequences']} whose lower bounds do not "
               f"exclude them; the optimum is not certified over those")
+    if search.get("partial"):
+        print("  WARNING: partial result (the search was interrupted): this is the best design found "
+              "so far, not necessarily the optimum")
+    if search.get("certified_optimum") is False:
+        print("  WARNING: the optimum is NOT certified: some sequences could not be ruled out")
+    if not cert["verified"]:
+        print("  WARNING: the certificate did NOT verify: do not use these gains without checking")
 
 
 def cmd_analyze(args) -> int:
@@ -235,7 +242,7 @@ def cmd_analyze(args) -> int:
     if missing:
         raise InputError("--sequence", "a sequence that serves every plant",
                          f"plant(s) {missing} never served (their held inputs never decay)")
-    gains = spec_io.gains(spec_io.load(args.gains), net)
+    gains = spec_io.gains(spec_io.load(args.gains, "--gains"), net)
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
     out = {"guaranteed_cost": res.cost, "plant_costs": list(res.costs), "sequence": [i + 1 for i in seq],
            "certificate": {"verified": res.certificate.verified, "min_margin": res.certificate.min_margin}}

@@ -31,12 +31,20 @@ from .network import Network, network, plant
 from .switched import SwitchedSystem, switched_system
 
 
-def load(path: str | Path) -> dict:
-    """Read a YAML or JSON spec file into a dict."""
+def load(path: str | Path, field: str = "SPEC") -> dict:
+    """Read a YAML or JSON spec file into a dict; errors name ``field`` (the file's role)."""
     path = Path(path)
     if not path.is_file():
-        raise InputError("SPEC", "an existing YAML or JSON file", str(path))
-    text = path.read_text()
+        raise InputError(field, "an existing YAML or JSON file", str(path))
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(field, "a UTF-8 text file (YAML or JSON)",
+                         f"undecodable bytes at offset {exc.start}") from None
+    except OSError as exc:
+        raise InputError(field, "a readable file", exc.strerror or type(exc).__name__) from None
+    if "\x00" in text:
+        raise InputError(field, "a text file (YAML or JSON)", "a binary file (NUL bytes)")
     try:
         if path.suffix.lower() == ".json":
             data = json.loads(text)
@@ -45,9 +53,9 @@ def load(path: str | Path) -> dict:
             data = yaml.safe_load(text)
     except Exception as exc:  # yaml.YAMLError, json.JSONDecodeError
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise InputError("SPEC", "valid YAML or JSON", f"a parse error: {first}") from None
+        raise InputError(field, "valid YAML or JSON", f"a parse error: {first}") from None
     if not isinstance(data, dict):
-        raise InputError("SPEC", "a mapping with the spec's keys", type(data).__name__)
+        raise InputError(field, "a mapping with the spec's keys", type(data).__name__)
     return data
 
 

@@ -35,12 +35,12 @@ def test_augmented_matrices_eq_4_14(net):
 
 
 def test_n1_kappa1_equals_dare_with_cross_term(net):
-    """N = 1 served at every step: Theorem 4.2 = discrete LQR with cross term (3271.94)."""
+    """N = 1 served at every step: Theorem 4.2 = discrete LQR with cross term (scipy's DARE,
+    independent of coop, is the reference)."""
     sp = net.plants[0]
     m = sp.model
     X = linalg.solve_discrete_are(m.A, m.B, m.C.T @ m.C, m.D.T @ m.D, s=m.C.T @ m.D)
     dare = float(np.trace(sp.plant.H.T @ X @ sp.plant.H))
-    assert dare == pytest.approx(3271.94, rel=1e-5)
     d = codesign.theorem_4_2(sp, (True,))
     assert d.sdp_cost == pytest.approx(dare, rel=1e-3)
     assert periodic_lqr.solve(sp, (True,)).cost == pytest.approx(dare, rel=1e-9)
@@ -51,11 +51,15 @@ def test_academic_example_kappa_4(net, thesis):
     design = design_search.theorem_4_2_search(net, 4)
     cert = design_search.certify(net, design)
     assert [i + 1 for i in design.sequence] == pub["optimal_sequence"]
-    assert design.cost <= pub["guaranteed_cost"]                  # at most 1.5212e4
-    assert design.cost == pytest.approx(15198.59, rel=1e-4)       # DESIGN.md
+    assert design.cost <= pub["guaranteed_cost"]                  # at most the printed 1.5212e4
+    # Optimality against an independent point: the printed gains' exact cost (Cor. 4.1).
+    printed_gains = cooperative_analysis.corollary_4_1(net, [(pub["L1"], None), (pub["L2"], None)],
+                                                       design.sequence)
+    assert design.cost <= printed_gains.cost * (1 + 1e-7)
     for (L, K), key in zip(design.gains, ("L1", "L2")):
         Lp = np.array(pub[key])
-        assert np.allclose(L, Lp, rtol=0.05, atol=0.05 * np.abs(Lp).max())
+        # 0.1 % per entry, as the README states: the printed gains are LMI Lab's stopping point.
+        assert np.allclose(L, Lp, rtol=1e-3, atol=0)
         assert np.allclose(K, 0)
     assert cert.verified, cert.checks
     assert cert.periodic_cost == pytest.approx(cert.guaranteed_cost, rel=1e-3)
@@ -68,20 +72,24 @@ def test_academic_example_kappa_4(net, thesis):
 def test_published_gains_cost(net, thesis):
     pub = thesis["chapter4_academic_example"]
     res = cooperative_analysis.corollary_4_1(net, [(pub["L1"], None), (pub["L2"], None)], (0, 1, 0, 1))
-    assert res.cost == pytest.approx(15198.66, rel=1e-4)          # DESIGN.md; <= 1.5212e4
+    # Theorem 4.2's conclusion for the printed gains: their exact cost is below the printed bound.
     assert res.cost <= pub["guaranteed_cost"]
+    # Independently of coop.cooperative_analysis: simulate the periodic closed loop from x0 = H.
+    assert _simulated_cost(net, [np.atleast_2d(pub["L1"]), np.atleast_2d(pub["L2"])], (0, 1, 0, 1)) \
+        == pytest.approx(res.cost, rel=1e-6)
 
 
 def test_periodic_lqr_lower_bound_and_phase_dependent(net):
-    """[1 2 2] at kappa = 3: periodic LQR 14703.20 <= Theorem 4.2 16320.76; the
-    phase-dependent variant reaches the periodic LQR."""
+    """[1 2 2] at kappa = 3: the periodic LQR bounds Theorem 4.2 from below, and the
+    phase-dependent variant (an SDP) reaches the periodic LQR (a Riccati recursion): two
+    independent methods for the same optimum."""
     seq = (0, 1, 1)
     thm = sum(codesign.theorem_4_2(sp, net.pattern(seq, i)).sdp_cost for i, sp in enumerate(net.plants))
     pd = sum(codesign.theorem_4_2(sp, net.pattern(seq, i), phase_dependent=True).sdp_cost
              for i, sp in enumerate(net.plants))
     lqr = sum(periodic_lqr.solve(sp, net.pattern(seq, i)).cost for i, sp in enumerate(net.plants))
-    assert thm == pytest.approx(16320.76, rel=1e-4)
-    assert lqr == pytest.approx(14703.20, rel=1e-5)
+    assert lqr <= thm * (1 + 1e-7)
+    assert thm > lqr * 1.01          # one gain per plant is strictly worse here
     assert pd == pytest.approx(lqr, rel=1e-5)
 
 
@@ -149,3 +157,20 @@ def test_shipped_academic_spec_is_the_library_example():
     for a, b in zip(shipped.plants, lib.plants):
         for key in ("A", "B", "C", "D", "H"):
             assert np.allclose(getattr(a.plant, key), getattr(b.plant, key)), (a.name, key)
+
+
+def _simulated_cost(net, Ls, sequence, periods=400):
+    """Sum of z'z of the networked loop (4.13)-(4.16) from x0 = H, held input zero, simulated
+    step by step with each plant's sampled model: at a served step u = L x, else u is held."""
+    total = 0.0
+    for i, sp in enumerate(net.plants):
+        m = sp.model
+        x = np.array(sp.plant.H, dtype=float).reshape(-1)
+        u = np.zeros(m.B.shape[1])
+        for k in range(periods * len(sequence)):
+            if sequence[k % len(sequence)] == i:
+                u = (Ls[i] @ x).reshape(-1)
+            z = m.C @ x + m.D @ u
+            total += float(z @ z)
+            x = m.A @ x + m.B @ u
+    return total

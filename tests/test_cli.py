@@ -4,6 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -145,11 +146,45 @@ def test_identify_bad_file_exits_2(tmp_path):
     assert res.returncode == 2 and "no such file" in res.stderr
 
 
-@pytest.mark.parametrize("artefact", ["table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33"])
-def test_reproduce_chapter3(artefact):
+def _reproduce(artefact):
     res = run("reproduce", artefact, "--json")
     assert res.returncode == 0, res.stderr
-    assert json.loads(res.stdout)
+    return json.loads(res.stdout)
+
+
+def test_reproduce_table_3_2_and_3_3_round_trip(thesis):
+    """Round trip: the virtual lab's truth is Tables 3.2-3.3, and identification recovers it
+    to 0.2 % (noise, quantisation and friction in the synthetic logs)."""
+    pub = thesis["chapter3_ip02"]
+    car = _reproduce("table-3.2")
+    for key, pkey in (("Aeq", "Aeq_N_per_V"), ("Meq", "Meq_kg"), ("Beq", "Beq_kg_per_s")):
+        assert car[key] == pytest.approx(pub["table_3_2_identified_car"][pkey], rel=2e-3)
+    assert car["method"] == "coulomb" and len(car["runs"]) >= 4
+    pend = _reproduce("table-3.3")
+    assert pend["omega_n"] == pytest.approx(pub["table_3_3_identified_pendulum"]["omega_n_rad_per_s"], rel=2e-3)
+
+
+def test_reproduce_table_3_4_carries_the_printed_columns(thesis):
+    t34 = _reproduce("table-3.4")
+    printed = thesis["chapter3_ip02"]["table_3_4_quanser_vs_identified"]
+    assert set(t34) == set(printed)
+    for key, row in t34.items():
+        assert row["quanser"] == printed[key]["quanser"]
+        assert row["published"]["variation_percent"] == printed[key]["variation_percent"]
+        assert row["variation_percent"] == pytest.approx(100 * (row["identified"] / row["quanser"] - 1))
+
+
+def test_reproduce_eq_3_30_and_3_33(thesis):
+    """Eq. (3.30) to 0.5 % or half a printed unit (Mp, lp inferred); eq. (3.33) to half a unit
+    of its printed digits (two decimals, four for B)."""
+    e330 = _reproduce("eq-3.30")
+    A_pub = np.array(thesis["chapter3_ip02"]["eq_3_30_A"])
+    A = np.array(e330["A"])
+    mask = A_pub != 0
+    assert np.all(np.abs(A[mask] - A_pub[mask]) <= np.maximum(5e-3 * np.abs(A_pub[mask]), 5e-5))
+    e333 = _reproduce("eq-3.33")
+    assert np.all(np.abs(np.array(e333["A"]) - np.array(thesis["chapter3_suspension"]["eq_3_33_A"])) <= 5e-3)
+    assert np.all(np.abs(np.array(e333["B"]) - np.array(thesis["chapter3_suspension"]["eq_3_33_B"])) <= 5e-5)
 
 
 NET_SPEC = ROOT / "data" / "specs" / "chapter4_academic.yaml"
@@ -215,3 +250,34 @@ def test_analyze_bad_sequence(tmp_path):
     assert res.returncode == 1 and "not stable" in res.stderr   # zero gains do not stabilise
     res = run("design", str(NET_SPEC), "--kappa", "1")
     assert res.returncode == 2 and "kappa: expected kappa >= N = 2" in res.stderr
+
+
+@pytest.mark.parametrize("content", [b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", b"h: 0.1\nname: caf\xe9\n"],
+                         ids=["binary", "latin-1"])
+def test_design_on_undecodable_spec_exits_2_with_one_line(tmp_path, content):
+    bad = tmp_path / "bad.yaml"
+    bad.write_bytes(content)
+    res = run("design", str(bad), "--kappa", "2")
+    assert res.returncode == 2
+    assert res.stderr.strip().count("\n") == 0 and "SPEC" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_text_output_warns_on_partial_and_uncertified(capsys):
+    """The text rendering must say what --json says under "partial" and "certified_optimum"."""
+    from coop import cli
+    out = {"kappa": 2, "sequence": [1, 2], "sequences_feasible": 2, "sequences_solved": 4,
+           "search": {"engine": "fast", "partial": True, "certified_optimum": False, "sequences_pruned": 2,
+                      "sequences_bounded_out": 0, "sequences_evaluated": 2, "sequences_failed": 0,
+                      "sdps_solved": 2, "periodic_lqrs": 2},
+           "guaranteed_cost": 1.0, "sdp_cost": 1.0, "periodic_lqr_cost": 1.0, "periodic_cost": 1.0,
+           "coordinator_cost": 1.0, "plants": [], "certificate": {"verified": False, "min_margin": 0.0},
+           "unresolved_sequences": []}
+    cli._print_design(out)
+    text = capsys.readouterr().out
+    assert "WARNING: partial result" in text
+    assert "NOT certified" in text
+    assert "certificate did NOT verify" in text
+    out["search"].update(partial=False, certified_optimum=True)
+    out["certificate"]["verified"] = True
+    cli._print_design(out)
+    assert "WARNING" not in capsys.readouterr().out

@@ -58,11 +58,23 @@ def test_pendulum_frequency_roundtrip(p):
     wn, xi = ip02.pendulum_frequency(p)
     Jp, Bp = ip02.pendulum_from_frequency(wn, xi, p.Mp, p.lp, p.g)
     assert Jp == pytest.approx(p.Jp, rel=1e-12) and Bp == pytest.approx(p.Bp, rel=1e-12)
-    assert wn == pytest.approx(4.7201, rel=1e-4)   # Table 3.3
+
+
+
+def test_jp_from_printed_omega_n_rounds_to_printed_jp(thesis):
+    """Eq. (3.29) from Table 3.3's printed omega_n = 4.7201 and xi = 0.0028 (with the inferred
+    Mp, lp) gives a Jp that rounds to the printed 0.0084 (half a unit: 5e-5). Source of both
+    numbers: Table 3.3; the parameter file's Jp is *derived* from omega_n, so it is not used."""
+    t33 = thesis["chapter3_ip02"]["table_3_3_identified_pendulum"]
+    common = ip02.parameter_file()["common"]
+    Jp, _ = ip02.pendulum_from_frequency(t33["omega_n_rad_per_s"], t33["xi"], common["Mp"]["value"],
+                                         common["lp"]["value"], common["g"]["value"])
+    assert abs(Jp - t33["Jp_kg_m2"]) <= 5e-5
 
 
 def test_quanser_aeq_from_motor_data(thesis):
-    """Eq. (3.5) with the Quanser constants gives Table 3.4's Aeq to 0.2 %."""
+    """Eq. (3.5) with the Quanser constants gives Table 3.4's Aeq to 0.2 % (the sheet's constants
+    are printed to 2-3 digits, so no closer agreement can be asked for)."""
     assert ip02.quanser_lumped_constants().Aeq == pytest.approx(
         thesis["chapter3_ip02"]["table_3_4_quanser_vs_identified"]["Aeq"]["quanser"], rel=2e-3)
 
@@ -74,3 +86,16 @@ def test_parameter_validation():
         ip02.IP02Parameters(Mp=0.2, lp=0.3, Jp=0.01, Bp=float("nan"), Meq=1.0, Beq=1.0, Aeq=1.0)
     with pytest.raises(InputError, match="parameter_set"):
         ip02.parameter_set("mine")
+
+
+def test_quanser_sheet_set_departs_from_the_thesis_column():
+    """The manufacturer-consistent set: Meq from eq. (3.3) is about 1.06 kg (not 1.2863) and Beq
+    adds eq. (3.4)'s back-EMF damping (about 4.8 kg/s) to the sheet's viscous 5.4 kg/s.
+    Expected values worked by hand from the sheet's constants in ip02_parameters.json."""
+    sheet = ip02.parameter_set("quanser-sheet")
+    Kg, Jm, r, Kt, Rm = 3.71, 3.9e-7, 0.00635, 0.00767, 2.6
+    assert sheet.Meq == pytest.approx(0.94 + 0.9 * Kg ** 2 * Jm / r ** 2, rel=1e-12)
+    assert sheet.Beq == pytest.approx(5.4 + 0.69 * 0.9 * Kg ** 2 * Kt * Kt / (r ** 2 * Rm), rel=1e-12)
+    assert 1.05 < sheet.Meq < 1.07 and 10.1 < sheet.Beq < 10.3
+    with pytest.raises(InputError, match="parameter_set"):
+        ip02.parameter_set("sheet")

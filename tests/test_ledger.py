@@ -1,19 +1,88 @@
+"""The ledger's rules: kinds, printed-precision tolerances, literal expectations, binding."""
+import math
+
 import pytest
 
 from coop.reproduce.ledger import Ledger, load_all
+from coop.reproduce.published import Printed, printed
 
 
-def test_check_asserts_on_drift(tmp_path):
+def test_printed_half_unit():
+    # Expected values worked by hand from the printed digits.
+    assert Printed("127.691").half_unit == pytest.approx(5e-4)
+    assert Printed("129.9").half_unit == pytest.approx(5e-2)
+    assert Printed("1.5212e4").half_unit == pytest.approx(0.5)
+    assert Printed("-0.0034").half_unit == pytest.approx(5e-5)
+    assert Printed("53").half_unit == pytest.approx(0.5)
+    assert Printed("4.1164").relative_half_unit == pytest.approx(0.5e-4 / 4.1164)
+
+
+def test_printed_values_keep_their_digits():
+    # As printed in the thesis (Table 2.1, Table 3.2, section 4.1.3).
+    assert printed("chapter2_example", "table_2_1", "guaranteed_cost_cor_2_1")[0].text == "129.9"
+    assert printed("chapter3_ip02", "table_3_2_identified_car", "Meq_kg").text == "1.1570"
+    assert printed("chapter4_academic_example", "guaranteed_cost").half_unit == pytest.approx(0.5)
+
+
+def test_default_tolerance_is_half_a_printed_unit():
     led = Ledger("x", "x.html")
-    led.check("Table", "a", 100.0, 100.05, 1e-3)
+    e = led.check("T", "a", Printed("127.691"), 127.6914, kind="published")
+    assert e.status == "matches" and e.tolerance == pytest.approx(5e-4 / 127.691)
     with pytest.raises(AssertionError, match="relative difference"):
-        led.check("Table", "b", 100.0, 101.0, 1e-3)
+        led.check("T", "b", Printed("127.691"), 127.687, kind="published")
+
+
+def test_published_needs_printed_value_and_looser_tolerance_needs_reason():
+    led = Ledger("x", "x.html")
+    with pytest.raises(ValueError, match="printed value"):
+        led.check("T", "a", 1.0, 1.0, kind="published")
+    with pytest.raises(ValueError, match="reason"):
+        led.check("T", "a", Printed("1.00"), 1.0, kind="published", tolerance=0.1)
+    with pytest.raises(ValueError, match="tolerance: required"):
+        led.check("T", "a", 1.0, 1.0, kind="identity")
+    with pytest.raises(ValueError, match="kind"):
+        led.check("T", "a", 1.0, 1.0, kind="reproduced", tolerance=0.1, reason="r")
+    e = led.check("T", "a", Printed("1.00"), 1.04, kind="published", tolerance=0.05, reason="stated")
+    assert e.status == "matches" and e.reason == "stated"
+
+
+def test_differs_needs_note_and_is_not_asserted():
+    led = Ledger("x", "x.html")
     with pytest.raises(AssertionError, match="needs a note"):
-        led.check("Table", "c", 100.0, 120.0, 1e-3, expect="differs")
-    e = led.check("Table", "d", 100.0, 120.0, 1e-3, expect="differs", note="explained")
-    assert e.status == "differs"
+        led.check("T", "c", Printed("100"), 120.0, kind="published", expect="differs")
+    e = led.check("T", "d", Printed("100"), 120.0, kind="published", expect="differs", note="explained")
+    assert e.status == "differs" and e.as_expected
+
+
+def test_at_most_relation():
+    led = Ledger("x", "x.html")
+    assert led.check("T", "a", Printed("1.5212e4"), 15198.6, kind="published",
+                     relation="at most").status == "matches"
+    with pytest.raises(AssertionError):
+        led.check("T", "b", Printed("1.5212e4"), 15213.0, kind="published", relation="at most")
+
+
+def test_fitted_entries_name_a_registered_fit():
+    led = Ledger("x", "x.html")
+    with pytest.raises(ValueError, match="fit"):
+        led.check("T", "a", Printed("4.1164"), 4.1165, kind="fitted", expect="differs", note="n")
+    led.fit("scales", parameters=2, distinct_numbers=4, what="two scales")
+    e = led.check("T", "a", Printed("4.1164"), 4.1170, kind="fitted", fit="scales",
+                  expect="differs", note="residual")
+    assert e.kind == "fitted" and e.status == "close"
+
+
+def test_non_binding_ledger_records_without_asserting(tmp_path):
+    led = Ledger("x", "x.html", binding=False)
+    e = led.check("T", "a", Printed("100"), 150.0, kind="published")
+    assert e.status == "differs" and not e.as_expected and not e.binding
+    led2 = Ledger("y", "y.html")
+    e2 = led2.check("T", "a", 1.0, 2.0, kind="round-trip", tolerance=0.01, reason="noise", binding=False)
+    assert not e2.binding
     with pytest.raises(AssertionError, match="non-finite"):
-        led.check("Table", "e", 100.0, float("nan"), 1e-3)
+        led2.check("T", "e", 1.0, math.nan, kind="identity", tolerance=1e-3, reason="r")
     led.save(tmp_path)
     (saved,) = load_all(tmp_path)
-    assert [x["status"] for x in saved["entries"]] == ["matches", "differs"]
+    assert saved["binding"] is False
+    assert [x["status"] for x in saved["entries"]] == ["differs"]
+    assert saved["entries"][0]["as_expected"] is False

@@ -64,11 +64,22 @@ class IP02Parameters:
         return replace(self, **changes)
 
 
+#: The parameter sets :func:`parameter_set` knows.
+PARAMETER_SETS = ("quanser", "identified", "quanser-sheet")
+
+
 def parameter_set(name: str) -> IP02Parameters:
-    """``"quanser"`` (Table 3.4, first column) or ``"identified"`` (Tables 3.2-3.3)."""
+    """A named parameter set of eqs. (3.1)-(3.2).
+
+    ``"quanser"`` is Table 3.4's first column as printed, ``"identified"`` Tables 3.2-3.3, and
+    ``"quanser-sheet"`` the manufacturer's own constants through eqs. (3.3)-(3.5)
+    (:func:`quanser_sheet_parameters`), which the thesis's Quanser column departs from.
+    """
     data = parameter_file()
-    if name not in ("quanser", "identified"):
-        raise InputError("parameter_set", "'quanser' or 'identified'", repr(name))
+    if name not in PARAMETER_SETS:
+        raise InputError("parameter_set", "one of " + ", ".join(map(repr, PARAMETER_SETS)), repr(name))
+    if name == "quanser-sheet":
+        return quanser_sheet_parameters()
     values = {k: v["value"] for k, v in data["common"].items()}
     values.update({k: v["value"] for k, v in data[name].items()})
     return IP02Parameters(name=name, **values)
@@ -102,6 +113,20 @@ def quanser_lumped_constants() -> LumpedConstants:
     mg = {k: v["value"] for k, v in parameter_file()["motor_gear"].items()}
     return lumped_constants(mg["Mc"], mg["Jm"], mg["Kg"], mg["r_mp"], mg["Kt"], mg["Km"],
                             mg["Rm"], mg["eta_g"], mg["eta_m"])
+
+
+def quanser_sheet_parameters() -> IP02Parameters:
+    """The IP02 from the manufacturer's constants alone: eqs. (3.3)-(3.5) with the motor and gear
+    data, the cart's viscous friction ``Bc`` added to the back-EMF damping of (3.4), and
+    ``Jp = Mp Lp^2 / 12``. Compare with the thesis's Quanser column (:func:`parameter_set`)."""
+    data = parameter_file()
+    mg = {k: v["value"] for k, v in data["motor_gear"].items()}
+    sheet = {k: v["value"] for k, v in data["quanser_sheet"].items()}
+    lumped = lumped_constants(mg["Mc"], mg["Jm"], mg["Kg"], mg["r_mp"], mg["Kt"], mg["Km"],
+                              mg["Rm"], mg["eta_g"], mg["eta_m"], Bc=sheet["Bc"])
+    common = {k: v["value"] for k, v in data["common"].items()}
+    return IP02Parameters(Jp=sheet["Jp"], Bp=sheet["Bp"], Meq=lumped.Meq, Beq=lumped.Beq_motor,
+                          Aeq=lumped.Aeq, name="quanser-sheet", **common)
 
 
 def accelerations(p: IP02Parameters, x: np.ndarray, force: float, pendulum_torque: float = 0.0

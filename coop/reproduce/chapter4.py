@@ -66,6 +66,14 @@ class ExperimentWeights:
     scale_rows: tuple               # (kappa, sequence, published cost) used for the scales
     scale_residuals: np.ndarray
     network: network_mod.Network
+    unit_network: network_mod.Network   # the same plants with unit-scale weights
+    unit_costs: np.ndarray          # unit_costs[k, i]: plant i's Theorem 4.2 value in scale row k
+
+
+#: Table 4.1's rows whose costs are distinct published numbers. kappa = 4 ([1 2 1 2]) repeats
+#: [1 2] and so has its value by construction; kappa = 6 prints [1 2 2 1 2 2] (which repeats
+#: [1 2 2]) with [1 2]'s cost 4.1164. Neither adds information to a fit.
+DISTINCT_COST_KAPPAS = (2, 3, 5, 7)
 
 
 def experiment_plants_unit():
@@ -81,9 +89,10 @@ def experiment_weights(starts: int = 6, seed: int = 0, h: float | None = None) -
     1. Pendulum: diagonal state weights whose 2h-LQR gain is the published L1.
     2. Suspension: diagonal weights cannot reproduce L2 (kept, to show it); with an extra
        weight on the body acceleration ``zs'' = A[1] x + B[1] u`` they can, but not uniquely.
-    3. The two scales from Table 4.1's costs at kappa = 2, 3, 4, 5, 7 (non-negative least
-       squares). kappa = 6 is left out: its published sequence [1 2 2 1 2 2] repeats
-       [1 2 2] and cannot cost less than it, yet the published 4.1164 is [1 2]'s value.
+    3. The two scales from Table 4.1's distinct costs, at kappa = 2, 3, 5, 7 (non-negative least
+       squares): two free parameters fitted to four published numbers. kappa = 4 is [1 2]
+       repeated and kappa = 6 prints [1 2]'s cost beside a sequence that repeats [1 2 2]
+       (:data:`DISTINCT_COST_KAPPAS`), so neither is a further number to fit.
 
     ``h`` defaults to the published 0.01 s; with another ``h`` the weights are still fitted to
     the published gains and costs (which were computed for 0.01 s), so treat it as a what-if.
@@ -103,14 +112,86 @@ def experiment_weights(starts: int = 6, seed: int = 0, h: float | None = None) -
                                 network_mod.plant(A2, B2, C2, D2, H2, "suspension")], h)
     table = pub["table_4_1"]
     rows = [(k, tuple(i - 1 for i in s), c) for k, s, c in
-            zip(table["kappa"], table["optimal_sequence"], table["guaranteed_cost"]) if k != 6]
+            zip(table["kappa"], table["optimal_sequence"], table["guaranteed_cost"])
+            if k in DISTINCT_COST_KAPPAS]
     M = np.array([[codesign.theorem_4_2(sp, unit.pattern(seq, i)).sdp_cost
                    for i, sp in enumerate(unit.plants)] for _, seq, _ in rows])
     c, res = weights.fit_scales(M, [cost for _, _, cost in rows])
     scaled = network_mod.network([
         network_mod.plant(A1, B1, np.sqrt(c[0]) * C1, np.sqrt(c[0]) * D1, H1, "pendulum"),
         network_mod.plant(A2, B2, np.sqrt(c[1]) * C2, np.sqrt(c[1]) * D2, H2, "suspension")], h)
-    return ExperimentWeights(f1, f2, f2d, c, tuple(rows), res, scaled)
+    return ExperimentWeights(f1, f2, f2d, c, tuple(rows), res, scaled, unit, M)
+
+
+@dataclass(frozen=True)
+class ShareScan:
+    """How Table 4.1 constrains the split of the cost between the two plants.
+
+    For each pendulum share ``s`` of the kappa = 2 cost, the two scales are set so that the
+    kappa = 2 optimum costs exactly the printed 4.1164 with that split; then every sequence's
+    cost follows (each plant's cost is linear in its scale)."""
+
+    shares: np.ndarray
+    kappas: tuple
+    cost_residual: dict          # kappa -> relative residual of the optimum against the printed cost
+    sequence_as_printed: dict    # kappa -> bool array: the optimal sequence is the printed one
+    half_unit: dict              # kappa -> half a unit of the printed cost, relative
+    failed_patterns: int         # (plant, pattern) SDPs that failed and were left out
+
+
+def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> ShareScan:
+    """Scan the pendulum's share of the kappa = 2 cost (see :class:`ShareScan`).
+
+    Every sequence of every kappa is evaluated at unit scale (one Theorem 4.2 SDP per plant and
+    base pattern), so the scan itself needs no further SDPs. kappa = 6 is left out by default:
+    its printed sequence is a misprint (see :func:`experiment_weights`)."""
+    from itertools import product
+
+    from ..errors import CoopError
+    from .published import printed
+
+    shares = np.linspace(0.0, 1.0, 201) if shares is None else np.asarray(shares, dtype=float)
+    unit = ew.unit_network
+    cache: dict = {}
+    failed = set()
+
+    def value(i, pattern):
+        key = (i, network_mod.base_pattern(pattern))
+        if key not in cache:
+            try:
+                cache[key] = codesign.theorem_4_2(unit.plants[i], key[1]).sdp_cost
+            except CoopError:
+                cache[key] = None
+                failed.add(key)
+        return cache[key]
+
+    table = printed("chapter4_experiment", "table_4_1")
+    kappa_list = [int(k.value) for k in table["kappa"]]
+    p2 = table["guaranteed_cost"][kappa_list.index(2)].value
+    v2 = np.array([value(0, (True, False)), value(1, (False, True))])
+    c1 = shares * p2 / v2[0]
+    c2 = (1 - shares) * p2 / v2[1]
+    residual, as_printed, half = {}, {}, {}
+    for k in kappas:
+        seqs, vals = [], []
+        for seq in product(range(2), repeat=k):
+            if len(set(seq)) < 2:
+                continue  # a plant never served: infeasible (pruned, as in the search)
+            v = [value(i, unit.pattern(seq, i)) for i in range(2)]
+            if None in v:
+                continue
+            seqs.append(seq)
+            vals.append(v)
+        vals = np.array(vals)                        # (sequences, 2)
+        costs = np.outer(c1, vals[:, 0]) + np.outer(c2, vals[:, 1])   # (shares, sequences)
+        best = np.argmin(costs, axis=1)
+        j = kappa_list.index(k)
+        pub_cost = table["guaranteed_cost"][j]
+        pub_seq = tuple(int(v.value) - 1 for v in table["optimal_sequence"][j])
+        residual[k] = costs[np.arange(len(shares)), best] / pub_cost.value - 1
+        as_printed[k] = np.array([seqs[b] == pub_seq for b in best])
+        half[k] = pub_cost.relative_half_unit
+    return ShareScan(shares, tuple(kappas), residual, as_printed, half, len(failed))
 
 
 def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str | None = None,

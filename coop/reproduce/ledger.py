@@ -1,10 +1,32 @@
-"""A ledger of reproduced values: published, computed, difference, status.
+"""A ledger of reproduced values: what was checked, against what, of which kind, and how closely.
 
-Each notebook adds one entry per number it reproduces. ``check`` fails the
-notebook (``AssertionError``) when a value that is claimed to match drifts
-past its tolerance; values known to differ are recorded with the reason and
-a link to the book's explanation. The ledgers are saved as JSON and the
-book's "Reproduced" page is generated from them.
+Each notebook records one entry per number it compares. Every entry has a **kind**, which says
+what sort of evidence it is:
+
+``published``
+    an independent recomputation of a number printed in the thesis. The reference must be a
+    :class:`~coop.reproduce.published.Printed` value, and the default tolerance is half a unit
+    in its last printed digit.
+``identity``
+    a value that one of the thesis's equations says the computed value must equal (or, with
+    ``relation="at most"``, must not exceed). The reference is computed another way.
+``round-trip``
+    recovery of a ground truth that this project itself put into synthetic data (the virtual
+    labs). It tests a method, not the thesis.
+``fitted``
+    a printed number used to fit something the thesis does not publish. The residual is shown;
+    it is never evidence of reproduction. Each fitted entry names a fit registered with
+    :meth:`Ledger.fit`, which states how many free parameters were fitted to how many distinct
+    published numbers.
+
+The **expected** status (``"matches"`` or ``"differs"``) is written by the caller before the
+run, as a literal; it is never derived from the result (``tests/test_ledger_rules.py``
+enforces that on the notebooks). In a ledger that is *binding* (the published configuration),
+an entry expected to match that does not raises ``AssertionError`` and stops the notebook. With
+other parameters (``binding=False``) the same entries are recorded and shown, marked as not
+binding, and do not stop it.
+
+A tolerance other than the printed-precision default needs a ``reason``, shown on the page.
 """
 from __future__ import annotations
 
@@ -13,85 +35,162 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from .published import Printed
+
+#: The kinds of evidence, in the order the Reproduced page shows them.
+KINDS = ("published", "identity", "round-trip", "fitted")
+#: The kinds that count as reproduced in the page's headline.
+EVIDENCE = ("published", "identity")
+RELATIONS = ("equal", "at most")
+EXPECTATIONS = ("matches", "differs")
 #: Relative differences up to this count as "close" rather than "differs".
 CLOSE = 0.05
 
 
 @dataclass
 class Entry:
-    """One reproduced number."""
+    """One compared number."""
 
     artefact: str          # e.g. "Table 2.1"
     quantity: str          # e.g. "guaranteed cost, kappa = 2"
-    published: float
+    kind: str              # one of KINDS
+    reference: float       # the printed value, or the value an equation demands
     computed: float
-    tolerance: float       # relative tolerance for "matches"
+    tolerance: float       # relative
+    expected: str          # "matches" or "differs", written before the run
+    printed: str = ""      # the reference as printed in the thesis ("" if not printed)
+    relation: str = "equal"
+    reason: str = ""       # why the tolerance is not the printed-precision default
+    note: str = ""         # why a difference is expected, or what the row means
     link: str = ""         # page#anchor of the explanation
-    note: str = ""
-    kind: str = "published"  # "published": a number printed in the thesis;
-                             # "identity": a value an equation of the thesis says must hold
+    fit: str = ""          # for kind "fitted": the name of the fit
+    binding: bool = True   # False: recorded under non-published parameters, not asserted
 
     @property
     def relative_difference(self) -> float:
-        if self.published == 0:
+        if self.reference == 0:
             return abs(self.computed)
-        return (self.computed - self.published) / abs(self.published)
+        return (self.computed - self.reference) / abs(self.reference)
 
     @property
     def status(self) -> str:
-        rel = abs(self.relative_difference)
-        if rel <= self.tolerance:
+        rel = self.relative_difference
+        if self.relation == "at most":
+            return "matches" if rel <= self.tolerance else "differs"
+        if abs(rel) <= self.tolerance:
             return "matches"
-        return "close" if rel <= CLOSE else "differs"
+        return "close" if abs(rel) <= CLOSE else "differs"
+
+    @property
+    def as_expected(self) -> bool:
+        return (self.status == "matches") == (self.expected == "matches")
+
+
+@dataclass(frozen=True)
+class Fit:
+    """A fit of unpublished quantities to published numbers."""
+
+    name: str
+    parameters: int        # free parameters fitted
+    distinct_numbers: int  # distinct published numbers they were fitted to
+    what: str
 
 
 @dataclass
 class Ledger:
-    """The entries of one chapter."""
+    """The entries of one chapter.
+
+    ``binding`` is True when the notebook runs with the published configuration; see the module
+    docstring."""
 
     chapter: str
     page: str
+    binding: bool = True
     entries: list = field(default_factory=list)
+    fits: dict = field(default_factory=dict)
 
-    def check(self, artefact: str, quantity: str, published: float, computed: float,
-              tolerance: float, expect: str = "matches", anchor: str = "", note: str = "",
-              kind: str = "published") -> Entry:
-        """Record one value; raise ``AssertionError`` if it does not behave as ``expect``.
+    def fit(self, name: str, parameters: int, distinct_numbers: int, what: str) -> Fit:
+        """Register a fit: ``parameters`` free parameters fitted to ``distinct_numbers``
+        distinct published numbers."""
+        f = Fit(name, int(parameters), int(distinct_numbers), what)
+        self.fits[name] = f
+        return f
 
-        ``expect="matches"`` asserts ``|computed - published| <= tolerance * |published|``.
-        ``expect="differs"`` records a known, explained difference (no assertion
-        on the value, but ``note`` must say why).
-        ``kind="identity"`` marks a reference value that is not printed in the
-        thesis but that one of its equations says the computed value must equal.
+    def check(self, artefact: str, quantity: str, reference, computed: float, *, kind: str,
+              expect: str = "matches", tolerance: float | None = None, reason: str = "",
+              relation: str = "equal", anchor: str = "", note: str = "", fit: str = "",
+              binding: bool = True) -> Entry:
+        """Record one compared value; raise ``AssertionError`` if a binding expectation fails.
+
+        Parameters
+        ----------
+        reference : Printed or float
+            For ``kind="published"`` and ``"fitted"``, the printed value
+            (:func:`coop.reproduce.published.printed`). Otherwise the reference value.
+        tolerance : float, optional
+            Relative tolerance. Defaults to half a unit in the last printed digit; required for
+            the other kinds. A tolerance other than that default needs ``reason``.
+        relation : ``"equal"`` or ``"at most"``
+            ``"at most"`` asserts ``computed <= reference * (1 + tolerance)``.
+        expect : ``"matches"`` or ``"differs"``
+            Written before the run. ``"differs"`` needs ``note`` saying why.
+        binding : bool
+            False records this entry without asserting it even in a binding ledger (for a row
+            whose premise does not hold in this run, such as a round trip on logs that did not
+            come from the virtual lab's default procedure).
         """
-        if kind not in ("published", "identity"):
-            raise ValueError(f"kind: 'published' or 'identity', got {kind!r}")
-        if not (math.isfinite(published) and math.isfinite(computed)):
-            raise AssertionError(f"{artefact}, {quantity}: non-finite value "
-                                 f"(published {published}, computed {computed})")
-        link = f"{self.page}#{anchor}" if anchor else self.page
-        entry = Entry(artefact, quantity, float(published), float(computed), float(tolerance), link,
-                      note, kind)
-        if expect == "matches":
-            if entry.status != "matches":
-                raise AssertionError(
-                    f"{artefact}, {quantity}: computed {computed:.6g} vs published {published:.6g} "
-                    f"(relative difference {entry.relative_difference:+.3%}, tolerance {tolerance:.3%})")
-        elif expect == "differs":
-            if not note:
-                raise AssertionError(f"{artefact}, {quantity}: a known difference needs a note")
+        where = f"{artefact}, {quantity}"
+        if kind not in KINDS:
+            raise ValueError(f"{where}: kind: one of {KINDS}, got {kind!r}")
+        if expect not in EXPECTATIONS:
+            raise ValueError(f"{where}: expect: 'matches' or 'differs', got {expect!r}")
+        if relation not in RELATIONS:
+            raise ValueError(f"{where}: relation: one of {RELATIONS}, got {relation!r}")
+        printed_text = ""
+        if isinstance(reference, Printed):
+            printed_text = reference.text
+            default_tol = reference.relative_half_unit
+        elif kind in ("published", "fitted"):
+            raise ValueError(f"{where}: a {kind} entry needs the printed value "
+                             "(coop.reproduce.published.printed), got a bare number")
         else:
-            raise ValueError(f"expect: 'matches' or 'differs', got {expect!r}")
+            default_tol = None
+        if tolerance is None:
+            if default_tol is None:
+                raise ValueError(f"{where}: tolerance: required for a {kind} entry")
+            tolerance = default_tol
+        elif not reason and not (default_tol is not None and math.isclose(tolerance, default_tol)):
+            raise ValueError(f"{where}: reason: a tolerance other than half a unit in the last "
+                             "printed digit needs a reason")
+        if kind == "fitted" and fit not in self.fits:
+            raise ValueError(f"{where}: fit: a fitted entry names a fit registered with "
+                             f"Ledger.fit, got {fit!r}")
+        if expect == "differs" and not note:
+            raise AssertionError(f"{where}: a known difference needs a note")
+        reference = float(reference)
+        computed = float(computed)
+        if not (math.isfinite(reference) and math.isfinite(computed)):
+            raise AssertionError(f"{where}: non-finite value (reference {reference}, "
+                                 f"computed {computed})")
+        link = f"{self.page}#{anchor}" if anchor else self.page
+        entry = Entry(artefact, quantity, kind, reference, computed, float(tolerance), expect,
+                      printed_text, relation, reason, note, link, fit, self.binding and binding)
+        if entry.binding and expect == "matches" and entry.status != "matches":
+            rel = entry.relative_difference
+            raise AssertionError(
+                f"{where}: computed {computed:.6g} vs {kind} {printed_text or reference:} "
+                f"(relative difference {rel:+.3e}, tolerance {tolerance:.3e}, {relation})")
         self.entries.append(entry)
         return entry
 
     def frame(self):
-        """The entries as a pandas DataFrame (for display)."""
+        """The entries as a pandas DataFrame (for display on a chapter page)."""
         import pandas as pd
-        rows = [{"artefact": e.artefact, "quantity": e.quantity, "reference": e.kind,
-                 "published": e.published,
-                 "computed": e.computed, "rel. diff.": e.relative_difference,
-                 "tolerance": e.tolerance, "status": e.status} for e in self.entries]
+        rows = [{"artefact": e.artefact, "quantity": e.quantity, "kind": e.kind,
+                 "reference": e.printed or f"{e.reference:.6g}", "computed": f"{e.computed:.6g}",
+                 "rel. diff.": f"{e.relative_difference:+.2e}",
+                 "tolerance": f"{'≤ ' if e.relation == 'at most' else '±'}{e.tolerance:.1e}",
+                 "expected": e.expected, "status": e.status} for e in self.entries]
         return pd.DataFrame(rows)
 
     def save(self, folder: str | Path) -> Path:
@@ -99,8 +198,9 @@ class Ledger:
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / f"{self.chapter}.json"
-        data = {"chapter": self.chapter, "page": self.page,
-                "entries": [dict(asdict(e), status=e.status,
+        data = {"chapter": self.chapter, "page": self.page, "binding": self.binding,
+                "fits": [asdict(f) for f in self.fits.values()],
+                "entries": [dict(asdict(e), status=e.status, as_expected=e.as_expected,
                                  relative_difference=e.relative_difference) for e in self.entries]}
         path.write_text(json.dumps(data, indent=1))
         return path
