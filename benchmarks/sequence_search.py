@@ -30,7 +30,7 @@ from pathlib import Path
 import cvxpy as cp
 import numpy as np
 
-from coop import codesign, network, sequence_search
+from coop import codesign, network_model as network, sequence_search
 from coop.errors import CoopError
 from coop.plants.examples import pendulum_network, random_plant
 from coop.reproduce import chapter4

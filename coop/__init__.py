@@ -1,15 +1,33 @@
 """coop: a reproducible companion to F. Alvarez (2019), *H2 Cooperative Control of
 Dynamical Systems Based on a Time-Varying Lyapunov Function*.
 
-Modules, bottom layer first (each imports only layers below it):
+The public API, for your own plants (every name below is documented with the thesis's equation
+numbers)::
 
-* :mod:`coop.validation`, :mod:`coop.errors` - input checks that name the bad argument;
-* :mod:`coop.lmi`, :mod:`coop.sampling`, :mod:`coop.periodic`, :mod:`coop.simulate`,
-  :mod:`coop.plants`, :mod:`coop.spec` - building blocks;
-* :mod:`coop.lti` (section 2.2-2.3), :mod:`coop.switched`, :mod:`coop.switching`,
-  :mod:`coop.time_varying` (Cor. 2.1), :mod:`coop.metzler` (Thm 2.2) - chapter algorithms;
-* :mod:`coop.search` - the minimum over sequences;
-* :mod:`coop.study`, :mod:`coop.reproduce` - the thesis's artefacts;
-* :mod:`coop.cli` - ``python -m coop``.
+    import control, coop
+    p1 = coop.Plant.from_statespace(control.ss(A, B, C, D), H=H, name="p1")
+    net = coop.network([p1, p2], h=0.2)            # cost-preserving sampling, eqs. (4.8)-(4.12)
+    d = coop.design(net, kappa=range(2, 7))        # Theorem 4.2, eq. (4.28), certified
+    d.sequence, d.gains, d.guaranteed_cost, d.certificate.verified
+    d.to_dict(), d.to_frame()
+
+Chapter 2 (switched systems): :func:`switched_system`, :func:`corollary_2_1_search`,
+:func:`theorem_2_2_grid`; H2 norms: :func:`h2_norm` (a ``control.StateSpace`` or matrices).
+Sequences are 0-based in Python and 1-based in the thesis, the CLI and the book
+(:func:`one_based`). Errors: :class:`InputError` names the bad field; :class:`Infeasible` and
+:class:`SolverFailure` are never silent.
 """
+from .design_search import Certification, Design, certify, design, one_based
+from .errors import CoopError, Infeasible, InputError, NotStableError, SolverFailure
+from .lti import h2_norm, h2_squared_gramian
+from .metzler import theorem_2_2_grid
+from .network_model import Network, Plant, network, plant
+from .search import corollary_2_1_search
+from .switched import switched_system
+
 __version__ = "0.1.0"
+
+__all__ = ["Certification", "CoopError", "Design", "Infeasible", "InputError", "Network",
+           "NotStableError", "Plant", "SolverFailure", "certify", "corollary_2_1_search", "design",
+           "h2_norm", "h2_squared_gramian", "network", "one_based", "plant", "switched_system",
+           "theorem_2_2_grid"]

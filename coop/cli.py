@@ -150,49 +150,23 @@ ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-
              "table-4.1")
 
 
-def _fast_design(net, kappas, args):
-    """Bounded DP search (coop.sequence_search) for each kappa; the best over the range."""
-    import concurrent.futures as cf
-    from . import design_search, sequence_search
-    executor = cf.ProcessPoolExecutor(args.workers) if args.workers > 1 else None
-    try:
-        results = [sequence_search.search(net, k, args.solver, executor,
-                                          progress=not (args.json or args.quiet)) for k in kappas]
-    finally:
-        if executor is not None:
-            executor.shutdown()
-    low = min(r.cost for r in results)
-    best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
-    extra = {"search": {"engine": "fast", "workers": args.workers, "partial": any(r.partial for r in results),
-                        "certified_optimum": all(r.certified for r in results),
-                        "sdps_solved": sum(r.stats.sdps_solved for r in results),
-                        "sdps_failed": sum(r.stats.sdps_failed for r in results),
-                        "patterns": sum(r.stats.patterns for r in results),
-                        "never_serving_pruned": sum(r.stats.never_serving for r in results),
-                        "periodic_lqrs": sum(r.stats.lqr_solved for r in results),
-                        "sequences_pruned": sum(r.stats.sequences_pruned for r in results),
-                        "sequences_bounded_out": sum(r.stats.sequences_bounded_out for r in results),
-                        "sequences_evaluated": sum(r.stats.sequences_evaluated for r in results),
-                        "sequences_failed": sum(r.stats.sequences_failed for r in results)}}
-    return (design_search.from_fast(best), sum(r.stats.sequences for r in results),
-            sum(r.sequences_feasible for r in results), extra)
-
-
 def cmd_design(args) -> int:
-    from . import design_search
-    from .reproduce.chapter4 import design_report
+    import concurrent.futures as cf
+    from .design_search import design
     net = spec_io.network_spec(spec_io.load(args.spec))
     kappas = parse_kappa(args.kappa)
     if args.workers < 1:
         raise InputError("--workers", "an integer >= 1", repr(args.workers))
+    executor = cf.ProcessPoolExecutor(args.workers) if args.workers > 1 and args.engine == "fast" else None
+    try:
+        result = design(net, kappas, engine=args.engine, executor=executor, solver=args.solver,
+                        progress=not (args.json or args.quiet))
+    finally:
+        if executor is not None:
+            executor.shutdown()
+    out = result.to_dict()
     if args.engine == "fast":
-        design, solved, feasible, extra = _fast_design(net, kappas, args)
-    else:
-        design = design_search.theorem_4_2_search(net, kappas, solver=args.solver,
-                                                  progress=not (args.json or args.quiet))
-        solved, feasible, extra = None, None, {"search": {"engine": "exhaustive"}}
-    out = design_report(net, design, design_search.certify(net, design), solved, feasible)
-    out.update(extra)
+        out["search"]["workers"] = args.workers
     if args.json:
         print(json.dumps(out, indent=1))
         return 0

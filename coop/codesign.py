@@ -45,7 +45,7 @@ import numpy as np
 
 from . import conic, lmi, periodic_lqr
 from .errors import Infeasible, InputError
-from .network import SampledPlant
+from .network_model import SampledPlant
 
 
 @dataclass(frozen=True)

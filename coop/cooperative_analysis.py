@@ -23,7 +23,7 @@ from scipy import linalg
 
 from . import lmi, periodic, switching, validation
 from .errors import Infeasible, InputError, NotStableError
-from .network import Network
+from .network_model import Network
 from .switched import SwitchedSystem
 
 

@@ -1,5 +1,7 @@
 """Theorem 4.2 over all sequences of ``C(kappa)`` (eq. 4.28), and the certificate of the result.
 
+:func:`design` is the one entry point (either engine); it returns a certified :class:`Design`.
+
 The LMIs of Theorem 4.2 share no variable between plants and the objective is
 a sum, so a sequence's value is the sum of per-plant values, and a plant's
 value depends only on its service pattern. Each (plant, pattern) is solved
@@ -9,6 +11,8 @@ solving and reported infeasible with that reason.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+__all__ = ["Design", "design", "certify", "Certification", "one_based"]
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -16,7 +20,7 @@ import numpy as np
 from . import codesign, cooperative_analysis, periodic_lqr, simulate, switching, validation
 from .errors import CoopError, Infeasible, InputError
 from .lmi import RELATIVE_TOLERANCE
-from .network import Network, base_pattern
+from .network_model import Network, base_pattern
 from .periodic import monodromy_radius
 from .search import TIE_TOLERANCE, sequences, thesis_index
 from .time_varying import format_sequence
@@ -73,7 +77,7 @@ class _Cache:
     def plant(self, i: int, pattern: tuple):
         """``(periodic LQR or error, Theorem 4.2 design or error)`` for plant ``i`` and a pattern.
 
-        A repeated pattern is solved on its shortest period (:func:`coop.network.base_pattern`)."""
+        A repeated pattern is solved on its shortest period (:func:`coop.network_model.base_pattern`)."""
         pattern = base_pattern(pattern)
         key = (i, pattern)
         if key not in self.design:
@@ -221,3 +225,163 @@ def _steps_for(net: Network, design: NetworkDesign, analysis) -> int:
 
 __all__ = ["theorem_4_2_search", "certify", "NetworkDesign", "Certification", "SequenceValue",
            "format_sequence"]
+
+
+# --- The one entry point -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Design:
+    """A certified Theorem 4.2 design: what :func:`design` returns.
+
+    Attributes
+    ----------
+    network : Network
+        The sampled plants the design is for.
+    kappa : int
+        The period chosen (the best of those searched; ties go to the smaller kappa).
+    sequence : tuple of int
+        The optimal sequence, 0-based (plant ``sequence[n]`` is served at phase ``n``).
+    gains : list of (L, K)
+        Each plant's gains of eq. (4.17), ``u_i = L_i x_i + K_i u_i[-1]``; ``K_i = 0`` exactly.
+    sdp_cost : float
+        The Theorem 4.2 value (eq. 4.28) of the sequence.
+    certificate : Certification
+        The design checked without trusting the solver; ``certificate.guaranteed_cost`` is the
+        exact Corollary 4.1 cost of the gains, the tight bound.
+    periodic_lqr_cost : float
+        The periodic LQR of the same sequence (phase-dependent gains), a lower bound.
+    partial : bool
+        True if the search was interrupted (Ctrl-C) and this is the best found so far.
+    certified_optimum : bool
+        True if no failed SDP could hide a better sequence.
+    stats : dict
+        The search's counts (``search`` in the CLI's JSON).
+    values : tuple of SequenceValue
+        Every solved sequence's value (the exhaustive engine lists all; the fast one only the
+        optimum, since it never lists the sequences).
+    """
+
+    network: Network
+    kappa: int
+    sequence: tuple
+    gains: list
+    sdp_cost: float
+    certificate: "Certification"
+    periodic_lqr_cost: float
+    partial: bool
+    certified_optimum: bool
+    stats: dict
+    values: tuple
+    sequences_solved: int
+    sequences_feasible: int
+    unresolved: tuple = ()
+
+    @property
+    def guaranteed_cost(self) -> float:
+        """Corollary 4.1's exact cost of the designed gains (at most :attr:`sdp_cost`)."""
+        return self.certificate.guaranteed_cost
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop design --json`` object (1-based sequences, lists)."""
+        cert = self.certificate
+        return {
+            "kappa": self.kappa,
+            "guaranteed_cost": cert.guaranteed_cost,
+            "sdp_cost": self.sdp_cost,
+            "sequence": one_based(self.sequence),
+            "plants": [{"name": sp.name, "L": np.asarray(L).tolist(), "K": np.asarray(K).tolist()}
+                       for sp, (L, K) in zip(self.network.plants, self.gains)],
+            "sequences_solved": self.sequences_solved,
+            "sequences_feasible": self.sequences_feasible,
+            "certificate": {"verified": cert.verified, "min_margin": cert.min_margin,
+                            "checks": cert.checks},
+            "periodic_cost": cert.periodic_cost,
+            "coordinator_cost": cert.coordinator_cost,
+            "periodic_lqr_cost": self.periodic_lqr_cost,
+            "unresolved_sequences": [one_based(v.sequence) for v in self.unresolved],
+            "search": dict(self.stats),
+        }
+
+    def to_frame(self):
+        """Every solved sequence as a pandas DataFrame: 1-based sequence, Theorem 4.2 value,
+        periodic-LQR bound and, for a sequence without a value, the reason."""
+        import pandas as pd
+        return pd.DataFrame([{"kappa": len(v.sequence), "sequence": format_sequence(v.sequence),
+                              "theorem_4_2": v.cost, "periodic_lqr": v.lqr_cost, "reason": v.reason}
+                             for v in self.values])
+
+
+def one_based(sequence) -> list:
+    """A 0-based sequence as the thesis writes it (plants numbered from 1)."""
+    return [int(i) + 1 for i in sequence]
+
+
+ENGINES = ("fast", "exhaustive")
+
+
+def design(network: Network, kappa, *, engine: str = "fast", executor=None, progress: bool = False,
+           solver: str | None = None) -> Design:
+    """Theorem 4.2's best sequence and gains over ``C(kappa)`` (eq. 4.28), certified.
+
+    Parameters
+    ----------
+    network : Network
+        From :func:`coop.network`.
+    kappa : int or iterable of int
+        The period, or several (a ``range``); the best is chosen, ties going to the smaller kappa.
+    engine : ``"fast"`` or ``"exhaustive"``
+        ``"fast"`` (default): exact bounded dynamic programming over service patterns
+        (:mod:`coop.sequence_search`), which never lists the ``N^kappa`` sequences.
+        ``"exhaustive"``: every sequence solved, as the thesis's appendix does.
+    executor : concurrent.futures.Executor, optional
+        Runs the fast engine's SDPs and LQRs (a process pool, or a dask client's
+        ``get_executor()``).
+    progress : bool
+        A progress bar over the search.
+
+    Returns
+    -------
+    Design
+        Certified before it is returned (:func:`certify`).
+
+    Raises
+    ------
+    InputError
+        A bad kappa or engine (the message names it).
+    Infeasible
+        If no sequence is feasible.
+    SolverFailure
+        If the solver fails where it matters.
+    """
+    from . import sequence_search
+    kappas = [kappa] if isinstance(kappa, (int, np.integer)) else list(kappa)
+    if not kappas:
+        raise InputError("kappa", "at least one period")
+    kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
+    if engine not in ENGINES:
+        raise InputError("engine", " or ".join(map(repr, ENGINES)), repr(engine))
+    if engine == "exhaustive":
+        found = theorem_4_2_search(network, kappas, solver=solver, progress=progress)
+        cert = certify(network, found)
+        stats = {"engine": "exhaustive"}
+        return Design(network, found.kappa, found.sequence, list(found.gains), found.cost, cert,
+                      found.lqr_cost, False, not unresolved(found), stats, found.values,
+                      found.n_solved, found.n_feasible, tuple(unresolved(found)))
+    results = [sequence_search.search(network, k, solver, executor, progress=progress) for k in kappas]
+    low = min(r.cost for r in results)
+    best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
+    total = lambda field: sum(getattr(r.stats, field) for r in results)   # noqa: E731
+    stats = {"engine": "fast", "partial": any(r.partial for r in results),
+             "certified_optimum": all(r.certified for r in results),
+             "sdps_solved": total("sdps_solved"), "sdps_failed": total("sdps_failed"),
+             "patterns": total("patterns"), "never_serving_pruned": total("never_serving"),
+             "periodic_lqrs": total("lqr_solved"), "sequences_pruned": total("sequences_pruned"),
+             "sequences_bounded_out": total("sequences_bounded_out"),
+             "sequences_evaluated": total("sequences_evaluated"),
+             "sequences_failed": total("sequences_failed")}
+    found = from_fast(best)
+    cert = certify(network, found)
+    return Design(network, found.kappa, found.sequence, list(found.gains), found.cost, cert,
+                  found.lqr_cost, stats["partial"], stats["certified_optimum"], stats, found.values,
+                  total("sequences"), sum(r.sequences_feasible for r in results), ())

@@ -27,7 +27,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import Infeasible, InputError
-from .network import SampledPlant
+from .network_model import SampledPlant
 
 
 @dataclass(frozen=True)

@@ -43,7 +43,7 @@ import numpy as np
 
 from . import codesign, periodic_lqr, validation
 from .errors import CoopError, Infeasible, InputError
-from .network import Network, base_pattern
+from .network_model import Network, base_pattern
 from .search import thesis_index
 
 INF = float("inf")   # internal DP sentinel for infeasible patterns; never returned as a cost

@@ -27,7 +27,7 @@ import numpy as np
 
 from . import lti
 from .errors import InputError
-from .network import Network, network, plant
+from .network_model import Network, network, plant
 from .switched import SwitchedSystem, switched_system
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import linalg
 
-from coop import codesign, cooperative_analysis, design_search, network, periodic_lqr, simulate, switching
+from coop import codesign, cooperative_analysis, design_search, network_model as network, periodic_lqr, simulate, switching
 from coop.errors import Infeasible, InputError
 from coop.plants.examples import chapter4_academic_example, random_plant
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from coop import codesign, conic, network, periodic_lqr
+from coop import codesign, conic, network_model as network, periodic_lqr
 from coop.errors import Infeasible
 from coop.plants.examples import cart_pendulum, random_plant
 

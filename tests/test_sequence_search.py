@@ -4,7 +4,7 @@ import concurrent.futures as cf
 import numpy as np
 import pytest
 
-from coop import design_search, network, sequence_search
+from coop import design_search, network_model as network, sequence_search
 from coop.errors import InputError
 from coop.plants.examples import cart_pendulum, chapter4_academic_example, random_plant
 

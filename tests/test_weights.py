@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import yaml
 
-from coop import network, periodic_lqr, weights
+from coop import network_model as network, periodic_lqr, weights
 from coop.plants import ip02
 
 ROOT = Path(__file__).resolve().parents[1]

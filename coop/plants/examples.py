@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
-from ..network import Network, Plant, network, plant
+from ..network_model import Network, Plant, network, plant
 from ..switched import SwitchedSystem, switched_system
 
 #: Section 2.4.3, eqs. (2.43)-(2.44): two unstable subsystems, h = 0.1 s.

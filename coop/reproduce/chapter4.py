@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import codesign, design_search, sequence_search, weights
-from .. import network as network_mod
+from .. import network_model as network_mod
 from ..plants import ip02, suspension
 from ..plants.examples import chapter4_academic_example
 from .published import values

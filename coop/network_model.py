@@ -15,6 +15,8 @@ and ``eta_i[0] = [H_i; 0] e_q``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+__all__ = ["Plant", "plant", "Network", "network"]
 from typing import Any, Sequence
 
 import numpy as np
@@ -41,6 +43,29 @@ class Plant:
     @property
     def m(self) -> int:
         return self.B.shape[1]
+
+    @classmethod
+    def from_statespace(cls, sys, *, H: Any, name: str = "plant") -> "Plant":
+        """A plant of eq. (4.1) from a continuous-time ``control.StateSpace``.
+
+        ``sys`` gives ``A, B`` and the weighted output ``z = C x + D u`` of the H2 cost; ``H`` is
+        the impulse direction (the initial condition ``x(0) = H``). The network samples it with
+        its period ``h`` (eqs. 4.8-4.12).
+
+        Raises
+        ------
+        InputError
+            If ``sys`` is not a state-space system, or is discrete-time (``dt > 0``): discrete
+            plants are not supported yet, and the message says so.
+        """
+        if not all(hasattr(sys, a) for a in ("A", "B", "C", "D")):
+            raise InputError(f"{name}: sys", "a control.StateSpace", type(sys).__name__)
+        dt = getattr(sys, "dt", 0)
+        if dt is True or (isinstance(dt, (int, float)) and dt > 0):
+            raise InputError(f"{name}: sys.dt", "a continuous-time system (dt = 0); the network "
+                             "samples it with its own h. Discrete-time plants are not supported yet",
+                             repr(dt))
+        return plant(sys.A, sys.B, sys.C, sys.D, H, name)
 
 
 def plant(A: Any, B: Any, C: Any, D: Any, H: Any, name: str = "plant") -> Plant:

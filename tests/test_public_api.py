@@ -1,0 +1,74 @@
+"""The public API: `import coop` is enough to design for your own plants, with python-control in."""
+import inspect
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import control
+import numpy as np
+import pytest
+import yaml
+
+import coop
+
+ROOT = Path(__file__).resolve().parents[1]
+SPEC = ROOT / "data" / "specs" / "chapter4_academic.yaml"
+
+
+def test_every_public_name_is_documented():
+    for name in coop.__all__:
+        obj = getattr(coop, name)
+        assert inspect.getdoc(obj), f"coop.{name} has no docstring"
+
+
+def test_design_from_statespace_matches_the_cli_on_the_same_spec():
+    """The issue's example: the same plants through python-control and through the spec file
+    give the same sequence and cost (the CLI is the reference, run as a separate process)."""
+    spec = yaml.safe_load(SPEC.read_text())
+    plants = [coop.Plant.from_statespace(control.ss(p["A"], p["B"], p["C"], p["D"]), H=p["H"], name=p["name"])
+              for p in spec["plants"]]
+    d = coop.design(coop.network(plants, h=spec["h"]), kappa=4)
+    assert d.certificate.verified
+    res = subprocess.run([sys.executable, "-m", "coop", "design", str(SPEC), "--kappa", "4", "--json"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert res.returncode == 0, res.stderr
+    cli = json.loads(res.stdout)
+    assert coop.one_based(d.sequence) == cli["sequence"]
+    assert d.guaranteed_cost == pytest.approx(cli["guaranteed_cost"], rel=1e-9)
+    assert d.to_dict()["sequence"] == cli["sequence"]
+    assert set(cli) <= set(d.to_dict()) | {"search"}
+
+
+def test_design_over_a_range_and_both_engines_agree():
+    net = coop.network([coop.plant([[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]], np.eye(2)[:, :2].tolist() + [[0, 0]],
+                                   [[0.0], [0.0], [1.0]], [[1.0], [0.0]], "a"),
+                        coop.plant([[-0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "b")], h=0.1)
+    fast = coop.design(net, range(2, 5))
+    full = coop.design(net, range(2, 5), engine="exhaustive")
+    assert fast.sequence == full.sequence and fast.kappa == full.kappa
+    assert fast.sdp_cost == pytest.approx(full.sdp_cost, rel=1e-6)
+    frame = full.to_frame()
+    assert len(frame) == 4 + 8 + 16 and {"sequence", "theorem_4_2", "periodic_lqr"} <= set(frame.columns)
+    assert fast.certified_optimum and not fast.partial
+
+
+def test_from_statespace_refuses_discrete_and_non_statespace():
+    with pytest.raises(coop.InputError, match="sys.dt"):
+        coop.Plant.from_statespace(control.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], 0.1), H=[[1.0]], name="d")
+    with pytest.raises(coop.InputError, match="control.StateSpace"):
+        coop.Plant.from_statespace(np.eye(2), H=[[1.0], [0.0]])
+
+
+def test_design_refuses_bad_engine_and_kappa():
+    net = coop.network([coop.plant([[-1.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "x")], h=0.1)
+    with pytest.raises(coop.InputError, match="engine"):
+        coop.design(net, 2, engine="quick")
+    with pytest.raises(coop.InputError, match="kappa"):
+        coop.design(net, 0)
+
+
+def test_h2_norm_accepts_a_statespace():
+    sys_ = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
+    # ||1/(s+1)||_2^2 = 1/2, worked by hand
+    assert coop.h2_norm(sys_) == pytest.approx(np.sqrt(0.5), rel=1e-12)
