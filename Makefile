@@ -19,9 +19,18 @@ $(STAMP): environment.txt pyproject.toml
 notebooks: $(STAMP)
 	$(BIN)/python book/execute.py
 
+# EDITION=student builds the same book without the exercise solutions (sphinx-exercise's
+# hide_solutions) into book/_build/student/_build/html; run after `make notebooks` or `make book`.
+EDITION ?= full
 html: $(STAMP)
+ifeq ($(EDITION),student)
+	sed 's/^    hide_solutions: false/    hide_solutions: true/; s/^title: "\(.*\)"/title: "\1 (student edition)"/' book/_config.yml > book/_config.student.yml
+	rm -rf book/_build/student
+	$(BIN)/jupyter-book build book -n -W --keep-going --config book/_config.student.yml --path-output book/_build/student
+else
 	rm -rf book/_build
 	$(BIN)/jupyter-book build book -n -W --keep-going
+endif
 
 book: notebooks html
 
@@ -38,4 +47,4 @@ browser-test: $(STAMP)
 	COOP_BROWSER_TESTS=1 $(BIN)/python -m pytest tests/browser -q
 
 clean:
-	rm -rf book/_build book/chapters book/_generated
+	rm -rf book/_build book/chapters book/_generated book/_config.student.yml

@@ -3,15 +3,15 @@
     .venv/bin/python benchmarks/sequence_search.py [--quick] [--no-dask]
 
 1. Baseline: one fresh cvxpy problem per sequence, joint over all plants, as the thesis's
-   appendix does (coop.codesign.theorem_4_2_joint), for the Table 4.1 sweep (N = 2,
+   appendix does (coop.cooperative.codesign.theorem_4_2_joint), for the Table 4.1 sweep (N = 2,
    kappa = 2..7) and for N = 3, kappa = 6.
-2. The engine (coop.sequence_search): serial, with 2 worker processes, and for N = 6,
+2. The engine (coop.cooperative.dp): serial, with 2 worker processes, and for N = 6,
    kappa = 10 on a dask LocalCluster.
 3. The floor: the sum of Clarabel's own solve times for the SDPs the engine solved.
 4. "Build once, solve many": one plant's Theorem 4.2 SDP for every pattern of a length,
    (a) a fresh cvxpy problem per pattern, (b) one DPP-parametrised cvxpy problem compiled
    once (the pattern enters as parameters), (c) the conic data assembled directly for
-   Clarabel (coop.conic, what the engine uses).
+   Clarabel (coop.sdp.conic, what the engine uses).
 
 Prints tables with ratios and writes them to book/performance.md, naming the machine.
 Not a test: timings depend on the machine.
@@ -19,8 +19,8 @@ Not a test: timings depend on the machine.
 from __future__ import annotations
 
 import argparse
-import json
 import concurrent.futures as cf
+import json
 import os
 import platform
 import resource
@@ -30,11 +30,13 @@ from pathlib import Path
 import cvxpy as cp
 import numpy as np
 
-from coop import codesign, network_model as network, sequence_search
+from coop.cooperative import codesign
+from coop.cooperative import dp as sequence_search
+from coop.cooperative import model as network
 from coop.errors import CoopError
-from coop.plants.examples import pendulum_network, random_plant
+from coop.examples import pendulum_network, random_plant
 from coop.reproduce import chapter4
-from coop.search import sequences
+from coop.sequences import sequences
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -252,7 +254,7 @@ def write_page(rows, assembly_rows, quick, machine, date):
     fresh, dpp, direct = (per[m] for m in ("fresh cvxpy problem per pattern", "one DPP problem, compiled once",
                                             "direct assembly for Clarabel"))
     lines += ["", "The fresh cvxpy problem and the direct assembly pose the same eliminated, preconditioned",
-              "LMIs (one builder, `coop.codesign._build`, two backends). A DPP problem cannot: the",
+              "LMIs (one builder, `coop.cooperative.codesign._build`, two backends). A DPP problem cannot: the",
               "elimination changes the size of `X[n]` with the pattern, and the preconditioning",
               "`R X R'` puts a parameter on both sides of a variable, which is not DPP. The DPP row",
               "therefore parametrises the literal LMIs (4.29)-(4.30) with `sigma_k` in {0, 1}, which",

@@ -22,6 +22,8 @@ sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
     - sphinx_exercise
+    - sphinx.ext.autodoc
+    - sphinx.ext.napoleon
   local_extensions:
     dedupe_assets: _ext
   config:
@@ -31,3 +33,14 @@ sphinx:
     html_show_copyright: true
     nb_output_stderr: remove-warn
     suppress_warnings: ["mystnb.unknown_mime_type"]
+    # Library reference (book/reference.md): numpydoc docstrings, no type hints in signatures.
+    # Types named in docstrings (ndarray, Network, array_like ...) are not all documented
+    # objects, so class/data references from docstrings are not checked by -n; function and
+    # module references still are.
+    autodoc_typehints: none
+    autodoc_member_order: bysource
+    napoleon_numpy_docstring: true
+    napoleon_google_docstring: false
+    nitpick_ignore_regex: [["py:class", ".*"], ["py:data", ".*"], ["py:obj", ".*"], ["py:attr", ".*"], ["py:exc", ".*"]]
+    # The student edition (make book EDITION=student) sets hide_solutions: true.
+    hide_solutions: false

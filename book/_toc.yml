@@ -15,4 +15,5 @@ parts:
       - file: chapters/90_reproduced
       - file: performance
       - file: chapters/91_status
+      - file: reference
       - file: references

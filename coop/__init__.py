@@ -17,13 +17,14 @@ Sequences are 0-based in Python and 1-based in the thesis, the CLI and the book
 (:func:`one_based`). Errors: :class:`InputError` names the bad field; :class:`Infeasible` and
 :class:`SolverFailure` are never silent.
 """
-from .design_search import Certification, Design, certify, design, one_based
-from .errors import CoopError, Infeasible, InputError, NotStableError, SolverFailure
-from .lti import h2_norm, h2_squared_gramian
-from .metzler import theorem_2_2_grid
-from .network_model import Network, Plant, network, plant
-from .search import corollary_2_1_search
-from .switched import switched_system
+from coop.cooperative.model import Network, Plant, network, plant
+from coop.cooperative.search import Certification, Design, certify, design
+from coop.errors import CoopError, Infeasible, InputError, NotStableError, SolverFailure
+from coop.h2 import h2_norm, h2_squared_gramian
+from coop.sequences import one_based
+from coop.switched.metzler import theorem_2_2_grid
+from coop.switched.search import corollary_2_1_search
+from coop.switched.system import switched_system
 
 __version__ = "0.1.0"
 

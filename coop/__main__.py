@@ -1,6 +1,6 @@
 """``python -m coop``: see :mod:`coop.cli`."""
 import sys
 
-from .cli import main
+from coop.cli import main
 
 sys.exit(main())

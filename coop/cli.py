@@ -27,9 +27,9 @@ import sys
 
 import numpy as np
 
-from . import spec as spec_io
-from . import study
-from .errors import CoopError, InputError
+from coop import spec as spec_io
+from coop.errors import CoopError, InputError
+from coop.switched import study
 
 
 def parse_kappa(text: str) -> list[int]:
@@ -75,7 +75,8 @@ def cmd_switched(args) -> int:
 
 
 def _load_fits(paths, fit):
-    from . import identification, logs
+    from coop.identification import ip02 as identification
+    from coop.identification import logs
     out = []
     for path in paths:
         df = logs.read(path, "car")
@@ -85,7 +86,8 @@ def _load_fits(paths, fit):
 
 
 def cmd_identify(args) -> int:
-    from . import identification, logs
+    from coop.identification import ip02 as identification
+    from coop.identification import logs
     if args.what == "car":
         if not args.without_mass:
             raise InputError("--without-mass", "one or more step logs without the added mass")
@@ -152,7 +154,8 @@ ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-
 
 def cmd_design(args) -> int:
     import concurrent.futures as cf
-    from .design_search import design
+
+    from coop.cooperative.search import design
     net = spec_io.network_spec(spec_io.load(args.spec))
     kappas = parse_kappa(args.kappa)
     if args.workers < 1:
@@ -203,14 +206,14 @@ def _print_design(out) -> None:
 
 
 def cmd_analyze(args) -> int:
-    from . import cooperative_analysis
+    from coop.cooperative import analysis as cooperative_analysis
     net = spec_io.network_spec(spec_io.load(args.spec))
     try:
         seq = [int(v) - 1 for v in args.sequence.split(",")]
     except ValueError:
         raise InputError("--sequence", "comma-separated 1-based plant indices, e.g. 1,2,1,2",
                          repr(args.sequence)) from None
-    from . import validation
+    from coop import validation
     seq = validation.sequence("--sequence", seq, net.N)
     missing = [i + 1 for i in range(net.N) if i not in seq]
     if missing:
@@ -228,68 +231,78 @@ def cmd_analyze(args) -> int:
     return 0
 
 
+def _table_4_1(progress: bool) -> dict:
+    from coop.reproduce import chapter4
+    ew = chapter4.experiment_weights()
+    rows = chapter4.table_4_1(ew.network, progress=progress)
+    return {"rows": [{k: v for k, v in r.items() if k != "design"} for r in rows],
+            "weights": {"scales": ew.scales.tolist(),
+                        "note": "output weights recovered from the published gains and costs; "
+                                "see the book, chapter 'The experiment'"}}
+
+
+def _print_table_3_2(result) -> None:
+    p = result["published"]
+    _print_pairs("Table 3.2 (virtual-lab logs)", {"Aeq": (result["Aeq"], p["Aeq_N_per_V"]),
+                 "Meq": (result["Meq"], p["Meq_kg"]), "Beq": (result["Beq"], p["Beq_kg_per_s"])})
+
+
+def _print_table_3_3(result) -> None:
+    p = result["published"]
+    _print_pairs("Table 3.3 (virtual-lab log)", {"xi": (result["xi"], p["xi"]),
+                 "omega_n": (result["omega_n"], p["omega_n_rad_per_s"]),
+                 "Bp": (result["Bp"], p["Bp"]), "Jp": (result["Jp"], p["Jp_kg_m2"])})
+
+
+def _print_table_3_4(result) -> None:
+    print("Table 3.4: quanser, identified, variation % [published variation %]")
+    for key, r in result.items():
+        print(f"  {key:>4}: {_fmt(r['quanser']):>9} {_fmt(r['identified']):>10} "
+              f"{r['variation_percent']:+7.1f} % [{r['published']['variation_percent']:+d} %]")
+
+
+def _print_table_4_1(result) -> None:
+    print("Table 4.1 (recovered weights): computed [published]")
+    for r in result["rows"]:
+        p = r.get("published", {})
+        print(f"  kappa = {r['kappa']}: {_fmt(r['guaranteed_cost']):>8} [{p.get('guaranteed_cost')}]  "
+              f"({' '.join(map(str, r['sequence']))}) [{' '.join(map(str, p.get('sequence', [])))}]")
+    print("  kappa = 6: the published sequence repeats [1 2 2] and cannot cost 4.1164; see the book.")
+
+
+def _print_example_4(result) -> None:
+    _print_design(result)
+    p = result["published"]
+    print(f"  published: kappa = {p['kappa']}, cost < {p['guaranteed_cost']}, sequence {p['sequence']}, "
+          f"L1 = {p['L1']}, L2 = {p['L2']}")
+    print(f"  gains' relative difference to the published ones: "
+          f"{[f'{d:.2%}' for d in result['gain_relative_difference']]}")
+
+
+def _reproducers() -> dict:
+    """The artefacts of ``reproduce``: name -> (function of ``progress``, text renderer)."""
+    from coop.reproduce import chapter2, chapter3, chapter4
+    return {
+        "table-2.1": (lambda progress: chapter2.table_2_1(progress=progress), _print_table_2_1),
+        "table-3.2": (lambda progress: chapter3.table_3_2(), _print_table_3_2),
+        "table-3.3": (lambda progress: chapter3.table_3_3(), _print_table_3_3),
+        "table-3.4": (lambda progress: chapter3.table_3_4(), _print_table_3_4),
+        "eq-3.30": (lambda progress: chapter3.eq_3_30(), lambda r: _print_matrices("Eq. (3.30)", r)),
+        "eq-3.33": (lambda progress: chapter3.eq_3_33(), lambda r: _print_matrices("Eq. (3.33)", r)),
+        "example-4": (lambda progress: chapter4.example_4(), _print_example_4),
+        "table-4.1": (_table_4_1, _print_table_4_1),
+    }
+
+
 def cmd_reproduce(args) -> int:
-    from .reproduce import chapter3
     if args.artefact not in ARTEFACTS:
         raise InputError("artefact", "one of: " + ", ".join(ARTEFACTS), repr(args.artefact))
-    if args.artefact == "table-2.1":
-        from .reproduce.chapter2 import table_2_1
-        result = table_2_1(progress=not (args.json or args.quiet))
-    elif args.artefact == "table-3.2":
-        result = chapter3.table_3_2()
-    elif args.artefact == "table-3.3":
-        result = chapter3.table_3_3()
-    elif args.artefact == "table-3.4":
-        result = chapter3.table_3_4()
-    elif args.artefact == "eq-3.30":
-        result = chapter3.eq_3_30()
-    elif args.artefact == "example-4":
-        from .reproduce.chapter4 import example_4
-        result = example_4()
-    elif args.artefact == "table-4.1":
-        from .reproduce import chapter4
-        ew = chapter4.experiment_weights()
-        rows = chapter4.table_4_1(ew.network, progress=not (args.json or args.quiet))
-        result = {"rows": [{k: v for k, v in r.items() if k != "design"} for r in rows],
-                  "weights": {"scales": ew.scales.tolist(),
-                              "note": "output weights recovered from the published gains and costs; "
-                                      "see the book, chapter 'The experiment'"}}
-    else:
-        result = chapter3.eq_3_33()
+    compute, render = _reproducers()[args.artefact]
+    result = compute(not (args.json or args.quiet))
     if args.json:
         print(json.dumps(result, indent=1))
-    elif args.artefact == "table-2.1":
-        _print_table_2_1(result)
-    elif args.artefact == "table-3.2":
-        p = result["published"]
-        _print_pairs("Table 3.2 (virtual-lab logs)", {"Aeq": (result["Aeq"], p["Aeq_N_per_V"]),
-                     "Meq": (result["Meq"], p["Meq_kg"]), "Beq": (result["Beq"], p["Beq_kg_per_s"])})
-    elif args.artefact == "table-3.3":
-        p = result["published"]
-        _print_pairs("Table 3.3 (virtual-lab log)", {"xi": (result["xi"], p["xi"]),
-                     "omega_n": (result["omega_n"], p["omega_n_rad_per_s"]),
-                     "Bp": (result["Bp"], p["Bp"]), "Jp": (result["Jp"], p["Jp_kg_m2"])})
-    elif args.artefact == "table-3.4":
-        print("Table 3.4: quanser, identified, variation % [published variation %]")
-        for key, r in result.items():
-            print(f"  {key:>4}: {_fmt(r['quanser']):>9} {_fmt(r['identified']):>10} "
-                  f"{r['variation_percent']:+7.1f} % [{r['published']['variation_percent']:+d} %]")
-    elif args.artefact == "table-4.1":
-        print("Table 4.1 (recovered weights): computed [published]")
-        for r in result["rows"]:
-            p = r.get("published", {})
-            print(f"  kappa = {r['kappa']}: {_fmt(r['guaranteed_cost']):>8} [{p.get('guaranteed_cost')}]  "
-                  f"({' '.join(map(str, r['sequence']))}) [{' '.join(map(str, p.get('sequence', [])))}]")
-        print("  kappa = 6: the published sequence repeats [1 2 2] and cannot cost 4.1164; see the book.")
-    elif args.artefact == "example-4":
-        _print_design(result)
-        p = result["published"]
-        print(f"  published: kappa = {p['kappa']}, cost < {p['guaranteed_cost']}, sequence {p['sequence']}, "
-              f"L1 = {p['L1']}, L2 = {p['L2']}")
-        print(f"  gains' relative difference to the published ones: "
-              f"{[f'{d:.2%}' for d in result['gain_relative_difference']]}")
     else:
-        _print_matrices("Eq. (" + args.artefact[3:] + ")", result)
+        render(result)
     return 0
 
 
@@ -367,3 +380,7 @@ def main(argv=None) -> int:
     except CoopError as exc:
         print(f"coop: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:   # output piped into `head` and the like: not an error of ours
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0

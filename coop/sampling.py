@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from scipy import linalg
 
-from . import validation
+from coop import validation
 
 
 def transition(A: Any, h: Any) -> np.ndarray:

@@ -25,10 +25,10 @@ from typing import Any
 
 import numpy as np
 
-from . import lti
-from .errors import InputError
-from .network_model import Network, network, plant
-from .switched import SwitchedSystem, switched_system
+from coop import h2, lyapunov
+from coop.cooperative.model import Network, network, plant
+from coop.errors import InputError
+from coop.switched.system import SwitchedSystem, switched_system
 
 
 def load(path: str | Path, field: str = "SPEC") -> dict:
@@ -97,12 +97,12 @@ def network_spec(data: dict) -> Network:
         where = f"plants[{i}]"
         mats = {k: _require(item, k, where) for k in ("A", "B", "C", "D", "H")}
         p = plant(mats["A"], mats["B"], mats["C"], mats["D"], mats["H"], name=where)
-        lti.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
+        lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
         name = str(item.get("name", f"plant {i + 1}"))
         plants.append(type(p)(p.A, p.B, p.C, p.D, p.H, name))
     net = network(plants, h)
     for i, sp in enumerate(net.plants):
-        lti.require_stabilisable(f"plants[{i}].(A, B) sampled with h", sp.model.A, sp.model.B, discrete=True)
+        lyapunov.require_stabilisable(f"plants[{i}].(A, B) sampled with h", sp.model.A, sp.model.B, discrete=True)
     return net
 
 

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError
+from coop.errors import InputError
 
 
 def _describe(value: Any) -> str:

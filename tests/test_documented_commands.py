@@ -6,8 +6,8 @@ and ``notebooks`` (so their relative paths work), holds the teaching page's ``my
 and links the IP02 logs under the bare names the teaching page uses. Optional ``[--flag]``
 groups are dropped. Notebook runs get the smoke test's small parameters (``conftest.SMALL``)
 for the settings a command does not give; where a documented setting would take minutes
-(``LONG``), the small value replaces it. ``make book`` and ``make test`` are not run here:
-``.ci/run`` runs them on a fresh clone.
+(``LONG``), the small value replaces it. ``make book``, ``make test`` and ``make html EDITION=student`` are
+not run here: ``.ci/run`` runs them on a fresh clone.
 """
 import os
 import re
@@ -16,7 +16,6 @@ import subprocess
 from pathlib import Path
 
 import pytest
-
 from conftest import SMALL
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -24,7 +23,7 @@ DOCS = [ROOT / "README.md", ROOT / "book" / "teaching.md", ROOT / "book" / "intr
 #: Documented notebook settings replaced by the small ones (notebook, parameter).
 LONG = {("02_switched_systems.ipynb", "kappa_max"), ("02_switched_systems.ipynb", "metzler_step"),
         ("05_experiment.ipynb", "trials"), ("05_experiment.ipynb", "horizon_s")}
-SKIP = ("make book", "make test")
+SKIP = ("make book", "make test", "make html")
 
 
 def documented_commands(doc: Path):

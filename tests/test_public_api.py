@@ -72,3 +72,18 @@ def test_h2_norm_accepts_a_statespace():
     sys_ = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
     # ||1/(s+1)||_2^2 = 1/2, worked by hand
     assert coop.h2_norm(sys_) == pytest.approx(np.sqrt(0.5), rel=1e-12)
+
+
+def test_switched_system_from_statespaces_equals_the_matrix_form():
+    from coop.examples import chapter2_example
+    from coop.switched.system import SwitchedSystem
+    ref = chapter2_example()
+    pub = __import__("json").loads((ROOT / "data" / "thesis-values.json").read_text())["chapter2_example"]
+    systems = [control.ss(pub[f"Ac{i}"], pub["H"], pub[f"C{i}"], [[0.0]]) for i in (1, 2)]
+    sw = SwitchedSystem.from_statespaces(systems, h=pub["h"])
+    for a, b in zip(sw.A, ref.A):
+        assert np.allclose(a, b, rtol=1e-12, atol=1e-14)
+    with pytest.raises(coop.InputError, match="h"):
+        SwitchedSystem.from_statespaces(systems)
+    with pytest.raises(coop.InputError, match=r"systems\[1\].D"):
+        SwitchedSystem.from_statespaces([control.ss([[0.5]], [[1.0]], [[1.0]], [[1.0]], 0.1)])

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import validation
-from ..errors import InputError
+from coop import validation
+from coop.errors import InputError
 
 STATE = ("xc [m]", "theta [rad]", "xc_dot [m/s]", "theta_dot [rad/s]")
 _DATA = Path(__file__).with_name("ip02_parameters.json")

@@ -1,9 +1,9 @@
 """Table 2.1 and Theorem 2.2's cost, recomputed beside the published values (section 2.4.3)."""
 from __future__ import annotations
 
-from .. import study
-from ..plants.examples import chapter2_example
-from .published import values
+from coop.examples import chapter2_example
+from coop.reproduce.published import values
+from coop.switched import study
 
 
 def table_2_1(kappas=None, metzler_step: float | None = 0.1, steps: int | None = None,

@@ -12,9 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import identification, logs
-from ..plants import ip02, suspension
-from .published import data_dir, values
+from coop.identification import ip02 as identification
+from coop.identification import logs
+from coop.plants import ip02, suspension
+from coop.reproduce.published import data_dir, values
 
 AMPLITUDES = (2.5, 3.0, 3.5, 4.0)
 

@@ -6,44 +6,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import codesign, design_search, sequence_search, weights
-from .. import network_model as network_mod
-from ..plants import ip02, suspension
-from ..plants.examples import chapter4_academic_example
-from .published import values
-
-
-def design_report(net, design: design_search.NetworkDesign, cert: design_search.Certification,
-                  solved: int | None = None, feasible: int | None = None) -> dict:
-    """The ``python -m coop design --json`` object for a certified design.
-
-    ``solved`` and ``feasible`` override the sequence counts (the fast search covers every
-    sequence without listing them)."""
-    return {
-        "kappa": design.kappa,
-        "guaranteed_cost": cert.guaranteed_cost,
-        "sdp_cost": design.cost,
-        "sequence": [i + 1 for i in design.sequence],
-        "plants": [{"name": sp.name, "L": L.tolist(), "K": K.tolist()}
-                   for sp, (L, K) in zip(net.plants, design.gains)],
-        "sequences_solved": design.n_solved if solved is None else solved,
-        "sequences_feasible": design.n_feasible if feasible is None else feasible,
-        "certificate": {"verified": cert.verified, "min_margin": cert.min_margin,
-                        "checks": cert.checks},
-        "periodic_cost": cert.periodic_cost,
-        "coordinator_cost": cert.coordinator_cost,
-        "periodic_lqr_cost": design.lqr_cost,
-        "unresolved_sequences": [[i + 1 for i in v.sequence] for v in design_search.unresolved(design)],
-    }
+from coop.cooperative import codesign, weights
+from coop.cooperative import dp as sequence_search
+from coop.cooperative import model as network_mod
+from coop.cooperative import search as design_search
+from coop.examples import chapter4_academic_example
+from coop.plants import ip02, suspension
+from coop.reproduce.published import values
 
 
 def example_4(kappa: int = 4, solver: str | None = None) -> dict:
     """Theorem 4.2 on the academic example, beside the published cost, sequence and gains."""
     pub = values()["chapter4_academic_example"]
     net = chapter4_academic_example()
-    design = design_search.theorem_4_2_search(net, kappa, solver=solver)
-    cert = design_search.certify(net, design)
-    out = design_report(net, design, cert)
+    out = design_search.design(net, kappa, engine="exhaustive", solver=solver).to_dict()
     L_pub = [np.array(pub["L1"]), np.array(pub["L2"])]
     out["gain_relative_difference"] = [
         float(np.linalg.norm(np.array(p["L"]) - Lp) / np.linalg.norm(Lp)) for p, Lp in zip(out["plants"], L_pub)]
@@ -84,7 +60,7 @@ def experiment_plants_unit():
 
 
 def experiment_weights(starts: int = 6, seed: int = 0, h: float | None = None) -> ExperimentWeights:
-    """Recover the unpublished weights behind Table 4.1 (see :mod:`coop.weights`).
+    """Recover the unpublished weights behind Table 4.1 (see :mod:`coop.cooperative.weights`).
 
     1. Pendulum: diagonal state weights whose 2h-LQR gain is the published L1.
     2. Suspension: diagonal weights cannot reproduce L2 (kept, to show it); with an extra
@@ -147,8 +123,8 @@ def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> Sh
     its printed sequence is a misprint (see :func:`experiment_weights`)."""
     from itertools import product
 
-    from ..errors import CoopError
-    from .published import printed
+    from coop.errors import CoopError
+    from coop.reproduce.published import printed
 
     shares = np.linspace(0.0, 1.0, 201) if shares is None else np.asarray(shares, dtype=float)
     unit = ew.unit_network
@@ -198,7 +174,7 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
               progress: bool = False) -> list[dict]:
     """Table 4.1 recomputed: the best Theorem 4.2 value and sequence for each kappa.
 
-    Uses the fast, exact search (:mod:`coop.sequence_search`); ``tests/test_sequence_search.py``
+    Uses the fast, exact search (:mod:`coop.cooperative.dp`); ``tests/test_sequence_search.py``
     checks it against the exhaustive one."""
     table = values()["chapter4_experiment"]["table_4_1"]
     out = []

@@ -35,7 +35,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from .published import Printed
+from coop.reproduce.published import Printed
 
 #: The kinds of evidence, in the order the Reproduced page shows them.
 KINDS = ("published", "identity", "round-trip", "fitted")

@@ -16,7 +16,7 @@ from decimal import Decimal
 from functools import lru_cache
 from pathlib import Path
 
-from ..errors import InputError
+from coop.errors import InputError
 
 
 def data_dir() -> Path:

@@ -127,3 +127,52 @@ def test_equations_carry_the_thesis_numbers(browser, page_name, tags):
     page.close()
     for tag in tags:
         assert any(tag in t for t in shown), f"{page_name}: no display equation tagged {tag}"
+
+
+STUDENT = ROOT / "book" / "_build" / "student" / "_build" / "html"
+CHAPTERS = ["chapters/01_lyapunov_h2.html", "chapters/02_switched_systems.html", "chapters/03_identification.html",
+            "chapters/04_cooperative_control.html", "chapters/05_experiment.html"]
+
+
+@pytest.mark.parametrize("page_name", PAGES)
+def test_nothing_is_clipped(browser, page_name):
+    """At a 1280-px window no element is wider than the article without a scroll box around it."""
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    page.goto((HTML / page_name).as_uri(), wait_until="load")
+    if page.evaluate("() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"):
+        page.evaluate("() => MathJax.startup.promise")
+    clipped = page.evaluate("""() => {
+        const main = document.querySelector('main article') || document.querySelector('main');
+        if (!main) return [];
+        const width = main.getBoundingClientRect().right + 1;
+        const scrolls = el => { for (let e = el; e && e !== main; e = e.parentElement) {
+            const o = getComputedStyle(e).overflowX; if (o === 'auto' || o === 'scroll' || o === 'hidden') return true; }
+            return false; };
+        return Array.from(main.querySelectorAll('table, mjx-container, pre, img, .math'))
+            .filter(e => e.getBoundingClientRect().right > width && !scrolls(e))
+            .map(e => e.tagName + ' ' + (e.textContent || '').slice(0, 40));
+    }""")
+    page.close()
+    assert not clipped, f"{page_name}: content wider than the column without a scroll box: {clipped[:3]}"
+
+
+def test_library_reference_lists_every_public_name():
+    import coop
+    html = (HTML / "reference.html").read_text()
+    for name in coop.__all__:
+        assert f'id="coop.{name}"' in html, f"coop.{name} has no entry in the library reference"
+
+
+@pytest.mark.skipif(not (STUDENT / "intro.html").is_file(), reason="student edition not built "
+                    "(make html EDITION=student)")
+def test_student_edition_has_no_solutions(browser):
+    for name in CHAPTERS:
+        full = (HTML / name).read_text()
+        student = (STUDENT / name).read_text()
+        assert 'class="solution' in full, f"{name}: the full edition shows no solution (the check would be empty)"
+        page = browser.new_page()
+        page.goto((STUDENT / name).as_uri(), wait_until="load")
+        n = page.evaluate("() => document.querySelectorAll('.solution').length")
+        page.close()
+        assert n == 0, f"{name}: the student edition shows {n} solutions"
+        assert "exercise" in student

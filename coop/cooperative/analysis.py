@@ -1,0 +1,139 @@
+"""Corollary 4.1: guaranteed cost of given gains and a sequence; the closed loop as a switched system.
+
+For gains ``K_i = [L_i K_i]`` and a sequence ``j[0..kappa-1]``, each plant's
+closed loop ``eta_i[n+1] = A~_{i j[n]} eta_i[n]`` (eqs. 4.15-4.17) is a
+kappa-periodic system. The infimum of Corollary 4.1 (eqs. 4.25-4.26) is then
+``sum_i Tr(H_i' P_i[0] H_i)`` with ``P_i`` the exact periodic-Lyapunov solution
+(:mod:`coop.lyapunov`), which is also the periodic schedule's actual cost.
+
+The whole network is the switched system (2.23) on the stacked state
+``eta = [eta_1; ...; eta_N]`` with one mode per served plant:
+``A_j = blkdiag_i(A~_ij)``, ``C_j = blkdiag_i(C~_ij)``. The coordinator of
+eq. (4.21) is then exactly the state-dependent rule (2.36) on that system with
+``P[n] = blkdiag_i(P_i[n])``, so :mod:`coop.switched.rules` and :mod:`coop.switched.simulate`
+serve chapter 4 unchanged.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from scipy import linalg
+
+from coop import lyapunov, validation
+from coop.cooperative.model import Network
+from coop.errors import Infeasible, InputError, NotStableError
+from coop.sdp import lmi
+from coop.switched import rules as switching
+from coop.switched.system import SwitchedSystem
+
+
+@dataclass(frozen=True)
+class Gains:
+    """``u_i = L_i x_i + K_i u_i[n-1]`` at served steps (eq. 4.3)."""
+
+    L: np.ndarray
+    K: np.ndarray
+
+
+def as_gains(net: Network, gains: Sequence) -> tuple[Gains, ...]:
+    """Validate one ``(L_i, K_i)`` (or :class:`Gains`) per plant."""
+    if len(gains) != net.N:
+        raise InputError("gains", f"one (L, K) per plant ({net.N})", f"{len(gains)}")
+    out = []
+    for i, (g, sp) in enumerate(zip(gains, net.plants)):
+        L, K = (g.L, g.K) if isinstance(g, Gains) else g
+        L = validation.matrix(f"plants[{i}].L", L, rows=sp.m, cols=sp.n)
+        K = np.zeros((sp.m, sp.m)) if K is None else validation.matrix(
+            f"plants[{i}].K", K, rows=sp.m, cols=sp.m)
+        out.append(Gains(L, K))
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class NetworkAnalysis:
+    """Corollary 4.1 for given gains and sequence.
+
+    Attributes
+    ----------
+    sequence : tuple of int (0-based)
+    costs : tuple of float
+        Each plant's ``Tr(H_i' P_i[0] H_i)``.
+    P : tuple of tuple of ndarray
+        ``P_i[n]`` on the full ``eta_i`` (exact periodic-Lyapunov solutions).
+    certificate : lmi.Certificate
+        Margins of (4.26) rebuilt from ``P`` (zero up to round-off: the
+        infimum; any larger ``P`` is strict).
+    """
+
+    sequence: tuple
+    costs: tuple
+    P: tuple
+    certificate: lmi.Certificate
+
+    @property
+    def cost(self) -> float:
+        return float(sum(self.costs))
+
+
+def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> NetworkAnalysis:
+    """Guaranteed cost (4.25) of given gains under a sequence.
+
+    Raises
+    ------
+    Infeasible
+        If some plant's periodic closed loop is not stable under the sequence
+        (then (4.26) has no solution), naming the plant.
+    """
+    seq = validation.sequence("sequence", sequence, net.N)
+    gains = as_gains(net, gains)
+    costs, Ps, lmis = [], [], {}
+    for i, (sp, g) in enumerate(zip(net.plants, gains)):
+        As, Cs = [], []
+        for j in seq:
+            A, C = sp.closed_loop(g.L, g.K, served=(j == i))
+            As.append(A)
+            Cs.append(C)
+        try:
+            P = lyapunov.periodic_lyapunov(As, [C.T @ C for C in Cs])
+        except NotStableError as exc:
+            raise Infeasible(f"Corollary 4.1, {sp.name or f'plant {i + 1}'}",
+                             f"the closed loop is not stable under the sequence: {exc.got}") from None
+        H = sp.H_aug
+        costs.append(float(np.trace(H.T @ P[0] @ H)))
+        Ps.append(tuple(P))
+        kappa = len(seq)
+        for k in range(kappa):
+            lmis[f"(4.26) plant {i + 1}, n={k}"] = P[k] - As[k].T @ P[(k + 1) % kappa] @ As[k] - Cs[k].T @ Cs[k]
+    flat = [p for P in Ps for p in P]
+    return NetworkAnalysis(seq, tuple(costs), tuple(Ps), lmi.certificate(flat, lmis))
+
+
+def closed_loop_system(net: Network, gains: Sequence) -> SwitchedSystem:
+    """The network under gains as a switched system on the stacked state (one mode per plant)."""
+    gains = as_gains(net, gains)
+    nw = max(sp.plant.H.shape[1] for sp in net.plants)
+    A_modes, C_modes = [], []
+    for j in range(net.N):
+        blocks_A, blocks_C = [], []
+        for i, (sp, g) in enumerate(zip(net.plants, gains)):
+            A, C = sp.closed_loop(g.L, g.K, served=(j == i))
+            blocks_A.append(A)
+            blocks_C.append(C)
+        A_modes.append(linalg.block_diag(*blocks_A))
+        C_modes.append(linalg.block_diag(*blocks_C))
+    H = np.vstack([np.hstack([sp.H_aug, np.zeros((sp.H_aug.shape[0], nw - sp.H_aug.shape[1]))])
+                   for sp in net.plants])
+    return SwitchedSystem(tuple(A_modes), tuple(C_modes), (H,) * net.N, net.h)
+
+
+def stacked_P(analysis: NetworkAnalysis) -> list[np.ndarray]:
+    """``P[n] = blkdiag_i(P_i[n])`` for the coordinator (4.21)."""
+    kappa = len(analysis.sequence)
+    return [linalg.block_diag(*[P[k] for P in analysis.P]) for k in range(kappa)]
+
+
+def coordinator(system: SwitchedSystem, analysis: NetworkAnalysis) -> switching.Rule:
+    """The coordinator of eq. (4.21): ``sigma = argmin_j sum_i eta_i'(A~_ij' P_i[k(n)+1] A~_ij + C~_ij' C~_ij) eta_i``."""
+    return switching.state_dependent(system, stacked_P(analysis))

@@ -1,0 +1,367 @@
+"""Fast, exact search over sequences for N plants (Theorem 4.2, eq. 4.28).
+
+The value of a sequence is ``sum_i f_i(S_i)``, where ``S_i`` is the set of phases at which
+plant ``i`` is served and ``f_i`` is plant ``i``'s Theorem 4.2 value for that pattern (block
+separability, :mod:`coop.cooperative.search`). A sequence is therefore an assignment of the
+``kappa`` phases to the ``N`` plants, every plant getting at least one phase, and
+
+    min over sequences  =  min over partitions (S_1, ..., S_N) of {0..kappa-1}  sum_i f_i(S_i),
+
+which dynamic programming over subsets solves in ``O(N 3^kappa)`` additions (vectorised over
+the subset pairs), never listing the ``N^kappa`` sequences. Only ``f_i(S)`` needs SDPs, and
+most are never solved:
+
+* the periodic LQR ``g_i(S) <= f_i(S)`` bounds every pattern from below. A rotation of a
+  pattern has the same periodic Riccati solution, shifted (:func:`coop.cooperative.periodic_lqr.rotate`),
+  so one LQR per plant and necklace (rotation class) gives all of them: at kappa = 8, 35
+  solves per plant instead of 255;
+* each round runs the DP on ``h = f`` where solved and ``h = g`` elsewhere; the DP value is a
+  lower bound on the optimum, and if its minimiser uses only solved patterns it *is* the
+  optimum (its value equals a feasible sequence's value). Otherwise the unsolved patterns of
+  the minimiser are solved (in parallel on the given executor) and the round repeats.
+
+The SDPs are assembled directly for Clarabel (:mod:`coop.sdp.conic`), with the periodic LQR of the
+bound reused as preconditioner. The result is exact and independent of the number of workers
+(ties go to the lowest thesis index). Ctrl-C returns the best certified design so far, marked
+``partial``. The statistics split the ``N^kappa`` sequences into pruned, bounded out,
+evaluated and failed.
+
+Rounds are sequential: each needs the previous one's values. With SDPs of tens of
+milliseconds and one to three of them per round, a process pool gains little on small cases
+(measured in ``benchmarks/sequence_search.py``); filling rounds with speculative SDPs of the
+lowest bounds was tried and did not reduce the number of rounds.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+from dataclasses import dataclass, field
+from functools import lru_cache
+from math import comb
+from typing import Sequence
+
+import numpy as np
+
+from coop import validation
+from coop.cooperative import codesign, periodic_lqr
+from coop.cooperative.model import Network, base_pattern
+from coop.errors import CoopError, Infeasible, InputError
+from coop.sequences import thesis_index
+
+INF = float("inf")   # internal DP sentinel for infeasible patterns; never returned as a cost
+
+
+def _pattern(mask: int, kappa: int) -> tuple:
+    return tuple(bool(mask >> k & 1) for k in range(kappa))
+
+
+def _necklace(pattern: tuple) -> tuple:
+    """``(c, r)``: the smallest rotation ``c`` of ``pattern`` and the shift with
+    ``pattern[k] == c[(k + r) % kappa]``. Rotations share one periodic-LQR solve."""
+    kappa = len(pattern)
+    c = min(pattern[r:] + pattern[:r] for r in range(kappa))
+    return c, next(r for r in range(kappa) if c[r:] + c[:r] == pattern)
+
+
+def _lqr_task(args):
+    """Periodic LQRs of one plant for a list of patterns (batched: each costs milliseconds)."""
+    sp, patterns = args
+    out = []
+    for pattern in patterns:
+        try:
+            out.append((periodic_lqr.solve(sp, pattern), ""))
+        except CoopError as exc:
+            out.append((None, str(exc)))
+    return out
+
+
+#: The periodic LQRs are sent to the executor in this many batches (fixed, so that the work
+#: does not depend on the executor).
+LQR_BATCHES = 8
+
+
+def _sdp_task(args):
+    sp, pattern, solver, lqr = args
+    try:
+        return codesign.theorem_4_2(sp, pattern, solver=solver, lqr=lqr), ""
+    except CoopError as exc:
+        return None, str(exc)
+
+
+@dataclass
+class SearchStats:
+    """What the search did."""
+
+    sequences: int = 0            # N ** kappa
+    never_serving: int = 0        # sequences pruned because some plant is never served
+    patterns: int = 0             # N (2^kappa - 1)
+    lqr_infeasible: int = 0       # patterns the periodic LQR cannot stabilise
+    lqr_solved: int = 0           # periodic LQRs solved (one per necklace; rotations share it)
+    sdps_solved: int = 0
+    sdps_failed: int = 0
+    rounds: int = 0
+    solver_seconds: float = 0.0   # sum of the solver's own times over the SDPs solved
+    # The N^kappa sequences, split four ways (they add up to ``sequences``):
+    sequences_pruned: int = 0     # a plant never served, or a pattern the periodic LQR cannot stabilise
+    sequences_bounded_out: int = 0   # some pattern unsolved: their LQR bound is above the optimum
+    #                                 (for a partial result: not decided yet)
+    sequences_evaluated: int = 0  # every pattern solved: their exact value is known
+    sequences_failed: int = 0     # some pattern's SDP failed (see FastResult.certified)
+
+
+@dataclass(frozen=True)
+class FastResult:
+    """The optimum of Theorem 4.2 over C(kappa)."""
+
+    kappa: int
+    sequence: tuple               # 0-based
+    cost: float                   # sum of the per-plant SDP values
+    lower_bound: float            # periodic-LQR value of the same sequence
+    partial: bool
+    certified: bool               # no failed SDP could hide a better sequence
+    stats: SearchStats
+    plants: tuple                 # codesign.PlantDesign of each plant for the optimal sequence
+    sequences_feasible: int       # sequences serving every plant whose patterns all have an LQR
+    failures: dict = field(default_factory=dict)   # (plant, mask) -> message
+
+
+@lru_cache(maxsize=4)
+def _submask_pairs(kappa: int):
+    """Every pair ``(t, s)`` with ``s`` a non-empty subset of ``t`` (``3^kappa - 2^kappa`` of
+    them), sorted by ``t``, with the start of each ``t``'s run; built one bit at a time."""
+    t = np.zeros(1, dtype=np.int32)
+    s = np.zeros(1, dtype=np.int32)
+    for b in range(kappa):
+        bit = np.int32(1 << b)
+        t, s = np.concatenate([t, t | bit, t | bit]), np.concatenate([s, s, s | bit])
+    keep = s != 0
+    t, s = t[keep], s[keep]
+    order = np.argsort(t, kind="stable")
+    t, s = t[order], s[order]
+    starts = np.searchsorted(t, np.arange(1, 1 << kappa))
+    return t, s, starts
+
+
+def _step(best: np.ndarray, v: np.ndarray, kappa: int, with_arg: bool = False):
+    """One plant more: ``new[t] = min over non-empty s subset of t of best[t - s] + v[s]``
+    (and the minimising ``s`` of each ``t`` if ``with_arg``)."""
+    T, S, starts = _submask_pairs(kappa)
+    cand = best[T ^ S] + v[S]
+    low = np.minimum.reduceat(cand, starts)
+    new = np.concatenate([[INF], low])
+    if not with_arg:
+        return new
+    # the first s reaching the minimum of each t's run
+    hit = np.flatnonzero(cand == np.repeat(low, np.diff(np.append(starts, len(cand)))))
+    arg = np.zeros(1 << kappa, dtype=np.int64)
+    arg[1:] = S[hit[np.searchsorted(hit, starts)]]
+    return new, arg
+
+
+def _dp(values: np.ndarray, N: int, kappa: int):
+    """min over partitions of sum_i values[i, S_i]; returns (value, masks) (masks[i] = S_i).
+
+    ``best_i[t] = min over non-empty s subset of t of best_{i-1}[t - s] + values[i, s]``,
+    vectorised over the submask pairs of :func:`_submask_pairs`.
+    """
+    full = (1 << kappa) - 1
+    best = np.full(full + 1, INF)
+    best[0] = 0.0
+    choice = []
+    for i in range(N):
+        best, arg = _step(best, values[i], kappa, with_arg=True)
+        choice.append(arg)
+    if not np.isfinite(best[full]):
+        return INF, None
+    masks, t = [0] * N, full
+    for i in range(N - 1, -1, -1):
+        masks[i] = int(choice[i][t])
+        t &= ~masks[i]
+    return float(best[full]), masks
+
+
+def _count(ok: np.ndarray, N: int, kappa: int) -> int:
+    """Number of assignments (sequences) whose every pattern ``S_i`` has ``ok[i, S_i]``."""
+    full = (1 << kappa) - 1
+    T, S, starts = _submask_pairs(kappa)
+    # exact integers: int64 while N^kappa fits, Python integers beyond
+    dtype = np.int64 if N ** kappa < 2 ** 62 else object
+    count = np.zeros(full + 1, dtype=dtype)
+    count[0] = 1
+    for i in range(N):
+        terms = count[T ^ S] * ok[i, S].astype(dtype)
+        count = np.concatenate([np.zeros(1, dtype=dtype), np.add.reduceat(terms, starts)])
+    return int(count[full])
+
+
+def _sequence(masks, kappa):
+    seq = [0] * kappa
+    for i, m in enumerate(masks):
+        for k in range(kappa):
+            if m >> k & 1:
+                seq[k] = i
+    return tuple(seq)
+
+
+def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Executor | None = None,
+           progress: bool = False, max_rounds: int = 100000) -> FastResult:
+    """Exact minimum of Theorem 4.2 over ``C(kappa)`` by bounded dynamic programming.
+
+    Parameters
+    ----------
+    net : Network
+    kappa : int
+        ``kappa >= N``.
+    executor : concurrent.futures.Executor, optional
+        Runs the periodic LQRs and the SDPs (e.g. ``ProcessPoolExecutor(2)`` or a
+        ``dask.distributed`` client's ``get_executor()``); serial if omitted.
+    progress : bool
+        A tqdm progress bar over rounds.
+    Raises
+    ------
+    Infeasible
+        If no sequence is feasible.
+    """
+    kappa = validation.integer_at_least("kappa", kappa, 1)
+    N = net.N
+    if kappa < N:
+        raise InputError("kappa", f"kappa >= N = {N}, so that a sequence can serve every plant", f"{kappa}")
+    if kappa > 14:
+        raise InputError("kappa", "kappa <= 14 (the subset DP visits 3^kappa subset pairs; "
+                         "at kappa = 14 that is 4.8 million, about 80 MB)", f"{kappa}")
+    full = (1 << kappa) - 1
+    stats = SearchStats(sequences=N ** kappa, patterns=N * full)
+    # sequences that serve every plant = surjections onto N plants
+    surj = sum((-1) ** j * comb(N, j) * (N - j) ** kappa for j in range(N + 1))
+    stats.never_serving = N ** kappa - surj
+    run = (lambda fn, items: list(executor.map(fn, items))) if executor else (lambda fn, items: [fn(x) for x in items])
+
+    lower = np.full((N, full + 1), INF)
+    jobs = [(i, m) for i in range(N) for m in range(1, full + 1)]
+    base = {(i, m): base_pattern(_pattern(m, kappa)) for i, m in jobs}
+    neck = {b: _necklace(b) for b in set(base.values())}
+    # one periodic LQR per plant and necklace (rotation class of base patterns)
+    unique = sorted({(i, neck[base[(i, m)]][0]) for i, m in jobs})
+    size = -(-len(unique) // LQR_BATCHES)
+    groups = []   # (plant, its patterns) within one batch
+    for k in range(0, len(unique), size):
+        chunk = unique[k:k + size]
+        for i in sorted({j for j, _ in chunk}):
+            groups.append((i, [c for j, c in chunk if j == i]))
+    results = run(_lqr_task, [(net.plants[i], cs) for i, cs in groups])
+    solved_lqr = {(i, c): r for (i, cs), out in zip(groups, results) for c, r in zip(cs, out)}
+    lqr_of = {}   # (plant, base pattern) -> PeriodicLQR, rotated from its necklace's solve
+    for i, m in jobs:
+        b = base[(i, m)]
+        if (i, b) not in lqr_of:
+            c, r = neck[b]
+            sol = solved_lqr[(i, c)][0]
+            lqr_of[(i, b)] = None if sol is None else periodic_lqr.rotate(net.plants[i], sol, r)
+        if lqr_of[(i, b)] is None:
+            stats.lqr_infeasible += 1
+        else:
+            lower[i, m] = lqr_of[(i, b)].cost
+    stats.lqr_solved = len(unique)
+    sdp_of = {}   # (plant, base pattern) -> (design or None, message)
+    exact = np.full((N, full + 1), np.nan)
+    designs = {}
+    failures = {}
+    best_seq, best_cost, partial = None, None, False
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(desc=f"kappa={kappa}: SDP rounds", unit="round")
+    try:
+        for _ in range(max_rounds):
+            stats.rounds += 1
+            h = np.where(np.isnan(exact), lower, exact)
+            for (i, m) in failures:
+                h[i, m] = INF   # a failed SDP cannot be certified; excluded and reported
+            value, masks = _dp(h, N, kappa)
+            if masks is None:
+                break
+            todo = [(i, m) for i, m in enumerate(masks) if np.isnan(exact[i, m])]
+            if not todo:
+                best_seq, best_cost = _sequence(masks, kappa), value
+                break
+            new = sorted({(i, base[(i, m)]) for i, m in todo} - set(sdp_of))
+            sdp_of.update(zip(new, run(_sdp_task, [(net.plants[i], b, solver, lqr_of[(i, b)])
+                                                   for i, b in new])))
+            for i, m in todo:
+                design, msg = sdp_of[(i, base[(i, m)])]
+                if design is None:
+                    failures[(i, m)] = msg
+                else:
+                    exact[i, m] = design.sdp_cost
+                    designs[(i, m)] = design
+            for key in new:
+                design = sdp_of[key][0]
+                if design is None:
+                    stats.sdps_failed += 1
+                else:
+                    stats.sdps_solved += 1
+                    stats.solver_seconds += design.solve_time
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(sdps=stats.sdps_solved)
+    except KeyboardInterrupt:
+        partial = True
+        h = np.where(np.isnan(exact), INF, exact)
+        value, masks = _dp(h, N, kappa)
+        if masks is not None:
+            best_seq, best_cost = _sequence(masks, kappa), value
+    finally:
+        if bar is not None:
+            bar.close()
+    if best_seq is None:
+        raise Infeasible(f"Theorem 4.2, kappa={kappa}", "no sequence is feasible"
+                         + (f" ({len(failures)} SDPs failed)" if failures else ""))
+    best_seq = _lowest_index_tie(net, kappa, best_seq, best_cost, exact)
+    masks = [sum(1 << k for k in range(kappa) if best_seq[k] == i) for i in range(N)]
+    cost = float(sum(exact[i, m] for i, m in enumerate(masks)))
+    bound = float(sum(lower[i, m] for i, m in enumerate(masks)))
+    # A failed SDP is excluded above; the optimum stands only if, with every failed pattern at
+    # its lower bound, no assignment can go below it.
+    certified = not partial
+    if failures and not partial:
+        h = np.where(np.isnan(exact), lower, exact)
+        certified = _dp(h, N, kappa)[0] >= cost * (1 - 1e-9)
+    plants = tuple(designs[(i, m)] for i, m in enumerate(masks))
+    feasible = np.isfinite(lower)
+    not_failed = feasible.copy()
+    for (i, m) in failures:
+        not_failed[i, m] = False
+    n_feasible, n_not_failed = _count(feasible, N, kappa), _count(not_failed, N, kappa)
+    stats.sequences_evaluated = _count(~np.isnan(exact), N, kappa)
+    stats.sequences_pruned = stats.sequences - n_feasible
+    stats.sequences_failed = n_feasible - n_not_failed
+    stats.sequences_bounded_out = n_not_failed - stats.sequences_evaluated
+    return FastResult(kappa, best_seq, cost, bound, partial, certified, stats, plants,
+                      n_feasible, failures)
+
+
+def _lowest_index_tie(net, kappa, seq, cost, exact, tol=1e-6):
+    """Among sequences whose *solved* value ties the optimum, the lowest thesis index.
+
+    Only sequences made of solved patterns can tie (an unsolved one has a lower bound above
+    the optimum, or it would have been solved), so this enumerates solved patterns only.
+    """
+    N = net.N
+    solved = [[m for m in range(1, (1 << kappa)) if not np.isnan(exact[i, m])] for i in range(N)]
+    best = seq
+
+    def rec(i, used, acc, masks):
+        nonlocal best
+        if acc > cost * (1 + tol):
+            return
+        if i == N:
+            if used == (1 << kappa) - 1:
+                cand = _sequence(masks, kappa)
+                if thesis_index(cand, N) < thesis_index(best, N):
+                    best = cand
+            return
+        for m in solved[i]:
+            if m & used:
+                continue
+            rec(i + 1, used | m, acc + exact[i, m], masks + [m])
+    rec(0, 0, 0.0, [])
+    return best

@@ -1,0 +1,175 @@
+"""The networked control system of chapter 4 (eqs. 4.1-4.16), for N plants.
+
+Each plant ``x_i' = A_i x_i + B_i u_i + H_i w_i``, ``z_i = C_i x_i + D_i u_i``
+(eq. 4.1) is sampled with the cost-preserving zero-order hold of eqs.
+(4.8)-(4.12). At each step one plant is *served* (``sigma[n] = i``) and
+receives ``u_i[n] = K_i u_i[n-1] + L_i x_i[n]``; the others *hold*
+``u_i[n] = u_i[n-1]`` (eq. 4.3). With ``eta_i = [x_i; u_i[n-1]]`` the plant
+is the switched system (4.13) with the matrices of eq. (4.14):
+
+    served (j = i):  A = [[A_h, 0], [0, 0]],  B = [[B_h], [I]],  C = [C_h, 0],  D = D_h
+    held   (j != i): A = [[A_h, B_h], [0, I]], B = 0,           C = [C_h, D_h], D = 0
+
+and ``eta_i[0] = [H_i; 0] e_q``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from typing import Any, Sequence
+
+import numpy as np
+
+from coop import sampling, validation
+from coop.errors import InputError
+
+__all__ = ["Plant", "plant", "Network", "network"]
+
+
+@dataclass(frozen=True)
+class Plant:
+    """A continuous-time plant of eq. (4.1)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    H: np.ndarray
+    name: str = ""
+
+    @property
+    def n(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def m(self) -> int:
+        return self.B.shape[1]
+
+    @classmethod
+    def from_statespace(cls, sys, *, H: Any, name: str = "plant") -> "Plant":
+        """A plant of eq. (4.1) from a continuous-time ``control.StateSpace``.
+
+        ``sys`` gives ``A, B`` and the weighted output ``z = C x + D u`` of the H2 cost; ``H`` is
+        the impulse direction (the initial condition ``x(0) = H``). The network samples it with
+        its period ``h`` (eqs. 4.8-4.12).
+
+        Raises
+        ------
+        InputError
+            If ``sys`` is not a state-space system, or is discrete-time (``dt > 0``): discrete
+            plants are not supported yet, and the message says so.
+        """
+        if not all(hasattr(sys, a) for a in ("A", "B", "C", "D")):
+            raise InputError(f"{name}: sys", "a control.StateSpace", type(sys).__name__)
+        dt = getattr(sys, "dt", 0)
+        if dt is True or (isinstance(dt, (int, float)) and dt > 0):
+            raise InputError(f"{name}: sys.dt", "a continuous-time system (dt = 0); the network "
+                             "samples it with its own h. Discrete-time plants are not supported yet",
+                             repr(dt))
+        return plant(sys.A, sys.B, sys.C, sys.D, H, name)
+
+
+def plant(A: Any, B: Any, C: Any, D: Any, H: Any, name: str = "plant") -> Plant:
+    """Validate the matrices of eq. (4.1); errors name the plant and the matrix."""
+    A = validation.matrix(f"{name}.A", A, square=True)
+    n = A.shape[0]
+    B = validation.matrix(f"{name}.B", B, rows=n)
+    C = validation.matrix(f"{name}.C", C, cols=n)
+    D = validation.matrix(f"{name}.D", D, rows=C.shape[0], cols=B.shape[1])
+    H = validation.matrix(f"{name}.H", H, rows=n)
+    return Plant(A, B, C, D, H, name)
+
+
+@dataclass(frozen=True)
+class SampledPlant:
+    """A plant after the cost-preserving discretisation, with the matrices of eq. (4.14)."""
+
+    plant: Plant
+    model: sampling.SampledModel
+
+    @property
+    def name(self) -> str:
+        return self.plant.name
+
+    @property
+    def n(self) -> int:
+        return self.plant.n
+
+    @property
+    def m(self) -> int:
+        return self.plant.m
+
+    @property
+    def H_aug(self) -> np.ndarray:
+        """``[H_i; 0]``: the augmented initial condition of eq. (4.13)."""
+        return np.vstack([self.plant.H, np.zeros((self.m, self.plant.H.shape[1]))])
+
+    def served(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, C, D)`` of eq. (4.14) with ``delta = 1`` (this plant is served)."""
+        n, m, s = self.n, self.m, self.model
+        A = np.zeros((n + m, n + m))
+        A[:n, :n] = s.A
+        B = np.vstack([s.B, np.eye(m)])
+        C = np.hstack([s.C, np.zeros((s.C.shape[0], m))])
+        return A, B, C, s.D
+
+    def held(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, B, C, D)`` of eq. (4.14) with ``delta = 0`` (another plant is served)."""
+        n, m, s = self.n, self.m, self.model
+        A = np.block([[s.A, s.B], [np.zeros((m, n)), np.eye(m)]])
+        B = np.zeros((n + m, m))
+        C = np.hstack([s.C, s.D])
+        return A, B, C, np.zeros_like(s.D)
+
+    def closed_loop(self, L: np.ndarray, K: np.ndarray | None = None, served: bool = True
+                    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(A~, C~)`` of eqs. (4.15)-(4.17) for the gain ``[L K]``."""
+        if not served:
+            A, _, C, _ = self.held()
+            return A, C
+        K = np.zeros((self.m, self.m)) if K is None else K
+        A, B, C, D = self.served()
+        gain = np.hstack([L, K])
+        return A + B @ gain, C + D @ gain
+
+
+@dataclass(frozen=True)
+class Network:
+    """N sampled plants sharing one channel with period ``h``."""
+
+    plants: tuple
+    h: float
+
+    @property
+    def N(self) -> int:
+        return len(self.plants)
+
+    def pattern(self, sequence: Sequence[int], i: int) -> tuple[bool, ...]:
+        """Plant ``i``'s service pattern over the sequence: ``True`` where it is served."""
+        return tuple(j == i for j in sequence)
+
+
+def base_pattern(pattern: tuple) -> tuple:
+    """The shortest period of a pattern: ``(S h S h)`` -> ``(S h)``.
+
+    A repeated pattern has its base pattern's value (Theorem 4.2 and periodic LQR alike: the
+    repeated problem is the base problem run several times per period), so it is solved on the
+    base, which is smaller and better conditioned (a pattern served once every four steps,
+    written over eight, was seen to defeat Clarabel while its four-step base solves).
+    """
+    kappa = len(pattern)
+    for p in range(1, kappa + 1):
+        if kappa % p == 0 and pattern == pattern[:p] * (kappa // p):
+            return pattern[:p]
+    return pattern
+
+
+def network(plants: Sequence[Plant], h: Any) -> Network:
+    """Sample every plant with period ``h`` (eqs. 4.8-4.12)."""
+    h = validation.positive("h", h)
+    if not plants:
+        raise InputError("plants", "at least one plant")
+    sampled = []
+    for p in plants:
+        sampled.append(SampledPlant(p, sampling.zoh_cost_preserving(p.A, p.B, p.C, p.D, h)))
+    return Network(tuple(sampled), h)

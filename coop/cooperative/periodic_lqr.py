@@ -1,0 +1,200 @@
+"""The periodic LQR of one plant for a fixed service pattern (beyond the thesis).
+
+For a given pattern (the steps of the period at which the plant is served),
+the optimal controller with *phase-dependent* gains ``L[n]`` is the periodic
+LQR. It is the exact optimum for that schedule, so it bounds Theorem 4.2's
+constant-gain value from below, and its Riccati solution preconditions the
+SDP of :mod:`coop.cooperative.codesign`.
+
+Coordinates. At a served step the held input ``u[n-1]`` is overwritten: it
+affects neither ``z[n]`` nor ``eta[n+1]``, so the cost-to-go there depends on
+``x`` alone. The "reduced" coordinates are therefore ``x`` (size ``n``) at
+served steps and ``eta = [x; u[n-1]]`` (size ``n + m``) at held steps, and each
+transition is projected onto the next step's coordinates:
+
+    served n -> served n+1:  x' = A_h x + B_h u
+    served n -> held n+1:    eta' = [A_h; 0] x + [B_h; I] u
+    held n   -> served n+1:  x' = [A_h, B_h] eta
+    held n   -> held n+1:    eta' = [[A_h, B_h], [0, I]] eta
+
+with outputs ``z = C_h x + D_h u`` (served) and ``z = [C_h, D_h] eta`` (held).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from coop.cooperative.model import SampledPlant
+from coop.errors import Infeasible, InputError
+
+
+@dataclass(frozen=True)
+class Step:
+    """One step of the reduced periodic system: ``x+ = F x + G u``, ``z = C x + D u``.
+
+    ``G`` and ``D`` have zero columns at held steps.
+    """
+
+    served: bool
+    F: np.ndarray
+    G: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+
+
+def reduced_steps(sp: SampledPlant, pattern: Sequence[bool]) -> list[Step]:
+    """The reduced transitions of plant ``sp`` over one period of ``pattern``."""
+    pattern = tuple(bool(s) for s in pattern)
+    if not pattern:
+        raise InputError("pattern", "a non-empty service pattern")
+    n, m = sp.n, sp.m
+    Ah, Bh, Ch, Dh = sp.model.A, sp.model.B, sp.model.C, sp.model.D
+    kappa = len(pattern)
+    steps = []
+    for k, s in enumerate(pattern):
+        nxt = pattern[(k + 1) % kappa]
+        if s:
+            F = Ah if nxt else np.vstack([Ah, np.zeros((m, n))])
+            G = Bh if nxt else np.vstack([Bh, np.eye(m)])
+            steps.append(Step(True, F, G, Ch, Dh))
+        else:
+            F = np.hstack([Ah, Bh]) if nxt else np.block([[Ah, Bh], [np.zeros((m, n)), np.eye(m)]])
+            steps.append(Step(False, F, np.zeros((F.shape[0], 0)), np.hstack([Ch, Dh]),
+                              np.zeros((Ch.shape[0], 0))))
+    return steps
+
+
+def reduced_initial(sp: SampledPlant, pattern: Sequence[bool]) -> np.ndarray:
+    """``eta[0] = [H; 0]`` in the coordinates of step 0 (``H`` itself if it is served)."""
+    return sp.plant.H if pattern[0] else sp.H_aug
+
+
+@dataclass(frozen=True)
+class PeriodicLQR:
+    """The periodic LQR of one plant and pattern.
+
+    Attributes
+    ----------
+    P : tuple of ndarray
+        Riccati solution ``P[0..kappa-1]`` in reduced coordinates.
+    L : tuple
+        Optimal gain ``L[n]`` (``u = L x``) at served steps, ``None`` at held ones.
+    cost : float
+        ``Tr(eta0' P[0] eta0)``: the exact optimal cost for this pattern.
+    iterations : int
+        Riccati sweeps over the period until convergence.
+    """
+
+    pattern: tuple
+    P: tuple
+    L: tuple
+    cost: float
+    iterations: int
+
+
+def rotate(sp: SampledPlant, lqr: PeriodicLQR, r: int) -> PeriodicLQR:
+    """The periodic LQR of the pattern rotated to start at phase ``r`` (``pattern[(k + r) % kappa]``),
+    read off the same Riccati solution: its ``P[k]`` is ``lqr.P[(k + r) % kappa]``, and only
+    the initial condition changes (``H`` if phase ``r`` is served, ``[H; 0]`` if not). One
+    solve thus gives every rotation's cost, which :mod:`coop.cooperative.dp` uses.
+    """
+    kappa = len(lqr.pattern)
+    r %= kappa
+    order = [(k + r) % kappa for k in range(kappa)]
+    pattern = tuple(lqr.pattern[k] for k in order)
+    P = tuple(lqr.P[k] for k in order)
+    H0 = reduced_initial(sp, pattern)
+    return PeriodicLQR(pattern, P, tuple(lqr.L[k] for k in order), float(np.trace(H0.T @ P[0] @ H0)),
+                       lqr.iterations)
+
+
+def _sweep(steps, P_next):
+    """One backward Riccati sweep over the period from the value ``P_next`` at the next phase 0."""
+    kappa = len(steps)
+    P, L = [None] * kappa, [None] * kappa
+    nxt = P_next
+    for k in range(kappa - 1, -1, -1):
+        st = steps[k]
+        Q = st.F.T @ nxt @ st.F + st.C.T @ st.C
+        if st.served:
+            R = st.G.T @ nxt @ st.G + st.D.T @ st.D
+            S = st.G.T @ nxt @ st.F + st.D.T @ st.C
+            gain = -np.linalg.solve(R, S)
+            Q = Q + S.T @ gain
+            L[k] = gain
+        P[k] = (Q + Q.T) / 2
+        nxt = P[k]
+    return P, L
+
+
+def _lifted_P0(steps) -> np.ndarray | None:
+    """``P[0]`` from one DARE of the system lifted over a period (``x0 -> x[kappa]`` with all the
+    period's inputs stacked), or ``None`` if that DARE cannot be solved."""
+    d0 = steps[0].F.shape[1]
+    widths = [st.G.shape[1] for st in steps]
+    nu = sum(widths)
+    Phi, Gam = np.eye(d0), np.zeros((d0, nu))
+    Cz, Dz = [], []
+    col = 0
+    for st, w in zip(steps, widths):
+        E = np.zeros((w, nu))
+        E[:, col:col + w] = np.eye(w)
+        Cz.append(st.C @ Phi)
+        Dz.append(st.C @ Gam + st.D @ E)
+        Phi, Gam = st.F @ Phi, st.F @ Gam + st.G @ E
+        col += w
+    Cz, Dz = np.vstack(Cz), np.vstack(Dz)
+    R = Dz.T @ Dz
+    if np.linalg.matrix_rank(R) < nu:
+        return None
+    try:
+        from scipy import linalg
+        X = linalg.solve_discrete_are(Phi, Gam, Cz.T @ Cz, R, s=Cz.T @ Dz)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    return (X + X.T) / 2 if np.all(np.isfinite(X)) else None
+
+
+def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
+          max_periods: int = 200000) -> PeriodicLQR:
+    """Periodic LQR: one DARE of the lifted system, checked by one Riccati sweep; if that
+    fails, the Riccati recursion swept backwards over periods until it converges.
+
+    The lifted problem decides the whole period's inputs from ``x[0]``; for a deterministic
+    LQR that is as good as feedback at each step, so its DARE gives the periodic ``P[0]``.
+
+    Raises
+    ------
+    Infeasible
+        If the plant is never served (its held input is an undamped mode), or
+        the recursion diverges or does not converge (the pattern cannot
+        stabilise the plant).
+    """
+    pattern = tuple(bool(s) for s in pattern)
+    if not any(pattern):
+        raise Infeasible(f"periodic LQR of {sp.name}", f"{sp.name} is never served: its held input "
+                         "is an undamped mode of every period")
+    steps = reduced_steps(sp, pattern)
+    kappa = len(steps)
+    H0 = reduced_initial(sp, pattern)
+    P0 = _lifted_P0(steps)
+    if P0 is not None:
+        P, L = _sweep(steps, P0)
+        if np.abs(P[0] - P0).max() <= 1e-8 * max(1.0, float(np.abs(P0).max())):
+            return PeriodicLQR(pattern, tuple(P), tuple(L), float(np.trace(H0.T @ P[0] @ H0)), 1)
+    P_next = np.zeros((steps[0].F.shape[1],) * 2)  # value at phase 0 of the next period
+    P0_prev = None
+    for it in range(1, max_periods + 1):
+        P, L = _sweep(steps, P_next)
+        scale = max(1.0, float(np.abs(P[0]).max()))
+        if not np.all(np.isfinite(P[0])) or scale > 1e15:
+            raise Infeasible(f"periodic LQR of {sp.name}", "the Riccati recursion diverges: "
+                             "the pattern cannot stabilise the plant")
+        if P0_prev is not None and np.abs(P[0] - P0_prev).max() <= tol * scale:
+            cost = float(np.trace(H0.T @ P[0] @ H0))
+            return PeriodicLQR(pattern, tuple(P), tuple(L), cost, it)
+        P0_prev = P[0]
+        P_next = P[0]
+    raise Infeasible(f"periodic LQR of {sp.name}", f"no convergence in {max_periods} periods")

@@ -1,0 +1,392 @@
+"""Theorem 4.2 over all sequences of ``C(kappa)`` (eq. 4.28), and the certificate of the result.
+
+:func:`coop.design` is the one entry point (either engine); it returns a certified :class:`coop.Design`.
+
+The LMIs of Theorem 4.2 share no variable between plants and the objective is
+a sum, so a sequence's value is the sum of per-plant values, and a plant's
+value depends only on its service pattern. Each (plant, pattern) is solved
+once and cached. Sequences that never serve some plant are pruned before
+solving and reported infeasible with that reason.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from coop import validation
+from coop.cooperative import analysis as cooperative_analysis
+from coop.cooperative import codesign, periodic_lqr
+from coop.cooperative.model import Network, base_pattern
+from coop.errors import CoopError, Infeasible, InputError
+from coop.lyapunov import monodromy_radius
+from coop.sdp.lmi import RELATIVE_TOLERANCE
+from coop.sequences import (
+    TIE_TOLERANCE,
+    format_sequence,
+    one_based,
+    sequences,
+    thesis_index,
+)
+from coop.switched import rules as switching
+from coop.switched import simulate
+
+__all__ = ["Design", "design", "certify", "Certification"]
+
+
+@dataclass(frozen=True)
+class SequenceValue:
+    """One sequence of the search: its Theorem 4.2 value and periodic-LQR bound, or why it has none."""
+
+    sequence: tuple
+    cost: float | None
+    lqr_cost: float | None
+    reason: str = ""
+
+    @property
+    def feasible(self) -> bool:
+        return self.cost is not None
+
+
+@dataclass(frozen=True)
+class NetworkDesign:
+    """The best sequence of Theorem 4.2 over the searched kappas, with every sequence's value."""
+
+    kappa: int
+    sequence: tuple
+    cost: float
+    plants: tuple               # codesign.PlantDesign per plant
+    values: tuple               # SequenceValue for every sequence searched
+    phase_dependent: bool = False
+
+    @property
+    def lqr_cost(self) -> float:
+        return float(sum(p.lqr_cost for p in self.plants))
+
+    @property
+    def gains(self) -> tuple:
+        m = [p.gain.shape[0] for p in self.plants]
+        return tuple((p.gain, np.zeros((mi, mi))) for p, mi in zip(self.plants, m))
+
+    @property
+    def n_solved(self) -> int:
+        return len(self.values)
+
+    @property
+    def n_feasible(self) -> int:
+        return sum(v.feasible for v in self.values)
+
+
+class _Cache:
+    def __init__(self, net: Network, phase_dependent: bool, solver: str | None):
+        self.net, self.pd, self.solver = net, phase_dependent, solver
+        self.lqr, self.design = {}, {}
+
+    def plant(self, i: int, pattern: tuple):
+        """``(periodic LQR or error, Theorem 4.2 design or error)`` for plant ``i`` and a pattern.
+
+        A repeated pattern is solved on its shortest period (:func:`coop.cooperative.model.base_pattern`)."""
+        pattern = base_pattern(pattern)
+        key = (i, pattern)
+        if key not in self.design:
+            sp = self.net.plants[i]
+            try:
+                self.lqr[key] = periodic_lqr.solve(sp, pattern)
+            except CoopError as exc:
+                self.lqr[key] = self.design[key] = exc
+            else:
+                try:
+                    self.design[key] = codesign.theorem_4_2(sp, pattern, self.pd, self.solver,
+                                                            self.lqr[key])
+                except CoopError as exc:
+                    self.design[key] = exc
+        return self.lqr[key], self.design[key]
+
+
+def theorem_4_2_search(net: Network, kappas: int | Iterable[int], phase_dependent: bool = False,
+                       solver: str | None = None, progress: bool = False) -> NetworkDesign:
+    """Minimise Theorem 4.2 over every sequence of ``C(kappa)`` for each kappa given (eq. 4.28).
+
+    Ties within :data:`coop.sequences.TIE_TOLERANCE` go to the smaller kappa, then
+    to the lowest thesis index.
+
+    Raises
+    ------
+    Infeasible
+        If no sequence is feasible.
+    """
+    kappas = [kappas] if isinstance(kappas, int) else list(kappas)
+    kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
+    if max(kappas) < net.N:
+        raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
+                         f"{max(kappas)}")
+    cache = _Cache(net, phase_dependent, solver)
+    values, feasible = [], []
+    seqs = [s for k in kappas for s in sequences(net.N, k)]
+    if progress:
+        from tqdm.auto import tqdm
+        seqs = tqdm(seqs, desc="Theorem 4.2 sequences", leave=False)
+    for seq in seqs:
+        missing = [i + 1 for i in range(net.N) if i not in seq]
+        if missing:
+            values.append(SequenceValue(seq, None, None, f"plant(s) {missing} never served: pruned"))
+            continue
+        pairs = [cache.plant(i, net.pattern(seq, i)) for i in range(net.N)]
+        lqrs = [q for q, _ in pairs]
+        parts = [d for _, d in pairs]
+        bound = None if any(isinstance(q, CoopError) for q in lqrs) else float(sum(q.cost for q in lqrs))
+        bad = [p for p in parts if isinstance(p, CoopError)]
+        if bad:
+            values.append(SequenceValue(seq, None, bound, str(bad[0])))
+            continue
+        cost = float(sum(p.sdp_cost for p in parts))
+        values.append(SequenceValue(seq, cost, bound))
+        feasible.append((seq, cost, tuple(parts)))
+    if not feasible:
+        raise Infeasible("Theorem 4.2", f"no sequence is feasible for kappa in {kappas}")
+    low = min(c for _, c, _ in feasible)
+    ties = [f for f in feasible if f[1] <= low * (1 + TIE_TOLERANCE)]
+    seq, cost, parts = min(ties, key=lambda f: (len(f[0]), thesis_index(f[0], net.N)))
+    return NetworkDesign(len(seq), seq, cost, parts, tuple(values), phase_dependent)
+
+
+def from_fast(result) -> NetworkDesign:
+    """A :class:`NetworkDesign` from :func:`coop.cooperative.dp.search` (its ``values`` hold
+    only the optimum, since the fast search never lists the sequences)."""
+    best = SequenceValue(result.sequence, result.cost, result.lower_bound)
+    return NetworkDesign(result.kappa, result.sequence, result.cost, result.plants, (best,))
+
+
+def unresolved(design: NetworkDesign) -> list[SequenceValue]:
+    """Sequences whose SDP failed and whose periodic-LQR lower bound does not exceed the
+    optimum found: the only ones that could hide a better design. Empty means the
+    optimum over the search is certified despite any solver failures (a failed
+    sequence whose lower bound exceeds the optimum cannot be optimal)."""
+    return [v for v in design.values
+            if not v.feasible and v.lqr_cost is not None and v.lqr_cost <= design.cost]
+
+
+@dataclass(frozen=True)
+class Certification:
+    """What a design claims, checked without trusting the solver.
+
+    Attributes
+    ----------
+    guaranteed_cost : float
+        Corollary 4.1's exact cost of the designed gains under the sequence
+        (the tight bound; at most the SDP value).
+    sdp_cost : float
+    periodic_cost : float
+        Simulated cost of the periodic schedule (eq. 4.4, discrete model).
+    coordinator_cost : float
+        Simulated cost of the coordinator (4.21).
+    min_margin : float
+        Smallest relative margin of the rebuilt LMIs (4.29)-(4.31) and (4.26).
+    verified : bool
+    analysis : cooperative_analysis.NetworkAnalysis
+    """
+
+    guaranteed_cost: float
+    sdp_cost: float
+    periodic_cost: float
+    coordinator_cost: float
+    min_margin: float
+    verified: bool
+    analysis: object = field(repr=False)
+    checks: dict = field(default_factory=dict)
+
+
+def certify(net: Network, design: NetworkDesign, steps: int | None = None) -> Certification:
+    """Rebuild the gains, compute their exact cost (Cor. 4.1), rebuild the LMI margins,
+    and simulate the periodic schedule and the coordinator (eq. 4.21)."""
+    if design.phase_dependent:
+        raise Infeasible("certify", "phase-dependent designs are certified by their periodic LQR; "
+                         "Corollary 4.1 is for constant gains")
+    analysis = cooperative_analysis.corollary_4_1(net, design.gains, design.sequence)
+    system = cooperative_analysis.closed_loop_system(net, design.gains)
+    if steps is None:
+        steps = _steps_for(net, design, analysis)
+    periodic_cost = simulate.h2_cost(system, switching.periodic(design.sequence, net.N), steps)
+    coord_cost = simulate.h2_cost(system, cooperative_analysis.coordinator(system, analysis), steps)
+    sdp_margin = min(min(p.margins.values()) for p in design.plants)
+    min_margin = min(sdp_margin, analysis.certificate.min_margin)
+    checks = {
+        "LMI margins >= -tolerance": min_margin >= -RELATIVE_TOLERANCE,
+        "exact cost <= SDP value": analysis.cost <= design.cost * (1 + 1e-6),
+        "simulated periodic cost = guaranteed cost (0.1 %)": abs(periodic_cost / analysis.cost - 1) <= 1e-3,
+        "coordinator cost <= guaranteed cost": coord_cost <= analysis.cost * (1 + 1e-9),
+    }
+    return Certification(analysis.cost, design.cost, periodic_cost, coord_cost, min_margin,
+                         all(checks.values()), analysis, checks)
+
+
+def _steps_for(net: Network, design: NetworkDesign, analysis) -> int:
+    """Enough steps for the periodic closed loop to lose all but 1e-9 of its energy."""
+    kappa = design.kappa
+    rho = 0.0
+    for i, (sp, (L, K)) in enumerate(zip(net.plants, design.gains)):
+        As = [sp.closed_loop(L, K, served=(j == i))[0] for j in design.sequence]
+        rho = max(rho, monodromy_radius(As))
+    periods = int(np.ceil(np.log(1e-9) / (2 * np.log(max(rho, 1e-12))))) if rho > 0 else 1
+    return max(10, kappa * max(1, periods))
+
+
+__all__ = ["theorem_4_2_search", "certify", "NetworkDesign", "Certification", "SequenceValue",
+           "format_sequence"]
+
+
+# --- The one entry point -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Design:
+    """A certified Theorem 4.2 design: what :func:`design` returns.
+
+    Attributes
+    ----------
+    network : Network
+        The sampled plants the design is for.
+    kappa : int
+        The period chosen (the best of those searched; ties go to the smaller kappa).
+    sequence : tuple of int
+        The optimal sequence, 0-based (plant ``sequence[n]`` is served at phase ``n``).
+    gains : list of (L, K)
+        Each plant's gains of eq. (4.17), ``u_i = L_i x_i + K_i u_i[-1]``; ``K_i = 0`` exactly.
+    sdp_cost : float
+        The Theorem 4.2 value (eq. 4.28) of the sequence.
+    certificate : Certification
+        The design checked without trusting the solver; ``certificate.guaranteed_cost`` is the
+        exact Corollary 4.1 cost of the gains, the tight bound.
+    periodic_lqr_cost : float
+        The periodic LQR of the same sequence (phase-dependent gains), a lower bound.
+    partial : bool
+        True if the search was interrupted (Ctrl-C) and this is the best found so far.
+    certified_optimum : bool
+        True if no failed SDP could hide a better sequence.
+    stats : dict
+        The search's counts (``search`` in the CLI's JSON).
+    values : tuple of SequenceValue
+        Every solved sequence's value (the exhaustive engine lists all; the fast one only the
+        optimum, since it never lists the sequences).
+    """
+
+    network: Network
+    kappa: int
+    sequence: tuple
+    gains: list
+    sdp_cost: float
+    certificate: "Certification"
+    periodic_lqr_cost: float
+    partial: bool
+    certified_optimum: bool
+    stats: dict
+    values: tuple
+    sequences_solved: int
+    sequences_feasible: int
+    unresolved: tuple = ()
+
+    @property
+    def guaranteed_cost(self) -> float:
+        """Corollary 4.1's exact cost of the designed gains (at most :attr:`sdp_cost`)."""
+        return self.certificate.guaranteed_cost
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop design --json`` object (1-based sequences, lists)."""
+        cert = self.certificate
+        return {
+            "kappa": self.kappa,
+            "guaranteed_cost": cert.guaranteed_cost,
+            "sdp_cost": self.sdp_cost,
+            "sequence": one_based(self.sequence),
+            "plants": [{"name": sp.name, "L": np.asarray(L).tolist(), "K": np.asarray(K).tolist()}
+                       for sp, (L, K) in zip(self.network.plants, self.gains)],
+            "sequences_solved": self.sequences_solved,
+            "sequences_feasible": self.sequences_feasible,
+            "certificate": {"verified": cert.verified, "min_margin": cert.min_margin,
+                            "checks": cert.checks},
+            "periodic_cost": cert.periodic_cost,
+            "coordinator_cost": cert.coordinator_cost,
+            "periodic_lqr_cost": self.periodic_lqr_cost,
+            "unresolved_sequences": [one_based(v.sequence) for v in self.unresolved],
+            "search": dict(self.stats),
+        }
+
+    def to_frame(self):
+        """Every solved sequence as a pandas DataFrame: 1-based sequence, Theorem 4.2 value,
+        periodic-LQR bound and, for a sequence without a value, the reason."""
+        import pandas as pd
+        return pd.DataFrame([{"kappa": len(v.sequence), "sequence": format_sequence(v.sequence),
+                              "theorem_4_2": v.cost, "periodic_lqr": v.lqr_cost, "reason": v.reason}
+                             for v in self.values])
+
+
+ENGINES = ("fast", "exhaustive")
+
+
+def design(network: Network, kappa, *, engine: str = "fast", executor=None, progress: bool = False,
+           solver: str | None = None) -> Design:
+    """Theorem 4.2's best sequence and gains over ``C(kappa)`` (eq. 4.28), certified.
+
+    Parameters
+    ----------
+    network : Network
+        From :func:`coop.network`.
+    kappa : int or iterable of int
+        The period, or several (a ``range``); the best is chosen, ties going to the smaller kappa.
+    engine : ``"fast"`` or ``"exhaustive"``
+        ``"fast"`` (default): exact bounded dynamic programming over service patterns
+        (:mod:`coop.cooperative.dp`), which never lists the ``N^kappa`` sequences.
+        ``"exhaustive"``: every sequence solved, as the thesis's appendix does.
+    executor : concurrent.futures.Executor, optional
+        Runs the fast engine's SDPs and LQRs (a process pool, or a dask client's
+        ``get_executor()``).
+    progress : bool
+        A progress bar over the search.
+
+    Returns
+    -------
+    Design
+        Certified before it is returned (:func:`certify`).
+
+    Raises
+    ------
+    InputError
+        A bad kappa or engine (the message names it).
+    Infeasible
+        If no sequence is feasible.
+    SolverFailure
+        If the solver fails where it matters.
+    """
+    from coop.cooperative import dp as sequence_search
+    kappas = [kappa] if isinstance(kappa, (int, np.integer)) else list(kappa)
+    if not kappas:
+        raise InputError("kappa", "at least one period")
+    kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
+    if engine not in ENGINES:
+        raise InputError("engine", " or ".join(map(repr, ENGINES)), repr(engine))
+    if engine == "exhaustive":
+        found = theorem_4_2_search(network, kappas, solver=solver, progress=progress)
+        cert = certify(network, found)
+        stats = {"engine": "exhaustive"}
+        return Design(network, found.kappa, found.sequence, list(found.gains), found.cost, cert,
+                      found.lqr_cost, False, not unresolved(found), stats, found.values,
+                      found.n_solved, found.n_feasible, tuple(unresolved(found)))
+    results = [sequence_search.search(network, k, solver, executor, progress=progress) for k in kappas]
+    low = min(r.cost for r in results)
+    best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
+    total = lambda field: sum(getattr(r.stats, field) for r in results)   # noqa: E731
+    stats = {"engine": "fast", "partial": any(r.partial for r in results),
+             "certified_optimum": all(r.certified for r in results),
+             "sdps_solved": total("sdps_solved"), "sdps_failed": total("sdps_failed"),
+             "patterns": total("patterns"), "never_serving_pruned": total("never_serving"),
+             "periodic_lqrs": total("lqr_solved"), "sequences_pruned": total("sequences_pruned"),
+             "sequences_bounded_out": total("sequences_bounded_out"),
+             "sequences_evaluated": total("sequences_evaluated"),
+             "sequences_failed": total("sequences_failed")}
+    found = from_fast(best)
+    cert = certify(network, found)
+    return Design(network, found.kappa, found.sequence, list(found.gains), found.cost, cert,
+                  found.lqr_cost, stats["partial"], stats["certified_optimum"], stats, found.values,
+                  total("sequences"), sum(r.sequences_feasible for r in results), ())

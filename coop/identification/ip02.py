@@ -1,0 +1,281 @@
+"""Identification of the IP02 from logged data (thesis section 3.1.1, eqs. 3.13-3.29).
+
+Car/motor (pendulum removed, eq. 3.13): each step log gives the gain
+``kappa_0 = Aeq/Beq`` and time constant ``tau = Meq/Beq`` of eq. (3.14)-(3.15),
+by the thesis's 63 % method and by a least-squares fit of the position; runs
+with an added mass ``Mk`` give ``tau'`` (3.17), and eq. (3.18) gives
+``Beq, Meq, Aeq``.
+
+Pendulum (car locked, eq. 3.19): the damped frequency from the spacing of the
+extrema (3.25), the damping from the logarithmic decrement (3.28), then
+``Jp`` and ``Bp`` from (3.29).
+
+Two refinements beyond the thesis are offered, each as a separate ``method``,
+because the logs contain what the linear models omit:
+
+* ``"coulomb"`` (car): a constant Coulomb force lowers every steady-state
+  velocity by the same ``Fc/Beq`` but leaves ``tau`` unchanged, so the gain is
+  the *slope* of steady-state velocity against step amplitude (a line fitted
+  through all runs), not the mean of per-run ratios;
+* ``"corrected"`` (pendulum): each half-period is corrected for the
+  large-amplitude lengthening of a nonlinear pendulum (factor ``2K(k)/pi``,
+  ``k = sin(A/2)``), and successive amplitudes are fitted by
+  ``A[i+1] = r A[i] - b``: ``r`` is the viscous ratio ``exp(-pi/tg(phi))`` of
+  eq. (3.27), ``b`` the Coulomb drop per half swing.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import optimize, special
+
+from coop import validation
+from coop.errors import InputError
+from coop.plants.ip02 import pendulum_from_frequency
+
+CAR_METHODS = ("thesis", "coulomb")
+PENDULUM_METHODS = ("thesis", "corrected")
+
+
+def velocity(t: np.ndarray, x: np.ndarray, window_s: float = 0.01) -> np.ndarray:
+    """Velocity from an encoder position by a central difference over ``window_s``."""
+    dt = float(np.median(np.diff(t)))
+    k = max(1, int(round(window_s / dt / 2)))
+    v = np.empty_like(x)
+    v[k:-k] = (x[2 * k:] - x[:-2 * k]) / (t[2 * k:] - t[:-2 * k])
+    v[:k] = v[k]
+    v[-k:] = v[-k - 1]
+    return v
+
+
+def detect_step(t: np.ndarray, V: np.ndarray, name: str = "log") -> tuple[float, float]:
+    """Step instant and amplitude from the ``voltage_V`` column (where it changes)."""
+    dev = np.abs(V - V[0])
+    if dev.max() <= 0:
+        raise InputError(f"{name}: column voltage_V", "a voltage step", "a constant voltage")
+    k = int(np.flatnonzero(dev > 0.5 * dev.max())[0])
+    return float(t[k]), float(np.median(V[k:]) - np.median(V[:k]) if k > 0 else np.median(V[k:]))
+
+
+@dataclass(frozen=True)
+class StepFit:
+    """First-order fit (3.14) of one step log.
+
+    ``gain`` is ``v_ss / amplitude`` (kappa_0 of eq. 3.15), ``tau`` the time constant.
+    """
+
+    file: str
+    amplitude: float
+    t_step: float
+    v_ss: float
+    tau: float
+    method: str
+
+    @property
+    def gain(self) -> float:
+        return self.v_ss / self.amplitude
+
+
+def fit_step(t, x, V, method: str = "63%", name: str = "log") -> StepFit:
+    """Fit eq. (3.16) to one step log.
+
+    ``method="63%"``: the thesis's two steps (steady state from the last 15 % of
+    the record, ``tau`` where the velocity first reaches 63.2 % of it).
+    ``method="least-squares"``: the position after the step is fitted by
+    ``x0 + v_ss (s - tau (1 - exp(-s/tau)))``, ``s = t - t_step``, which uses
+    the whole record and needs no differentiation.
+    """
+    t, x, V = (np.asarray(a, dtype=float) for a in (t, x, V))
+    t_step, amp = detect_step(t, V, name)
+    after = t >= t_step
+    s, xa = t[after] - t_step, x[after]
+    v = velocity(t, x)[after]
+    tail = s >= 0.85 * s[-1]
+    v_ss = float(np.mean(v[tail]))
+    if v_ss == 0 or np.sign(v_ss) != np.sign(amp):
+        raise InputError(f"{name}: column cart_position_m", "a cart that moves with the step",
+                         f"steady velocity {v_ss:.3g} m/s")
+    target = 0.632 * v_ss
+    idx = int(np.flatnonzero(np.abs(v) >= abs(target))[0])
+    if idx == 0:
+        tau63 = 0.0
+    else:
+        s0, s1, v0, v1 = s[idx - 1], s[idx], v[idx - 1], v[idx]
+        tau63 = float(s0 + (target - v0) * (s1 - s0) / (v1 - v0))
+    if method == "63%":
+        return StepFit(name, amp, t_step, v_ss, tau63, method)
+    if method != "least-squares":
+        raise InputError("method", "'63%' or 'least-squares'", repr(method))
+
+    def resid(q):
+        x0, vss, tau = q
+        return x0 + vss * (s - tau * (1 - np.exp(-s / tau))) - xa
+
+    sol = optimize.least_squares(resid, [xa[0], v_ss, max(tau63, 1e-3)],
+                                 bounds=([-np.inf, -np.inf, 1e-4], [np.inf, np.inf, 100.0]))
+    if not sol.success:
+        raise InputError(f"{name}", "a log the first-order model can fit", sol.message)
+    return StepFit(name, amp, t_step, float(sol.x[1]), float(sol.x[2]), method)
+
+
+@dataclass(frozen=True)
+class CarIdentification:
+    """``Aeq, Meq, Beq`` from eq. (3.18), with the runs they came from."""
+
+    Aeq: float
+    Meq: float
+    Beq: float
+    method: str
+    runs_without: tuple
+    runs_with: tuple
+    coulomb_N: float | None = None   # estimated Coulomb force ("coulomb" method)
+    per_amplitude: tuple = field(default=())  # (amplitude, Aeq, Meq, Beq) ("thesis" method)
+
+
+def identify_car(runs_without, runs_with, added_mass: float, method: str = "thesis") -> CarIdentification:
+    """Combine step fits without and with the added mass into ``Aeq, Meq, Beq`` (eq. 3.18).
+
+    ``method="thesis"``: for each amplitude, ``Beq = Mk/(tau' - tau)``,
+    ``Meq = Beq tau``, ``Aeq = Beq kappa_0``, then the mean over amplitudes
+    (Table 3.2 is "the mean of the values").
+    ``method="coulomb"``: ``tau`` and ``tau'`` averaged over their runs, and
+    ``kappa_0`` the slope of ``v_ss`` against amplitude over all runs (a
+    Coulomb force shifts the line, not its slope); the intercept gives the
+    Coulomb force ``Fc = -intercept * Beq``.
+    """
+    Mk = validation.positive("added_mass", added_mass)
+    runs_without, runs_with = tuple(runs_without), tuple(runs_with)
+    if not runs_without:
+        raise InputError("--without-mass", "at least one step log")
+    if not runs_with:
+        raise InputError("--with-mass", "at least one step log")
+    if method == "thesis":
+        per = []
+        for r in runs_without:
+            partner = min(runs_with, key=lambda w: abs(w.amplitude - r.amplitude))
+            if partner.tau <= r.tau:
+                raise InputError(partner.file, "a longer time constant with the added mass",
+                                 f"tau' = {partner.tau:.4g} <= tau = {r.tau:.4g}")
+            Beq = Mk / (partner.tau - r.tau)
+            per.append((r.amplitude, Beq * r.gain, Beq * r.tau, Beq))
+        arr = np.array([q[1:] for q in per])
+        Aeq, Meq, Beq = arr.mean(axis=0)
+        return CarIdentification(float(Aeq), float(Meq), float(Beq), method, runs_without, runs_with,
+                                 per_amplitude=tuple(per))
+    if method != "coulomb":
+        raise InputError("method", f"one of {CAR_METHODS}", repr(method))
+    tau = float(np.mean([r.tau for r in runs_without]))
+    tau_m = float(np.mean([r.tau for r in runs_with]))
+    if tau_m <= tau:
+        raise InputError("--with-mass", "a longer time constant with the added mass",
+                         f"tau' = {tau_m:.4g} <= tau = {tau:.4g}")
+    runs = runs_without + runs_with
+    amps = np.array([abs(r.amplitude) for r in runs])
+    vss = np.array([abs(r.v_ss) for r in runs])
+    if np.ptp(amps) == 0:
+        raise InputError("step logs", "at least two different amplitudes for the 'coulomb' method")
+    slope, intercept = np.polyfit(amps, vss, 1)
+    Beq = Mk / (tau_m - tau)
+    return CarIdentification(float(Beq * slope), float(Beq * tau), float(Beq), method,
+                             runs_without, runs_with, coulomb_N=float(-intercept * Beq))
+
+
+def extrema(t, a, name: str = "log") -> tuple[np.ndarray, np.ndarray]:
+    """Times and values of the alternating maxima and minima of an oscillation.
+
+    The quantised signal is smoothed over a tenth of the estimated period to
+    find candidates; each extremum is then refined by a parabola fitted to the
+    raw samples around it.
+    """
+    t, a = np.asarray(t, dtype=float), np.asarray(a, dtype=float)
+    dt = float(np.median(np.diff(t)))
+    crossings = np.flatnonzero(np.diff(np.signbit(a - np.median(a))))
+    if crossings.size < 4:
+        raise InputError(f"{name}: column pendulum_angle_rad", "an oscillation (at least two periods)")
+    half = float(np.median(np.diff(t[crossings])))
+    w = max(1, int(round(0.1 * 2 * half / dt)))
+    smooth = np.convolve(a, np.ones(2 * w + 1) / (2 * w + 1), mode="same")
+    d = np.diff(smooth)
+    cand = np.flatnonzero((d[:-1] > 0) & (d[1:] <= 0) | (d[:-1] < 0) & (d[1:] >= 0)) + 1
+    cand = cand[(cand > w) & (cand < a.size - w - 1)]
+    times, values, last_sign = [], [], 0
+    for i in cand:
+        seg = slice(i - w, i + w + 1)
+        c2, c1, c0 = np.polyfit(t[seg] - t[i], a[seg], 2)
+        if c2 == 0:
+            continue
+        ts = -c1 / (2 * c2)
+        if abs(ts) > w * dt:
+            continue
+        sign = 1 if c2 < 0 else -1   # maximum or minimum
+        if sign == last_sign or (times and t[i] + ts - times[-1] < 0.5 * half):
+            continue
+        times.append(t[i] + ts)
+        values.append(c0 - c1 ** 2 / (4 * c2))
+        last_sign = sign
+    return np.array(times), np.array(values)
+
+
+@dataclass(frozen=True)
+class PendulumIdentification:
+    """``xi, omega_n`` (eqs. 3.25, 3.28, 3.23) and ``Jp, Bp`` (eq. 3.29)."""
+
+    xi: float
+    omega_n: float
+    omega_d: float
+    Jp: float
+    Bp: float
+    n_extrema: int
+    method: str
+    coulomb_Nm: float | None = None
+
+
+def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str = "thesis",
+                      t_max: float | None = None, name: str = "log") -> PendulumIdentification:
+    """Identify the locked-cart pendulum from its free oscillation (eqs. 3.19-3.29).
+
+    Parameters
+    ----------
+    t, a : array_like
+        Time [s] and angle from the hanging position [rad].
+    Mp, lp : float
+        Pendulum mass [kg] and pivot-to-centre distance [m] (not identified).
+    method : {"thesis", "corrected"}
+        See the module docstring.
+    t_max : float, optional
+        Use only extrema before ``t_max`` (e.g. to avoid the Coulomb-dominated tail).
+    """
+    Mp = validation.positive("Mp", Mp)
+    lp = validation.positive("lp", lp)
+    if method not in PENDULUM_METHODS:
+        raise InputError("method", f"one of {PENDULUM_METHODS}", repr(method))
+    ti, ai = extrema(t, a, name)
+    if t_max is not None:
+        keep = ti <= t_max
+        ti, ai = ti[keep], ai[keep]
+    m = ti.size
+    if m < 3:
+        raise InputError(f"{name}: column pendulum_angle_rad", "at least 3 extrema", f"{m}")
+    amp = np.abs(ai)
+    dts = np.diff(ti)
+    if method == "thesis":
+        omega_d = (m - 1) * math.pi / float(np.sum(dts))                            # (3.25)
+        tg_phi = (m - 1) * math.pi / float(np.sum(np.log(amp[:-1]) - np.log(amp[1:])))  # (3.28)
+        coulomb = None
+    else:
+        mean_amp = 0.5 * (amp[:-1] + amp[1:])
+        factor = 2 * special.ellipk(np.sin(mean_amp / 2) ** 2) / math.pi        # T(A)/T(0)
+        omega_d = (m - 1) * math.pi / float(np.sum(dts / factor))
+        r, b = np.polyfit(amp[:-1], amp[1:], 1)
+        r, b = float(r), -float(b)
+        if not 0 < r < 1:
+            raise InputError(f"{name}: column pendulum_angle_rad", "a decaying oscillation",
+                             f"amplitude ratio {r:.4g}")
+        tg_phi = -math.pi / math.log(r)
+        coulomb = b * Mp * lp * g / 2
+    xi = 1.0 / math.sqrt(1.0 + tg_phi ** 2)                                         # (3.23)
+    omega_n = omega_d / math.sqrt(1.0 - xi ** 2)
+    Jp, Bp = pendulum_from_frequency(omega_n, xi, Mp, lp, g)                       # (3.29)
+    return PendulumIdentification(xi, omega_n, omega_d, Jp, Bp, m, method, coulomb)

@@ -1,0 +1,115 @@
+"""Logged data: CSV files with an optional JSON sidecar.
+
+A log is a CSV with a header row. Its sidecar (same name, ``.json``) says::
+
+    {"columns": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m"},
+     "sample_rate_Hz": 1000.0, "generator": {...}, "sha256": "<of the CSV>"}
+
+Readers with a real IP02 export their logs with the same columns; the
+sidecar is optional. The loader rejects, naming the file and the column:
+missing columns, non-increasing time, NaNs, a unit in the sidecar that
+differs from the expected one, and a CSV whose SHA-256 no longer matches its
+sidecar.
+"""
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from coop.errors import InputError
+
+#: Expected columns and units of each kind of log.
+KINDS = {
+    "car": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m"},
+    "pendulum": {"time_s": "s", "pendulum_angle_rad": "rad"},
+    "square_wave": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m",
+                    "pendulum_angle_rad": "rad"},
+}
+
+_FORMATS = {"time_s": "{:.6f}", "voltage_V": "{:.4f}", "cart_position_m": "{:.10f}",
+            "pendulum_angle_rad": "{:.10f}"}
+
+
+def sha256(path: str | Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def sidecar_path(path: str | Path) -> Path:
+    return Path(path).with_suffix(".json")
+
+
+def write(path: str | Path, columns: dict, kind: str, metadata: dict) -> Path:
+    """Write a log as CSV plus sidecar. Values are printed with fixed formats
+    (so that a regenerated log is byte-identical)."""
+    path = Path(path)
+    units = KINDS[kind]
+    names = list(units)
+    buf = io.StringIO()
+    buf.write(",".join(names) + "\n")
+    arrays = [np.asarray(columns[n], dtype=float) + 0.0 for n in names]  # + 0.0: no "-0.0"
+    fmts = [_FORMATS[n] for n in names]
+    for row in zip(*arrays):
+        buf.write(",".join(f.format(v) for f, v in zip(fmts, row)) + "\n")
+    path.write_text(buf.getvalue())
+    t = arrays[0]
+    side = {"kind": kind, "columns": units, "rows": int(t.size),
+            "sample_rate_Hz": round(float(1.0 / np.median(np.diff(t))), 6), **metadata,
+            "sha256": sha256(path)}
+    sidecar_path(path).write_text(json.dumps(side, indent=1) + "\n")
+    return path
+
+
+def read(path: str | Path, kind: str) -> pd.DataFrame:
+    """Read and validate a log of ``kind`` (``"car"``, ``"pendulum"`` or ``"square_wave"``).
+
+    Raises
+    ------
+    InputError
+        Naming the file (and column) for every defect listed in the module docstring.
+    """
+    path = Path(path)
+    if kind not in KINDS:
+        raise InputError("kind", f"one of {sorted(KINDS)}", repr(kind))
+    if not path.is_file():
+        raise InputError(str(path), "an existing CSV file", "no such file")
+    expected = KINDS[kind]
+    side = sidecar_path(path)
+    if side.is_file():
+        try:
+            meta = json.loads(side.read_text())
+        except json.JSONDecodeError as exc:
+            raise InputError(str(side), "a JSON sidecar", f"a parse error: {exc}") from None
+        for col, unit in meta.get("columns", {}).items():
+            if col in expected and unit != expected[col]:
+                raise InputError(f"{path.name}: column {col}", f"unit '{expected[col]}'",
+                                 f"'{unit}' in the sidecar")
+        if "sha256" in meta and meta["sha256"] != sha256(path):
+            raise InputError(f"{path.name}", "the SHA-256 recorded in its sidecar",
+                             "a different checksum (the CSV changed after its sidecar was written)")
+    try:
+        df = pd.read_csv(path)
+    except Exception as exc:
+        raise InputError(str(path), "a CSV file with a header row", str(exc).splitlines()[0]) from None
+    for col in expected:
+        if col not in df.columns:
+            raise InputError(f"{path.name}: column {col}", "present", f"missing (columns: {list(df.columns)})")
+        values = pd.to_numeric(df[col], errors="coerce")
+        if values.isna().any():
+            row = int(np.flatnonzero(values.isna().to_numpy())[0])
+            raise InputError(f"{path.name}: column {col}", "numeric values without NaN",
+                             f"NaN or non-numeric at data row {row + 1}")
+        df[col] = values.astype(float)
+    t = df["time_s"].to_numpy()
+    if t.size < 3:
+        raise InputError(f"{path.name}: column time_s", "at least 3 samples", f"{t.size}")
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        raise InputError(f"{path.name}: column time_s", "strictly increasing time",
+                         f"time does not increase at data row {int(bad[0]) + 2}")
+    df.attrs["path"] = str(path)
+    return df[list(expected)]

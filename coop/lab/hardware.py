@@ -1,0 +1,31 @@
+"""What real hardware adds to a model, shared by the virtual labs (:mod:`coop.lab.ip02`,
+:mod:`coop.lab.experiment`): Coulomb friction, smoothed so that the integrator stays accurate,
+and encoder quantisation with sensor noise. The integrator is the one RK4 step of
+:func:`coop.switched.simulate.rk4_step`."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["coulomb", "quantise"]
+
+#: Velocity scale of the smoothed sign, ``tanh(v / v_s)`` [m/s or rad/s].
+SMOOTHING = 1e-3
+
+
+def coulomb(velocity: float, level: float, smoothing: float = SMOOTHING) -> float:
+    """Coulomb friction ``level * sign(v)``, smoothed as ``level * tanh(v / smoothing)``."""
+    return level * math.tanh(velocity / smoothing)
+
+
+def quantise(values, count: float, noise_counts: float, rng):
+    """An encoder reading: ``round(values / count + noise) * count`` with Gaussian noise of
+    ``noise_counts`` counts (``count = 0``: an ideal sensor, the values themselves).
+    Arrays and scalars alike; one normal draw per value, in order."""
+    if count == 0:
+        return np.array(values, copy=True) if np.ndim(values) else values
+    if np.ndim(values) == 0:
+        return round(values / count + noise_counts * rng.standard_normal()) * count
+    noisy = np.asarray(values) / count + noise_counts * rng.standard_normal(np.shape(values))
+    return np.round(noisy) * count

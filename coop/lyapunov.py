@@ -1,0 +1,170 @@
+"""Lyapunov equations and stability tests, constant and periodic (thesis sections 2.1 and 2.4).
+
+Constant: ``A'P + PA + Q = 0`` (Lemma 2.1, eq. 2.7) or ``A'PA - P + Q = 0``.
+
+Periodic: Linear periodic systems: monodromy and the periodic Lyapunov equation.
+
+A sequence ``i[0], ..., i[kappa-1]`` repeated forever turns a switched system
+(2.23) into a kappa-periodic linear system ``x[n+1] = A_{i[k(n)]} x[n]``.
+Its exact quadratic cost from ``x[0]`` is ``x[0]' P[0] x[0]``, where ``P``
+solves the periodic Lyapunov equation
+
+    P[n] = A_n' P[n+1] A_n + Q_n,   n = 0..kappa-1,   P[kappa] = P[0],
+
+which is Corollary 2.1's inequality (2.42) (and Corollary 4.1's (4.26))
+holding with equality. Any feasible ``P`` of those LMIs satisfies
+``P[n] >= P_exact[n]``, so ``Tr(H' P_exact[0] H)`` is the infimum they
+compute, and the periodic rule's actual cost (DEAECTO; GEROMEL, 2018).
+"""
+from __future__ import annotations
+
+from typing import Any, Sequence
+
+import numpy as np
+from scipy import linalg
+
+from coop import validation
+from coop.errors import InputError, NotStableError
+
+__all__ = ["lyapunov", "monodromy", "monodromy_radius", "periodic_lyapunov", "require_stabilisable",
+           "require_stable", "spectral_abscissa", "spectral_radius"]
+
+
+def spectral_abscissa(A: np.ndarray) -> float:
+    """``max Re(lambda(A))``."""
+    return float(np.max(np.linalg.eigvals(A).real))
+
+
+def spectral_radius(A: np.ndarray) -> float:
+    """``max |lambda(A)|``."""
+    return float(np.max(np.abs(np.linalg.eigvals(A))))
+
+
+def require_stable(name: str, A: np.ndarray, discrete: bool) -> None:
+    """Raise :class:`NotStableError` unless ``A`` is Hurwitz (or Schur if ``discrete``)."""
+    if discrete:
+        rho = spectral_radius(A)
+        if rho >= 1:
+            raise NotStableError(name, "a Schur-stable matrix (spectral radius < 1)",
+                                 f"spectral radius {rho:.6g}")
+    else:
+        alpha = spectral_abscissa(A)
+        if alpha >= 0:
+            raise NotStableError(name, "a Hurwitz matrix (all eigenvalues in Re < 0)",
+                                 f"spectral abscissa {alpha:.6g}")
+
+
+def require_stabilisable(name: str, A: np.ndarray, B: np.ndarray, discrete: bool) -> None:
+    """Raise :class:`InputError` unless ``(A, B)`` is stabilisable (PBH test).
+
+    Every eigenvalue ``lambda`` of ``A`` outside the stability region must satisfy
+    ``rank [lambda I - A, B] = n``.
+    """
+    n = A.shape[0]
+    for lam in np.linalg.eigvals(A):
+        unstable = abs(lam) >= 1 - 1e-12 if discrete else lam.real >= -1e-12
+        if not unstable:
+            continue
+        M = np.hstack([lam * np.eye(n) - A, B.astype(complex)])
+        sv = np.linalg.svd(M, compute_uv=False)
+        if sv[-1] <= 1e-9 * max(1.0, sv[0]):
+            raise InputError(name, "a stabilisable pair (A, B)",
+                             f"the mode at eigenvalue {complex(lam):.6g} cannot be moved by B")
+
+
+def lyapunov(A: Any, Q: Any, discrete: bool = False) -> np.ndarray:
+    """Solve the Lyapunov equation of Lemma 2.1.
+
+    Continuous time: ``A' P + P A + Q = 0`` (Lemma 2.1, eq. 2.7).
+    Discrete time: ``A' P A - P + Q = 0``.
+
+    Parameters
+    ----------
+    A : array_like, (n, n)
+        Hurwitz (continuous) or Schur (discrete) matrix.
+    Q : array_like, (n, n)
+        Symmetric right-hand side.
+    discrete : bool
+        Which equation.
+
+    Returns
+    -------
+    ndarray
+        The unique symmetric solution ``P``.
+
+    Raises
+    ------
+    NotStableError
+        If ``A`` is not stable; the equation's solution is then not the
+        integral (2.7) and Lemma 2.1 does not apply.
+    """
+    A = validation.matrix("A", A, square=True)
+    n = A.shape[0]
+    Q = validation.matrix("Q", Q, rows=n, cols=n)
+    if not np.allclose(Q, Q.T, atol=1e-12 * max(1.0, np.abs(Q).max())):
+        raise InputError("Q", "a symmetric matrix")
+    require_stable("A", A, discrete)
+    if discrete:
+        P = linalg.solve_discrete_lyapunov(A.T, Q)
+    else:
+        P = linalg.solve_continuous_lyapunov(A.T, -Q)
+    return (P + P.T) / 2
+
+
+def monodromy(As: Sequence[np.ndarray]) -> np.ndarray:
+    """``A_{kappa-1} ... A_1 A_0``: the map from ``x[0]`` to ``x[kappa]``."""
+    Phi = np.eye(As[0].shape[0])
+    for A in As:
+        Phi = A @ Phi
+    return Phi
+
+
+def monodromy_radius(As: Sequence[np.ndarray]) -> float:
+    """Spectral radius of the monodromy matrix; the periodic system is stable iff < 1."""
+    return float(np.max(np.abs(np.linalg.eigvals(monodromy(As)))))
+
+
+def periodic_lyapunov(As: Sequence[np.ndarray], Qs: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """Solve ``P[n] = A_n' P[n+1] A_n + Q_n`` with ``P[kappa] = P[0]``.
+
+    Parameters
+    ----------
+    As : sequence of ndarray
+        ``A_0, ..., A_{kappa-1}``; square, all the same size.
+    Qs : sequence of ndarray
+        ``Q_0, ..., Q_{kappa-1}``; symmetric positive semidefinite.
+
+    Returns
+    -------
+    list of ndarray
+        ``P[0], ..., P[kappa-1]``.
+
+    Raises
+    ------
+    NotStableError
+        If the monodromy matrix is not Schur stable: then no bounded periodic
+        solution exists and the corresponding LMIs are infeasible.
+    """
+    kappa = len(As)
+    rho = monodromy_radius(As)
+    if rho >= 1:
+        raise NotStableError("sequence", "a stabilising sequence (monodromy spectral radius < 1)",
+                             f"spectral radius {rho:.6g}")
+    n = As[0].shape[0]
+    # Lift to one period: P[0] = Phi' P[0] Phi + sum_n Psi_n' Q_n Psi_n, Psi_n = A_{n-1}..A_0.
+    Psi = np.eye(n)
+    Qbar = np.zeros((n, n))
+    for A, Q in zip(As, Qs):
+        Qbar += Psi.T @ Q @ Psi
+        Psi = A @ Psi
+    P0 = linalg.solve_discrete_lyapunov(Psi.T, Qbar)
+    P0 = (P0 + P0.T) / 2
+    P = [None] * kappa
+    nxt = P0
+    for k in range(kappa - 1, -1, -1):
+        cur = As[k].T @ nxt @ As[k] + Qs[k]
+        P[k] = (cur + cur.T) / 2
+        nxt = P[k]
+    # P[0] from the backward sweep equals P0 up to round-off; keep the sweep's
+    # value so that every equation of the period holds to the same accuracy.
+    return P

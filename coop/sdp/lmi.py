@@ -1,0 +1,186 @@
+"""The SDP layer: solve LMI problems with status checks and rebuild certificates.
+
+Every LMI problem in ``coop`` is posed with cvxpy and solved by Clarabel by
+default. This module owns the three rules of the project's numerics:
+
+1. A solver status other than ``optimal`` is never accepted as a result.
+   ``optimal_inaccurate`` in particular raises :class:`~coop.errors.SolverFailure`
+   (an inaccurate point was seen to lie *below* the true optimum).
+2. An infeasible problem raises :class:`~coop.errors.Infeasible`; a solver
+   crash raises :class:`~coop.errors.SolverFailure`. Nothing returns ``inf``.
+3. A result carries a :class:`Certificate`: the matrices the solver returned,
+   and the smallest eigenvalue of every LMI *rebuilt in numpy from those
+   numbers*, so the claim can be checked without trusting the solver.
+
+Strict inequalities (``> 0`` in the thesis) are posed as non-strict ones. The
+optimal value is then the thesis's *infimum*; any point strictly inside is a
+strict certificate with a cost above the infimum by an arbitrarily small amount.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import cvxpy as cp
+import numpy as np
+
+from coop.errors import Infeasible, SolverFailure
+
+DEFAULT_SOLVER = "CLARABEL"
+
+#: Relative tolerance on rebuilt LMI eigenvalues: an LMI ``M >= 0`` passes when
+#: ``lambda_min(M) >= -RELATIVE_TOLERANCE * max(1, ||M||_2)``.
+RELATIVE_TOLERANCE = 1e-6
+
+
+def sym(expr):
+    """Symmetric part of a cvxpy expression, so that ``>> 0`` is well posed."""
+    return (expr + expr.T) / 2
+
+
+def psd(expr):
+    """The constraint ``expr >= 0`` (positive semidefinite) on the symmetric part."""
+    return sym(expr) >> 0
+
+
+def min_eig(M: np.ndarray) -> float:
+    """Smallest eigenvalue of the symmetric part of ``M``."""
+    M = np.asarray(M, dtype=float)
+    return float(np.linalg.eigvalsh((M + M.T) / 2).min())
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The numbers behind a claim, with the LMIs rebuilt from them.
+
+    Attributes
+    ----------
+    P : tuple of ndarray
+        The Lyapunov matrices (or other certificate matrices) the claim rests on.
+    margins : dict
+        For each LMI ``M >= 0`` (by name), ``lambda_min(M) / max(1, ||M||_2)``:
+        its relative eigenvalue margin rebuilt from the returned numbers. A
+        small negative value is solver round-off at the boundary of the
+        feasible set; see :data:`RELATIVE_TOLERANCE`.
+    """
+
+    P: tuple
+    margins: Mapping[str, float] = field(default_factory=dict)
+
+    @property
+    def min_margin(self) -> float:
+        """The smallest relative margin over all LMIs (``inf`` if there are none)."""
+        return min(self.margins.values()) if self.margins else float("inf")
+
+    @property
+    def verified(self) -> bool:
+        """Whether every rebuilt LMI holds to :data:`RELATIVE_TOLERANCE`."""
+        return bool(self.margins) and self.min_margin >= -RELATIVE_TOLERANCE
+
+    def worst(self) -> str:
+        """Name of the LMI with the smallest margin."""
+        return min(self.margins, key=self.margins.get)
+
+
+def relative_margin(M: np.ndarray) -> float:
+    """``lambda_min(M) / max(1, ||M||_2)`` for a matrix that should be PSD."""
+    M = np.asarray(M, dtype=float)
+    Ms = (M + M.T) / 2
+    scale = max(1.0, float(np.linalg.norm(Ms, 2)))
+    return min_eig(Ms) / scale
+
+
+def certificate(P: Sequence[np.ndarray], lmis: Mapping[str, np.ndarray]) -> Certificate:
+    """Build a :class:`Certificate` from matrices that should be PSD.
+
+    Parameters
+    ----------
+    P : sequence of ndarray
+        Certificate matrices to store.
+    lmis : mapping of str to ndarray
+        Each value is an LMI matrix ``M`` rebuilt in numpy that the claim
+        needs to satisfy ``M >= 0``.
+    """
+    margins = {name: relative_margin(M) for name, M in lmis.items()}
+    return Certificate(tuple(np.array(p, dtype=float) for p in P), margins)
+
+
+def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) -> float:
+    """Solve ``problem`` and return its optimal value, or raise.
+
+    Parameters
+    ----------
+    problem : cvxpy.Problem
+        The SDP.
+    name : str
+        A human-readable name used in error messages (e.g. ``"Cor. 2.1, sequence (1 2)"``).
+    solver : str, optional
+        A cvxpy solver name; :data:`DEFAULT_SOLVER` (Clarabel) if omitted.
+    **options
+        Passed to ``problem.solve`` (solver settings).
+
+    Returns
+    -------
+    float
+        The optimal value.
+
+    Raises
+    ------
+    Infeasible
+        The solver certified infeasibility.
+    SolverFailure
+        The solver raised, hit a limit, or returned an inaccurate status.
+    """
+    solver = solver or DEFAULT_SOLVER
+    try:
+        with warnings.catch_warnings():
+            # cvxpy warns about inaccurate solutions; the status is checked below instead
+            warnings.simplefilter("ignore", UserWarning)
+            problem.solve(solver=solver, **options)
+    except cp.error.SolverError as exc:
+        raise SolverFailure(name, "solver_error", str(exc).splitlines()[0] if str(exc) else "") from None
+    status = problem.status
+    if status == cp.OPTIMAL:
+        value = float(problem.value)
+        if not np.isfinite(value):
+            raise SolverFailure(name, status, f"non-finite optimal value {value}")
+        return value
+    if status == cp.INFEASIBLE:
+        raise Infeasible(name, f"certified by {solver}")
+    raise SolverFailure(name, str(status), "inaccurate or incomplete results are never accepted")
+
+
+#: Clarabel settings tried in order by :func:`solve_robust`. The problems of
+#: :mod:`coop.cooperative.codesign` are preconditioned by the caller, and on a few of them
+#: Clarabel's own equilibration or its default regularisation stops at
+#: ``optimal_inaccurate``; another setting then returns ``optimal``.
+CLARABEL_LADDER = ({}, {"equilibrate_enable": False}, {"static_regularization_constant": 1e-7})
+
+
+def climb(name: str, ladder, attempt):
+    """``attempt(settings)`` for each setting of ``ladder`` until one returns.
+
+    A :class:`~coop.errors.SolverFailure` moves on to the next setting; anything else
+    (:class:`~coop.errors.Infeasible` in particular) propagates. If every setting fails, raises
+    the last failure, listing every status seen. Shared by :func:`solve_robust` and
+    ``coop.sdp.conic.SDP.solve``.
+    """
+    statuses = []
+    for settings in ladder:
+        try:
+            return attempt(settings)
+        except SolverFailure as exc:
+            statuses.append(f"{exc.status} with {settings or 'defaults'}")
+    raise SolverFailure(name, statuses[-1].split(" with ")[0], "; ".join(statuses))
+
+
+def solve_robust(problem: cp.Problem, name: str, solver: str | None = None) -> float:
+    """:func:`solve`, retried with each setting of :data:`CLARABEL_LADDER` on ``SolverFailure``.
+
+    Every attempt must still end with status ``optimal``; nothing inaccurate is
+    accepted. Raises the last failure, listing every status seen.
+    """
+    solver = solver or DEFAULT_SOLVER
+    ladder = CLARABEL_LADDER if solver.upper() == "CLARABEL" else ({},)
+    return climb(name, ladder, lambda settings: solve(problem, name, solver, **settings))

@@ -1,0 +1,46 @@
+"""Switching sequences ``C(kappa) = K^kappa``, shared by chapters 2 and 4.
+
+Sequences are enumerated in the order of the thesis's appendix (``permutations``):
+lexicographic with subsystem 1 first, so that the thesis's index ``l`` of ``C_l(kappa)`` is
+``1 + sum_n i[n] N^(kappa-1-n)`` with 0-based ``i[n]``. For example ``C_53(6) = (2 2 1 2 1 1)``.
+
+Inside the library sequences are 0-based tuples; they become 1-based only for display
+(:func:`coop.one_based`, :func:`format_sequence`), as the thesis, the CLI and the book write them.
+"""
+from __future__ import annotations
+
+import itertools
+from typing import Iterator, Sequence
+
+from coop import validation
+
+__all__ = ["TIE_TOLERANCE", "format_sequence", "one_based", "sequences", "thesis_index"]
+
+#: Costs within this relative distance of the minimum count as ties; ties go
+#: to the lowest thesis index, as the appendix's strict ``Js < Jop`` does.
+TIE_TOLERANCE = 1e-6
+
+
+def sequences(N: int, kappa: int) -> Iterator[tuple[int, ...]]:
+    """All of ``C(kappa)``, ``N**kappa`` sequences of 0-based indices, in thesis order."""
+    N = validation.integer_at_least("N", N, 1)
+    kappa = validation.integer_at_least("kappa", kappa, 1)
+    return itertools.product(range(N), repeat=kappa)
+
+
+def thesis_index(sequence: Sequence[int], N: int) -> int:
+    """The 1-based index ``l`` of ``sequence`` in ``C(kappa)`` (thesis notation ``C_l(kappa)``)."""
+    index = 0
+    for i in sequence:
+        index = index * N + int(i)
+    return index + 1
+
+
+def one_based(sequence: Sequence[int]) -> list[int]:
+    """A 0-based sequence as the thesis writes it (plants and subsystems numbered from 1)."""
+    return [int(i) + 1 for i in sequence]
+
+
+def format_sequence(sequence: Sequence[int]) -> str:
+    """The thesis's 1-based notation, e.g. ``(2 2 1 2 1 1)``."""
+    return "(" + " ".join(map(str, one_based(sequence))) + ")"

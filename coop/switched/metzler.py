@@ -1,0 +1,217 @@
+"""Theorem 2.2: Lyapunov-Metzler inequalities (GEROMEL; COLANERI, 2006b).
+
+For a Metzler matrix ``Pi`` of the subclass (2.29) (``pi_ji >= 0``, every
+column summing to one), find ``P_i > 0`` with (eq. 2.30)
+
+    A_i' (sum_j pi_ji P_j) A_i - P_i + C_i' C_i < 0,   i in K,
+
+and the bound (2.31) ``J2 < min_i Tr(H_m' P_i H_m)``. The inequalities are
+bilinear in ``(Pi, P)``; for fixed ``Pi`` they are LMIs, so the thesis grids
+``Pi`` (step 0.1 on ``[0, 1]^2`` for ``N = 2``). The bound is a *minimum over
+i*, so for each ``Pi`` one SDP per ``i`` minimises ``Tr(H_m' P_i H_m)``, and
+the best is kept.
+
+Note. The thesis's appendix (``Example_LyapunoMetzler``) instead minimises
+``Tr(H'(P_1 + P_2)H)`` through an extra variable ``W``. That is not the bound
+(2.31) and gives a larger value on the chapter-2 example; Table 2.1's 129.91
+is the minimum over ``i``.
+
+The grid for general ``N`` puts each column of ``Pi`` on the simplex grid of
+the given step, which has ``C(1/step + N - 1, N - 1)`` points per column.
+Each ``Pi`` enters a DPP-parametrised problem compiled once per objective.
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Iterator
+
+import cvxpy as cp
+import numpy as np
+
+from coop import validation
+from coop.errors import Infeasible, InputError, SolverFailure
+from coop.lyapunov import spectral_radius
+from coop.sdp import lmi
+from coop.switched.system import SwitchedSystem
+
+
+def metzler_grid(N: int, step: float) -> Iterator[np.ndarray]:
+    """Metzler matrices of class (2.29) whose columns lie on a simplex grid.
+
+    For ``N = 2`` the order is the appendix's: ``Pi = [[p, 1-q], [1-p, q]]``
+    with ``p`` outer and ``q`` inner, both over ``0:step:1``.
+    """
+    N = validation.integer_at_least("N", N, 1)
+    step = validation.positive("metzler_step", step)
+    if step > 1:
+        raise InputError("metzler_step", "a grid step in (0, 1]", repr(step))
+    k = int(round(1 / step))
+    if abs(k * step - 1) > 1e-9:
+        raise InputError("metzler_step", "a step that divides 1 (e.g. 0.1, 0.25, 0.5)", repr(step))
+    # Column i: a point of the simplex grid, its i-th entry (the diagonal) first for N = 2.
+    compositions = [c for c in itertools.product(range(k + 1), repeat=N) if sum(c) == k]
+    columns = []
+    for i in range(N):
+        cols = [np.array(c, dtype=float) / k for c in compositions]
+        cols.sort(key=lambda v: v[i])  # diagonal entry increasing, as p, q run 0..1
+        columns.append(cols)
+    for choice in itertools.product(*columns):
+        yield np.column_stack(choice)
+
+
+@dataclass(frozen=True)
+class MetzlerDesign:
+    """Theorem 2.2 solved for one ``Pi``.
+
+    Attributes
+    ----------
+    Pi : ndarray
+    cost : float
+        ``min_i Tr(H_m' P_i H_m)``, the guaranteed cost (2.31).
+    objective_index : int
+        The ``i`` (0-based) attaining it.
+    P : tuple of ndarray
+        ``P_1..P_N`` from the SDP that minimised ``Tr(H_m' P_i H_m)`` for that ``i``.
+        Only ``P_i`` is pinned by that objective.
+    certificate : lmi.Certificate
+    """
+
+    Pi: np.ndarray
+    cost: float
+    objective_index: int
+    P: tuple
+    certificate: lmi.Certificate
+
+
+@dataclass(frozen=True)
+class MetzlerSearch:
+    """The grid search over ``Pi``."""
+
+    best: MetzlerDesign
+    step: float
+    n_grid: int
+    n_feasible: int
+    n_pruned: int
+    costs: tuple  # (Pi, cost or None, reason)
+
+
+class _Problems:
+    """The SDPs of Theorem 2.2 for one system, compiled once (``Pi`` is a parameter)."""
+
+    def __init__(self, system: SwitchedSystem, m: int, objective: str = "min"):
+        N, n = system.N, system.n
+        self.system = system
+        self.H = system.x0(m)
+        self.Pi = cp.Parameter((N, N), nonneg=True)
+        self.P = [cp.Variable((n, n), symmetric=True) for _ in range(N)]
+        cons = []
+        for i, (A, C) in enumerate(zip(system.A, system.C)):
+            mix = sum(self.Pi[j, i] * (A.T @ self.P[j] @ A) for j in range(N))
+            cons.append(lmi.psd(self.P[i] - mix - C.T @ C))
+            cons.append(self.P[i] >> 0)
+        if objective == "min":   # the bound (2.31): one SDP per i
+            targets = [self.P[i] for i in range(N)]
+        elif objective == "sum":  # the appendix's objective Tr(H'(P_1 + ... + P_N)H)
+            targets = [sum(self.P)]
+        else:
+            raise InputError("objective", "'min' (eq. 2.31) or 'sum' (the appendix's code)",
+                             repr(objective))
+        self.objective = objective
+        self.problems = [cp.Problem(cp.Minimize(cp.trace(self.H.T @ t @ self.H)), cons)
+                         for t in targets]
+
+    def rebuilt(self, Pi, P) -> dict:
+        out = {}
+        for i, (A, C) in enumerate(zip(self.system.A, self.system.C)):
+            mix = sum(Pi[j, i] * P[j] for j in range(len(P)))
+            out[f"(2.30) i={i}"] = P[i] - A.T @ mix @ A - C.T @ C
+            out[f"P_{i} > 0"] = P[i]
+        return out
+
+    def solve(self, Pi: np.ndarray, solver: str | None) -> MetzlerDesign:
+        self.Pi.value = Pi
+        best = None
+        errors = []
+        for i, prob in enumerate(self.problems):
+            try:
+                value = lmi.solve(prob, f"Theorem 2.2, Pi={Pi.tolist()}, min Tr(H'P_{i + 1}H)", solver)
+            except (Infeasible, SolverFailure) as exc:
+                errors.append(exc)
+                continue
+            if best is None or value < best[0]:
+                P = tuple((p.value + p.value.T) / 2 for p in self.P)
+                best = (value, i, P)
+        if best is None:
+            raise errors[0]
+        value, i, P = best
+        return MetzlerDesign(Pi.copy(), value, i, P, lmi.certificate(P, self.rebuilt(Pi, P)))
+
+
+def _necessary_condition(system: SwitchedSystem, Pi: np.ndarray) -> str:
+    """Eq. (2.32): ``sqrt(pi_ii) A_i`` must be Schur stable. Returns a reason or ''."""
+    for i, A in enumerate(system.A):
+        rho = np.sqrt(Pi[i, i]) * spectral_radius(A)
+        if rho >= 1:
+            return f"(2.32) fails: sqrt(pi_{i + 1}{i + 1}) A_{i + 1} has spectral radius {rho:.4g}"
+    return ""
+
+
+def theorem_2_2(system: SwitchedSystem, Pi, m: int = 0, solver: str | None = None,
+                objective: str = "min") -> MetzlerDesign:
+    """Solve Theorem 2.2 for a given Metzler matrix ``Pi`` (eqs. 2.29-2.31).
+
+    ``objective="min"`` minimises the bound (2.31), ``min_i Tr(H_m' P_i H_m)``.
+    ``objective="sum"`` minimises the appendix's ``Tr(H_m' (P_1 + ... + P_N) H_m)``
+    instead (reported as ``cost``; ``objective_index`` is then 0), to show
+    that it is not what Table 2.1 reports.
+
+    Raises
+    ------
+    InputError
+        If ``Pi`` is not of class (2.29).
+    Infeasible
+        If the necessary condition (2.32) fails or the solver certifies infeasibility.
+    """
+    Pi = validation.matrix("Pi", Pi, rows=system.N, cols=system.N)
+    if np.any(Pi < 0) or not np.allclose(Pi.sum(axis=0), 1.0):
+        raise InputError("Pi", "a Metzler matrix of class (2.29): entries >= 0, columns summing to 1")
+    reason = _necessary_condition(system, Pi)
+    if reason:
+        raise Infeasible("Theorem 2.2", reason)
+    return _Problems(system, m, objective).solve(Pi, solver)
+
+
+def theorem_2_2_grid(system: SwitchedSystem, step: float = 0.1, m: int = 0,
+                     solver: str | None = None, progress: bool = False) -> MetzlerSearch:
+    """Grid search of Theorem 2.2 over ``Pi`` (section 2.4.3: step 0.1).
+
+    Grid points that fail the necessary condition (2.32) are pruned without
+    solving; the others are solved (one SDP per objective index ``i``).
+    Ties are kept at the first grid point in the appendix's order.
+    """
+    grid = list(metzler_grid(system.N, step))
+    problems = _Problems(system, m)
+    it = grid
+    if progress:
+        from tqdm.auto import tqdm
+        it = tqdm(grid, desc="Theorem 2.2 grid", leave=False)
+    costs, best, pruned = [], None, 0
+    for Pi in it:
+        reason = _necessary_condition(system, Pi)
+        if reason:
+            pruned += 1
+            costs.append((Pi, None, reason))
+            continue
+        try:
+            design = problems.solve(Pi, solver)
+        except (Infeasible, SolverFailure) as exc:
+            costs.append((Pi, None, str(exc)))
+            continue
+        costs.append((Pi, design.cost, ""))
+        if best is None or design.cost < best.cost * (1 - 1e-9):
+            best = design
+    if best is None:
+        raise Infeasible("Theorem 2.2", f"no Metzler matrix on the grid of step {step} is feasible")
+    n_feasible = sum(c is not None for _, c, _ in costs)
+    return MetzlerSearch(best, step, len(grid), n_feasible, pruned, tuple(costs))

@@ -1,0 +1,59 @@
+"""Switching rules for the switched system (2.23).
+
+A rule is a callable ``rule(n, x) -> i`` returning the 0-based subsystem
+that is active at step ``n`` given the state ``x[n]``. Ties go to the lowest
+index, as MATLAB's ``min`` in the thesis's appendix does.
+"""
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from coop import validation
+from coop.errors import InputError
+from coop.switched.system import SwitchedSystem
+
+Rule = Callable[[int, np.ndarray], int]
+
+
+def periodic(sequence: Sequence[int], n_modes: int | None = None) -> Rule:
+    """The periodic rule ``sigma_P[n] = i[k(n)]`` with ``k(n) = n mod kappa``."""
+    seq = validation.sequence("sequence", sequence, n_modes or (max(sequence) + 1))
+    kappa = len(seq)
+
+    def rule(n: int, x: np.ndarray) -> int:
+        return seq[n % kappa]
+
+    rule.__doc__ = f"periodic rule over {seq}"
+    return rule
+
+
+def state_dependent(system: SwitchedSystem, P: Sequence[np.ndarray]) -> Rule:
+    """The state-dependent rule of eq. (2.36).
+
+    ``sigma(x[n]) = argmin_i x[n]' (A_i' P[k(n)+1] A_i + C_i' C_i) x[n]``,
+    with ``P[kappa] = P[0]``. ``P`` is a Corollary 2.1 certificate.
+    """
+    kappa = len(P)
+    if kappa == 0:
+        raise InputError("P", "at least one Lyapunov matrix")
+    # M[k][i] = A_i' P[k+1] A_i + C_i' C_i, precomputed for every phase k.
+    M = [[A.T @ P[(k + 1) % kappa] @ A + C.T @ C for A, C in zip(system.A, system.C)]
+         for k in range(kappa)]
+
+    def rule(n: int, x: np.ndarray) -> int:
+        return int(np.argmin([x @ Mi @ x for Mi in M[n % kappa]]))
+
+    return rule
+
+
+def min_type(P: Sequence[np.ndarray]) -> Rule:
+    """The min-type rule of Theorem 2.2, eq. (2.28): ``sigma(x) = argmin_i x' P_i x``."""
+    if len(P) == 0:
+        raise InputError("P", "one Lyapunov matrix per subsystem")
+
+    def rule(n: int, x: np.ndarray) -> int:
+        return int(np.argmin([x @ Pi @ x for Pi in P]))
+
+    return rule

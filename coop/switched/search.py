@@ -1,0 +1,91 @@
+"""Sequence search: the minimum of Corollary 2.1 over ``C(kappa) = K^kappa`` (eq. 2.41).
+
+The sequences, their order and the thesis's index are in :mod:`coop.sequences`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+from coop import validation
+from coop.errors import Infeasible
+from coop.sequences import TIE_TOLERANCE, format_sequence, sequences, thesis_index
+from coop.switched.system import SwitchedSystem
+from coop.switched.time_varying import PeriodicDesign, corollary_2_1
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One sequence of the search: a design, or the reason it has none."""
+
+    sequence: tuple
+    design: PeriodicDesign | None
+    reason: str = ""
+
+    @property
+    def feasible(self) -> bool:
+        return self.design is not None
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """The minimum of Corollary 2.1 over ``C(kappa)``.
+
+    Attributes
+    ----------
+    kappa : int
+    best : PeriodicDesign
+        The optimal sequence's design (lowest thesis index among ties).
+    outcomes : tuple of Outcome
+        Every sequence, in thesis order, with its cost or infeasibility reason.
+    """
+
+    kappa: int
+    best: PeriodicDesign
+    outcomes: tuple
+
+    @property
+    def n_feasible(self) -> int:
+        return sum(o.feasible for o in self.outcomes)
+
+
+def pick_best(designs: Iterable, N: int):
+    """The design of least cost; ties within :data:`TIE_TOLERANCE` go to the lowest thesis index."""
+    designs = list(designs)
+    low = min(d.cost for d in designs)
+    ties = [d for d in designs if d.cost <= low * (1 + TIE_TOLERANCE)]
+    return min(ties, key=lambda d: thesis_index(d.sequence, N))
+
+
+def corollary_2_1_search(system: SwitchedSystem, kappa: int, m: int = 0,
+                         solver: str | None = None, selection: str = "solver",
+                         progress: bool = False) -> SearchResult:
+    """Solve Corollary 2.1 for every sequence of ``C(kappa)`` and keep the best (eq. 2.41).
+
+    Non-stabilising sequences are pruned exactly (see
+    :func:`coop.switched.time_varying.corollary_2_1`) and reported with their reason.
+
+    Raises
+    ------
+    Infeasible
+        If no sequence of length ``kappa`` is feasible.
+    """
+    kappa = validation.integer_at_least("kappa", kappa, 1)
+    seqs = list(sequences(system.N, kappa))
+    if progress:
+        from tqdm.auto import tqdm
+        seqs = tqdm(seqs, desc=f"Cor. 2.1, kappa={kappa}", leave=False)
+    outcomes = []
+    for seq in seqs:
+        try:
+            outcomes.append(Outcome(seq, corollary_2_1(system, seq, m, solver, selection)))
+        except Infeasible as exc:
+            outcomes.append(Outcome(seq, None, exc.reason))
+    feasible = [o.design for o in outcomes if o.feasible]
+    if not feasible:
+        raise Infeasible(f"Corollary 2.1, kappa={kappa}", "no sequence of C(kappa) is feasible")
+    return SearchResult(kappa, pick_best(feasible, system.N), tuple(outcomes))
+
+
+__all__ = ["sequences", "thesis_index", "corollary_2_1_search", "SearchResult", "Outcome",
+           "format_sequence", "pick_best"]

@@ -1,0 +1,146 @@
+"""Closed-loop simulation of switched systems and their actual H2 cost (eq. 2.26)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from coop import validation
+from coop.switched.rules import Rule
+from coop.switched.system import SwitchedSystem
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One simulated response.
+
+    Attributes
+    ----------
+    x : ndarray, (steps + 1, n)
+        States ``x[0..steps]``.
+    sigma : ndarray of int, (steps,)
+        The active subsystem at each step (0-based).
+    z : ndarray, (steps, p)
+        Outputs ``z[n] = C_sigma[n] x[n]``.
+    """
+
+    x: np.ndarray
+    sigma: np.ndarray
+    z: np.ndarray
+
+    @property
+    def cost(self) -> float:
+        """``sum_n z[n]' z[n]`` over the simulated horizon."""
+        return float(np.sum(self.z ** 2))
+
+
+def switched(system: SwitchedSystem, rule: Rule, x0, steps: int) -> Trajectory:
+    """Simulate ``x[n+1] = A_sigma[n] x[n]``, ``z[n] = C_sigma[n] x[n]`` (eq. 2.24).
+
+    Parameters
+    ----------
+    system : SwitchedSystem
+    rule : callable
+        ``rule(n, x) -> i`` (see :mod:`coop.switched.rules`).
+    x0 : array_like, (n,)
+        Initial state.
+    steps : int
+        Number of steps; the cost sums ``z[0..steps-1]``.
+    """
+    x0 = validation.matrix("x0", x0, rows=system.n, cols=1)[:, 0]
+    steps = validation.integer_at_least("steps", steps, 1)
+    x = np.empty((steps + 1, system.n))
+    z = np.empty((steps, system.C[0].shape[0]))
+    sigma = np.empty(steps, dtype=int)
+    x[0] = x0
+    for k in range(steps):
+        i = rule(k, x[k])
+        sigma[k] = i
+        z[k] = system.C[i] @ x[k]
+        x[k + 1] = system.A[i] @ x[k]
+    return Trajectory(x, sigma, z)
+
+
+def h2_cost(system: SwitchedSystem, rule: Rule, steps: int, m: int = 0) -> float:
+    """The actual H2 performance index of eq. (2.26) over ``steps`` steps.
+
+    ``J2(sigma) = sum_r ||z_r||^2`` with ``z_r`` the response from
+    ``x[0] = H_m e_r`` (eq. 2.24), for every column ``r`` of ``H_m``.
+    """
+    H = system.x0(m)
+    return sum(switched(system, rule, H[:, r], steps).cost for r in range(H.shape[1]))
+
+
+@dataclass(frozen=True)
+class SampledDataTrajectory:
+    """A sampled-data run: continuous plants, inputs held between sampling instants.
+
+    Attributes
+    ----------
+    t : ndarray, (steps + 1,)
+        Sampling instants ``n h``.
+    x : tuple of ndarray
+        Each plant's continuous state at the sampling instants, ``(steps + 1, n_i)``.
+    u : tuple of ndarray
+        Each plant's input applied on ``[t_n, t_n+1)``, ``(steps, m_i)``.
+    sigma : ndarray of int, (steps,)
+        The plant served at each step (0-based).
+    """
+
+    t: np.ndarray
+    x: tuple
+    u: tuple
+    sigma: np.ndarray
+
+
+def rk4_step(f, t, x, dt):
+    """One classical Runge-Kutta step of ``x' = f(t, x)`` (numpy arrays)."""
+    k1 = f(t, x)
+    k2 = f(t + dt / 2, x + dt / 2 * k1)
+    k3 = f(t + dt / 2, x + dt / 2 * k2)
+    k4 = f(t + dt, x + dt * k3)
+    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def sampled_data(derivatives, x0, decide, h: float, steps: int, substeps: int = 10
+                 ) -> SampledDataTrajectory:
+    """Simulate continuous plants under a zero-order hold (eq. 4.2).
+
+    Parameters
+    ----------
+    derivatives : sequence of callables
+        ``f_i(t, x_i, u_i) -> dx_i/dt`` for each plant (nonlinear models welcome).
+    x0 : sequence of array_like
+        Initial continuous states.
+    decide : callable
+        ``decide(n, t, states) -> (sigma, inputs)`` at each sampling instant,
+        from the true states (a controller applies its own sensor model).
+    h : float
+        Sampling period.
+    steps : int
+        Number of sampling periods.
+    substeps : int
+        RK4 steps per sampling period.
+    """
+    h = validation.positive("h", h)
+    steps = validation.integer_at_least("steps", steps, 1)
+    substeps = validation.integer_at_least("substeps", substeps, 1)
+    states = [np.array(x, dtype=float) for x in x0]
+    xs = [np.empty((steps + 1, s.size)) for s in states]
+    us, sigma = [], np.empty(steps, dtype=int)
+    dt = h / substeps
+    for n in range(steps):
+        t = n * h
+        for i, s in enumerate(states):
+            xs[i][n] = s
+        sig, inputs = decide(n, t, [s.copy() for s in states])
+        sigma[n] = sig
+        us.append([np.atleast_1d(np.asarray(u, dtype=float)) for u in inputs])
+        for i, f in enumerate(derivatives):
+            u = us[-1][i]
+            for k in range(substeps):
+                states[i] = rk4_step(lambda tt, xx: f(tt, xx, u), t + k * dt, states[i], dt)
+    for i, s in enumerate(states):
+        xs[i][steps] = s
+    u_arrays = tuple(np.array([step[i] for step in us]) for i in range(len(states)))
+    return SampledDataTrajectory(np.arange(steps + 1) * h, tuple(xs), u_arrays, sigma)

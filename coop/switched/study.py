@@ -1,0 +1,109 @@
+"""The chapter-2 study of a switched system, for any N and kappa (Table 2.1's columns).
+
+For each kappa: the best sequence of Corollary 2.1 (guaranteed cost, eq. 2.41),
+the actual cost of the periodic rule over that sequence, and the actual cost
+of the state-dependent rule (2.36) built from the returned ``P[n]``; and,
+optionally, Theorem 2.2 over a grid of Metzler matrices with the actual cost
+of its min-type rule (2.28).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Iterable
+
+from coop import validation
+from coop.sequences import thesis_index
+from coop.switched import metzler, simulate
+from coop.switched import rules as switching
+from coop.switched.search import SearchResult, corollary_2_1_search
+from coop.switched.system import SwitchedSystem
+
+
+@dataclass(frozen=True)
+class KappaRow:
+    """One row of the study (one kappa)."""
+
+    kappa: int
+    search: SearchResult
+    periodic_cost: float
+    state_dependent_cost: float
+
+    @property
+    def guaranteed_cost(self) -> float:
+        return self.search.best.cost
+
+    @property
+    def sequence(self) -> tuple:
+        return self.search.best.sequence
+
+    def as_dict(self, N: int) -> dict:
+        best = self.search.best
+        return {
+            "kappa": self.kappa,
+            "guaranteed_cost": best.cost,
+            "exact_periodic_cost": best.exact_cost,
+            "sequence": [i + 1 for i in best.sequence],
+            "thesis_index": thesis_index(best.sequence, N),
+            "periodic_cost": self.periodic_cost,
+            "state_dependent_cost": self.state_dependent_cost,
+            "sequences_solved": len(self.search.outcomes),
+            "sequences_feasible": self.search.n_feasible,
+            "certificate": {"verified": best.certificate.verified,
+                            "min_margin": best.certificate.min_margin},
+        }
+
+
+@dataclass(frozen=True)
+class MetzlerRow:
+    """Theorem 2.2 on the grid, and its min-type rule's actual cost."""
+
+    search: metzler.MetzlerSearch
+    min_type_cost: float
+
+    def as_dict(self) -> dict:
+        best = self.search.best
+        return {"guaranteed_cost": best.cost, "Pi": best.Pi.tolist(),
+                "objective_index": best.objective_index + 1,
+                "min_type_cost": self.min_type_cost,
+                "grid_points": self.search.n_grid, "grid_feasible": self.search.n_feasible,
+                "certificate": {"verified": best.certificate.verified,
+                                "min_margin": best.certificate.min_margin}}
+
+
+def default_steps(system: SwitchedSystem, horizon_s: float = 10.0) -> int:
+    """Simulation steps: ``horizon_s / h`` (10 s as in Table 2.1), or 100 for a discrete spec."""
+    if system.h is None:
+        return 100
+    return max(1, int(round(validation.positive("horizon", horizon_s) / system.h)))
+
+
+def kappa_row(system: SwitchedSystem, kappa: int, steps: int, m: int = 0,
+              solver: str | None = None, progress: bool = False) -> KappaRow:
+    """Corollary 2.1 for one kappa, with both rules simulated over ``steps`` steps."""
+    search = corollary_2_1_search(system, kappa, m, solver, progress=progress)
+    best = search.best
+    periodic_cost = simulate.h2_cost(system, switching.periodic(best.sequence, system.N), steps, m)
+    sd_cost = simulate.h2_cost(system, switching.state_dependent(system, best.P), steps, m)
+    return KappaRow(kappa, search, periodic_cost, sd_cost)
+
+
+def metzler_row(system: SwitchedSystem, step: float, steps: int, m: int = 0,
+                solver: str | None = None, progress: bool = False) -> MetzlerRow:
+    """Theorem 2.2 on a grid of step ``step``, with the min-type rule simulated."""
+    search = metzler.theorem_2_2_grid(system, step, m, solver, progress)
+    cost = simulate.h2_cost(system, switching.min_type(search.best.P), steps, m)
+    return MetzlerRow(search, cost)
+
+
+def run(system: SwitchedSystem, kappas: Iterable[int], metzler_step: float | None = None,
+        steps: int | None = None, m: int = 0, solver: str | None = None,
+        progress: bool = False) -> tuple[list[KappaRow], MetzlerRow | None]:
+    """The whole study: one :class:`KappaRow` per kappa and, if asked, a :class:`MetzlerRow`."""
+    steps = default_steps(system) if steps is None else validation.integer_at_least("steps", steps, 1)
+    kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
+    if progress:
+        from tqdm.auto import tqdm
+        kappas = tqdm(kappas, desc="kappa")
+    rows = [kappa_row(system, k, steps, m, solver, progress) for k in kappas]
+    met = None if metzler_step is None else metzler_row(system, metzler_step, steps, m, solver, progress)
+    return rows, met

@@ -1,0 +1,125 @@
+"""The fast search (bounded DP over service patterns) against the exhaustive search."""
+import concurrent.futures as cf
+
+import numpy as np
+import pytest
+
+from coop.cooperative import dp as sequence_search
+from coop.cooperative import model as network
+from coop.cooperative import search as design_search
+from coop.errors import InputError
+from coop.examples import cart_pendulum, chapter4_academic_example, random_plant
+
+
+def _random_net(rng, N):
+    return network.network([random_plant(rng, name=f"p{i + 1}") for i in range(N)], 0.1)
+
+
+@pytest.mark.parametrize("seed, N, kappa", [(0, 2, 3), (1, 2, 4), (2, 3, 3), (3, 3, 4)])
+def test_fast_equals_exhaustive(seed, N, kappa):
+    """The decomposed optimum equals the sequence-by-sequence optimum, and the same sequence wins."""
+    net = _random_net(np.random.default_rng(seed), N)
+    fast = sequence_search.search(net, kappa)
+    full = design_search.theorem_4_2_search(net, kappa)
+    assert fast.cost == pytest.approx(full.cost, rel=1e-6)
+    assert fast.sequence == full.sequence
+    assert fast.sequences_feasible == full.n_feasible
+    assert fast.certified and not fast.partial
+    assert fast.stats.sdps_solved <= N * (2 ** kappa - 1)
+    st = fast.stats
+    assert st.sequences_pruned == st.sequences - full.n_feasible
+    assert st.sequences_pruned + st.sequences_bounded_out + st.sequences_evaluated + st.sequences_failed \
+        == st.sequences
+    assert st.sequences_evaluated >= 1
+
+
+@pytest.mark.parametrize("N, kappa", [(2, 3), (3, 4), (3, 5), (4, 6)])
+def test_subset_dp_and_count_against_enumeration(N, kappa):
+    """The vectorised DP's minimum and count equal a plain enumeration of all N^kappa sequences."""
+    import itertools
+    rng = np.random.default_rng(N * 10 + kappa)
+    v = rng.uniform(1, 10, (N, 1 << kappa))
+    v[rng.random(v.shape) < 0.2] = np.inf
+    best, count = np.inf, 0
+    for seq in itertools.product(range(N), repeat=kappa):
+        masks = [sum(1 << k for k in range(kappa) if seq[k] == i) for i in range(N)]
+        if 0 in masks:
+            continue
+        val = sum(v[i, m] for i, m in enumerate(masks))
+        count += bool(np.isfinite(val))
+        best = min(best, val)
+    value, masks = sequence_search._dp(v, N, kappa)
+    assert value == pytest.approx(best)
+    assert sum(v[i, m] for i, m in enumerate(masks)) == pytest.approx(best)
+    assert sequence_search._count(np.isfinite(v), N, kappa) == count
+
+
+def test_academic_example_and_counts():
+    net = chapter4_academic_example()
+    r = sequence_search.search(net, 4)
+    assert [i + 1 for i in r.sequence] == [1, 2, 1, 2]
+    assert r.cost == pytest.approx(15198.59, rel=1e-5)
+    assert r.stats.sequences == 16 and r.stats.never_serving == 2
+    assert r.stats.sdps_solved < 2 * 15          # the bound spares most SDPs
+    cert = design_search.certify(net, design_search.from_fast(r))
+    assert cert.verified
+
+
+def test_same_result_whatever_the_worker_count():
+    plants = [cart_pendulum(m, 1.0, 10.0, 9.8, 0.5, [[0], [0], [a], [0]], f"p{i}")
+              for i, (m, a) in enumerate([(2, 1.0), (4, -0.8), (3, 0.5)])]
+    net = network.network(plants, 0.2)
+    serial = sequence_search.search(net, 5)
+    with cf.ProcessPoolExecutor(2) as ex:
+        parallel = sequence_search.search(net, 5, executor=ex)
+    assert parallel.sequence == serial.sequence
+    assert parallel.cost == serial.cost
+
+
+class _InterruptAfter(cf.Executor):
+    """An executor that runs the LQR bounds and the first SDP round, then 'Ctrl-C'."""
+
+    def __init__(self, rounds):
+        self.calls, self.rounds = 0, rounds
+
+    def map(self, fn, items):
+        self.calls += 1
+        if self.calls > self.rounds:
+            raise KeyboardInterrupt
+        return [fn(x) for x in items]
+
+
+def test_interrupt_returns_best_so_far_marked_partial():
+    net = chapter4_academic_example()
+    r = sequence_search.search(net, 5, executor=_InterruptAfter(rounds=3))
+    assert r.partial and not r.certified
+    full = sequence_search.search(net, 5)
+    assert r.cost >= full.cost * (1 - 1e-9)      # a real design, never below the optimum
+
+
+def test_kappa_below_N():
+    net = chapter4_academic_example()
+    with pytest.raises(InputError, match="kappa >= N = 2"):
+        sequence_search.search(net, 1)
+
+
+def test_dask_distributed_executor():
+    """dask.distributed works unchanged: pass Client(LocalCluster(...)).get_executor()."""
+    distributed = pytest.importorskip("distributed")
+    net = chapter4_academic_example()
+    serial = sequence_search.search(net, 4)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        r = sequence_search.search(net, 4, executor=client.get_executor())
+    assert r.sequence == serial.sequence and r.cost == pytest.approx(serial.cost, rel=1e-9)
+
+
+@pytest.mark.parametrize("base", [(True, False), (True, False, False), (False, True, True)])
+def test_repeated_pattern_has_its_base_value(base):
+    """The premise of solving a repeated pattern on its shortest period."""
+    from coop.cooperative import codesign, periodic_lqr
+    sp = chapter4_academic_example().plants[0]
+    assert network.base_pattern(base * 2) == base
+    assert codesign.theorem_4_2(sp, base * 2).sdp_cost == pytest.approx(
+        codesign.theorem_4_2(sp, base).sdp_cost, rel=1e-5)
+    assert periodic_lqr.solve(sp, base * 2).cost == pytest.approx(periodic_lqr.solve(sp, base).cost, rel=1e-9)

@@ -1,0 +1,182 @@
+"""Chapter 4: networked model (4.13-4.16), periodic LQR, Theorem 4.2 and Corollary 4.1.
+
+Regression values: section 4.1.3 (academic example, data/thesis-values.json) and the DARE
+with cross term for N = 1, kappa = 1.
+"""
+import itertools
+
+import numpy as np
+import pytest
+from scipy import linalg
+
+from coop.cooperative import analysis as cooperative_analysis
+from coop.cooperative import codesign, periodic_lqr
+from coop.cooperative import model as network
+from coop.cooperative import search as design_search
+from coop.errors import Infeasible, InputError
+from coop.examples import chapter4_academic_example, random_plant
+from coop.switched import rules as switching
+from coop.switched import simulate
+
+
+@pytest.fixture(scope="module")
+def net():
+    return chapter4_academic_example()
+
+
+def test_augmented_matrices_eq_4_14(net):
+    sp = net.plants[0]
+    A, B, C, D = sp.served()
+    n, m = sp.n, sp.m
+    assert np.allclose(A[:n, :n], sp.model.A) and np.allclose(A[:, n:], 0) and np.allclose(A[n:], 0)
+    assert np.allclose(B, np.vstack([sp.model.B, np.eye(m)]))
+    Ah, Bh, Ch, Dh = sp.held()
+    assert np.allclose(Ah, np.block([[sp.model.A, sp.model.B], [np.zeros((m, n)), np.eye(m)]]))
+    assert np.allclose(Bh, 0) and np.allclose(Dh, 0) and np.allclose(Ch, np.hstack([sp.model.C, sp.model.D]))
+    # (4.15): served closed loop with K = [L K]
+    L = np.ones((1, 4))
+    Acl, _ = sp.closed_loop(L, np.array([[0.5]]))
+    assert np.allclose(Acl[:n, :n], sp.model.A + sp.model.B @ L) and np.allclose(Acl[n:, n:], 0.5)
+
+
+def test_n1_kappa1_equals_dare_with_cross_term(net):
+    """N = 1 served at every step: Theorem 4.2 = discrete LQR with cross term (scipy's DARE,
+    independent of coop, is the reference)."""
+    sp = net.plants[0]
+    m = sp.model
+    X = linalg.solve_discrete_are(m.A, m.B, m.C.T @ m.C, m.D.T @ m.D, s=m.C.T @ m.D)
+    dare = float(np.trace(sp.plant.H.T @ X @ sp.plant.H))
+    d = codesign.theorem_4_2(sp, (True,))
+    assert d.sdp_cost == pytest.approx(dare, rel=1e-3)
+    assert periodic_lqr.solve(sp, (True,)).cost == pytest.approx(dare, rel=1e-9)
+
+
+def test_academic_example_kappa_4(net, thesis):
+    pub = thesis["chapter4_academic_example"]
+    design = design_search.theorem_4_2_search(net, 4)
+    cert = design_search.certify(net, design)
+    assert [i + 1 for i in design.sequence] == pub["optimal_sequence"]
+    assert design.cost <= pub["guaranteed_cost"]                  # at most the printed 1.5212e4
+    # Optimality against an independent point: the printed gains' exact cost (Cor. 4.1).
+    printed_gains = cooperative_analysis.corollary_4_1(net, [(pub["L1"], None), (pub["L2"], None)],
+                                                       design.sequence)
+    assert design.cost <= printed_gains.cost * (1 + 1e-7)
+    for (L, K), key in zip(design.gains, ("L1", "L2")):
+        Lp = np.array(pub[key])
+        # 0.1 % per entry, as the README states: the printed gains are LMI Lab's stopping point.
+        assert np.allclose(L, Lp, rtol=1e-3, atol=0)
+        assert np.allclose(K, 0)
+    assert cert.verified, cert.checks
+    assert cert.periodic_cost == pytest.approx(cert.guaranteed_cost, rel=1e-3)
+    assert cert.coordinator_cost <= cert.guaranteed_cost * (1 + 1e-9)
+    # never-served sequences are pruned with a reason
+    reasons = {v.sequence: v.reason for v in design.values}
+    assert "never served" in reasons[(0, 0, 0, 0)] and "never served" in reasons[(1, 1, 1, 1)]
+
+
+def test_published_gains_cost(net, thesis):
+    pub = thesis["chapter4_academic_example"]
+    res = cooperative_analysis.corollary_4_1(net, [(pub["L1"], None), (pub["L2"], None)], (0, 1, 0, 1))
+    # Theorem 4.2's conclusion for the printed gains: their exact cost is below the printed bound.
+    assert res.cost <= pub["guaranteed_cost"]
+    # Independently of coop.cooperative.analysis: simulate the periodic closed loop from x0 = H.
+    assert _simulated_cost(net, [np.atleast_2d(pub["L1"]), np.atleast_2d(pub["L2"])], (0, 1, 0, 1)) \
+        == pytest.approx(res.cost, rel=1e-6)
+
+
+def test_periodic_lqr_lower_bound_and_phase_dependent(net):
+    """[1 2 2] at kappa = 3: the periodic LQR bounds Theorem 4.2 from below, and the
+    phase-dependent variant (an SDP) reaches the periodic LQR (a Riccati recursion): two
+    independent methods for the same optimum."""
+    seq = (0, 1, 1)
+    thm = sum(codesign.theorem_4_2(sp, net.pattern(seq, i)).sdp_cost for i, sp in enumerate(net.plants))
+    pd = sum(codesign.theorem_4_2(sp, net.pattern(seq, i), phase_dependent=True).sdp_cost
+             for i, sp in enumerate(net.plants))
+    lqr = sum(periodic_lqr.solve(sp, net.pattern(seq, i)).cost for i, sp in enumerate(net.plants))
+    assert lqr <= thm * (1 + 1e-7)
+    assert thm > lqr * 1.01          # one gain per plant is strictly worse here
+    assert pd == pytest.approx(lqr, rel=1e-5)
+
+
+def test_never_served_and_unstabilisable():
+    sp = chapter4_academic_example().plants[0]
+    with pytest.raises(Infeasible, match="never served"):
+        periodic_lqr.solve(sp, (False, False))
+    from coop import h2, lyapunov
+    with pytest.raises(InputError, match="stabilisable"):
+        lyapunov.require_stabilisable("plant", np.diag([1.0, -1.0]), np.array([[0.0], [1.0]]), discrete=False)
+
+
+@pytest.mark.parametrize("seed, pattern", [(1, (True,)), (1, (True, False)), (2, (True, False, False)),
+                                           (2, (False, True, True))])
+def test_reduced_form_equals_literal_oracle(seed, pattern):
+    """The eliminated, preconditioned SDP equals eqs. (4.29)-(4.31) as printed."""
+    rng = np.random.default_rng(seed)
+    sp = network.network([random_plant(rng)], 0.1).plants[0]
+    reduced = codesign.theorem_4_2(sp, pattern).sdp_cost
+    literal, _ = codesign.theorem_4_2_literal(sp, pattern)
+    assert reduced == pytest.approx(literal, rel=1e-4)
+
+
+def test_random_plants_bound_and_decomposition():
+    """On small random plants: the guaranteed cost is never below the simulated periodic cost,
+    and the joint SDP of the thesis (all plants' literal LMIs in one problem, as the appendix
+    solves it) equals the sum of the per-plant, eliminated designs (block separability)."""
+    rng = np.random.default_rng(5)
+    for trial in range(3):
+        plants = [random_plant(rng) for _ in range(2)]
+        net = network.network(plants, 0.1)
+        design = design_search.theorem_4_2_search(net, 3)
+        cert = design_search.certify(net, design)
+        assert design.cost >= cert.periodic_cost * (1 - 1e-6)
+        assert cert.verified, cert.checks
+        joint = codesign.theorem_4_2_joint_literal(net.plants, design.sequence)
+        assert joint == pytest.approx(design.cost, rel=1e-4)
+
+
+def test_coordinator_is_state_dependent_rule_on_stacked_system(net):
+    design = design_search.theorem_4_2_search(net, 2)
+    analysis = cooperative_analysis.corollary_4_1(net, design.gains, design.sequence)
+    system = cooperative_analysis.closed_loop_system(net, design.gains)
+    rule = cooperative_analysis.coordinator(system, analysis)
+    traj = simulate.switched(system, rule, system.x0()[:, 0], 200)
+    assert set(np.unique(traj.sigma)) <= {0, 1}
+    assert traj.cost <= analysis.cost * (1 + 1e-9)
+
+
+def test_corollary_4_1_unstable_gains(net):
+    with pytest.raises(Infeasible, match="not stable"):
+        cooperative_analysis.corollary_4_1(net, [(np.zeros((1, 4)), None)] * 2, (0, 1))
+    with pytest.raises(InputError, match=r"plants\[0\].L: expected 4 columns"):
+        cooperative_analysis.corollary_4_1(net, [(np.zeros((1, 3)), None)] * 2, (0, 1))
+
+
+def test_shipped_academic_spec_is_the_library_example():
+    """data/specs/chapter4_academic.yaml describes the same plants as coop.examples."""
+    from pathlib import Path
+
+    from coop import spec
+    path = Path(__file__).resolve().parents[2] / "data" / "specs" / "chapter4_academic.yaml"
+    shipped = spec.network_spec(spec.load(path))
+    lib = chapter4_academic_example()
+    assert shipped.h == lib.h
+    for a, b in zip(shipped.plants, lib.plants):
+        for key in ("A", "B", "C", "D", "H"):
+            assert np.allclose(getattr(a.plant, key), getattr(b.plant, key)), (a.name, key)
+
+
+def _simulated_cost(net, Ls, sequence, periods=400):
+    """Sum of z'z of the networked loop (4.13)-(4.16) from x0 = H, held input zero, simulated
+    step by step with each plant's sampled model: at a served step u = L x, else u is held."""
+    total = 0.0
+    for i, sp in enumerate(net.plants):
+        m = sp.model
+        x = np.array(sp.plant.H, dtype=float).reshape(-1)
+        u = np.zeros(m.B.shape[1])
+        for k in range(periods * len(sequence)):
+            if sequence[k % len(sequence)] == i:
+                u = (Ls[i] @ x).reshape(-1)
+            z = m.C @ x + m.D @ u
+            total += float(z @ z)
+            x = m.A @ x + m.B @ u
+    return total

@@ -1,0 +1,50 @@
+"""Recovering unpublished weights (coop.cooperative.weights) and the experiment's spec file."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from coop.cooperative import model as network
+from coop.cooperative import periodic_lqr, weights
+from coop.plants import ip02
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_held_lqr_gain_is_the_periodic_lqr_of_pattern_served_held():
+    """The premise of the recovery: for [1 2] (served, held) the constant gain is the 2h-LQR gain."""
+    A, B = ip02.linearised(ip02.parameter_set("identified"))
+    C, D = weights.output_matrices([100.0, 1.0, 10.0, 0.1])
+    sp = network.network([network.plant(A, B, C, D, np.ones((4, 1)), "p")], 0.01).plants[0]
+    L_periodic = periodic_lqr.solve(sp, (True, False)).L[0]
+    assert np.allclose(L_periodic, weights.held_lqr_gain(A, B, C, D, 0.02), rtol=1e-6, atol=1e-8)
+
+
+def test_recover_known_weights(rng):
+    A, B = ip02.linearised(ip02.parameter_set("identified"))
+    q_true = np.array([300.0, 5.0, 20.0, 0.5])
+    L = weights.held_lqr_gain(A, B, *weights.output_matrices(q_true), 0.02)
+    fit = weights.recover(A, B, L, 0.02, starts=4, seed=1)
+    assert fit.relative_residual < 1e-6
+    assert np.allclose(fit.gain, L, rtol=1e-5)
+
+
+def test_fit_scales_exact():
+    M = np.array([[1.0, 2.0], [2.0, 1.0], [1.0, 1.0]])
+    c, res = weights.fit_scales(M, M @ np.array([0.5, 3.0]))
+    assert np.allclose(c, [0.5, 3.0]) and np.allclose(res, 0)
+
+
+@pytest.mark.slow
+def test_experiment_spec_matches_fresh_recovery():
+    """data/specs/chapter4_experiment.yaml is what experiment_weights() recovers (no drift)."""
+    from coop.reproduce import chapter4
+    ew = chapter4.experiment_weights()
+    fresh = chapter4.experiment_spec(ew)
+    shipped = yaml.safe_load((ROOT / "data" / "specs" / "chapter4_experiment.yaml").read_text())
+    assert shipped["h"] == fresh["h"]
+    for a, b in zip(shipped["plants"], fresh["plants"]):
+        for key in ("A", "B", "C", "D", "H"):
+            # the recovery rests on SDP values (solver tolerance ~1e-8), so agree to 1e-4
+            assert np.allclose(a[key], b[key], rtol=1e-4, atol=1e-9), (a["name"], key)

@@ -1,0 +1,79 @@
+"""The log loader's error paths: every message names the file and the column."""
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from coop.errors import InputError
+from coop.identification import logs
+
+ROOT = Path(__file__).resolve().parents[2]
+CAR = ROOT / "data" / "ip02" / "car_2.5V.csv"
+
+
+def _copy(tmp_path, with_sidecar=True):
+    dst = tmp_path / CAR.name
+    shutil.copy(CAR, dst)
+    if with_sidecar:
+        shutil.copy(logs.sidecar_path(CAR), logs.sidecar_path(dst))
+    return dst
+
+
+def test_reads_committed_log():
+    df = logs.read(CAR, "car")
+    assert list(df.columns) == ["time_s", "voltage_V", "cart_position_m"]
+
+
+def test_csv_without_sidecar_accepted(tmp_path):
+    assert len(logs.read(_copy(tmp_path, with_sidecar=False), "car")) > 100
+
+
+def _rewrite(path, fn):
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join(fn(lines)) + "\n")
+    logs.sidecar_path(path).unlink(missing_ok=True)
+
+
+def test_missing_column(tmp_path):
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: [",".join(l.split(",")[:2]) for l in ls])
+    with pytest.raises(InputError, match=r"car_2.5V.csv: column cart_position_m: expected present"):
+        logs.read(p, "car")
+
+
+def test_non_increasing_time(tmp_path):
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: ls[:3] + [ls[2]] + ls[3:])
+    with pytest.raises(InputError, match=r"column time_s: expected strictly increasing time"):
+        logs.read(p, "car")
+
+
+def test_nan(tmp_path):
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: ls[:5] + [ls[5].rsplit(",", 1)[0] + ",nan"] + ls[6:])
+    with pytest.raises(InputError, match=r"column cart_position_m: expected numeric values without NaN"):
+        logs.read(p, "car")
+
+
+def test_unit_mismatch_in_sidecar(tmp_path):
+    p = _copy(tmp_path)
+    side = json.loads(logs.sidecar_path(p).read_text())
+    side["columns"]["cart_position_m"] = "mm"
+    logs.sidecar_path(p).write_text(json.dumps(side))
+    with pytest.raises(InputError, match=r"column cart_position_m: expected unit 'm', got 'mm'"):
+        logs.read(p, "car")
+
+
+def test_checksum_mismatch(tmp_path):
+    p = _copy(tmp_path)
+    p.write_text(p.read_text().replace("0.001000,", "0.001001,", 1))
+    with pytest.raises(InputError, match="SHA-256"):
+        logs.read(p, "car")
+
+
+def test_missing_file_and_kind(tmp_path):
+    with pytest.raises(InputError, match="no such file"):
+        logs.read(tmp_path / "nope.csv", "car")
+    with pytest.raises(InputError, match="^kind"):
+        logs.read(CAR, "bicycle")

@@ -1,0 +1,56 @@
+"""The section 4.2 virtual-lab experiment: road profile, sampled-data loop, hold pattern."""
+import math
+
+import numpy as np
+import pytest
+
+from coop.lab import experiment
+from coop.plants import ip02
+from coop.switched import rules as switching
+from coop.switched import simulate
+
+
+def test_road_profile_and_filter():
+    assert experiment.road_height(0.5) == 0.02 and experiment.road_height(2.5) == 0.0
+    # F(s) = 2.5e5 s / (s + 500)^2: the filtered derivative of a unit step integrates to 1
+    xf, dt, total = np.zeros(2), 1e-5, 0.0
+    for _ in range(20000):
+        xf = xf + dt * experiment.road_filter_rhs(xf, 1.0)
+        total += dt * experiment.road_velocity(xf)
+    assert total == pytest.approx(1.0, rel=1e-3)
+
+
+def test_sampled_data_matches_discrete_model_for_linear_plant():
+    """A linear plant under the ZOH: the sampled-data simulation equals x[n+1] = A_h x + B_h u."""
+    from coop import sampling
+    A = np.array([[0.0, 1.0], [-2.0, -0.3]])
+    B = np.array([[0.0], [1.0]])
+    m = sampling.zoh_cost_preserving(A, B, np.eye(2), np.zeros((2, 1)), 0.05)
+    L = np.array([[-1.0, -0.5]])
+
+    def decide(n, t, states):
+        return 0, [L @ states[0]]
+
+    tr = simulate.sampled_data([lambda t, x, u: A @ x + B[:, 0] * u[0]], [[1.0, 0.0]], decide, 0.05, 40, 20)
+    x = np.array([1.0, 0.0])
+    for n in range(40):
+        x = m.A @ x + m.B @ (L @ x)
+    assert np.allclose(tr.x[0][-1], x, atol=1e-9)
+
+
+def test_controller_holds_unserved_inputs():
+    gains = [(np.array([[1.0, -2.0, 0.5, -0.3]]), np.zeros((1, 1))),
+             (np.array([[10.0, -1.0, 2.0, 0.0]]), np.zeros((1, 1)))]
+    tr = experiment.run(gains, lambda: switching.periodic((0, 1, 1), 2), 0.5, seed=3).trajectory
+    du = [np.diff(u[:, 0]) != 0 for u in tr.u]
+    served = tr.sigma[1:]
+    assert not np.any(du[0] & (served != 0)) and not np.any(du[1] & (served != 1))
+    assert list(tr.sigma[:6]) == [0, 1, 1, 0, 1, 1]
+
+
+def test_zero_gain_pendulum_falls():
+    """Open loop, the nominal pendulum leaves the upright position (a sanity check of the model)."""
+    zero = [(np.zeros((1, 4)), np.zeros((1, 1)))] * 2
+    tr = experiment.run(zero, lambda: switching.periodic((0, 1), 2), 1.0, sensors=experiment.Sensors.ideal(),
+                        friction=experiment.Friction.none()).trajectory
+    assert abs(tr.x[0][-1, 1]) > abs(tr.x[0][0, 1]) * 3

@@ -1,0 +1,51 @@
+import numpy as np
+import pytest
+
+from coop.errors import Infeasible, InputError
+from coop.switched import search, time_varying
+from coop.switched.system import switched_system
+
+
+def test_enumeration_order_and_thesis_index():
+    seqs = list(search.sequences(2, 4))
+    assert len(seqs) == 16 and seqs[0] == (0, 0, 0, 0)
+    assert search.thesis_index((0, 1, 0, 1), 2) == 6          # C_6(4) = [1 2 1 2], section 4.1.3
+    assert search.thesis_index((1, 1, 0, 1, 0, 0), 2) == 53   # C_53(6), section 2.4.3
+    assert [search.thesis_index(s, 3) for s in search.sequences(3, 2)] == list(range(1, 10))
+
+
+def test_non_stabilising_sequence_marked_infeasible():
+    system = switched_system([[[2.0]], [[0.3]]], [[[1.0]], [[1.0]]], [[1.0]])
+    with pytest.raises(Infeasible, match="does not stabilise"):
+        time_varying.corollary_2_1(system, (0, 0))
+    result = search.corollary_2_1_search(system, 2)
+    reasons = {o.sequence: o.reason for o in result.outcomes}
+    assert reasons[(0, 0)].startswith("the sequence does not stabilise")
+    assert result.best.sequence == (1, 1)
+    assert result.n_feasible == 3
+
+
+def test_no_feasible_sequence_raises():
+    system = switched_system([[[2.0]], [[1.5]]], [[[1.0]], [[1.0]]], [[1.0]])
+    with pytest.raises(Infeasible, match="no sequence"):
+        search.corollary_2_1_search(system, 2)
+
+
+def test_scalar_case_exact():
+    """One stable scalar mode: J = h^2 c^2 / (1 - a^2) for every kappa."""
+    a, c = 0.5, 2.0
+    system = switched_system([[[a]]], [[[c]]], [[1.0]])
+    for kappa in (1, 2, 3):
+        best = search.corollary_2_1_search(system, kappa).best
+        assert best.cost == pytest.approx(c * c / (1 - a * a), rel=1e-6)
+
+
+def test_tie_goes_to_lowest_index():
+    system = switched_system([[[0.5]], [[0.5]]], [[[1.0]], [[1.0]]], [[1.0]])
+    assert search.corollary_2_1_search(system, 2).best.sequence == (0, 0)
+
+
+def test_bad_kappa():
+    system = switched_system([[[0.5]]], [[[1.0]]], [[1.0]])
+    with pytest.raises(InputError, match="^kappa: expected an integer >= 1"):
+        search.corollary_2_1_search(system, 0)
