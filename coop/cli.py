@@ -7,6 +7,9 @@ Commands
 ``identify car --without-mass A.csv ... --with-mass C.csv ... --added-mass 0.369 [--json]``
     Car/motor identification from step logs (eqs. 3.13-3.18).
 ``identify pendulum LOG.csv --Mp 0.230 --lp 0.3302 [--json]``
+    Chapter 3: identify the IP02 from logs.
+``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--json]``
+    Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain; Ms held) from logs.
     Pendulum identification from a free-oscillation log (eqs. 3.19-3.29).
 ``design SPEC --kappa 4 [--json]``
     Theorem 4.2 co-design for N plants (chapter 4), certified.
@@ -85,9 +88,32 @@ def _load_fits(paths, fit):
     return out
 
 
+def _identify_suspension(args) -> int:
+    from coop.identification import suspension
+    if not args.logs:
+        raise InputError("LOG", "one or more suspension logs (time_s, road_m, sprung_m, unsprung_m, force_N)")
+    fit = suspension.identify_suspension(args.logs, args.validate, Ms=args.Ms)
+    out = fit.to_dict()
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return 0
+    p = out["parameters"]
+    c = out["confidence95"]
+    print(f"Active suspension, eqs. (3.31)-(3.32), Ms = {p['Ms']} kg held (the data fix only ratios to it):")
+    for key in ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"):
+        print(f"  {key:>10} = {_fmt(p[key]):>10}  (95 % interval +- {_fmt(c[key])})")
+    print("  modes: " + ", ".join(f"{m['frequency_hz']:.3f} Hz (damping {m['damping']:.3f})" for m in out["modes"]))
+    for r in out["fit"]:
+        print(f"  {r['role']:>8} {r['log']}: deflection fit {r['deflection_percent']:.1f} %, "
+              f"tyre deflection fit {r['tyre_percent']:.1f} %")
+    return 0
+
+
 def cmd_identify(args) -> int:
     from coop.identification import ip02 as identification
     from coop.identification import logs
+    if args.what == "suspension":
+        return _identify_suspension(args)
     if args.what == "car":
         if not args.without_mass:
             raise InputError("--without-mass", "one or more step logs without the added mass")
@@ -341,9 +367,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_analyze)
 
-    p = sub.add_parser("identify", help="identify the IP02 from logs (chapter 3)")
-    p.add_argument("what", choices=["car", "pendulum"])
-    p.add_argument("logs", nargs="*", help="pendulum: the free-oscillation log")
+    p = sub.add_parser("identify", help="identify the IP02 or the active suspension from logs (chapter 3)")
+    p.add_argument("what", choices=["car", "pendulum", "suspension"])
+    p.add_argument("logs", nargs="*", help="pendulum: the free-oscillation log; suspension: training logs")
+    p.add_argument("--validate", nargs="+", default=[], metavar="CSV",
+                   help="suspension: logs only to report the fit on")
+    p.add_argument("--Ms", type=float, default=2.45,
+                   help="suspension: the held sprung mass [kg] (default 2.45, the sheet's)")
     p.add_argument("--without-mass", nargs="+", default=[], metavar="CSV", help="car step logs")
     p.add_argument("--with-mass", nargs="+", default=[], metavar="CSV",
                    help="car step logs with the added mass")

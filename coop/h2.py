@@ -22,7 +22,7 @@ import numpy as np
 from scipy import linalg
 
 from coop import validation
-from coop.errors import InputError, NotStableError
+from coop.errors import InputError
 from coop.lyapunov import lyapunov, require_stable
 from coop.sdp import lmi
 

@@ -23,9 +23,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from coop import h2, lyapunov
+from coop import lyapunov
 from coop.cooperative.model import Network, network, plant
 from coop.errors import InputError
 from coop.switched.system import SwitchedSystem, switched_system

@@ -37,7 +37,6 @@ import concurrent.futures as cf
 from dataclasses import dataclass, field
 from functools import lru_cache
 from math import comb
-from typing import Sequence
 
 import numpy as np
 

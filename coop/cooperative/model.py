@@ -15,7 +15,6 @@ and ``eta_i[0] = [H_i; 0] e_q``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-
 from typing import Any, Sequence
 
 import numpy as np

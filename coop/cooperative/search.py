@@ -11,8 +11,7 @@ solving and reported infeasible with that reason.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-
-from typing import Iterable, Sequence
+from typing import Iterable
 
 import numpy as np
 
@@ -33,7 +32,6 @@ from coop.sequences import (
 from coop.switched import rules as switching
 from coop.switched import simulate
 
-__all__ = ["Design", "design", "certify", "Certification"]
 
 
 @dataclass(frozen=True)
@@ -233,8 +231,8 @@ def _steps_for(net: Network, design: NetworkDesign, analysis) -> int:
     return max(10, kappa * max(1, periods))
 
 
-__all__ = ["theorem_4_2_search", "certify", "NetworkDesign", "Certification", "SequenceValue",
-           "format_sequence"]
+__all__ = ["Certification", "Design", "NetworkDesign", "SequenceValue", "certify", "design",
+           "theorem_4_2_search"]
 
 
 # --- The one entry point -----------------------------------------------------------------------

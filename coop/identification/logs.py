@@ -29,10 +29,12 @@ KINDS = {
     "pendulum": {"time_s": "s", "pendulum_angle_rad": "rad"},
     "square_wave": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m",
                     "pendulum_angle_rad": "rad"},
+    "suspension": {"time_s": "s", "road_m": "m", "sprung_m": "m", "unsprung_m": "m", "force_N": "N"},
 }
 
 _FORMATS = {"time_s": "{:.6f}", "voltage_V": "{:.4f}", "cart_position_m": "{:.10f}",
-            "pendulum_angle_rad": "{:.10f}"}
+            "pendulum_angle_rad": "{:.10f}", "road_m": "{:.9f}", "sprung_m": "{:.9f}",
+            "unsprung_m": "{:.9f}", "force_N": "{:.6f}"}
 
 
 def sha256(path: str | Path) -> str:

@@ -3,7 +3,6 @@
 Regression values: section 4.1.3 (academic example, data/thesis-values.json) and the DARE
 with cross term for N = 1, kappa = 1.
 """
-import itertools
 
 import numpy as np
 import pytest
@@ -15,7 +14,6 @@ from coop.cooperative import model as network
 from coop.cooperative import search as design_search
 from coop.errors import Infeasible, InputError
 from coop.examples import chapter4_academic_example, random_plant
-from coop.switched import rules as switching
 from coop.switched import simulate
 
 
@@ -102,7 +100,7 @@ def test_never_served_and_unstabilisable():
     sp = chapter4_academic_example().plants[0]
     with pytest.raises(Infeasible, match="never served"):
         periodic_lqr.solve(sp, (False, False))
-    from coop import h2, lyapunov
+    from coop import lyapunov
     with pytest.raises(InputError, match="stabilisable"):
         lyapunov.require_stabilisable("plant", np.diag([1.0, -1.0]), np.array([[0.0], [1.0]]), discrete=False)
 

@@ -1,11 +1,9 @@
 """The section 4.2 virtual-lab experiment: road profile, sampled-data loop, hold pattern."""
-import math
 
 import numpy as np
 import pytest
 
 from coop.lab import experiment
-from coop.plants import ip02
 from coop.switched import rules as switching
 from coop.switched import simulate
 
