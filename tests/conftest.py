@@ -39,3 +39,23 @@ def random_stable(rng, n, nw=1, nz=1, discrete=False):
     else:
         A = M - (np.linalg.eigvals(M).real.max() + rng.uniform(0.2, 2.0)) * np.eye(n)
     return A, rng.normal(size=(n, nw)), rng.normal(size=(nz, n))
+
+
+def regenerated_logs_match(generator: str, committed: Path, out: Path) -> list:
+    """Run ``data/<generator>.py``'s ``main(out)`` and check that every log it writes is
+    byte-identical to the committed one in ``committed`` (same SHA-256, as its sidecar says).
+    Returns the sidecars, for further checks."""
+    import importlib.util
+
+    from coop.identification import logs
+    spec = importlib.util.spec_from_file_location(generator, ROOT / "data" / f"{generator}.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    written = gen.main(out)
+    assert sorted(p.name for p in written) == sorted(p.name for p in committed.glob("*.csv"))
+    sides = []
+    for path in written:
+        side = json.loads(logs.sidecar_path(committed / path.name).read_text())
+        assert logs.sha256(path) == side["sha256"] == logs.sha256(committed / path.name), path.name
+        sides.append(side)
+    return sides

@@ -1,12 +1,10 @@
 """The virtual suspension rig: reproducible logs, and with the hardware effects switched off it
 is the linear model of eqs. (3.31)-(3.32) itself."""
-import importlib.util
-import json
 from pathlib import Path
 
 import numpy as np
+from conftest import regenerated_logs_match
 
-from coop.identification import logs
 from coop.identification import suspension as ident
 from coop.lab.suspension import Experiment, SuspensionLabConfig, VirtualSuspension
 from coop.plants.suspension import SuspensionParameters
@@ -16,15 +14,8 @@ DATA = ROOT / "data" / "suspension"
 
 
 def test_regenerated_logs_are_identical(tmp_path):
-    spec = importlib.util.spec_from_file_location("gen", ROOT / "data" / "generate_suspension_logs.py")
-    gen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(gen)
-    written = gen.main(tmp_path)
-    assert sorted(p.name for p in written) == sorted(p.name for p in DATA.glob("*.csv"))
-    for path in written:
-        side = json.loads(logs.sidecar_path(DATA / path.name).read_text())
+    for side in regenerated_logs_match("generate_suspension_logs", DATA, tmp_path):
         assert side["synthetic"] is True and side["kind"] == "suspension"
-        assert logs.sha256(path) == side["sha256"] == logs.sha256(DATA / path.name), path.name
 
 
 def test_ideal_rig_is_the_linear_model(tmp_path):
