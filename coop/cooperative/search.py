@@ -18,6 +18,7 @@ import numpy as np
 from coop import validation
 from coop.cooperative import analysis as cooperative_analysis
 from coop.cooperative import codesign, periodic_lqr
+from coop.cooperative import dp as sequence_search
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError
 from coop.lyapunov import monodromy_radius
@@ -357,7 +358,6 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
     SolverFailure
         If the solver fails where it matters.
     """
-    from coop.cooperative import dp as sequence_search
     kappas = [kappa] if isinstance(kappa, (int, np.integer)) else list(kappa)
     if not kappas:
         raise InputError("kappa", "at least one period")
