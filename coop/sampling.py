@@ -104,3 +104,17 @@ def zoh_cost_preserving(A: Any, B: Any, C: Any, D: Any, h: Any) -> SampledModel:
     s = np.clip(s, 0.0, None)
     W = (np.sqrt(s)[:, None] * V.T)[::-1]  # largest directions first
     return SampledModel(A=EF[:n, :n], B=EF[:n, n:], C=W[:, :n], D=W[:, n:], Q=Q, h=h)
+
+
+def already_sampled(A: Any, B: Any, C: Any, D: Any, h: Any) -> SampledModel:
+    """A plant given in discrete time at the network's period ``h`` (beyond the thesis).
+
+    ``x[n+1] = A x[n] + B u[n]`` and ``z[n] = C x[n] + D u[n]`` are used as they are: there is
+    no continuous-time cost to preserve, so the weight of eq. (4.12) is simply
+    ``Q = [C D]' [C D]``. A discrete plant with a negative real eigenvalue (for example) has no
+    real continuous-time equivalent, so it can only be given this way.
+    """
+    A, B, C, D = validation.state_space("plant", (A, B, C, D))
+    h = validation.positive("h", h)
+    G = np.hstack([C, D])
+    return SampledModel(A=A, B=B, C=C, D=D, Q=G.T @ G, h=h)

@@ -15,10 +15,15 @@ A network spec (``python -m coop design SPEC``), continuous-time matrices::
       - {name: pendulum 1, A: [[...]], B: [[...]], C: [[...]], D: [[...]], H: [[...]]}
       - ...
 
+A plant may also say ``discrete: true`` (its ``A, B`` are already sampled at ``h`` and ``C, D``
+weigh ``z[n]`` directly), and carry ``vertices: [{A: ..., B: ...}, ...]``, the corners of a
+polytope of ``(A, B)`` sharing ``C, D, H`` (used by ``--robust``; beyond the thesis).
+
 Every error names the field, e.g. ``subsystems[1].C: missing``.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 from typing import Any
@@ -94,13 +99,22 @@ def network_spec(data: dict) -> Network:
     for i, item in enumerate(items):
         where = f"plants[{i}]"
         mats = {k: _require(item, k, where) for k in ("A", "B", "C", "D", "H")}
-        p = plant(mats["A"], mats["B"], mats["C"], mats["D"], mats["H"], name=where)
-        lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
+        discrete = item.get("discrete", False)
+        if not isinstance(discrete, bool):
+            raise InputError(f"{where}.discrete", "true or false", repr(discrete))
+        p = plant(mats["A"], mats["B"], mats["C"], mats["D"], mats["H"], name=where,
+                  discrete=discrete, vertices=item.get("vertices", []))
+        if not discrete:
+            lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
         name = str(item.get("name", f"plant {i + 1}"))
-        plants.append(type(p)(p.A, p.B, p.C, p.D, p.H, name))
+        plants.append(dataclasses.replace(p, name=name))
     net = network(plants, h)
     for i, sp in enumerate(net.plants):
-        lyapunov.require_stabilisable(f"plants[{i}].(A, B) sampled with h", sp.model.A, sp.model.B, discrete=True)
+        label = "(A, B)" if sp.plant.discrete else "(A, B) sampled with h"
+        lyapunov.require_stabilisable(f"plants[{i}].{label}", sp.model.A, sp.model.B, discrete=True)
+        for v, model in enumerate(sp.vertex_models):
+            lyapunov.require_stabilisable(f"plants[{i}].vertices[{v}].{label}", model.A, model.B,
+                                          discrete=True)
     return net
 
 

@@ -53,8 +53,12 @@ def test_design_over_a_range_and_both_engines_agree():
     assert fast.certified_optimum and not fast.partial
 
 
-def test_from_statespace_refuses_discrete_and_non_statespace():
-    with pytest.raises(coop.InputError, match="sys.dt"):
+def test_from_statespace_takes_discrete_plants_and_refuses_non_statespace():
+    # a discrete plant is used as given (issue: discrete plants); its D must weigh the input
+    p = coop.Plant.from_statespace(control.ss([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], 0.1),
+                                   H=[[1.0]], name="d")
+    assert p.discrete and p.dt == 0.1
+    with pytest.raises(coop.InputError, match="d.D"):
         coop.Plant.from_statespace(control.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], 0.1), H=[[1.0]], name="d")
     with pytest.raises(coop.InputError, match="control.StateSpace"):
         coop.Plant.from_statespace(np.eye(2), H=[[1.0], [0.0]])

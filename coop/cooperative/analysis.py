@@ -71,10 +71,23 @@ class NetworkAnalysis:
     costs: tuple
     P: tuple
     certificate: lmi.Certificate
+    phase_costs: tuple = ()     # per plant, the cost of an impulse at each phase n: Tr(H' P_i[n] H)
 
     @property
     def cost(self) -> float:
         return float(sum(self.costs))
+
+    def plant_cost(self, i: int, kind: str = "impulse") -> float:
+        """Plant ``i``'s exact cost: the thesis's impulse at phase 0, or the mean over phases."""
+        if kind == "impulse":
+            return float(self.costs[i])
+        if kind != "average":
+            raise InputError("cost", "'impulse' or 'average'", repr(kind))
+        return float(np.mean(self.phase_costs[i]))
+
+    def total(self, kind: str = "impulse") -> float:
+        """The network's exact cost for an objective (the sum over plants)."""
+        return float(sum(self.plant_cost(i, kind) for i in range(len(self.costs))))
 
 
 def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> NetworkAnalysis:
@@ -88,7 +101,7 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     """
     seq = validation.sequence("sequence", sequence, net.N)
     gains = as_gains(net, gains)
-    costs, Ps, lmis = [], [], {}
+    costs, Ps, lmis, phase = [], [], {}, []
     for i, (sp, g) in enumerate(zip(net.plants, gains)):
         As, Cs = [], []
         for j in seq:
@@ -102,12 +115,13 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
                              f"the closed loop is not stable under the sequence: {exc.got}") from None
         H = sp.H_aug
         costs.append(float(np.trace(H.T @ P[0] @ H)))
+        phase.append(tuple(float(np.trace(H.T @ Pk @ H)) for Pk in P))
         Ps.append(tuple(P))
         kappa = len(seq)
         for k in range(kappa):
             lmis[f"(4.26) plant {i + 1}, n={k}"] = P[k] - As[k].T @ P[(k + 1) % kappa] @ As[k] - Cs[k].T @ Cs[k]
     flat = [p for P in Ps for p in P]
-    return NetworkAnalysis(seq, tuple(costs), tuple(Ps), lmi.certificate(flat, lmis))
+    return NetworkAnalysis(seq, tuple(costs), tuple(Ps), lmi.certificate(flat, lmis), tuple(phase))
 
 
 def closed_loop_system(net: Network, gains: Sequence) -> SwitchedSystem:

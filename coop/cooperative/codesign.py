@@ -48,6 +48,9 @@ from coop.cooperative.model import SampledPlant
 from coop.errors import Infeasible, InputError
 from coop.sdp import conic, lmi
 
+#: The objectives: the thesis's impulse at phase 0 (eq. 4.31), or the mean over the phases.
+COSTS = ("impulse", "average")
+
 
 @dataclass(frozen=True)
 class PlantDesign:
@@ -77,6 +80,8 @@ class PlantDesign:
     phase_dependent: bool
     margins: dict
     solve_time: float = 0.0     # the solver's own reported time [s]
+    cost: str = "impulse"       # the objective: "impulse" (eq. 4.31) or "average" (over phases)
+    vertex_X: tuple = ()        # X[n] of every vertex (robust design); X is vertex 1's
 
     @property
     def gain(self) -> np.ndarray:
@@ -124,83 +129,123 @@ class _Built:
     """One plant's eliminated, preconditioned SDP (variables, constraints and how to read them)."""
 
     backend: object
-    Ws: object
+    objective: object           # the scaled objective (divide by J ... multiply back by J)
     J: float
-    steps: list
-    R: list
-    Xs: list
+    vertices: list              # per vertex: (steps, R, Xs, H0 per phase)
     G: dict
     Y: dict
-    H0: np.ndarray
     pattern: tuple
     lqr: object
     phase_dependent: bool
+    cost: str
 
     def design(self, value, solve_time: float = 0.0) -> PlantDesign:
         """The design read from the solved variables (``value(expr)`` gives an expression's value)."""
-        kappa = len(self.steps)
-        Xv = [self.R[k] @ ((value(self.Xs[k]) + value(self.Xs[k]).T) / 2) @ self.R[k].T for k in range(kappa)]
         Gv = {k: value(self.G[k]) for k in self.G}
         Yv = {k: value(self.Y[k]) for k in self.Y}
+        kappa = len(self.pattern)
         L = tuple(np.linalg.solve(Gv[k].T, Yv[k].T).T if k in Gv else None for k in range(kappa))
-        W_trace = float(np.trace(value(self.Ws))) * self.J
-        margins = _margins(self.steps, Xv, Gv, Yv, self.H0, W_trace)
-        return PlantDesign(self.pattern, W_trace, L, tuple(Xv), self.lqr.cost, self.phase_dependent,
-                           margins, solve_time)
+        sdp_value = float(np.asarray(value(self.objective)).reshape(-1)[0]) * self.J
+        margins, Xs_all = {}, []
+        robust = len(self.vertices) > 1
+        for v, (steps, R, Xs, H0s) in enumerate(self.vertices):
+            Xv = [R[k] @ ((value(Xs[k]) + value(Xs[k]).T) / 2) @ R[k].T for k in range(kappa)]
+            Xs_all.append(tuple(Xv))
+            suffix = f" vertex {v + 1}" if robust else ""
+            for label, m in _margins(steps, Xv, Gv, Yv, H0s, sdp_value, self.cost).items():
+                margins[label + suffix] = m
+        return PlantDesign(self.pattern, sdp_value, L, Xs_all[0], self.J, self.phase_dependent,
+                           margins, solve_time, self.cost, tuple(Xs_all))
+
+
+def _phase_initials(sp: SampledPlant, pattern: tuple, cost: str) -> dict:
+    """The impulse directions of the objective, by phase: phase 0 only for the thesis's impulse
+    cost (eq. 4.31); every phase for the average cost (the mean over the kappa phases)."""
+    kappa = len(pattern)
+    phases = [0] if cost == "impulse" else range(kappa)
+    return {k: (sp.plant.H if pattern[k] else sp.H_aug) for k in phases}
 
 
 def _build(sp: SampledPlant, pattern: tuple, phase_dependent: bool,
-           lqr: periodic_lqr.PeriodicLQR | None, backend_class=None) -> _Built:
+           lqr: periodic_lqr.PeriodicLQR | None, backend_class=None, cost: str = "impulse",
+           robust: bool = False) -> _Built:
     """Eqs. (4.29)-(4.31), eliminated and preconditioned (module docstring), for one plant.
 
     ``backend_class`` is :class:`_Direct` (Clarabel's conic data, the default) or
     :class:`_Cvxpy`; both receive the same LMIs from this one function.
+
+    ``cost="average"`` replaces (4.31)'s phase-0 impulse by the mean over the phases of
+    ``Tr(H' X[n]^-1 H)`` (one ``W[n]`` per phase). ``robust=True`` writes (4.29)-(4.31) at every
+    vertex of the plant's polytope with its own ``X_v[n]`` and a common ``G, Y`` (so one gain),
+    and minimises the worst vertex's objective through an epigraph variable ``t``.
+    ``lqr`` is the periodic LQR of vertex 0 (of the plant itself without vertices).
     """
+    if cost not in COSTS:
+        raise InputError("cost", " or ".join(map(repr, COSTS)), repr(cost))
     name = f"Theorem 4.2, {sp.name or 'plant'}, pattern {''.join('S' if s else 'h' for s in pattern)}"
     bk = (backend_class or _Direct)(name)
-    lqr = lqr or periodic_lqr.solve(sp, pattern)
-    steps = periodic_lqr.reduced_steps(sp, pattern)
-    kappa = len(steps)
-    R = [_inv_sqrt_factor(P) for P in lqr.P]
-    Rinv = [np.linalg.inv(r) for r in R]
-    Xs = [bk.variable(r.shape[0], symmetric=True) for r in R]
-    X = [R[k] @ Xs[k] @ R[k].T for k in range(kappa)]
+    corners = [sp.at_vertex(v) for v in range(sp.n_vertices)] if robust else [sp]
+    lqr = lqr or periodic_lqr.solve(corners[0], pattern)
+    lqrs = [lqr] + [periodic_lqr.solve(c, pattern) for c in corners[1:]]
+    kappa = len(pattern)
     served = [k for k in range(kappa) if pattern[k]]
     n, m = sp.n, sp.m
+    R0 = [_inv_sqrt_factor(P) for P in lqr.P]
     G, Y = {}, {}
     if phase_dependent:
         for k in served:
             Gs, Ys = bk.variable(n, n), bk.variable(m, n)
-            G[k], Y[k] = R[k] @ Gs @ R[k].T, Ys @ R[k].T
+            G[k], Y[k] = R0[k] @ Gs @ R0[k].T, Ys @ R0[k].T
     else:
         k0 = served[0]
         Gs, Ys = bk.variable(n, n), bk.variable(m, n)
         for k in served:
-            G[k], Y[k] = R[k0] @ Gs @ R[k0].T, Ys @ R[k0].T
-    H0 = periodic_lqr.reduced_initial(sp, pattern)
-    nw = H0.shape[1]
-    Ws = bk.variable(nw, symmetric=True)
-    nz = steps[0].C.shape[0]
-    for k, st in enumerate(steps):
-        k1 = (k + 1) % kappa
-        if st.served:
-            first = G[k].T + G[k] - X[k]
-            mid = st.F @ G[k] + st.G @ Y[k]
-            out = st.C @ G[k] + st.D @ Y[k]
-        else:
-            first, mid, out = X[k], st.F @ X[k], st.C @ X[k]
-        d0, d1 = first.shape[0], X[k1].shape[0]
-        M = bk.bmat([[first, mid.T, out.T],
-                     [mid, X[k1], np.zeros((d1, nz))],
-                     [out, np.zeros((nz, d1)), np.eye(nz)]])
-        S = np.zeros((d0 + d1 + nz,) * 2)
-        S[:d0, :d0] = Rinv[k]
-        S[d0:d0 + d1, d0:d0 + d1] = Rinv[k1]
-        S[d0 + d1:, d0 + d1:] = np.eye(nz)
-        bk.psd(S @ M @ S.T)
-    J = lqr.cost
-    bk.psd(bk.bmat([[Ws, (Rinv[0] @ H0).T / np.sqrt(J)], [Rinv[0] @ H0 / np.sqrt(J), Xs[0]]]))
-    return _Built(bk, Ws, J, steps, R, Xs, G, Y, H0, pattern, lqr, phase_dependent)
+            G[k], Y[k] = R0[k0] @ Gs @ R0[k0].T, Ys @ R0[k0].T
+    J = periodic_lqr.cost_of(sp, lqr, cost)
+    objectives, vertices = [], []
+    for corner, q in zip(corners, lqrs):
+        steps = periodic_lqr.reduced_steps(corner, pattern)
+        R = [_inv_sqrt_factor(P) for P in q.P]
+        Rinv = [np.linalg.inv(r) for r in R]
+        Xs = [bk.variable(r.shape[0], symmetric=True) for r in R]
+        X = [R[k] @ Xs[k] @ R[k].T for k in range(kappa)]
+        nz = steps[0].C.shape[0]
+        for k, st in enumerate(steps):
+            k1 = (k + 1) % kappa
+            if st.served:
+                first = G[k].T + G[k] - X[k]
+                mid = st.F @ G[k] + st.G @ Y[k]
+                out = st.C @ G[k] + st.D @ Y[k]
+            else:
+                first, mid, out = X[k], st.F @ X[k], st.C @ X[k]
+            d0, d1 = first.shape[0], X[k1].shape[0]
+            M = bk.bmat([[first, mid.T, out.T],
+                         [mid, X[k1], np.zeros((d1, nz))],
+                         [out, np.zeros((nz, d1)), np.eye(nz)]])
+            S = np.zeros((d0 + d1 + nz,) * 2)
+            S[:d0, :d0] = Rinv[k]
+            S[d0:d0 + d1, d0:d0 + d1] = Rinv[k1]
+            S[d0 + d1:, d0 + d1:] = np.eye(nz)
+            bk.psd(S @ M @ S.T)
+        H0s = _phase_initials(corner, pattern, cost)
+        terms = []
+        for k, H0 in H0s.items():
+            Ws = bk.variable(H0.shape[1], symmetric=True)
+            a = Rinv[k] @ H0 / np.sqrt(J)
+            bk.psd(bk.bmat([[Ws, a.T], [a, Xs[k]]]))
+            terms.append(bk.trace(Ws))
+        objective = terms[0]
+        for t in terms[1:]:
+            objective = objective + t
+        objectives.append(objective / len(terms) if len(terms) > 1 else objective)
+        vertices.append((steps, R, Xs, H0s))
+    if len(objectives) == 1:
+        objective = objectives[0]
+    else:
+        objective = bk.variable(1, symmetric=True)
+        for o in objectives:
+            bk.psd(objective - o)
+    return _Built(bk, objective, J, vertices, G, Y, pattern, lqr, phase_dependent, cost)
 
 
 def _solve_time(problem) -> float:
@@ -210,12 +255,17 @@ def _solve_time(problem) -> float:
 
 def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], phase_dependent: bool = False,
                 solver: str | None = None, lqr: periodic_lqr.PeriodicLQR | None = None,
-                assembly: str = "direct") -> PlantDesign:
+                assembly: str = "direct", cost: str = "impulse", robust: bool = False) -> PlantDesign:
     """Solve Theorem 4.2 (eqs. 4.28-4.31) for one plant and pattern, eliminated and preconditioned.
 
     ``assembly="direct"`` (the default, Clarabel only) writes the conic data straight for
     Clarabel (:mod:`coop.sdp.conic`); ``"cvxpy"`` poses the same LMIs in cvxpy, which is slower
     but accepts any cvxpy ``solver``. A solver other than Clarabel implies ``"cvxpy"``.
+
+    ``cost="average"`` minimises the mean over the phases of the phase-n cost instead of the
+    thesis's phase-0 impulse; ``robust=True`` designs one gain for every vertex of the plant's
+    polytope, minimising the worst vertex (the LMIs are built in ``_build``). Both are beyond
+    the thesis.
 
     Raises
     ------
@@ -229,12 +279,12 @@ def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], phase_dependent: bool
     if assembly not in ("direct", "cvxpy"):
         raise InputError("assembly", "'direct' or 'cvxpy'", repr(assembly))
     if assembly == "direct" and (solver is None or solver.upper() == lmi.DEFAULT_SOLVER):
-        built = _build(sp, pattern, phase_dependent, lqr, _Direct)
-        built.backend.minimize(built.backend.trace(built.Ws))
+        built = _build(sp, pattern, phase_dependent, lqr, _Direct, cost, robust)
+        built.backend.minimize(built.objective)
         sol = built.backend.solve()
         return built.design(lambda e: e.value(sol.x), sol.solve_time)
-    built = _build(sp, pattern, phase_dependent, lqr, _Cvxpy)
-    problem = cp.Problem(cp.Minimize(cp.trace(built.Ws)), built.backend.constraints)
+    built = _build(sp, pattern, phase_dependent, lqr, _Cvxpy, cost, robust)
+    problem = cp.Problem(cp.Minimize(cp.sum(built.objective)), built.backend.constraints)
     lmi.solve_robust(problem, built.backend.name, solver)
     return built.design(_Cvxpy.value, _solve_time(problem))
 
@@ -250,13 +300,13 @@ def theorem_4_2_joint(plants: Sequence[SampledPlant], sequence: Sequence[int],
     seq = tuple(int(j) for j in sequence)
     built = [_build(sp, tuple(j == i for j in seq), False, None, _Cvxpy) for i, sp in enumerate(plants)]
     scale = sum(b.J for b in built)
-    objective = sum(b.J * cp.trace(b.Ws) for b in built) / scale
+    objective = sum(b.J * b.objective for b in built) / scale
     problem = cp.Problem(cp.Minimize(objective), [c for b in built for c in b.backend.constraints])
     value = lmi.solve_robust(problem, "Theorem 4.2 (joint)", solver)
     return value * scale, _solve_time(problem)
 
 
-def _margins(steps, X, G, Y, H0, W_trace) -> dict:
+def _margins(steps, X, G, Y, H0s, value, cost) -> dict:
     """Relative margins of (4.29)-(4.31) rebuilt in numpy from the returned matrices."""
     kappa = len(steps)
     out = {}
@@ -274,57 +324,72 @@ def _margins(steps, X, G, Y, H0, W_trace) -> dict:
         # congruence by the block diagonal of M keeps the margin scale-free
         d = np.sqrt(np.clip(np.abs(np.diag(M)), 1e-300, None))
         out[label] = lmi.relative_margin(M / np.outer(d, d))
-    # (4.31) in Schur form: W - H0' X[0]^-1 H0 >= 0 is equivalent; check trace consistency
-    bound = float(np.trace(H0.T @ np.linalg.solve(X[0], H0)))
-    out["(4.31)"] = (W_trace - bound) / max(1.0, abs(W_trace))
+    # (4.31) in Schur form: W - H0' X[0]^-1 H0 >= 0 is equivalent; check the objective's bound
+    bounds = [float(np.trace(H0.T @ np.linalg.solve(X[k], H0))) for k, H0 in H0s.items()]
+    bound = float(np.mean(bounds))
+    out["(4.31)" if cost == "impulse" else "(4.31) averaged over phases"] = (
+        (value - bound) / max(1.0, abs(value)))
     return out
 
 
-def _literal_lmis(sp: SampledPlant, pattern: tuple, margin: float = 0.0):
+def _literal_lmis(sp: SampledPlant, pattern: tuple, margin: float = 0.0, robust: bool = False):
     """Variables and constraints of eqs. (4.29)-(4.31) exactly as printed, for one plant.
 
     An entry of ``pattern`` may be a cvxpy ``Parameter`` ``sigma`` in [0, 1] instead of a bool:
     the LMI of that step is then ``sigma (4.29) + (1 - sigma) (4.30)``, which is DPP, so one
     compiled problem serves every pattern of a length (measured in ``benchmarks/``).
+
+    ``robust=True`` writes them at every vertex with its own ``X_v[n]`` and ``W_v`` and one
+    ``G, Y``; the returned ``W`` is then a list, one per vertex.
     """
     kappa, n, m = len(pattern), sp.n, sp.m
     d = n + m
-    As, Bs, Cs, Ds = sp.served()
-    Ah, _, Ch, _ = sp.held()
-    X = [cp.Variable((d, d), symmetric=True) for _ in range(kappa)]
     G, Y = cp.Variable((d, d)), cp.Variable((m, d))
-    nz = Cs.shape[0]
-    cons = []
-    for k in range(kappa):
-        k1 = (k + 1) % kappa
-        served = (G.T + G - X[k], As @ G + Bs @ Y, Cs @ G + Ds @ Y)
-        held = (X[k], Ah @ X[k], Ch @ X[k])
-        if isinstance(pattern[k], cp.Parameter):
-            sigma = pattern[k]
-            first, mid, out = (sigma * a + (1 - sigma) * b for a, b in zip(served, held))
-        else:
-            first, mid, out = served if pattern[k] else held
-        M = cp.bmat([[first, mid.T, out.T], [mid, X[k1], np.zeros((d, nz))],
-                     [out, np.zeros((nz, d)), np.eye(nz)]])
-        cons.append(lmi.psd(M - margin * np.eye(2 * d + nz)))
-    H = sp.H_aug
-    W = cp.Variable((H.shape[1],) * 2, symmetric=True)
-    cons.append(lmi.psd(cp.bmat([[W, H.T], [H, X[0]]])))
-    return W, G, Y, cons
+    corners = [sp.at_vertex(v) for v in range(sp.n_vertices)] if robust else [sp]
+    cons, Ws = [], []
+    for corner in corners:
+        As, Bs, Cs, Ds = corner.served()
+        Ah, _, Ch, _ = corner.held()
+        X = [cp.Variable((d, d), symmetric=True) for _ in range(kappa)]
+        nz = Cs.shape[0]
+        for k in range(kappa):
+            k1 = (k + 1) % kappa
+            served = (G.T + G - X[k], As @ G + Bs @ Y, Cs @ G + Ds @ Y)
+            held = (X[k], Ah @ X[k], Ch @ X[k])
+            if isinstance(pattern[k], cp.Parameter):
+                sigma = pattern[k]
+                first, mid, out = (sigma * a + (1 - sigma) * b for a, b in zip(served, held))
+            else:
+                first, mid, out = served if pattern[k] else held
+            M = cp.bmat([[first, mid.T, out.T], [mid, X[k1], np.zeros((d, nz))],
+                         [out, np.zeros((nz, d)), np.eye(nz)]])
+            cons.append(lmi.psd(M - margin * np.eye(2 * d + nz)))
+        H = corner.H_aug
+        W = cp.Variable((H.shape[1],) * 2, symmetric=True)
+        cons.append(lmi.psd(cp.bmat([[W, H.T], [H, X[0]]])))
+        Ws.append(W)
+    return (Ws if robust else Ws[0]), G, Y, cons
 
 
 def theorem_4_2_literal(sp: SampledPlant, pattern: Sequence[bool], solver: str | None = None,
-                        margin: float = 0.0) -> tuple[float, np.ndarray]:
+                        margin: float = 0.0, robust: bool = False) -> tuple[float, np.ndarray]:
     """Eqs. (4.29)-(4.31) exactly as printed, on the full ``eta`` (a test oracle).
 
-    Returns ``(Tr(W), K)`` with ``K = Y G^-1 = [L K_u]``. Numerically fragile on
-    badly scaled plants (see the module docstring); use small, well-scaled cases.
+    Returns ``(Tr(W), K)`` with ``K = Y G^-1 = [L K_u]``; with ``robust=True`` the value is the
+    worst vertex's ``Tr(W_v)``. Numerically fragile on badly scaled plants (see the module
+    docstring); use small, well-scaled cases.
     """
     pattern = tuple(bool(s) for s in pattern)
     if not any(pattern):
         raise Infeasible("Theorem 4.2 (literal)", "the plant is never served")
-    W, G, Y, cons = _literal_lmis(sp, pattern, margin)
-    value = lmi.solve(cp.Problem(cp.Minimize(cp.trace(W)), cons), "Theorem 4.2 (literal)", solver)
+    W, G, Y, cons = _literal_lmis(sp, pattern, margin, robust)
+    if robust:
+        t = cp.Variable()
+        cons = cons + [cp.trace(Wv) <= t for Wv in W]
+        objective = t
+    else:
+        objective = cp.trace(W)
+    value = lmi.solve_robust(cp.Problem(cp.Minimize(objective), cons), "Theorem 4.2 (literal)", solver)
     return value, np.linalg.solve(G.value.T, Y.value.T).T
 
 

@@ -79,9 +79,9 @@ LQR_BATCHES = 8
 
 
 def _sdp_task(args):
-    sp, pattern, solver, lqr = args
+    sp, pattern, solver, lqr, cost, robust = args
     try:
-        return codesign.theorem_4_2(sp, pattern, solver=solver, lqr=lqr), ""
+        return codesign.theorem_4_2(sp, pattern, solver=solver, lqr=lqr, cost=cost, robust=robust), ""
     except CoopError as exc:
         return None, str(exc)
 
@@ -201,8 +201,89 @@ def _sequence(masks, kappa):
     return tuple(seq)
 
 
+@dataclass
+class _Bounds:
+    lower: np.ndarray      # (N, 2^kappa): the periodic-LQR value of each plant and pattern mask
+    lqr_of: dict           # (plant, base pattern) -> PeriodicLQR or None
+    base: dict             # (plant, mask) -> base pattern
+    lqr_infeasible: int
+    lqr_solved: int
+
+
+def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool = False) -> _Bounds:
+    """The periodic-LQR value of every plant and pattern of length ``kappa``: one LQR per plant
+    and necklace (rotation class of base patterns), rotated to every member."""
+    N, full = net.N, (1 << kappa) - 1
+    lower = np.full((N, full + 1), INF)
+    jobs = [(i, m) for i in range(N) for m in range(1, full + 1)]
+    base = {(i, m): base_pattern(_pattern(m, kappa)) for i, m in jobs}
+    neck = {b: _necklace(b) for b in set(base.values())}
+    unique = sorted({(i, neck[base[(i, m)]][0]) for i, m in jobs})
+    size = -(-len(unique) // LQR_BATCHES)
+    groups = []   # (plant, its patterns) within one batch
+    for k in range(0, len(unique), size):
+        chunk = unique[k:k + size]
+        for i in sorted({j for j, _ in chunk}):
+            groups.append((i, [c for j, c in chunk if j == i]))
+    bound_plant = [sp.at_vertex(0) if robust else sp for sp in net.plants]
+    results = run(_lqr_task, [(bound_plant[i], cs) for i, cs in groups])
+    solved_lqr = {(i, c): r for (i, cs), out in zip(groups, results) for c, r in zip(cs, out)}
+    lqr_of, infeasible = {}, 0
+    for i, m in jobs:
+        b = base[(i, m)]
+        if (i, b) not in lqr_of:
+            c, r = neck[b]
+            sol = solved_lqr[(i, c)][0]
+            lqr_of[(i, b)] = None if sol is None else periodic_lqr.rotate(bound_plant[i], sol, r)
+        if lqr_of[(i, b)] is None:
+            infeasible += 1
+        else:
+            lower[i, m] = periodic_lqr.cost_of(bound_plant[i], lqr_of[(i, b)], cost)
+    return _Bounds(lower, lqr_of, base, infeasible, len(unique))
+
+
+@dataclass(frozen=True)
+class LQROptimum:
+    """The best periodic schedule of ``C(kappa)`` with phase-dependent gains (periodic LQR)."""
+
+    kappa: int
+    sequence: tuple            # 0-based
+    cost: float                # sum of the plants' periodic-LQR values for the objective
+    plants: tuple              # periodic_lqr.PeriodicLQR per plant, for the sequence's patterns
+
+
+def periodic_lqr_optimum(net: Network, kappa: int, cost: str = "impulse") -> LQROptimum:
+    """``min over sequences of C(kappa)`` of the periodic-LQR cost (phase-dependent gains): the
+    exact optimum over periodic schedules of length ``kappa``, a lower bound of every periodic
+    design with that period (beyond the thesis). The same subset DP as :func:`search`, on the
+    bounds alone; ties go to the lowest thesis index.
+
+    Raises
+    ------
+    Infeasible
+        If no sequence can stabilise every plant.
+    """
+    kappa = validation.integer_at_least("kappa", kappa, 1)
+    if kappa < net.N:
+        raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
+                         f"{kappa}")
+    bounds = _bounds(net, kappa, lambda fn, items: [fn(x) for x in items], cost)
+    value, masks = _dp(bounds.lower, net.N, kappa)
+    if masks is None:
+        raise Infeasible(f"periodic LQR, kappa={kappa}", "no sequence stabilises every plant")
+    seq = _lowest_index_tie(net, kappa, _sequence(masks, kappa), value, bounds.lower)
+    masks = [sum(1 << k for k in range(kappa) if seq[k] == i) for i in range(net.N)]
+    plants = []
+    for i, sp in enumerate(net.plants):
+        # the pattern itself (not its base), so that the gains are indexed by the phases of seq
+        plants.append(periodic_lqr.solve(sp, _pattern(masks[i], kappa)))
+    return LQROptimum(kappa, seq, float(sum(bounds.lower[i, m] for i, m in enumerate(masks))),
+                      tuple(plants))
+
+
 def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Executor | None = None,
-           progress: bool = False, max_rounds: int = 100000) -> FastResult:
+           progress: bool = False, max_rounds: int = 100000, cost: str = "impulse",
+           robust: bool = False) -> FastResult:
     """Exact minimum of Theorem 4.2 over ``C(kappa)`` by bounded dynamic programming.
 
     Parameters
@@ -215,6 +296,13 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
         ``dask.distributed`` client's ``get_executor()``); serial if omitted.
     progress : bool
         A tqdm progress bar over rounds.
+    cost : ``"impulse"`` or ``"average"``
+        The objective (:func:`coop.cooperative.codesign.theorem_4_2`); the periodic-LQR bound
+        uses the same objective (:func:`coop.cooperative.periodic_lqr.cost_of`), and the
+        average cost is rotation-invariant, so the necklace sharing still holds.
+    robust : bool
+        Robust design over each plant's polytope; the bound is vertex 1's periodic LQR (the
+        robust value is at least any vertex's value, which is at least its LQR).
     Raises
     ------
     Infeasible
@@ -234,32 +322,9 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
     stats.never_serving = N ** kappa - surj
     run = (lambda fn, items: list(executor.map(fn, items))) if executor else (lambda fn, items: [fn(x) for x in items])
 
-    lower = np.full((N, full + 1), INF)
-    jobs = [(i, m) for i in range(N) for m in range(1, full + 1)]
-    base = {(i, m): base_pattern(_pattern(m, kappa)) for i, m in jobs}
-    neck = {b: _necklace(b) for b in set(base.values())}
-    # one periodic LQR per plant and necklace (rotation class of base patterns)
-    unique = sorted({(i, neck[base[(i, m)]][0]) for i, m in jobs})
-    size = -(-len(unique) // LQR_BATCHES)
-    groups = []   # (plant, its patterns) within one batch
-    for k in range(0, len(unique), size):
-        chunk = unique[k:k + size]
-        for i in sorted({j for j, _ in chunk}):
-            groups.append((i, [c for j, c in chunk if j == i]))
-    results = run(_lqr_task, [(net.plants[i], cs) for i, cs in groups])
-    solved_lqr = {(i, c): r for (i, cs), out in zip(groups, results) for c, r in zip(cs, out)}
-    lqr_of = {}   # (plant, base pattern) -> PeriodicLQR, rotated from its necklace's solve
-    for i, m in jobs:
-        b = base[(i, m)]
-        if (i, b) not in lqr_of:
-            c, r = neck[b]
-            sol = solved_lqr[(i, c)][0]
-            lqr_of[(i, b)] = None if sol is None else periodic_lqr.rotate(net.plants[i], sol, r)
-        if lqr_of[(i, b)] is None:
-            stats.lqr_infeasible += 1
-        else:
-            lower[i, m] = lqr_of[(i, b)].cost
-    stats.lqr_solved = len(unique)
+    bounds = _bounds(net, kappa, run, cost, robust)
+    lower, lqr_of, base = bounds.lower, bounds.lqr_of, bounds.base
+    stats.lqr_infeasible, stats.lqr_solved = bounds.lqr_infeasible, bounds.lqr_solved
     sdp_of = {}   # (plant, base pattern) -> (design or None, message)
     exact = np.full((N, full + 1), np.nan)
     designs = {}
@@ -283,8 +348,8 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
                 best_seq, best_cost = _sequence(masks, kappa), value
                 break
             new = sorted({(i, base[(i, m)]) for i, m in todo} - set(sdp_of))
-            sdp_of.update(zip(new, run(_sdp_task, [(net.plants[i], b, solver, lqr_of[(i, b)])
-                                                   for i, b in new])))
+            sdp_of.update(zip(new, run(_sdp_task, [(net.plants[i], b, solver, lqr_of[(i, b)],
+                                                    cost, robust) for i, b in new])))
             for i, m in todo:
                 design, msg = sdp_of[(i, base[(i, m)])]
                 if design is None:

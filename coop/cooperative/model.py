@@ -35,6 +35,9 @@ class Plant:
     D: np.ndarray
     H: np.ndarray
     name: str = ""
+    discrete: bool = False      # A, B already sampled at the network's h; z[n] = C x + D u
+    vertices: tuple = ()        # ((A_v, B_v), ...): corners of a polytope of (A, B), beyond the thesis
+    dt: float | None = None     # a discrete plant's own sampling period, if it states one
 
     @property
     def n(self) -> int:
@@ -46,37 +49,67 @@ class Plant:
 
     @classmethod
     def from_statespace(cls, sys, *, H: Any, name: str = "plant") -> "Plant":
-        """A plant of eq. (4.1) from a continuous-time ``control.StateSpace``.
+        """A plant of eq. (4.1) from a ``control.StateSpace``.
 
         ``sys`` gives ``A, B`` and the weighted output ``z = C x + D u`` of the H2 cost; ``H`` is
-        the impulse direction (the initial condition ``x(0) = H``). The network samples it with
-        its period ``h`` (eqs. 4.8-4.12).
+        the impulse direction (the initial condition ``x(0) = H``; several columns sum their
+        costs). A continuous-time ``sys`` (``dt = 0``) is sampled by the network with its period
+        ``h`` (eqs. 4.8-4.12). A discrete-time ``sys`` (``dt > 0``) is used as it is
+        (:func:`coop.sampling.already_sampled`); the network then requires ``h == sys.dt``.
 
         Raises
         ------
         InputError
-            If ``sys`` is not a state-space system, or is discrete-time (``dt > 0``): discrete
-            plants are not supported yet, and the message says so.
+            If ``sys`` is not a state-space system, or its ``dt`` is unspecified (``True``).
         """
         if not all(hasattr(sys, a) for a in ("A", "B", "C", "D")):
             raise InputError(f"{name}: sys", "a control.StateSpace", type(sys).__name__)
         dt = getattr(sys, "dt", 0)
-        if dt is True or (isinstance(dt, (int, float)) and dt > 0):
-            raise InputError(f"{name}: sys.dt", "a continuous-time system (dt = 0); the network "
-                             "samples it with its own h. Discrete-time plants are not supported yet",
-                             repr(dt))
-        return plant(sys.A, sys.B, sys.C, sys.D, H, name)
+        if dt is True:
+            raise InputError(f"{name}: sys.dt", "0 (continuous time) or the sampling period "
+                             "in seconds", "True (unspecified sampling period)")
+        discrete = dt is not None and float(dt) > 0
+        return plant(sys.A, sys.B, sys.C, sys.D, H, name, discrete=discrete,
+                     dt=float(dt) if discrete else None)
 
 
-def plant(A: Any, B: Any, C: Any, D: Any, H: Any, name: str = "plant") -> Plant:
-    """Validate the matrices of eq. (4.1); errors name the plant and the matrix."""
+def plant(A: Any, B: Any, C: Any, D: Any, H: Any, name: str = "plant", *, discrete: bool = False,
+          vertices: Sequence = (), dt: float | None = None) -> Plant:
+    """Validate the matrices of eq. (4.1); errors name the plant and the matrix.
+
+    ``discrete=True``: ``A, B`` are already sampled at the network's ``h`` and ``C, D`` weigh
+    ``z[n]`` directly. ``vertices``: ``[(A_v, B_v), ...]`` (or ``{A:, B:}`` mappings), the corners
+    of a polytope of plants sharing ``C, D, H`` (robust design, beyond the thesis); they are in
+    the same time domain as ``A, B``.
+    """
     A = validation.matrix(f"{name}.A", A, square=True)
     n = A.shape[0]
     B = validation.matrix(f"{name}.B", B, rows=n)
     C = validation.matrix(f"{name}.C", C, cols=n)
     D = validation.matrix(f"{name}.D", D, rows=C.shape[0], cols=B.shape[1])
     H = validation.matrix(f"{name}.H", H, rows=n)
-    return Plant(A, B, C, D, H, name)
+    if discrete and np.linalg.matrix_rank(D) < D.shape[1]:
+        # (eq. 4.12's weight is positive definite on u for a sampled continuous plant; a discrete
+        # plant must weigh its input itself, or the optimal gain is unbounded: cheap control)
+        raise InputError(f"{name}.D", "full column rank for a discrete plant (the cost must weigh "
+                         "every input)", f"rank {np.linalg.matrix_rank(D)} of {D.shape[1]}")
+    corners = []
+    if not isinstance(vertices, (list, tuple)):
+        raise InputError(f"{name}.vertices", "a list of {A, B} corners", type(vertices).__name__)
+    for v, item in enumerate(vertices):
+        where = f"{name}.vertices[{v}]"
+        if isinstance(item, dict):
+            missing = [k for k in ("A", "B") if k not in item]
+            if missing:
+                raise InputError(f"{where}.{missing[0]}", "a value", "missing")
+            Av, Bv = item["A"], item["B"]
+        elif isinstance(item, (list, tuple)) and len(item) == 2:
+            Av, Bv = item
+        else:
+            raise InputError(where, "a mapping {A, B} or a pair (A, B)", type(item).__name__)
+        corners.append((validation.matrix(f"{where}.A", Av, rows=n, cols=n),
+                        validation.matrix(f"{where}.B", Bv, rows=n, cols=B.shape[1])))
+    return Plant(A, B, C, D, H, name, bool(discrete), tuple(corners), dt)
 
 
 @dataclass(frozen=True)
@@ -85,6 +118,19 @@ class SampledPlant:
 
     plant: Plant
     model: sampling.SampledModel
+    vertex_models: tuple = ()     # one SampledModel per polytope vertex (robust design)
+
+    def at_vertex(self, v: int) -> "SampledPlant":
+        """This plant with vertex ``v``'s sampled model (no vertices: ``v = 0`` is the plant)."""
+        if not self.vertex_models:
+            if v != 0:
+                raise InputError(f"{self.name}: vertex", "0 (the plant has no vertices)", str(v))
+            return self
+        return SampledPlant(self.plant, self.vertex_models[v])
+
+    @property
+    def n_vertices(self) -> int:
+        return len(self.vertex_models) or 1
 
     @property
     def name(self) -> str:
@@ -163,12 +209,26 @@ def base_pattern(pattern: tuple) -> tuple:
     return pattern
 
 
+def _sample(p: Plant, A, B, h: float) -> sampling.SampledModel:
+    if p.discrete:
+        return sampling.already_sampled(A, B, p.C, p.D, h)
+    return sampling.zoh_cost_preserving(A, B, p.C, p.D, h)
+
+
 def network(plants: Sequence[Plant], h: Any) -> Network:
-    """Sample every plant with period ``h`` (eqs. 4.8-4.12)."""
+    """Sample every plant with period ``h`` (eqs. 4.8-4.12); a discrete plant is used as given.
+
+    A plant's polytope vertices, if any, are sampled the same way (``SampledPlant.vertex_models``).
+    """
     h = validation.positive("h", h)
     if not plants:
         raise InputError("plants", "at least one plant")
     sampled = []
-    for p in plants:
-        sampled.append(SampledPlant(p, sampling.zoh_cost_preserving(p.A, p.B, p.C, p.D, h)))
+    for i, p in enumerate(plants):
+        dt = p.dt
+        if p.discrete and dt is not None and abs(dt - h) > 1e-12 * h:
+            raise InputError(f"plants[{i}] ({p.name}): dt", f"the network's h = {h:g} s (a discrete "
+                             "plant is already sampled)", f"{dt:g} s")
+        vertices = tuple(_sample(p, Av, Bv, h) for Av, Bv in p.vertices)
+        sampled.append(SampledPlant(p, _sample(p, p.A, p.B, h), vertices))
     return Network(tuple(sampled), h)

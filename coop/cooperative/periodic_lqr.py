@@ -110,6 +110,23 @@ def rotate(sp: SampledPlant, lqr: PeriodicLQR, r: int) -> PeriodicLQR:
                        lqr.iterations)
 
 
+def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
+    """The periodic LQR's optimal value for an objective: the thesis's impulse at phase 0
+    (``lqr.cost``), or ``"average"``, the mean over the phases ``n`` of the cost of an impulse
+    at phase ``n``, ``Tr(H_n' P[n] H_n)`` (``H_n = H`` at a served phase, ``[H; 0]`` at a held
+    one). The Riccati solution is optimal from every phase at once, so both are lower bounds
+    of Theorem 4.2 with the same objective."""
+    if cost == "impulse":
+        return lqr.cost
+    if cost != "average":
+        raise InputError("cost", "'impulse' or 'average'", repr(cost))
+    vals = []
+    for k, served in enumerate(lqr.pattern):
+        H0 = sp.plant.H if served else sp.H_aug
+        vals.append(float(np.trace(H0.T @ lqr.P[k] @ H0)))
+    return float(np.mean(vals))
+
+
 def _sweep(steps, P_next):
     """One backward Riccati sweep over the period from the value ``P_next`` at the next phase 0."""
     kappa = len(steps)
@@ -177,7 +194,6 @@ def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
         raise Infeasible(f"periodic LQR of {sp.name}", f"{sp.name} is never served: its held input "
                          "is an undamped mode of every period")
     steps = reduced_steps(sp, pattern)
-    kappa = len(steps)
     H0 = reduced_initial(sp, pattern)
     P0 = _lifted_P0(steps)
     if P0 is not None:

@@ -34,7 +34,6 @@ from coop.switched import rules as switching
 from coop.switched import simulate
 
 
-
 @dataclass(frozen=True)
 class SequenceValue:
     """One sequence of the search: its Theorem 4.2 value and periodic-LQR bound, or why it has none."""
@@ -59,6 +58,8 @@ class NetworkDesign:
     plants: tuple               # codesign.PlantDesign per plant
     values: tuple               # SequenceValue for every sequence searched
     phase_dependent: bool = False
+    cost_kind: str = "impulse"  # the objective (codesign.COSTS)
+    robust: bool = False
 
     @property
     def lqr_cost(self) -> float:
@@ -79,8 +80,10 @@ class NetworkDesign:
 
 
 class _Cache:
-    def __init__(self, net: Network, phase_dependent: bool, solver: str | None):
+    def __init__(self, net: Network, phase_dependent: bool, solver: str | None,
+                 cost: str = "impulse", robust: bool = False):
         self.net, self.pd, self.solver = net, phase_dependent, solver
+        self.cost, self.robust = cost, robust
         self.lqr, self.design = {}, {}
 
     def plant(self, i: int, pattern: tuple):
@@ -92,20 +95,22 @@ class _Cache:
         if key not in self.design:
             sp = self.net.plants[i]
             try:
-                self.lqr[key] = periodic_lqr.solve(sp, pattern)
+                self.lqr[key] = periodic_lqr.solve(sp.at_vertex(0) if self.robust else sp, pattern)
             except CoopError as exc:
                 self.lqr[key] = self.design[key] = exc
             else:
                 try:
                     self.design[key] = codesign.theorem_4_2(sp, pattern, self.pd, self.solver,
-                                                            self.lqr[key])
+                                                            self.lqr[key], cost=self.cost,
+                                                            robust=self.robust)
                 except CoopError as exc:
                     self.design[key] = exc
         return self.lqr[key], self.design[key]
 
 
 def theorem_4_2_search(net: Network, kappas: int | Iterable[int], phase_dependent: bool = False,
-                       solver: str | None = None, progress: bool = False) -> NetworkDesign:
+                       solver: str | None = None, progress: bool = False, cost: str = "impulse",
+                       robust: bool = False) -> NetworkDesign:
     """Minimise Theorem 4.2 over every sequence of ``C(kappa)`` for each kappa given (eq. 4.28).
 
     Ties within :data:`coop.sequences.TIE_TOLERANCE` go to the smaller kappa, then
@@ -121,7 +126,7 @@ def theorem_4_2_search(net: Network, kappas: int | Iterable[int], phase_dependen
     if max(kappas) < net.N:
         raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
                          f"{max(kappas)}")
-    cache = _Cache(net, phase_dependent, solver)
+    cache = _Cache(net, phase_dependent, solver, cost, robust)
     values, feasible = [], []
     seqs = [s for k in kappas for s in sequences(net.N, k)]
     if progress:
@@ -135,27 +140,29 @@ def theorem_4_2_search(net: Network, kappas: int | Iterable[int], phase_dependen
         pairs = [cache.plant(i, net.pattern(seq, i)) for i in range(net.N)]
         lqrs = [q for q, _ in pairs]
         parts = [d for _, d in pairs]
-        bound = None if any(isinstance(q, CoopError) for q in lqrs) else float(sum(q.cost for q in lqrs))
+        bound = None if any(isinstance(q, CoopError) for q in lqrs) else float(
+            sum(periodic_lqr.cost_of(net.plants[i], q, cost) for i, q in enumerate(lqrs)))
         bad = [p for p in parts if isinstance(p, CoopError)]
         if bad:
             values.append(SequenceValue(seq, None, bound, str(bad[0])))
             continue
-        cost = float(sum(p.sdp_cost for p in parts))
-        values.append(SequenceValue(seq, cost, bound))
-        feasible.append((seq, cost, tuple(parts)))
+        value = float(sum(p.sdp_cost for p in parts))
+        values.append(SequenceValue(seq, value, bound))
+        feasible.append((seq, value, tuple(parts)))
     if not feasible:
         raise Infeasible("Theorem 4.2", f"no sequence is feasible for kappa in {kappas}")
     low = min(c for _, c, _ in feasible)
     ties = [f for f in feasible if f[1] <= low * (1 + TIE_TOLERANCE)]
-    seq, cost, parts = min(ties, key=lambda f: (len(f[0]), thesis_index(f[0], net.N)))
-    return NetworkDesign(len(seq), seq, cost, parts, tuple(values), phase_dependent)
+    seq, value, parts = min(ties, key=lambda f: (len(f[0]), thesis_index(f[0], net.N)))
+    return NetworkDesign(len(seq), seq, value, parts, tuple(values), phase_dependent, cost, robust)
 
 
-def from_fast(result) -> NetworkDesign:
+def from_fast(result, cost: str = "impulse", robust: bool = False) -> NetworkDesign:
     """A :class:`NetworkDesign` from :func:`coop.cooperative.dp.search` (its ``values`` hold
     only the optimum, since the fast search never lists the sequences)."""
     best = SequenceValue(result.sequence, result.cost, result.lower_bound)
-    return NetworkDesign(result.kappa, result.sequence, result.cost, result.plants, (best,))
+    return NetworkDesign(result.kappa, result.sequence, result.cost, result.plants, (best,),
+                         False, cost, robust)
 
 
 def unresolved(design: NetworkDesign) -> list[SequenceValue]:
@@ -195,30 +202,68 @@ class Certification:
     verified: bool
     analysis: object = field(repr=False)
     checks: dict = field(default_factory=dict)
+    robust: dict = field(default_factory=dict)   # vertices, vertex_costs, worst_cost (robust designs)
 
 
 def certify(net: Network, design: NetworkDesign, steps: int | None = None) -> Certification:
     """Rebuild the gains, compute their exact cost (Cor. 4.1), rebuild the LMI margins,
-    and simulate the periodic schedule and the coordinator (eq. 4.21)."""
+    and simulate the periodic schedule and the coordinator (eq. 4.21).
+
+    With ``design.cost_kind == "average"`` every cost is the mean over the kappa phases of an
+    impulse at that phase (simulated from each phase in turn). For a robust design, Corollary
+    4.1 is evaluated at every vertex of every plant with the common gains; each must be at most
+    its plant's SDP value, and the simulations run on the network of the worst vertices, whose
+    exact cost is the robust guaranteed cost.
+    """
     if design.phase_dependent:
         raise Infeasible("certify", "phase-dependent designs are certified by their periodic LQR; "
                          "Corollary 4.1 is for constant gains")
+    kind = design.cost_kind
+    robust = {}
+    if design.robust:
+        vertex_costs, worst = [], []
+        for i, sp in enumerate(net.plants):
+            row = []
+            for v in range(sp.n_vertices):
+                plants = list(net.plants)
+                plants[i] = sp.at_vertex(v)
+                vertex_net = Network(tuple(plants), net.h)
+                a = cooperative_analysis.corollary_4_1(vertex_net, design.gains, design.sequence)
+                row.append(a.plant_cost(i, kind))
+            vertex_costs.append(row)
+            worst.append(sp.at_vertex(int(np.argmax(row))))
+        robust = {"vertices": [sp.n_vertices for sp in net.plants],
+                  "vertex_costs": vertex_costs,
+                  "worst_cost": float(sum(max(r) for r in vertex_costs))}
+        net = Network(tuple(worst), net.h)
     analysis = cooperative_analysis.corollary_4_1(net, design.gains, design.sequence)
+    exact = analysis.total(kind)
     system = cooperative_analysis.closed_loop_system(net, design.gains)
     if steps is None:
         steps = _steps_for(net, design, analysis)
-    periodic_cost = simulate.h2_cost(system, switching.periodic(design.sequence, net.N), steps)
-    coord_cost = simulate.h2_cost(system, cooperative_analysis.coordinator(system, analysis), steps)
+    kappa = len(design.sequence)
+    shifts = range(kappa) if kind == "average" else [0]
+    P = cooperative_analysis.stacked_P(analysis)
+    periodic_cost = coord_cost = 0.0
+    for r in shifts:
+        seq = design.sequence[r:] + design.sequence[:r]
+        periodic_cost += simulate.h2_cost(system, switching.periodic(seq, net.N), steps) / len(shifts)
+        rule = switching.state_dependent(system, P[r:] + P[:r])
+        coord_cost += simulate.h2_cost(system, rule, steps) / len(shifts)
     sdp_margin = min(min(p.margins.values()) for p in design.plants)
     min_margin = min(sdp_margin, analysis.certificate.min_margin)
     checks = {
         "LMI margins >= -tolerance": min_margin >= -RELATIVE_TOLERANCE,
-        "exact cost <= SDP value": analysis.cost <= design.cost * (1 + 1e-6),
-        "simulated periodic cost = guaranteed cost (0.1 %)": abs(periodic_cost / analysis.cost - 1) <= 1e-3,
-        "coordinator cost <= guaranteed cost": coord_cost <= analysis.cost * (1 + 1e-9),
+        "exact cost <= SDP value": exact <= design.cost * (1 + 1e-6),
+        "simulated periodic cost = guaranteed cost (0.1 %)": abs(periodic_cost / exact - 1) <= 1e-3,
+        "coordinator cost <= guaranteed cost": coord_cost <= exact * (1 + 1e-9),
     }
-    return Certification(analysis.cost, design.cost, periodic_cost, coord_cost, min_margin,
-                         all(checks.values()), analysis, checks)
+    if design.robust:
+        checks["every vertex's exact cost <= its plant's SDP value"] = all(
+            c <= p.sdp_cost * (1 + 1e-6) for row, p in zip(robust["vertex_costs"], design.plants)
+            for c in row)
+    return Certification(exact, design.cost, periodic_cost, coord_cost, min_margin,
+                         all(checks.values()), analysis, checks, robust)
 
 
 def _steps_for(net: Network, design: NetworkDesign, analysis) -> int:
@@ -285,6 +330,7 @@ class Design:
     sequences_solved: int
     sequences_feasible: int
     unresolved: tuple = ()
+    cost: str = "impulse"
 
     @property
     def guaranteed_cost(self) -> float:
@@ -310,6 +356,8 @@ class Design:
             "periodic_lqr_cost": self.periodic_lqr_cost,
             "unresolved_sequences": [one_based(v.sequence) for v in self.unresolved],
             "search": dict(self.stats),
+            "cost": self.cost,
+            **({"robust": dict(cert.robust)} if cert.robust else {}),
         }
 
     def to_frame(self):
@@ -325,7 +373,7 @@ ENGINES = ("fast", "exhaustive")
 
 
 def design(network: Network, kappa, *, engine: str = "fast", executor=None, progress: bool = False,
-           solver: str | None = None) -> Design:
+           solver: str | None = None, cost: str = "impulse", robust: bool = False) -> Design:
     """Theorem 4.2's best sequence and gains over ``C(kappa)`` (eq. 4.28), certified.
 
     Parameters
@@ -343,6 +391,15 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
         ``get_executor()``).
     progress : bool
         A progress bar over the search.
+    cost : ``"impulse"`` or ``"average"``
+        ``"impulse"`` (default): the thesis's cost, an impulse at phase 0 (eq. 4.28).
+        ``"average"``: the mean over the kappa phases of the cost of an impulse at that phase,
+        which is the per-step average of ``z'z`` under unit white noise through ``H`` and does
+        not depend on the rotation of the sequence (beyond the thesis).
+    robust : bool
+        Design one gain per plant for every vertex of its polytope (``Plant.vertices``),
+        minimising the worst vertex's cost (beyond the thesis; plants without vertices are their
+        own single vertex).
 
     Returns
     -------
@@ -364,14 +421,21 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
     kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
     if engine not in ENGINES:
         raise InputError("engine", " or ".join(map(repr, ENGINES)), repr(engine))
+    if cost not in codesign.COSTS:
+        raise InputError("cost", " or ".join(map(repr, codesign.COSTS)), repr(cost))
+    if robust and not any(sp.vertex_models for sp in network.plants):
+        raise InputError("robust", "at least one plant with vertices (Plant.vertices, or "
+                         "'vertices' in the spec)", "no plant has vertices")
     if engine == "exhaustive":
-        found = theorem_4_2_search(network, kappas, solver=solver, progress=progress)
+        found = theorem_4_2_search(network, kappas, solver=solver, progress=progress, cost=cost,
+                                   robust=robust)
         cert = certify(network, found)
         stats = {"engine": "exhaustive"}
         return Design(network, found.kappa, found.sequence, list(found.gains), found.cost, cert,
                       found.lqr_cost, False, not unresolved(found), stats, found.values,
-                      found.n_solved, found.n_feasible, tuple(unresolved(found)))
-    results = [sequence_search.search(network, k, solver, executor, progress=progress) for k in kappas]
+                      found.n_solved, found.n_feasible, tuple(unresolved(found)), cost)
+    results = [sequence_search.search(network, k, solver, executor, progress=progress, cost=cost,
+                                      robust=robust) for k in kappas]
     low = min(r.cost for r in results)
     best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
     total = lambda field: sum(getattr(r.stats, field) for r in results)   # noqa: E731
@@ -383,8 +447,8 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
              "sequences_bounded_out": total("sequences_bounded_out"),
              "sequences_evaluated": total("sequences_evaluated"),
              "sequences_failed": total("sequences_failed")}
-    found = from_fast(best)
+    found = from_fast(best, cost, robust)
     cert = certify(network, found)
     return Design(network, found.kappa, found.sequence, list(found.gains), found.cost, cert,
                   found.lqr_cost, stats["partial"], stats["certified_optimum"], stats, found.values,
-                  total("sequences"), sum(r.sequences_feasible for r in results), ())
+                  total("sequences"), sum(r.sequences_feasible for r in results), (), cost)
