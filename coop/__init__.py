@@ -10,6 +10,12 @@ numbers)::
     d = coop.design(net, kappa=range(2, 7))        # Theorem 4.2, eq. (4.28), certified
     d.sequence, d.gains, d.guaranteed_cost, d.certificate.verified
     d.to_dict(), d.to_frame()
+    c = coop.compare(net, kappa=4)                 # six schedulers side by side (chapter 7)
+    loss = coop.loss_study(c, p=0.1, trials=1000)  # packet loss: exact where periodic, Monte Carlo
+
+Beyond the thesis: ``coop.design(..., cost="average")`` (the mean over the phases),
+``robust=True`` (one gain for every vertex of ``Plant.vertices``), and discrete-time plants
+(``coop.plant(..., discrete=True)`` or a discrete ``control.StateSpace``).
 
 Chapter 2 (switched systems): :func:`switched_system`, :func:`corollary_2_1_search`,
 :func:`theorem_2_2_grid`; H2 norms: :func:`h2_norm` (a ``control.StateSpace`` or matrices).
@@ -18,6 +24,8 @@ Sequences are 0-based in Python and 1-based in the thesis, the CLI and the book
 :class:`SolverFailure` are never silent.
 """
 from coop.cooperative.model import Network, Plant, network, plant
+from coop.cooperative.packet_loss import loss_study
+from coop.cooperative.schedulers import compare
 from coop.cooperative.search import Certification, Design, certify, design
 from coop.errors import CoopError, Infeasible, InputError, NotStableError, SolverFailure
 from coop.h2 import h2_norm, h2_squared_gramian
@@ -29,6 +37,6 @@ from coop.switched.system import switched_system
 __version__ = "0.1.0"
 
 __all__ = ["Certification", "CoopError", "Design", "Infeasible", "InputError", "Network",
-           "NotStableError", "Plant", "SolverFailure", "certify", "corollary_2_1_search", "design",
-           "h2_norm", "h2_squared_gramian", "network", "one_based", "plant", "switched_system",
+           "NotStableError", "Plant", "SolverFailure", "certify", "compare", "corollary_2_1_search", "design",
+           "h2_norm", "h2_squared_gramian", "loss_study", "network", "one_based", "plant", "switched_system",
            "theorem_2_2_grid"]

@@ -11,8 +11,10 @@ Commands
 ``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--json]``
     Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain; Ms held) from logs.
     Pendulum identification from a free-oscillation log (eqs. 3.19-3.29).
-``design SPEC --kappa 4 [--json]``
+``design SPEC --kappa 4 [--cost impulse|average] [--robust] [--json]``
     Theorem 4.2 co-design for N plants (chapter 4), certified.
+``compare SPEC --kappa K [--cost impulse|average] [--loss P] [--trials T] [--seed S] [--workers W] [--robust] [--json]``
+    Six schedulers side by side, optionally under packet loss (chapter 7, beyond the thesis).
 ``analyze SPEC --sequence 1,2,1,2 --gains GAINS.json [--json]``
     Corollary 4.1: the guaranteed cost of given gains and sequence.
 ``reproduce table-2.1 | table-3.2 | table-3.3 | table-3.4 | eq-3.30 | eq-3.33 | example-4 [--json]``
@@ -189,7 +191,7 @@ def cmd_design(args) -> int:
     executor = cf.ProcessPoolExecutor(args.workers) if args.workers > 1 and args.engine == "fast" else None
     try:
         result = design(net, kappas, engine=args.engine, executor=executor, solver=args.solver,
-                        progress=not (args.json or args.quiet))
+                        progress=not (args.json or args.quiet), cost=args.cost, robust=args.robust)
     finally:
         if executor is not None:
             executor.shutdown()
@@ -213,7 +215,12 @@ def _print_design(out) -> None:
               f"({search['sdps_solved']} SDPs, {search['periodic_lqrs']} periodic LQRs)")
     print(f"  guaranteed cost (Cor. 4.1, designed gains) {_fmt(out['guaranteed_cost'])}; "
           f"SDP value {_fmt(out['sdp_cost'])}; periodic LQR for this sequence {_fmt(out['periodic_lqr_cost'])}")
-    print(f"  simulated: periodic {_fmt(out['periodic_cost'])}, coordinator (4.21) {_fmt(out['coordinator_cost'])}")
+    print(f"  simulated: periodic {_fmt(out['periodic_cost'])}, coordinator (4.21) {_fmt(out['coordinator_cost'])}"
+          + (" (cost averaged over the phases)" if out.get("cost") == "average" else ""))
+    if "robust" in out:
+        rb = out["robust"]
+        print(f"  robust: vertices {rb['vertices']}, worst-vertex exact cost {_fmt(rb['worst_cost'])}; "
+              f"per plant and vertex {[[_fmt(c) for c in row] for row in rb['vertex_costs']]}")
     for p in out["plants"]:
         print(f"  {p['name']}: L = {np.array2string(np.array(p['L']), precision=4)}, K = {p['K']}")
     cert = out["certificate"]
@@ -229,6 +236,61 @@ def _print_design(out) -> None:
         print("  WARNING: the optimum is NOT certified: some sequences could not be ruled out")
     if not cert["verified"]:
         print("  WARNING: the certificate did NOT verify: do not use these gains without checking")
+
+
+def cmd_compare(args) -> int:
+    import concurrent.futures as cf
+
+    from coop.cooperative import packet_loss, schedulers
+    net = spec_io.network_spec(spec_io.load(args.spec))
+    try:
+        kappa = int(args.kappa)
+    except ValueError:
+        raise InputError("--kappa", "one integer period", repr(args.kappa)) from None
+    if kappa < 1:
+        raise InputError("--kappa", "an integer >= 1", repr(args.kappa))
+    if args.loss is not None:
+        packet_loss.probability(args.loss)
+    if args.trials < 1:
+        raise InputError("--trials", "an integer >= 1", repr(args.trials))
+    if args.workers < 1:
+        raise InputError("--workers", "an integer >= 1", repr(args.workers))
+    comparison = schedulers.compare(net, kappa, cost=args.cost, robust=args.robust)
+    out = comparison.to_dict()
+    if args.robust:
+        out["robust"] = dict(comparison.design.certificate.robust)
+    if args.loss is not None:
+        executor = cf.ProcessPoolExecutor(args.workers) if args.workers > 1 else None
+        try:
+            study = packet_loss.loss_study(comparison, args.loss, args.trials, seed=args.seed,
+                                           executor=executor)
+        finally:
+            if executor is not None:
+                executor.shutdown()
+        out["loss"] = study.to_dict()
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return 0
+    print(f"Schedulers for kappa = {kappa} ({args.cost} cost, {out['steps']} steps simulated):")
+    print(f"  {'scheduler':<14}{'cost':>12}{'guaranteed':>12}  sequence  note")
+    for r in out["schedulers"]:
+        seq = "" if r["sequence"] is None else " ".join(map(str, r["sequence"]))
+        cost = "infeasible" if r["cost"] is None else _fmt(r["cost"])
+        g = "-" if r["guaranteed_cost"] is None else _fmt(r["guaranteed_cost"])
+        print(f"  {r['name']:<14}{cost:>12}{g:>12}  {seq:<8}  {r['note']}")
+    if "loss" in out:
+        ls = out["loss"]
+        print(f"Packet loss p = {ls['probability']:g}, {ls['trials']} trials, {ls['steps']} steps:")
+        print(f"  {'scheduler':<14}{'exact':>12}{'Monte Carlo':>12}  95 % CI                  "
+              f"unstable  MS limit")
+        for r in ls["schedulers"]:
+            ex = "-" if r["expected_cost"] is None else _fmt(r["expected_cost"])
+            lim = "-" if r["ms_stability_limit"] is None else f"{r['ms_stability_limit']:.4g}"
+            ci = f"[{_fmt(r['ci95'][0])}, {_fmt(r['ci95'][1])}]"
+            warn = "" if r["variance_finite"] is not False else "  (infinite variance: CI not valid)"
+            print(f"  {r['name']:<14}{ex:>12}{_fmt(r['mean_cost']):>12}  {ci:<24} "
+                  f"{r['unstable_fraction']:>7.1%}  {lim}{warn}")
+    return 0
 
 
 def cmd_analyze(args) -> int:
@@ -356,9 +418,28 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fast: bounded DP over patterns (default); exhaustive: every sequence, as the thesis")
     p.add_argument("--workers", type=int, default=1, help="processes for the fast engine (default 1)")
     p.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL)")
+    p.add_argument("--cost", default="impulse", choices=["impulse", "average"],
+                   help="impulse at phase 0 (the thesis's, default) or the mean over the phases")
+    p.add_argument("--robust", action="store_true",
+                   help="one gain per plant for every vertex of its polytope ('vertices' in the spec)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_design)
+
+    p = sub.add_parser("compare", help="six schedulers side by side, optionally under packet loss")
+    p.add_argument("spec", help="YAML or JSON network spec (see coop.spec)")
+    p.add_argument("--kappa", required=True, help="the period (one integer >= N)")
+    p.add_argument("--cost", default="impulse", choices=["impulse", "average"],
+                   help="impulse at phase 0 (the thesis's, default) or the mean over the phases")
+    p.add_argument("--loss", type=float, default=None, metavar="P",
+                   help="probability in [0, 1) that an update is lost")
+    p.add_argument("--trials", type=int, default=1000, help="Monte Carlo trials (default 1000)")
+    p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
+    p.add_argument("--workers", type=int, default=1, help="processes for Monte Carlo (default 1)")
+    p.add_argument("--robust", action="store_true",
+                   help="the periodic design is robust over the spec's vertices")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser("analyze", help="Corollary 4.1: guaranteed cost of given gains and sequence")
     p.add_argument("spec", help="YAML or JSON network spec")

@@ -281,3 +281,48 @@ def test_text_output_warns_on_partial_and_uncertified(capsys):
     out["certificate"]["verified"] = True
     cli._print_design(out)
     assert "WARNING" not in capsys.readouterr().out
+
+
+def test_compare_json_names_and_loss_block():
+    res = run("compare", "data/specs/chapter4_experiment.yaml", "--kappa", "2", "--loss", "0.2",
+              "--trials", "300", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert [s["name"] for s in out["schedulers"]] == ["periodic", "coordinator", "round-robin", "tod",
+                                                      "periodic-lqr", "unconstrained"]
+    per = out["schedulers"][0]
+    assert per["sequence"] == [1, 2] and per["cost"] == pytest.approx(per["guaranteed_cost"], rel=1e-6)
+    loss = out["loss"]
+    assert loss["probability"] == 0.2 and loss["trials"] == 300
+    rows = {r["name"]: r for r in loss["schedulers"]}
+    assert rows["coordinator"]["expected_cost"] is None and rows["coordinator"]["ms_stability_limit"] is None
+    lo, hi = rows["periodic"]["ci95"]
+    assert lo <= rows["periodic"]["expected_cost"] <= hi
+
+
+@pytest.mark.parametrize("args, field", [
+    (["--loss", "1.0"], "loss probability"), (["--loss", "-0.2"], "loss probability"),
+    (["--loss", "0.1", "--trials", "0"], "--trials"), (["--robust"], "robust")])
+def test_compare_bad_input_exits_2_with_one_line(args, field):
+    res = run("compare", "data/specs/chapter4_academic.yaml", "--kappa", "2", *args)
+    assert res.returncode == 2 and field in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_design_robust_and_average_json(tmp_path):
+    res = run("design", "data/specs/chapter7_robust_experiment.yaml", "--kappa", "2", "--robust",
+              "--json", "--quiet")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    rb = out["robust"]
+    assert rb["vertices"] == [3, 1] and len(rb["vertex_costs"][0]) == 3
+    assert all(c <= out["sdp_cost"] for row in rb["vertex_costs"] for c in row)
+    assert out["guaranteed_cost"] == pytest.approx(rb["worst_cost"])
+    spec = yaml.safe_load(open(ROOT / "data/specs/chapter7_robust_experiment.yaml"))
+    spec["plants"][0]["vertices"][1]["A"] = [[0.0, 1.0]]
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(spec))
+    res = run("design", str(bad), "--kappa", "2", "--robust", "--json")
+    assert res.returncode == 2 and "plants[0].vertices[1].A" in res.stderr
+    res = run("design", "data/specs/chapter4_academic.yaml", "--kappa", "4", "--cost", "average",
+              "--json", "--quiet")
+    assert res.returncode == 0 and json.loads(res.stdout)["cost"] == "average"

@@ -1,0 +1,489 @@
+"""Packet loss: each update is lost with probability ``p`` (beyond the thesis).
+
+At a step where plant ``i`` is scheduled, its update ``u_i[n] = L x_i[n]`` reaches the actuator
+with probability ``1 - p``, independently of every other step; when it is lost the plant holds
+``u_i[n] = u_i[n-1]``, exactly as if it had not been served (the held mode of eq. 4.14).
+
+**Periodic schedules, exact.** With fixed (possibly phase-dependent) gains each plant is a
+periodic Markov jump linear system on ``eta_i = [x_i; u_i[n-1]]``, and the expected cost from
+``eta_i[0] = [H_i; 0]`` is ``Tr(H' P[0] H)`` with the *expected* periodic Lyapunov recursion
+
+    P[k] = (1 - p) (A_s' P[k+1] A_s + C_s' C_s) + p (A_h' P[k+1] A_h + C_h' C_h)   (scheduled)
+    P[k] = A_h' P[k+1] A_h + C_h' C_h                                             (not scheduled)
+
+(``A_s, C_s`` the served closed loop of eqs. 4.15-4.17, ``A_h, C_h`` the held one). Over a
+period it is an affine map of ``vec P[0]``; its linear part ``T(p)`` is the second-moment
+operator, the closed loop is mean-square stable iff ``rho(T(p)) < 1``, and then
+``vec P[0] = (I - T)^-1 q`` exactly. :func:`ms_stability_limit` finds the largest ``p``.
+
+**State-dependent rules, Monte Carlo.** The coordinator (4.21) and try-once-discard decide from
+the state, so the cost is estimated by simulation: trials are simulated together (vectorised
+across trials), in fixed chunks with their own seeds from one ``numpy.random.SeedSequence``,
+on any ``concurrent.futures.Executor`` (a dask client's ``get_executor()`` works unchanged). The
+result does not depend on the executor or the number of workers.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from coop import validation
+from coop.cooperative.model import Network, SampledPlant
+from coop.cooperative.schedulers import PeriodicLaw, law_modes
+from coop.errors import InputError, NotStableError
+
+__all__ = ["probability", "second_moment_operator", "fourth_moment_radius", "variance_finite",
+           "expected_cost", "ms_stability_limit", "MonteCarlo", "monte_carlo", "monte_carlo_laws",
+           "StackedModes", "stacked_modes", "CHUNK", "MAX_STEPS", "horizon", "LossRow", "LossStudy",
+           "loss_study"]
+
+#: Trials per Monte Carlo task (fixed, so that results do not depend on the executor).
+CHUNK = 250
+
+
+def probability(p) -> float:
+    """A loss probability in ``[0, 1)``, or :class:`InputError` naming ``--loss``."""
+    try:
+        p = float(p)
+    except (TypeError, ValueError):
+        raise InputError("loss probability p", "a number in [0, 1)", repr(p)) from None
+    if not np.isfinite(p) or not 0.0 <= p < 1.0:
+        raise InputError("loss probability p", "a number in [0, 1)", repr(p))
+    return p
+
+
+def _modes(sp: SampledPlant, law: PeriodicLaw):
+    As, Cs = law_modes(sp, law)
+    Ah, _, Ch, _ = sp.held()
+    return As, Cs, Ah, Ch
+
+
+def _kron_T(A: np.ndarray) -> np.ndarray:
+    """The matrix of ``P -> A' P A`` on ``vec P`` (column-major)."""
+    return np.kron(A.T, A.T)
+
+
+def second_moment_operator(sp: SampledPlant, law: PeriodicLaw, p: float) -> np.ndarray:
+    """``T(p)``: the linear part of the expected Lyapunov map over one period, on ``vec P[0]``."""
+    As, _, Ah, _ = _modes(sp, law)
+    d = Ah.shape[0]
+    T = np.eye(d * d)
+    Th = _kron_T(Ah)
+    for k in range(law.kappa):   # P[0] = M_0 M_1 ... M_{kappa-1} P[kappa] + ...
+        Mk = (1 - p) * _kron_T(As[k]) + p * Th if law.L[k] is not None else Th
+        T = T @ Mk
+    return T
+
+
+def _expected_P(sp: SampledPlant, law: PeriodicLaw, p: float) -> list:
+    As, Cs, Ah, Ch = _modes(sp, law)
+    d, kappa = Ah.shape[0], law.kappa
+    Th, Qh = _kron_T(Ah), (Ch.T @ Ch).reshape(-1, order="F")
+    Ms, qs = [], []
+    for k in range(kappa):
+        if law.L[k] is not None:
+            Ms.append((1 - p) * _kron_T(As[k]) + p * Th)
+            qs.append((1 - p) * (Cs[k].T @ Cs[k]).reshape(-1, order="F") + p * Qh)
+        else:
+            Ms.append(Th)
+            qs.append(Qh)
+    # vec P[0] = q_0 + M_0 q_1 + M_0 M_1 q_2 + ... + (M_0 ... M_{kappa-1}) vec P[0]
+    T, q = np.eye(d * d), np.zeros(d * d)
+    for k in range(kappa):
+        q = q + T @ qs[k]
+        T = T @ Ms[k]
+    rho = float(np.max(np.abs(np.linalg.eigvals(T))))
+    if rho >= 1.0:
+        raise NotStableError(f"{sp.name}: expected cost at p = {p:g}", "a mean-square stable "
+                             "closed loop (spectral radius of the second-moment operator < 1)",
+                             f"{rho:.6g}")
+    P0 = np.linalg.solve(np.eye(d * d) - T, q).reshape(d, d, order="F")
+    P = [None] * kappa
+    P[0] = (P0 + P0.T) / 2
+    nxt = P[0]
+    for k in range(kappa - 1, 0, -1):
+        v = qs[k] + Ms[k] @ nxt.reshape(-1, order="F")
+        P[k] = v.reshape(d, d, order="F")
+        P[k] = (P[k] + P[k].T) / 2
+        nxt = P[k]
+    return P
+
+
+def expected_cost(net: Network, laws: Sequence[PeriodicLaw], p: float, kind: str = "impulse") -> float:
+    """The exact expected cost of periodic laws under loss probability ``p``.
+
+    Raises
+    ------
+    NotStableError
+        If some plant is not mean-square stable at ``p`` (the expected cost is infinite).
+    """
+    p = probability(p)
+    total = 0.0
+    for sp, law in zip(net.plants, laws):
+        P = _expected_P(sp, law, p)
+        H = sp.H_aug
+        costs = [float(np.trace(H.T @ Pk @ H)) for Pk in P]
+        total += costs[0] if kind == "impulse" else float(np.mean(costs))
+    return total
+
+
+def _symmetric_basis(d: int) -> np.ndarray:
+    """An orthonormal basis (columns) of the symmetric tensors of order 4 on ``R^d``,
+    ``C(d + 3, 4)`` of them, as vectors of length ``d^4``."""
+    import itertools
+    cols = []
+    for idx in itertools.combinations_with_replacement(range(d), 4):
+        v = np.zeros((d,) * 4)
+        for perm in set(itertools.permutations(idx)):
+            v[perm] = 1.0
+        cols.append(v.reshape(-1) / np.linalg.norm(v))
+    return np.column_stack(cols)
+
+
+def fourth_moment_radius(sp: SampledPlant, law: PeriodicLaw, p: float) -> float:
+    """Spectral radius of the fourth-moment operator over one period, ``E[eta (x) eta (x) eta (x)
+    eta]`` (each mode acting on all four indices, weighted by its probability). The cost's
+    variance is finite only where it is below 1, which can fail well before mean-square
+    stability; then a Monte Carlo confidence interval is not valid.
+
+    The fourth moment is a symmetric tensor, and the operator maps symmetric tensors to
+    symmetric tensors, so it is restricted to that subspace (dimension ``C(d + 3, 4)``, 70 for
+    ``d = 5`` instead of 625) and its eigenvalues are computed densely."""
+    As, _, Ah, _ = _modes(sp, law)
+    d = Ah.shape[0]
+    S = _symmetric_basis(d)
+
+    def act(A, X):
+        # (A (x) A (x) A (x) A) X: contract the first index and move it last, four times
+        for _ in range(4):
+            X = (A @ X.reshape(d, -1)).reshape(d, d, d, d).transpose(1, 2, 3, 0)
+        return X
+
+    Y = S.T.reshape(-1, d, d, d, d)        # one symmetric basis tensor per row
+    out = []
+    for X in Y:
+        for k in range(law.kappa):
+            X = (1 - p) * act(As[k], X) + p * act(Ah, X) if law.L[k] is not None else act(Ah, X)
+        out.append(X.reshape(-1))
+    M = S.T @ np.column_stack(out)
+    return float(np.max(np.abs(np.linalg.eigvals(M))))
+
+
+def variance_finite(net: Network, laws: Sequence[PeriodicLaw], p: float) -> bool:
+    """Whether the cost of periodic laws has a finite variance at ``p`` (fourth moments decay)."""
+    return all(fourth_moment_radius(sp, law, p) < 1.0 for sp, law in zip(net.plants, laws))
+
+
+def _radius(net: Network, laws, p: float) -> float:
+    return max(float(np.max(np.abs(np.linalg.eigvals(second_moment_operator(sp, law, p)))))
+               for sp, law in zip(net.plants, laws))
+
+
+def ms_stability_limit(net: Network, laws: Sequence[PeriodicLaw], grid: int = 200,
+                       tol: float = 1e-6) -> float:
+    """The largest loss probability at which periodic laws stay mean-square stable.
+
+    ``rho(T(p))`` is scanned on ``grid`` points of ``[0, 1)``; the first crossing of 1 is
+    refined by bisection to ``tol``. Returns 1.0 if no crossing is found below 1 (the loop is
+    mean-square stable for every ``p < 1`` on the grid). Raises :class:`NotStableError` if the
+    lossless loop is not stable.
+    """
+    if _radius(net, laws, 0.0) >= 1.0:
+        raise NotStableError("ms_stability_limit", "a stable lossless closed loop", "rho >= 1 at p = 0")
+    ps = np.linspace(0.0, 1.0, grid + 1)[1:-1]
+    lo, hi = 0.0, None
+    for p in ps:
+        if _radius(net, laws, float(p)) >= 1.0:
+            hi = float(p)
+            break
+        lo = float(p)
+    if hi is None:
+        return 1.0
+    while hi - lo > tol:
+        mid = (lo + hi) / 2
+        if _radius(net, laws, mid) >= 1.0:
+            hi = mid
+        else:
+            lo = mid
+    return lo
+
+
+@dataclass(frozen=True)
+class StackedModes:
+    """The network on the stacked state, one mode per served plant plus ``N`` = nobody served
+    (every plant holds: the update was lost)."""
+
+    A: np.ndarray          # (N + 1, d, d)
+    Q: np.ndarray          # (N + 1, d, d): C_j' C_j
+    H: np.ndarray          # (d, q): the stacked impulse directions (one column per disturbance)
+    sizes: tuple
+
+
+def stacked_modes(net: Network, gains: Sequence) -> StackedModes:
+    """:class:`StackedModes` for constant gains ``(L_i, K_i)``."""
+    from coop.cooperative import analysis
+    system = analysis.closed_loop_system(net, gains)
+    held_A, held_C = [], []
+    for sp in net.plants:
+        A, _, C, _ = sp.held()
+        held_A.append(A)
+        held_C.append(C)
+    from scipy import linalg
+    A = np.stack(list(system.A) + [linalg.block_diag(*held_A)])
+    Cs = list(system.C) + [linalg.block_diag(*held_C)]
+    Q = np.stack([C.T @ C for C in Cs])
+    return StackedModes(A, Q, system.x0(0), tuple(sp.n + sp.m for sp in net.plants))
+
+
+@dataclass(frozen=True)
+class MonteCarlo:
+    """A Monte Carlo estimate of the expected cost."""
+
+    name: str
+    probability: float
+    trials: int
+    mean_cost: float
+    ci95: tuple
+    unstable_fraction: float
+    steps: int
+    costs: np.ndarray
+
+    def to_dict(self) -> dict:
+        return {"mean_cost": self.mean_cost, "ci95": list(self.ci95),
+                "unstable_fraction": self.unstable_fraction}
+
+
+def _chunk(args):
+    """Simulate ``n`` trials together; returns (cost per trial, unstable flag per trial)."""
+    (modes, rule, rule_data, kappa, p, n, steps, seed, average) = args
+    rng = np.random.default_rng(seed)
+    A, Q, H = modes.A, modes.Q, modes.H
+    N = A.shape[0] - 1
+    q = H.shape[1]
+    start = (np.arange(n) % kappa) if average else np.zeros(n, dtype=int)
+    # (n, q, d): one trajectory per trial and impulse column; the columns' costs add up (as in
+    # eq. 2.26), each column with its own decisions and the trial's losses
+    x = np.repeat(H.T[None, :, :], n, axis=0)
+    e0 = np.einsum("tqd,tqd->t", x, x)
+    cost = np.zeros(n)
+    for step in range(steps):
+        k = (start + step) % kappa
+        if rule == "periodic":
+            sigma = np.repeat(rule_data[k][:, None], q, axis=1)
+        else:
+            M = rule_data[k]                                     # (n, N, d, d)
+            vals = np.einsum("tqd,tjde,tqe->tqj", x, M, x)       # each plant's value
+            sigma = np.argmin(vals, axis=2) if rule == "coordinator" else np.argmax(vals, axis=2)
+        lost = rng.random(n) < p
+        mode = np.where(lost[:, None], N, sigma)                 # (n, q)
+        cost += np.einsum("tqd,tqde,tqe->t", x, Q[mode], x)
+        x = np.einsum("tqde,tqe->tqd", A[mode], x)
+    e1 = np.einsum("tqd,tqd->t", x, x)
+    return cost, e1 > e0
+
+
+def _chunk_laws(args):
+    """Periodic laws: each plant on its own (a fixed schedule decouples them), vectorised."""
+    (modes_per_plant, kappa, p, n, steps, seed, average) = args
+    rng = np.random.default_rng(seed)
+    start = (np.arange(n) % kappa) if average else np.zeros(n, dtype=int)
+    cost, unstable = np.zeros(n), np.zeros(n, dtype=bool)
+    for As, Qs, Ah, Qh, scheduled, H in modes_per_plant:
+        A = np.concatenate([As, Ah[None]])          # index kappa = lost (hold)
+        Q = np.concatenate([Qs, Qh[None]])
+        x = np.repeat(H.T[None, :, :], n, axis=0)
+        e0 = np.einsum("tqd,tqd->t", x, x)
+        for step in range(steps):
+            k = (start + step) % kappa
+            lost = scheduled[k] & (rng.random(n) < p)
+            mode = np.where(lost, kappa, k)
+            cost += np.einsum("tqd,tde,tqe->t", x, Q[mode], x)
+            x = np.einsum("tde,tqe->tqd", A[mode], x)
+        unstable |= np.einsum("tqd,tqd->t", x, x) > e0
+    return cost, unstable
+
+
+def monte_carlo_laws(net: Network, laws: Sequence[PeriodicLaw], p: float, trials: int, *,
+                     seed: int = 0, steps: int, kind: str = "impulse",
+                     executor: cf.Executor | None = None, name: str = "periodic") -> MonteCarlo:
+    """Monte Carlo expected cost of periodic laws under loss ``p`` (the check of
+    :func:`expected_cost`; also for phase-dependent gains and for every plant served each step).
+    Each plant's scheduled updates are lost independently with probability ``p``."""
+    p = probability(p)
+    trials = validation.integer_at_least("trials", trials, 1)
+    steps = validation.integer_at_least("steps", steps, 1)
+    kappa = laws[0].kappa
+    if any(law.kappa != kappa for law in laws):
+        raise InputError("laws", "one period for every plant", str([law.kappa for law in laws]))
+    per_plant = []
+    for sp, law in zip(net.plants, laws):
+        As, Cs, Ah, Ch = _modes(sp, law)
+        per_plant.append((np.stack(As), np.stack([C.T @ C for C in Cs]), Ah, Ch.T @ Ch,
+                          np.array([L is not None for L in law.L]), sp.H_aug))
+    sizes = [CHUNK] * (trials // CHUNK) + ([trials % CHUNK] if trials % CHUNK else [])
+    seeds = np.random.SeedSequence(seed).spawn(len(sizes))
+    tasks = [(per_plant, kappa, p, n, steps, ss, kind == "average") for n, ss in zip(sizes, seeds)]
+    return _summarise(name, p, trials, steps, list(executor.map(_chunk_laws, tasks)) if executor
+                      else [_chunk_laws(t) for t in tasks])
+
+
+def _summarise(name, p, trials, steps, results) -> MonteCarlo:
+    costs = np.concatenate([c for c, _ in results])
+    unstable = np.concatenate([u for _, u in results])
+    mean = float(costs.mean())
+    half = 1.96 * float(costs.std(ddof=1)) / np.sqrt(trials) if trials > 1 else 0.0
+    return MonteCarlo(name, p, trials, mean, (mean - half, mean + half),
+                      float(unstable.mean()), steps, costs)
+
+
+def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int, *, seed: int = 0,
+                steps: int, kappa: int, sequence: Sequence[int] | None = None,
+                P_blocks: Sequence | None = None, kind: str = "impulse",
+                executor: cf.Executor | None = None, name: str | None = None) -> MonteCarlo:
+    """Monte Carlo expected cost of a scheduler with constant gains under loss ``p``.
+
+    Parameters
+    ----------
+    rule : ``"periodic"``, ``"coordinator"`` or ``"tod"``
+        ``"periodic"`` needs ``sequence``; ``"coordinator"`` (4.21) and ``"tod"``
+        (max ``eta_i' P_i[k] eta_i``) need ``P_blocks[i][k]``, each plant's Corollary 4.1
+        ``P_i[k]``. The rules decide from the state as if every update arrived (a lost update is
+        not observed by the scheduler).
+    trials : int
+        At least 1. For ``kind="average"`` trial ``t`` starts its impulse at phase ``t mod kappa``.
+    steps : int
+        The horizon; a trial whose ``eta' eta`` at the end exceeds its initial value counts as
+        unstable.
+    """
+    p = probability(p)
+    trials = validation.integer_at_least("trials", trials, 1)
+    steps = validation.integer_at_least("steps", steps, 1)
+    if rule not in ("periodic", "coordinator", "tod"):
+        raise InputError("rule", "'periodic', 'coordinator' or 'tod'", repr(rule))
+    modes = stacked_modes(net, gains)
+    N = net.N
+    if rule == "periodic":
+        if sequence is None:
+            raise InputError("sequence", "the periodic sequence", "missing")
+        data = np.asarray(validation.sequence("sequence", sequence, N), dtype=int)
+        kappa = len(data)
+    else:
+        if P_blocks is None:
+            raise InputError("P_blocks", "each plant's P_i[k]", "missing")
+        from scipy import linalg
+        offsets = np.concatenate([[0], np.cumsum(modes.sizes)])
+        d = modes.A.shape[1]
+        data = np.zeros((kappa, N, d, d))
+        for k in range(kappa):
+            if rule == "coordinator":
+                Pnext = linalg.block_diag(*[Pi[(k + 1) % kappa] for Pi in P_blocks])
+                for j in range(N):
+                    data[k, j] = modes.A[j].T @ Pnext @ modes.A[j] + modes.Q[j]
+            else:
+                for i in range(N):
+                    s = slice(offsets[i], offsets[i + 1])
+                    data[k, i][s, s] = P_blocks[i][k]
+    sizes = [CHUNK] * (trials // CHUNK) + ([trials % CHUNK] if trials % CHUNK else [])
+    seeds = np.random.SeedSequence(seed).spawn(len(sizes))
+    tasks = []
+    for n, ss in zip(sizes, seeds):
+        tasks.append((modes, rule, data, kappa, p, n, steps, ss, kind == "average"))
+    results = list(executor.map(_chunk, tasks)) if executor else [_chunk(t) for t in tasks]
+    return _summarise(name or rule, p, trials, steps, results)
+
+
+@dataclass(frozen=True)
+class LossRow:
+    """One scheduler under loss: the exact expected cost where it exists, and Monte Carlo."""
+
+    name: str
+    expected_cost: float | None      # exact (periodic schedulers, mean-square stable), else None
+    monte_carlo: MonteCarlo
+    ms_stability_limit: float | None  # periodic schedulers only
+    variance_finite: bool | None      # periodic schedulers only: is the CI meaningful?
+    note: str = ""
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "expected_cost": self.expected_cost,
+                **self.monte_carlo.to_dict(), "ms_stability_limit": self.ms_stability_limit,
+                "variance_finite": self.variance_finite, "note": self.note}
+
+
+@dataclass(frozen=True)
+class LossStudy:
+    """Every scheduler of a :class:`coop.cooperative.schedulers.Comparison` under loss ``p``."""
+
+    probability: float
+    trials: int
+    steps: int
+    rows: tuple
+
+    def row(self, name: str) -> LossRow:
+        for r in self.rows:
+            if r.name == name:
+                return r
+        raise InputError("scheduler", "a scheduler of the study", repr(name))
+
+    def to_dict(self) -> dict:
+        """The ``loss`` object of ``python -m coop compare --loss P --json``."""
+        return {"probability": self.probability, "trials": self.trials, "steps": self.steps,
+                "schedulers": [r.to_dict() for r in self.rows]}
+
+
+#: Longest Monte Carlo horizon (steps) that :func:`loss_study` chooses by itself.
+MAX_STEPS = 5000
+
+
+def horizon(net: Network, laws: Sequence[PeriodicLaw], p: float, floor: int) -> int:
+    """Steps for the periodic laws' second moment to fall below 1e-9 of its start at loss ``p``
+    (at least ``floor``, at most :data:`MAX_STEPS`; ``MAX_STEPS`` if not mean-square stable)."""
+    rho = _radius(net, laws, p)
+    kappa = laws[0].kappa
+    if rho >= 1.0:
+        return MAX_STEPS
+    periods = int(np.ceil(np.log(1e-9) / np.log(max(rho, 1e-300)))) if rho > 0 else 1
+    return int(min(MAX_STEPS, max(floor, kappa * periods)))
+
+
+def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int | None = None,
+               executor: cf.Executor | None = None, limits: dict | None = None) -> LossStudy:
+    """Every scheduler of ``comparison`` under loss probability ``p``.
+
+    Periodic schedulers (``periodic``, ``round-robin``, ``periodic-lqr``, ``unconstrained``)
+    get the exact expected cost (``None`` if not mean-square stable at ``p``), their stability
+    limit, and a Monte Carlo run as a check; the coordinator and ``tod`` get Monte Carlo only.
+    The horizon is the periodic design's (:func:`horizon`) unless ``steps`` is given.
+    ``limits`` (scheduler name to stability limit) saves recomputing them over a grid of ``p``.
+    """
+    p = probability(p)
+    trials = validation.integer_at_least("trials", trials, 1)
+    net, kind = comparison.network, comparison.cost_kind
+    d = comparison.design
+    per = comparison.row("periodic")
+    if steps is None:
+        steps = horizon(net, per.laws, p, comparison.steps)
+    steps = validation.integer_at_least("steps", steps, 1)
+    rows = []
+    for r in comparison.rows:
+        if r.laws is not None:
+            if r.cost is None:
+                continue
+            limit = limits[r.name] if limits and r.name in limits else ms_stability_limit(net, r.laws)
+            try:
+                exact = expected_cost(net, r.laws, p, kind)
+                note = ""
+            except NotStableError:
+                exact, note = None, f"not mean-square stable at p = {p:g} (limit {limit:.4g})"
+            mc = monte_carlo_laws(net, r.laws, p, trials, seed=seed, steps=steps, kind=kind,
+                                  executor=executor, name=r.name)
+            rows.append(LossRow(r.name, exact, mc, limit, variance_finite(net, r.laws, p), note))
+        else:
+            mc = monte_carlo(net, d.gains, r.name, p, trials, seed=seed, steps=steps,
+                             kappa=d.kappa, P_blocks=d.certificate.analysis.P, kind=kind,
+                             executor=executor, name=r.name)
+            rows.append(LossRow(r.name, None, mc, None, None,
+                                "state-dependent: Monte Carlo only"))
+    return LossStudy(p, trials, steps, tuple(rows))

@@ -1,0 +1,357 @@
+"""Six ways to share the channel, on the same plants and the same cost (beyond the thesis).
+
+For a network and a period kappa, every scheduler is judged by the cost that :func:`coop.design`
+reports as ``periodic_cost``: the H2 cost of an impulse ``eta_i[0] = [H_i; 0]`` at phase 0
+(eq. 4.4 on the discrete model), or, with ``cost="average"``, its mean over the kappa phases.
+
+``periodic``
+    The Theorem 4.2 optimum over ``C(kappa)`` and its gains (eq. 4.28).
+``coordinator``
+    The state-dependent rule (4.21) with the same gains and Corollary 4.1's ``P_i[n]``; its
+    guaranteed cost is the periodic design's (the thesis's argument for (4.21)).
+``round-robin``
+    The sequence ``1, 2, ..., N`` repeated, with its own Theorem 4.2 gains. It belongs to
+    ``C(kappa)`` only when N divides kappa; only then can its guaranteed cost not beat the
+    optimum's, and the row says which case holds.
+``tod``
+    Try-once-discard, maximum-error-first (Walsh, Ye and Bushnell, 2002): at step ``n`` the plant
+    with the largest ``eta_i' P_i[k(n)] eta_i`` is served, with the periodic design's gains and
+    ``P_i`` the exact Corollary 4.1 solution of the periodic design (the cost-to-go of plant
+    ``i`` from phase ``k(n) = n mod kappa`` under the periodic schedule). It has no certificate.
+``periodic-lqr``
+    The best sequence of ``C(kappa)`` with phase-dependent gains (the periodic LQR of each
+    plant's pattern): the exact optimum over periodic schedules of length kappa, so a lower
+    bound for every periodic design.
+``unconstrained``
+    Every plant served at every step (no shared channel): each plant's own LQR. The floor.
+
+Simulated costs are checked against the exact ones wherever a certificate exists.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+from coop import lyapunov, validation
+from coop.cooperative import analysis, codesign, dp, periodic_lqr
+from coop.cooperative.model import Network, SampledPlant
+from coop.cooperative.search import Design, NetworkDesign, certify, design
+from coop.errors import CoopError, InputError
+from coop.sequences import one_based
+from coop.switched import rules, simulate
+
+__all__ = ["NAMES", "SchedulerResult", "Comparison", "PeriodicLaw", "compare", "tod_rule",
+           "exact_cost", "simulated_cost", "law_modes", "periodic_laws", "trajectory"]
+
+#: The scheduler names, exactly as the CLI's JSON spells them.
+NAMES = ("periodic", "coordinator", "round-robin", "tod", "periodic-lqr", "unconstrained")
+
+
+@dataclass(frozen=True)
+class PeriodicLaw:
+    """One plant's control law over a period: at phase ``k`` it is served with gain ``L[k]``
+    (``u = L[k] x``) or holds (``L[k] is None``). Phase-dependent gains allowed."""
+
+    L: tuple
+
+    @property
+    def kappa(self) -> int:
+        return len(self.L)
+
+
+@dataclass(frozen=True)
+class SchedulerResult:
+    """One row of the comparison.
+
+    Attributes
+    ----------
+    name : str
+        One of :data:`NAMES`.
+    cost : float or None
+        The simulated cost (``None`` only if the scheduler is infeasible; ``note`` says why).
+    sequence : tuple of int or None
+        0-based, for the periodic schedulers.
+    guaranteed_cost : float or None
+        The certified bound where a certificate exists.
+    note : str
+        Ties, infeasibility, or the relation to ``C(kappa)``.
+    laws : tuple of PeriodicLaw or None
+        The periodic schedulers' per-plant laws (for packet loss and trajectories).
+    """
+
+    name: str
+    cost: float | None
+    sequence: tuple | None
+    guaranteed_cost: float | None
+    note: str = ""
+    laws: tuple | None = field(default=None, repr=False)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "cost": self.cost,
+                "sequence": None if self.sequence is None else one_based(self.sequence),
+                "guaranteed_cost": self.guaranteed_cost, "note": self.note}
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Every scheduler on one network and period."""
+
+    network: Network
+    kappa: int
+    cost_kind: str
+    rows: tuple
+    design: Design = field(repr=False)
+    steps: int = 0
+
+    def row(self, name: str) -> SchedulerResult:
+        for r in self.rows:
+            if r.name == name:
+                return r
+        raise InputError("scheduler", " or ".join(NAMES), repr(name))
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop compare --json`` object (without ``loss``)."""
+        return {"kappa": self.kappa, "cost": self.cost_kind, "steps": self.steps,
+                "schedulers": [r.to_dict() for r in self.rows]}
+
+    def to_frame(self):
+        import pandas as pd
+        return pd.DataFrame([{"scheduler": r.name, "cost": r.cost,
+                              "sequence": "" if r.sequence is None else " ".join(map(str, one_based(r.sequence))),
+                              "guaranteed": r.guaranteed_cost, "note": r.note} for r in self.rows])
+
+
+def periodic_laws(net: Network, sequence: Sequence[int], gains: Sequence) -> tuple:
+    """Constant gains under a sequence, as per-plant :class:`PeriodicLaw`."""
+    seq = tuple(int(j) for j in sequence)
+    return tuple(PeriodicLaw(tuple(np.asarray(g[0]) if j == i else None for j in seq))
+                 for i, g in enumerate(gains))
+
+
+def _lqr_laws(lqrs: Sequence[periodic_lqr.PeriodicLQR]) -> tuple:
+    return tuple(PeriodicLaw(tuple(q.L)) for q in lqrs)
+
+
+def law_modes(sp: SampledPlant, law: PeriodicLaw) -> tuple[list, list]:
+    """``(A~[k], C~[k])`` of eqs. (4.15)-(4.17) over the law's period, on ``eta = [x; u[n-1]]``."""
+    As, Cs = [], []
+    for L in law.L:
+        A, C = sp.closed_loop(L, None, served=True) if L is not None else sp.closed_loop(
+            np.zeros((sp.m, sp.n)), None, served=False)
+        As.append(A)
+        Cs.append(C)
+    return As, Cs
+
+
+def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse") -> float:
+    """The exact cost of periodic laws (periodic Lyapunov equation, as Corollary 4.1)."""
+    total = 0.0
+    for sp, law in zip(net.plants, laws):
+        As, Cs = law_modes(sp, law)
+        P = lyapunov.periodic_lyapunov(As, [C.T @ C for C in Cs])
+        H = sp.H_aug
+        costs = [float(np.trace(H.T @ Pk @ H)) for Pk in P]
+        total += costs[0] if kind == "impulse" else float(np.mean(costs))
+    return total
+
+
+def simulated_cost(net: Network, laws: Sequence[PeriodicLaw], steps: int, kind: str = "impulse") -> float:
+    """The cost of periodic laws by simulation: each plant on its own (plants share nothing
+    under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase."""
+    total = 0.0
+    for sp, law in zip(net.plants, laws):
+        As, Cs = law_modes(sp, law)
+        kappa = law.kappa
+        shifts = range(kappa) if kind == "average" else [0]
+        for r in shifts:
+            eta = sp.H_aug.copy()
+            acc = 0.0
+            for n in range(steps):
+                k = (n + r) % kappa
+                acc += float(np.sum((Cs[k] @ eta) ** 2))
+                eta = As[k] @ eta
+            total += acc / len(shifts)
+    return total
+
+
+def tod_rule(system, P_blocks: Sequence[Sequence[np.ndarray]], sizes: Sequence[int]) -> rules.Rule:
+    """Try-once-discard, maximum-error-first: serve ``argmax_i eta_i' P_i[k(n)] eta_i``.
+
+    ``P_blocks[i][k]`` is plant ``i``'s ``P_i[k]`` on ``eta_i``; ``sizes[i]`` the size of
+    ``eta_i`` in the stacked state. Ties go to the lowest plant index.
+    """
+    offsets = np.concatenate([[0], np.cumsum(sizes)])
+    kappa = len(P_blocks[0])
+
+    def rule(n: int, x: np.ndarray) -> int:
+        k = n % kappa
+        errs = [x[offsets[i]:offsets[i + 1]] @ P_blocks[i][k] @ x[offsets[i]:offsets[i + 1]]
+                for i in range(len(sizes))]
+        return int(np.argmax(errs))
+
+    return rule
+
+
+def _rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
+    shifts = range(kappa) if kind == "average" else [0]
+    return sum(simulate.h2_cost(system, make_rule(r), steps) for r in shifts) / len(shifts)
+
+
+def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | None = None,
+            steps: int | None = None, robust: bool = False) -> Comparison:
+    """Every scheduler of :data:`NAMES` on ``net`` with period ``kappa``.
+
+    Parameters
+    ----------
+    net : Network
+    kappa : int
+        ``kappa >= N``.
+    cost : ``"impulse"`` or ``"average"``
+    found : Design, optional
+        The Theorem 4.2 design for ``kappa`` and ``cost`` if already computed.
+    steps : int, optional
+        Simulation horizon; by default the certificate's (the periodic closed loop keeps
+        less than 1e-9 of its energy), at least ten times kappa.
+    robust : bool
+        Use the robust design (``coop.design(..., robust=True)``) for ``periodic``,
+        ``coordinator`` and ``tod``; costs are still simulated at the nominal plants, and the
+        periodic row's guarantee is the worst vertex's. The other rows stay nominal designs.
+
+    Raises
+    ------
+    InputError
+        A bad kappa or cost.
+    Infeasible
+        If Theorem 4.2 has no feasible sequence (then no scheduler here has gains).
+    """
+    kappa = validation.integer_at_least("kappa", kappa, 1)
+    if cost not in codesign.COSTS:
+        raise InputError("cost", " or ".join(map(repr, codesign.COSTS)), repr(cost))
+    d = found if found is not None else design(net, kappa, cost=cost, robust=robust)
+    if d.kappa != kappa or d.cost != cost:
+        raise InputError("found", f"a design for kappa = {kappa} and cost {cost!r}",
+                         f"kappa = {d.kappa}, cost {d.cost!r}")
+    cert = d.certificate
+    robust = bool(cert.robust)
+    # Corollary 4.1 at the nominal plants (for a robust design the certificate's own analysis
+    # is at the worst vertices); the coordinator and tod use these P_i[n]
+    nominal = analysis.corollary_4_1(net, d.gains, d.sequence) if robust else cert.analysis
+    if steps is None:
+        steps = max(10 * kappa, _horizon(net, d))
+    rows = []
+    laws = periodic_laws(net, d.sequence, d.gains)
+    periodic_sim = simulated_cost(net, laws, steps, cost)
+    rows.append(SchedulerResult(
+        "periodic", periodic_sim, d.sequence, cert.guaranteed_cost,
+        "robust Theorem 4.2 over C(kappa): cost at the nominal plants, guarantee over every vertex"
+        if robust else "Theorem 4.2 optimum over C(kappa)", laws))
+    system = analysis.closed_loop_system(net, d.gains)
+    P = analysis.stacked_P(nominal)
+    coord = _rule_cost(system, lambda r: rules.state_dependent(system, P[r:] + P[:r]), kappa, steps, cost)
+    rows.append(SchedulerResult("coordinator", coord, None, nominal.total(cost),
+                                "rule (4.21); bound = the periodic schedule's exact cost with these gains"))
+    rows.append(_round_robin(net, kappa, cost, steps, d))
+    sizes = [sp.n + sp.m for sp in net.plants]
+    Pb = nominal.P
+
+    def tod(r):
+        return tod_rule(system, [list(Pi[r:]) + list(Pi[:r]) for Pi in Pb], sizes)
+    rows.append(SchedulerResult("tod", _rule_cost(system, tod, kappa, steps, cost), None, None,
+                                "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)"))
+    rows.append(_periodic_lqr_row(net, kappa, cost, steps))
+    rows.append(_unconstrained_row(net, cost, steps))
+    return Comparison(net, kappa, cost, tuple(rows), d, steps)
+
+
+def _horizon(net: Network, d: Design) -> int:
+    rho = 0.0
+    for i, (sp, (L, K)) in enumerate(zip(net.plants, d.gains)):
+        As = [sp.closed_loop(L, K, served=(j == i))[0] for j in d.sequence]
+        rho = max(rho, lyapunov.monodromy_radius(As))
+    periods = int(np.ceil(np.log(1e-9) / (2 * np.log(max(rho, 1e-12))))) if rho > 0 else 1
+    return d.kappa * max(1, periods)
+
+
+def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) -> SchedulerResult:
+    seq = tuple(range(net.N))
+    member = kappa % net.N == 0
+    try:
+        parts = tuple(codesign.theorem_4_2(sp, net.pattern(seq, i), cost=cost)
+                      for i, sp in enumerate(net.plants))
+    except CoopError as exc:
+        return SchedulerResult("round-robin", None, seq, None, f"infeasible: {exc}")
+    nd = NetworkDesign(net.N, seq, float(sum(p.sdp_cost for p in parts)), parts, (), False, cost)
+    cert = certify(net, nd, steps)
+    laws = periodic_laws(net, seq, nd.gains)
+    sim = simulated_cost(net, laws, steps, cost)
+    if best.certificate.robust:
+        note = "its own nominal Theorem 4.2 gains (the periodic row is a robust design)"
+    elif member:
+        tie = abs(nd.cost / best.sdp_cost - 1) <= 1e-6
+        note = ("in C(kappa) (N divides kappa): its Theorem 4.2 value " +
+                ("ties the optimum's" if tie else "cannot beat the optimum's"))
+    else:
+        note = "not in C(kappa) (N does not divide kappa): not bounded by the optimum"
+    return SchedulerResult("round-robin", sim, seq, cert.guaranteed_cost, note, laws)
+
+
+def _periodic_lqr_row(net: Network, kappa: int, cost: str, steps: int) -> SchedulerResult:
+    try:
+        opt = dp.periodic_lqr_optimum(net, kappa, cost)
+    except CoopError as exc:
+        return SchedulerResult("periodic-lqr", None, None, None, f"infeasible: {exc}")
+    laws = _lqr_laws(opt.plants)
+    sim = simulated_cost(net, laws, steps, cost)
+    return SchedulerResult("periodic-lqr", sim, opt.sequence, exact_cost(net, laws, cost),
+                           "phase-dependent gains (periodic Riccati): lower bound of periodic designs",
+                           laws)
+
+
+def _unconstrained_row(net: Network, cost: str, steps: int) -> SchedulerResult:
+    lqrs = [periodic_lqr.solve(sp, (True,)) for sp in net.plants]
+    laws = _lqr_laws(lqrs)
+    sim = simulated_cost(net, laws, steps, cost)
+    return SchedulerResult("unconstrained", sim, None, exact_cost(net, laws, cost),
+                           "every plant served every step (no shared channel): each plant's LQR",
+                           laws)
+
+
+def trajectory(comparison: Comparison, name: str, plant: int = 0, steps: int | None = None) -> dict:
+    """One plant's state and applied input under a scheduler, from the impulse at phase 0.
+
+    Returns ``{"t": seconds, "x": (steps + 1, n), "u": (steps, m), "served": (steps,) bool}``.
+    """
+    net = comparison.network
+    sp = net.plants[plant]
+    steps = steps or comparison.steps
+    row = comparison.row(name)
+    if row.laws is not None and name != "unconstrained":
+        As, _ = law_modes(sp, row.laws[plant])
+        kappa = len(As)
+        eta = np.empty((steps + 1, sp.n + sp.m))
+        eta[0] = sp.H_aug[:, 0]
+        served = np.array([row.laws[plant].L[k % kappa] is not None for k in range(steps)])
+        for n in range(steps):
+            eta[n + 1] = As[n % kappa] @ eta[n]
+    elif name == "unconstrained":
+        As, _ = law_modes(sp, row.laws[plant])
+        eta = np.empty((steps + 1, sp.n + sp.m))
+        eta[0] = sp.H_aug[:, 0]
+        served = np.ones(steps, dtype=bool)
+        for n in range(steps):
+            eta[n + 1] = As[0] @ eta[n]
+    else:
+        d = comparison.design
+        system = analysis.closed_loop_system(net, d.gains)
+        P = analysis.stacked_P(d.certificate.analysis)
+        sizes = [q.n + q.m for q in net.plants]
+        rule = (rules.state_dependent(system, P) if name == "coordinator"
+                else tod_rule(system, d.certificate.analysis.P, sizes))
+        tr = simulate.switched(system, rule, system.x0(0)[:, 0], steps)
+        off = int(np.sum(sizes[:plant]))
+        eta = tr.x[:, off:off + sizes[plant]]
+        served = tr.sigma == plant
+    t = np.arange(steps + 1) * net.h
+    return {"t": t, "x": eta[:, :sp.n], "u": eta[1:, sp.n:], "served": served}

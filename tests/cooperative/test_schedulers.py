@@ -1,0 +1,68 @@
+"""Six schedulers side by side (periodic, coordinator, round-robin, tod, periodic-lqr,
+unconstrained) on the academic example of section 4.1.3."""
+import numpy as np
+import pytest
+from scipy import linalg
+
+from coop.cooperative import packet_loss, schedulers
+from coop.examples import chapter4_academic_example
+
+
+@pytest.fixture(scope="module")
+def comparison():
+    return schedulers.compare(chapter4_academic_example(), 4)
+
+
+def test_names_and_order(comparison):
+    assert tuple(r.name for r in comparison.rows) == schedulers.NAMES
+    assert schedulers.NAMES == ("periodic", "coordinator", "round-robin", "tod", "periodic-lqr",
+                                "unconstrained")
+
+
+def test_periodic_row_is_the_thesis_optimum(comparison):
+    row = comparison.row("periodic")
+    # published: J = 15198.6 with sequence [1 2 1 2] (thesis section 4.1.3)
+    assert row.cost == pytest.approx(15198.6, abs=0.05)
+    assert row.sequence == (0, 1, 0, 1)
+    assert row.cost == pytest.approx(row.guaranteed_cost, rel=1e-6)   # simulated = exact
+
+
+def test_orderings_the_theory_demands(comparison):
+    per, coord, rr, lqr, free = (comparison.row(n) for n in
+                                 ("periodic", "coordinator", "round-robin", "periodic-lqr", "unconstrained"))
+    assert coord.cost <= coord.guaranteed_cost * (1 + 1e-9)
+    assert rr.guaranteed_cost >= per.guaranteed_cost * (1 - 1e-6)     # N = 2 divides kappa = 4
+    assert lqr.guaranteed_cost <= per.guaranteed_cost * (1 + 1e-9)   # phase-dependent gains
+    assert free.guaranteed_cost <= lqr.guaranteed_cost
+    assert lqr.cost == pytest.approx(lqr.guaranteed_cost, rel=1e-6)
+    assert comparison.row("tod").guaranteed_cost is None
+
+
+def test_unconstrained_is_each_plants_dare(comparison):
+    # independent recomputation with scipy's DARE on the cost-preserving model (4.8)-(4.12)
+    expected = 0.0
+    for sp in comparison.network.plants:
+        s = sp.model
+        P = linalg.solve_discrete_are(s.A, s.B, s.C.T @ s.C, s.D.T @ s.D, s=s.C.T @ s.D)
+        expected += float(np.trace(sp.plant.H.T @ P @ sp.plant.H))
+    assert comparison.row("unconstrained").cost == pytest.approx(expected, rel=1e-6)
+
+
+def test_round_robin_outside_c_kappa_is_said():
+    c = schedulers.compare(chapter4_academic_example(), 3)
+    assert "not in C(kappa)" in c.row("round-robin").note
+
+
+def test_vectorised_state_dependent_rules_match_the_scalar_simulation(comparison):
+    d = comparison.design
+    for name in ("coordinator", "tod"):
+        mc = packet_loss.monte_carlo(comparison.network, d.gains, name, 0.0, 3, steps=comparison.steps,
+                                     kappa=4, P_blocks=d.certificate.analysis.P)
+        assert mc.mean_cost == pytest.approx(comparison.row(name).cost, rel=1e-9)
+
+
+def test_trajectory_has_states_inputs_and_service(comparison):
+    tr = schedulers.trajectory(comparison, "coordinator", plant=1, steps=20)
+    assert tr["x"].shape == (21, 4) and tr["u"].shape == (20, 1) and tr["served"].shape == (20,)
+    per = schedulers.trajectory(comparison, "periodic", plant=1, steps=20)
+    np.testing.assert_array_equal(per["served"], [n % 2 == 1 for n in range(20)])
