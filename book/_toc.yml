@@ -9,6 +9,7 @@ parts:
       - file: chapters/04_cooperative_control
       - file: chapters/05_experiment
       - file: chapters/06_scaling
+      - file: chapters/07_beyond
   - caption: Summary
     chapters:
       - file: teaching

@@ -23,6 +23,7 @@ Sequences are 0-based in Python and 1-based in the thesis, the CLI and the book
 (:func:`one_based`). Errors: :class:`InputError` names the bad field; :class:`Infeasible` and
 :class:`SolverFailure` are never silent.
 """
+from coop import exercises  # noqa: F401  (coop.exercises.check, for the book's exercises)
 from coop.cooperative.model import Network, Plant, network, plant
 from coop.cooperative.packet_loss import loss_study
 from coop.cooperative.schedulers import compare

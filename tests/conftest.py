@@ -14,6 +14,7 @@ SMALL = {
     "04_cooperative_control.ipynb": {"kappa": 2, "kappa_sweep": [2, 3], "sim_steps": 40},
     "05_experiment.ipynb": {"kappas": [2, 3, 4], "trials": 3, "horizon_s": 2.0, "weight_starts": 3},
     "06_scaling.ipynb": {"Ns": [2], "kappas": [2, 3], "best_kappas": [3, 4]},
+    "07_beyond.ipynb": {"p_points": 2, "trials": 60, "polytope_samples": 10, "demirel_max_period": 4},
 }
 
 # The browser tests need the built book; `make browser-test` runs them after `make book`.

@@ -58,4 +58,4 @@ def test_notebooks_run_with_small_parameters(tmp_path):
                                    execution_timeout=600, progress_bar=False)
     assert {p.stem for p in ledgers.glob("*.json")} >= {"01_lyapunov_h2", "02_switched_systems",
                                                       "03_identification", "04_cooperative_control",
-                                                      "05_experiment", "06_scaling"}
+                                                      "05_experiment", "06_scaling", "07_beyond"}

@@ -433,7 +433,7 @@ class LossStudy:
                 "schedulers": [r.to_dict() for r in self.rows]}
 
 
-#: Longest Monte Carlo horizon (steps) that :func:`loss_study` chooses by itself.
+#: Longest Monte Carlo horizon (steps) that :func:`coop.loss_study` chooses by itself.
 MAX_STEPS = 5000
 
 
@@ -455,7 +455,8 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
     Periodic schedulers (``periodic``, ``round-robin``, ``periodic-lqr``, ``unconstrained``)
     get the exact expected cost (``None`` if not mean-square stable at ``p``), their stability
     limit, and a Monte Carlo run as a check; the coordinator and ``tod`` get Monte Carlo only.
-    The horizon is the periodic design's (:func:`horizon`) unless ``steps`` is given.
+    The horizon is the periodic design's (:func:`coop.cooperative.packet_loss.horizon`) unless
+    ``steps`` is given.
     ``limits`` (scheduler name to stability limit) saves recomputing them over a grid of ``p``.
     """
     p = probability(p)

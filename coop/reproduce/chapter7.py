@@ -133,7 +133,7 @@ def meeting_point() -> tuple[float, float]:
 
 def loss_curves(comparison, ps, trials: int, *, seed: int = 0, executor=None, progress: bool = False):
     """Every scheduler's cost against the loss probability: one
-    :func:`coop.cooperative.packet_loss.loss_study` per ``p`` (the stability limits computed once).
+    :func:`coop.loss_study` per ``p`` (the stability limits computed once).
     Returns a pandas DataFrame with one row per ``(p, scheduler)``."""
     import pandas as pd
 

@@ -59,3 +59,11 @@ def test_bad_vertices_are_refused_with_the_field():
         coop.plant(A, B, C, D, H, "p", vertices=[{"B": B}])
     with pytest.raises(coop.InputError, match="robust"):
         coop.design(chapter4_academic_example(), 2, robust=True)
+
+
+def test_fast_and_exhaustive_engines_agree_on_a_robust_design():
+    net = _net([(1.1 * A, 0.9 * B), (0.9 * A, 1.1 * B)])
+    fast = coop.design(net, 3, robust=True)
+    full = coop.design(net, 3, robust=True, engine="exhaustive")
+    assert fast.sequence == full.sequence
+    assert fast.sdp_cost == pytest.approx(full.sdp_cost, rel=1e-6)

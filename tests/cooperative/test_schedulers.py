@@ -66,3 +66,14 @@ def test_trajectory_has_states_inputs_and_service(comparison):
     assert tr["x"].shape == (21, 4) and tr["u"].shape == (20, 1) and tr["served"].shape == (20,)
     per = schedulers.trajectory(comparison, "periodic", plant=1, steps=20)
     np.testing.assert_array_equal(per["served"], [n % 2 == 1 for n in range(20)])
+
+
+def test_average_cost_comparison_uses_the_average_everywhere():
+    net = chapter4_academic_example()
+    c = schedulers.compare(net, 4, cost="average")
+    per = c.row("periodic")
+    assert c.to_dict()["cost"] == "average"
+    assert per.cost == pytest.approx(per.guaranteed_cost, rel=1e-6)
+    # identity: the unconstrained loop is time-invariant, so its average equals its impulse cost
+    assert c.row("unconstrained").cost == pytest.approx(schedulers.compare(net, 4).row("unconstrained").cost,
+                                                        rel=1e-9)

@@ -1,0 +1,111 @@
+"""Checked answers for the book's exercises: ``coop.exercises.check("7.2", answer)``.
+
+Each entry names the exercise by chapter and number, as the book does ("7.2" is the second
+exercise of chapter 7). It also says where its expected value comes from: worked by hand in the
+solution, or computed by the library from the thesis's data. Numeric answers are compared with a
+relative tolerance that the entry states. An answer that is not a finite number is refused with
+a message that names the exercise.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+from coop.errors import InputError
+
+__all__ = ["Exercise", "Verdict", "EXERCISES", "check", "expected"]
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """One checkable exercise: what to compute, where the answer comes from, and how close is right."""
+
+    label: str
+    question: str
+    answer: Callable[[], float]   # evaluated lazily (some answers need a design)
+    rtol: float
+    source: str                   # "worked by hand" or what the library computes
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """The outcome of :func:`check`."""
+
+    label: str
+    correct: bool
+    message: str
+
+    def __bool__(self) -> bool:
+        return self.correct
+
+    def __repr__(self) -> str:
+        return self.message
+
+
+def _scalar_loss_limit(a: float) -> float:
+    # worked by hand (exercise 7.2): det(I - T(p)) = (1 - p)(1 - p a (2a + 1))
+    return 1.0 / (a * (2 * a + 1))
+
+
+def _average_rotation() -> float:
+    from coop.cooperative import codesign
+    from coop.examples import chapter4_academic_example
+    net = chapter4_academic_example()
+    return sum(codesign.theorem_4_2(sp, net.pattern((1, 0, 1, 0), i), cost="average").sdp_cost
+               for i, sp in enumerate(net.plants))
+
+
+def _meeting_point() -> float:
+    from coop.reproduce import chapter7
+    return chapter7.meeting_point()[0]
+
+
+EXERCISES = {
+    "7.2": Exercise("7.2", "the largest loss probability p at which x+ = 2x + u with the dead-beat gain "
+                    "and held input stays mean-square stable", lambda: _scalar_loss_limit(2.0), 1e-6,
+                    "worked by hand: p = 1/(a(2a + 1)) with a = 2"),
+    "7.3": Exercise("7.3", "the average cost (mean over the phases) of [2 1 2 1] on the academic example",
+                    _average_rotation, 1e-5, "computed by Theorem 4.2 with cost='average'"),
+    "7.5": Exercise("7.5", "Tr(S W) summed over the three plants of the published study with perfect "
+                    "state measurement, every plant updated every step", _meeting_point, 1e-6,
+                    "computed by coop.cooperative.prediction from the study's seed"),
+}
+
+
+def expected(label: str) -> float:
+    """The expected answer of an exercise (for teachers; students use :func:`check`)."""
+    return float(_entry(label).answer())
+
+
+def _entry(label: str) -> Exercise:
+    if label not in EXERCISES:
+        raise InputError("exercise", "one of " + ", ".join(sorted(EXERCISES)), repr(label))
+    return EXERCISES[label]
+
+
+def check(label: str, answer) -> Verdict:
+    """Compare a student's numeric answer with the exercise's expected value.
+
+    Returns a :class:`Verdict` that is truthy when the answer is within the exercise's relative
+    tolerance, with a message saying so (and, when wrong, how far off, without the answer).
+
+    Raises
+    ------
+    InputError
+        If the label is unknown or the answer is not a finite number.
+    """
+    ex = _entry(label)
+    try:
+        value = float(answer)
+    except (TypeError, ValueError):
+        raise InputError(f"exercise {label}: answer", "a number", repr(answer)) from None
+    if not math.isfinite(value):
+        raise InputError(f"exercise {label}: answer", "a finite number", repr(answer))
+    target = float(ex.answer())
+    rel = abs(value - target) / max(abs(target), 1e-300)
+    if rel <= ex.rtol:
+        return Verdict(label, True, f"exercise {label}: correct (within {ex.rtol:g} relative)")
+    side = "high" if value > target else "low"
+    return Verdict(label, False, f"exercise {label}: not yet: {rel:.2g} relative too {side} "
+                                 f"(tolerance {ex.rtol:g})")
