@@ -1,5 +1,5 @@
 # Jupyter Book 1.x configuration (jupyter-book==1.0.4.post1; version 2 cannot build offline).
-title: "coop: H2 cooperative control, reproduced"
+title: "Sharing one channel: H2 cooperative control, reproduced and extended"
 author: "The coop developers, after F. Alvarez (2019)"
 copyright: "2026"
 logo: ""
@@ -22,6 +22,7 @@ sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
     - sphinx_exercise
+    - sphinx_proof
     - sphinx.ext.autodoc
     - sphinx.ext.napoleon
   local_extensions:

@@ -10,11 +10,16 @@ parts:
       - file: chapters/05_experiment
       - file: chapters/06_scaling
       - file: chapters/07_beyond
-  - caption: Summary
+  - caption: For readers and teachers
     chapters:
+      - file: theory
+      - file: notation
+      - file: course
       - file: teaching
       - file: chapters/90_reproduced
-      - file: performance
-      - file: chapters/91_status
       - file: reference
       - file: references
+  - caption: About this book
+    chapters:
+      - file: performance
+      - file: chapters/91_status
