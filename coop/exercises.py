@@ -61,7 +61,27 @@ def _meeting_point() -> float:
     return chapter7.meeting_point()[0]
 
 
+def _surjections(N: int, kappa: int) -> int:
+    # worked by hand (exercise 6.1): inclusion and exclusion over the plants never served
+    return sum((-1) ** j * math.comb(N, j) * (N - j) ** kappa for j in range(N + 1))
+
+
+def _necklaces(kappa: int) -> int:
+    # worked by hand (exercise 6.2): Burnside over the rotations, minus the empty pattern
+    return sum(_phi(d) * 2 ** (kappa // d) for d in range(1, kappa + 1) if kappa % d == 0) // kappa - 1
+
+
+def _phi(n: int) -> int:
+    return sum(1 for k in range(1, n + 1) if math.gcd(k, n) == 1)
+
+
 EXERCISES = {
+    "6.1": Exercise("6.1", "sequences of C(5) that serve each of three plants", lambda: _surjections(3, 5),
+                    0.0, "worked by hand: 3^5 - 3 * 2^5 + 3"),
+    "6.2": Exercise("6.2", "periodic LQRs per plant to bound every non-empty pattern at kappa = 8",
+                    lambda: _necklaces(8), 0.0, "worked by hand: binary necklaces of length 8, minus one"),
+    "6.3": Exercise("6.3", "subset pairs (t, s), s a non-empty subset of t, per plant at kappa = 10",
+                    lambda: 3 ** 10 - 2 ** 10, 0.0, "worked by hand: 3^kappa - 2^kappa"),
     "7.2": Exercise("7.2", "the largest loss probability p at which x+ = 2x + u with the dead-beat gain "
                     "and held input stays mean-square stable", lambda: _scalar_loss_limit(2.0), 1e-6,
                     "worked by hand: p = 1/(a(2a + 1)) with a = 2"),

@@ -37,3 +37,16 @@ def test_meeting_point_answer_is_our_unconstrained_floor():
 def test_bad_label_or_answer_is_refused(label, answer, field):
     with pytest.raises(coop.InputError, match=field):
         exercises.check(label, answer)
+
+
+def test_counting_answers_agree_with_the_search_that_they_describe():
+    """The hand-worked counts of chapter 6's exercises against the DP's own statistics."""
+    from coop.cooperative import dp
+    from coop.examples import pendulum_network
+    r = dp.search(pendulum_network(3, 0.2), 5)
+    assert exercises.check("6.1", r.stats.sequences - r.stats.never_serving)
+    r8 = dp.search(pendulum_network(2, 0.2), 8)
+    assert exercises.check("6.2", r8.stats.lqr_solved // 2)          # per plant
+    T, S, _ = dp._submask_pairs(10)
+    assert exercises.check("6.3", len(T))
+    assert not exercises.check("6.1", 151)
