@@ -2,6 +2,7 @@ format: jb-book
 root: intro
 parts:
   - caption: Chapters
+    numbered: true
     chapters:
       - file: chapters/01_lyapunov_h2
       - file: chapters/02_switched_systems

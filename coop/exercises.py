@@ -75,7 +75,42 @@ def _phi(n: int) -> int:
     return sum(1 for k in range(1, n + 1) if math.gcd(k, n) == 1)
 
 
+def _decrement_xi(ratio: float) -> float:
+    # worked by hand (exercise 3.4): (3.27) gives tg(phi) = pi / ln(1/ratio), (3.23) gives xi
+    return math.log(1 / ratio) / math.sqrt(math.pi ** 2 + math.log(1 / ratio) ** 2)
+
+
+def _ip02_unstable_pole() -> float:
+    import numpy as np
+
+    from coop.plants import ip02
+    A, _ = ip02.linearised(ip02.parameter_set("identified"))
+    return float(max(np.linalg.eigvals(A).real))
+
+
 EXERCISES = {
+    "1.3": Exercise("1.3", "the squared H2 norm of 1/(s^2 + 2 zeta w s + w^2), zeta = 0.5, w = 2",
+                    lambda: 1 / (4 * 0.5 * 2.0 ** 3), 1e-9, "worked by hand: 1/(4 zeta w^3)"),
+    "1.4": Exercise("1.4", "the input weight D_h'D_h of the sampled integrator at h = 0.1 s",
+                    lambda: 0.1 ** 3 / 3, 1e-9, "worked by hand: h^3 / 3"),
+    "2.3": Exercise("2.3", "the thesis index of (2 2 1 2 1 1) in C(6), N = 2",
+                    lambda: 1 + 32 + 16 + 4, 0.0, "worked by hand: 1 + sum i[n] N^(kappa-1-n)"),
+    "2.4": Exercise("2.4", "the supremum of pi_11 allowed by (2.32) when a_1 = 2",
+                    lambda: 1 / 2.0 ** 2, 1e-9, "worked by hand: 1 / a^2"),
+    "3.4": Exercise("3.4", "the damping ratio when successive extrema shrink by 0.9",
+                    lambda: _decrement_xi(0.9), 1e-4,
+                    "worked by hand from (3.23) and (3.27)"),
+    "3.5": Exercise("3.5", "the natural frequency when extrema are 0.5 s apart and shrink by 0.9 [rad/s]",
+                    lambda: 2 * math.pi / math.sqrt(1 - _decrement_xi(0.9) ** 2), 1e-4,
+                    "worked by hand from (3.21), (3.25) and exercise 3.4"),
+    "4.3": Exercise("4.3", "the exact cost of x+ = 1.2 x + u, z = [x; u], H = 1, served every step with L = -1",
+                    lambda: 2 / (1 - 0.2 ** 2), 1e-6, "worked by hand: (1 + L^2) / (1 - (a + L)^2)"),
+    "4.4": Exercise("4.4", "the Riccati solution of x+ = 2x + u with q = r = 1",
+                    lambda: 2 + math.sqrt(5), 1e-6, "worked by hand: P^2 - 4P - 1 = 0"),
+    "5.3": Exercise("5.3", "the sequences of C(7) that serve both plants", lambda: 2 ** 7 - 2, 0.0,
+                    "worked by hand: 2^7 - 2"),
+    "5.4": Exercise("5.4", "the unstable eigenvalue of eq. (3.30) with the identified parameters [rad/s]",
+                    _ip02_unstable_pole, 1e-3, "computed by numpy from coop.plants.ip02"),
     "6.1": Exercise("6.1", "sequences of C(5) that serve each of three plants", lambda: _surjections(3, 5),
                     0.0, "worked by hand: 3^5 - 3 * 2^5 + 3"),
     "6.2": Exercise("6.2", "periodic LQRs per plant to bound every non-empty pattern at kappa = 8",

@@ -50,3 +50,59 @@ def test_counting_answers_agree_with_the_search_that_they_describe():
     T, S, _ = dp._submask_pairs(10)
     assert exercises.check("6.3", len(T))
     assert not exercises.check("6.1", 151)
+
+
+def test_chapter_1_to_5_answers_agree_with_the_library():
+    """Each hand-worked answer against the library computation the exercise names (independent:
+    the answers are closed forms, the library solves Lyapunov/Riccati equations and samples)."""
+    import control
+    from scipy import linalg
+
+    from coop import sampling, sequences
+    from coop.cooperative import analysis
+    from coop.plants import ip02
+    zeta, w = 0.5, 2.0
+    sys_ = control.ss([[0, 1], [-w ** 2, -2 * zeta * w]], [[0], [1]], [[1, 0]], [[0]])
+    assert exercises.check("1.3", coop.h2_norm(sys_) ** 2)
+    assert exercises.check("1.4", sampling.zoh_cost_preserving([[0.0]], [[1.0]], [[1.0]], [[0.0]], 0.1).Q[1, 1])
+    assert exercises.check("2.3", sequences.thesis_index((1, 1, 0, 1, 0, 0), 2))
+    assert not exercises.check("2.3", 52)
+    assert exercises.check("2.4", 0.25)
+    net = coop.network([coop.plant([[1.2]], [[1]], [[1], [0]], [[0], [1]], [[1]], "s", discrete=True)], 1.0)
+    assert exercises.check("4.3", analysis.corollary_4_1(net, [([[-1.0]], None)], (0,)).cost)
+    assert exercises.check("4.4", float(linalg.solve_discrete_are([[2.0]], [[1.0]], [[1.0]], [[1.0]])[0, 0]))
+    net2 = coop.network([coop.plant([[2.0]], [[1]], [[1], [0]], [[0], [1]], [[1]], "s", discrete=True)], 1.0)
+    assert exercises.check("4.4", coop.design(net2, 1).guaranteed_cost)
+    assert exercises.check("5.3", sum(1 for s in sequences.sequences(2, 7) if len(set(s)) == 2))
+    A, _ = ip02.linearised(ip02.parameter_set("identified"))
+    assert exercises.check("5.4", max(np.linalg.eigvals(A).real))
+
+
+def test_decrement_answer_matches_the_thesis_identification_formula():
+    # eqs. (3.23) and (3.28) as coop.identification.ip02 implements them, on a synthetic decay
+    import math
+    ratio = 0.9
+    tg_phi = math.pi / math.log(1 / ratio)          # (3.28) with one pair of extrema
+    assert exercises.check("3.4", 1 / math.sqrt(1 + tg_phi ** 2))
+
+
+def test_every_exercise_states_its_source_and_a_finite_answer():
+    for label, ex in exercises.EXERCISES.items():
+        assert ex.source and ex.question
+        assert np.isfinite(exercises.expected(label))
+
+
+def test_natural_frequency_answer_matches_the_identification_code():
+    """Exercise 3.5 against coop.identification.ip02 on a synthetic free oscillation whose
+    extrema are 0.5 s apart and shrink by 0.9 (the thesis's method, eqs. 3.25 and 3.28)."""
+    import math
+
+    from coop.identification import ip02 as ident
+    xi = exercises.expected("3.4")
+    wn = exercises.expected("3.5")
+    wd = wn * math.sqrt(1 - xi ** 2)
+    t = np.arange(0.0, 8.0, 1e-4)
+    alpha = 0.1 * np.exp(-xi * wn * t) * np.cos(wd * t)
+    assert abs(wd - 2 * math.pi) < 1e-9
+    res = ident.identify_pendulum(t, alpha, Mp=0.230, lp=0.3302)
+    assert exercises.check("3.4", res.xi) and exercises.check("3.5", res.omega_n)
