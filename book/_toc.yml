@@ -16,6 +16,7 @@ parts:
       - file: theory
       - file: notation
       - file: course
+      - file: lab
       - file: teaching
       - file: chapters/90_reproduced
       - file: reference
