@@ -230,9 +230,9 @@ def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | 
     if cost not in codesign.COSTS:
         raise InputError("cost", " or ".join(map(repr, codesign.COSTS)), repr(cost))
     d = found if found is not None else design(net, kappa, cost=cost, robust=robust)
-    if d.kappa != kappa or d.cost != cost:
+    if d.kappa != kappa or d.cost_kind != cost:
         raise InputError("found", f"a design for kappa = {kappa} and cost {cost!r}",
-                         f"kappa = {d.kappa}, cost {d.cost!r}")
+                         f"kappa = {d.kappa}, cost {d.cost_kind!r}")
     cert = d.certificate
     robust = bool(cert.robust)
     # Corollary 4.1 at the nominal plants (for a robust design the certificate's own analysis

@@ -314,6 +314,8 @@ class Design:
     values : tuple of SequenceValue
         Every solved sequence's value (the exhaustive engine lists all; the fast one only the
         optimum, since it never lists the sequences).
+    cost_kind : str
+        The objective: ``"impulse"`` (the thesis's) or ``"average"``; ``cost`` in the JSON.
     """
 
     network: Network
@@ -330,7 +332,7 @@ class Design:
     sequences_solved: int
     sequences_feasible: int
     unresolved: tuple = ()
-    cost: str = "impulse"
+    cost_kind: str = "impulse"  # the objective: "impulse" (eq. 4.28) or "average"
 
     @property
     def guaranteed_cost(self) -> float:
@@ -356,7 +358,7 @@ class Design:
             "periodic_lqr_cost": self.periodic_lqr_cost,
             "unresolved_sequences": [one_based(v.sequence) for v in self.unresolved],
             "search": dict(self.stats),
-            "cost": self.cost,
+            "cost": self.cost_kind,
             **({"robust": dict(cert.robust)} if cert.robust else {}),
         }
 

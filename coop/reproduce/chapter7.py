@@ -186,5 +186,5 @@ def polytope_study(net: Network, kappa: int, samples: int = 200, seed: int = 0) 
     nc = robustness.costs_over_polytope(net, nominal.gains, nominal.sequence, draws)
     rc = robustness.costs_over_polytope(net, robust.gains, robust.sequence, draws)
     return PolytopeStudy(nominal, robust, nc, rc,
-                         analysis.corollary_4_1(net, nominal.gains, nominal.sequence).cost,
+                         nominal.guaranteed_cost,   # Cor. 4.1 at the nominal plants already
                          analysis.corollary_4_1(net, robust.gains, robust.sequence).cost)
