@@ -97,6 +97,9 @@ EXERCISES = {
                     lambda: 1 + 32 + 16 + 4, 0.0, "worked by hand: 1 + sum i[n] N^(kappa-1-n)"),
     "2.4": Exercise("2.4", "the supremum of pi_11 allowed by (2.32) when a_1 = 2",
                     lambda: 1 / 2.0 ** 2, 1e-9, "worked by hand: 1 / a^2"),
+    "3.1": Exercise("3.1", "the factor by which 95 % intervals widen with ten times the noise and a third "
+                    "of the samples", lambda: 10 * math.sqrt(3), 1e-3,
+                    "worked by hand: intervals scale as noise / sqrt(samples)"),
     "3.4": Exercise("3.4", "the damping ratio when successive extrema shrink by 0.9",
                     lambda: _decrement_xi(0.9), 1e-4,
                     "worked by hand from (3.23) and (3.27)"),

@@ -106,3 +106,14 @@ def test_natural_frequency_answer_matches_the_identification_code():
     assert abs(wd - 2 * math.pi) < 1e-9
     res = ident.identify_pendulum(t, alpha, Mp=0.230, lp=0.3302)
     assert exercises.check("3.4", res.xi) and exercises.check("3.5", res.omega_n)
+
+
+def test_interval_scaling_answer_against_least_squares_standard_errors():
+    """Exercise 3.1's scaling law against the exact standard error of a least-squares slope:
+    ten times the noise and a third of the samples (same record, coarser sampling)."""
+    def slope_se(sigma, n):
+        x = np.linspace(0.0, 1.0, n)
+        X = np.column_stack([x, np.ones(n)])
+        return sigma * np.sqrt(np.linalg.inv(X.T @ X)[0, 0])
+    assert exercises.check("3.1", slope_se(10.0, 3000) / slope_se(1.0, 9000))
+    assert not exercises.check("3.1", 10.0)
