@@ -284,6 +284,9 @@ def cmd_compare(args) -> int:
         print(f"  {'scheduler':<14}{'exact':>12}{'Monte Carlo':>12}  95 % CI                  "
               f"unstable  MS limit")
         for r in ls["schedulers"]:
+            if r["mean_cost"] is None:
+                print(f"  {r['name']:<14}  {r['note']}")
+                continue
             ex = "-" if r["expected_cost"] is None else _fmt(r["expected_cost"])
             lim = "-" if r["ms_stability_limit"] is None else f"{r['ms_stability_limit']:.4g}"
             ci = f"[{_fmt(r['ci95'][0])}, {_fmt(r['ci95'][1])}]"

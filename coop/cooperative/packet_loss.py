@@ -401,14 +401,16 @@ class LossRow:
 
     name: str
     expected_cost: float | None      # exact (periodic schedulers, mean-square stable), else None
-    monte_carlo: MonteCarlo
+    monte_carlo: MonteCarlo | None   # None only for a scheduler that is infeasible (note says why)
     ms_stability_limit: float | None  # periodic schedulers only
     variance_finite: bool | None      # periodic schedulers only: is the CI meaningful?
     note: str = ""
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "expected_cost": self.expected_cost,
-                **self.monte_carlo.to_dict(), "ms_stability_limit": self.ms_stability_limit,
+        mc = (self.monte_carlo.to_dict() if self.monte_carlo is not None
+              else {"mean_cost": None, "ci95": None, "unstable_fraction": None})
+        return {"name": self.name, "expected_cost": self.expected_cost, **mc,
+                "ms_stability_limit": self.ms_stability_limit,
                 "variance_finite": self.variance_finite, "note": self.note}
 
 
@@ -468,10 +470,16 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
         steps = horizon(net, per.laws, p, comparison.steps)
     steps = validation.integer_at_least("steps", steps, 1)
     rows = []
+    # the state-dependent rules use Corollary 4.1's P_i[n] at the nominal plants (for a robust
+    # design the certificate's own analysis is at the worst vertices), as coop.compare does
+    from coop.cooperative import analysis
+    P_nominal = (analysis.corollary_4_1(net, d.gains, d.sequence).P if d.certificate.robust
+                 else d.certificate.analysis.P)
     for r in comparison.rows:
+        if r.cost is None:          # infeasible in the comparison: stated, not simulated
+            rows.append(LossRow(r.name, None, None, None, None, r.note))
+            continue
         if r.laws is not None:
-            if r.cost is None:
-                continue
             limit = limits[r.name] if limits and r.name in limits else ms_stability_limit(net, r.laws)
             try:
                 exact = expected_cost(net, r.laws, p, kind)
@@ -483,7 +491,7 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
             rows.append(LossRow(r.name, exact, mc, limit, variance_finite(net, r.laws, p), note))
         else:
             mc = monte_carlo(net, d.gains, r.name, p, trials, seed=seed, steps=steps,
-                             kappa=d.kappa, P_blocks=d.certificate.analysis.P, kind=kind,
+                             kappa=d.kappa, P_blocks=P_nominal, kind=kind,
                              executor=executor, name=r.name)
             rows.append(LossRow(r.name, None, mc, None, None,
                                 "state-dependent: Monte Carlo only"))

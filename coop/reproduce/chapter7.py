@@ -150,6 +150,8 @@ def loss_curves(comparison, ps, trials: int, *, seed: int = 0, executor=None, pr
         study = packet_loss.loss_study(comparison, p, trials, seed=seed, executor=executor, limits=limits)
         for r in study.rows:
             mc = r.monte_carlo
+            if mc is None:          # an infeasible scheduler: no cost to plot
+                continue
             rows.append({"p": float(p), "scheduler": r.name, "expected_cost": r.expected_cost,
                          "mean_cost": mc.mean_cost, "ci_low": mc.ci95[0], "ci_high": mc.ci95[1],
                          "unstable_fraction": mc.unstable_fraction, "variance_finite": r.variance_finite,

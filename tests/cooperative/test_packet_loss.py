@@ -89,3 +89,15 @@ def test_bad_probability_and_trials_are_refused():
         packet_loss.monte_carlo_laws(net, laws, 0.1, 0, steps=10)
     with pytest.raises(coop.NotStableError, match="mean-square"):
         packet_loss.expected_cost(*_scalar(3.0), 0.5)
+
+
+def test_an_infeasible_scheduler_is_stated_in_the_loss_study_not_simulated():
+    import dataclasses
+    net = chapter4_academic_example()
+    c = schedulers.compare(net, 4)
+    rows = tuple(dataclasses.replace(r, cost=None, laws=None, note="infeasible: test")
+                 if r.name == "round-robin" else r for r in c.rows)
+    study = packet_loss.loss_study(dataclasses.replace(c, rows=rows), 0.001, 20, steps=c.steps)
+    rr = study.row("round-robin").to_dict()
+    assert rr["mean_cost"] is None and rr["expected_cost"] is None and rr["note"] == "infeasible: test"
+    assert study.row("periodic").monte_carlo is not None
