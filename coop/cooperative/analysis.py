@@ -151,3 +151,48 @@ def stacked_P(analysis: NetworkAnalysis) -> list[np.ndarray]:
 def coordinator(system: SwitchedSystem, analysis: NetworkAnalysis) -> switching.Rule:
     """The coordinator of eq. (4.21): ``sigma = argmin_j sum_i eta_i'(A~_ij' P_i[k(n)+1] A~_ij + C~_ij' C~_ij) eta_i``."""
     return switching.state_dependent(system, stacked_P(analysis))
+
+
+def white_noise_average(net: Network, gains: Sequence, sequence: Sequence[int], tol: float = 1e-13,
+                        max_periods: int = 100000) -> float:
+    """The per-step average of ``z'z`` for unit white noise ``w`` entering each plant through
+    ``[H_i; 0]`` under a periodic sequence, from the periodic covariance recursion
+    ``S[n+1] = A~_n S[n] A~_n' + H H'`` iterated to convergence (beyond the thesis).
+
+    By duality with the periodic Lyapunov equation of Corollary 4.1 it equals the mean over the
+    phases of the phase-n impulse cost, ``NetworkAnalysis.total("average")``; this computes it
+    the other way, as a check.
+
+    Raises
+    ------
+    NotStableError
+        If the covariance does not converge (the periodic closed loop is not stable).
+    """
+    seq = validation.sequence("sequence", sequence, net.N)
+    gains = as_gains(net, gains)
+    total = 0.0
+    for i, (sp, g) in enumerate(zip(net.plants, gains)):
+        modes = [sp.closed_loop(g.L, g.K, served=(j == i)) for j in seq]
+        HH = sp.H_aug @ sp.H_aug.T
+        S = np.zeros_like(HH)
+        previous = None
+        for _ in range(max_periods):
+            acc = 0.0
+            with np.errstate(over="ignore", invalid="ignore"):   # divergence is reported below
+                for A, C in modes:
+                    acc += float(np.trace(C @ S @ C.T))
+                    S = A @ S @ A.T + HH
+            if not np.isfinite(acc) or acc > 1e150:
+                acc = float("inf")
+                break
+            if previous is not None and abs(acc - previous) <= tol * max(1.0, abs(acc)):
+                total += acc / len(modes)
+                break
+            previous = acc
+        else:
+            raise NotStableError(f"{sp.name}: white-noise covariance", "a converging covariance "
+                                 "(a stable periodic closed loop)", f"no convergence in {max_periods} periods")
+        if not np.isfinite(acc):
+            raise NotStableError(f"{sp.name}: white-noise covariance", "a stable periodic closed loop",
+                                 "a diverging covariance")
+    return total

@@ -470,11 +470,9 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
         steps = horizon(net, per.laws, p, comparison.steps)
     steps = validation.integer_at_least("steps", steps, 1)
     rows = []
-    # the state-dependent rules use Corollary 4.1's P_i[n] at the nominal plants (for a robust
-    # design the certificate's own analysis is at the worst vertices), as coop.compare does
-    from coop.cooperative import analysis
-    P_nominal = (analysis.corollary_4_1(net, d.gains, d.sequence).P if d.certificate.robust
-                 else d.certificate.analysis.P)
+    # the state-dependent rules use the P_i[n] that coop.compare used (Corollary 4.1 at the
+    # nominal plants, also for a robust design)
+    P_nominal = comparison.analysis.P
     for r in comparison.rows:
         if r.cost is None:          # infeasible in the comparison: stated, not simulated
             rows.append(LossRow(r.name, None, None, None, None, r.note))

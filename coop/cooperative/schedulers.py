@@ -37,7 +37,7 @@ import numpy as np
 from coop import lyapunov, validation
 from coop.cooperative import analysis, codesign, dp, periodic_lqr
 from coop.cooperative.model import Network, SampledPlant
-from coop.cooperative.search import Design, NetworkDesign, certify, design
+from coop.cooperative.search import Design, NetworkDesign, certify, design, horizon
 from coop.errors import CoopError, InputError
 from coop.sequences import one_based
 from coop.switched import rules, simulate
@@ -104,6 +104,7 @@ class Comparison:
     rows: tuple
     design: Design = field(repr=False)
     steps: int = 0
+    analysis: object = field(default=None, repr=False)   # Cor. 4.1 of the design at the nominal plants
 
     def row(self, name: str) -> SchedulerResult:
         for r in self.rows:
@@ -239,7 +240,7 @@ def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | 
     # is at the worst vertices); the coordinator and tod use these P_i[n]
     nominal = analysis.corollary_4_1(net, d.gains, d.sequence) if robust else cert.analysis
     if steps is None:
-        steps = max(10 * kappa, _horizon(net, d))
+        steps = max(10 * kappa, horizon(net, d))
     rows = []
     laws = periodic_laws(net, d.sequence, d.gains)
     periodic_sim = simulated_cost(net, laws, steps, cost)
@@ -262,16 +263,7 @@ def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | 
                                 "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)"))
     rows.append(_periodic_lqr_row(net, kappa, cost, steps))
     rows.append(_unconstrained_row(net, cost, steps))
-    return Comparison(net, kappa, cost, tuple(rows), d, steps)
-
-
-def _horizon(net: Network, d: Design) -> int:
-    rho = 0.0
-    for i, (sp, (L, K)) in enumerate(zip(net.plants, d.gains)):
-        As = [sp.closed_loop(L, K, served=(j == i))[0] for j in d.sequence]
-        rho = max(rho, lyapunov.monodromy_radius(As))
-    periods = int(np.ceil(np.log(1e-9) / (2 * np.log(max(rho, 1e-12))))) if rho > 0 else 1
-    return d.kappa * max(1, periods)
+    return Comparison(net, kappa, cost, tuple(rows), d, steps, nominal)
 
 
 def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) -> SchedulerResult:

@@ -240,7 +240,7 @@ def certify(net: Network, design: NetworkDesign, steps: int | None = None) -> Ce
     exact = analysis.total(kind)
     system = cooperative_analysis.closed_loop_system(net, design.gains)
     if steps is None:
-        steps = _steps_for(net, design, analysis)
+        steps = horizon(net, design)
     kappa = len(design.sequence)
     shifts = range(kappa) if kind == "average" else [0]
     P = cooperative_analysis.stacked_P(analysis)
@@ -266,8 +266,9 @@ def certify(net: Network, design: NetworkDesign, steps: int | None = None) -> Ce
                          all(checks.values()), analysis, checks, robust)
 
 
-def _steps_for(net: Network, design: NetworkDesign, analysis) -> int:
-    """Enough steps for the periodic closed loop to lose all but 1e-9 of its energy."""
+def horizon(net: Network, design) -> int:
+    """Enough steps for the periodic closed loop of a design (anything with ``kappa``,
+    ``sequence`` and ``gains``) to lose all but 1e-9 of its energy, and at least 10."""
     kappa = design.kappa
     rho = 0.0
     for i, (sp, (L, K)) in enumerate(zip(net.plants, design.gains)):

@@ -56,3 +56,12 @@ def test_average_design_is_bounded_below_by_its_periodic_lqr():
 def test_bad_cost_is_refused():
     with pytest.raises(coop.InputError, match="cost"):
         coop.design(chapter4_academic_example(), 2, cost="mean")
+
+
+def test_library_white_noise_average_equals_the_designs_average_cost():
+    from coop.cooperative import analysis
+    net = chapter4_academic_example()
+    d = coop.design(net, 4, cost="average")
+    assert analysis.white_noise_average(net, d.gains, d.sequence) == pytest.approx(d.guaranteed_cost, rel=1e-9)
+    with pytest.raises(coop.NotStableError, match="covariance"):
+        analysis.white_noise_average(net, [(np.zeros((1, 4)), None)] * 2, (0, 1, 0, 1))
