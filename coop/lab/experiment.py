@@ -10,7 +10,9 @@ The networked controller runs at the sampling instants: it measures each
 plant (quantised positions, velocities by backward differences, noise), forms
 ``eta_i = [x_i; u_i[n-1]]``, asks a switching rule (the coordinator 4.21 or
 the periodic schedule) which plant to serve, updates that plant's input with
-``L_i x_i`` and holds the others (eq. 4.3).
+``L_i x_i`` and holds the others (eq. 4.3). The amplifiers saturate (:class:`Actuators`): the
+IP02's at +-10 V, the limit of its power module; the held input is the saturated one, which is
+what the plant receives.
 """
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from coop import validation
-from coop.lab.hardware import coulomb, quantise
+from coop.lab.hardware import coulomb, quantise, saturate
 from coop.plants import ip02, suspension
 from coop.switched import rules as switching
 from coop.switched import simulate
@@ -41,6 +43,17 @@ def road_filter_rhs(xf: np.ndarray, zr: float) -> np.ndarray:
 
 def road_velocity(xf: np.ndarray) -> float:
     return 2.5e5 * xf[1]
+
+
+def chassis_position(x: np.ndarray) -> np.ndarray:
+    """The sprung mass's (chassis's) absolute displacement ``z_s`` from suspension states.
+
+    ``x`` holds rows ``[z_s - z_us, zs_dot, z_us - z_r, zus_dot, xf_1, xf_2]`` (the plant state of
+    eq. 3.31 and the road filter), so ``z_s = (z_s - z_us) + (z_us - z_r) + z_r``, where the road
+    the plant sees is the filtered one, ``z_r = 2.5e5 xf_1`` (its derivative is ``w``).
+    """
+    x = np.atleast_2d(x)
+    return x[:, 0] + x[:, 2] + 2.5e5 * x[:, 4]
 
 
 @dataclass(frozen=True)
@@ -69,6 +82,26 @@ class Friction:
     @classmethod
     def none(cls) -> "Friction":
         return cls(0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Actuators:
+    """Amplifier limits of the virtual lab, one per plant (``None``: unlimited).
+
+    The IP02's power module delivers at most +-10 V (the lab handout's limit). The thesis gives
+    no limit for the active suspension's actuator, so none is assumed.
+    """
+
+    voltage_limit_V: float | None = 10.0
+    force_limit_N: float | None = None
+
+    @classmethod
+    def none(cls) -> "Actuators":
+        return cls(None, None)
+
+    @property
+    def limits(self) -> tuple[float | None, float | None]:
+        return (self.voltage_limit_V, self.force_limit_N)
 
 
 def pendulum_rhs(p: ip02.IP02Parameters, friction: Friction):
@@ -110,11 +143,14 @@ class NetworkController:
     sensors : Sensors
     h : float
     rng : numpy Generator (sensor noise)
+    actuators : Actuators
+        Saturation of each plant's amplifier; the held input is the saturated one.
     """
 
-    def __init__(self, gains, rule, sensors: Sensors, h: float, rng):
+    def __init__(self, gains, rule, sensors: Sensors, h: float, rng, actuators: Actuators = Actuators()):
         self.gains = [(np.atleast_2d(L), np.atleast_2d(K)) for L, K in gains]
         self.rule, self.sensors, self.h, self.rng = rule, sensors, h, rng
+        self.limits = actuators.limits
         self.u_prev = [np.zeros(L.shape[0]) for L, _ in self.gains]
         self.last_pos = None
         self.vel = np.zeros(2)
@@ -148,7 +184,7 @@ class NetworkController:
         eta = np.concatenate([np.concatenate([x, u]) for x, u in zip(meas, self.u_prev)])
         sigma = self.rule(n, eta)
         L, K = self.gains[sigma]
-        self.u_prev[sigma] = L @ meas[sigma] + K @ self.u_prev[sigma]
+        self.u_prev[sigma] = saturate(L @ meas[sigma] + K @ self.u_prev[sigma], self.limits[sigma])
         return sigma, [u.copy() for u in self.u_prev]
 
 
@@ -166,16 +202,17 @@ def run(gains, rule_factory, horizon_s: float, h: float = 0.01, theta0: float = 
         pendulum: ip02.IP02Parameters | None = None,
         suspension_params: suspension.SuspensionParameters | None = None,
         sensors: Sensors = Sensors(), friction: Friction = Friction(), seed: int = 0,
-        substeps: int = 10) -> Trial:
+        substeps: int = 10, actuators: Actuators = Actuators()) -> Trial:
     """One run: pendulum from ``x0 = [0, theta0, 0, 0]``, suspension at rest on the road.
 
-    ``rule_factory()`` returns a fresh switching rule (``rule(n, eta) -> i``).
+    ``rule_factory()`` returns a fresh switching rule (``rule(n, eta) -> i``). ``actuators``
+    saturates the inputs (the IP02 at +-10 V by default; ``Actuators.none()`` for the linear law).
     """
     horizon_s = validation.positive("horizon_s", horizon_s)
     p = pendulum or ip02.parameter_set("identified")
     s = suspension_params or suspension.SuspensionParameters()
     rng = np.random.default_rng(seed)
-    ctrl = NetworkController(gains, rule_factory(), sensors, h, rng)
+    ctrl = NetworkController(gains, rule_factory(), sensors, h, rng, actuators)
     traj = simulate.sampled_data([pendulum_rhs(p, friction), suspension_rhs(s, friction)],
                                  [[0.0, theta0, 0.0, 0.0], np.zeros(6)], ctrl, h,
                                  int(round(horizon_s / h)), substeps)

@@ -1,6 +1,6 @@
 """What real hardware adds to a model, shared by the virtual labs (:mod:`coop.lab.ip02`,
 :mod:`coop.lab.experiment`): Coulomb friction, smoothed so that the integrator stays accurate,
-and encoder quantisation with sensor noise. The integrator is the one RK4 step of
+encoder quantisation with sensor noise, and actuator saturation. The integrator is the one RK4 step of
 :func:`coop.switched.simulate.rk4_step`."""
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-__all__ = ["coulomb", "quantise"]
+__all__ = ["coulomb", "quantise", "saturate"]
 
 #: Velocity scale of the smoothed sign, ``tanh(v / v_s)`` [m/s or rad/s].
 SMOOTHING = 1e-3
@@ -29,3 +29,10 @@ def quantise(values, count: float, noise_counts: float, rng):
         return round(values / count + noise_counts * rng.standard_normal()) * count
     noisy = np.asarray(values) / count + noise_counts * rng.standard_normal(np.shape(values))
     return np.round(noisy) * count
+
+
+def saturate(values, limit: float | None):
+    """An amplifier's output: ``values`` clipped to ``[-limit, limit]`` (``None``: no limit)."""
+    if limit is None:
+        return np.array(values, dtype=float, copy=True)
+    return np.clip(values, -limit, limit)

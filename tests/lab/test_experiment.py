@@ -52,3 +52,36 @@ def test_zero_gain_pendulum_falls():
     tr = experiment.run(zero, lambda: switching.periodic((0, 1), 2), 1.0, sensors=experiment.Sensors.ideal(),
                         friction=experiment.Friction.none()).trajectory
     assert abs(tr.x[0][-1, 1]) > abs(tr.x[0][0, 1]) * 3
+
+
+def test_amplifier_saturates_the_pendulum_input():
+    """The IP02's power module delivers at most 10 V: a gain that asks for far more gets exactly
+    +-10 V, held while the other plant is served, while Actuators.none() passes it through."""
+    big = [(np.array([[0.0, 1000.0, 0.0, 0.0]]), np.zeros((1, 1))), (np.zeros((1, 4)), np.zeros((1, 1)))]
+    rule = lambda: switching.periodic((0, 1), 2)   # noqa: E731
+    kw = dict(sensors=experiment.Sensors.ideal(), friction=experiment.Friction.none())
+    saturated = experiment.run(big, rule, 0.1, **kw).trajectory
+    linear = experiment.run(big, rule, 0.1, actuators=experiment.Actuators.none(), **kw).trajectory
+    # x0 has theta = -pi/18, so the first command is 1000 * (-0.1745) = -174.5 V
+    assert linear.u[0][0, 0] == pytest.approx(-1000 * np.pi / 18)
+    assert saturated.u[0][0, 0] == -10.0 and np.max(np.abs(saturated.u[0])) == 10.0
+    assert saturated.u[0][1, 0] == -10.0        # held at the saturated value while plant 2 is served
+
+
+def test_saturate_names_no_limit_as_none():
+    from coop.lab.hardware import saturate
+    assert np.array_equal(saturate([-20.0, 3.0, 20.0], 10.0), [-10.0, 3.0, 10.0])
+    assert np.array_equal(saturate([-20.0, 20.0], None), [-20.0, 20.0])
+
+
+def test_chassis_position_follows_the_filtered_road_at_rest():
+    """With zero gains and no friction, the chassis oscillates about the road's new height: after
+    the 0.02 m step (held for t < 2 s) the filtered road is 0.02 m (the filter's DC gain is 1),
+    and the lightly damped z_s swings about it, so its mean over the second half is near 0.02 m."""
+    zero = [(np.zeros((1, 4)), np.zeros((1, 1)))] * 2
+    tr = experiment.run(zero, lambda: switching.periodic((0, 1), 2), 1.9, sensors=experiment.Sensors.ideal(),
+                        friction=experiment.Friction.none()).trajectory
+    zs = experiment.chassis_position(tr.x[1])
+    assert zs[0] == 0.0
+    assert 2.5e5 * tr.x[1][-1, 4] == pytest.approx(0.02, rel=1e-6)
+    assert np.mean(zs[tr.t > 0.95]) == pytest.approx(0.02, rel=0.1)
