@@ -8,8 +8,9 @@ Commands
     Car/motor identification from step logs (eqs. 3.13-3.18).
 ``identify pendulum LOG.csv --Mp 0.230 --lp 0.3302 [--json]``
     Chapter 3: identify the IP02 from logs.
-``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--json]``
-    Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain; Ms held) from logs.
+``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--no-friction] [--json]``
+    Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain, plate friction; Ms
+    held) from logs.
     Pendulum identification from a free-oscillation log (eqs. 3.19-3.29).
 ``design SPEC --kappa 4 [--cost impulse|average] [--robust] [--json]``
     Theorem 4.2 co-design for N plants (chapter 4), certified.
@@ -94,7 +95,7 @@ def _identify_suspension(args) -> int:
     from coop.identification import suspension
     if not args.logs:
         raise InputError("LOG", "one or more suspension logs (time_s, road_m, sprung_m, unsprung_m, force_N)")
-    fit = suspension.identify_suspension(args.logs, args.validate, Ms=args.Ms)
+    fit = suspension.identify_suspension(args.logs, args.validate, Ms=args.Ms, friction=not args.no_friction)
     out = fit.to_dict()
     if args.json:
         print(json.dumps(out, indent=1))
@@ -104,6 +105,9 @@ def _identify_suspension(args) -> int:
     print(f"Active suspension, eqs. (3.31)-(3.32), Ms = {p['Ms']} kg held (the data fix only ratios to it):")
     for key in ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"):
         print(f"  {key:>10} = {_fmt(p[key]):>10}  (95 % interval +- {_fmt(c[key])})")
+    if "friction_N" in c:
+        print(f"  {'friction_N':>10} = {_fmt(out['friction_N']):>10}  (95 % interval +- {_fmt(c['friction_N'])};"
+              " Coulomb friction between the plates, not part of the linear model)")
     print("  modes: " + ", ".join(f"{m['frequency_hz']:.3f} Hz (damping {m['damping']:.3f})" for m in out["modes"]))
     for r in out["fit"]:
         print(f"  {r['role']:>8} {r['log']}: deflection fit {r['deflection_percent']:.1f} %, "
@@ -458,6 +462,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="suspension: logs only to report the fit on")
     p.add_argument("--Ms", type=float, default=2.45,
                    help="suspension: the held sprung mass [kg] (default 2.45, the sheet's)")
+    p.add_argument("--no-friction", action="store_true",
+                   help="suspension: fit the linear model alone, without the plates' Coulomb friction")
     p.add_argument("--without-mass", nargs="+", default=[], metavar="CSV", help="car step logs")
     p.add_argument("--with-mass", nargs="+", default=[], metavar="CSV",
                    help="car step logs with the added mass")

@@ -21,6 +21,15 @@ Jacobian at the optimum (95 %), inflated by the residuals' integrated autocorrel
 simulation errors are strongly correlated in time, and treating them as white would make the
 intervals far too narrow. They describe noise, not the model error that friction causes.
 
+The bearings' Coulomb friction between the plates biases a linear fit (the damping terms absorb
+it, and differently for each amplitude). With ``friction=True`` (the default) the fit carries it
+as one more parameter, ``friction_N``: a force ``-friction_N * d(t)`` in the actuator's channel,
+where the direction ``d(t)`` is estimated from the logged relative velocity
+(:func:`friction_direction`). The model stays linear in its states with ``d`` as a known input,
+so the fast simulation is kept. The parameters returned describe the linear model the design
+uses; the fits reported are of that linear model alone (friction left out), which is why a
+small-amplitude log fits worse than a large one.
+
 Fit quality is the normalised RMSE fit ``100 (1 - |y - y_hat| / |y - mean(y)|)`` of the
 suspension deflection ``zs - zus`` and the tyre deflection ``zus - zr``, per log.
 """
@@ -37,10 +46,18 @@ from coop.errors import InputError
 from coop.identification import logs
 from coop.plants.suspension import SuspensionParameters, matrices
 
-__all__ = ["SuspensionFit", "fit_percent", "identify_suspension", "modes", "read_log", "simulate"]
+__all__ = ["SuspensionFit", "deflection_response", "fit_percent", "friction_direction", "identify_suspension",
+           "modes", "read_log", "simulate"]
 
 #: The fitted parameters, in order (Ms is held).
-FITTED = ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain")
+FITTED = ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain", "friction_N")
+#: Low-pass cutoff [Hz] and sign-softening velocity [m/s] of :func:`friction_direction`: above the
+#: wheel mode (about 9 Hz) and the experiments' 15 Hz, and a few times the velocity noise of
+#: differenced 2 ms encoder readings after that filter.
+FRICTION_CUTOFF_HZ = 40.0
+#: Relative finite-difference step of the least-squares Jacobian (see identify_suspension).
+DIFF_STEP = 1e-5
+FRICTION_VELOCITY_M_S = 2e-3
 #: Default held sprung mass [kg]: the manufacturer's sheet (thesis, before eq. 3.33).
 DEFAULT_MS = 2.45
 
@@ -97,6 +114,19 @@ def simulate(p: SuspensionParameters, gain: float, t, zr, F):
     return ys[:, 0], ys[:, 1]
 
 
+def deflection_response(p: SuspensionParameters, gain: float, frequencies_hz) -> np.ndarray:
+    """The model's magnitude ``|(z_s - z_us)(j 2 pi f) / F(j 2 pi f)|`` [m/N], at each frequency.
+
+    This is the Bode magnitude from the actuator force to the suspension deflection of
+    eqs. (3.31)-(3.32) with the actuator column scaled by ``gain``, the curve that an empirical
+    estimate from a log (``csd(F, zs - zus) / welch(F)``) is compared with.
+    """
+    A, B = _continuous(p, gain)
+    c = np.array([1.0, 0.0, -1.0, 0.0])
+    s = 2j * np.pi * np.asarray(frequencies_hz, dtype=float)
+    return np.array([abs(c @ np.linalg.solve(si * np.eye(4) - A, B[:, 1])) for si in np.atleast_1d(s)])
+
+
 def _dlsim(Ad, Bd, Cd, Dd, u, x0):
     """The discrete simulation by one linear filter per input and output (fast, in C)."""
     n = u.shape[0]
@@ -135,6 +165,7 @@ class SuspensionFit:
     parameters: SuspensionParameters
     force_gain: float
     Ms_held: float
+    friction_N: float            # the Coulomb friction between the plates (0 if not fitted)
     confidence95: dict           # parameter -> half-width of the 95 % interval (same units)
     residual: float              # RMS of the scaled residuals at the optimum
     starts: int
@@ -146,7 +177,7 @@ class SuspensionFit:
         p = self.parameters
         return {"parameters": {"Ms": p.Ms, "Mus": p.Mus, "Ks": p.Ks, "Kus": p.Kus, "Bs": p.Bs,
                                "Bus": p.Bus, "force_gain": self.force_gain},
-                "Ms_held": True, "confidence95": dict(self.confidence95), "residual": self.residual,
+                "friction_N": self.friction_N, "Ms_held": True, "confidence95": dict(self.confidence95), "residual": self.residual,
                 "modes": list(self.modes), "fit": list(self.fits)}
 
 
@@ -167,9 +198,46 @@ def _correlation_time(r: np.ndarray, segments: int) -> float:
     return float(max(np.mean(taus), 1.0)) if taus else 1.0
 
 
+def friction_direction(t, zs, zus, cutoff_hz: float = FRICTION_CUTOFF_HZ,
+                       velocity_scale: float = FRICTION_VELOCITY_M_S) -> np.ndarray:
+    """The direction of the plates' Coulomb friction, estimated from the logged positions:
+    ``tanh(v / v0)`` of the relative velocity ``v = d(zs - zus)/dt``.
+
+    The relative position is low-passed without phase lag (a fourth-order Butterworth at
+    ``cutoff_hz``, run forwards and backwards, which an offline fit can afford) and then
+    differentiated, so that encoder steps do not flip the sign; ``v0`` softens the sign where
+    the plates nearly stop. The friction force is then ``friction_N * direction``, an input in the
+    actuator's channel with one unknown amplitude, so the model stays linear in its states.
+    """
+    h = float(t[1] - t[0])
+    b, a = signal.butter(4, min(cutoff_hz * 2 * h, 0.99))
+    rel = signal.filtfilt(b, a, np.asarray(zs, float) - np.asarray(zus, float))
+    return np.tanh(np.gradient(rel, h) / velocity_scale)
+
+
+def _jacobian(residuals, x) -> np.ndarray:
+    """Forward differences with the step ``DIFF_STEP * max(1, |x_j|)``.
+
+    The simulation is accurate to about 1e-8 relative (transfer functions with poles near
+    z = 1), so the default step of about 1.5e-8 gives a Jacobian with errors of several per cent,
+    and Levenberg-Marquardt stalls short of the optimum. MINPACK's own steps are also relative
+    to ``|x_j|``, which vanishes for a log-mass near 0 (1 kg) or a friction near 0 N; this step
+    never falls below ``DIFF_STEP``.
+    """
+    r0 = residuals(x)
+    jac = np.empty((r0.size, x.size))
+    for j in range(x.size):
+        step = DIFF_STEP * max(1.0, abs(x[j]))
+        xj = x.copy()
+        xj[j] += step
+        jac[:, j] = (residuals(xj) - r0) / step
+    return jac
+
+
 def _params(theta, Ms):
     Mus, Ks, Kus, Bs, Bus = np.exp(theta[:5])
-    return SuspensionParameters(Ms=Ms, Mus=Mus, Ks=Ks, Kus=Kus, Bs=Bs, Bus=Bus), float(theta[5])
+    friction = float(theta[6]) if theta.size > 6 else 0.0
+    return SuspensionParameters(Ms=Ms, Mus=Mus, Ks=Ks, Kus=Kus, Bs=Bs, Bus=Bus), float(theta[5]), friction
 
 
 def _fit_row(name, role, data, p, gain) -> dict:
@@ -181,8 +249,10 @@ def _fit_row(name, role, data, p, gain) -> dict:
 
 
 def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int = 4, seed: int = 0,
-                        start_from: SuspensionParameters = SuspensionParameters()) -> SuspensionFit:
-    """Fit ``Mus, Ks, Kus, Bs, Bus`` and ``force_gain`` to logs, with ``Ms`` held.
+                        start_from: SuspensionParameters = SuspensionParameters(),
+                        friction: bool = True) -> SuspensionFit:
+    """Fit ``Mus, Ks, Kus, Bs, Bus``, ``force_gain`` and (``friction``) the plates' Coulomb
+    friction ``friction_N`` to logs, with ``Ms`` held.
 
     Parameters
     ----------
@@ -194,6 +264,9 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
         Least-squares starts: the nominal sheet (``start_from``, scaled to ``Ms``) and
         ``starts - 1`` seeded starts spread by a factor of up to 2 around it, each with both
         actuator signs. The best is kept.
+    friction : bool
+        Fit the Coulomb friction between the plates as a force along the estimated direction of
+        their relative velocity (see the module). ``False`` fits the linear model alone.
 
     Raises
     ------
@@ -216,31 +289,42 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
                              f"{t[-1] - t[0]:.3g} s")
 
     scales = {p: (np.std(data[p][2]) or 1.0, np.std(data[p][3]) or 1.0) for p in train}
+    direction = {p: friction_direction(data[p][0], data[p][2], data[p][3]) for p in train}
+
+    size = 2 * sum(data[p][0].size for p in train)
 
     def residuals(theta):
-        prm, gain = _params(theta, Ms)
+        prm, gain, fc = _params(theta, Ms)
         out = []
-        for p in train:
-            t, zr, zs, zus, F = data[p]
-            zs_hat, zus_hat = simulate(prm, gain, t, zr, F)
-            out += [(zs_hat - zs) / scales[p][0], (zus_hat - zus) / scales[p][1]]
-        return np.concatenate(out)
+        try:
+            with np.errstate(all="ignore"):
+                for p in train:
+                    t, zr, zs, zus, F = data[p]
+                    zs_hat, zus_hat = simulate(prm, 1.0, t, zr, gain * F - fc * direction[p])
+                    out += [(zs_hat - zs) / scales[p][0], (zus_hat - zus) / scales[p][1]]
+            r = np.concatenate(out)
+        except (linalg.LinAlgError, ValueError, OverflowError):
+            r = None
+        # a trial step into absurd parameters (a model that overflows) is answered with a huge
+        # residual, so that Levenberg-Marquardt rejects it and shortens the step
+        return r if r is not None and np.all(np.isfinite(r)) else np.full(size, 1e6)
 
     ratio = Ms / nominal.Ms      # a start consistent with the held mass
     base = np.log([nominal.Mus * ratio, nominal.Ks * ratio, nominal.Kus * ratio, nominal.Bs * ratio,
                    nominal.Bus * ratio])
     rng = np.random.default_rng(seed)
-    candidates = [np.append(base, s) for s in (1.0, -1.0)]
+    extra = [0.0] if friction else []          # friction starts at none
+    candidates = [np.r_[base, s, extra] for s in (1.0, -1.0)]
     for _ in range(starts - 1):
         spread = base + rng.uniform(-np.log(2), np.log(2), size=5)
-        candidates += [np.append(spread, s * rng.uniform(0.5, 2.0)) for s in (1.0, -1.0)]
+        candidates += [np.r_[spread, s * rng.uniform(0.5, 2.0), extra] for s in (1.0, -1.0)]
     best = None
     for x0 in candidates:
-        res = optimize.least_squares(residuals, x0, method="lm", x_scale="jac", max_nfev=2000,
-                                      ftol=1e-12, xtol=1e-12, gtol=1e-12)
+        res = optimize.least_squares(residuals, x0, jac=lambda x: _jacobian(residuals, x), method="lm",
+                                      x_scale="jac", max_nfev=2000, ftol=1e-12, xtol=1e-12, gtol=1e-12)
         if best is None or res.cost < best.cost:
             best = res
-    prm, gain = _params(best.x, Ms)
+    prm, gain, fc = _params(best.x, Ms)
     m, k = best.fun.size, best.x.size
     s2 = 2 * best.cost / max(m - k, 1) * _correlation_time(best.fun, len(train) * 2)
     try:
@@ -251,7 +335,9 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
     values = [prm.Mus, prm.Ks, prm.Kus, prm.Bs, prm.Bus]
     conf = {name: float(1.96 * v * s) for name, v, s in zip(FITTED[:5], values, sd[:5])}
     conf["force_gain"] = float(1.96 * sd[5])
+    if friction:
+        conf["friction_N"] = float(1.96 * sd[6])
     fits = [_fit_row(p.name, "train", data[p], prm, gain) for p in train] + \
            [_fit_row(p.name, "validate", data[p], prm, gain) for p in validate]
-    return SuspensionFit(prm, gain, Ms, conf, float(np.sqrt(2 * best.cost / m)), len(candidates),
+    return SuspensionFit(prm, gain, Ms, fc, conf, float(np.sqrt(2 * best.cost / m)), len(candidates),
                          fits, modes(prm))

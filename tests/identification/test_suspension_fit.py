@@ -64,22 +64,45 @@ def test_amplitude_dependence_is_the_friction(shipped_fit, tmp_path):
 
 @pytest.mark.slow
 def test_other_parameters_and_a_reversed_actuator(tmp_path):
-    """Logs from parameters drawn here (and an actuator wired with the opposite sign and another
-    gain), on a rig with quantised, noisy sensors but no bearing friction: the 3 % holds. The
-    identification starts from the nominal sheet. (With the bearings' friction on, these drawn
-    parameters put Bus/Mus about 10 % off: a known limit, stated in the issue note.)"""
+    """Logs from parameters drawn here, an actuator wired with the opposite sign and another
+    gain, on the default rig: quantised, noisy sensors and the bearings' Coulomb friction
+    (0.03 N). The identification starts from the nominal sheet and never sees the truth.
+    Expected: every ratio within 3 % (the issue's requirement), the friction within 10 % of the
+    rig's 0.03 N; and the linear model alone (friction=False) is further off on the damping,
+    which is the bias the friction term removes."""
     rng = np.random.default_rng(7)
     truth = SuspensionParameters(Ms=2.45, Mus=1.0 * rng.uniform(0.8, 1.2), Ks=900 * rng.uniform(0.7, 1.3),
                                  Kus=2300 * rng.uniform(0.7, 1.3), Bs=7.5 * rng.uniform(0.7, 1.3),
                                  Bus=5.0 * rng.uniform(0.7, 1.3))
     gain = -1.25
-    lab = VirtualSuspension(truth, replace(SuspensionLabConfig(), force_gain=gain, friction_N=0.0), seed=11)
+    config = replace(SuspensionLabConfig(), force_gain=gain)
+    assert config.friction_N == 0.03
+    lab = VirtualSuspension(truth, config, seed=11)
     runs = [Experiment("a", "train", 20.0, road=dict(amplitude=5e-3, f0=1.0, f1=10.0), force=dict(amplitude=1.5, f0=0.7, f1=12.0)),
             Experiment("b", "train", 20.0, road=dict(amplitude=1e-3, f0=2.0, f1=6.0), force=dict(amplitude=5.0, f0=1.0, f1=15.0))]
     paths = [logs.write(tmp_path / f"{e.name}.csv", lab.experiment(e), "suspension", {}) for e in runs]
     fit = ident.identify_suspension(paths)
     err = ratios(fit.parameters, fit.force_gain) / ratios(truth, gain) - 1
     assert np.all(np.abs(err) <= 0.03), err
+    assert fit.friction_N == pytest.approx(0.03, rel=0.1)
+    linear = ident.identify_suspension(paths, friction=False)
+    err_linear = ratios(linear.parameters, linear.force_gain) / ratios(truth, gain) - 1
+    assert linear.friction_N == 0.0 and "friction_N" not in linear.confidence95
+    assert np.max(np.abs(err_linear[2:4])) > 2 * np.max(np.abs(err[2:4])), (err_linear, err)
+
+
+def test_friction_direction_follows_the_relative_velocity():
+    """d(t) = tanh(v / v0) of the filtered relative velocity: for a 2 Hz relative motion of
+    5 mm amplitude (peak speed 63 mm/s, far above v0 = 2 mm/s) it is the sign of the analytic
+    velocity cos(2 pi 2 t) away from its zeros, through 1 um encoder steps."""
+    t = np.arange(0, 4, 0.002)
+    rel = 5e-3 * np.sin(2 * np.pi * 2 * t)
+    zs = np.round(rel / 1e-6) * 1e-6
+    d = ident.friction_direction(t, zs, np.zeros_like(t))
+    v = np.cos(2 * np.pi * 2 * t)
+    away = (np.abs(v) > 0.2) & (t > 0.1) & (t < 3.9)
+    assert np.all(np.sign(d[away]) == np.sign(v[away]))
+    assert np.all(np.abs(d[away]) > 0.99)
 
 
 def _write(tmp_path, name, text):
@@ -113,6 +136,7 @@ def test_cli_json_and_one_line_errors(tmp_path):
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert set(out["parameters"]) == {"Ms", "Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"}
+    assert 0.0 < out["friction_N"] < 0.1      # the rig's 0.03 N, fitted beside the linear model
     freqs = [m["frequency_hz"] for m in out["modes"]]
     assert freqs == sorted(freqs) and {"frequency_hz", "damping"} == set(out["modes"][0])
     assert [f["role"] for f in out["fit"]] == ["train", "train", "validate"]
@@ -121,3 +145,16 @@ def test_cli_json_and_one_line_errors(tmp_path):
     res = subprocess.run([sys.executable, "-m", "coop", "identify", "suspension", str(bad)],
                          capture_output=True, text=True, cwd=ROOT, timeout=600)
     assert res.returncode == 2 and res.stderr.strip().count("\n") == 0 and "bad.csv" in res.stderr
+
+
+def test_deflection_response_against_the_thesis_form_and_statics():
+    """Two independent routes to |(zs - zus)/F|: the identification's state form and the
+    thesis's eq. (3.31) form (coop.plants.suspension.matrices, deflection state x1). At DC,
+    the sprung mass's statics give Ks (zs - zus) = gain F, so the magnitude is |gain| / Ks."""
+    from coop.plants.suspension import matrices
+    p = SuspensionParameters()
+    f = np.array([0.5, 1.7, 3.0, 9.0])
+    A, B, _ = matrices(p)
+    direct = [abs(np.linalg.solve(2j * np.pi * fi * np.eye(4) - A, -1.5 * B[:, 0])[0]) for fi in f]
+    assert np.allclose(ident.deflection_response(p, -1.5, f), direct, rtol=1e-10)
+    assert ident.deflection_response(p, -1.5, [1e-7])[0] == pytest.approx(1.5 / p.Ks, rel=1e-6)
