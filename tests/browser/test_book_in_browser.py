@@ -176,3 +176,20 @@ def test_student_edition_has_no_solutions(browser):
         page.close()
         assert n == 0, f"{name}: the student edition shows {n} solutions"
         assert "exercise" in student
+
+
+@pytest.mark.parametrize("page_name", [p for p in PAGES if p.startswith("chapters/0")])
+def test_every_figure_has_a_numbered_caption_and_alt_text(page_name):
+    """Every plot of a chapter is a numbered figure (a MyST figure with a name, set in the
+    notebook cell's metadata) with a caption and a written alt text, not a file name."""
+    html = (HTML / page_name).read_text()
+    images = re.findall(r"<img [^>]*>", html)
+    plots = [i for i in images if "_images/" in i or "data:image" in i]
+    assert plots, f"{page_name}: no figures (the check would be empty)"
+    figures = re.findall(r"<figure[^>]*>(.*?)</figure>", html, re.S)
+    in_figures = sum(len(re.findall(r"<img ", f)) for f in figures)
+    assert in_figures == len(plots), f"{page_name}: {len(plots) - in_figures} plots outside a figure"
+    for f in figures:
+        assert re.search(r'<span class="caption-number">Fig\. \d+\.\d+ </span>', f), f"{page_name}: unnumbered figure"
+        alt = re.search(r'alt="([^"]*)"', f).group(1)
+        assert len(alt.split()) >= 5 and not re.search(r"\.(png|svg|jpg)$", alt), f"{page_name}: alt text {alt!r}"
