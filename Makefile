@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: install book notebooks html test browser-test clean
+.PHONY: install book notebooks html pdf test browser-test clean
 
 install: $(STAMP)
 
@@ -37,10 +37,18 @@ book: notebooks html
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
-# Renders the built book in headless Chromium (Debian's package; Playwright drives it and never
+# The whole book as one printable PDF, book/_build/html/coop-book.pdf (linked from the intro):
+# headless Chromium prints every page of the toc and pypdf joins them. Run after `make book`.
+pdf: $(STAMP)
+	@if [ "$$CI" = "true" ] && ! command -v chromium >/dev/null; then \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; fi
+	$(BIN)/python -m pip install --quiet "playwright==1.65.3"
+	$(BIN)/python book/print_pdf.py
+
+# Renders the built book (and its PDF, printed first) in headless Chromium (Debian's package; Playwright drives it and never
 # downloads a browser). Under CI=true the browser is installed with apt-get if missing; elsewhere
 # the tests are skipped, with the reason, when there is no Chromium.
-browser-test: $(STAMP)
+browser-test: pdf
 	@if [ "$$CI" = "true" ] && ! command -v chromium >/dev/null; then \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; fi
 	$(BIN)/python -m pip install --quiet "playwright==1.65.3"
