@@ -330,7 +330,7 @@ def _table_4_1(progress: bool) -> dict:
     from coop.reproduce import chapter4
     ew = chapter4.experiment_weights()
     rows = chapter4.table_4_1(ew.network, progress=progress)
-    return {"rows": [{k: v for k, v in r.items() if k != "design"} for r in rows],
+    return {"rows": [r.to_dict() for r in rows],
             "weights": {"scales": ew.scales.tolist(),
                         "note": "output weights recovered from the published gains and costs; "
                                 "see the book, chapter 'The experiment'"}}
@@ -379,10 +379,10 @@ def _reproducers() -> dict:
     from coop.reproduce import chapter2, chapter3, chapter4
     return {
         "table-2.1": (lambda progress: chapter2.table_2_1(progress=progress), _print_table_2_1),
-        "table-3.2": (lambda progress: chapter3.table_3_2(), _print_table_3_2),
-        "table-3.3": (lambda progress: chapter3.table_3_3(), _print_table_3_3),
+        "table-3.2": (lambda progress: chapter3.table_3_2().to_dict(), _print_table_3_2),
+        "table-3.3": (lambda progress: chapter3.table_3_3().to_dict(), _print_table_3_3),
         "table-3.4": (lambda progress: chapter3.table_3_4(), _print_table_3_4),
-        "eq-3.30": (lambda progress: chapter3.eq_3_30(), lambda r: _print_matrices("Eq. (3.30)", r)),
+        "eq-3.30": (lambda progress: chapter3.eq_3_30().to_dict(), lambda r: _print_matrices("Eq. (3.30)", r)),
         "eq-3.33": (lambda progress: chapter3.eq_3_33(), lambda r: _print_matrices("Eq. (3.33)", r)),
         "example-4": (lambda progress: chapter4.example_4(), _print_example_4),
         "table-4.1": (_table_4_1, _print_table_4_1),

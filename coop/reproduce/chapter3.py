@@ -8,6 +8,7 @@ generated the data; it does not re-measure the thesis's rig. Point
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -39,21 +40,82 @@ def car_fits(log_dir: str | Path | None = None, fit_method: str = "least-squares
     return fit[0], fit[1]
 
 
+@dataclass(frozen=True)
+class Table32:
+    """Table 3.2 identified from the car logs: ``Aeq`` [N/V], ``Meq`` [kg], ``Beq`` [kg/s], the
+    Coulomb force where the method estimates it, the step fits behind them, and the printed row."""
+
+    Aeq: float
+    Meq: float
+    Beq: float
+    coulomb_N: float | None
+    fit_method: str
+    method: str
+    runs: tuple                      # identification.StepFit: the four runs without the mass, then with
+    published: dict                  # Aeq_N_per_V, Meq_kg, Beq_kg_per_s
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop reproduce table-3.2 --json`` object."""
+        return {"Aeq": self.Aeq, "Meq": self.Meq, "Beq": self.Beq, "coulomb_N": self.coulomb_N,
+                "fit_method": self.fit_method, "method": self.method,
+                "runs": [{"file": r.file, "gain": r.gain, "tau": r.tau, "amplitude": r.amplitude}
+                         for r in self.runs],
+                "published": dict(self.published)}
+
+
+@dataclass(frozen=True)
+class Table33:
+    """Table 3.3 identified from the free oscillation: ``xi``, ``omega_n`` [rad/s], ``Jp``
+    [kg m^2], ``Bp`` [N m s/rad], the Coulomb torque where the method estimates it, and the
+    printed row."""
+
+    xi: float
+    omega_n: float
+    Jp: float
+    Bp: float
+    coulomb_Nm: float | None
+    n_extrema: int
+    method: str
+    published: dict
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop reproduce table-3.3 --json`` object."""
+        return {"xi": self.xi, "omega_n": self.omega_n, "Jp": self.Jp, "Bp": self.Bp,
+                "coulomb_Nm": self.coulomb_Nm, "n_extrema": self.n_extrema, "method": self.method,
+                "published": dict(self.published)}
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """Eq. (3.30): the linearised ``A``, ``B`` (arrays), the printed matrices, and the relative
+    difference of each entry that is printed non-zero (0 elsewhere)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    published_A: np.ndarray
+    published_B: np.ndarray
+    relative_A: np.ndarray
+    relative_B: np.ndarray
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop reproduce eq-3.30 --json`` object (nested lists)."""
+        return {"A": self.A.tolist(), "B": self.B.tolist(),
+                "published": {"A": self.published_A.tolist(), "B": self.published_B.tolist()},
+                "relative_difference": {"A": self.relative_A.tolist(), "B": self.relative_B.tolist()}}
+
+
 def table_3_2(log_dir=None, fit_method: str = "least-squares", method: str = "coulomb",
-              added_mass: float | None = None) -> dict:
+              added_mass: float | None = None) -> Table32:
     """Table 3.2 (Aeq, Meq, Beq) identified from the car logs, with the published row."""
     pub = values()["chapter3_ip02"]["table_3_2_identified_car"]
     without, with_ = car_fits(log_dir, fit_method)
     mk = pub["added_mass_kg"] if added_mass is None else added_mass
     res = identification.identify_car(without, with_, mk, method)
-    return {"Aeq": res.Aeq, "Meq": res.Meq, "Beq": res.Beq, "coulomb_N": res.coulomb_N,
-            "fit_method": fit_method, "method": method,
-            "runs": [{"file": r.file, "gain": r.gain, "tau": r.tau, "amplitude": r.amplitude}
-                     for r in without + with_],
-            "published": {k: pub[k] for k in ("Aeq_N_per_V", "Meq_kg", "Beq_kg_per_s")}}
+    return Table32(res.Aeq, res.Meq, res.Beq, res.coulomb_N, fit_method, method, tuple(without + with_),
+                   {k: pub[k] for k in ("Aeq_N_per_V", "Meq_kg", "Beq_kg_per_s")})
 
 
-def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = None) -> dict:
+def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = None) -> Table33:
     """Table 3.3 (xi, omega_n, Bp, Jp) identified from the free-oscillation log."""
     pub = values()["chapter3_ip02"]
     log_dir = Path(log_dir) if log_dir else default_log_dir()
@@ -61,18 +123,18 @@ def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = Non
     res = identification.identify_pendulum(df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(),
                                            pub["Mp_kg_inferred"], pub["lp_m_inferred"], pub["g"],
                                            method=method, t_max=t_max, name="pendulum_free.csv")
-    return {"xi": res.xi, "omega_n": res.omega_n, "Jp": res.Jp, "Bp": res.Bp,
-            "coulomb_Nm": res.coulomb_Nm, "n_extrema": res.n_extrema, "method": method,
-            "published": pub["table_3_3_identified_pendulum"]}
+    return Table33(res.xi, res.omega_n, res.Jp, res.Bp, res.coulomb_Nm, res.n_extrema, method,
+                   pub["table_3_3_identified_pendulum"])
 
 
-def table_3_4(car: dict | None = None, pend: dict | None = None) -> dict:
-    """Table 3.4: Quanser values beside the identified ones, with the variation in %."""
+def table_3_4(car: Table32 | None = None, pend: Table33 | None = None) -> dict:
+    """Table 3.4: Quanser values beside the identified ones, with the variation in %
+    (``{parameter: {quanser, identified, variation_percent, published}}``, the JSON object)."""
     car = car or table_3_2()
     pend = pend or table_3_3()
     quanser = ip02.parameter_set("quanser")
     pub = values()["chapter3_ip02"]["table_3_4_quanser_vs_identified"]
-    identified = {"Aeq": car["Aeq"], "Beq": car["Beq"], "Meq": car["Meq"], "Bp": pend["Bp"], "Jp": pend["Jp"]}
+    identified = {"Aeq": car.Aeq, "Beq": car.Beq, "Meq": car.Meq, "Bp": pend.Bp, "Jp": pend.Jp}
     rows = {}
     for key, ident in identified.items():
         q = getattr(quanser, key)
@@ -81,15 +143,14 @@ def table_3_4(car: dict | None = None, pend: dict | None = None) -> dict:
     return rows
 
 
-def eq_3_30(params: ip02.IP02Parameters | None = None) -> dict:
+def eq_3_30(params: ip02.IP02Parameters | None = None) -> LinearModel:
     """Eq. (3.30): the linearised A, B from a parameter set (default: identified), with the
     published matrices and the relative difference of each non-zero entry."""
     params = params or ip02.parameter_set("identified")
     A, B = ip02.linearised(params)
     pub = values()["chapter3_ip02"]
     A_pub, B_pub = np.array(pub["eq_3_30_A"]), np.array(pub["eq_3_30_B"])
-    return {"A": A.tolist(), "B": B.tolist(), "published": {"A": A_pub.tolist(), "B": B_pub.tolist()},
-            "relative_difference": {"A": _rel(A, A_pub).tolist(), "B": _rel(B, B_pub).tolist()}}
+    return LinearModel(A, B, A_pub, B_pub, _rel(A, A_pub), _rel(B, B_pub))
 
 
 def eq_3_33() -> dict:

@@ -13,6 +13,7 @@ from coop.cooperative import search as design_search
 from coop.examples import chapter4_academic_example
 from coop.plants import ip02, suspension
 from coop.reproduce.published import values
+from coop.sequences import one_based
 
 
 def example_4(kappa: int = 4, solver: str | None = None) -> dict:
@@ -170,8 +171,39 @@ def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> Sh
     return ShareScan(shares, tuple(kappas), residual, as_printed, half, len(failed))
 
 
+@dataclass(frozen=True)
+class Table41Row:
+    """One row of Table 4.1 recomputed: the best Theorem 4.2 design for one kappa.
+
+    Sequences are 0-based tuples (plant ``i`` is served as ``i``); :meth:`to_dict` gives the
+    1-based JSON row of ``python -m coop reproduce table-4.1 --json``.
+    """
+
+    kappa: int
+    guaranteed_cost: float
+    sequence: tuple                  # the optimal sequence, 0-based
+    sequences_solved: int
+    sequences_feasible: int
+    sdps_solved: int
+    certified: bool                  # the search proved this sequence optimal
+    periodic_lqr_cost: float         # the periodic LQR of that sequence (a lower bound)
+    design: design_search.NetworkDesign
+    published_cost: float | None = None          # the thesis's value, where it prints this kappa
+    published_sequence: tuple | None = None      # the thesis's sequence, 0-based
+
+    def to_dict(self) -> dict:
+        out = {"kappa": self.kappa, "guaranteed_cost": self.guaranteed_cost,
+               "sequence": one_based(self.sequence), "sequences_solved": self.sequences_solved,
+               "sequences_feasible": self.sequences_feasible, "sdps_solved": self.sdps_solved,
+               "certified": self.certified, "periodic_lqr_cost": self.periodic_lqr_cost}
+        if self.published_cost is not None:
+            out["published"] = {"guaranteed_cost": self.published_cost,
+                                "sequence": one_based(self.published_sequence)}
+        return out
+
+
 def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str | None = None,
-              progress: bool = False) -> list[dict]:
+              progress: bool = False) -> list[Table41Row]:
     """Table 4.1 recomputed: the best Theorem 4.2 value and sequence for each kappa.
 
     Uses the fast, exact search (:mod:`coop.cooperative.dp`); ``tests/test_sequence_search.py``
@@ -180,16 +212,14 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
     out = []
     for k in kappas:
         r = sequence_search.search(net, k, solver=solver, progress=progress)
-        d = design_search.from_fast(r)
-        row = {"kappa": k, "guaranteed_cost": r.cost, "sequence": [i + 1 for i in r.sequence],
-               "sequences_solved": r.stats.sequences, "sequences_feasible": r.sequences_feasible,
-               "sdps_solved": r.stats.sdps_solved, "certified": r.certified,
-               "periodic_lqr_cost": r.lower_bound, "design": d}
+        published = {}
         if k in table["kappa"]:
             j = table["kappa"].index(k)
-            row["published"] = {"guaranteed_cost": table["guaranteed_cost"][j],
-                                "sequence": table["optimal_sequence"][j]}
-        out.append(row)
+            published = {"published_cost": table["guaranteed_cost"][j],
+                         "published_sequence": tuple(i - 1 for i in table["optimal_sequence"][j])}
+        out.append(Table41Row(k, r.cost, tuple(r.sequence), r.stats.sequences, r.sequences_feasible,
+                              r.stats.sdps_solved, r.certified, r.lower_bound, design_search.from_fast(r),
+                              **published))
     return out
 
 
