@@ -29,6 +29,8 @@ from coop.switched import simulate
 
 ROAD_AMPLITUDE_M = 0.02
 ROAD_PERIOD_S = 4.0
+#: The numerator and constant term of ``F(s) = 2.5e5 s / (s^2 + 1e3 s + 2.5e5)`` (DC gain 1).
+ROAD_FILTER_GAIN = 2.5e5
 
 
 def road_height(t: float, amplitude: float = ROAD_AMPLITUDE_M, period: float = ROAD_PERIOD_S) -> float:
@@ -38,11 +40,18 @@ def road_height(t: float, amplitude: float = ROAD_AMPLITUDE_M, period: float = R
 
 def road_filter_rhs(xf: np.ndarray, zr: float) -> np.ndarray:
     """``F(s) = 2.5e5 s / (s^2 + 1e3 s + 2.5e5)`` in controllable form; ``w = 2.5e5 xf[1]``."""
-    return np.array([xf[1], -1e3 * xf[1] - 2.5e5 * xf[0] + zr])
+    return np.array([xf[1], -1e3 * xf[1] - ROAD_FILTER_GAIN * xf[0] + zr])
 
 
 def road_velocity(xf: np.ndarray) -> float:
-    return 2.5e5 * xf[1]
+    """The disturbance ``w``: the filtered road's velocity."""
+    return ROAD_FILTER_GAIN * xf[1]
+
+
+def filtered_road(x: np.ndarray) -> np.ndarray:
+    """The road height the suspension sees, ``z_r = 2.5e5 xf_1`` (its derivative is ``w``), from
+    rows of suspension states ``[..., xf_1, xf_2]`` (the plant state of eq. 3.31, then the filter)."""
+    return ROAD_FILTER_GAIN * np.atleast_2d(x)[:, 4]
 
 
 def chassis_position(x: np.ndarray) -> np.ndarray:
@@ -53,7 +62,7 @@ def chassis_position(x: np.ndarray) -> np.ndarray:
     the plant sees is the filtered one, ``z_r = 2.5e5 xf_1`` (its derivative is ``w``).
     """
     x = np.atleast_2d(x)
-    return x[:, 0] + x[:, 2] + 2.5e5 * x[:, 4]
+    return x[:, 0] + x[:, 2] + filtered_road(x)
 
 
 @dataclass(frozen=True)

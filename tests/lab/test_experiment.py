@@ -83,5 +83,5 @@ def test_chassis_position_follows_the_filtered_road_at_rest():
                         friction=experiment.Friction.none()).trajectory
     zs = experiment.chassis_position(tr.x[1])
     assert zs[0] == 0.0
-    assert 2.5e5 * tr.x[1][-1, 4] == pytest.approx(0.02, rel=1e-6)
+    assert experiment.filtered_road(tr.x[1])[-1] == pytest.approx(0.02, rel=1e-6)
     assert np.mean(zs[tr.t > 0.95]) == pytest.approx(0.02, rel=0.1)
