@@ -378,13 +378,14 @@ def _reproducers() -> dict:
     """The artefacts of ``reproduce``: name -> (function of ``progress``, text renderer)."""
     from coop.reproduce import chapter2, chapter3, chapter4
     return {
-        "table-2.1": (lambda progress: chapter2.table_2_1(progress=progress), _print_table_2_1),
+        "table-2.1": (lambda progress: chapter2.table_2_1(progress=progress).to_dict(), _print_table_2_1),
         "table-3.2": (lambda progress: chapter3.table_3_2().to_dict(), _print_table_3_2),
         "table-3.3": (lambda progress: chapter3.table_3_3().to_dict(), _print_table_3_3),
-        "table-3.4": (lambda progress: chapter3.table_3_4(), _print_table_3_4),
+        "table-3.4": (lambda progress: {k: r.to_dict() for k, r in chapter3.table_3_4().items()},
+                      _print_table_3_4),
         "eq-3.30": (lambda progress: chapter3.eq_3_30().to_dict(), lambda r: _print_matrices("Eq. (3.30)", r)),
-        "eq-3.33": (lambda progress: chapter3.eq_3_33(), lambda r: _print_matrices("Eq. (3.33)", r)),
-        "example-4": (lambda progress: chapter4.example_4(), _print_example_4),
+        "eq-3.33": (lambda progress: chapter3.eq_3_33().to_dict(), lambda r: _print_matrices("Eq. (3.33)", r)),
+        "example-4": (lambda progress: chapter4.example_4().to_dict(), _print_example_4),
         "table-4.1": (_table_4_1, _print_table_4_1),
     }
 

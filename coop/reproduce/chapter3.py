@@ -127,9 +127,24 @@ def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = Non
                    pub["table_3_3_identified_pendulum"])
 
 
-def table_3_4(car: Table32 | None = None, pend: Table33 | None = None) -> dict:
-    """Table 3.4: Quanser values beside the identified ones, with the variation in %
-    (``{parameter: {quanser, identified, variation_percent, published}}``, the JSON object)."""
+@dataclass(frozen=True)
+class Table34Row:
+    """One parameter of Table 3.4: Quanser's value, the identified one, the variation between
+    them in %, and the printed row (``quanser``, ``identified``, ``variation_percent``)."""
+
+    quanser: float
+    identified: float
+    variation_percent: float
+    published: dict
+
+    def to_dict(self) -> dict:
+        return {"quanser": self.quanser, "identified": self.identified,
+                "variation_percent": self.variation_percent, "published": self.published}
+
+
+def table_3_4(car: Table32 | None = None, pend: Table33 | None = None) -> dict[str, Table34Row]:
+    """Table 3.4: Quanser values beside the identified ones, with the variation in %, one
+    :class:`Table34Row` per parameter (``Aeq``, ``Beq``, ``Meq``, ``Bp``, ``Jp``)."""
     car = car or table_3_2()
     pend = pend or table_3_3()
     quanser = ip02.parameter_set("quanser")
@@ -138,8 +153,7 @@ def table_3_4(car: Table32 | None = None, pend: Table33 | None = None) -> dict:
     rows = {}
     for key, ident in identified.items():
         q = getattr(quanser, key)
-        rows[key] = {"quanser": q, "identified": ident, "variation_percent": 100 * (ident - q) / q,
-                     "published": pub[key]}
+        rows[key] = Table34Row(q, ident, 100 * (ident - q) / q, pub[key])
     return rows
 
 
@@ -153,12 +167,25 @@ def eq_3_30(params: ip02.IP02Parameters | None = None) -> LinearModel:
     return LinearModel(A, B, A_pub, B_pub, _rel(A, A_pub), _rel(B, B_pub))
 
 
-def eq_3_33() -> dict:
+@dataclass(frozen=True)
+class SuspensionModel:
+    """Eq. (3.33): the suspension's ``A``, ``B``, ``H`` (arrays) and the printed matrices."""
+
+    A: np.ndarray
+    B: np.ndarray
+    H: np.ndarray
+    published: dict                  # A, B, H as printed (nested lists)
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop reproduce eq-3.33 --json`` object (nested lists)."""
+        return {"A": self.A.tolist(), "B": self.B.tolist(), "H": self.H.tolist(), "published": dict(self.published)}
+
+
+def eq_3_33() -> SuspensionModel:
     """Eq. (3.33): the suspension's A, B, H from the parameters printed before it."""
     A, B, H = suspension.matrices()
     pub = values()["chapter3_suspension"]
-    return {"A": A.tolist(), "B": B.tolist(), "H": H.tolist(),
-            "published": {"A": pub["eq_3_33_A"], "B": pub["eq_3_33_B"], "H": pub["eq_3_33_H"]}}
+    return SuspensionModel(A, B, H, {"A": pub["eq_3_33_A"], "B": pub["eq_3_33_B"], "H": pub["eq_3_33_H"]})
 
 
 def _rel(X, X_pub):

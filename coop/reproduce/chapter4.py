@@ -16,17 +16,33 @@ from coop.reproduce.published import values
 from coop.sequences import one_based
 
 
-def example_4(kappa: int = 4, solver: str | None = None) -> dict:
+@dataclass(frozen=True)
+class Example4:
+    """Theorem 4.2 on the academic example of section 4.1.3, beside the published cost,
+    sequence and gains: the certified design (exhaustive engine), each plant's relative gain
+    difference ``|L - L_pub| / |L_pub|``, and the printed values."""
+
+    design: design_search.Design
+    gain_relative_difference: tuple
+    published: dict                  # kappa, guaranteed_cost, sequence (1-based, as printed), L1, L2
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop reproduce example-4 --json`` object (the design's, and two keys)."""
+        out = self.design.to_dict()
+        out["gain_relative_difference"] = list(self.gain_relative_difference)
+        out["published"] = dict(self.published)
+        return out
+
+
+def example_4(kappa: int = 4, solver: str | None = None) -> Example4:
     """Theorem 4.2 on the academic example, beside the published cost, sequence and gains."""
     pub = values()["chapter4_academic_example"]
     net = chapter4_academic_example()
-    out = design_search.design(net, kappa, engine="exhaustive", solver=solver).to_dict()
+    d = design_search.design(net, kappa, engine="exhaustive", solver=solver)
     L_pub = [np.array(pub["L1"]), np.array(pub["L2"])]
-    out["gain_relative_difference"] = [
-        float(np.linalg.norm(np.array(p["L"]) - Lp) / np.linalg.norm(Lp)) for p, Lp in zip(out["plants"], L_pub)]
-    out["published"] = {"kappa": pub["kappa"], "guaranteed_cost": pub["guaranteed_cost"],
-                        "sequence": pub["optimal_sequence"], "L1": pub["L1"], "L2": pub["L2"]}
-    return out
+    diff = tuple(float(np.linalg.norm(np.asarray(L) - Lp) / np.linalg.norm(Lp)) for (L, _), Lp in zip(d.gains, L_pub))
+    return Example4(d, diff, {"kappa": pub["kappa"], "guaranteed_cost": pub["guaranteed_cost"],
+                              "sequence": pub["optimal_sequence"], "L1": pub["L1"], "L2": pub["L2"]})
 
 
 # --- Section 4.2: the experiment -------------------------------------------------------------
