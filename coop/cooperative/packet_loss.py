@@ -32,7 +32,7 @@ import numpy as np
 
 from coop import validation
 from coop.cooperative.model import Network, SampledPlant
-from coop.cooperative.schedulers import PeriodicLaw, law_modes
+from coop.cooperative.schedulers import PeriodicLaw, law_modes, named_row
 from coop.errors import InputError, NotStableError
 
 __all__ = ["probability", "second_moment_operator", "fourth_moment_radius", "variance_finite",
@@ -424,10 +424,7 @@ class LossStudy:
     rows: tuple
 
     def row(self, name: str) -> LossRow:
-        for r in self.rows:
-            if r.name == name:
-                return r
-        raise InputError("scheduler", "a scheduler of the study", repr(name))
+        return named_row(self.rows, name)
 
     def to_dict(self) -> dict:
         """The ``loss`` object of ``python -m coop compare --loss P --json``."""

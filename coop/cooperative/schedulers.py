@@ -43,7 +43,7 @@ from coop.sequences import one_based
 from coop.switched import rules, simulate
 
 __all__ = ["NAMES", "SchedulerResult", "Comparison", "PeriodicLaw", "compare", "tod_rule",
-           "exact_cost", "simulated_cost", "law_modes", "periodic_laws", "trajectory"]
+           "exact_cost", "simulated_cost", "law_modes", "named_row", "periodic_laws", "trajectory"]
 
 #: The scheduler names, exactly as the CLI's JSON spells them.
 NAMES = ("periodic", "coordinator", "round-robin", "tod", "periodic-lqr", "unconstrained")
@@ -94,6 +94,15 @@ class SchedulerResult:
                 "guaranteed_cost": self.guaranteed_cost, "note": self.note}
 
 
+def named_row(rows, name: str):
+    """The row called ``name`` of a table of schedulers (a :class:`Comparison`'s, or a packet-loss
+    study's); an unknown name is an :class:`InputError` listing the rows' names."""
+    for r in rows:
+        if r.name == name:
+            return r
+    raise InputError("scheduler", " or ".join(r.name for r in rows), repr(name))
+
+
 @dataclass(frozen=True)
 class Comparison:
     """Every scheduler on one network and period."""
@@ -107,10 +116,7 @@ class Comparison:
     analysis: object = field(default=None, repr=False)   # Cor. 4.1 of the design at the nominal plants
 
     def row(self, name: str) -> SchedulerResult:
-        for r in self.rows:
-            if r.name == name:
-                return r
-        raise InputError("scheduler", " or ".join(NAMES), repr(name))
+        return named_row(self.rows, name)
 
     def to_dict(self) -> dict:
         """The ``python -m coop compare --json`` object (without ``loss``)."""

@@ -17,6 +17,9 @@ def test_names_and_order(comparison):
     assert tuple(r.name for r in comparison.rows) == schedulers.NAMES
     assert schedulers.NAMES == ("periodic", "coordinator", "round-robin", "tod", "periodic-lqr",
                                 "unconstrained")
+    from coop.errors import InputError
+    with pytest.raises(InputError, match="scheduler.*periodic or coordinator or round-robin"):
+        comparison.row("fifo")
 
 
 def test_periodic_row_is_the_thesis_optimum(comparison):
