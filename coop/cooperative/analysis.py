@@ -41,14 +41,15 @@ def as_gains(net: Network, gains: Sequence) -> tuple[Gains, ...]:
     """Validate one ``(L_i, K_i)`` (or :class:`Gains`) per plant."""
     if len(gains) != net.N:
         raise InputError("gains", f"one (L, K) per plant ({net.N})", f"{len(gains)}")
-    out = []
-    for i, (g, sp) in enumerate(zip(gains, net.plants)):
-        L, K = (g.L, g.K) if isinstance(g, Gains) else g
-        L = validation.matrix(f"plants[{i}].L", L, rows=sp.m, cols=sp.n)
-        K = np.zeros((sp.m, sp.m)) if K is None else validation.matrix(
-            f"plants[{i}].K", K, rows=sp.m, cols=sp.m)
-        out.append(Gains(L, K))
-    return tuple(out)
+    return tuple(_gain(f"plants[{i}]", g, sp) for i, (g, sp) in enumerate(zip(gains, net.plants)))
+
+
+def _gain(field: str, g, sp) -> Gains:
+    """One plant's ``(L, K)`` (``K = None``: zero), checked against its sizes."""
+    L, K = (g.L, g.K) if isinstance(g, Gains) else g
+    L = validation.matrix(f"{field}.L", L, rows=sp.m, cols=sp.n)
+    K = np.zeros((sp.m, sp.m)) if K is None else validation.matrix(f"{field}.K", K, rows=sp.m, cols=sp.m)
+    return Gains(L, K)
 
 
 @dataclass(frozen=True)
@@ -103,25 +104,49 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     gains = as_gains(net, gains)
     costs, Ps, lmis, phase = [], [], {}, []
     for i, (sp, g) in enumerate(zip(net.plants, gains)):
-        As, Cs = [], []
-        for j in seq:
-            A, C = sp.closed_loop(g.L, g.K, served=(j == i))
-            As.append(A)
-            Cs.append(C)
-        try:
-            P = lyapunov.periodic_lyapunov(As, [C.T @ C for C in Cs])
-        except NotStableError as exc:
-            raise Infeasible(f"Corollary 4.1, {sp.name or f'plant {i + 1}'}",
-                             f"the closed loop is not stable under the sequence: {exc.got}") from None
+        P, residuals = _plant_periodic(sp, g, net.pattern(seq, i), sp.name or f"plant {i + 1}")
         H = sp.H_aug
         costs.append(float(np.trace(H.T @ P[0] @ H)))
         phase.append(tuple(float(np.trace(H.T @ Pk @ H)) for Pk in P))
         Ps.append(tuple(P))
-        kappa = len(seq)
-        for k in range(kappa):
-            lmis[f"(4.26) plant {i + 1}, n={k}"] = P[k] - As[k].T @ P[(k + 1) % kappa] @ As[k] - Cs[k].T @ Cs[k]
+        for k, r in enumerate(residuals):
+            lmis[f"(4.26) plant {i + 1}, n={k}"] = r
     flat = [p for P in Ps for p in P]
     return NetworkAnalysis(seq, tuple(costs), tuple(Ps), lmi.certificate(flat, lmis), tuple(phase))
+
+
+def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
+    """One plant's periodic Lyapunov solution of (4.26) under its service pattern, and the
+    residuals ``P[n] - A[n]' P[n+1] A[n] - C[n]' C[n]`` of (4.26) rebuilt from it."""
+    As, Cs = zip(*(sp.closed_loop(g.L, g.K, served=served) for served in pattern))
+    try:
+        P = lyapunov.periodic_lyapunov(list(As), [C.T @ C for C in Cs])
+    except NotStableError as exc:
+        raise Infeasible(f"Corollary 4.1, {name}",
+                         f"the closed loop is not stable under the sequence: {exc.got}") from None
+    kappa = len(pattern)
+    return P, [P[k] - As[k].T @ P[(k + 1) % kappa] @ As[k] - Cs[k].T @ Cs[k] for k in range(kappa)]
+
+
+def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: str = "") -> float:
+    """Corollary 4.1 (4.25)-(4.26) for one plant alone: its exact cost with gains ``(L, K)`` when
+    it is served at the phases where ``pattern`` is True (the other plants do not enter; this is
+    what :func:`corollary_4_1` sums). ``kind``: the impulse at phase 0, or the mean over phases.
+
+    Raises
+    ------
+    Infeasible
+        If the plant's periodic closed loop is not stable under the pattern.
+    """
+    g = _gain("gains", gains, sp)
+    P, _ = _plant_periodic(sp, g, tuple(bool(s) for s in pattern), name or sp.name or "plant")
+    H = sp.H_aug
+    costs = [float(np.trace(H.T @ Pk @ H)) for Pk in P]
+    if kind == "impulse":
+        return costs[0]
+    if kind != "average":
+        raise InputError("cost", "'impulse' or 'average'", repr(kind))
+    return float(np.mean(costs))
 
 
 def closed_loop_system(net: Network, gains: Sequence) -> SwitchedSystem:

@@ -223,13 +223,11 @@ def certify(net: Network, design: NetworkDesign, steps: int | None = None) -> Ce
     if design.robust:
         vertex_costs, worst = [], []
         for i, sp in enumerate(net.plants):
-            row = []
-            for v in range(sp.n_vertices):
-                plants = list(net.plants)
-                plants[i] = sp.at_vertex(v)
-                vertex_net = Network(tuple(plants), net.h)
-                a = cooperative_analysis.corollary_4_1(vertex_net, design.gains, design.sequence)
-                row.append(a.plant_cost(i, kind))
+            # each plant's Corollary 4.1 at each of its vertices, alone (the others do not enter)
+            pattern = net.pattern(design.sequence, i)
+            row = [cooperative_analysis.plant_cost(sp.at_vertex(v), design.gains[i], pattern, kind,
+                                                   f"{sp.name or f'plant {i + 1}'}, vertex {v + 1}")
+                   for v in range(sp.n_vertices)]
             vertex_costs.append(row)
             worst.append(sp.at_vertex(int(np.argmax(row))))
         robust = {"vertices": [sp.n_vertices for sp in net.plants],

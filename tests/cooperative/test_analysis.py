@@ -1,0 +1,35 @@
+"""Corollary 4.1 per plant: plant_cost is what corollary_4_1 sums, and the robust certificate's
+vertex costs equal Corollary 4.1 on whole networks with one plant moved to a vertex (the way
+the certificate computed them before; the other plants do not enter a plant's cost)."""
+import pytest
+
+import coop
+from coop.cooperative import analysis
+from coop.cooperative.model import Network
+from coop.errors import InputError
+from coop.examples import chapter4_academic_example
+from coop.reproduce.chapter7 import robust_experiment_network
+
+
+def test_plant_cost_is_what_corollary_4_1_sums():
+    net = chapter4_academic_example()
+    d = coop.design(net, 4)
+    a = analysis.corollary_4_1(net, d.gains, d.sequence)
+    for i, sp in enumerate(net.plants):
+        for kind in ("impulse", "average"):
+            got = analysis.plant_cost(sp, d.gains[i], net.pattern(d.sequence, i), kind)
+            assert got == pytest.approx(a.plant_cost(i, kind), rel=1e-12)
+    with pytest.raises(InputError, match="gains.L"):
+        analysis.plant_cost(net.plants[0], ([[1.0, 2.0]], None), (True, False))
+
+
+def test_robust_vertex_costs_equal_whole_network_analyses():
+    net = robust_experiment_network()
+    d = coop.design(net, 4, robust=True)
+    rows = d.certificate.robust["vertex_costs"]
+    for i, sp in enumerate(net.plants):
+        for v in range(sp.n_vertices):
+            plants = list(net.plants)
+            plants[i] = sp.at_vertex(v)
+            whole = analysis.corollary_4_1(Network(tuple(plants), net.h), d.gains, d.sequence)
+            assert rows[i][v] == pytest.approx(whole.plant_cost(i), rel=1e-12)
