@@ -55,9 +55,9 @@ FITTED = ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain", "friction_N")
 #: wheel mode (about 9 Hz) and the experiments' 15 Hz, and a few times the velocity noise of
 #: differenced 2 ms encoder readings after that filter.
 FRICTION_CUTOFF_HZ = 40.0
-#: Relative finite-difference step of the least-squares Jacobian (see identify_suspension).
-DIFF_STEP = 1e-5
 FRICTION_VELOCITY_M_S = 2e-3
+#: Finite-difference step of the least-squares Jacobian, relative above 1 (see :func:`_jacobian`).
+DIFF_STEP = 1e-5
 #: Default held sprung mass [kg]: the manufacturer's sheet (thesis, before eq. 3.33).
 DEFAULT_MS = 2.45
 
@@ -177,7 +177,8 @@ class SuspensionFit:
         p = self.parameters
         return {"parameters": {"Ms": p.Ms, "Mus": p.Mus, "Ks": p.Ks, "Kus": p.Kus, "Bs": p.Bs,
                                "Bus": p.Bus, "force_gain": self.force_gain},
-                "friction_N": self.friction_N, "Ms_held": True, "confidence95": dict(self.confidence95), "residual": self.residual,
+                "friction_N": self.friction_N, "Ms_held": True, "confidence95": dict(self.confidence95),
+                "residual": self.residual,
                 "modes": list(self.modes), "fit": list(self.fits)}
 
 
