@@ -38,13 +38,28 @@ def test_fit_scales_exact():
 
 @pytest.mark.slow
 def test_experiment_spec_matches_fresh_recovery():
-    """data/specs/chapter4_experiment.yaml is what experiment_weights() recovers (no drift)."""
+    """data/specs/chapter4_experiment.yaml does what experiment_weights() recovers (no drift).
+
+    The recovery determines the gains and the costs, not every weight: the pendulum's velocity
+    weights are poorly identified (many values give the same gain), and a multi-start fit
+    lands on different ones on different CPUs (seen: 0.0027 against 0.0074, with gains equal
+    to 4e-8). So the plants must be equal entry-wise, and the weights must give the same 2h-LQR
+    gains and the same Theorem 4.2 values at the fitted kappas."""
+    from coop.cooperative import codesign
     from coop.reproduce import chapter4
     ew = chapter4.experiment_weights()
     fresh = chapter4.experiment_spec(ew)
     shipped = yaml.safe_load((ROOT / "data" / "specs" / "chapter4_experiment.yaml").read_text())
     assert shipped["h"] == fresh["h"]
     for a, b in zip(shipped["plants"], fresh["plants"]):
-        for key in ("A", "B", "C", "D", "H"):
-            # the recovery rests on SDP values (solver tolerance ~1e-8), so agree to 1e-4
-            assert np.allclose(a[key], b[key], rtol=1e-4, atol=1e-9), (a["name"], key)
+        for key in ("A", "B", "H"):
+            assert np.allclose(a[key], b[key], rtol=1e-12, atol=0), (a["name"], key)
+        La, Lb = (weights.held_lqr_gain(*(np.array(p[k]) for k in "ABCD"), 2 * shipped["h"]) for p in (a, b))
+        # the fit's own accuracy is 6e-5 of the published gains; agreement between fits, 1e-6
+        assert np.allclose(La, Lb, rtol=1e-6, atol=1e-8), a["name"]
+    nets = [network.network([network.plant(*(np.array(p[k]) for k in "ABCDH"), p["name"])
+                             for p in spec["plants"]], spec["h"]) for spec in (shipped, fresh)]
+    for _, seq, _ in ew.scale_rows:
+        va, vb = (sum(codesign.theorem_4_2(sp, net.pattern(seq, i)).sdp_cost
+                      for i, sp in enumerate(net.plants)) for net in nets)
+        assert va == pytest.approx(vb, rel=1e-6), seq
