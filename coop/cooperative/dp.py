@@ -104,12 +104,29 @@ class SearchStats:
     sequences_bounded_out: int = 0   # some pattern unsolved: their LQR bound is above the optimum
     #                                 (for a partial result: not decided yet)
     sequences_evaluated: int = 0  # every pattern solved: their exact value is known
-    sequences_failed: int = 0     # some pattern's SDP failed (see FastResult.certified)
+    sequences_failed: int = 0     # some pattern's SDP failed (see SearchResult.certified)
 
 
 @dataclass(frozen=True)
-class FastResult:
-    """The optimum of Theorem 4.2 over C(kappa)."""
+class SequenceValue:
+    """One sequence of a search: its Theorem 4.2 value and periodic-LQR bound, or why it has none."""
+
+    sequence: tuple
+    cost: float | None
+    lqr_cost: float | None
+    reason: str = ""
+
+    @property
+    def feasible(self) -> bool:
+        return self.cost is not None
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """The optimum of Theorem 4.2 (eq. 4.28) found by either engine: this module's bounded DP
+    (one kappa) or :func:`coop.cooperative.search.exhaustive` (every sequence, as the thesis).
+
+    :func:`coop.design` certifies it and returns a :class:`coop.Design`."""
 
     kappa: int
     sequence: tuple               # 0-based
@@ -121,6 +138,23 @@ class FastResult:
     plants: tuple                 # codesign.PlantDesign of each plant for the optimal sequence
     sequences_feasible: int       # sequences serving every plant whose patterns all have an LQR
     failures: dict = field(default_factory=dict)   # (plant, mask) -> message
+    values: tuple = ()            # SequenceValue of every sequence (the exhaustive engine only)
+    unresolved: tuple = ()        # failed SequenceValues that could hide a better one (exhaustive)
+
+    @property
+    def gains(self) -> tuple:
+        """``(L_i, K_i)`` per plant (eq. 4.17); ``K_i = 0``."""
+        return gains_of(self.plants)
+
+    @property
+    def lqr_cost(self) -> float:
+        """The plants' periodic-LQR values for their patterns (a lower bound on :attr:`cost`)."""
+        return float(sum(p.lqr_cost for p in self.plants))
+
+
+def gains_of(plants) -> tuple:
+    """``(L_i, 0)`` for each plant's Theorem 4.2 design (eq. 4.17 with ``K_i = 0``)."""
+    return tuple((p.gain, np.zeros((p.gain.shape[0],) * 2)) for p in plants)
 
 
 @lru_cache(maxsize=4)
@@ -283,7 +317,7 @@ def periodic_lqr_optimum(net: Network, kappa: int, cost: str = "impulse") -> LQR
 
 def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Executor | None = None,
            progress: bool = False, max_rounds: int = 100000, cost: str = "impulse",
-           robust: bool = False) -> FastResult:
+           robust: bool = False) -> SearchResult:
     """Exact minimum of Theorem 4.2 over ``C(kappa)`` by bounded dynamic programming.
 
     Parameters
@@ -399,7 +433,7 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
     stats.sequences_pruned = stats.sequences - n_feasible
     stats.sequences_failed = n_feasible - n_not_failed
     stats.sequences_bounded_out = n_not_failed - stats.sequences_evaluated
-    return FastResult(kappa, best_seq, cost, bound, partial, certified, stats, plants,
+    return SearchResult(kappa, best_seq, cost, bound, partial, certified, stats, plants,
                       n_feasible, failures)
 
 

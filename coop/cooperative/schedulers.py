@@ -36,8 +36,9 @@ import numpy as np
 
 from coop import lyapunov, validation
 from coop.cooperative import analysis, codesign, dp, periodic_lqr
+from coop.cooperative.dp import gains_of
 from coop.cooperative.model import Network, SampledPlant
-from coop.cooperative.search import Design, NetworkDesign, certify, design, horizon
+from coop.cooperative.search import Design, certify, design, horizon
 from coop.errors import CoopError, InputError
 from coop.sequences import one_based
 from coop.switched import rules, simulate
@@ -246,7 +247,7 @@ def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | 
     # is at the worst vertices); the coordinator and tod use these P_i[n]
     nominal = analysis.corollary_4_1(net, d.gains, d.sequence) if robust else cert.analysis
     if steps is None:
-        steps = max(10 * kappa, horizon(net, d))
+        steps = max(10 * kappa, horizon(net, d.sequence, d.gains))
     rows = []
     laws = periodic_laws(net, d.sequence, d.gains)
     periodic_sim = simulated_cost(net, laws, steps, cost)
@@ -280,14 +281,13 @@ def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) 
                       for i, sp in enumerate(net.plants))
     except CoopError as exc:
         return SchedulerResult("round-robin", None, seq, None, f"infeasible: {exc}")
-    nd = NetworkDesign(net.N, seq, float(sum(p.sdp_cost for p in parts)), parts, (), False, cost)
-    cert = certify(net, nd, steps)
-    laws = periodic_laws(net, seq, nd.gains)
+    cert = certify(net, seq, parts, cost=cost, steps=steps)
+    laws = periodic_laws(net, seq, gains_of(parts))
     sim = simulated_cost(net, laws, steps, cost)
     if best.certificate.robust:
         note = "its own nominal Theorem 4.2 gains (the periodic row is a robust design)"
     elif member:
-        tie = abs(nd.cost / best.sdp_cost - 1) <= 1e-6
+        tie = abs(cert.sdp_cost / best.sdp_cost - 1) <= 1e-6
         note = ("in C(kappa) (N divides kappa): its Theorem 4.2 value " +
                 ("ties the optimum's" if tie else "cannot beat the optimum's"))
     else:

@@ -19,6 +19,7 @@ from coop import validation
 from coop.cooperative import analysis as cooperative_analysis
 from coop.cooperative import codesign, periodic_lqr
 from coop.cooperative import dp as sequence_search
+from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError
 from coop.lyapunov import monodromy_radius
@@ -34,56 +35,9 @@ from coop.switched import rules as switching
 from coop.switched import simulate
 
 
-@dataclass(frozen=True)
-class SequenceValue:
-    """One sequence of the search: its Theorem 4.2 value and periodic-LQR bound, or why it has none."""
-
-    sequence: tuple
-    cost: float | None
-    lqr_cost: float | None
-    reason: str = ""
-
-    @property
-    def feasible(self) -> bool:
-        return self.cost is not None
-
-
-@dataclass(frozen=True)
-class NetworkDesign:
-    """The best sequence of Theorem 4.2 over the searched kappas, with every sequence's value."""
-
-    kappa: int
-    sequence: tuple
-    cost: float
-    plants: tuple               # codesign.PlantDesign per plant
-    values: tuple               # SequenceValue for every sequence searched
-    phase_dependent: bool = False
-    cost_kind: str = "impulse"  # the objective (codesign.COSTS)
-    robust: bool = False
-
-    @property
-    def lqr_cost(self) -> float:
-        return float(sum(p.lqr_cost for p in self.plants))
-
-    @property
-    def gains(self) -> tuple:
-        m = [p.gain.shape[0] for p in self.plants]
-        return tuple((p.gain, np.zeros((mi, mi))) for p, mi in zip(self.plants, m))
-
-    @property
-    def n_solved(self) -> int:
-        return len(self.values)
-
-    @property
-    def n_feasible(self) -> int:
-        return sum(v.feasible for v in self.values)
-
-
 class _Cache:
-    def __init__(self, net: Network, phase_dependent: bool, solver: str | None,
-                 cost: str = "impulse", robust: bool = False):
-        self.net, self.pd, self.solver = net, phase_dependent, solver
-        self.cost, self.robust = cost, robust
+    def __init__(self, net: Network, solver: str | None, cost: str = "impulse", robust: bool = False):
+        self.net, self.solver, self.cost, self.robust = net, solver, cost, robust
         self.lqr, self.design = {}, {}
 
     def plant(self, i: int, pattern: tuple):
@@ -100,21 +54,22 @@ class _Cache:
                 self.lqr[key] = self.design[key] = exc
             else:
                 try:
-                    self.design[key] = codesign.theorem_4_2(sp, pattern, self.pd, self.solver,
-                                                            self.lqr[key], cost=self.cost,
-                                                            robust=self.robust)
+                    self.design[key] = codesign.theorem_4_2(sp, pattern, solver=self.solver, lqr=self.lqr[key],
+                                                            cost=self.cost, robust=self.robust)
                 except CoopError as exc:
                     self.design[key] = exc
         return self.lqr[key], self.design[key]
 
 
-def theorem_4_2_search(net: Network, kappas: int | Iterable[int], phase_dependent: bool = False,
-                       solver: str | None = None, progress: bool = False, cost: str = "impulse",
-                       robust: bool = False) -> NetworkDesign:
-    """Minimise Theorem 4.2 over every sequence of ``C(kappa)`` for each kappa given (eq. 4.28).
+def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = None,
+               progress: bool = False, cost: str = "impulse", robust: bool = False) -> SearchResult:
+    """Minimise Theorem 4.2 over every sequence of ``C(kappa)`` for each kappa given (eq. 4.28),
+    as the thesis's appendix does: the engine ``coop.design(..., engine="exhaustive")`` runs.
 
     Ties within :data:`coop.sequences.TIE_TOLERANCE` go to the smaller kappa, then
-    to the lowest thesis index.
+    to the lowest thesis index. ``values`` lists every sequence; ``unresolved`` the failed ones
+    whose periodic-LQR lower bound does not exceed the optimum (the only ones that could hide a
+    better design: empty means the optimum is certified despite any solver failure).
 
     Raises
     ------
@@ -126,7 +81,7 @@ def theorem_4_2_search(net: Network, kappas: int | Iterable[int], phase_dependen
     if max(kappas) < net.N:
         raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
                          f"{max(kappas)}")
-    cache = _Cache(net, phase_dependent, solver, cost, robust)
+    cache = _Cache(net, solver, cost, robust)
     values, feasible = [], []
     seqs = [s for k in kappas for s in sequences(net.N, k)]
     if progress:
@@ -148,30 +103,18 @@ def theorem_4_2_search(net: Network, kappas: int | Iterable[int], phase_dependen
             continue
         value = float(sum(p.sdp_cost for p in parts))
         values.append(SequenceValue(seq, value, bound))
-        feasible.append((seq, value, tuple(parts)))
+        feasible.append((seq, value, tuple(parts), bound))
     if not feasible:
         raise Infeasible("Theorem 4.2", f"no sequence is feasible for kappa in {kappas}")
-    low = min(c for _, c, _ in feasible)
+    low = min(f[1] for f in feasible)
     ties = [f for f in feasible if f[1] <= low * (1 + TIE_TOLERANCE)]
-    seq, value, parts = min(ties, key=lambda f: (len(f[0]), thesis_index(f[0], net.N)))
-    return NetworkDesign(len(seq), seq, value, parts, tuple(values), phase_dependent, cost, robust)
-
-
-def from_fast(result, cost: str = "impulse", robust: bool = False) -> NetworkDesign:
-    """A :class:`NetworkDesign` from :func:`coop.cooperative.dp.search` (its ``values`` hold
-    only the optimum, since the fast search never lists the sequences)."""
-    best = SequenceValue(result.sequence, result.cost, result.lower_bound)
-    return NetworkDesign(result.kappa, result.sequence, result.cost, result.plants, (best,),
-                         False, cost, robust)
-
-
-def unresolved(design: NetworkDesign) -> list[SequenceValue]:
-    """Sequences whose SDP failed and whose periodic-LQR lower bound does not exceed the
-    optimum found: the only ones that could hide a better design. Empty means the
-    optimum over the search is certified despite any solver failures (a failed
-    sequence whose lower bound exceeds the optimum cannot be optimal)."""
-    return [v for v in design.values
-            if not v.feasible and v.lqr_cost is not None and v.lqr_cost <= design.cost]
+    seq, value, parts, bound = min(ties, key=lambda f: (len(f[0]), thesis_index(f[0], net.N)))
+    unresolved = tuple(v for v in values if not v.feasible and v.lqr_cost is not None and v.lqr_cost <= value)
+    solved = [d for d in cache.design.values() if not isinstance(d, CoopError)]
+    stats = SearchStats(sequences=len(values), sdps_solved=len(solved),
+                        never_serving=sum("never served" in v.reason for v in values))
+    return SearchResult(len(seq), seq, value, bound, False, not unresolved, stats, parts, len(feasible),
+                        values=tuple(values), unresolved=unresolved)
 
 
 @dataclass(frozen=True)
@@ -205,79 +148,79 @@ class Certification:
     robust: dict = field(default_factory=dict)   # vertices, vertex_costs, worst_cost (robust designs)
 
 
-def certify(net: Network, design: NetworkDesign, steps: int | None = None) -> Certification:
-    """Rebuild the gains, compute their exact cost (Cor. 4.1), rebuild the LMI margins,
-    and simulate the periodic schedule and the coordinator (eq. 4.21).
+def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bool = False,
+            steps: int | None = None) -> Certification:
+    """Rebuild the gains of ``plants`` (each plant's :class:`~coop.cooperative.codesign.PlantDesign`
+    for ``sequence``), compute their exact cost (Cor. 4.1), rebuild the LMI margins, and simulate
+    the periodic schedule and the coordinator (eq. 4.21).
 
-    With ``design.cost_kind == "average"`` every cost is the mean over the kappa phases of an
-    impulse at that phase (simulated from each phase in turn). For a robust design, Corollary
-    4.1 is evaluated at every vertex of every plant with the common gains; each must be at most
-    its plant's SDP value, and the simulations run on the network of the worst vertices, whose
-    exact cost is the robust guaranteed cost.
+    With ``cost == "average"`` every cost is the mean over the kappa phases of an impulse at that
+    phase (simulated from each phase in turn). For a ``robust`` design, Corollary 4.1 is
+    evaluated at every vertex of every plant with the common gains; each must be at most its
+    plant's SDP value, and the simulations run on the network of the worst vertices, whose exact
+    cost is the robust guaranteed cost.
     """
-    if design.phase_dependent:
+    sequence, kind = tuple(sequence), cost
+    if any(p.phase_dependent for p in plants):
         raise Infeasible("certify", "phase-dependent designs are certified by their periodic LQR; "
                          "Corollary 4.1 is for constant gains")
-    kind = design.cost_kind
-    robust = {}
-    if design.robust:
+    gains, sdp_cost = gains_of(plants), float(sum(p.sdp_cost for p in plants))
+    robust_costs = {}
+    if robust:
         vertex_costs, worst = [], []
         for i, sp in enumerate(net.plants):
             # each plant's Corollary 4.1 at each of its vertices, alone (the others do not enter)
-            pattern = net.pattern(design.sequence, i)
-            row = [cooperative_analysis.plant_cost(sp.at_vertex(v), design.gains[i], pattern, kind,
+            pattern = net.pattern(sequence, i)
+            row = [cooperative_analysis.plant_cost(sp.at_vertex(v), gains[i], pattern, kind,
                                                    f"{sp.name or f'plant {i + 1}'}, vertex {v + 1}")
                    for v in range(sp.n_vertices)]
             vertex_costs.append(row)
             worst.append(sp.at_vertex(int(np.argmax(row))))
-        robust = {"vertices": [sp.n_vertices for sp in net.plants],
-                  "vertex_costs": vertex_costs,
-                  "worst_cost": float(sum(max(r) for r in vertex_costs))}
+        robust_costs = {"vertices": [sp.n_vertices for sp in net.plants],
+                        "vertex_costs": vertex_costs,
+                        "worst_cost": float(sum(max(r) for r in vertex_costs))}
         net = Network(tuple(worst), net.h)
-    analysis = cooperative_analysis.corollary_4_1(net, design.gains, design.sequence)
+    analysis = cooperative_analysis.corollary_4_1(net, gains, sequence)
     exact = analysis.total(kind)
-    system = cooperative_analysis.closed_loop_system(net, design.gains)
+    system = cooperative_analysis.closed_loop_system(net, gains)
+    kappa = len(sequence)
     if steps is None:
-        steps = horizon(net, design)
-    kappa = len(design.sequence)
+        steps = horizon(net, sequence, gains)
     shifts = range(kappa) if kind == "average" else [0]
     P = cooperative_analysis.stacked_P(analysis)
     periodic_cost = coord_cost = 0.0
     for r in shifts:
-        seq = design.sequence[r:] + design.sequence[:r]
+        seq = sequence[r:] + sequence[:r]
         periodic_cost += simulate.h2_cost(system, switching.periodic(seq, net.N), steps) / len(shifts)
         rule = switching.state_dependent(system, P[r:] + P[:r])
         coord_cost += simulate.h2_cost(system, rule, steps) / len(shifts)
-    sdp_margin = min(min(p.margins.values()) for p in design.plants)
-    min_margin = min(sdp_margin, analysis.certificate.min_margin)
+    min_margin = min(min(min(p.margins.values()) for p in plants), analysis.certificate.min_margin)
     checks = {
         "LMI margins >= -tolerance": min_margin >= -RELATIVE_TOLERANCE,
-        "exact cost <= SDP value": exact <= design.cost * (1 + 1e-6),
+        "exact cost <= SDP value": exact <= sdp_cost * (1 + 1e-6),
         "simulated periodic cost = guaranteed cost (0.1 %)": abs(periodic_cost / exact - 1) <= 1e-3,
         "coordinator cost <= guaranteed cost": coord_cost <= exact * (1 + 1e-9),
     }
-    if design.robust:
+    if robust:
         checks["every vertex's exact cost <= its plant's SDP value"] = all(
-            c <= p.sdp_cost * (1 + 1e-6) for row, p in zip(robust["vertex_costs"], design.plants)
+            c <= p.sdp_cost * (1 + 1e-6) for row, p in zip(robust_costs["vertex_costs"], plants)
             for c in row)
-    return Certification(exact, design.cost, periodic_cost, coord_cost, min_margin,
-                         all(checks.values()), analysis, checks, robust)
+    return Certification(exact, sdp_cost, periodic_cost, coord_cost, min_margin,
+                         all(checks.values()), analysis, checks, robust_costs)
 
 
-def horizon(net: Network, design) -> int:
-    """Enough steps for the periodic closed loop of a design (anything with ``kappa``,
-    ``sequence`` and ``gains``) to lose all but 1e-9 of its energy, and at least 10."""
-    kappa = design.kappa
+def horizon(net: Network, sequence, gains) -> int:
+    """Enough steps for the periodic closed loop of ``gains`` under ``sequence`` to lose all but
+    1e-9 of its energy, and at least 10."""
     rho = 0.0
-    for i, (sp, (L, K)) in enumerate(zip(net.plants, design.gains)):
-        As = [sp.closed_loop(L, K, served=(j == i))[0] for j in design.sequence]
+    for i, (sp, (L, K)) in enumerate(zip(net.plants, gains)):
+        As = [sp.closed_loop(L, K, served=(j == i))[0] for j in sequence]
         rho = max(rho, monodromy_radius(As))
     periods = int(np.ceil(np.log(1e-9) / (2 * np.log(max(rho, 1e-12))))) if rho > 0 else 1
-    return max(10, kappa * max(1, periods))
+    return max(10, len(sequence) * max(1, periods))
 
 
-__all__ = ["Certification", "Design", "NetworkDesign", "SequenceValue", "certify", "design",
-           "theorem_4_2_search"]
+__all__ = ["Certification", "Design", "SequenceValue", "certify", "design", "exhaustive", "horizon"]
 
 
 # --- The one entry point -----------------------------------------------------------------------
@@ -428,28 +371,25 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
         raise InputError("robust", "at least one plant with vertices (Plant.vertices, or "
                          "'vertices' in the spec)", "no plant has vertices")
     if engine == "exhaustive":
-        found = theorem_4_2_search(network, kappas, solver=solver, progress=progress, cost=cost,
-                                   robust=robust)
-        cert = certify(network, found)
-        stats = {"engine": "exhaustive"}
-        return Design(network, found.kappa, found.sequence, list(found.gains), found.cost, cert,
-                      found.lqr_cost, False, not unresolved(found), stats, found.values,
-                      found.n_solved, found.n_feasible, tuple(unresolved(found)), cost)
-    results = [sequence_search.search(network, k, solver, executor, progress=progress, cost=cost,
-                                      robust=robust) for k in kappas]
-    low = min(r.cost for r in results)
-    best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
-    total = lambda field: sum(getattr(r.stats, field) for r in results)   # noqa: E731
-    stats = {"engine": "fast", "partial": any(r.partial for r in results),
-             "certified_optimum": all(r.certified for r in results),
-             "sdps_solved": total("sdps_solved"), "sdps_failed": total("sdps_failed"),
-             "patterns": total("patterns"), "never_serving_pruned": total("never_serving"),
-             "periodic_lqrs": total("lqr_solved"), "sequences_pruned": total("sequences_pruned"),
-             "sequences_bounded_out": total("sequences_bounded_out"),
-             "sequences_evaluated": total("sequences_evaluated"),
-             "sequences_failed": total("sequences_failed")}
-    found = from_fast(best, cost, robust)
-    cert = certify(network, found)
-    return Design(network, found.kappa, found.sequence, list(found.gains), found.cost, cert,
-                  found.lqr_cost, stats["partial"], stats["certified_optimum"], stats, found.values,
-                  total("sequences"), sum(r.sequences_feasible for r in results), (), cost)
+        best = exhaustive(network, kappas, solver=solver, progress=progress, cost=cost, robust=robust)
+        stats, results, values = {"engine": "exhaustive"}, [best], best.values
+    else:
+        results = [sequence_search.search(network, k, solver, executor, progress=progress, cost=cost,
+                                          robust=robust) for k in kappas]
+        low = min(r.cost for r in results)
+        best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
+        total = lambda field: sum(getattr(r.stats, field) for r in results)   # noqa: E731
+        stats = {"engine": "fast", "partial": any(r.partial for r in results),
+                 "certified_optimum": all(r.certified for r in results),
+                 "sdps_solved": total("sdps_solved"), "sdps_failed": total("sdps_failed"),
+                 "patterns": total("patterns"), "never_serving_pruned": total("never_serving"),
+                 "periodic_lqrs": total("lqr_solved"), "sequences_pruned": total("sequences_pruned"),
+                 "sequences_bounded_out": total("sequences_bounded_out"),
+                 "sequences_evaluated": total("sequences_evaluated"),
+                 "sequences_failed": total("sequences_failed")}
+        values = (SequenceValue(best.sequence, best.cost, best.lower_bound),)   # it never lists the rest
+    cert = certify(network, best.sequence, best.plants, cost=cost, robust=robust)
+    return Design(network, best.kappa, best.sequence, list(best.gains), best.cost, cert, best.lqr_cost,
+                  any(r.partial for r in results), all(r.certified for r in results), stats, values,
+                  sum(r.stats.sequences for r in results), sum(r.sequences_feasible for r in results),
+                  best.unresolved, cost)

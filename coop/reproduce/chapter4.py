@@ -203,7 +203,7 @@ class Table41Row:
     sdps_solved: int
     certified: bool                  # the search proved this sequence optimal
     periodic_lqr_cost: float         # the periodic LQR of that sequence (a lower bound)
-    design: design_search.NetworkDesign
+    result: sequence_search.SearchResult   # the fast search's, with each plant's design
     published_cost: float | None = None          # the thesis's value, where it prints this kappa
     published_sequence: tuple | None = None      # the thesis's sequence, 0-based
 
@@ -222,7 +222,7 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
               progress: bool = False) -> list[Table41Row]:
     """Table 4.1 recomputed: the best Theorem 4.2 value and sequence for each kappa.
 
-    Uses the fast, exact search (:mod:`coop.cooperative.dp`); ``tests/test_sequence_search.py``
+    Uses the fast, exact search (:mod:`coop.cooperative.dp`); ``tests/cooperative/test_dp.py``
     checks it against the exhaustive one."""
     table = values()["chapter4_experiment"]["table_4_1"]
     out = []
@@ -234,7 +234,7 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
             published = {"published_cost": table["guaranteed_cost"][j],
                          "published_sequence": tuple(i - 1 for i in table["optimal_sequence"][j])}
         out.append(Table41Row(k, r.cost, tuple(r.sequence), r.stats.sequences, r.sequences_feasible,
-                              r.stats.sdps_solved, r.certified, r.lower_bound, design_search.from_fast(r),
+                              r.stats.sdps_solved, r.certified, r.lower_bound, r,
                               **published))
     return out
 

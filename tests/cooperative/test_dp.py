@@ -20,14 +20,14 @@ def test_fast_equals_exhaustive(seed, N, kappa):
     """The decomposed optimum equals the sequence-by-sequence optimum, and the same sequence wins."""
     net = _random_net(np.random.default_rng(seed), N)
     fast = sequence_search.search(net, kappa)
-    full = design_search.theorem_4_2_search(net, kappa)
+    full = design_search.exhaustive(net, kappa)
     assert fast.cost == pytest.approx(full.cost, rel=1e-6)
     assert fast.sequence == full.sequence
-    assert fast.sequences_feasible == full.n_feasible
+    assert fast.sequences_feasible == full.sequences_feasible
     assert fast.certified and not fast.partial
     assert fast.stats.sdps_solved <= N * (2 ** kappa - 1)
     st = fast.stats
-    assert st.sequences_pruned == st.sequences - full.n_feasible
+    assert st.sequences_pruned == st.sequences - full.sequences_feasible
     assert st.sequences_pruned + st.sequences_bounded_out + st.sequences_evaluated + st.sequences_failed \
         == st.sequences
     assert st.sequences_evaluated >= 1
@@ -61,7 +61,7 @@ def test_academic_example_and_counts():
     assert r.cost == pytest.approx(15198.59, rel=1e-5)
     assert r.stats.sequences == 16 and r.stats.never_serving == 2
     assert r.stats.sdps_solved < 2 * 15          # the bound spares most SDPs
-    cert = design_search.certify(net, design_search.from_fast(r))
+    cert = design_search.certify(net, r.sequence, r.plants)
     assert cert.verified
 
 

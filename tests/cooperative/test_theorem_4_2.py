@@ -51,8 +51,8 @@ def test_n1_kappa1_equals_dare_with_cross_term(net):
 
 def test_academic_example_kappa_4(net, thesis):
     pub = thesis["chapter4_academic_example"]
-    design = design_search.theorem_4_2_search(net, 4)
-    cert = design_search.certify(net, design)
+    design = design_search.exhaustive(net, 4)
+    cert = design_search.certify(net, design.sequence, design.plants)
     assert [i + 1 for i in design.sequence] == pub["optimal_sequence"]
     assert design.cost <= pub["guaranteed_cost"]                  # at most the printed 1.5212e4
     # Optimality against an independent point: the printed gains' exact cost (Cor. 4.1).
@@ -124,8 +124,8 @@ def test_random_plants_bound_and_decomposition():
     for trial in range(3):
         plants = [random_plant(rng) for _ in range(2)]
         net = network.network(plants, 0.1)
-        design = design_search.theorem_4_2_search(net, 3)
-        cert = design_search.certify(net, design)
+        design = design_search.exhaustive(net, 3)
+        cert = design_search.certify(net, design.sequence, design.plants)
         assert design.cost >= cert.periodic_cost * (1 - 1e-6)
         assert cert.verified, cert.checks
         joint = codesign.theorem_4_2_joint_literal(net.plants, design.sequence)
@@ -133,7 +133,7 @@ def test_random_plants_bound_and_decomposition():
 
 
 def test_coordinator_is_state_dependent_rule_on_stacked_system(net):
-    design = design_search.theorem_4_2_search(net, 2)
+    design = design_search.exhaustive(net, 2)
     analysis = cooperative_analysis.corollary_4_1(net, design.gains, design.sequence)
     system = cooperative_analysis.closed_loop_system(net, design.gains)
     rule = cooperative_analysis.coordinator(system, analysis)

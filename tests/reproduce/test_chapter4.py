@@ -24,6 +24,6 @@ def test_table_4_1_rows_are_zero_based_and_render_the_json_row():
         assert set(d) == ROW_KEYS
         assert d["sequence"] == [i + 1 for i in r.sequence]
         assert d["published"]["sequence"] == [i + 1 for i in r.published_sequence]
-        assert d["guaranteed_cost"] == r.design.cost
+        assert d["guaranteed_cost"] == r.result.cost
     # the recomputed optima are the printed ones (the weights were fitted to costs, not sequences)
     assert [r.sequence for r in rows] == [r.published_sequence for r in rows]
