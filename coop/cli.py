@@ -35,7 +35,10 @@ import numpy as np
 
 from coop import spec as spec_io
 from coop.errors import CoopError, InputError
+from coop.sequences import one_based, zero_based
 from coop.switched import study
+
+__all__ = ["parse_kappa", "build_parser", "main"]
 
 
 def parse_kappa(text: str) -> list[int]:
@@ -304,19 +307,21 @@ def cmd_analyze(args) -> int:
     from coop.cooperative import analysis as cooperative_analysis
     net = spec_io.network_spec(spec_io.load(args.spec))
     try:
-        seq = [int(v) - 1 for v in args.sequence.split(",")]
+        printed = [int(v) for v in args.sequence.split(",")]
     except ValueError:
         raise InputError("--sequence", "comma-separated 1-based plant indices, e.g. 1,2,1,2",
                          repr(args.sequence)) from None
-    from coop import validation
-    seq = validation.sequence("--sequence", seq, net.N)
-    missing = [i + 1 for i in range(net.N) if i not in seq]
+    bad = [v for v in printed if not 1 <= v <= net.N]
+    if bad:   # checked here, 1-based, as the user wrote it (the library checks 0-based indices)
+        raise InputError("--sequence", f"plant indices in 1..{net.N}", f"{bad[0]}")
+    seq = zero_based(printed)
+    missing = one_based(i for i in range(net.N) if i not in seq)
     if missing:
         raise InputError("--sequence", "a sequence that serves every plant",
                          f"plant(s) {missing} never served (their held inputs never decay)")
     gains = spec_io.gains(spec_io.load(args.gains, "--gains"), net)
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
-    out = {"guaranteed_cost": res.cost, "plant_costs": list(res.costs), "sequence": [i + 1 for i in seq],
+    out = {"guaranteed_cost": res.cost, "plant_costs": list(res.costs), "sequence": one_based(seq),
            "certificate": {"verified": res.certificate.verified, "min_margin": res.certificate.min_margin}}
     if args.json:
         print(json.dumps(out, indent=1))
@@ -403,6 +408,7 @@ def cmd_reproduce(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``python -m coop``: one subcommand per command of the module's docstring."""
     parser = argparse.ArgumentParser(prog="python -m coop", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -491,6 +497,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run one command; the exit status is 0, 2 for bad input (one line naming the field), 1 for a
+    solver failure or an infeasible problem."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -6,6 +6,8 @@ silent ``inf``, ``NaN`` or ``None``.
 """
 from __future__ import annotations
 
+__all__ = ["CoopError", "InputError", "NotStableError", "SolverFailure", "Infeasible"]
+
 
 class CoopError(Exception):
     """Base class of every error raised deliberately by ``coop``."""

@@ -11,6 +11,10 @@ from coop.cooperative.model import Network, Plant, network, plant
 from coop.errors import InputError
 from coop.switched.system import SwitchedSystem, switched_system
 
+__all__ = ["CHAPTER2_AC", "CHAPTER2_C", "CHAPTER2_H", "CHAPTER2_H_PERIOD", "chapter2_example",
+           "cart_pendulum", "ACADEMIC", "chapter4_academic_example", "random_plant",
+           "PENDULUM_MASSES", "PENDULUM_ANGLES", "pendulum_network"]
+
 #: Section 2.4.3, eqs. (2.43)-(2.44): two unstable subsystems, h = 0.1 s.
 CHAPTER2_AC = (
     [[0, 1, 0], [0, 0, 1], [-45, -29, 1]],    # A_c1, eq. (2.43)

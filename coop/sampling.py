@@ -27,6 +27,8 @@ from scipy import linalg
 
 from coop import validation
 
+__all__ = ["transition", "SampledModel", "output_gramian", "zoh_cost_preserving", "already_sampled"]
+
 
 def transition(A: Any, h: Any) -> np.ndarray:
     """``expm(A h)``: the state transition over one sampling period (chapter 2, ``A_i = e^{A_ci h}``)."""

@@ -5,7 +5,7 @@ lexicographic with subsystem 1 first, so that the thesis's index ``l`` of ``C_l(
 ``1 + sum_n i[n] N^(kappa-1-n)`` with 0-based ``i[n]``. For example ``C_53(6) = (2 2 1 2 1 1)``.
 
 Inside the library sequences are 0-based tuples; they become 1-based only for display
-(:func:`coop.one_based`, :func:`format_sequence`), as the thesis, the CLI and the book write them.
+(:func:`coop.one_based`, :func:`format_sequence`; :func:`zero_based` reads a printed one), as the thesis, the CLI and the book write them.
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from typing import Iterator, Sequence
 
 from coop import validation
 
-__all__ = ["TIE_TOLERANCE", "format_sequence", "one_based", "sequences", "thesis_index"]
+__all__ = ["TIE_TOLERANCE", "format_sequence", "one_based", "sequences", "thesis_index", "zero_based"]
 
 #: Costs within this relative distance of the minimum count as ties; ties go
 #: to the lowest thesis index, as the appendix's strict ``Js < Jop`` does.
@@ -39,6 +39,11 @@ def thesis_index(sequence: Sequence[int], N: int) -> int:
 def one_based(sequence: Sequence[int]) -> list[int]:
     """A 0-based sequence as the thesis writes it (plants and subsystems numbered from 1)."""
     return [int(i) + 1 for i in sequence]
+
+
+def zero_based(sequence: Sequence[int]) -> tuple[int, ...]:
+    """A sequence as the thesis prints it (numbered from 1), as the library holds it: 0-based."""
+    return tuple(int(i) - 1 for i in sequence)
 
 
 def format_sequence(sequence: Sequence[int]) -> str:

@@ -33,6 +33,8 @@ from coop.cooperative.model import Network, network, plant
 from coop.errors import InputError
 from coop.switched.system import SwitchedSystem, switched_system
 
+__all__ = ["load", "switched", "network_spec", "gains"]
+
 
 def load(path: str | Path, field: str = "SPEC") -> dict:
     """Read a YAML or JSON spec file into a dict; errors name ``field`` (the file's role)."""

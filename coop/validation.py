@@ -12,6 +12,8 @@ import numpy as np
 
 from coop.errors import InputError
 
+__all__ = ["matrix", "positive", "integer_at_least", "sequence", "state_space"]
+
 
 def _describe(value: Any) -> str:
     if isinstance(value, np.ndarray):

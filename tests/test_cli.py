@@ -243,7 +243,7 @@ def test_analyze_bad_sequence(tmp_path):
     gains = tmp_path / "g.json"
     gains.write_text(json.dumps({"plants": [{"L": [[0, 0, 0, 0]]}, {"L": [[0, 0, 0, 0]]}]}))
     res = run("analyze", str(NET_SPEC), "--sequence", "1,3", "--gains", str(gains))
-    assert res.returncode == 2 and "--sequence: expected indices" in res.stderr
+    assert res.returncode == 2 and "--sequence: expected plant indices in 1..2, got 3" in res.stderr
     res = run("analyze", str(NET_SPEC), "--sequence", "1,1", "--gains", str(gains))
     assert res.returncode == 2 and "plant(s) [2] never served" in res.stderr
     res = run("analyze", str(NET_SPEC), "--sequence", "1,2", "--gains", str(gains))

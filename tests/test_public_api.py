@@ -22,6 +22,32 @@ def test_every_public_name_is_documented():
         assert inspect.getdoc(obj), f"coop.{name} has no docstring"
 
 
+def test_every_module_declares_its_public_names_and_documents_them():
+    """Issue 11: an ``__all__`` in every module with public names; each name exists, and each
+    public function and class has a docstring (constants are described where they are set)."""
+    import importlib
+    import pkgutil
+    undeclared, missing, undocumented = [], [], []
+    for info in pkgutil.walk_packages(coop.__path__, "coop."):
+        if info.name == "coop.__main__":
+            continue
+        module = importlib.import_module(info.name)
+        own = [n for n, v in vars(module).items() if not n.startswith("_")
+               and (inspect.isfunction(v) or inspect.isclass(v)) and v.__module__ == info.name]
+        if own and not hasattr(module, "__all__"):
+            undeclared.append(info.name)
+        for name in getattr(module, "__all__", ()):
+            if not hasattr(module, name):
+                missing.append(f"{info.name}.{name}")
+            elif inspect.isroutine(obj := getattr(module, name)) or inspect.isclass(obj):
+                doc = obj.__doc__ or ""   # a dataclass without one gets "Name(fields)": not a docstring
+                if not doc.strip() or doc.startswith(f"{obj.__name__}("):
+                    undocumented.append(f"{info.name}.{name}")
+    assert not undeclared, f"modules without __all__: {undeclared}"
+    assert not missing, f"names in __all__ that do not exist: {missing}"
+    assert not undocumented, "public names without a docstring:\n" + "\n".join(undocumented)
+
+
 def test_design_from_statespace_matches_the_cli_on_the_same_spec():
     """The issue's example: the same plants through python-control and through the spec file
     give the same sequence and cost (the CLI is the reference, run as a separate process)."""

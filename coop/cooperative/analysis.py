@@ -28,6 +28,9 @@ from coop.sdp import lmi
 from coop.switched import rules as switching
 from coop.switched.system import SwitchedSystem
 
+__all__ = ["Gains", "as_gains", "NetworkAnalysis", "corollary_4_1", "plant_cost",
+           "closed_loop_system", "stacked_P", "coordinator", "white_noise_average"]
+
 
 @dataclass(frozen=True)
 class Gains:

@@ -48,6 +48,9 @@ from coop.cooperative.model import SampledPlant
 from coop.errors import Infeasible, InputError
 from coop.sdp import conic, lmi
 
+__all__ = ["COSTS", "PlantDesign", "theorem_4_2", "theorem_4_2_joint", "theorem_4_2_literal",
+           "theorem_4_2_joint_literal"]
+
 #: The objectives: the thesis's impulse at phase 0 (eq. 4.31), or the mean over the phases.
 COSTS = ("impulse", "average")
 

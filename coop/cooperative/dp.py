@@ -46,6 +46,9 @@ from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError
 from coop.sequences import thesis_index
 
+__all__ = ["LQR_BATCHES", "SearchStats", "SequenceValue", "SearchResult", "gains_of", "LQROptimum",
+           "periodic_lqr_optimum", "search"]
+
 INF = float("inf")   # internal DP sentinel for infeasible patterns; never returned as a cost
 
 

@@ -29,6 +29,8 @@ import numpy as np
 from coop.cooperative.model import SampledPlant
 from coop.errors import Infeasible, InputError
 
+__all__ = ["Step", "reduced_steps", "reduced_initial", "PeriodicLQR", "rotate", "cost_of", "solve"]
+
 
 @dataclass(frozen=True)
 class Step:

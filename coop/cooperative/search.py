@@ -88,7 +88,7 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
         from tqdm.auto import tqdm
         seqs = tqdm(seqs, desc="Theorem 4.2 sequences", leave=False)
     for seq in seqs:
-        missing = [i + 1 for i in range(net.N) if i not in seq]
+        missing = one_based(i for i in range(net.N) if i not in seq)
         if missing:
             values.append(SequenceValue(seq, None, None, f"plant(s) {missing} never served: pruned"))
             continue

@@ -25,6 +25,8 @@ from scipy import linalg, optimize
 from coop import sampling, validation
 from coop.errors import InputError
 
+__all__ = ["output_matrices", "held_lqr_gain", "WeightFit", "recover", "fit_scales"]
+
 
 def output_matrices(q, qa: float = 0.0, extra_row: tuple | None = None, n_inputs: int = 1
                     ) -> tuple[np.ndarray, np.ndarray]:

@@ -35,6 +35,10 @@ from coop import validation
 from coop.errors import InputError
 from coop.plants.ip02 import pendulum_from_frequency
 
+__all__ = ["CAR_METHODS", "PENDULUM_METHODS", "velocity", "detect_step", "StepFit", "fit_step",
+           "CarIdentification", "identify_car", "extrema", "PendulumIdentification",
+           "identify_pendulum"]
+
 CAR_METHODS = ("thesis", "coulomb")
 PENDULUM_METHODS = ("thesis", "corrected")
 
@@ -148,9 +152,9 @@ def identify_car(runs_without, runs_with, added_mass: float, method: str = "thes
     Mk = validation.positive("added_mass", added_mass)
     runs_without, runs_with = tuple(runs_without), tuple(runs_with)
     if not runs_without:
-        raise InputError("--without-mass", "at least one step log")
+        raise InputError("runs_without", "at least one step fit without the added mass")
     if not runs_with:
-        raise InputError("--with-mass", "at least one step log")
+        raise InputError("runs_with", "at least one step fit with the added mass")
     if method == "thesis":
         per = []
         for r in runs_without:
@@ -169,7 +173,7 @@ def identify_car(runs_without, runs_with, added_mass: float, method: str = "thes
     tau = float(np.mean([r.tau for r in runs_without]))
     tau_m = float(np.mean([r.tau for r in runs_with]))
     if tau_m <= tau:
-        raise InputError("--with-mass", "a longer time constant with the added mass",
+        raise InputError("runs_with", "a longer mean time constant with the added mass",
                          f"tau' = {tau_m:.4g} <= tau = {tau:.4g}")
     runs = runs_without + runs_with
     amps = np.array([abs(r.amplitude) for r in runs])

@@ -23,6 +23,8 @@ import pandas as pd
 
 from coop.errors import InputError
 
+__all__ = ["KINDS", "sha256", "sidecar_path", "write", "read"]
+
 #: Expected columns and units of each kind of log.
 KINDS = {
     "car": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m"},
@@ -38,10 +40,12 @@ _FORMATS = {"time_s": "{:.6f}", "voltage_V": "{:.4f}", "cart_position_m": "{:.10
 
 
 def sha256(path: str | Path) -> str:
+    """The hex SHA-256 of a log file, as its sidecar records it."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def sidecar_path(path: str | Path) -> Path:
+    """The JSON sidecar (provenance, rig parameters, hash) beside a CSV log."""
     return Path(path).with_suffix(".json")
 
 

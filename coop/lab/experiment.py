@@ -27,6 +27,11 @@ from coop.plants import ip02, suspension
 from coop.switched import rules as switching
 from coop.switched import simulate
 
+__all__ = ["ROAD_AMPLITUDE_M", "ROAD_PERIOD_S", "ROAD_FILTER_GAIN", "road_height",
+           "road_filter_rhs", "road_velocity", "filtered_road", "chassis_position", "Sensors",
+           "Friction", "Actuators", "pendulum_rhs", "suspension_rhs", "NetworkController", "Trial",
+           "run", "spread", "periodic_rule_factory"]
+
 ROAD_AMPLITUDE_M = 0.02
 ROAD_PERIOD_S = 4.0
 #: The numerator and constant term of ``F(s) = 2.5e5 s / (s^2 + 1e3 s + 2.5e5)`` (DC gain 1).
@@ -243,4 +248,5 @@ def spread(seed: int, relative: float = 0.02, theta_relative: float = 0.05):
 
 
 def periodic_rule_factory(sequence, N: int = 2):
+    """A fresh periodic rule (eq. 4.4) for each trial of :func:`run`: the schedule without the coordinator."""
     return lambda: switching.periodic(sequence, N)

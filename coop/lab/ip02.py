@@ -28,6 +28,8 @@ from coop.lab.hardware import coulomb, quantise
 from coop.plants.ip02 import IP02Parameters, accelerations
 from coop.switched.simulate import rk4_step
 
+__all__ = ["LabConfig", "VirtualIP02"]
+
 
 @dataclass(frozen=True)
 class LabConfig:

@@ -23,6 +23,11 @@ import numpy as np
 from coop import validation
 from coop.errors import InputError
 
+__all__ = ["STATE", "parameter_file", "IP02Parameters", "PARAMETER_SETS", "parameter_set",
+           "LumpedConstants", "lumped_constants", "quanser_lumped_constants",
+           "quanser_sheet_parameters", "accelerations", "nonlinear_rhs", "linearised",
+           "pendulum_frequency", "pendulum_from_frequency"]
+
 STATE = ("xc [m]", "theta [rad]", "xc_dot [m/s]", "theta_dot [rad/s]")
 _DATA = Path(__file__).with_name("ip02_parameters.json")
 

@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["STATE", "SuspensionParameters", "matrices"]
+
 STATE = ("zs - zus [m]", "zs_dot [m/s]", "zus - zr [m]", "zus_dot [m/s]")
 
 

@@ -7,6 +7,8 @@ from coop.examples import chapter2_example
 from coop.reproduce.published import values
 from coop.switched import study
 
+__all__ = ["Table21", "table_2_1"]
+
 
 @dataclass(frozen=True)
 class Table21:

@@ -18,10 +18,15 @@ from coop.identification import logs
 from coop.plants import ip02, suspension
 from coop.reproduce.published import data_dir, values
 
+__all__ = ["AMPLITUDES", "default_log_dir", "car_fits", "Table32", "Table33", "LinearModel",
+           "table_3_2", "table_3_3", "Table34Row", "table_3_4", "eq_3_30", "SuspensionModel",
+           "eq_3_33"]
+
 AMPLITUDES = (2.5, 3.0, 3.5, 4.0)
 
 
 def default_log_dir() -> Path:
+    """``data/ip02``: the virtual-lab logs behind Tables 3.2 and 3.3."""
     return data_dir() / "ip02"
 
 

@@ -13,7 +13,11 @@ from coop.cooperative import search as design_search
 from coop.examples import chapter4_academic_example
 from coop.plants import ip02, suspension
 from coop.reproduce.published import values
-from coop.sequences import one_based
+from coop.sequences import one_based, zero_based
+
+__all__ = ["Example4", "example_4", "ExperimentWeights", "DISTINCT_COST_KAPPAS",
+           "experiment_plants_unit", "experiment_weights", "ShareScan", "share_scan", "Table41Row",
+           "table_4_1", "experiment_spec"]
 
 
 @dataclass(frozen=True)
@@ -104,7 +108,7 @@ def experiment_weights(starts: int = 6, seed: int = 0, h: float | None = None) -
     unit = network_mod.network([network_mod.plant(A1, B1, C1, D1, H1, "pendulum"),
                                 network_mod.plant(A2, B2, C2, D2, H2, "suspension")], h)
     table = pub["table_4_1"]
-    rows = [(k, tuple(i - 1 for i in s), c) for k, s, c in
+    rows = [(k, zero_based(s), c) for k, s, c in
             zip(table["kappa"], table["optimal_sequence"], table["guaranteed_cost"])
             if k in DISTINCT_COST_KAPPAS]
     M = np.array([[codesign.theorem_4_2(sp, unit.pattern(seq, i)).sdp_cost
@@ -180,7 +184,7 @@ def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> Sh
         best = np.argmin(costs, axis=1)
         j = kappa_list.index(k)
         pub_cost = table["guaranteed_cost"][j]
-        pub_seq = tuple(int(v.value) - 1 for v in table["optimal_sequence"][j])
+        pub_seq = zero_based(v.value for v in table["optimal_sequence"][j])
         residual[k] = costs[np.arange(len(shares)), best] / pub_cost.value - 1
         as_printed[k] = np.array([seqs[b] == pub_seq for b in best])
         half[k] = pub_cost.relative_half_unit
@@ -232,7 +236,7 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
         if k in table["kappa"]:
             j = table["kappa"].index(k)
             published = {"published_cost": table["guaranteed_cost"][j],
-                         "published_sequence": tuple(i - 1 for i in table["optimal_sequence"][j])}
+                         "published_sequence": zero_based(table["optimal_sequence"][j])}
         out.append(Table41Row(k, r.cost, tuple(r.sequence), r.stats.sequences, r.sequences_feasible,
                               r.stats.sdps_solved, r.certified, r.lower_bound, r,
                               **published))

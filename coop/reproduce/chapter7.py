@@ -19,6 +19,7 @@ from coop.cooperative.model import Network, network
 from coop.cooperative.search import design
 from coop.plants import ip02
 from coop.reproduce.published import Printed, data_dir
+from coop.sequences import zero_based
 
 __all__ = ["ROBUST_SETS", "experiment_network", "robust_experiment_spec", "robust_experiment_network",
            "DemirelRow", "demirel_published", "demirel_plants", "demirel_table", "meeting_point",
@@ -51,6 +52,7 @@ def robust_experiment_network() -> Network:
 
 @lru_cache(maxsize=None)
 def demirel_published() -> dict:
+    """The published periodic-scheduling study's numbers, as transcribed in ``data/demirel2020.json``."""
     return json.loads((data_dir() / "demirel2020.json").read_text())
 
 
@@ -104,7 +106,7 @@ def demirel_table(max_search_period: int = 7, progress: bool = False) -> list[De
         table = tqdm(table, desc="periods", leave=False)
     for item in table:
         kappa = int(item["period"])
-        seq = tuple(int(i) - 1 for i in item["sequence"])
+        seq = zero_based(item["sequence"])
         search = perfect_loss = held = None
         if kappa <= max_search_period:
             search = prediction.best_schedule(plants, kappa)

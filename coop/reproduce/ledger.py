@@ -37,6 +37,9 @@ from pathlib import Path
 
 from coop.reproduce.published import Printed
 
+__all__ = ["KINDS", "EVIDENCE", "RELATIONS", "EXPECTATIONS", "CLOSE", "Entry", "Fit", "Ledger",
+           "load_all"]
+
 #: The kinds of evidence, in the order the Reproduced page shows them.
 KINDS = ("published", "identity", "round-trip", "fitted")
 #: The kinds that count as reproduced in the page's headline.

@@ -18,6 +18,8 @@ from pathlib import Path
 
 from coop.errors import InputError
 
+__all__ = ["data_dir", "values", "Printed", "printed"]
+
 
 def data_dir() -> Path:
     """The repository's ``data/`` folder (or ``$COOP_DATA``)."""

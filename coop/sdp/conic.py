@@ -32,6 +32,8 @@ from scipy import sparse
 from coop.errors import Infeasible, SolverFailure
 from coop.sdp.lmi import CLARABEL_LADDER, climb
 
+__all__ = ["DROP", "Affine", "bmat", "trace", "Solution", "SDP"]
+
 #: Coefficients smaller than this, relative to their LMI's largest one, are taken as zero.
 DROP = 1e-12
 
@@ -116,6 +118,7 @@ def bmat(blocks) -> Affine:
 
 
 def trace(M: Affine) -> Affine:
+    """The trace of an affine matrix expression (a scalar expression)."""
     return Affine(np.trace(M.coeff, axis1=1, axis2=2)[:, None, None])
 
 

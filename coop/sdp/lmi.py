@@ -27,6 +27,9 @@ import numpy as np
 
 from coop.errors import Infeasible, SolverFailure
 
+__all__ = ["DEFAULT_SOLVER", "RELATIVE_TOLERANCE", "sym", "psd", "min_eig", "Certificate",
+           "relative_margin", "certificate", "solve", "CLARABEL_LADDER", "climb", "solve_robust"]
+
 DEFAULT_SOLVER = "CLARABEL"
 
 #: Relative tolerance on rebuilt LMI eigenvalues: an LMI ``M >= 0`` passes when

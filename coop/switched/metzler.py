@@ -35,6 +35,8 @@ from coop.lyapunov import spectral_radius
 from coop.sdp import lmi
 from coop.switched.system import SwitchedSystem
 
+__all__ = ["metzler_grid", "MetzlerDesign", "MetzlerSearch", "theorem_2_2", "theorem_2_2_grid"]
+
 
 def metzler_grid(N: int, step: float) -> Iterator[np.ndarray]:
     """Metzler matrices of class (2.29) whose columns lie on a simplex grid.

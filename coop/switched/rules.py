@@ -14,6 +14,8 @@ from coop import validation
 from coop.errors import InputError
 from coop.switched.system import SwitchedSystem
 
+__all__ = ["Rule", "periodic", "state_dependent", "min_type"]
+
 Rule = Callable[[int, np.ndarray], int]
 
 

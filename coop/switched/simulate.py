@@ -9,6 +9,8 @@ from coop import validation
 from coop.switched.rules import Rule
 from coop.switched.system import SwitchedSystem
 
+__all__ = ["Trajectory", "switched", "h2_cost", "SampledDataTrajectory", "rk4_step", "sampled_data"]
+
 
 @dataclass(frozen=True)
 class Trajectory:

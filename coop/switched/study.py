@@ -12,11 +12,13 @@ from dataclasses import dataclass
 from typing import Iterable
 
 from coop import validation
-from coop.sequences import thesis_index
+from coop.sequences import one_based, thesis_index
 from coop.switched import metzler, simulate
 from coop.switched import rules as switching
 from coop.switched.search import SearchResult, corollary_2_1_search
 from coop.switched.system import SwitchedSystem
+
+__all__ = ["KappaRow", "MetzlerRow", "default_steps", "kappa_row", "metzler_row", "run"]
 
 
 @dataclass(frozen=True)
@@ -42,7 +44,7 @@ class KappaRow:
             "kappa": self.kappa,
             "guaranteed_cost": best.cost,
             "exact_periodic_cost": best.exact_cost,
-            "sequence": [i + 1 for i in best.sequence],
+            "sequence": one_based(best.sequence),
             "thesis_index": thesis_index(best.sequence, N),
             "periodic_cost": self.periodic_cost,
             "state_dependent_cost": self.state_dependent_cost,

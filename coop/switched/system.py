@@ -17,6 +17,8 @@ import numpy as np
 from coop import sampling, validation
 from coop.errors import InputError
 
+__all__ = ["SwitchedSystem", "switched_system"]
+
 
 @dataclass(frozen=True)
 class SwitchedSystem:

@@ -38,6 +38,8 @@ from coop.sdp import lmi
 from coop.sequences import format_sequence
 from coop.switched.system import SwitchedSystem
 
+__all__ = ["SELECTIONS", "PeriodicDesign", "corollary_2_1"]
+
 SELECTIONS = ("solver", "minimal")
 
 

@@ -83,7 +83,7 @@ def test_errors():
     t = np.linspace(0, 1, 100)
     with pytest.raises(InputError, match="voltage_V: expected a voltage step"):
         identification.fit_step(t, t, np.zeros_like(t), name="flat.csv")
-    with pytest.raises(InputError, match="^--without-mass: expected"):
+    with pytest.raises(InputError, match="^runs_without: expected"):
         identification.identify_car([], [], 0.369, "thesis")
     with pytest.raises(InputError, match="an oscillation"):
         identification.identify_pendulum(t, np.zeros_like(t), 0.2, 0.3)
