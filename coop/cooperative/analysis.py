@@ -25,6 +25,7 @@ from coop import lyapunov, validation
 from coop.cooperative.model import Network
 from coop.errors import Infeasible, InputError, NotStableError
 from coop.sdp import lmi
+from coop.sequences import one_based
 from coop.switched import rules as switching
 from coop.switched.system import SwitchedSystem
 
@@ -79,7 +80,13 @@ class NetworkAnalysis:
 
     @property
     def cost(self) -> float:
+        """The guaranteed cost ``sum_i Tr(H_i' P_i[0] H_i)`` (Corollary 4.1)."""
         return float(sum(self.costs))
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop analyze --json`` object (1-based sequence)."""
+        return {"guaranteed_cost": self.cost, "plant_costs": list(self.costs), "sequence": one_based(self.sequence),
+                "certificate": {"verified": self.certificate.verified, "min_margin": self.certificate.min_margin}}
 
     def plant_cost(self, i: int, kind: str = "impulse") -> float:
         """Plant ``i``'s exact cost: the thesis's impulse at phase 0, or the mean over phases."""

@@ -33,11 +33,12 @@ from scipy import optimize, special
 
 from coop import validation
 from coop.errors import InputError
+from coop.identification import logs
 from coop.plants.ip02 import pendulum_from_frequency
 
 __all__ = ["CAR_METHODS", "PENDULUM_METHODS", "velocity", "detect_step", "StepFit", "fit_step",
-           "CarIdentification", "identify_car", "extrema", "PendulumIdentification",
-           "identify_pendulum"]
+           "fit_step_log", "CarIdentification", "identify_car", "extrema", "PendulumIdentification",
+           "identify_pendulum", "identify_pendulum_log"]
 
 CAR_METHODS = ("thesis", "coulomb")
 PENDULUM_METHODS = ("thesis", "corrected")
@@ -124,6 +125,14 @@ def fit_step(t, x, V, method: str = "63%", name: str = "log") -> StepFit:
     return StepFit(name, amp, t_step, float(sol.x[1]), float(sol.x[2]), method)
 
 
+def fit_step_log(path, method: str = "63%", name: str | None = None) -> StepFit:
+    """:func:`fit_step` on a car log file (columns checked by :func:`coop.identification.logs.read`);
+    the fit is named ``name``, or the path as given."""
+    df = logs.read(path, "car")
+    return fit_step(df.time_s.to_numpy(), df.cart_position_m.to_numpy(), df.voltage_V.to_numpy(),
+                    method, str(path) if name is None else name)
+
+
 @dataclass(frozen=True)
 class CarIdentification:
     """``Aeq, Meq, Beq`` from eq. (3.18), with the runs they came from."""
@@ -136,6 +145,15 @@ class CarIdentification:
     runs_with: tuple
     coulomb_N: float | None = None   # estimated Coulomb force ("coulomb" method)
     per_amplitude: tuple = field(default=())  # (amplitude, Aeq, Meq, Beq) ("thesis" method)
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop identify car --json`` object."""
+        out = {"Aeq": self.Aeq, "Meq": self.Meq, "Beq": self.Beq,
+               "runs": [{"file": r.file, "gain": r.gain, "tau": r.tau} for r in self.runs_without + self.runs_with],
+               "method": self.method, "fit": self.runs_without[0].method}
+        if self.coulomb_N is not None:
+            out["coulomb_N"] = self.coulomb_N
+        return out
 
 
 def identify_car(runs_without, runs_with, added_mass: float, method: str = "thesis") -> CarIdentification:
@@ -235,6 +253,11 @@ class PendulumIdentification:
     method: str
     coulomb_Nm: float | None = None
 
+    def to_dict(self) -> dict:
+        """The ``python -m coop identify pendulum --json`` object."""
+        return {"xi": self.xi, "omega_n": self.omega_n, "Jp": self.Jp, "Bp": self.Bp,
+                "n_extrema": self.n_extrema, "method": self.method}
+
 
 def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str = "thesis",
                       t_max: float | None = None, name: str = "log") -> PendulumIdentification:
@@ -283,3 +306,12 @@ def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str =
     omega_n = omega_d / math.sqrt(1.0 - xi ** 2)
     Jp, Bp = pendulum_from_frequency(omega_n, xi, Mp, lp, g)                       # (3.29)
     return PendulumIdentification(xi, omega_n, omega_d, Jp, Bp, m, method, coulomb)
+
+
+def identify_pendulum_log(path, Mp: float, lp: float, g: float = 9.81, method: str = "thesis",
+                          t_max: float | None = None) -> PendulumIdentification:
+    """:func:`identify_pendulum` on a free-oscillation log file (columns checked by
+    :func:`coop.identification.logs.read`)."""
+    df = logs.read(path, "pendulum")
+    return identify_pendulum(df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(), Mp, lp, g, method,
+                             t_max, str(path))

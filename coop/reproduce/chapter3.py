@@ -38,9 +38,7 @@ def car_fits(log_dir: str | Path | None = None, fit_method: str = "least-squares
         runs = []
         for amp in AMPLITUDES:
             path = log_dir / f"car_{amp:.1f}V{suffix}.csv"
-            df = logs.read(path, "car")
-            runs.append(identification.fit_step(df.time_s.to_numpy(), df.cart_position_m.to_numpy(),
-                                                df.voltage_V.to_numpy(), fit_method, path.name))
+            runs.append(identification.fit_step_log(path, fit_method, path.name))
         fit.append(tuple(runs))
     return fit[0], fit[1]
 

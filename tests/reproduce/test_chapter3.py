@@ -1,4 +1,4 @@
-"""Chapter 3's artefacts as result objects (the CLI's JSON is their to_dict(); tests/test_cli.py
+"""Chapter 3's artefacts as result objects (the CLI's JSON is their to_dict(); tests/cli/test_cli.py
 checks its values against the thesis).
 
 Expected values: identities the tables demand. Table 3.4's identified column is Tables 3.2 and

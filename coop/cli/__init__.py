@@ -31,9 +31,8 @@ import argparse
 import json
 import sys
 
-import numpy as np
-
 from coop import spec as spec_io
+from coop.cli import report
 from coop.errors import CoopError, InputError
 from coop.sequences import one_based, zero_based
 from coop.switched import study
@@ -55,8 +54,13 @@ def parse_kappa(text: str) -> list[int]:
     return list(range(lo, hi + 1))
 
 
-def _fmt(x: float) -> str:
-    return f"{x:.6g}"
+def _emit(args, out: dict, render) -> int:
+    """Print a command's JSON object (``--json``) or its text rendering (:mod:`coop.cli.report`)."""
+    if args.json:
+        print(json.dumps(out, indent=1))
+    else:
+        render(out)
+    return 0
 
 
 def cmd_switched(args) -> int:
@@ -68,59 +72,17 @@ def cmd_switched(args) -> int:
     out = {"results": [r.as_dict(system.N) for r in rows]}
     if met is not None:
         out["metzler"] = met.as_dict()
-    if args.json:
-        print(json.dumps(out, indent=1))
-        return 0
-    print(f"{'kappa':>5}  {'guaranteed':>12}  {'periodic':>12}  {'state-dep.':>12}  sequence")
-    for r in out["results"]:
-        seq = " ".join(map(str, r["sequence"]))
-        print(f"{r['kappa']:>5}  {_fmt(r['guaranteed_cost']):>12}  {_fmt(r['periodic_cost']):>12}  "
-              f"{_fmt(r['state_dependent_cost']):>12}  ({seq})")
-    if met is not None:
-        mm = out["metzler"]
-        print(f"Theorem 2.2 (grid step {args.metzler_step}): guaranteed cost {_fmt(mm['guaranteed_cost'])} "
-              f"with Pi = {mm['Pi']}; min-type rule cost {_fmt(mm['min_type_cost'])}")
-    return 0
-
-
-def _load_fits(paths, fit):
-    from coop.identification import ip02 as identification
-    from coop.identification import logs
-    out = []
-    for path in paths:
-        df = logs.read(path, "car")
-        out.append(identification.fit_step(df.time_s.to_numpy(), df.cart_position_m.to_numpy(),
-                                           df.voltage_V.to_numpy(), fit, str(path)))
-    return out
-
+    return _emit(args, out, lambda o: report.switched(o, args.metzler_step))
 
 def _identify_suspension(args) -> int:
     from coop.identification import suspension
     if not args.logs:
         raise InputError("LOG", "one or more suspension logs (time_s, road_m, sprung_m, unsprung_m, force_N)")
     fit = suspension.identify_suspension(args.logs, args.validate, Ms=args.Ms, friction=not args.no_friction)
-    out = fit.to_dict()
-    if args.json:
-        print(json.dumps(out, indent=1))
-        return 0
-    p = out["parameters"]
-    c = out["confidence95"]
-    print(f"Active suspension, eqs. (3.31)-(3.32), Ms = {p['Ms']} kg held (the data fix only ratios to it):")
-    for key in ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"):
-        print(f"  {key:>10} = {_fmt(p[key]):>10}  (95 % interval +- {_fmt(c[key])})")
-    if "friction_N" in c:
-        print(f"  {'friction_N':>10} = {_fmt(out['friction_N']):>10}  (95 % interval +- {_fmt(c['friction_N'])};"
-              " Coulomb friction between the plates, not part of the linear model)")
-    print("  modes: " + ", ".join(f"{m['frequency_hz']:.3f} Hz (damping {m['damping']:.3f})" for m in out["modes"]))
-    for r in out["fit"]:
-        print(f"  {r['role']:>8} {r['log']}: deflection fit {r['deflection_percent']:.1f} %, "
-              f"tyre deflection fit {r['tyre_percent']:.1f} %")
-    return 0
-
+    return _emit(args, fit.to_dict(), report.suspension)
 
 def cmd_identify(args) -> int:
     from coop.identification import ip02 as identification
-    from coop.identification import logs
     if args.what == "suspension":
         return _identify_suspension(args)
     if args.what == "car":
@@ -128,60 +90,16 @@ def cmd_identify(args) -> int:
             raise InputError("--without-mass", "one or more step logs without the added mass")
         if not args.with_mass:
             raise InputError("--with-mass", "one or more step logs with the added mass")
-        res = identification.identify_car(_load_fits(args.without_mass, args.fit),
-                                          _load_fits(args.with_mass, args.fit),
+        res = identification.identify_car([identification.fit_step_log(p, args.fit) for p in args.without_mass],
+                                          [identification.fit_step_log(p, args.fit) for p in args.with_mass],
                                           args.added_mass, args.method or "coulomb")
-        out = {"Aeq": res.Aeq, "Meq": res.Meq, "Beq": res.Beq,
-               "runs": [{"file": r.file, "gain": r.gain, "tau": r.tau}
-                        for r in res.runs_without + res.runs_with],
-               "method": res.method, "fit": args.fit}
-        if res.coulomb_N is not None:
-            out["coulomb_N"] = res.coulomb_N
-        text = (f"Aeq = {_fmt(res.Aeq)} N/V, Meq = {_fmt(res.Meq)} kg, Beq = {_fmt(res.Beq)} kg/s "
-                f"(fit: {args.fit}, combination: {res.method})")
+        return _emit(args, res.to_dict(), report.car)
     else:
         if len(args.logs) != 1:
             raise InputError("LOG.csv", "exactly one free-oscillation log", f"{len(args.logs)} files")
-        df = logs.read(args.logs[0], "pendulum")
-        res = identification.identify_pendulum(df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(),
-                                               args.Mp, args.lp, args.g, args.method or "corrected",
-                                               args.t_max, str(args.logs[0]))
-        out = {"xi": res.xi, "omega_n": res.omega_n, "Jp": res.Jp, "Bp": res.Bp,
-               "n_extrema": res.n_extrema, "method": res.method}
-        text = (f"xi = {_fmt(res.xi)}, omega_n = {_fmt(res.omega_n)} rad/s, Jp = {_fmt(res.Jp)} kg m^2, "
-                f"Bp = {_fmt(res.Bp)} N m s/rad ({res.n_extrema} extrema, method: {res.method})")
-    print(json.dumps(out, indent=1) if args.json else text)
-    return 0
-
-
-def _print_table_2_1(result) -> None:
-    print("Table 2.1 (thesis section 2.4.3): computed [published]")
-    print(f"{'kappa':>5}  {'J2s Cor. 2.1':>22}  {'periodic':>22}  {'state-dependent':>22}  sequence")
-    for r in result["rows"]:
-        p = r["published"]
-        print(f"{r['kappa']:>5}  {_fmt(r['guaranteed_cost']):>10} [{_fmt(p['guaranteed_cost']):>9}]  "
-              f"{_fmt(r['periodic_cost']):>10} [{_fmt(p['periodic_cost']):>9}]  "
-              f"{_fmt(r['state_dependent_cost']):>10} [{_fmt(p['state_dependent_cost']):>9}]  "
-              f"({' '.join(map(str, r['sequence']))})")
-    m = result["metzler"]
-    print(f"Theorem 2.2: {_fmt(m['guaranteed_cost'])} [{m['published']['guaranteed_cost']}] "
-          f"with Pi = {m['Pi']}")
-    print("The state-dependent column depends on which of the many optimal P[n] the solver "
-          "returns; see the book, chapter 2.")
-
-
-def _print_pairs(title, rows) -> None:
-    print(title + ": computed [published]")
-    for key, (computed, published) in rows.items():
-        print(f"  {key:>8} = {_fmt(computed):>10}  [{published}]")
-
-
-def _print_matrices(title, result) -> None:
-    print(title + " (computed; published below)")
-    for key in [k for k in ("A", "B", "H") if k in result]:
-        print(f"{key} =\n{np.array2string(np.array(result[key]), precision=4, suppress_small=True)}")
-        print(f"{key} published =\n{np.array(result['published'][key])}")
-
+        res = identification.identify_pendulum_log(args.logs[0], args.Mp, args.lp, args.g,
+                                                   args.method or "corrected", args.t_max)
+        return _emit(args, res.to_dict(), report.pendulum)
 
 ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33", "example-4",
              "table-4.1")
@@ -208,41 +126,8 @@ def cmd_design(args) -> int:
     if args.json:
         print(json.dumps(out, indent=1))
         return 0
-    _print_design(out)
+    report.design(out)
     return 0
-
-
-def _print_design(out) -> None:
-    print(f"Theorem 4.2: kappa = {out['kappa']}, sequence ({' '.join(map(str, out['sequence']))}), "
-          f"{out['sequences_feasible']} of {out['sequences_solved']} sequences feasible")
-    search = out.get("search", {})
-    if search.get("engine") == "fast":
-        print(f"  search: {search['sequences_pruned']} sequences pruned, {search['sequences_bounded_out']} "
-              f"bounded out, {search['sequences_evaluated']} evaluated, {search['sequences_failed']} failed "
-              f"({search['sdps_solved']} SDPs, {search['periodic_lqrs']} periodic LQRs)")
-    print(f"  guaranteed cost (Cor. 4.1, designed gains) {_fmt(out['guaranteed_cost'])}; "
-          f"SDP value {_fmt(out['sdp_cost'])}; periodic LQR for this sequence {_fmt(out['periodic_lqr_cost'])}")
-    print(f"  simulated: periodic {_fmt(out['periodic_cost'])}, coordinator (4.21) {_fmt(out['coordinator_cost'])}"
-          + (" (cost averaged over the phases)" if out.get("cost") == "average" else ""))
-    if "robust" in out:
-        rb = out["robust"]
-        print(f"  robust: vertices {rb['vertices']}, worst-vertex exact cost {_fmt(rb['worst_cost'])}; "
-              f"per plant and vertex {[[_fmt(c) for c in row] for row in rb['vertex_costs']]}")
-    for p in out["plants"]:
-        print(f"  {p['name']}: L = {np.array2string(np.array(p['L']), precision=4)}, K = {p['K']}")
-    cert = out["certificate"]
-    print(f"  certificate: {'verified' if cert['verified'] else 'NOT verified'} "
-          f"(min relative LMI margin {cert['min_margin']:.2e})")
-    if out["unresolved_sequences"]:
-        print(f"  WARNING: solver failed on {out['unresolved_sequences']} whose lower bounds do not "
-              f"exclude them; the optimum is not certified over those")
-    if search.get("partial"):
-        print("  WARNING: partial result (the search was interrupted): this is the best design found "
-              "so far, not necessarily the optimum")
-    if search.get("certified_optimum") is False:
-        print("  WARNING: the optimum is NOT certified: some sequences could not be ruled out")
-    if not cert["verified"]:
-        print("  WARNING: the certificate did NOT verify: do not use these gains without checking")
 
 
 def cmd_compare(args) -> int:
@@ -275,33 +160,7 @@ def cmd_compare(args) -> int:
             if executor is not None:
                 executor.shutdown()
         out["loss"] = study.to_dict()
-    if args.json:
-        print(json.dumps(out, indent=1))
-        return 0
-    print(f"Schedulers for kappa = {kappa} ({args.cost} cost, {out['steps']} steps simulated):")
-    print(f"  {'scheduler':<14}{'cost':>12}{'guaranteed':>12}  sequence  note")
-    for r in out["schedulers"]:
-        seq = "" if r["sequence"] is None else " ".join(map(str, r["sequence"]))
-        cost = "infeasible" if r["cost"] is None else _fmt(r["cost"])
-        g = "-" if r["guaranteed_cost"] is None else _fmt(r["guaranteed_cost"])
-        print(f"  {r['name']:<14}{cost:>12}{g:>12}  {seq:<8}  {r['note']}")
-    if "loss" in out:
-        ls = out["loss"]
-        print(f"Packet loss p = {ls['probability']:g}, {ls['trials']} trials, {ls['steps']} steps:")
-        print(f"  {'scheduler':<14}{'exact':>12}{'Monte Carlo':>12}  95 % CI                  "
-              f"unstable  MS limit")
-        for r in ls["schedulers"]:
-            if r["mean_cost"] is None:
-                print(f"  {r['name']:<14}  {r['note']}")
-                continue
-            ex = "-" if r["expected_cost"] is None else _fmt(r["expected_cost"])
-            lim = "-" if r["ms_stability_limit"] is None else f"{r['ms_stability_limit']:.4g}"
-            ci = f"[{_fmt(r['ci95'][0])}, {_fmt(r['ci95'][1])}]"
-            warn = "" if r["variance_finite"] is not False else "  (infinite variance: CI not valid)"
-            print(f"  {r['name']:<14}{ex:>12}{_fmt(r['mean_cost']):>12}  {ci:<24} "
-                  f"{r['unstable_fraction']:>7.1%}  {lim}{warn}")
-    return 0
-
+    return _emit(args, out, report.compare)
 
 def cmd_analyze(args) -> int:
     from coop.cooperative import analysis as cooperative_analysis
@@ -321,15 +180,7 @@ def cmd_analyze(args) -> int:
                          f"plant(s) {missing} never served (their held inputs never decay)")
     gains = spec_io.gains(spec_io.load(args.gains, "--gains"), net)
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
-    out = {"guaranteed_cost": res.cost, "plant_costs": list(res.costs), "sequence": one_based(seq),
-           "certificate": {"verified": res.certificate.verified, "min_margin": res.certificate.min_margin}}
-    if args.json:
-        print(json.dumps(out, indent=1))
-    else:
-        print(f"Corollary 4.1: guaranteed cost {_fmt(res.cost)} for sequence "
-              f"({' '.join(map(str, out['sequence']))}); per plant {[_fmt(c) for c in res.costs]}")
-    return 0
-
+    return _emit(args, res.to_dict(), report.analyze)
 
 def _table_4_1(progress: bool) -> dict:
     from coop.reproduce import chapter4
@@ -341,57 +192,19 @@ def _table_4_1(progress: bool) -> dict:
                                 "see the book, chapter 'The experiment'"}}
 
 
-def _print_table_3_2(result) -> None:
-    p = result["published"]
-    _print_pairs("Table 3.2 (virtual-lab logs)", {"Aeq": (result["Aeq"], p["Aeq_N_per_V"]),
-                 "Meq": (result["Meq"], p["Meq_kg"]), "Beq": (result["Beq"], p["Beq_kg_per_s"])})
-
-
-def _print_table_3_3(result) -> None:
-    p = result["published"]
-    _print_pairs("Table 3.3 (virtual-lab log)", {"xi": (result["xi"], p["xi"]),
-                 "omega_n": (result["omega_n"], p["omega_n_rad_per_s"]),
-                 "Bp": (result["Bp"], p["Bp"]), "Jp": (result["Jp"], p["Jp_kg_m2"])})
-
-
-def _print_table_3_4(result) -> None:
-    print("Table 3.4: quanser, identified, variation % [published variation %]")
-    for key, r in result.items():
-        print(f"  {key:>4}: {_fmt(r['quanser']):>9} {_fmt(r['identified']):>10} "
-              f"{r['variation_percent']:+7.1f} % [{r['published']['variation_percent']:+d} %]")
-
-
-def _print_table_4_1(result) -> None:
-    print("Table 4.1 (recovered weights): computed [published]")
-    for r in result["rows"]:
-        p = r.get("published", {})
-        print(f"  kappa = {r['kappa']}: {_fmt(r['guaranteed_cost']):>8} [{p.get('guaranteed_cost')}]  "
-              f"({' '.join(map(str, r['sequence']))}) [{' '.join(map(str, p.get('sequence', [])))}]")
-    print("  kappa = 6: the published sequence repeats [1 2 2] and cannot cost 4.1164; see the book.")
-
-
-def _print_example_4(result) -> None:
-    _print_design(result)
-    p = result["published"]
-    print(f"  published: kappa = {p['kappa']}, cost < {p['guaranteed_cost']}, sequence {p['sequence']}, "
-          f"L1 = {p['L1']}, L2 = {p['L2']}")
-    print(f"  gains' relative difference to the published ones: "
-          f"{[f'{d:.2%}' for d in result['gain_relative_difference']]}")
-
-
 def _reproducers() -> dict:
     """The artefacts of ``reproduce``: name -> (function of ``progress``, text renderer)."""
     from coop.reproduce import chapter2, chapter3, chapter4
     return {
-        "table-2.1": (lambda progress: chapter2.table_2_1(progress=progress).to_dict(), _print_table_2_1),
-        "table-3.2": (lambda progress: chapter3.table_3_2().to_dict(), _print_table_3_2),
-        "table-3.3": (lambda progress: chapter3.table_3_3().to_dict(), _print_table_3_3),
+        "table-2.1": (lambda progress: chapter2.table_2_1(progress=progress).to_dict(), report.table_2_1),
+        "table-3.2": (lambda progress: chapter3.table_3_2().to_dict(), report.table_3_2),
+        "table-3.3": (lambda progress: chapter3.table_3_3().to_dict(), report.table_3_3),
         "table-3.4": (lambda progress: {k: r.to_dict() for k, r in chapter3.table_3_4().items()},
-                      _print_table_3_4),
-        "eq-3.30": (lambda progress: chapter3.eq_3_30().to_dict(), lambda r: _print_matrices("Eq. (3.30)", r)),
-        "eq-3.33": (lambda progress: chapter3.eq_3_33().to_dict(), lambda r: _print_matrices("Eq. (3.33)", r)),
-        "example-4": (lambda progress: chapter4.example_4().to_dict(), _print_example_4),
-        "table-4.1": (_table_4_1, _print_table_4_1),
+                      report.table_3_4),
+        "eq-3.30": (lambda progress: chapter3.eq_3_30().to_dict(), lambda r: report.matrices("Eq. (3.30)", r)),
+        "eq-3.33": (lambda progress: chapter3.eq_3_33().to_dict(), lambda r: report.matrices("Eq. (3.33)", r)),
+        "example-4": (lambda progress: chapter4.example_4().to_dict(), report.example_4),
+        "table-4.1": (_table_4_1, report.table_4_1),
     }
 
 
@@ -492,8 +305,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(func=cmd_reproduce)
     return parser
-
-
 
 
 def main(argv=None) -> int:

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from conftest import SMALL
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 DOCS = [ROOT / "README.md", ROOT / "book" / "teaching.md", ROOT / "book" / "intro.md"]
 #: Documented notebook settings replaced by the small ones (notebook, parameter).
 LONG = {("02_switched_systems.ipynb", "kappa_max"), ("02_switched_systems.ipynb", "metzler_step"),

@@ -1,6 +1,6 @@
 """Every CLI ``--json`` key that users' scripts read is still there (add keys freely; never drop one).
 
-The contract, ``tests/json_contract.json``, lists each command's argv and the key paths of its
+The contract, ``tests/cli/json_contract.json``, lists each command's argv and the key paths of its
 output (``a.b`` for nesting, ``a[].b`` for the first element of a list of objects). It was
 recorded from the CLI before the library was reshaped, so it is a source outside the code.
 """
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 CONTRACT = json.loads((Path(__file__).resolve().parent / "json_contract.json").read_text())
 
 

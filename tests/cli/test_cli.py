@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SPEC = ROOT / "data" / "specs" / "chapter2_example.yaml"
 
 
@@ -272,14 +272,14 @@ def test_text_output_warns_on_partial_and_uncertified(capsys):
            "guaranteed_cost": 1.0, "sdp_cost": 1.0, "periodic_lqr_cost": 1.0, "periodic_cost": 1.0,
            "coordinator_cost": 1.0, "plants": [], "certificate": {"verified": False, "min_margin": 0.0},
            "unresolved_sequences": []}
-    cli._print_design(out)
+    cli.report.design(out)
     text = capsys.readouterr().out
     assert "WARNING: partial result" in text
     assert "NOT certified" in text
     assert "certificate did NOT verify" in text
     out["search"].update(partial=False, certified_optimum=True)
     out["certificate"]["verified"] = True
-    cli._print_design(out)
+    cli.report.design(out)
     assert "WARNING" not in capsys.readouterr().out
 
 

@@ -1,0 +1,202 @@
+"""Text renderings of the command line's results: what ``python -m coop ...`` prints without ``--json``.
+
+Each function takes the JSON object of its command (``to_dict()`` of a result object) and prints it
+for a reader; the JSON stays the contract, the text may change.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["fmt", "table_2_1", "pairs", "matrices", "design", "table_3_2", "table_3_3", "table_3_4",
+           "table_4_1", "example_4", "switched", "suspension", "car", "pendulum", "compare", "analyze"]
+
+
+def fmt(x: float) -> str:
+    """A number to six significant figures."""
+    return f"{x:.6g}"
+
+
+def table_2_1(result) -> None:
+    """``reproduce table-2.1``: Corollary 2.1, the periodic and the state-dependent costs per
+    kappa, beside the printed ones."""
+    print("Table 2.1 (thesis section 2.4.3): computed [published]")
+    print(f"{'kappa':>5}  {'J2s Cor. 2.1':>22}  {'periodic':>22}  {'state-dependent':>22}  sequence")
+    for r in result["rows"]:
+        p = r["published"]
+        print(f"{r['kappa']:>5}  {fmt(r['guaranteed_cost']):>10} [{fmt(p['guaranteed_cost']):>9}]  "
+              f"{fmt(r['periodic_cost']):>10} [{fmt(p['periodic_cost']):>9}]  "
+              f"{fmt(r['state_dependent_cost']):>10} [{fmt(p['state_dependent_cost']):>9}]  "
+              f"({' '.join(map(str, r['sequence']))})")
+    m = result["metzler"]
+    print(f"Theorem 2.2: {fmt(m['guaranteed_cost'])} [{m['published']['guaranteed_cost']}] "
+          f"with Pi = {m['Pi']}")
+    print("The state-dependent column depends on which of the many optimal P[n] the solver "
+          "returns; see the book, chapter 2.")
+
+
+def pairs(title, rows) -> None:
+    """``name = computed [published]`` lines under a title."""
+    print(title + ": computed [published]")
+    for key, (computed, published) in rows.items():
+        print(f"  {key:>8} = {fmt(computed):>10}  [{published}]")
+
+
+def matrices(title, result) -> None:
+    """The computed ``A, B, H`` of a linear model, each followed by the printed one."""
+    print(title + " (computed; published below)")
+    for key in [k for k in ("A", "B", "H") if k in result]:
+        print(f"{key} =\n{np.array2string(np.array(result[key]), precision=4, suppress_small=True)}")
+        print(f"{key} published =\n{np.array(result['published'][key])}")
+
+
+def design(out) -> None:
+    """``design``: the sequence, the costs, the gains and the certificate, with a warning for every
+    claim that does not hold."""
+    print(f"Theorem 4.2: kappa = {out['kappa']}, sequence ({' '.join(map(str, out['sequence']))}), "
+          f"{out['sequences_feasible']} of {out['sequences_solved']} sequences feasible")
+    search = out.get("search", {})
+    if search.get("engine") == "fast":
+        print(f"  search: {search['sequences_pruned']} sequences pruned, {search['sequences_bounded_out']} "
+              f"bounded out, {search['sequences_evaluated']} evaluated, {search['sequences_failed']} failed "
+              f"({search['sdps_solved']} SDPs, {search['periodic_lqrs']} periodic LQRs)")
+    print(f"  guaranteed cost (Cor. 4.1, designed gains) {fmt(out['guaranteed_cost'])}; "
+          f"SDP value {fmt(out['sdp_cost'])}; periodic LQR for this sequence {fmt(out['periodic_lqr_cost'])}")
+    print(f"  simulated: periodic {fmt(out['periodic_cost'])}, coordinator (4.21) {fmt(out['coordinator_cost'])}"
+          + (" (cost averaged over the phases)" if out.get("cost") == "average" else ""))
+    if "robust" in out:
+        rb = out["robust"]
+        print(f"  robust: vertices {rb['vertices']}, worst-vertex exact cost {fmt(rb['worst_cost'])}; "
+              f"per plant and vertex {[[fmt(c) for c in row] for row in rb['vertex_costs']]}")
+    for p in out["plants"]:
+        print(f"  {p['name']}: L = {np.array2string(np.array(p['L']), precision=4)}, K = {p['K']}")
+    cert = out["certificate"]
+    print(f"  certificate: {'verified' if cert['verified'] else 'NOT verified'} "
+          f"(min relative LMI margin {cert['min_margin']:.2e})")
+    if out["unresolved_sequences"]:
+        print(f"  WARNING: solver failed on {out['unresolved_sequences']} whose lower bounds do not "
+              f"exclude them; the optimum is not certified over those")
+    if search.get("partial"):
+        print("  WARNING: partial result (the search was interrupted): this is the best design found "
+              "so far, not necessarily the optimum")
+    if search.get("certified_optimum") is False:
+        print("  WARNING: the optimum is NOT certified: some sequences could not be ruled out")
+    if not cert["verified"]:
+        print("  WARNING: the certificate did NOT verify: do not use these gains without checking")
+
+
+def table_3_2(result) -> None:
+    """``reproduce table-3.2``: ``Aeq, Meq, Beq`` beside the printed ones."""
+    p = result["published"]
+    pairs("Table 3.2 (virtual-lab logs)", {"Aeq": (result["Aeq"], p["Aeq_N_per_V"]),
+                 "Meq": (result["Meq"], p["Meq_kg"]), "Beq": (result["Beq"], p["Beq_kg_per_s"])})
+
+
+def table_3_3(result) -> None:
+    """``reproduce table-3.3``: ``xi, omega_n, Bp, Jp`` beside the printed ones."""
+    p = result["published"]
+    pairs("Table 3.3 (virtual-lab log)", {"xi": (result["xi"], p["xi"]),
+                 "omega_n": (result["omega_n"], p["omega_n_rad_per_s"]),
+                 "Bp": (result["Bp"], p["Bp"]), "Jp": (result["Jp"], p["Jp_kg_m2"])})
+
+
+def table_3_4(result) -> None:
+    """``reproduce table-3.4``: Quanser's and the identified parameters, and their variation beside
+    the printed one."""
+    print("Table 3.4: quanser, identified, variation % [published variation %]")
+    for key, r in result.items():
+        print(f"  {key:>4}: {fmt(r['quanser']):>9} {fmt(r['identified']):>10} "
+              f"{r['variation_percent']:+7.1f} % [{r['published']['variation_percent']:+d} %]")
+
+
+def table_4_1(result) -> None:
+    """``reproduce table-4.1``: the best cost and sequence per kappa (recovered weights) beside the
+    printed ones."""
+    print("Table 4.1 (recovered weights): computed [published]")
+    for r in result["rows"]:
+        p = r.get("published", {})
+        print(f"  kappa = {r['kappa']}: {fmt(r['guaranteed_cost']):>8} [{p.get('guaranteed_cost')}]  "
+              f"({' '.join(map(str, r['sequence']))}) [{' '.join(map(str, p.get('sequence', [])))}]")
+    print("  kappa = 6: the published sequence repeats [1 2 2] and cannot cost 4.1164; see the book.")
+
+
+def example_4(result) -> None:
+    """``reproduce example-4``: the section 4.1.3 design, the printed one, and the gains' relative
+    difference."""
+    design(result)
+    p = result["published"]
+    print(f"  published: kappa = {p['kappa']}, cost < {p['guaranteed_cost']}, sequence {p['sequence']}, "
+          f"L1 = {p['L1']}, L2 = {p['L2']}")
+    print(f"  gains' relative difference to the published ones: "
+          f"{[f'{d:.2%}' for d in result['gain_relative_difference']]}")
+
+
+def switched(out, metzler_step=None) -> None:
+    """``switched``: Corollary 2.1 per kappa, and Theorem 2.2 on a Metzler grid if asked."""
+    print(f"{'kappa':>5}  {'guaranteed':>12}  {'periodic':>12}  {'state-dep.':>12}  sequence")
+    for r in out["results"]:
+        seq = " ".join(map(str, r["sequence"]))
+        print(f"{r['kappa']:>5}  {fmt(r['guaranteed_cost']):>12}  {fmt(r['periodic_cost']):>12}  "
+              f"{fmt(r['state_dependent_cost']):>12}  ({seq})")
+    if "metzler" in out:
+        mm = out["metzler"]
+        print(f"Theorem 2.2 (grid step {metzler_step}): guaranteed cost {fmt(mm['guaranteed_cost'])} "
+              f"with Pi = {mm['Pi']}; min-type rule cost {fmt(mm['min_type_cost'])}")
+
+
+def suspension(out) -> None:
+    """``identify suspension``: the parameters with their 95 % intervals, the modes and the fits."""
+    p, c = out["parameters"], out["confidence95"]
+    print(f"Active suspension, eqs. (3.31)-(3.32), Ms = {p['Ms']} kg held (the data fix only ratios to it):")
+    for key in ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"):
+        print(f"  {key:>10} = {fmt(p[key]):>10}  (95 % interval +- {fmt(c[key])})")
+    if "friction_N" in c:
+        print(f"  {'friction_N':>10} = {fmt(out['friction_N']):>10}  (95 % interval +- {fmt(c['friction_N'])};"
+              " Coulomb friction between the plates, not part of the linear model)")
+    print("  modes: " + ", ".join(f"{m['frequency_hz']:.3f} Hz (damping {m['damping']:.3f})" for m in out["modes"]))
+    for r in out["fit"]:
+        print(f"  {r['role']:>8} {r['log']}: deflection fit {r['deflection_percent']:.1f} %, "
+              f"tyre deflection fit {r['tyre_percent']:.1f} %")
+
+
+def car(out) -> None:
+    """``identify car``: ``Aeq, Meq, Beq`` of eq. (3.18)."""
+    print(f"Aeq = {fmt(out['Aeq'])} N/V, Meq = {fmt(out['Meq'])} kg, Beq = {fmt(out['Beq'])} kg/s "
+          f"(fit: {out['fit']}, combination: {out['method']})")
+
+
+def pendulum(out) -> None:
+    """``identify pendulum``: ``xi, omega_n`` and ``Jp, Bp`` of eq. (3.29)."""
+    print(f"xi = {fmt(out['xi'])}, omega_n = {fmt(out['omega_n'])} rad/s, Jp = {fmt(out['Jp'])} kg m^2, "
+          f"Bp = {fmt(out['Bp'])} N m s/rad ({out['n_extrema']} extrema, method: {out['method']})")
+
+
+def compare(out) -> None:
+    """``compare``: the schedulers side by side and, with ``--loss``, under packet loss."""
+    print(f"Schedulers for kappa = {out['kappa']} ({out['cost']} cost, {out['steps']} steps simulated):")
+    print(f"  {'scheduler':<14}{'cost':>12}{'guaranteed':>12}  sequence  note")
+    for r in out["schedulers"]:
+        seq = "" if r["sequence"] is None else " ".join(map(str, r["sequence"]))
+        cost = "infeasible" if r["cost"] is None else fmt(r["cost"])
+        g = "-" if r["guaranteed_cost"] is None else fmt(r["guaranteed_cost"])
+        print(f"  {r['name']:<14}{cost:>12}{g:>12}  {seq:<8}  {r['note']}")
+    if "loss" in out:
+        ls = out["loss"]
+        print(f"Packet loss p = {ls['probability']:g}, {ls['trials']} trials, {ls['steps']} steps:")
+        print(f"  {'scheduler':<14}{'exact':>12}{'Monte Carlo':>12}  95 % CI                  "
+              f"unstable  MS limit")
+        for r in ls["schedulers"]:
+            if r["mean_cost"] is None:
+                print(f"  {r['name']:<14}  {r['note']}")
+                continue
+            ex = "-" if r["expected_cost"] is None else fmt(r["expected_cost"])
+            lim = "-" if r["ms_stability_limit"] is None else f"{r['ms_stability_limit']:.4g}"
+            ci = f"[{fmt(r['ci95'][0])}, {fmt(r['ci95'][1])}]"
+            warn = "" if r["variance_finite"] is not False else "  (infinite variance: CI not valid)"
+            print(f"  {r['name']:<14}{ex:>12}{fmt(r['mean_cost']):>12}  {ci:<24} "
+                  f"{r['unstable_fraction']:>7.1%}  {lim}{warn}")
+
+
+def analyze(out) -> None:
+    """``analyze``: Corollary 4.1's guaranteed cost of given gains and sequence."""
+    print(f"Corollary 4.1: guaranteed cost {fmt(out['guaranteed_cost'])} for sequence "
+          f"({' '.join(map(str, out['sequence']))}); per plant {[fmt(c) for c in out['plant_costs']]}")
