@@ -5,12 +5,12 @@ time), or its discrete-time analogue ``x[n+1] = A x[n] + H w[n]``.
 
 The H2 norm is computed two ways, as in the thesis:
 
-* :func:`h2_squared_gramian`: ``Tr(H' Po H)`` with the observability Gramian
+* :func:`coop.h2_squared_gramian`: ``Tr(H' Po H)`` with the observability Gramian
   ``Po`` of eq. (2.18)-(2.19);
 * :func:`h2_squared_lmi`: the LMI infimum of eq. (2.20).
 
 All functions return the *squared* norm, the quantity the thesis works with
-(``J2`` is a squared norm), except :func:`h2_norm`.
+(``J2`` is a squared norm), except :func:`coop.h2_norm`.
 """
 from __future__ import annotations
 
@@ -95,7 +95,7 @@ def h2_squared_gramian(A: Any, H: Any = None, C: Any = None, E: Any = None,
 
 def h2_norm(A: Any, H: Any = None, C: Any = None, E: Any = None,
             discrete: bool | None = None) -> float:
-    """The H2 norm itself (square root of :func:`h2_squared_gramian`), eq. (2.14)."""
+    """The H2 norm itself (square root of :func:`coop.h2_squared_gramian`), eq. (2.14)."""
     return float(np.sqrt(h2_squared_gramian(A, H, C, E, discrete)))
 
 
@@ -116,7 +116,7 @@ def h2_squared_lmi(A: Any, H: Any = None, C: Any = None, E: Any = None,
     ``inf { Tr(H' P H) : P > 0, A' P + P A + C' C < 0 }``, posed as
     ``A' P + P A + C' C <= -margin * I`` (discrete time:
     ``A' P A - P + C' C <= -margin * I``). With ``margin = 0`` the value is
-    the infimum, which equals :func:`h2_squared_gramian` (eq. 2.22); with
+    the infimum, which equals :func:`coop.h2_squared_gramian` (eq. 2.22); with
     ``margin > 0`` every returned ``P`` is a strict certificate and the value
     lies above the norm, approaching it as ``margin -> 0``.
 

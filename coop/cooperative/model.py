@@ -22,7 +22,7 @@ import numpy as np
 from coop import sampling, validation
 from coop.errors import InputError
 
-__all__ = ["Plant", "plant", "Network", "network"]
+__all__ = ["Plant", "plant", "SampledPlant", "Network", "network", "base_pattern"]
 
 
 @dataclass(frozen=True)

@@ -63,7 +63,7 @@ DEFAULT_MS = 2.45
 
 
 def read_log(path: str | Path):
-    """A suspension log as arrays ``(t, zr, zs, zus, F)``, validated (see :func:`logs.read`).
+    """A suspension log as arrays ``(t, zr, zs, zus, F)``, validated (see :func:`coop.identification.logs.read`).
 
     Raises
     ------

@@ -15,7 +15,7 @@ class Table21:
     """Table 2.1 recomputed: one :class:`coop.switched.study.KappaRow` per kappa (0-based
     sequences), the published row of each printed kappa, and Theorem 2.2 on the Metzler grid.
 
-    :meth:`to_dict` is the ``python -m coop reproduce table-2.1 --json`` object:
+    ``to_dict()`` is the ``python -m coop reproduce table-2.1 --json`` object:
     ``{"rows": [{kappa, guaranteed_cost, periodic_cost, state_dependent_cost, sequence (1-based),
     ..., published: {...}}], "steps": .., "metzler_cost": .., "metzler": {...}}``.
     """

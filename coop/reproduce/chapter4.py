@@ -195,7 +195,7 @@ def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> Sh
 class Table41Row:
     """One row of Table 4.1 recomputed: the best Theorem 4.2 design for one kappa.
 
-    Sequences are 0-based tuples (plant ``i`` is served as ``i``); :meth:`to_dict` gives the
+    Sequences are 0-based tuples (plant ``i`` is served as ``i``); ``to_dict()`` gives the
     1-based JSON row of ``python -m coop reproduce table-4.1 --json``.
     """
 

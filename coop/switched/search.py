@@ -9,7 +9,7 @@ from typing import Iterable
 
 from coop import validation
 from coop.errors import Infeasible
-from coop.sequences import TIE_TOLERANCE, format_sequence, sequences, thesis_index
+from coop.sequences import TIE_TOLERANCE, sequences, thesis_index
 from coop.switched.system import SwitchedSystem
 from coop.switched.time_varying import PeriodicDesign, corollary_2_1
 
@@ -87,5 +87,4 @@ def corollary_2_1_search(system: SwitchedSystem, kappa: int, m: int = 0,
     return SearchResult(kappa, pick_best(feasible, system.N), tuple(outcomes))
 
 
-__all__ = ["sequences", "thesis_index", "corollary_2_1_search", "SearchResult", "Outcome",
-           "format_sequence", "pick_best"]
+__all__ = ["corollary_2_1_search", "SearchResult", "Outcome", "pick_best"]

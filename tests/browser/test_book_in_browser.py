@@ -157,10 +157,31 @@ def test_nothing_is_clipped(browser, page_name):
 
 
 def test_library_reference_lists_every_public_name():
+    """Every name of coop.__all__, and every function and class in a module's __all__, has an
+    entry: under the module, or under ``coop`` where the public API re-exports it."""
+    import importlib
+    import inspect
+    import pkgutil
+
     import coop
     html = (HTML / "reference.html").read_text()
     for name in coop.__all__:
         assert f'id="coop.{name}"' in html, f"coop.{name} has no entry in the library reference"
+    missing = []
+    for info in pkgutil.walk_packages(coop.__path__, "coop."):
+        if info.name == "coop.__main__":
+            continue
+        module = importlib.import_module(info.name)
+        for name in getattr(module, "__all__", ()):
+            obj = getattr(module, name)
+            if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+                continue   # constants are documented where their docstring comment is
+            where = f"{obj.__module__}.{name}"
+            if getattr(coop, name, None) is obj:
+                where = f"coop.{name}"
+            if f'id="{where}"' not in html:
+                missing.append(where)
+    assert not missing, f"no entry in the library reference: {missing}"
 
 
 @pytest.mark.skipif(not (STUDENT / "intro.html").is_file(), reason="student edition not built "
