@@ -104,7 +104,8 @@ def test_natural_frequency_answer_matches_the_identification_code():
     t = np.arange(0.0, 8.0, 1e-4)
     alpha = 0.1 * np.exp(-xi * wn * t) * np.cos(wd * t)
     assert abs(wd - 2 * math.pi) < 1e-9
-    res = ident.identify_pendulum(t, alpha, Mp=0.230, lp=0.3302)
+    # the thesis's eqs. (3.25), (3.28): the signal is linear, so no large-amplitude correction
+    res = ident.identify_pendulum(t, alpha, Mp=0.230, lp=0.3302, method="thesis")
     assert exercises.check("3.4", res.xi) and exercises.check("3.5", res.omega_n)
 
 

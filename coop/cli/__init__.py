@@ -54,6 +54,11 @@ def parse_kappa(text: str) -> list[int]:
     return list(range(lo, hi + 1))
 
 
+def _given(**options) -> dict:
+    """The options the user gave: the rest take the library's defaults (one place for each)."""
+    return {k: v for k, v in options.items() if v is not None}
+
+
 def _emit(args, out: dict, render) -> int:
     """Print a command's JSON object (``--json``) or its text rendering (:mod:`coop.cli.report`)."""
     if args.json:
@@ -92,13 +97,13 @@ def cmd_identify(args) -> int:
             raise InputError("--with-mass", "one or more step logs with the added mass")
         res = identification.identify_car([identification.fit_step_log(p, args.fit) for p in args.without_mass],
                                           [identification.fit_step_log(p, args.fit) for p in args.with_mass],
-                                          args.added_mass, args.method or "coulomb")
+                                          args.added_mass, **_given(method=args.method))
         return _emit(args, res.to_dict(), report.car)
     else:
         if len(args.logs) != 1:
             raise InputError("LOG.csv", "exactly one free-oscillation log", f"{len(args.logs)} files")
         res = identification.identify_pendulum_log(args.logs[0], args.Mp, args.lp, args.g,
-                                                   args.method or "corrected", args.t_max)
+                                                   t_max=args.t_max, **_given(method=args.method))
         return _emit(args, res.to_dict(), report.pendulum)
 
 ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33", "example-4",

@@ -83,13 +83,13 @@ class StepFit:
         return self.v_ss / self.amplitude
 
 
-def fit_step(t, x, V, method: str = "63%", name: str = "log") -> StepFit:
+def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepFit:
     """Fit eq. (3.16) to one step log.
 
     ``method="63%"``: the thesis's two steps (steady state from the last 15 % of
     the record, ``tau`` where the velocity first reaches 63.2 % of it).
-    ``method="least-squares"``: the position after the step is fitted by
-    ``x0 + v_ss (s - tau (1 - exp(-s/tau)))``, ``s = t - t_step``, which uses
+    ``method="least-squares"`` (the default, as on the command line): the position after the
+    step is fitted by ``x0 + v_ss (s - tau (1 - exp(-s/tau)))``, ``s = t - t_step``, which uses
     the whole record and needs no differentiation.
     """
     t, x, V = (np.asarray(a, dtype=float) for a in (t, x, V))
@@ -125,7 +125,7 @@ def fit_step(t, x, V, method: str = "63%", name: str = "log") -> StepFit:
     return StepFit(name, amp, t_step, float(sol.x[1]), float(sol.x[2]), method)
 
 
-def fit_step_log(path, method: str = "63%", name: str | None = None) -> StepFit:
+def fit_step_log(path, method: str = "least-squares", name: str | None = None) -> StepFit:
     """:func:`fit_step` on a car log file (columns checked by :func:`coop.identification.logs.read`);
     the fit is named ``name``, or the path as given."""
     df = logs.read(path, "car")
@@ -156,13 +156,13 @@ class CarIdentification:
         return out
 
 
-def identify_car(runs_without, runs_with, added_mass: float, method: str = "thesis") -> CarIdentification:
+def identify_car(runs_without, runs_with, added_mass: float, method: str = "coulomb") -> CarIdentification:
     """Combine step fits without and with the added mass into ``Aeq, Meq, Beq`` (eq. 3.18).
 
     ``method="thesis"``: for each amplitude, ``Beq = Mk/(tau' - tau)``,
     ``Meq = Beq tau``, ``Aeq = Beq kappa_0``, then the mean over amplitudes
     (Table 3.2 is "the mean of the values").
-    ``method="coulomb"``: ``tau`` and ``tau'`` averaged over their runs, and
+    ``method="coulomb"`` (the default, as on the command line): ``tau`` and ``tau'`` averaged over their runs, and
     ``kappa_0`` the slope of ``v_ss`` against amplitude over all runs (a
     Coulomb force shifts the line, not its slope); the intercept gives the
     Coulomb force ``Fc = -intercept * Beq``.
@@ -259,7 +259,7 @@ class PendulumIdentification:
                 "n_extrema": self.n_extrema, "method": self.method}
 
 
-def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str = "thesis",
+def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str = "corrected",
                       t_max: float | None = None, name: str = "log") -> PendulumIdentification:
     """Identify the locked-cart pendulum from its free oscillation (eqs. 3.19-3.29).
 
@@ -269,8 +269,8 @@ def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str =
         Time [s] and angle from the hanging position [rad].
     Mp, lp : float
         Pendulum mass [kg] and pivot-to-centre distance [m] (not identified).
-    method : {"thesis", "corrected"}
-        See the module docstring.
+    method : {"corrected", "thesis"}
+        See the module docstring; ``"corrected"`` is the default, as on the command line.
     t_max : float, optional
         Use only extrema before ``t_max`` (e.g. to avoid the Coulomb-dominated tail).
     """
@@ -308,7 +308,7 @@ def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str =
     return PendulumIdentification(xi, omega_n, omega_d, Jp, Bp, m, method, coulomb)
 
 
-def identify_pendulum_log(path, Mp: float, lp: float, g: float = 9.81, method: str = "thesis",
+def identify_pendulum_log(path, Mp: float, lp: float, g: float = 9.81, method: str = "corrected",
                           t_max: float | None = None) -> PendulumIdentification:
     """:func:`identify_pendulum` on a free-oscillation log file (columns checked by
     :func:`coop.identification.logs.read`)."""

@@ -326,3 +326,32 @@ def test_design_robust_and_average_json(tmp_path):
     res = run("design", "data/specs/chapter4_academic.yaml", "--kappa", "4", "--cost", "average",
               "--json", "--quiet")
     assert res.returncode == 0 and json.loads(res.stdout)["cost"] == "average"
+
+
+def test_cli_and_library_defaults_agree():
+    """Issue 11: a command without options computes what the library's defaults compute (the
+    identification methods once defaulted to the thesis's in the library and to the refined
+    ones on the command line)."""
+    import inspect
+
+    import coop
+    from coop.cli import build_parser
+    from coop.cooperative import packet_loss
+    from coop.identification import ip02, suspension
+
+    def default(f, name):
+        return inspect.signature(f).parameters[name].default
+
+    car = build_parser().parse_args(["identify", "car"])
+    assert car.fit == default(ip02.fit_step, "method") == default(ip02.fit_step_log, "method")
+    assert car.method is None     # the library's default applies: see cmd_identify
+    assert default(ip02.identify_car, "method") == "coulomb"
+    assert default(ip02.identify_pendulum, "method") == default(ip02.identify_pendulum_log, "method") == "corrected"
+    assert car.g == default(ip02.identify_pendulum, "g")
+    assert car.Ms == default(suspension.identify_suspension, "Ms")
+    design = build_parser().parse_args(["design", "spec.yaml"])
+    assert (design.engine, design.cost, design.robust) == (default(coop.design, "engine"), default(coop.design, "cost"),
+                                                           default(coop.design, "robust"))
+    compare = build_parser().parse_args(["compare", "spec.yaml", "--kappa", "4"])
+    assert compare.seed == default(packet_loss.loss_study, "seed")
+    assert compare.cost == default(coop.compare, "cost")
