@@ -30,7 +30,7 @@ from pathlib import Path
 import cvxpy as cp
 import numpy as np
 
-from coop.cooperative import codesign
+from coop.cooperative import codesign, literal
 from coop.cooperative import dp as sequence_search
 from coop.cooperative import model as network
 from coop.errors import CoopError
@@ -58,7 +58,7 @@ def assembly(kappa: int = 6):
         rows.append((label, time.perf_counter() - start, solver, len(values), values, 0.0))
     # DPP: the literal LMIs with sigma_k in {0, 1} as parameters, compiled on the first solve
     sigma = [cp.Parameter(nonneg=True) for _ in range(kappa)]
-    W, _, _, cons = codesign._literal_lmis(sp, tuple(sigma))
+    W, _, _, cons = literal.lmis(sp, tuple(sigma))
     problem = cp.Problem(cp.Minimize(cp.trace(W)), cons)
     assert problem.is_dpp()
     start, solver, values, first = time.perf_counter(), 0.0, {}, None

@@ -18,8 +18,8 @@ input), so :func:`theorem_4_2` solves an exactly equivalent, well-conditioned fo
    held input affects neither ``z[n]`` nor ``eta[n+1]``. ``X[n]`` then lives
    on ``x`` (``n x n``) at served steps and on ``eta`` at held steps, with the
    transitions projected as in :mod:`coop.cooperative.periodic_lqr`; ``G`` is ``n x n`` and
-   ``Y`` is ``m x n``. :func:`theorem_4_2_literal` keeps the literal form, used as
-   a test oracle on small cases.
+   ``Y`` is ``m x n``. :mod:`coop.cooperative.literal` keeps the literal form, used as
+   a test oracle on small cases and as a benchmark baseline.
 2. **Preconditioning.** Each variable is written around the periodic-LQR
    solution of the same pattern, ``X[n] = R[n] Xs[n] R[n]'`` with
    ``R R' = P_lqr[n]^-1``, each LMI is multiplied by the matching congruence,
@@ -45,11 +45,10 @@ import numpy as np
 
 from coop.cooperative import periodic_lqr
 from coop.cooperative.model import SampledPlant
-from coop.errors import Infeasible, InputError
+from coop.errors import InputError
 from coop.sdp import conic, lmi
 
-__all__ = ["COSTS", "PlantDesign", "theorem_4_2", "theorem_4_2_joint", "theorem_4_2_literal",
-           "theorem_4_2_joint_literal"]
+__all__ = ["COSTS", "PlantDesign", "theorem_4_2", "theorem_4_2_joint"]
 
 #: The objectives: the thesis's impulse at phase 0 (eq. 4.31), or the mean over the phases.
 COSTS = ("impulse", "average")
@@ -333,82 +332,3 @@ def _margins(steps, X, G, Y, H0s, value, cost) -> dict:
     out["(4.31)" if cost == "impulse" else "(4.31) averaged over phases"] = (
         (value - bound) / max(1.0, abs(value)))
     return out
-
-
-def _literal_lmis(sp: SampledPlant, pattern: tuple, margin: float = 0.0, robust: bool = False):
-    """Variables and constraints of eqs. (4.29)-(4.31) exactly as printed, for one plant.
-
-    An entry of ``pattern`` may be a cvxpy ``Parameter`` ``sigma`` in [0, 1] instead of a bool:
-    the LMI of that step is then ``sigma (4.29) + (1 - sigma) (4.30)``, which is DPP, so one
-    compiled problem serves every pattern of a length (measured in ``benchmarks/``).
-
-    ``robust=True`` writes them at every vertex with its own ``X_v[n]`` and ``W_v`` and one
-    ``G, Y``; the returned ``W`` is then a list, one per vertex.
-    """
-    kappa, n, m = len(pattern), sp.n, sp.m
-    d = n + m
-    G, Y = cp.Variable((d, d)), cp.Variable((m, d))
-    corners = [sp.at_vertex(v) for v in range(sp.n_vertices)] if robust else [sp]
-    cons, Ws = [], []
-    for corner in corners:
-        As, Bs, Cs, Ds = corner.served()
-        Ah, _, Ch, _ = corner.held()
-        X = [cp.Variable((d, d), symmetric=True) for _ in range(kappa)]
-        nz = Cs.shape[0]
-        for k in range(kappa):
-            k1 = (k + 1) % kappa
-            served = (G.T + G - X[k], As @ G + Bs @ Y, Cs @ G + Ds @ Y)
-            held = (X[k], Ah @ X[k], Ch @ X[k])
-            if isinstance(pattern[k], cp.Parameter):
-                sigma = pattern[k]
-                first, mid, out = (sigma * a + (1 - sigma) * b for a, b in zip(served, held))
-            else:
-                first, mid, out = served if pattern[k] else held
-            M = cp.bmat([[first, mid.T, out.T], [mid, X[k1], np.zeros((d, nz))],
-                         [out, np.zeros((nz, d)), np.eye(nz)]])
-            cons.append(lmi.psd(M - margin * np.eye(2 * d + nz)))
-        H = corner.H_aug
-        W = cp.Variable((H.shape[1],) * 2, symmetric=True)
-        cons.append(lmi.psd(cp.bmat([[W, H.T], [H, X[0]]])))
-        Ws.append(W)
-    return (Ws if robust else Ws[0]), G, Y, cons
-
-
-def theorem_4_2_literal(sp: SampledPlant, pattern: Sequence[bool], solver: str | None = None,
-                        margin: float = 0.0, robust: bool = False) -> tuple[float, np.ndarray]:
-    """Eqs. (4.29)-(4.31) exactly as printed, on the full ``eta`` (a test oracle).
-
-    Returns ``(Tr(W), K)`` with ``K = Y G^-1 = [L K_u]``; with ``robust=True`` the value is the
-    worst vertex's ``Tr(W_v)``. Numerically fragile on badly scaled plants (see the module
-    docstring); use small, well-scaled cases.
-    """
-    pattern = tuple(bool(s) for s in pattern)
-    if not any(pattern):
-        raise Infeasible("Theorem 4.2 (literal)", "the plant is never served")
-    W, G, Y, cons = _literal_lmis(sp, pattern, margin, robust)
-    if robust:
-        t = cp.Variable()
-        cons = cons + [cp.trace(Wv) <= t for Wv in W]
-        objective = t
-    else:
-        objective = cp.trace(W)
-    value = lmi.solve_robust(cp.Problem(cp.Minimize(objective), cons), "Theorem 4.2 (literal)", solver)
-    return value, np.linalg.solve(G.value.T, Y.value.T).T
-
-
-def theorem_4_2_joint_literal(plants: Sequence[SampledPlant], sequence: Sequence[int],
-                              solver: str | None = None) -> float:
-    """The thesis's joint problem for one sequence: every plant's literal LMIs in one SDP,
-    minimising ``sum_i Tr(W_i)`` (eq. 4.28), as the appendix's ``lmi_condition`` does.
-    A test oracle for the per-plant decomposition; small, well-scaled cases only."""
-    seq = tuple(int(j) for j in sequence)
-    Ws, cons = [], []
-    for i, sp in enumerate(plants):
-        pattern = tuple(j == i for j in seq)
-        if not any(pattern):
-            raise Infeasible("Theorem 4.2 (joint)", f"plant {i + 1} is never served")
-        W, _, _, c = _literal_lmis(sp, pattern)
-        Ws.append(W)
-        cons += c
-    objective = cp.Minimize(sum(cp.trace(W) for W in Ws))
-    return lmi.solve_robust(cp.Problem(objective, cons), "Theorem 4.2 (joint, literal)", solver)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import coop
-from coop.cooperative import codesign
+from coop.cooperative import codesign, literal
 from coop.examples import chapter4_academic_example
 
 A = np.array([[0.0, 1.0], [2.0, -0.5]])
@@ -48,8 +48,8 @@ def test_robust_cost_is_never_below_any_vertex_design():
 def test_literal_robust_lmis_agree_with_the_eliminated_form(pattern):
     sp = _net([(1.1 * A, 0.9 * B), (0.9 * A, 1.1 * B)]).plants[0]
     eliminated = codesign.theorem_4_2(sp, pattern, robust=True).sdp_cost
-    literal, _ = codesign.theorem_4_2_literal(sp, pattern, robust=True)
-    assert literal == pytest.approx(eliminated, rel=1e-4)
+    printed, _ = literal.theorem_4_2(sp, pattern, robust=True)
+    assert printed == pytest.approx(eliminated, rel=1e-4)
 
 
 def test_bad_vertices_are_refused_with_the_field():

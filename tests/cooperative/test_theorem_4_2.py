@@ -9,7 +9,7 @@ import pytest
 from scipy import linalg
 
 from coop.cooperative import analysis as cooperative_analysis
-from coop.cooperative import codesign, periodic_lqr
+from coop.cooperative import codesign, literal, periodic_lqr
 from coop.cooperative import model as network
 from coop.cooperative import search as design_search
 from coop.errors import Infeasible, InputError
@@ -112,8 +112,8 @@ def test_reduced_form_equals_literal_oracle(seed, pattern):
     rng = np.random.default_rng(seed)
     sp = network.network([random_plant(rng)], 0.1).plants[0]
     reduced = codesign.theorem_4_2(sp, pattern).sdp_cost
-    literal, _ = codesign.theorem_4_2_literal(sp, pattern)
-    assert reduced == pytest.approx(literal, rel=1e-4)
+    printed, _ = literal.theorem_4_2(sp, pattern)
+    assert reduced == pytest.approx(printed, rel=1e-4)
 
 
 def test_random_plants_bound_and_decomposition():
@@ -128,7 +128,7 @@ def test_random_plants_bound_and_decomposition():
         cert = design_search.certify(net, design.sequence, design.plants)
         assert design.cost >= cert.periodic_cost * (1 - 1e-6)
         assert cert.verified, cert.checks
-        joint = codesign.theorem_4_2_joint_literal(net.plants, design.sequence)
+        joint = literal.theorem_4_2_joint(net.plants, design.sequence)
         assert joint == pytest.approx(design.cost, rel=1e-4)
 
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from coop.cooperative import codesign, periodic_lqr
+from coop.cooperative import codesign, literal, periodic_lqr
 from coop.cooperative import model as network
 from coop.errors import Infeasible
 from coop.examples import cart_pendulum, random_plant
@@ -103,13 +103,13 @@ def test_dpp_literal_equals_boolean_literal():
     import cvxpy as cp
     sp = network.network([random_plant(np.random.default_rng(2))], 0.1).plants[0]
     sigma = [cp.Parameter(nonneg=True) for _ in range(3)]
-    W, _, _, cons = codesign._literal_lmis(sp, tuple(sigma))
+    W, _, _, cons = literal.lmis(sp, tuple(sigma))
     problem = cp.Problem(cp.Minimize(cp.trace(W)), cons)
     assert problem.is_dpp()
     for pattern in [(True, False, False), (False, True, True)]:
         for par, v in zip(sigma, pattern):
             par.value = float(v)
         problem.solve(solver="CLARABEL")
-        literal, _ = codesign.theorem_4_2_literal(sp, pattern)
-        assert problem.value == pytest.approx(literal, rel=1e-5)
+        printed, _ = literal.theorem_4_2(sp, pattern)
+        assert problem.value == pytest.approx(printed, rel=1e-5)
         assert problem.value == pytest.approx(codesign.theorem_4_2(sp, pattern).sdp_cost, rel=1e-4)
