@@ -82,7 +82,7 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
         raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
                          f"{max(kappas)}")
     cache = _Cache(net, solver, cost, robust)
-    values, feasible = [], []
+    values, feasible, never_serving = [], [], 0
     seqs = [s for k in kappas for s in sequences(net.N, k)]
     if progress:
         from tqdm.auto import tqdm
@@ -91,6 +91,7 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
         missing = one_based(i for i in range(net.N) if i not in seq)
         if missing:
             values.append(SequenceValue(seq, None, None, f"plant(s) {missing} never served: pruned"))
+            never_serving += 1
             continue
         pairs = [cache.plant(i, net.pattern(seq, i)) for i in range(net.N)]
         lqrs = [q for q, _ in pairs]
@@ -112,7 +113,7 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
     unresolved = tuple(v for v in values if not v.feasible and v.lqr_cost is not None and v.lqr_cost <= value)
     solved = [d for d in cache.design.values() if not isinstance(d, CoopError)]
     stats = SearchStats(sequences=len(values), sdps_solved=len(solved),
-                        never_serving=sum("never served" in v.reason for v in values))
+                        never_serving=never_serving)
     return SearchResult(len(seq), seq, value, bound, False, not unresolved, stats, parts, len(feasible),
                         values=tuple(values), unresolved=unresolved)
 
@@ -372,24 +373,25 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
                          "'vertices' in the spec)", "no plant has vertices")
     if engine == "exhaustive":
         best = exhaustive(network, kappas, solver=solver, progress=progress, cost=cost, robust=robust)
-        stats, results, values = {"engine": "exhaustive"}, [best], best.values
+        results, values = [best], best.values
     else:
         results = [sequence_search.search(network, k, solver, executor, progress=progress, cost=cost,
                                           robust=robust) for k in kappas]
         low = min(r.cost for r in results)
         best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
+        values = (SequenceValue(best.sequence, best.cost, best.lower_bound),)   # it never lists the rest
+    partial, certified = any(r.partial for r in results), all(r.certified for r in results)
+    stats = {"engine": "exhaustive"}
+    if engine == "fast":
         total = lambda field: sum(getattr(r.stats, field) for r in results)   # noqa: E731
-        stats = {"engine": "fast", "partial": any(r.partial for r in results),
-                 "certified_optimum": all(r.certified for r in results),
+        stats = {"engine": "fast", "partial": partial, "certified_optimum": certified,
                  "sdps_solved": total("sdps_solved"), "sdps_failed": total("sdps_failed"),
                  "patterns": total("patterns"), "never_serving_pruned": total("never_serving"),
                  "periodic_lqrs": total("lqr_solved"), "sequences_pruned": total("sequences_pruned"),
                  "sequences_bounded_out": total("sequences_bounded_out"),
                  "sequences_evaluated": total("sequences_evaluated"),
                  "sequences_failed": total("sequences_failed")}
-        values = (SequenceValue(best.sequence, best.cost, best.lower_bound),)   # it never lists the rest
     cert = certify(network, best.sequence, best.plants, cost=cost, robust=robust)
     return Design(network, best.kappa, best.sequence, list(best.gains), best.cost, cert, best.lqr_cost,
-                  any(r.partial for r in results), all(r.certified for r in results), stats, values,
-                  sum(r.stats.sequences for r in results), sum(r.sequences_feasible for r in results),
-                  best.unresolved, cost)
+                  partial, certified, stats, values, sum(r.stats.sequences for r in results),
+                  sum(r.sequences_feasible for r in results), best.unresolved, cost)
