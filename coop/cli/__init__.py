@@ -28,6 +28,8 @@ infeasible, with one line saying so.
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
+import contextlib
 import json
 import sys
 
@@ -57,6 +59,16 @@ def parse_kappa(text: str) -> list[int]:
 def _given(**options) -> dict:
     """The options the user gave: the rest take the library's defaults (one place for each)."""
     return {k: v for k, v in options.items() if v is not None}
+
+
+@contextlib.contextmanager
+def _pool(workers: int):
+    """``--workers`` processes for the library's ``executor``, or none for one worker."""
+    if workers <= 1:
+        yield None
+        return
+    with concurrent.futures.ProcessPoolExecutor(workers) as executor:
+        yield executor
 
 
 def _emit(args, out: dict, render) -> int:
@@ -111,20 +123,14 @@ ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-
 
 
 def cmd_design(args) -> int:
-    import concurrent.futures as cf
-
     from coop.cooperative.search import design
     net = spec_io.network_spec(spec_io.load(args.spec))
     kappas = parse_kappa(args.kappa)
     if args.workers < 1:
         raise InputError("--workers", "an integer >= 1", repr(args.workers))
-    executor = cf.ProcessPoolExecutor(args.workers) if args.workers > 1 and args.engine == "fast" else None
-    try:
+    with _pool(args.workers if args.engine == "fast" else 1) as executor:
         result = design(net, kappas, engine=args.engine, executor=executor, solver=args.solver,
                         progress=not (args.json or args.quiet), cost=args.cost, robust=args.robust)
-    finally:
-        if executor is not None:
-            executor.shutdown()
     out = result.to_dict()
     if args.engine == "fast":
         out["search"]["workers"] = args.workers
@@ -136,8 +142,6 @@ def cmd_design(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    import concurrent.futures as cf
-
     from coop.cooperative import packet_loss, schedulers
     net = spec_io.network_spec(spec_io.load(args.spec))
     try:
@@ -157,15 +161,12 @@ def cmd_compare(args) -> int:
     if args.robust:
         out["robust"] = dict(comparison.design.certificate.robust)
     if args.loss is not None:
-        executor = cf.ProcessPoolExecutor(args.workers) if args.workers > 1 else None
-        try:
+        with _pool(args.workers) as executor:
             study = packet_loss.loss_study(comparison, args.loss, args.trials, seed=args.seed,
                                            executor=executor)
-        finally:
-            if executor is not None:
-                executor.shutdown()
         out["loss"] = study.to_dict()
     return _emit(args, out, report.compare)
+
 
 def cmd_analyze(args) -> int:
     from coop.cooperative import analysis as cooperative_analysis
