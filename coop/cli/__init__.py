@@ -7,11 +7,10 @@ Commands
 ``identify car --without-mass A.csv ... --with-mass C.csv ... --added-mass 0.369 [--json]``
     Car/motor identification from step logs (eqs. 3.13-3.18).
 ``identify pendulum LOG.csv --Mp 0.230 --lp 0.3302 [--json]``
-    Chapter 3: identify the IP02 from logs.
+    Pendulum identification from a free-oscillation log (eqs. 3.19-3.29).
 ``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--no-friction] [--json]``
     Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain, plate friction; Ms
     held) from logs.
-    Pendulum identification from a free-oscillation log (eqs. 3.19-3.29).
 ``design SPEC --kappa 4 [--cost impulse|average] [--robust] [--json]``
     Theorem 4.2 co-design for N plants (chapter 4), certified.
 ``compare SPEC --kappa K [--cost impulse|average] [--loss P] [--trials T] [--seed S] [--workers W] [--robust] [--json]``
@@ -54,6 +53,13 @@ def parse_kappa(text: str) -> list[int]:
     if lo < 1 or hi < lo:
         raise InputError("--kappa", "1 <= first <= last (kappa >= 1)", repr(text))
     return list(range(lo, hi + 1))
+
+
+def _at_least_one(flag: str, value: int) -> int:
+    """An integer option that must be >= 1 (``--workers``, ``--trials``), checked under its flag."""
+    if value < 1:
+        raise InputError(flag, "an integer >= 1", repr(value))
+    return value
 
 
 def _given(**options) -> dict:
@@ -126,19 +132,14 @@ def cmd_design(args) -> int:
     from coop.cooperative.search import design
     net = spec_io.network_spec(spec_io.load(args.spec))
     kappas = parse_kappa(args.kappa)
-    if args.workers < 1:
-        raise InputError("--workers", "an integer >= 1", repr(args.workers))
-    with _pool(args.workers if args.engine == "fast" else 1) as executor:
+    workers = _at_least_one("--workers", args.workers)
+    with _pool(workers if args.engine == "fast" else 1) as executor:
         result = design(net, kappas, engine=args.engine, executor=executor, solver=args.solver,
                         progress=not (args.json or args.quiet), cost=args.cost, robust=args.robust)
     out = result.to_dict()
     if args.engine == "fast":
         out["search"]["workers"] = args.workers
-    if args.json:
-        print(json.dumps(out, indent=1))
-        return 0
-    report.design(out)
-    return 0
+    return _emit(args, out, report.design)
 
 
 def cmd_compare(args) -> int:
@@ -152,10 +153,8 @@ def cmd_compare(args) -> int:
         raise InputError("--kappa", "an integer >= 1", repr(args.kappa))
     if args.loss is not None:
         packet_loss.probability(args.loss)
-    if args.trials < 1:
-        raise InputError("--trials", "an integer >= 1", repr(args.trials))
-    if args.workers < 1:
-        raise InputError("--workers", "an integer >= 1", repr(args.workers))
+    _at_least_one("--trials", args.trials)
+    _at_least_one("--workers", args.workers)
     comparison = schedulers.compare(net, kappa, cost=args.cost, robust=args.robust)
     out = comparison.to_dict()
     if args.robust:

@@ -45,7 +45,7 @@ CHUNK = 250
 
 
 def probability(p) -> float:
-    """A loss probability in ``[0, 1)``, or :class:`InputError` naming ``--loss``."""
+    """A loss probability in ``[0, 1)``, or :class:`InputError` naming the loss probability."""
     try:
         p = float(p)
     except (TypeError, ValueError):
@@ -66,30 +66,33 @@ def _kron_T(A: np.ndarray) -> np.ndarray:
     return np.kron(A.T, A.T)
 
 
-def second_moment_operator(sp: SampledPlant, law: PeriodicLaw, p: float) -> np.ndarray:
-    """``T(p)``: the linear part of the expected Lyapunov map over one period, on ``vec P[0]``."""
-    As, _, Ah, _ = _modes(sp, law)
-    d = Ah.shape[0]
-    T = np.eye(d * d)
-    Th = _kron_T(Ah)
-    for k in range(law.kappa):   # P[0] = M_0 M_1 ... M_{kappa-1} P[kappa] + ...
-        Mk = (1 - p) * _kron_T(As[k]) + p * Th if law.L[k] is not None else Th
-        T = T @ Mk
-    return T
-
-
-def _expected_P(sp: SampledPlant, law: PeriodicLaw, p: float) -> list:
+def _expected_steps(sp: SampledPlant, law: PeriodicLaw, p: float) -> tuple[list, list]:
+    """``(M_k, q_k)`` of the expected Lyapunov recursion ``vec P[k] = q_k + M_k vec P[k+1]``
+    (module docstring) at each phase of the period."""
     As, Cs, Ah, Ch = _modes(sp, law)
-    d, kappa = Ah.shape[0], law.kappa
     Th, Qh = _kron_T(Ah), (Ch.T @ Ch).reshape(-1, order="F")
     Ms, qs = [], []
-    for k in range(kappa):
+    for k in range(law.kappa):
         if law.L[k] is not None:
             Ms.append((1 - p) * _kron_T(As[k]) + p * Th)
             qs.append((1 - p) * (Cs[k].T @ Cs[k]).reshape(-1, order="F") + p * Qh)
         else:
             Ms.append(Th)
             qs.append(Qh)
+    return Ms, qs
+
+
+def second_moment_operator(sp: SampledPlant, law: PeriodicLaw, p: float) -> np.ndarray:
+    """``T(p)``: the linear part of the expected Lyapunov map over one period, on ``vec P[0]``."""
+    T = np.eye(sp.H_aug.shape[0] ** 2)
+    for M in _expected_steps(sp, law, p)[0]:   # P[0] = M_0 M_1 ... M_{kappa-1} P[kappa] + ...
+        T = T @ M
+    return T
+
+
+def _expected_P(sp: SampledPlant, law: PeriodicLaw, p: float) -> list:
+    Ms, qs = _expected_steps(sp, law, p)
+    d, kappa = sp.H_aug.shape[0], law.kappa
     # vec P[0] = q_0 + M_0 q_1 + M_0 M_1 q_2 + ... + (M_0 ... M_{kappa-1}) vec P[0]
     T, q = np.eye(d * d), np.zeros(d * d)
     for k in range(kappa):
@@ -323,11 +326,16 @@ def monte_carlo_laws(net: Network, laws: Sequence[PeriodicLaw], p: float, trials
         As, Cs, Ah, Ch = _modes(sp, law)
         per_plant.append((np.stack(As), np.stack([C.T @ C for C in Cs]), Ah, Ch.T @ Ch,
                           np.array([L is not None for L in law.L]), sp.H_aug))
-    sizes = [CHUNK] * (trials // CHUNK) + ([trials % CHUNK] if trials % CHUNK else [])
-    seeds = np.random.SeedSequence(seed).spawn(len(sizes))
-    tasks = [(per_plant, kappa, p, n, steps, ss, kind == "average") for n, ss in zip(sizes, seeds)]
+    tasks = [(per_plant, kappa, p, n, steps, ss, kind == "average") for n, ss in _chunks(trials, seed)]
     return _summarise(name, p, trials, steps, list(executor.map(_chunk_laws, tasks)) if executor
                       else [_chunk_laws(t) for t in tasks])
+
+
+def _chunks(trials: int, seed: int) -> list:
+    """``(trials, seed)`` of each Monte Carlo task: :data:`CHUNK` trials each, seeds spawned
+    from one ``SeedSequence`` (so the estimate does not depend on the executor)."""
+    sizes = [CHUNK] * (trials // CHUNK) + ([trials % CHUNK] if trials % CHUNK else [])
+    return list(zip(sizes, np.random.SeedSequence(seed).spawn(len(sizes))))
 
 
 def _summarise(name, p, trials, steps, results) -> MonteCarlo:
@@ -386,11 +394,7 @@ def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int,
                 for i in range(N):
                     s = slice(offsets[i], offsets[i + 1])
                     data[k, i][s, s] = P_blocks[i][k]
-    sizes = [CHUNK] * (trials // CHUNK) + ([trials % CHUNK] if trials % CHUNK else [])
-    seeds = np.random.SeedSequence(seed).spawn(len(sizes))
-    tasks = []
-    for n, ss in zip(sizes, seeds):
-        tasks.append((modes, rule, data, kappa, p, n, steps, ss, kind == "average"))
+    tasks = [(modes, rule, data, kappa, p, n, steps, ss, kind == "average") for n, ss in _chunks(trials, seed)]
     results = list(executor.map(_chunk, tasks)) if executor else [_chunk(t) for t in tasks]
     return _summarise(name or rule, p, trials, steps, results)
 
