@@ -1,4 +1,4 @@
-"""Every ``python`` block of README.md runs as printed, so the library examples a reader copies
+"""Every ``python`` block of README.md runs as printed, and every ``coop.…`` name the documents mention exists, so the library examples a reader copies
 cannot go stale (the chapter-2 example once imported ``coop.simulate``, which no longer exists).
 
 A block is preceded by ``<!-- fixture: NAME -->``, which names the matrices it stands on:
@@ -72,3 +72,43 @@ def test_readme_python_block_runs_and_matches_the_thesis(name, code, capsys):
         assert pub["guaranteed_cost"] * (1 - 1e-3) <= d.sdp_cost <= pub["guaranteed_cost"] * (1 + 1e-9)
         assert d.guaranteed_cost <= d.sdp_cost * (1 + 1e-6)
         assert d.certificate.verified and d.certified_optimum and not d.partial
+
+
+def _mentioned_names():
+    """Every dotted ``coop.…`` name in the README, the book's pages, the notebooks and the
+    library's own docstrings and messages."""
+    docs = [ROOT / "README.md", *sorted((ROOT / "book").glob("*.md"))]
+    texts = [(p.name, p.read_text()) for p in docs]
+    for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
+        cells = json.loads(nb.read_text())["cells"]
+        texts.append((nb.name, "\n".join("".join(c["source"]) for c in cells)))
+    texts += [(str(p.relative_to(ROOT)), p.read_text()) for p in sorted((ROOT / "coop").rglob("*.py"))]
+    found = {}
+    for where, text in texts:
+        for m in re.finditer(r"\bcoop(?:\.[A-Za-z_]\w*)+", text):
+            if "__main__" not in m.group(0):
+                found.setdefault(m.group(0), where)
+    return found
+
+
+def test_every_coop_name_the_documents_mention_exists():
+    """A renamed or moved module leaves no stale ``coop.x.y`` behind in prose (the notebook of
+    chapter 2 once credited ``coop.periodic``, a module the reshape had folded into
+    ``coop.lyapunov``). The longest importable prefix is imported; the rest must be attributes."""
+    import importlib
+    stale = []
+    for name, where in sorted(_mentioned_names().items()):
+        parts = name.split(".")
+        for k in range(len(parts), 0, -1):
+            try:
+                obj, rest = importlib.import_module(".".join(parts[:k])), parts[k:]
+                break
+            except ImportError:
+                continue
+        for attr in rest:
+            if not hasattr(obj, attr):
+                stale.append(f"{name} ({where})")
+                break
+            obj = getattr(obj, attr)
+    assert len(_mentioned_names()) > 100
+    assert not stale, stale
