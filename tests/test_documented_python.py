@@ -1,5 +1,6 @@
-"""Every ``python`` block of README.md runs as printed, and every ``coop.…`` name the documents mention exists, so the library examples a reader copies
-cannot go stale (the chapter-2 example once imported ``coop.simulate``, which no longer exists).
+"""Every ``python`` block of README.md runs as printed, and every ``coop.…`` name the documents
+mention exists, so what a reader copies cannot go stale (the chapter-2 example once imported
+``coop.simulate``, which no longer exists).
 
 A block is preceded by ``<!-- fixture: NAME -->``, which names the matrices it stands on:
 ``chapter2`` takes ``Ac1, Ac2, C1, C2, H`` from the thesis's eqs. (2.43)-(2.44) as transcribed
