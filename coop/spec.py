@@ -28,7 +28,6 @@ import json
 from pathlib import Path
 from typing import Any
 
-from coop import lyapunov
 from coop.cooperative.model import Network, network, plant
 from coop.errors import InputError
 from coop.switched.system import SwitchedSystem, switched_system
@@ -92,7 +91,8 @@ def switched(data: dict) -> SwitchedSystem:
 
 
 def network_spec(data: dict) -> Network:
-    """Build the :class:`Network` described by a network spec; each plant must be stabilisable."""
+    """Build the :class:`Network` described by a network spec; each plant must be stabilisable
+    (:func:`coop.cooperative.model.network` checks it)."""
     h = _require(data, "h", "")
     items = _require(data, "plants", "")
     if not isinstance(items, list) or not items:
@@ -106,18 +106,9 @@ def network_spec(data: dict) -> Network:
             raise InputError(f"{where}.discrete", "true or false", repr(discrete))
         p = plant(mats["A"], mats["B"], mats["C"], mats["D"], mats["H"], name=where,
                   discrete=discrete, vertices=item.get("vertices", []))
-        if not discrete:
-            lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
         name = str(item.get("name", f"plant {i + 1}"))
         plants.append(dataclasses.replace(p, name=name))
-    net = network(plants, h)
-    for i, sp in enumerate(net.plants):
-        label = "(A, B)" if sp.plant.discrete else "(A, B) sampled with h"
-        lyapunov.require_stabilisable(f"plants[{i}].{label}", sp.model.A, sp.model.B, discrete=True)
-        for v, model in enumerate(sp.vertex_models):
-            lyapunov.require_stabilisable(f"plants[{i}].vertices[{v}].{label}", model.A, model.B,
-                                          discrete=True)
-    return net
+    return network(plants, h)   # checks that each plant is stabilisable, naming it
 
 
 def gains(data: dict, net: Network) -> list:

@@ -12,7 +12,7 @@ import numpy as np
 
 from coop.errors import InputError
 
-__all__ = ["matrix", "positive", "integer_at_least", "sequence", "state_space"]
+__all__ = ["matrix", "positive", "integer_at_least", "periods", "sequence", "state_space"]
 
 
 def _describe(value: Any) -> str:
@@ -81,6 +81,22 @@ def integer_at_least(name: str, value: Any, minimum: int) -> int:
     if value < minimum:
         raise InputError(name, f"an integer >= {minimum}", repr(value))
     return int(value)
+
+
+def periods(name: str, value: Any) -> list[int]:
+    """One period or several: an int ``kappa >= 1``, or an iterable of them (``range(2, 7)``),
+    as a non-empty list."""
+    if isinstance(value, Integral) and not isinstance(value, bool):
+        values = [value]
+    else:
+        try:
+            values = list(value)
+        except TypeError:
+            raise InputError(name, "an integer >= 1 or an iterable of them (e.g. range(2, 7))",
+                             _describe(value)) from None
+        if not values:
+            raise InputError(name, "at least one period", "none")
+    return [integer_at_least(name, v, 1) for v in values]
 
 
 def sequence(name: str, value: Any, n_modes: int) -> tuple[int, ...]:

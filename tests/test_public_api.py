@@ -96,6 +96,25 @@ def test_design_refuses_bad_engine_and_kappa():
         coop.design(net, 2, engine="quick")
     with pytest.raises(coop.InputError, match="kappa"):
         coop.design(net, 0)
+    # a float period, alone or in a list, is named as such (it used to raise a bare TypeError)
+    with pytest.raises(coop.InputError, match=r"kappa: expected an integer >= 1 or an iterable"):
+        coop.design(net, 2.5)
+    with pytest.raises(coop.InputError, match=r"kappa: expected an integer >= 1, got 2.5"):
+        coop.design(net, [2, 2.5])
+
+
+def test_network_refuses_an_unstabilisable_plant_and_names_it():
+    # x2' = 2 x2 with B = [1; 0]: the mode at 2 cannot be moved (PBH), so no schedule or gain can
+    # control it; the library says which plant, instead of an infeasible search (issue: bad input)
+    C, D, H = [[1, 0], [0, 1], [0, 0]], [[0], [0], [1]], [[1], [0]]
+    good = coop.plant([[0, 1], [0, 0]], [[0], [1]], C, D, H, "cart")
+    bad = coop.plant([[1, 0], [0, 2]], [[1], [0]], C, D, H, "stuck")
+    with pytest.raises(coop.InputError, match=r"plants\[1\] \(stuck\)\.\(A, B\): expected a stabilisable"):
+        coop.network([good, bad], h=0.2)
+    # a vertex is checked too
+    corner = coop.plant([[0, 1], [0, 0]], [[0], [1]], C, D, H, "robust", vertices=[([[1, 0], [0, 2]], [[1], [0]])])
+    with pytest.raises(coop.InputError, match=r"plants\[0\] \(robust\)\.vertices\[0\]"):
+        coop.network([corner], h=0.2)
 
 
 def test_h2_norm_accepts_a_statespace():

@@ -19,7 +19,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from coop import sampling, validation
+from coop import lyapunov, sampling, validation
 from coop.errors import InputError
 
 __all__ = ["Plant", "plant", "SampledPlant", "Network", "network", "base_pattern"]
@@ -219,16 +219,31 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
     """Sample every plant with period ``h`` (eqs. 4.8-4.12); a discrete plant is used as given.
 
     A plant's polytope vertices, if any, are sampled the same way (``SampledPlant.vertex_models``).
+
+    Raises
+    ------
+    InputError
+        If ``h <= 0``, a discrete plant's ``dt`` is not ``h``, or a plant (or a vertex) is not
+        stabilisable: continuous ``(A, B)``, or the pair sampled with ``h`` (PBH test,
+        :func:`coop.lyapunov.require_stabilisable`). No schedule or gain could control it, and
+        the error names the plant instead of an infeasible search.
     """
     h = validation.positive("h", h)
     if not plants:
         raise InputError("plants", "at least one plant")
     sampled = []
     for i, p in enumerate(plants):
+        where = f"plants[{i}] ({p.name})" if p.name else f"plants[{i}]"
         dt = p.dt
         if p.discrete and dt is not None and abs(dt - h) > 1e-12 * h:
-            raise InputError(f"plants[{i}] ({p.name}): dt", f"the network's h = {h:g} s (a discrete "
+            raise InputError(f"{where}: dt", f"the network's h = {h:g} s (a discrete "
                              "plant is already sampled)", f"{dt:g} s")
-        vertices = tuple(_sample(p, Av, Bv, h) for Av, Bv in p.vertices)
-        sampled.append(SampledPlant(p, _sample(p, p.A, p.B, h), vertices))
+        if not p.discrete:
+            lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
+        sp = SampledPlant(p, _sample(p, p.A, p.B, h), tuple(_sample(p, Av, Bv, h) for Av, Bv in p.vertices))
+        label = "(A, B)" if p.discrete else "(A, B) sampled with h"
+        models = [(where, sp.model)] + [(f"{where}.vertices[{v}]", m) for v, m in enumerate(sp.vertex_models)]
+        for field, model in models:
+            lyapunov.require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
+        sampled.append(sp)
     return Network(tuple(sampled), h)

@@ -76,8 +76,7 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
     Infeasible
         If no sequence is feasible.
     """
-    kappas = [kappas] if isinstance(kappas, int) else list(kappas)
-    kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
+    kappas = validation.periods("kappa", kappas)
     if max(kappas) < net.N:
         raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
                          f"{max(kappas)}")
@@ -360,10 +359,7 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
     SolverFailure
         If the solver fails where it matters.
     """
-    kappas = [kappa] if isinstance(kappa, (int, np.integer)) else list(kappa)
-    if not kappas:
-        raise InputError("kappa", "at least one period")
-    kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
+    kappas = validation.periods("kappa", kappa)
     if engine not in ENGINES:
         raise InputError("engine", " or ".join(map(repr, ENGINES)), repr(engine))
     if cost not in codesign.COSTS:

@@ -227,7 +227,7 @@ def test_reproduce_example_4():
     (lambda d: d["plants"][1].pop("B"), "plants[1].B"),
     (lambda d: d["plants"][0].__setitem__("D", [[0], [0]]), "plants[0].D"),
     # an unstabilisable plant: the cart position cannot be moved
-    (lambda d: d["plants"][1].__setitem__("B", [[0], [0], [0], [0]]), "plants[1].(A, B)"),
+    (lambda d: d["plants"][1].__setitem__("B", [[0], [0], [0], [0]]), "plants[1] (pendulum 2).(A, B)"),
 ])
 def test_bad_network_spec_exits_2(tmp_path, mutate, field):
     data = yaml.safe_load(NET_SPEC.read_text())
