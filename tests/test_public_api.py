@@ -136,3 +136,15 @@ def test_switched_system_from_statespaces_equals_the_matrix_form():
         SwitchedSystem.from_statespaces(systems)
     with pytest.raises(coop.InputError, match=r"systems\[1\].D"):
         SwitchedSystem.from_statespaces([control.ss([[0.5]], [[1.0]], [[1.0]], [[1.0]], 0.1)])
+
+
+def test_certify_checks_its_arguments():
+    from coop.cooperative import dp
+    from coop.examples import chapter4_academic_example
+    net = chapter4_academic_example()
+    found = dp.search(net, 2)
+    assert coop.certify(net, found.sequence, found.plants).verified
+    with pytest.raises(coop.InputError, match=r"plants: expected one Theorem 4.2 PlantDesign per plant \(2\), got 1"):
+        coop.certify(net, found.sequence, found.plants[:1])
+    with pytest.raises(coop.InputError, match=r"sequence: expected indices in 0..1, got 3"):
+        coop.certify(net, (0, 3), found.plants)

@@ -160,7 +160,9 @@ def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bo
     plant's SDP value, and the simulations run on the network of the worst vertices, whose exact
     cost is the robust guaranteed cost.
     """
-    sequence, kind = tuple(sequence), cost
+    sequence, kind = validation.sequence("sequence", sequence, net.N), cost
+    if len(plants) != net.N:
+        raise InputError("plants", f"one Theorem 4.2 PlantDesign per plant ({net.N})", str(len(plants)))
     if any(p.phase_dependent for p in plants):
         raise Infeasible("certify", "phase-dependent designs are certified by their periodic LQR; "
                          "Corollary 4.1 is for constant gains")
