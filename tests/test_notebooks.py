@@ -59,3 +59,8 @@ def test_notebooks_run_with_small_parameters(tmp_path):
     assert {p.stem for p in ledgers.glob("*.json")} >= {"01_lyapunov_h2", "02_switched_systems",
                                                       "03_identification", "04_cooperative_control",
                                                       "05_experiment", "06_scaling", "07_beyond"}
+    # Chapter 4 ran with kappa = 2, not the thesis's 4: its comparisons with the printed values are
+    # still recorded (a student sees them), each marked not binding, and none stopped the run.
+    ch4 = json.loads((ledgers / "04_cooperative_control.json").read_text())
+    assert ch4["binding"] is False and ch4["entries"]
+    assert not any(e["binding"] for e in ch4["entries"])

@@ -187,13 +187,17 @@ class Ledger:
         return entry
 
     def frame(self):
-        """The entries as a pandas DataFrame (for display on a chapter page)."""
+        """The entries as a pandas DataFrame (for display on a chapter page); a ``binding`` column
+        appears when some entry was recorded under other parameters than the published ones."""
         import pandas as pd
         rows = [{"artefact": e.artefact, "quantity": e.quantity, "kind": e.kind,
                  "reference": e.printed or f"{e.reference:.6g}", "computed": f"{e.computed:.6g}",
                  "rel. diff.": f"{e.relative_difference:+.2e}",
                  "tolerance": f"{'≤ ' if e.relation == 'at most' else '±'}{e.tolerance:.1e}",
                  "expected": e.expected, "status": e.status} for e in self.entries]
+        if any(not e.binding for e in self.entries):
+            for row, e in zip(rows, self.entries):
+                row["binding"] = "yes" if e.binding else "no (other parameters)"
         return pd.DataFrame(rows)
 
     def save(self, folder: str | Path) -> Path:
