@@ -107,8 +107,8 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     Raises
     ------
     Infeasible
-        If some plant's periodic closed loop is not stable under the sequence
-        (then (4.26) has no solution), naming the plant.
+        If some plant is never served, or its periodic closed loop is not stable under the
+        sequence (then (4.26) has no solution), naming the plant.
     """
     seq = validation.sequence("sequence", sequence, net.N)
     gains = as_gains(net, gains)
@@ -128,6 +128,9 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
 def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
     """One plant's periodic Lyapunov solution of (4.26) under its service pattern, and the
     residuals ``P[n] - A[n]' P[n+1] A[n] - C[n]' C[n]`` of (4.26) rebuilt from it."""
+    if not any(pattern):   # held at every step: the held input's eigenvalue 1 never decays
+        raise Infeasible(f"Corollary 4.1, {name}", "the plant is never served by the sequence, so "
+                         "its held input never decays (no finite cost)")
     As, Cs = zip(*(sp.closed_loop(g.L, g.K, served=served) for served in pattern))
     try:
         P = lyapunov.periodic_lyapunov(list(As), [C.T @ C for C in Cs])

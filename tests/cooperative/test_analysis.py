@@ -33,3 +33,12 @@ def test_robust_vertex_costs_equal_whole_network_analyses():
             plants[i] = sp.at_vertex(v)
             whole = analysis.corollary_4_1(Network(tuple(plants), net.h), d.gains, d.sequence)
             assert rows[i][v] == pytest.approx(whole.plant_cost(i), rel=1e-12)
+
+
+def test_a_never_served_plant_is_named_as_such():
+    # served at no phase, a plant holds its input for ever: eq. (4.14)'s held A has the
+    # eigenvalue 1, so (4.26) has no solution and the cost is not finite
+    net = chapter4_academic_example()
+    d = coop.design(net, 2)
+    with pytest.raises(coop.Infeasible, match=r"Corollary 4.1, pendulum 2: .*never served"):
+        analysis.corollary_4_1(net, d.gains, (0, 0, 0, 0))
