@@ -92,7 +92,7 @@ def switched(data: dict) -> SwitchedSystem:
 
 def network_spec(data: dict) -> Network:
     """Build the :class:`Network` described by a network spec; each plant must be stabilisable
-    (:func:`coop.cooperative.model.network` checks it)."""
+    (:func:`coop.network` checks it)."""
     h = _require(data, "h", "")
     items = _require(data, "plants", "")
     if not isinstance(items, list) or not items:
