@@ -33,6 +33,7 @@ import json
 import sys
 
 from coop import spec as spec_io
+from coop import validation
 from coop.cli import report
 from coop.errors import CoopError, InputError
 from coop.sequences import one_based, zero_based
@@ -53,13 +54,6 @@ def parse_kappa(text: str) -> list[int]:
     if lo < 1 or hi < lo:
         raise InputError("--kappa", "1 <= first <= last (kappa >= 1)", repr(text))
     return list(range(lo, hi + 1))
-
-
-def _at_least_one(flag: str, value: int) -> int:
-    """An integer option that must be >= 1 (``--workers``, ``--trials``), checked under its flag."""
-    if value < 1:
-        raise InputError(flag, "an integer >= 1", repr(value))
-    return value
 
 
 def _given(**options) -> dict:
@@ -132,7 +126,7 @@ def cmd_design(args) -> int:
     from coop.cooperative.search import design
     net = spec_io.network_spec(spec_io.load(args.spec))
     kappas = parse_kappa(args.kappa)
-    workers = _at_least_one("--workers", args.workers)
+    workers = validation.integer_at_least("--workers", args.workers, 1)
     with _pool(workers if args.engine == "fast" else 1) as executor:
         result = design(net, kappas, engine=args.engine, executor=executor, solver=args.solver,
                         progress=not (args.json or args.quiet), cost=args.cost, robust=args.robust)
@@ -153,8 +147,8 @@ def cmd_compare(args) -> int:
         raise InputError("--kappa", "an integer >= 1", repr(args.kappa))
     if args.loss is not None:
         packet_loss.probability(args.loss)
-    _at_least_one("--trials", args.trials)
-    _at_least_one("--workers", args.workers)
+    validation.integer_at_least("--trials", args.trials, 1)
+    validation.integer_at_least("--workers", args.workers, 1)
     comparison = schedulers.compare(net, kappa, cost=args.cost, robust=args.robust)
     out = comparison.to_dict()
     if args.robust:
