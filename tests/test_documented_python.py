@@ -97,8 +97,8 @@ def test_every_coop_name_the_documents_mention_exists():
     chapter 2 once credited ``coop.periodic``, a module the reshape had folded into
     ``coop.lyapunov``). The longest importable prefix is imported; the rest must be attributes."""
     import importlib
-    stale = []
-    for name, where in sorted(_mentioned_names().items()):
+    stale, mentioned = [], _mentioned_names()
+    for name, where in sorted(mentioned.items()):
         parts = name.split(".")
         for k in range(len(parts), 0, -1):
             try:
@@ -111,5 +111,5 @@ def test_every_coop_name_the_documents_mention_exists():
                 stale.append(f"{name} ({where})")
                 break
             obj = getattr(obj, attr)
-    assert len(_mentioned_names()) > 100
+    assert len(mentioned) > 100
     assert not stale, stale

@@ -46,8 +46,8 @@ def _imported_units(path: Path):
             continue
         for name in names:
             parts = name.split(".")
-            if parts[0] == "coop" and len(parts) > 1:
-                yield node.lineno, parts[1]
+            if parts[0] == "coop":   # a bare "import coop" is the package's top: __init__
+                yield node.lineno, parts[1] if len(parts) > 1 else "__init__"
 
 
 def test_every_unit_of_the_library_has_a_layer():
