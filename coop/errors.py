@@ -6,7 +6,7 @@ silent ``inf``, ``NaN`` or ``None``.
 """
 from __future__ import annotations
 
-__all__ = ["CoopError", "InputError", "NotStableError", "SolverFailure", "Infeasible"]
+__all__ = ["CoopError", "InputError", "NotStableError", "SolverFailure", "Infeasible", "ImplausibleModel"]
 
 
 class CoopError(Exception):
@@ -65,3 +65,15 @@ class Infeasible(CoopError):
         self.problem = problem
         self.reason = reason
         super().__init__(f"{problem}: infeasible ({reason})")
+
+
+class ImplausibleModel(CoopError):
+    """An identification returned a physically impossible parameter, or a model that does not
+    explain its logs. The message names the parameter (or the log) and the likely cause (units,
+    the sign of ``g``, a wrong column), so the result is never printed as if it were a model."""
+
+    def __init__(self, what: str, value: str, cause: str):
+        self.what = what
+        self.value = value
+        self.cause = cause
+        super().__init__(f"{what} came out {value}: {cause}")

@@ -8,6 +8,9 @@ Commands
     Car/motor identification from step logs (eqs. 3.13-3.18).
 ``identify pendulum LOG.csv --Mp 0.230 --lp 0.3302 [--json]``
     Pendulum identification from a free-oscillation log (eqs. 3.19-3.29).
+``identify ip02 LOG [LOG ...] [--validate LOG ...] [--sheet NAME] [--hold lp|Mp] [--json]``
+    Identify the whole IP02 (eqs. 3.1-3.2 with Coulomb friction) from runs of any kind, open- or
+    closed-loop, by short-window output error; fits beside the sheet's and extrapolation's.
 ``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--no-friction] [--json]``
     Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain, plate friction; Ms
     held) from logs.
@@ -98,10 +101,22 @@ def _identify_suspension(args) -> int:
     fit = suspension.identify_suspension(args.logs, args.validate, Ms=args.Ms, friction=not args.no_friction)
     return _emit(args, fit.to_dict(), report.suspension)
 
+def _identify_ip02(args) -> int:
+    from coop.identification import cart_pendulum
+    if not args.logs:
+        raise InputError("LOG", "one or more IP02 runs (time_s, voltage_V, cart_position_m, pendulum_angle_rad)")
+    held = {"lp": args.lp, "Mp": args.Mp}[args.hold]
+    fit = cart_pendulum.identify_cart_pendulum(args.logs, args.validate, sheet=args.sheet, hold=args.hold,
+                                               held_value=held)
+    return _emit(args, fit.to_dict(), report.ip02_run)
+
+
 def cmd_identify(args) -> int:
     from coop.identification import ip02 as identification
     if args.what == "suspension":
         return _identify_suspension(args)
+    if args.what == "ip02":
+        return _identify_ip02(args)
     if args.what == "car":
         if not args.without_mass:
             raise InputError("--without-mass", "one or more step logs without the added mass")
@@ -114,7 +129,8 @@ def cmd_identify(args) -> int:
     else:
         if len(args.logs) != 1:
             raise InputError("LOG.csv", "exactly one free-oscillation log", f"{len(args.logs)} files")
-        res = identification.identify_pendulum_log(args.logs[0], args.Mp, args.lp, args.g,
+        res = identification.identify_pendulum_log(args.logs[0], 0.230 if args.Mp is None else args.Mp,
+                                                   0.3302 if args.lp is None else args.lp, args.g,
                                                    t_max=args.t_max, **_given(method=args.method))
         return _emit(args, res.to_dict(), report.pendulum)
 
@@ -275,10 +291,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser("identify", help="identify the IP02 or the active suspension from logs (chapter 3)")
-    p.add_argument("what", choices=["car", "pendulum", "suspension"])
-    p.add_argument("logs", nargs="*", help="pendulum: the free-oscillation log; suspension: training logs")
+    p.add_argument("what", choices=["car", "pendulum", "ip02", "suspension"])
+    p.add_argument("logs", nargs="*",
+                   help="pendulum: the free-oscillation log; ip02, suspension: training logs")
     p.add_argument("--validate", nargs="+", default=[], metavar="CSV",
-                   help="suspension: logs only to report the fit on")
+                   help="ip02, suspension: logs only to report the fit on")
+    p.add_argument("--sheet", default=None,
+                   help="ip02: the rig's sheet parameter set (quanser-sheet, sheet-medium, ...; default: the "
+                        "one the first log's sidecar names, else quanser-sheet)")
+    p.add_argument("--hold", default="lp", choices=["lp", "Mp"],
+                   help="ip02: the measured quantity that splits the coupling Mp lp (default lp)")
     p.add_argument("--Ms", type=float, default=2.45,
                    help="suspension: the held sprung mass [kg] (default 2.45, the sheet's)")
     p.add_argument("--no-friction", action="store_true",
@@ -291,8 +313,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="per-run fit (default least-squares; 63%% is the thesis's method)")
     p.add_argument("--method", default=None,
                    help="car: coulomb (default) or thesis; pendulum: corrected (default) or thesis")
-    p.add_argument("--Mp", type=float, default=0.230, help="pendulum mass [kg] (default 0.230)")
-    p.add_argument("--lp", type=float, default=0.3302, help="pivot to centre of mass [m] (default 0.3302)")
+    p.add_argument("--Mp", type=float, default=None,
+                   help="pendulum mass [kg] (pendulum: default 0.230; ip02 with --hold Mp: default the sheet's)")
+    p.add_argument("--lp", type=float, default=None,
+                   help="pivot to centre of mass [m] (pendulum: default 0.3302; ip02: default the sheet's)")
     p.add_argument("--g", type=float, default=9.81, help="gravity [m/s^2]")
     p.add_argument("--t-max", type=float, default=None, help="pendulum: use extrema before this time [s]")
     p.add_argument("--json", action="store_true", help="print one JSON object")

@@ -158,6 +158,34 @@ def suspension(out) -> None:
               f"tyre deflection fit {r['tyre_percent']:.1f} %")
 
 
+def _percent(value) -> str:
+    return "diverged" if value is None else f"{value:5.1f}"
+
+
+def ip02_run(out) -> None:
+    """``identify ip02``: the parameters, the held ones, and every log's fits beside the baselines'."""
+    p, held = out["parameters"], out["held"]
+    print("IP02, eqs. (3.1)-(3.2) with a Coulomb force on the cart, from the logged runs "
+          f"(held: {', '.join(f'{k} = {fmt(v)}' for k, v in held.items())}; baseline sheet: {out['sheet']['name']}):")
+    units = {"Mp": "kg", "lp": "m", "Jp": "kg m^2", "Bp": "N m s/rad", "Meq": "kg", "Beq": "kg/s",
+             "Aeq": "N/V", "coulomb_N": "N"}
+    for key, unit in units.items():
+        sheet = out["sheet"].get(key)
+        beside = f"  (sheet {fmt(sheet)})" if sheet is not None else ""
+        print(f"  {key:>9} = {fmt(p[key]):>10} {unit:<10}{beside}")
+    c = out["combinations"]
+    print(f"  identified combinations: Mp + Meq = {fmt(c['M'])} kg, Mp lp = {fmt(c['Mp_lp'])} kg m, "
+          f"Mp lp^2 + Jp = {fmt(c['J'])} kg m^2")
+    print(f"  natural frequency about hanging: {out['natural_frequency_rad_s']:.3f} rad/s "
+          f"(sheet {out['sheet']['natural_frequency_rad_s']:.3f})")
+    print(f"  fit %: {out['settings']['simulation_s']:g} s free simulation (x, theta) | "
+          f"change predicted {out['settings']['ahead_s']:g} s ahead (x, theta)")
+    rows = [("model", r) for r in out["fit"]] + [(name, r) for name, rs in out["baselines"].items() for r in rs]
+    for who, r in rows:
+        print(f"  {who:>13} {r['role']:>8} {r['log']}: {_percent(r['x_sim_percent'])} {_percent(r['theta_sim_percent'])}"
+              f" | {_percent(r['x_ahead_percent'])} {_percent(r['theta_ahead_percent'])}")
+
+
 def car(out) -> None:
     """``identify car``: ``Aeq, Meq, Beq`` of eq. (3.18)."""
     print(f"Aeq = {fmt(out['Aeq'])} N/V, Meq = {fmt(out['Meq'])} kg, Beq = {fmt(out['Beq'])} kg/s "

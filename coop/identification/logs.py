@@ -31,6 +31,8 @@ KINDS = {
     "pendulum": {"time_s": "s", "pendulum_angle_rad": "rad"},
     "square_wave": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m",
                     "pendulum_angle_rad": "rad"},
+    # any run of the whole rig, open- or closed-loop (coop.identification.cart_pendulum)
+    "ip02": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m", "pendulum_angle_rad": "rad"},
     "suspension": {"time_s": "s", "road_m": "m", "sprung_m": "m", "unsprung_m": "m", "force_N": "N"},
 }
 
@@ -71,7 +73,7 @@ def write(path: str | Path, columns: dict, kind: str, metadata: dict) -> Path:
 
 
 def read(path: str | Path, kind: str) -> pd.DataFrame:
-    """Read and validate a log of ``kind`` (``"car"``, ``"pendulum"`` or ``"square_wave"``).
+    """Read and validate a log of ``kind`` (a key of :data:`KINDS`).
 
     Raises
     ------

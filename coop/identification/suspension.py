@@ -44,9 +44,10 @@ from scipy import linalg, optimize, signal
 from coop import validation
 from coop.errors import InputError
 from coop.identification import logs
+from coop.identification.criteria import fit_percent
 from coop.plants.suspension import SuspensionParameters, matrices
 
-__all__ = ["SuspensionFit", "deflection_response", "fit_percent", "friction_direction", "identify_suspension",
+__all__ = ["SuspensionFit", "deflection_response", "friction_direction", "identify_suspension",
            "modes", "read_log", "simulate"]
 
 #: The fitted parameters, in order (Ms is held).
@@ -136,15 +137,6 @@ def _dlsim(Ad, Bd, Cd, Dd, u, x0):
             num, den = signal.ss2tf(Ad, Bd[:, j:j + 1], Cd[i:i + 1], Dd[i:i + 1, j:j + 1])
             y[:, i] += signal.lfilter(num[0], den, u[:, j])
     return y
-
-
-def fit_percent(y, y_hat) -> float:
-    """The normalised RMSE fit, ``100 (1 - |y - y_hat| / |y - mean(y)|)`` [%]."""
-    y, y_hat = np.asarray(y, float), np.asarray(y_hat, float)
-    spread = np.linalg.norm(y - y.mean())
-    if spread == 0:
-        raise InputError("y", "a signal that varies (its fit is undefined otherwise)")
-    return float(100.0 * (1.0 - np.linalg.norm(y - y_hat) / spread))
 
 
 def modes(p: SuspensionParameters) -> list[dict]:

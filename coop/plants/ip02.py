@@ -25,7 +25,7 @@ from coop.errors import InputError
 
 __all__ = ["STATE", "parameter_file", "IP02Parameters", "PARAMETER_SETS", "parameter_set",
            "LumpedConstants", "lumped_constants", "quanser_lumped_constants",
-           "quanser_sheet_parameters", "accelerations", "nonlinear_rhs", "linearised",
+           "quanser_sheet_parameters", "medium_sheet_parameters", "accelerations", "nonlinear_rhs", "linearised",
            "pendulum_frequency", "pendulum_from_frequency"]
 
 STATE = ("xc [m]", "theta [rad]", "xc_dot [m/s]", "theta_dot [rad/s]")
@@ -70,7 +70,7 @@ class IP02Parameters:
 
 
 #: The parameter sets :func:`parameter_set` knows.
-PARAMETER_SETS = ("quanser", "identified", "quanser-sheet")
+PARAMETER_SETS = ("quanser", "identified", "quanser-sheet", "sheet-medium")
 
 
 def parameter_set(name: str) -> IP02Parameters:
@@ -79,12 +79,17 @@ def parameter_set(name: str) -> IP02Parameters:
     ``"quanser"`` is Table 3.4's first column as printed, ``"identified"`` Tables 3.2-3.3, and
     ``"quanser-sheet"`` the manufacturer's own constants through eqs. (3.3)-(3.5)
     (:func:`quanser_sheet_parameters`), which the thesis's Quanser column departs from.
+    ``"sheet-medium"`` is the same sheet for another rig: the medium pendulum on the weighted
+    cart, with ``eta_g = eta_m = 1`` (:func:`medium_sheet_parameters`; the real logs of
+    ``data/real/ip02_dfki``).
     """
     data = parameter_file()
     if name not in PARAMETER_SETS:
         raise InputError("parameter_set", "one of " + ", ".join(map(repr, PARAMETER_SETS)), repr(name))
     if name == "quanser-sheet":
         return quanser_sheet_parameters()
+    if name == "sheet-medium":
+        return medium_sheet_parameters()
     values = {k: v["value"] for k, v in data["common"].items()}
     values.update({k: v["value"] for k, v in data[name].items()})
     return IP02Parameters(name=name, **values)
@@ -125,13 +130,27 @@ def quanser_sheet_parameters() -> IP02Parameters:
     data, the cart's viscous friction ``Bc`` added to the back-EMF damping of (3.4), and
     ``Jp = Mp Lp^2 / 12``. Compare with the thesis's Quanser column (:func:`parameter_set`)."""
     data = parameter_file()
-    mg = {k: v["value"] for k, v in data["motor_gear"].items()}
+    common = {k: v["value"] for k, v in data["common"].items()}
     sheet = {k: v["value"] for k, v in data["quanser_sheet"].items()}
+    return _from_sheet(dict(common, **sheet), "quanser-sheet")
+
+
+def medium_sheet_parameters() -> IP02Parameters:
+    """The sheet's IP02 with the medium (12-inch) pendulum on the weighted cart and
+    ``eta_g = eta_m = 1``, through eqs. (3.3)-(3.5) as :func:`quanser_sheet_parameters`."""
+    sheet = {k: v["value"] for k, v in parameter_file()["medium_weighted_sheet"].items()}
+    return _from_sheet(sheet, "sheet-medium")
+
+
+def _from_sheet(sheet: dict, name: str) -> IP02Parameters:
+    """Eqs. (3.3)-(3.5) with the motor and gear data, overridden by ``sheet`` where it says
+    (``Mc``, ``eta_g``, ``eta_m``), plus the sheet's pendulum and cart friction ``Bc``."""
+    mg = dict({k: v["value"] for k, v in parameter_file()["motor_gear"].items()},
+              **{k: sheet[k] for k in ("Mc", "eta_g", "eta_m") if k in sheet})
     lumped = lumped_constants(mg["Mc"], mg["Jm"], mg["Kg"], mg["r_mp"], mg["Kt"], mg["Km"],
                               mg["Rm"], mg["eta_g"], mg["eta_m"], Bc=sheet["Bc"])
-    common = {k: v["value"] for k, v in data["common"].items()}
-    return IP02Parameters(Jp=sheet["Jp"], Bp=sheet["Bp"], Meq=lumped.Meq, Beq=lumped.Beq_motor,
-                          Aeq=lumped.Aeq, name="quanser-sheet", **common)
+    return IP02Parameters(Mp=sheet["Mp"], lp=sheet["lp"], Jp=sheet["Jp"], Bp=sheet["Bp"], Meq=lumped.Meq,
+                          Beq=lumped.Beq_motor, Aeq=lumped.Aeq, g=sheet.get("g", 9.81), name=name)
 
 
 def accelerations(p: IP02Parameters, x: np.ndarray, force: float, pendulum_torque: float = 0.0
@@ -141,9 +160,17 @@ def accelerations(p: IP02Parameters, x: np.ndarray, force: float, pendulum_torqu
     ``force`` is the cart force ``Aeq Vm`` plus any other force on the cart
     (e.g. Coulomb friction, negative); ``pendulum_torque`` is an extra torque
     on the pendulum. Solves the 2 x 2 mass matrix of the coupled equations.
+
+    ``x`` may also be a ``(4, n)`` array of ``n`` states (with ``force`` and
+    ``pendulum_torque`` scalars or length-``n`` arrays): the accelerations are then arrays, as
+    the batched simulation of :mod:`coop.identification.cart_pendulum` needs. A scalar state
+    takes the ``math`` functions, so the virtual lab's logs stay bit-for-bit reproducible.
     """
     _, theta, v, omega = x
-    c, s = math.cos(theta), math.sin(theta)
+    if isinstance(theta, float):
+        c, s = math.cos(theta), math.sin(theta)
+    else:
+        c, s = np.cos(theta), np.sin(theta)
     m11 = p.Mp + p.Meq
     m12 = -p.Mp * p.lp * c
     m22 = p.Mp * p.lp ** 2 + p.Jp

@@ -13,6 +13,11 @@ what sort of evidence it is:
 ``round-trip``
     recovery of a ground truth that this project itself put into synthetic data (the virtual
     labs). It tests a method, not the thesis.
+``real data``
+    a method of the thesis (or of this project) applied to real logs from another lab's rig,
+    scored against a target stated before the run (a fit percentage, a baseline) or against
+    the manufacturer's sheet. It tests the method on hardware, not the thesis, and is not
+    counted as reproduced.
 ``fitted``
     a printed number used to fit something the thesis does not publish. The residual is shown;
     it is never evidence of reproduction. Each fitted entry names a fit registered with
@@ -41,13 +46,17 @@ __all__ = ["KINDS", "EVIDENCE", "RELATIONS", "EXPECTATIONS", "CLOSE", "Entry", "
            "load_all"]
 
 #: The kinds of evidence, in the order the Reproduced page shows them.
-KINDS = ("published", "identity", "round-trip", "fitted")
+KINDS = ("published", "identity", "round-trip", "real data", "fitted")
 #: The kinds that count as reproduced in the page's headline.
 EVIDENCE = ("published", "identity")
-RELATIONS = ("equal", "at most")
+RELATIONS = ("equal", "at most", "at least")
 EXPECTATIONS = ("matches", "differs")
 #: Relative differences up to this count as "close" rather than "differs".
 CLOSE = 0.05
+
+
+#: How each relation is shown beside the tolerance.
+_RELATION_MARK = {"equal": "±", "at most": "≤ ", "at least": "≥ "}
 
 
 @dataclass
@@ -80,6 +89,8 @@ class Entry:
         rel = self.relative_difference
         if self.relation == "at most":
             return "matches" if rel <= self.tolerance else "differs"
+        if self.relation == "at least":
+            return "matches" if rel >= -self.tolerance else "differs"
         if abs(rel) <= self.tolerance:
             return "matches"
         return "close" if abs(rel) <= CLOSE else "differs"
@@ -133,8 +144,9 @@ class Ledger:
         tolerance : float, optional
             Relative tolerance. Defaults to half a unit in the last printed digit; required for
             the other kinds. A tolerance other than that default needs ``reason``.
-        relation : ``"equal"`` or ``"at most"``
-            ``"at most"`` asserts ``computed <= reference * (1 + tolerance)``.
+        relation : ``"equal"``, ``"at most"`` or ``"at least"``
+            ``"at most"`` asserts ``computed <= reference * (1 + tolerance)``; ``"at least"``
+            asserts ``computed >= reference * (1 - tolerance)`` (a target, a baseline to beat).
         expect : ``"matches"`` or ``"differs"``
             Written before the run. ``"differs"`` needs ``note`` saying why.
         binding : bool
@@ -193,7 +205,7 @@ class Ledger:
         rows = [{"artefact": e.artefact, "quantity": e.quantity, "kind": e.kind,
                  "reference": e.printed or f"{e.reference:.6g}", "computed": f"{e.computed:.6g}",
                  "rel. diff.": f"{e.relative_difference:+.2e}",
-                 "tolerance": f"{'≤ ' if e.relation == 'at most' else '±'}{e.tolerance:.1e}",
+                 "tolerance": f"{_RELATION_MARK[e.relation]}{e.tolerance:.1e}",
                  "expected": e.expected, "status": e.status} for e in self.entries]
         if any(not e.binding for e in self.entries):
             for row, e in zip(rows, self.entries):

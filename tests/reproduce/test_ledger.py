@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from coop.reproduce.ledger import Ledger, load_all
+from coop.reproduce.ledger import EVIDENCE, KINDS, Ledger, load_all
 from coop.reproduce.published import Printed, printed
 
 
@@ -86,3 +86,14 @@ def test_non_binding_ledger_records_without_asserting(tmp_path):
     assert saved["binding"] is False
     assert [x["status"] for x in saved["entries"]] == ["differs"]
     assert saved["entries"][0]["as_expected"] is False
+
+
+def test_at_least_relation_and_the_real_data_kind():
+    led = Ledger("ch", "page.ipynb")
+    e = led.check("Real IP02", "theta fit [%]", 95.0, 96.2, kind="real data", tolerance=0.0,
+                  reason="a target", relation="at least")
+    assert e.status == "matches" and e.kind == "real data"
+    with pytest.raises(AssertionError):
+        led.check("Real IP02", "x fit [%]", 90.0, 89.0, kind="real data", tolerance=0.0,
+                  reason="a target", relation="at least")
+    assert "real data" in KINDS and "real data" not in EVIDENCE

@@ -1,0 +1,478 @@
+"""The IP02 identified from any logged run, open- or closed-loop (beyond the thesis's step tests).
+
+The thesis identifies the cart and the pendulum in separate experiments (eqs. 3.13-3.29): steps
+with the pendulum removed, a free swing with the cart locked. A rig that is already running, for
+instance under a swing-up controller, logs voltage, cart position and pendulum angle together.
+This module fits the thesis's nonlinear model to such logs.
+
+Model
+-----
+Eqs. (3.1)-(3.2) driven by the motor voltage ``Vm``, with a Coulomb force on the cart (the
+friction the thesis names as the cause of its 0.7 V mismatch, Figure 3.3):
+
+.. math::
+
+   (M_p + M_{eq})\\ddot x_c + B_{eq}\\dot x_c + F_c \\tanh(\\dot x_c / v_0)
+     - M_p l_p \\cos\\theta\\,\\ddot\\theta + M_p l_p \\sin\\theta\\,\\dot\\theta^2 = A_{eq} V_m,
+
+   (M_p l_p^2 + J_p)\\ddot\\theta + B_p\\dot\\theta - M_p l_p\\cos\\theta\\,\\ddot x_c
+     - M_p l_p g \\sin\\theta = 0,
+
+with ``theta = 0`` upright. Logs carry ``alpha = theta - pi``, the angle from the **hanging**
+position, positive counter-clockwise seen with positive ``x_c`` to the right (the book's
+notation page), unwrapped.
+
+What the logs determine
+-----------------------
+Voltage enters only through ``Aeq Vm``, so only ratios to ``Aeq`` are identifiable: ``Aeq`` is
+held at the sheet's value. Six combinations remain, and they are what is fitted:
+``M = Mp + Meq``, ``Beq``, ``Fc``, the coupling ``Mp lp``, the pivot inertia
+``J = Mp lp^2 + Jp`` and ``Bp``. The pendulum equation alone fixes only ``Mp lp / J`` and
+``Bp / J``; the absolute scale of the coupling comes from the cart equation, through the
+pendulum's reaction on the cart. The thesis's own names need one more measured quantity: ``lp``
+(pivot to centre of mass, measured with a ruler; the default) or ``Mp`` (weighed). A derived
+parameter that comes out impossible (``Jp < 0``, ``Meq <= 0``) raises
+:class:`~coop.errors.ImplausibleModel` naming it.
+
+Fit
+---
+Output error over short windows: from every sample ``n`` the model is re-initialised from the
+measured state (positions as logged; velocities from positions low-passed without phase lag,
+a second-order Butterworth at ``cutoff_hz`` run forwards and backwards, then differentiated)
+and simulated ``fit_horizon_s`` ahead (:data:`FIT_HORIZON_S`, 0.2 s) with the logged voltage held
+over each period (fourth-order Runge-Kutta, steps of at most :data:`MAX_STEP_S`). The residuals
+are the predicted positions at every step of every window, each signal scaled by the spread of
+its change over the window in that log. A free simulation over a whole swing-up is no criterion: near upright the
+unstable equilibrium amplifies any error, and a 5 s simulation drifts away from the log
+whatever the parameters.
+
+Scores, per log (:func:`scores`): the fit (:func:`coop.identification.criteria.fit_percent`)
+of a ``SIMULATION_S`` free simulation from the log's first sample, and the fit of the
+predicted *change* of ``x_c`` and ``alpha`` over :data:`AHEAD_S` (0.1 s, ten steps at 10 ms). The same scores for two
+baselines: the manufacturer's sheet model and extrapolation of the current velocity.
+"""
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy import optimize, signal
+
+from coop import validation
+from coop.errors import ImplausibleModel, InputError
+from coop.identification import logs
+from coop.identification.criteria import fit_percent
+from coop.plants.ip02 import IP02Parameters, accelerations, parameter_set
+
+__all__ = ["Run", "read_run", "filtered_derivative", "Combinations", "simulate", "scores",
+           "extrapolation_scores", "CartPendulumFit", "identify_cart_pendulum",
+           "DERIVATIVE_CUTOFF_HZ", "FIT_HORIZON_S", "AHEAD_S", "SIMULATION_S", "COULOMB_VELOCITY_M_S"]
+
+#: Cut-off [Hz] of the zero-phase low-pass before differentiating the positions: well above the
+#: pendulum's 1.1 Hz and the swing-up's content, well below the 50 Hz Nyquist rate of a 10 ms
+#: log, where the encoders' steps (22.7 um, 1.5 mrad) dominate the differences.
+DERIVATIVE_CUTOFF_HZ = 10.0
+#: Length [s] of each prediction window of the fit: 0.2 s, 20 steps at 10 ms. On the shipped runs,
+#: each fitted alone and scored on the other, 0.2 s windows met every target where 0.1 s windows
+#: missed the free-simulation targets by up to 1.2 points; 0.4 s windows scored the 2 s
+#: simulation of x lower again.
+FIT_HORIZON_S = 0.2
+#: Horizon [s] of the scored prediction: 0.1 s, 10 steps at 10 ms.
+AHEAD_S = 0.1
+#: Length [s] of the free simulation that is scored.
+SIMULATION_S = 2.0
+#: Velocity [m/s] that softens the Coulomb force's sign, ``tanh(v / v0)``: about four encoder
+#: counts per 10 ms sample.
+COULOMB_VELOCITY_M_S = 0.01
+#: Longest Runge-Kutta step [s]: 4 steps per 10 ms period.
+MAX_STEP_S = 2.5e-3
+#: Largest step-to-step change of the angle [rad] that an unwrapped log can show.
+_WRAP_JUMP = 3.0
+
+
+def filtered_derivative(h: float, y, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ):
+    """``(y_f, dy_f/dt)``: ``y`` low-passed without phase lag (second-order Butterworth at
+    ``cutoff_hz``, forwards and backwards) and its central-difference derivative."""
+    h = validation.positive("h", h)
+    cutoff_hz = validation.positive("cutoff_hz", cutoff_hz)
+    y = np.asarray(y, dtype=float)
+    b, a = signal.butter(2, min(2.0 * h * cutoff_hz, 0.99))
+    yf = signal.filtfilt(b, a, y, padtype="odd", padlen=min(3 * max(len(a), len(b)) * 10, y.size - 1))
+    return yf, np.gradient(yf, h)
+
+
+@dataclass(frozen=True)
+class Run:
+    """One logged run, ready for fitting: positions as logged, velocities filtered."""
+
+    name: str
+    h: float
+    t: np.ndarray
+    V: np.ndarray
+    x: np.ndarray
+    alpha: np.ndarray
+    v: np.ndarray
+    omega: np.ndarray
+    sheet: str | None = None     # the parameter set the log's sidecar names for its rig
+
+    @property
+    def state(self) -> np.ndarray:
+        """The measured state ``[x_c, alpha, x_c', alpha']`` at every sample, ``(4, n)``."""
+        return np.array([self.x, self.alpha, self.v, self.omega])
+
+
+def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
+    """Read an IP02 run (columns ``time_s, voltage_V, cart_position_m, pendulum_angle_rad``,
+    checked by :func:`coop.identification.logs.read`) and filter its velocities.
+
+    Raises
+    ------
+    InputError
+        Naming the file: the log's own defects, sampling that is not uniform (within 10 %), a
+        wrapped angle (a jump of more than 3 rad between samples), or fewer samples than the
+        free simulation and one prediction window need.
+    """
+    path = Path(path)
+    df = logs.read(path, "ip02")
+    t = df.time_s.to_numpy()
+    name = path.name
+    dt = np.diff(t)
+    h = float(np.median(dt))
+    if np.max(np.abs(dt - h)) > 0.1 * h:
+        raise InputError(f"{name}: time_s", "uniform sampling (steps within 10 % of their median)",
+                         f"steps from {dt.min():.6g} to {dt.max():.6g} s")
+    alpha = df.pendulum_angle_rad.to_numpy()
+    jumps = np.flatnonzero(np.abs(np.diff(alpha)) > _WRAP_JUMP)
+    if jumps.size:
+        raise InputError(f"{name}: pendulum_angle_rad", "an unwrapped angle in radians (numpy.unwrap "
+                         "it; an angle in degrees shows as such jumps too)",
+                         f"a jump of {alpha[jumps[0] + 1] - alpha[jumps[0]]:.3g} rad at data row {int(jumps[0]) + 2}")
+    need = int(round(SIMULATION_S / h)) + 1
+    if t.size < max(need, 4 * _steps(FIT_HORIZON_S, h)):
+        raise InputError(f"{name}: time_s", f"at least {need} samples ({SIMULATION_S} s)", f"{t.size}")
+    x = df.cart_position_m.to_numpy()
+    _, v = filtered_derivative(h, x, cutoff_hz)
+    _, omega = filtered_derivative(h, alpha, cutoff_hz)
+    sheet = None
+    side = logs.sidecar_path(path)
+    if side.is_file():
+        sheet = json.loads(side.read_text()).get("sheet")
+    return Run(name, h, t, df.voltage_V.to_numpy(), x, alpha, v, omega,
+               sheet if isinstance(sheet, str) else None)
+
+
+@dataclass(frozen=True)
+class Combinations:
+    """The six quantities the logs determine (with ``Aeq`` held), in SI units."""
+
+    M: float          # Mp + Meq [kg]
+    Beq: float        # [kg/s], back-EMF included (the model is driven by voltage)
+    coulomb_N: float  # Fc [N]
+    Mp_lp: float      # [kg m]
+    J: float          # Mp lp^2 + Jp [kg m^2], the pendulum's inertia about its pivot
+    Bp: float         # [N m s/rad]
+
+    NAMES = ("M", "Beq", "coulomb_N", "Mp_lp", "J", "Bp")
+
+    @classmethod
+    def of(cls, p: IP02Parameters, coulomb_N: float = 0.0) -> "Combinations":
+        """The combinations of a full parameter set."""
+        return cls(p.Mp + p.Meq, p.Beq, coulomb_N, p.Mp * p.lp, p.Mp * p.lp ** 2 + p.Jp, p.Bp)
+
+    def vector(self) -> np.ndarray:
+        return np.array([getattr(self, n) for n in self.NAMES])
+
+    def natural_frequency(self, g: float) -> float:
+        """The small-oscillation frequency about hanging with the cart locked, eq. (3.20):
+        ``omega_n = sqrt(Mp lp g / J)`` [rad/s]."""
+        return math.sqrt(self.Mp_lp * g / self.J)
+
+    def parameters(self, Aeq: float, g: float, hold: str, value: float) -> IP02Parameters:
+        """The thesis's parameters, with ``hold`` (``"lp"`` or ``"Mp"``) fixed at ``value``.
+
+        Raises
+        ------
+        ImplausibleModel
+            If ``Meq`` or ``Jp`` comes out negative (the held value cannot be this rig's).
+        """
+        if hold == "lp":
+            lp, Mp = value, self.Mp_lp / value
+        elif hold == "Mp":
+            Mp, lp = value, self.Mp_lp / value
+        else:
+            raise InputError("hold", "'lp' or 'Mp'", repr(hold))
+        Meq, Jp = self.M - Mp, self.J - Mp * lp ** 2
+        if Meq <= 0:
+            raise ImplausibleModel("Meq", f"{Meq:.4g} kg",
+                                   f"with {hold} held at {value:g} the pendulum outweighs the cart "
+                                   f"(M = {self.M:.4g} kg); check {hold} and the logs' units")
+        if Jp < 0:
+            raise ImplausibleModel("Jp", f"{Jp:.4g} kg m^2 (< 0)",
+                                   f"with {hold} held at {value:g}, Mp lp^2 = {Mp * lp ** 2:.4g} exceeds the "
+                                   f"identified pivot inertia J = {self.J:.4g}; hold the other quantity "
+                                   f"(--hold {'Mp' if hold == 'lp' else 'lp'}) or check {hold}")
+        return IP02Parameters(Mp=Mp, lp=lp, Jp=Jp, Bp=self.Bp, Meq=Meq, Beq=self.Beq, Aeq=Aeq, g=g,
+                              name="identified (closed loop)")
+
+
+def _model(c: Combinations, Aeq: float, g: float) -> IP02Parameters | None:
+    """A parameter set with the same combinations, for the dynamics: ``Jp = 0``,
+    ``lp = J / (Mp lp)``, ``Mp = (Mp lp)^2 / J`` leave ``Mp lp``, ``Mp lp^2 + Jp`` and ``Mp + Meq``
+    as they are. ``None`` where no rigid body has them (``M J <= (Mp lp)^2``: the mass matrix of
+    eqs. 3.1-3.2 would be singular), as at some trial points of the fit."""
+    if not c.M * c.J > c.Mp_lp ** 2:
+        return None
+    Mp = c.Mp_lp ** 2 / c.J
+    return IP02Parameters(Mp=Mp, lp=c.J / c.Mp_lp, Jp=0.0, Bp=c.Bp, Meq=c.M - Mp, Beq=c.Beq, Aeq=Aeq, g=g)
+
+
+def _rhs(p: IP02Parameters, coulomb_N: float, s: np.ndarray, V) -> np.ndarray:
+    """``ds/dt`` for states ``s = [x_c, alpha, x_c', alpha']`` (``(4, n)``) and voltages ``V``:
+    eqs. (3.1)-(3.2) through :func:`coop.plants.ip02.accelerations`, in ``theta = alpha + pi``."""
+    x, alpha, v, w = s
+    force = p.Aeq * V - coulomb_N * np.tanh(v / COULOMB_VELOCITY_M_S)
+    xdd, add = accelerations(p, np.array([x, alpha + math.pi, v, w]), force)
+    return np.array([v, w, xdd, add])
+
+
+def _steps(seconds: float, h: float) -> int:
+    """A horizon in sampling periods (at least one)."""
+    return max(1, int(round(seconds / h)))
+
+
+def simulate(c: Combinations, Aeq: float, g: float, s0, V, h: float) -> np.ndarray:
+    """Simulate eqs. (3.1)-(3.2) from states ``s0`` (``(4, n)``: ``n`` runs at once) with the
+    voltages ``V`` (``(k, n)``) held over each period ``h``. Returns ``(k + 1, 4, n)``, the
+    initial state first (fourth-order Runge-Kutta, steps of at most :data:`MAX_STEP_S`); all ``NaN`` for
+    combinations that no rigid body has."""
+    s = np.array(s0, dtype=float)
+    V = np.asarray(V, dtype=float)
+    out = np.full((V.shape[0] + 1,) + s.shape, np.nan)
+    out[0] = s
+    p = _model(c, Aeq, g)
+    if p is None:
+        return out
+    substeps = max(1, math.ceil(h / MAX_STEP_S - 1e-9))
+    dt = h / substeps
+    with np.errstate(all="ignore"):
+        for k in range(V.shape[0]):
+            u = V[k]
+            for _ in range(substeps):
+                k1 = _rhs(p, c.coulomb_N, s, u)
+                k2 = _rhs(p, c.coulomb_N, s + 0.5 * dt * k1, u)
+                k3 = _rhs(p, c.coulomb_N, s + 0.5 * dt * k2, u)
+                k4 = _rhs(p, c.coulomb_N, s + dt * k3, u)
+                s = s + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            out[k + 1] = s
+    return out
+
+
+def _windows(run: Run, k: int):
+    """Every ``k``-step window of a run: start states ``(4, n)``, voltages ``(k, n)``, and the
+    measured positions ``(2, k + 1, n)``."""
+    starts = np.arange(run.t.size - k)
+    idx = starts[None, :] + np.arange(k + 1)[:, None]
+    return run.state[:, starts], run.V[idx[:-1]], np.array([run.x[idx], run.alpha[idx]])
+
+
+def _predicted(c: Combinations, Aeq: float, g: float, run: Run, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Predicted and measured positions over every ``k``-step window, ``(2, k + 1, n)`` each."""
+    s0, V, Y = _windows(run, k)
+    S = simulate(c, Aeq, g, s0, V, run.h)
+    return np.array([S[:, 0], S[:, 1]]), Y
+
+
+def _score_row(name: str, role: str, sim_x, sim_a, ahead_x, ahead_a) -> dict:
+    return {"log": name, "role": role, "x_sim_percent": sim_x, "theta_sim_percent": sim_a,
+            "x_ahead_percent": ahead_x, "theta_ahead_percent": ahead_a}
+
+
+def scores(c: Combinations, Aeq: float, g: float, run: Run, role: str = "validate") -> dict:
+    """The fits of a model on one run: a :data:`SIMULATION_S` free simulation from the first
+    sample (``x_sim_percent``, ``theta_sim_percent``) and the change predicted :data:`AHEAD_S`
+    ahead from every sample (``x_ahead_percent``, ``theta_ahead_percent``), each by
+    :func:`~coop.identification.criteria.fit_percent` (``None`` where the model diverged)."""
+    n = _steps(SIMULATION_S, run.h)
+    horizon_steps = _steps(AHEAD_S, run.h)
+    free = simulate(c, Aeq, g, run.state[:, :1], run.V[:n, None], run.h)[:, :, 0]
+    pred, meas = _predicted(c, Aeq, g, run, horizon_steps)
+    change_hat, change = pred[:, -1] - meas[:, 0], meas[:, -1] - meas[:, 0]
+    return _score_row(run.name, role, _fit(run.x[:n + 1], free[:, 0]), _fit(run.alpha[:n + 1], free[:, 1]),
+                      _fit(change[0], change_hat[0]), _fit(change[1], change_hat[1]))
+
+
+def extrapolation_scores(run: Run, role: str = "validate") -> dict:
+    """The same scores as :func:`scores` for the naive baseline: each position moves on at its
+    current (filtered) velocity."""
+    n = _steps(SIMULATION_S, run.h)
+    tau = np.arange(n + 1) * run.h
+    k = _steps(AHEAD_S, run.h)
+    change = np.array([run.x[k:] - run.x[:-k], run.alpha[k:] - run.alpha[:-k]])
+    change_hat = np.array([run.v[:-k], run.omega[:-k]]) * k * run.h
+    return _score_row(run.name, role, _fit(run.x[:n + 1], run.x[0] + run.v[0] * tau),
+                      _fit(run.alpha[:n + 1], run.alpha[0] + run.omega[0] * tau),
+                      _fit(change[0], change_hat[0]), _fit(change[1], change_hat[1]))
+
+
+def _fit(y, y_hat) -> float | None:
+    """:func:`fit_percent`, or ``None`` where the model's output diverged (not finite)."""
+    y_hat = np.asarray(y_hat, float)
+    if not np.all(np.isfinite(y_hat)):
+        return None
+    return fit_percent(y, y_hat)
+
+
+@dataclass(frozen=True)
+class CartPendulumFit:
+    """The IP02 identified from logged runs, with its scores and the baselines'."""
+
+    parameters: IP02Parameters
+    coulomb_N: float
+    combinations: Combinations
+    held: dict                # {"Aeq": value, "lp" or "Mp": value}
+    sheet: IP02Parameters
+    natural_frequency_rad_s: float
+    fits: list                # [{log, role, x_sim_percent, theta_sim_percent, x_ahead_percent, theta_ahead_percent}]
+    baselines: dict           # {"sheet": [...], "extrapolation": [...]}
+    residual: float           # RMS of the scaled training residuals
+    settings: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """The ``python -m coop identify ip02 --json`` object."""
+        p = self.parameters
+        c = self.combinations
+        return {"parameters": {"Mp": p.Mp, "lp": p.lp, "Jp": p.Jp, "Bp": p.Bp, "Meq": p.Meq,
+                               "Beq": p.Beq, "Aeq": p.Aeq, "coulomb_N": self.coulomb_N},
+                "natural_frequency_rad_s": self.natural_frequency_rad_s,
+                "fit": list(self.fits),
+                "baselines": {k: list(v) for k, v in self.baselines.items()},
+                "held": dict(self.held),
+                "combinations": {n: getattr(c, n) for n in Combinations.NAMES},
+                "sheet": {"name": self.sheet.name, "Mp": self.sheet.Mp, "lp": self.sheet.lp,
+                          "Jp": self.sheet.Jp, "Bp": self.sheet.Bp, "Meq": self.sheet.Meq,
+                          "Beq": self.sheet.Beq, "Aeq": self.sheet.Aeq,
+                          "natural_frequency_rad_s": Combinations.of(self.sheet).natural_frequency(self.sheet.g)},
+                "residual": self.residual, "settings": dict(self.settings)}
+
+
+#: How far [factor] an identified mass, inertia or coupling may lie from the sheet's before the
+#: result is refused as implausible (the coupling of the real logs is 2.2 times the sheet's).
+PLAUSIBLE_FACTOR = 10.0
+
+
+def _plausible(c: Combinations, sheet: Combinations) -> None:
+    """Refuse masses, inertias, couplings and damping far from the sheet's: a unit (mm, degrees)
+    or a sign (of the voltage, of the angle) that differs from the log format's."""
+    for name, unit in (("M", "kg"), ("Mp_lp", "kg m"), ("J", "kg m^2"), ("Beq", "kg/s")):
+        value, ref = getattr(c, name), getattr(sheet, name)
+        if not ref / PLAUSIBLE_FACTOR <= value <= ref * PLAUSIBLE_FACTOR:
+            raise ImplausibleModel(name, f"{value:.4g} {unit}, {value / ref:.3g} times the sheet's {ref:.4g}",
+                                   "check the logs' units (m, rad, V), the signs of the voltage and of the "
+                                   "angle (from hanging, theta = alpha + pi), and that the sheet is this rig's")
+
+
+def _as_runs(paths, cutoff_hz: float) -> list[Run]:
+    return [p if isinstance(p, Run) else read_run(p, cutoff_hz) for p in paths]
+
+
+def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | None = None,
+                           hold: str = "lp", held_value: float | None = None,
+                           fit_horizon_s: float = FIT_HORIZON_S,
+                           cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> CartPendulumFit:
+    """Fit eqs. (3.1)-(3.2) with a Coulomb cart force to logged runs (see the module).
+
+    Parameters
+    ----------
+    train, validate : sequence of paths or :class:`Run`
+        Runs to fit, and runs only to score.
+    sheet : IP02Parameters or str, optional
+        The manufacturer's parameters of the rig (a :func:`coop.plants.ip02.parameter_set` name
+        or a set): the baseline model, the start of the fit, the held ``Aeq`` and ``g``, and the
+        held ``lp`` or ``Mp``. Default: the set the first training log's sidecar names, else
+        ``"quanser-sheet"`` (the thesis's long pendulum).
+    hold : {"lp", "Mp"}
+        The measured quantity that turns the identified coupling ``Mp lp`` into the thesis's
+        names (see the module).
+    held_value : float, optional
+        Its value; default the sheet's.
+    fit_horizon_s : float
+        Length [s] of the fit's prediction windows (the scores' horizons are fixed:
+        :data:`AHEAD_S`, :data:`SIMULATION_S`).
+    cutoff_hz : float
+        The velocity filter's cut-off (:func:`filtered_derivative`).
+
+    Raises
+    ------
+    InputError
+        Bad logs (naming the file and the column) or arguments.
+    ImplausibleModel
+        A derived parameter is impossible, or the model does not explain a training log (its
+        predicted change fits below 50 %: units, sign convention or columns are likely wrong).
+    """
+    fit_horizon_s = validation.positive("fit_horizon_s", fit_horizon_s)
+    cutoff_hz = validation.positive("cutoff_hz", cutoff_hz)
+    train = _as_runs(train, cutoff_hz)
+    validate = _as_runs(validate, cutoff_hz)
+    if not train:
+        raise InputError("LOG", "at least one training log")
+    if sheet is None:
+        sheet = train[0].sheet or "quanser-sheet"
+    if isinstance(sheet, str):
+        sheet = parameter_set(sheet)
+    if not isinstance(sheet, IP02Parameters):
+        raise InputError("sheet", "an IP02Parameters or a parameter-set name", repr(sheet))
+    if hold not in ("lp", "Mp"):
+        raise InputError("hold", "'lp' or 'Mp'", repr(hold))
+    held_value = validation.positive(hold, getattr(sheet, hold) if held_value is None else held_value)
+    Aeq, g = sheet.Aeq, sheet.g
+    start = Combinations.of(sheet, coulomb_N=0.5)
+    x0 = start.vector()
+    spreads = {}
+    for run in train:
+        k = _steps(fit_horizon_s, run.h)
+        spreads[run.name] = (np.std(run.x[k:] - run.x[:-k]) or 1.0, np.std(run.alpha[k:] - run.alpha[:-k]) or 1.0)
+
+    def residuals(q):
+        c = Combinations(*q)
+        out = []
+        for run in train:
+            pred, meas = _predicted(c, Aeq, g, run, _steps(fit_horizon_s, run.h))
+            sx, sa = spreads[run.name]
+            out += [((pred[0, 1:] - meas[0, 1:]) / sx).ravel(), ((pred[1, 1:] - meas[1, 1:]) / sa).ravel()]
+        r = np.concatenate(out)
+        # a trial step into a diverging model is answered with a large, finite residual
+        return np.where(np.isfinite(r), np.clip(r, -1e6, 1e6), 1e6)
+
+    lower = np.array([1e-3, 0.0, 0.0, 1e-5, 1e-6, 0.0])
+    upper = np.full(6, np.inf)
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)
+        res = optimize.least_squares(residuals, np.clip(x0, lower + 1e-9, None), bounds=(lower, upper),
+                                     x_scale=np.maximum(np.abs(x0), [0.1, 1.0, 0.1, 1e-3, 1e-4, 1e-3]),
+                                     method="trf", max_nfev=200)
+    c = Combinations(*res.x)
+    if not res.success and res.status <= 0:
+        raise ImplausibleModel("the fit", "without converging", res.message)
+    fits = [scores(c, Aeq, g, r, "train") for r in train] + [scores(c, Aeq, g, r, "validate") for r in validate]
+    for row in fits[:len(train)]:
+        worst = min((row["x_ahead_percent"] or -np.inf), (row["theta_ahead_percent"] or -np.inf))
+        if worst < 50.0:
+            raise ImplausibleModel(f"the fit of {row['log']}", f"{worst:.3g} % on the predicted change",
+                                   "the model does not explain this log: check the units (m, rad, V), "
+                                   "that the angle is from the hanging position, and the column order")
+    _plausible(c, Combinations.of(sheet))
+    parameters = c.parameters(Aeq, g, hold, held_value)
+    sheet_c = Combinations.of(sheet)
+    baselines = {"sheet": [scores(sheet_c, Aeq, g, r, role)
+                           for role, group in (("train", train), ("validate", validate)) for r in group],
+                 "extrapolation": [extrapolation_scores(r, role)
+                                   for role, group in (("train", train), ("validate", validate)) for r in group]}
+    return CartPendulumFit(parameters, c.coulomb_N, c, {"Aeq": Aeq, hold: held_value}, sheet,
+                           c.natural_frequency(g), fits, baselines,
+                           float(np.sqrt(2 * res.cost / res.fun.size)),
+                           {"fit_horizon_s": fit_horizon_s, "ahead_s": AHEAD_S, "cutoff_hz": cutoff_hz,
+                            "simulation_s": SIMULATION_S, "coulomb_velocity_m_s": COULOMB_VELOCITY_M_S})

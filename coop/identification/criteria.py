@@ -1,0 +1,36 @@
+"""How well a model explains a log: the fit criteria every identification reports.
+
+``fit_percent`` is MATLAB's ``compare`` convention, the normalised RMSE fit
+``100 (1 - |y - y_hat| / |y - mean(y)|)`` [%]: 100 for a perfect model, 0 for one that only knows
+the mean, negative for a worse one.
+
+For a k-step-ahead prediction re-initialised from the measured state, the raw fit of the predicted
+signal is near 100 % for any model (the prediction starts at the measurement), so the
+identifications score the predicted *change* ``y[n+k] - y[n]`` with the same formula instead: a
+model that predicts no motion scores about 0 there.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from coop.errors import InputError
+
+__all__ = ["fit_percent"]
+
+
+def fit_percent(y, y_hat) -> float:
+    """The normalised RMSE fit, ``100 (1 - |y - y_hat| / |y - mean(y)|)`` [%].
+
+    Raises
+    ------
+    InputError
+        If ``y`` does not vary (the fit is undefined then), or the two differ in shape.
+    """
+    y, y_hat = np.asarray(y, float), np.asarray(y_hat, float)
+    if y.shape != y_hat.shape:
+        raise InputError("y_hat", f"the shape of y, {y.shape}", f"{y_hat.shape}")
+    spread = np.linalg.norm(y - y.mean())
+    if spread == 0:
+        raise InputError("y", "a signal that varies (its fit is undefined otherwise)")
+    return float(100.0 * (1.0 - np.linalg.norm(y - y_hat) / spread))
+

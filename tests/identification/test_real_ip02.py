@@ -1,0 +1,182 @@
+"""The IP02 identified from real closed-loop logs (data/real/ip02_dfki) and from any run.
+
+Kinds of evidence, as the book labels them:
+- the targets on a held-out real run are the issue's (issue 21), written before the fit existed:
+  the run that trains is named in each test; the other shipped run is held out;
+- the converter's voltage map is checked against an identity the thesis's eqs. (3.4)-(3.5)
+  demand (``Aeq V - Beq_emf xdot = F`` for the map the source used);
+- the virtual lab's square wave is a round trip through our own synthetic data.
+"""
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from coop.errors import ImplausibleModel, InputError
+from coop.identification import cart_pendulum as cp
+from coop.identification import logs
+from coop.plants import ip02
+
+ROOT = Path(__file__).resolve().parents[2]
+REAL = ROOT / "data" / "real" / "ip02_dfki"
+RUNS = ("167332dirtran.csv", "167332rtcdist.csv")
+
+
+def _convert_module():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("ip02_dfki_convert", REAL / "convert.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def fits():
+    """Each shipped run fitted alone, scored on the other: {training run: fit}."""
+    runs = {name: cp.read_run(REAL / "converted" / name) for name in RUNS}
+    return {name: cp.identify_cart_pendulum([runs[name]], [runs[other]])
+            for name, other in zip(RUNS, RUNS[::-1])}
+
+
+def test_shipped_raw_files_are_the_published_ones_with_their_licence():
+    side = json.loads((REAL / "converted" / "167332dirtran.json").read_text())
+    for name in RUNS:
+        recorded = json.loads((REAL / "converted" / name.replace(".csv", ".json")).read_text())["source"]["sha256"]
+        assert logs.sha256(REAL / name) == recorded
+    assert "BSD 3-Clause" in (REAL / "LICENSE").read_text()
+    assert side["source"]["commit"] == "fb4dbdd855ae4b8ba6c3f0a596ff40b3d6d51935"
+    assert side["sheet"] == "sheet-medium"
+
+
+def test_converter_regenerates_the_shipped_logs_byte_for_byte(tmp_path):
+    convert = _convert_module()
+    for name in RUNS:
+        out = convert.convert(REAL / name, tmp_path)
+        assert out.read_bytes() == (REAL / "converted" / name).read_bytes()
+
+
+def test_voltage_map_is_the_identity_that_eqs_3_4_and_3_5_demand():
+    """Identity: with eta = 1, Aeq V - (Beq - Bc) xdot = F for the source's map (eqs. 3.4-3.5)."""
+    convert = _convert_module()
+    m = convert.MAP
+    lumped = ip02.lumped_constants(0.94, 3.9e-7, m["Kg"], m["r_mp_m"], m["Kt_N_m_per_A"],
+                                   m["Km_V_s_per_rad"], m["Rm_ohm"], 1.0, 1.0)
+    F, v = np.array([-6.0, 0.0, 2.5, 6.0]), np.array([0.3, -0.7, 0.0, 1.1])
+    np.testing.assert_allclose(lumped.Aeq * convert.voltage(F, v) - lumped.Beq_motor * v, F, rtol=1e-12,
+                               atol=1e-12)
+    assert ip02.parameter_set("sheet-medium").Aeq == pytest.approx(lumped.Aeq, rel=1e-12)
+
+
+def test_converter_takes_any_run_in_the_published_format_and_refuses_others(tmp_path):
+    """Another run of the rig in the same format: a time-shifted, shortened copy of a shipped one;
+    a raw file that is not in the format stops with exit 2 and one line naming the column."""
+    raw = pd.read_csv(REAL / "167332rtcdist.csv").iloc[50:400].copy()
+    raw["time"] -= raw["time"].iloc[0]
+    raw.to_csv(tmp_path / "other_run.csv", index=False)
+    res = subprocess.run([sys.executable, str(REAL / "convert.py"), str(tmp_path / "other_run.csv"),
+                          "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    run = cp.read_run(tmp_path / "out" / "other_run.csv")
+    assert run.sheet == "sheet-medium" and run.t.size == 350
+    raw.drop(columns=["force"]).to_csv(tmp_path / "no_force.csv", index=False)
+    res = subprocess.run([sys.executable, str(REAL / "convert.py"), str(tmp_path / "no_force.csv"),
+                          "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2
+    assert res.stderr.strip().count("\n") == 0 and "column force" in res.stderr
+
+
+def test_loader_refuses_wrapped_angles_and_uneven_sampling(tmp_path):
+    df = pd.read_csv(REAL / "converted" / "167332dirtran.csv")
+    wrapped = df.copy()
+    wrapped["pendulum_angle_rad"] = np.angle(np.exp(1j * (wrapped.pendulum_angle_rad + math.pi)))
+    wrapped.to_csv(tmp_path / "wrapped.csv", index=False)
+    with pytest.raises(InputError, match="unwrapped"):
+        cp.read_run(tmp_path / "wrapped.csv")
+    uneven = df.copy()
+    uneven.loc[100:, "time_s"] += 0.5
+    uneven.to_csv(tmp_path / "uneven.csv", index=False)
+    with pytest.raises(InputError, match="uniform sampling"):
+        cp.read_run(tmp_path / "uneven.csv")
+    df.iloc[:150].to_csv(tmp_path / "short.csv", index=False)
+    with pytest.raises(InputError, match="at least 201 samples"):
+        cp.read_run(tmp_path / "short.csv")
+
+
+@pytest.mark.parametrize("train", RUNS)
+def test_held_out_real_run_meets_the_issue_targets(fits, train):
+    """Real data; targets of issue 21: theta >= 95 % and x >= 90 % over the 2 s simulation,
+    theta >= 97 % and x >= 90 % on the 0.1 s change, both baselines beaten on every score."""
+    fit = fits[train]
+    row = next(r for r in fit.fits if r["role"] == "validate")
+    assert row["log"] != train
+    assert row["theta_sim_percent"] >= 95.0 and row["x_sim_percent"] >= 90.0, row
+    assert row["theta_ahead_percent"] >= 97.0 and row["x_ahead_percent"] >= 90.0, row
+    for baseline in ("sheet", "extrapolation"):
+        other = next(r for r in fit.baselines[baseline] if r["log"] == row["log"])
+        for key in ("x_sim_percent", "theta_sim_percent", "x_ahead_percent", "theta_ahead_percent"):
+            assert row[key] > other[key], (baseline, key, row[key], other[key])
+
+
+def test_natural_frequency_agrees_with_the_held_out_run_to_2_percent(fits):
+    """Real data: the frequency from one run against the frequency the other run shows alone."""
+    a, b = (fits[name].natural_frequency_rad_s for name in RUNS)
+    assert a == pytest.approx(b, rel=0.02)
+    assert 6.4 < a < 7.2     # the sheet's 6.52 rad/s, the issue's measured 6.8
+
+
+def test_what_the_real_logs_say_about_the_sheet():
+    """Real data, against the issue's account of a careful fit: the mass within 2 % of the sheet,
+    the damping well below it, the coupling Mp lp about 2.2 times the sheet's; and the pendulum
+    equation alone consistent with gravity (``Mp lp / J = omega_n^2 / g`` holds by construction
+    of the model, so the check is on the cart equation's coupling)."""
+    fit = cp.identify_cart_pendulum([REAL / "converted" / name for name in RUNS])
+    sheet = cp.Combinations.of(ip02.parameter_set("sheet-medium"))
+    c = fit.combinations
+    assert c.M == pytest.approx(sheet.M, rel=0.02)
+    assert c.Beq < 0.8 * sheet.Beq
+    assert 1.9 < c.Mp_lp / sheet.Mp_lp < 2.5
+    p = fit.parameters
+    assert p.lp == 0.1778 and p.Jp > 0 and p.Meq > 0 and p.Bp >= 0 and fit.coulomb_N > 0
+
+
+def test_holding_the_sheets_mass_is_refused_as_impossible():
+    """With Mp held at the sheet's 0.127 kg, the identified coupling puts lp beyond the pendulum's
+    length and Jp below zero: refused, naming Jp."""
+    with pytest.raises(ImplausibleModel, match="Jp came out"):
+        cp.identify_cart_pendulum([REAL / "converted" / RUNS[0]], hold="Mp")
+
+
+def test_round_trip_through_the_virtual_labs_square_wave():
+    """Round trip: the virtual lab's truth is the thesis's identified set (with Coulomb friction on
+    cart and pivot, quantised sensors); with Aeq held at its truth the combinations come back."""
+    fit = cp.identify_cart_pendulum([ROOT / "data" / "ip02" / "validation_square_1.5Hz_4V.csv"],
+                                    sheet="identified")
+    truth = cp.Combinations.of(ip02.parameter_set("identified"))
+    c = fit.combinations
+    assert c.M == pytest.approx(truth.M, rel=0.02)
+    assert c.Mp_lp == pytest.approx(truth.Mp_lp, rel=0.05)
+    assert c.J == pytest.approx(truth.J, rel=0.05)
+    assert fit.natural_frequency_rad_s == pytest.approx(truth.natural_frequency(9.81), rel=0.005)
+
+
+@pytest.mark.parametrize("change, code, words", [
+    ("mm", 1, "came out"), ("angle_sign", 1, "came out"), ("degrees", 2, "unwrapped angle in radians")])
+def test_wrong_units_and_signs_give_one_line_and_no_model(tmp_path, change, code, words):
+    df = pd.read_csv(REAL / "converted" / "167332dirtran.csv")
+    if change == "mm":
+        df["cart_position_m"] *= 1000
+    elif change == "angle_sign":
+        df["pendulum_angle_rad"] *= -1
+    else:
+        df["pendulum_angle_rad"] = np.degrees(df["pendulum_angle_rad"])
+    df.to_csv(tmp_path / "log.csv", index=False)
+    res = subprocess.run([sys.executable, "-m", "coop", "identify", "ip02", str(tmp_path / "log.csv"),
+                          "--sheet", "sheet-medium", "--json"], capture_output=True, text=True, cwd=ROOT,
+                         timeout=300)
+    assert res.returncode == code, res.stderr
+    assert res.stdout == "" and res.stderr.count("\n") == 1 and words in res.stderr
