@@ -69,7 +69,8 @@ from coop.identification.criteria import fit_percent
 from coop.plants.ip02 import IP02Parameters, accelerations, parameter_set
 
 __all__ = ["Run", "read_run", "filtered_derivative", "Combinations", "simulate", "scores",
-           "extrapolation_scores", "CartPendulumFit", "identify_cart_pendulum",
+           "extrapolation_scores", "CartPendulumFit", "identify_cart_pendulum", "EquationError",
+           "equation_error",
            "DERIVATIVE_CUTOFF_HZ", "FIT_HORIZON_S", "AHEAD_S", "SIMULATION_S", "COULOMB_VELOCITY_M_S"]
 
 #: Cut-off [Hz] of the zero-phase low-pass before differentiating the positions: well above the
@@ -382,7 +383,7 @@ def _as_runs(paths, cutoff_hz: float) -> list[Run]:
 def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | None = None,
                            hold: str = "lp", held_value: float | None = None,
                            fit_horizon_s: float = FIT_HORIZON_S,
-                           cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> CartPendulumFit:
+                           cutoff_hz: float = DERIVATIVE_CUTOFF_HZ, fixed: dict | None = None) -> CartPendulumFit:
     """Fit eqs. (3.1)-(3.2) with a Coulomb cart force to logged runs (see the module).
 
     Parameters
@@ -404,6 +405,9 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
         :data:`AHEAD_S`, :data:`SIMULATION_S`).
     cutoff_hz : float
         The velocity filter's cut-off (:func:`filtered_derivative`).
+    fixed : dict, optional
+        Combinations held at given values instead of fitted (``{"Mp_lp": 0.0226}``: names of
+        :class:`Combinations`), to ask what the logs say with one of them imposed.
 
     Raises
     ------
@@ -429,15 +433,30 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
         raise InputError("hold", "'lp' or 'Mp'", repr(hold))
     held_value = validation.positive(hold, getattr(sheet, hold) if held_value is None else held_value)
     Aeq, g = sheet.Aeq, sheet.g
-    start = Combinations.of(sheet, coulomb_N=0.5)
-    x0 = start.vector()
+    fixed = dict(fixed or {})
+    unknown = sorted(set(fixed) - set(Combinations.NAMES))
+    if unknown:
+        raise InputError(f"fixed[{unknown[0]!r}]", f"one of {', '.join(Combinations.NAMES)}")
+    start = Combinations.of(sheet, coulomb_N=0.5).vector()
+    free = np.array([n not in fixed for n in Combinations.NAMES])
+    for i, n in enumerate(Combinations.NAMES):
+        if n in fixed:
+            start[i] = validation.positive(f"fixed[{n!r}]", fixed[n]) if n not in ("coulomb_N", "Bp") \
+                else float(fixed[n])
+
+    def full(q):
+        x = start.copy()
+        x[free] = q
+        return x
+
+    x0 = start[free]
     spreads = {}
     for run in train:
         k = _steps(fit_horizon_s, run.h)
         spreads[run.name] = (np.std(run.x[k:] - run.x[:-k]) or 1.0, np.std(run.alpha[k:] - run.alpha[:-k]) or 1.0)
 
     def residuals(q):
-        c = Combinations(*q)
+        c = Combinations(*full(q))
         out = []
         for run in train:
             pred, meas = _predicted(c, Aeq, g, run, _steps(fit_horizon_s, run.h))
@@ -447,14 +466,14 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
         # a trial step into a diverging model is answered with a large, finite residual
         return np.where(np.isfinite(r), np.clip(r, -1e6, 1e6), 1e6)
 
-    lower = np.array([1e-3, 0.0, 0.0, 1e-5, 1e-6, 0.0])
-    upper = np.full(6, np.inf)
+    lower = np.array([1e-3, 0.0, 0.0, 1e-5, 1e-6, 0.0])[free]
+    upper = np.full(int(free.sum()), np.inf)
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore", RuntimeWarning)
         res = optimize.least_squares(residuals, np.clip(x0, lower + 1e-9, None), bounds=(lower, upper),
-                                     x_scale=np.maximum(np.abs(x0), [0.1, 1.0, 0.1, 1e-3, 1e-4, 1e-3]),
+                                     x_scale=np.maximum(np.abs(x0), np.array([0.1, 1.0, 0.1, 1e-3, 1e-4, 1e-3])[free]),
                                      method="trf", max_nfev=200)
-    c = Combinations(*res.x)
+    c = Combinations(*full(res.x))
     if not res.success and res.status <= 0:
         raise ImplausibleModel("the fit", "without converging", res.message)
     fits = [scores(c, Aeq, g, r, "train") for r in train] + [scores(c, Aeq, g, r, "validate") for r in validate]
@@ -475,4 +494,50 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
                            c.natural_frequency(g), fits, baselines,
                            float(np.sqrt(2 * res.cost / res.fun.size)),
                            {"fit_horizon_s": fit_horizon_s, "ahead_s": AHEAD_S, "cutoff_hz": cutoff_hz,
-                            "simulation_s": SIMULATION_S, "coulomb_velocity_m_s": COULOMB_VELOCITY_M_S})
+                            "simulation_s": SIMULATION_S, "coulomb_velocity_m_s": COULOMB_VELOCITY_M_S,
+                            "fixed": fixed})
+
+
+@dataclass(frozen=True)
+class EquationError:
+    """Eqs. (3.1) and (3.2) fitted one at a time, by linear least squares on filtered
+    accelerations (:func:`equation_error`): a diagnostic of *which* term of the model a
+    parameter absorbs, not an identification (the accelerations are twice-differentiated
+    positions, and the fit does not simulate)."""
+
+    omega_n: float             # sqrt(Mp lp g / J) from eq. (3.2)'s gravity term [rad/s]
+    coupling_ratio: float      # eq. (3.2)'s coupling Mp lp / J over its gravity term's Mp lp g / J, times g
+    M: float                   # eq. (3.1): Mp + Meq [kg]
+    Beq: float                 # [kg/s]
+    coulomb_N: float           # [N]
+    tangential_Mp_lp: float    # the coefficient of cos(theta) theta'' in eq. (3.1) [kg m]
+    centripetal_Mp_lp: float   # the coefficient of sin(theta) theta'^2 in eq. (3.1) [kg m]
+
+
+def equation_error(run: Run, Aeq: float, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> EquationError:
+    """Fit each equation of the model alone, with every term's coefficient free.
+
+    Eq. (3.2) divided by the pivot inertia, ``alpha'' = -w2 sin(alpha) - beta alpha' - gamma
+    cos(alpha) x_c''``, gives ``omega_n = sqrt(w2)`` and ``coupling_ratio = gamma g / w2``, which
+    the rigid pendulum makes 1 (the same ``Mp lp`` multiplies gravity and the cart's
+    acceleration; a wrong cart-position scale would show here). Eq. (3.1) with its two reaction
+    terms apart, ``M x_c'' + Beq x_c' + Fc tanh(x_c'/v0) + c1 cos(alpha) alpha'' - c2 sin(alpha)
+    alpha'^2 = Aeq Vm``, gives ``c1`` (tangential) and ``c2`` (centripetal), each ``Mp lp`` for the
+    rigid pendulum. Accelerations come from positions low-passed at ``cutoff_hz`` without phase
+    lag; ten samples at each end are dropped.
+    """
+    Aeq = validation.positive("Aeq", Aeq)
+    _, v = filtered_derivative(run.h, run.x, cutoff_hz)
+    alpha, w = filtered_derivative(run.h, run.alpha, cutoff_hz)
+    xdd, add = np.gradient(v, run.h), np.gradient(w, run.h)
+    keep = slice(10, -10)
+    pend = np.column_stack([-np.sin(alpha), -w, -np.cos(alpha) * xdd])[keep]
+    (w2, _, gamma), *_ = np.linalg.lstsq(pend, add[keep], rcond=None)
+    cart = np.column_stack([xdd, v, np.tanh(v / COULOMB_VELOCITY_M_S), np.cos(alpha) * add,
+                            -np.sin(alpha) * w ** 2])[keep]
+    (M, B, Fc, c1, c2), *_ = np.linalg.lstsq(cart, Aeq * run.V[keep], rcond=None)
+    if not w2 > 0:
+        raise ImplausibleModel(f"the pendulum equation of {run.name}", f"omega_n^2 = {w2:.3g}",
+                               "no restoring gravity torque: check the angle's zero (hanging) and sign")
+    return EquationError(float(math.sqrt(w2)), float(gamma * 9.81 / w2), float(M), float(B), float(Fc),
+                         float(c1), float(c2))
