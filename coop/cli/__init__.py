@@ -11,9 +11,9 @@ Commands
 ``identify ip02 LOG [LOG ...] [--validate LOG ...] [--sheet NAME] [--hold lp|Mp] [--json]``
     Identify the whole IP02 (eqs. 3.1-3.2 with Coulomb friction) from runs of any kind, open- or
     closed-loop, by short-window output error; fits beside the sheet's and extrapolation's.
-``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--no-friction] [--json]``
-    Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain, plate friction; Ms
-    held) from logs.
+``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--friction|--no-friction] [--json]``
+    Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain, plate friction if
+    held-out data prefer it; Ms held) from logs, with each log's initial state and sensor offsets.
 ``design SPEC --kappa 4 [--cost impulse|average] [--robust] [--json]``
     Theorem 4.2 co-design for N plants (chapter 4), certified.
 ``compare SPEC --kappa K [--cost impulse|average] [--loss P] [--trials T] [--seed S] [--workers W] [--robust] [--json]``
@@ -98,7 +98,8 @@ def _identify_suspension(args) -> int:
     from coop.identification import suspension
     if not args.logs:
         raise InputError("LOG", "one or more suspension logs (time_s, road_m, sprung_m, unsprung_m, force_N)")
-    fit = suspension.identify_suspension(args.logs, args.validate, Ms=args.Ms, friction=not args.no_friction)
+    fit = suspension.identify_suspension(args.logs, args.validate, Ms=args.Ms,
+                                         friction=False if args.no_friction else (True if args.friction else None))
     return _emit(args, fit.to_dict(), report.suspension)
 
 def _identify_ip02(args) -> int:
@@ -305,6 +306,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="suspension: the held sprung mass [kg] (default 2.45, the sheet's)")
     p.add_argument("--no-friction", action="store_true",
                    help="suspension: fit the linear model alone, without the plates' Coulomb friction")
+    p.add_argument("--friction", action="store_true",
+                   help="suspension: fit the model with the plates' Coulomb friction (default: the "
+                        "friction or the linear model, whichever fits held-out blocks of the logs better)")
     p.add_argument("--without-mass", nargs="+", default=[], metavar="CSV", help="car step logs")
     p.add_argument("--with-mass", nargs="+", default=[], metavar="CSV",
                    help="car step logs with the added mass")

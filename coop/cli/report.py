@@ -144,18 +144,32 @@ def switched(out, metzler_step=None) -> None:
 
 
 def suspension(out) -> None:
-    """``identify suspension``: the parameters with their 95 % intervals, the modes and the fits."""
+    """``identify suspension``: the parameters with their 95 % intervals, the model chosen and why,
+    the modes and the fits."""
     p, c = out["parameters"], out["confidence95"]
     print(f"Active suspension, eqs. (3.31)-(3.32), Ms = {p['Ms']} kg held (the data fix only ratios to it):")
     for key in ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"):
-        print(f"  {key:>10} = {fmt(p[key]):>10}  (95 % interval +- {fmt(c[key])})")
+        print(f"  {key:>14} = {fmt(p[key]):>10}  (95 % interval +- {fmt(c[key])})")
+    if "actuator_tau_s" in c:
+        print(f"  {'actuator_tau_s':>14} = {fmt(out['actuator_tau_s']):>10}  (95 % interval +- "
+              f"{fmt(c['actuator_tau_s'])}; the actuator's lag, not part of the design's model)")
     if "friction_N" in c:
-        print(f"  {'friction_N':>10} = {fmt(out['friction_N']):>10}  (95 % interval +- {fmt(c['friction_N'])};"
-              " Coulomb friction between the plates, not part of the linear model)")
+        print(f"  {'friction_N':>14} = {fmt(out['friction_N']):>10}  (95 % interval +- {fmt(c['friction_N'])};"
+              " Coulomb friction between the plates, not part of the design's model)")
+    sel = out.get("selection", {})
+    held = sel.get("held_out_percent")
+    print(f"  model: {out.get('model', 'friction')} ({sel.get('by', '')}"
+          + (": " + ", ".join(f"{k} {v:.1f} %" for k, v in held.items()) if held else "") + ")")
     print("  modes: " + ", ".join(f"{m['frequency_hz']:.3f} Hz (damping {m['damping']:.3f})" for m in out["modes"]))
+    peak = out.get("response_peak_hz") or {}
+    if peak:
+        print(f"  force-to-deflection peak: measured {peak['measured']:.3f} Hz, model {peak['model']:.3f} Hz")
+    how = "initial state, offsets and drifts estimated per log" if out.get("offsets_estimated", True) \
+        else "from rest"
+    print(f"  fit % (deflection, tyre; {how}), of the model and of its linear part:")
     for r in out["fit"]:
-        print(f"  {r['role']:>8} {r['log']}: deflection fit {r['deflection_percent']:.1f} %, "
-              f"tyre deflection fit {r['tyre_percent']:.1f} %")
+        print(f"  {r['role']:>8} {r['log']}: {r['deflection_percent']:.1f} %, {r['tyre_percent']:.1f} %"
+              f"  (linear part: {r['linear_deflection_percent']:.1f} %, {r['linear_tyre_percent']:.1f} %)")
 
 
 def _percent(value) -> str:

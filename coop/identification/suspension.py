@@ -4,34 +4,64 @@ The thesis takes the suspension's parameters from the manufacturer's sheet (eq. 
 are fitted to logs of ``time_s, road_m, sprung_m, unsprung_m, force_N`` with the model structure
 of eqs. (3.31)-(3.32):
 
-    Ms zs''  = -Ks (zs - zus) - Bs (zs' - zus') + g F
-    Mus zus'' =  Ks (zs - zus) + Bs (zs' - zus') - Kus (zus - zr) - Bus (zus' - zr') - g F
+    Ms zs''  = -Ks (zs - zus) - Bs (zs' - zus') + g F - Fc d
+    Mus zus'' =  Ks (zs - zus) + Bs (zs' - zus') - Kus (zus - zr) - Bus (zus' - zr') - g F + Fc d
 
 where ``g`` is the ``force_gain`` multiplying the nominal actuator column of B (1 is the
-thesis's convention; a negative value means the opposite sign). The data fix only ratios to the
-masses, so ``Ms`` is held at a given value (default 2.45 kg, the sheet's) and every result says so.
+thesis's convention; a negative value means the opposite sign) and ``Fc d`` the plates' Coulomb
+friction (below). The data fix only ratios to the masses, so ``Ms`` is held at a given value
+(default 2.45 kg, the sheet's) and every result says so.
 
 To avoid differentiating the logged road, the model is simulated in the states
 ``[zs, zs', zus, xi]`` with ``xi = zus' - (Bus/Mus) zr``, which takes ``zr`` itself as input;
-it is sampled with a first-order hold (inputs linear between samples) and run from rest.
+it is sampled with a first-order hold (inputs linear between samples).
+
+What a real rig adds, and how the fit meets it:
+
+* **Initial state and sensor offsets.** A log rarely starts at rest, and encoders zeroed by hand
+  carry offsets that drift with temperature. For every log (and every block of a log, below) the
+  fit estimates, besides the parameters, the initial state (four numbers) and an offset and a
+  linear drift of each plate position (four more). They enter the simulated positions linearly,
+  so for each trial of the parameters they are eliminated by linear least squares (variable
+  projection): the residual is the part of the simulation error that no initial state, offset
+  or drift explains. The fits reported for every log, training or held out, are computed the
+  same way, as MATLAB's ``compare`` estimates initial conditions. ``offsets=False`` simulates
+  from rest with no offsets, as earlier versions did.
+* **Friction or not, chosen on held-out data.** The bearings' Coulomb friction between the plates
+  biases a linear fit (the damping terms absorb it, differently at each amplitude), so the
+  model can carry one more parameter, ``friction_N``: a force ``-friction_N * d(t)`` in the
+  actuator's channel, along the direction ``d(t)`` of the logged relative velocity
+  (:func:`friction_direction`); with ``d`` a known input the model stays linear in its states.
+  On a rig whose friction is not of that form the extra input can cost accuracy, so by default
+  (``friction=None``) both models are fitted and the one with the better **held-out** fit is
+  kept (the friction model only if it is better by more than :data:`SELECTION_MARGIN` points): each training log is cut into :data:`SELECTION_BLOCKS` blocks, the model is fitted on
+  the even blocks and scored on the odd ones, then the other way round (each block with its own
+  initial state and offsets). The training fit never decides, since the larger model always
+  fits its own data at least as well.
+* **The model reported is the model estimated.** Each log's ``deflection_percent`` and
+  ``tyre_percent`` are the fits of the chosen model (with its friction input, if it has one);
+  ``linear_deflection_percent`` and ``linear_tyre_percent`` beside them are the linear part's
+  alone, which is what the design uses.
+* **A slower actuator.** The force applied follows the command through a first-order lag whose
+  time constant ``actuator_tau_s`` is fitted (``actuator_lag=True``, the default); a lag of a
+  few milliseconds shifts the phase at the wheel mode enough to cost a linear fit tens of points.
+  The design's model leaves the lag out, as the thesis's does.
+* **The first mode.** The fit starts from the sheet with its stiffnesses scaled so that its first
+  mode sits at the measured force-to-deflection peak (Welch estimate over the training logs,
+  :func:`response_peak_hz`): a worn rig can sit far from the sheet. The measured peak is reported
+  beside the identified model's, so a fit that moved the body mode shows it.
+
 The criterion is the simulation error of the two plate positions over all training logs (each
-log's signals scaled by their spread), minimised by ``scipy.optimize.least_squares`` (Levenberg-Marquardt) in log
-coordinates from the nominal sheet and a few spread starts. Confidence intervals come from the
-Jacobian at the optimum (95 %), inflated by the residuals' integrated autocorrelation time: the
-simulation errors are strongly correlated in time, and treating them as white would make the
-intervals far too narrow. They describe noise, not the model error that friction causes.
+log's signals scaled by their spread), minimised by ``scipy.optimize.least_squares``
+(Levenberg-Marquardt) in log coordinates, first for the linear model from the mode-matched
+sheet and a few spread starts, then for the friction model from the linear optimum. Confidence intervals
+come from the Jacobian at the optimum (95 %), inflated by the residuals' integrated
+autocorrelation time: the simulation errors are strongly correlated in time, and treating them as
+white would make the intervals far too narrow. They describe noise, not model error.
 
-The bearings' Coulomb friction between the plates biases a linear fit (the damping terms absorb
-it, and differently for each amplitude). With ``friction=True`` (the default) the fit carries it
-as one more parameter, ``friction_N``: a force ``-friction_N * d(t)`` in the actuator's channel,
-where the direction ``d(t)`` is estimated from the logged relative velocity
-(:func:`friction_direction`). The model stays linear in its states with ``d`` as a known input,
-so the fast simulation is kept. The parameters returned describe the linear model the design
-uses; the fits reported are of that linear model alone (friction left out), which is why a
-small-amplitude log fits worse than a large one.
-
-Fit quality is the normalised RMSE fit ``100 (1 - |y - y_hat| / |y - mean(y)|)`` of the
-suspension deflection ``zs - zus`` and the tyre deflection ``zus - zr``, per log.
+Fit quality is the normalised RMSE fit ``100 (1 - |y - y_hat| / |y - mean(y)|)``
+(:func:`coop.identification.criteria.fit_percent`) of the suspension deflection ``zs - zus`` and
+the tyre deflection ``zus - zr``, per log.
 """
 from __future__ import annotations
 
@@ -51,7 +81,12 @@ __all__ = ["SuspensionFit", "deflection_response", "friction_direction", "identi
            "modes", "read_log", "simulate"]
 
 #: The fitted parameters, in order (Ms is held).
-FITTED = ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain", "friction_N")
+FITTED = ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain", "actuator_tau_s", "friction_N")
+#: Starts of the actuator's lag [s], fitted as sqrt(tau) so that it stays >= 0: one 2 ms sample
+#: and ten.
+TAU_STARTS_S = (2e-3, 2e-2)
+#: Evaluations allowed to each of the random starts (the best is then refined without a limit).
+START_EVALUATIONS = 300
 #: Low-pass cutoff [Hz] and sign-softening velocity [m/s] of :func:`friction_direction`: above the
 #: wheel mode (about 9 Hz) and the experiments' 15 Hz, and a few times the velocity noise of
 #: differenced 2 ms encoder readings after that filter.
@@ -83,8 +118,11 @@ def read_log(path: str | Path):
     return t, df.road_m.to_numpy(), df.sprung_m.to_numpy(), df.unsprung_m.to_numpy(), df.force_N.to_numpy()
 
 
-def _continuous(p: SuspensionParameters, gain: float):
-    """``(A, B)`` in the states ``[zs, zs', zus, xi]``, inputs ``[zr, F]`` (see the module)."""
+def _continuous(p: SuspensionParameters, gain: float, tau: float = 0.0):
+    """``(A, B)`` in the states ``[zs, zs', zus, xi]`` (and the applied force when ``tau > 0``),
+    inputs ``[zr, F, d]`` (see the module): ``F`` the commanded force, through the actuator's gain
+    and, with ``tau > 0``, its first-order lag; ``d`` a force between the plates applied directly
+    (the fit passes the friction, ``-Fc * direction``, there)."""
     r = p.Bus / p.Mus
     A = np.array([
         [0.0, 1.0, 0.0, 0.0],
@@ -93,26 +131,47 @@ def _continuous(p: SuspensionParameters, gain: float):
         [p.Ks / p.Mus, p.Bs / p.Mus, -(p.Ks + p.Kus) / p.Mus, -(p.Bs + p.Bus) / p.Mus],
     ])
     # zus' = xi + r zr, so every zus' in the equations brings r * zr with it
-    B = np.array([
-        [0.0, 0.0],
-        [p.Bs / p.Ms * r, gain / p.Ms],
-        [r, 0.0],
-        [p.Kus / p.Mus - (p.Bs + p.Bus) / p.Mus * r, -gain / p.Mus],
-    ])
-    return A, B
+    road = np.array([0.0, p.Bs / p.Ms * r, r, p.Kus / p.Mus - (p.Bs + p.Bus) / p.Mus * r])
+    force = np.array([0.0, 1.0 / p.Ms, 0.0, -1.0 / p.Mus])      # one newton between the plates
+    if tau <= 0:
+        return A, np.column_stack([road, gain * force, force])
+    A5 = np.zeros((5, 5))
+    A5[:4, :4], A5[:4, 4], A5[4, 4] = A, gain * force, -1.0 / tau
+    B5 = np.zeros((5, 3))
+    B5[:4, 0], B5[4, 1], B5[:4, 2] = road, 1.0 / tau, force
+    return A5, B5
 
 
-def simulate(p: SuspensionParameters, gain: float, t, zr, F):
-    """Plate positions ``(zs, zus)`` of the linear model from rest, for logged ``zr`` and ``F``."""
-    A, B = _continuous(p, gain)
-    C = np.array([[1.0, 0, 0, 0], [0, 0, 1.0, 0]])
-    h = float(t[1] - t[0])
-    Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, np.zeros((2, 2))), h, method="foh")
-    u = np.column_stack([zr, F])
-    x = np.zeros(4)
-    # scipy's FOH form: x[k+1] = Ad x[k] + Bd u[k], y = Cd x + Dd u (Dd carries the hold)
-    ys = _dlsim(Ad, Bd, Cd, Dd, u, x)
+def _discrete(p: SuspensionParameters, gain: float, h: float, tau: float = 0.0):
+    """scipy's first-order-hold form ``x[k+1] = Ad x[k] + Bd u[k]``, ``y = Cd x + Dd u`` (``Dd``
+    carries the hold) of the model, inputs ``[zr, F, d]``, outputs ``[zs, zus]``."""
+    A, B = _continuous(p, gain, tau)
+    C = np.zeros((2, A.shape[0]))
+    C[0, 0] = C[1, 2] = 1.0
+    Ad, Bd, Cd, Dd, _ = signal.cont2discrete((A, B, C, np.zeros((2, 3))), h, method="foh")
+    return Ad, Bd, Cd, Dd
+
+
+def simulate(p: SuspensionParameters, gain: float, t, zr, F, tau: float = 0.0, direct=None):
+    """Plate positions ``(zs, zus)`` of the linear model from rest, for logged ``zr`` and ``F``
+    (with an actuator lag ``tau`` [s], and ``direct``, a force between the plates, if given)."""
+    Ad, Bd, Cd, Dd = _discrete(p, gain, float(t[1] - t[0]), tau)
+    extra = np.zeros(len(t)) if direct is None else np.asarray(direct, float)
+    ys = _dlsim(Ad, Bd, Cd, Dd, np.column_stack([zr, F, extra]), None)
     return ys[:, 0], ys[:, 1]
+
+
+def _free_response(Ad, Cd, n: int) -> np.ndarray:
+    """``Cd Ad^k`` for ``k < n``: the outputs' response to each unit initial state, ``(n, 2, 4)``,
+    by doubling (``Cd Ad^(k + m) = (Cd Ad^k) Ad^m`` for ``m`` = 1, 2, 4, ...)."""
+    out = np.empty((n,) + Cd.shape)
+    out[0] = Cd
+    power, m = Ad.copy(), 1
+    while m < n:
+        k = min(m, n - m)
+        out[m:m + k] = out[:k] @ power
+        power, m = power @ power, 2 * m
+    return out
 
 
 def deflection_response(p: SuspensionParameters, gain: float, frequencies_hz) -> np.ndarray:
@@ -128,11 +187,14 @@ def deflection_response(p: SuspensionParameters, gain: float, frequencies_hz) ->
     return np.array([abs(c @ np.linalg.solve(si * np.eye(4) - A, B[:, 1])) for si in np.atleast_1d(s)])
 
 
-def _dlsim(Ad, Bd, Cd, Dd, u, x0):
-    """The discrete simulation by one linear filter per input and output (fast, in C)."""
+def _dlsim(Ad, Bd, Cd, Dd, u, x0=None):
+    """The discrete simulation from rest by one linear filter per input and output (fast, in C);
+    inputs that are zero throughout are skipped. (``x0`` is kept for callers; it must be zero.)"""
     n = u.shape[0]
     y = np.zeros((n, Cd.shape[0]))
     for j in range(u.shape[1]):
+        if not np.any(u[:, j]):
+            continue
         for i in range(Cd.shape[0]):
             num, den = signal.ss2tf(Ad, Bd[:, j:j + 1], Cd[i:i + 1], Dd[i:i + 1, j:j + 1])
             y[:, i] += signal.lfilter(num[0], den, u[:, j])
@@ -157,12 +219,27 @@ class SuspensionFit:
     parameters: SuspensionParameters
     force_gain: float
     Ms_held: float
-    friction_N: float            # the Coulomb friction between the plates (0 if not fitted)
+    friction_N: float            # the Coulomb friction between the plates (0 for the linear model)
     confidence95: dict           # parameter -> half-width of the 95 % interval (same units)
     residual: float              # RMS of the scaled residuals at the optimum
     starts: int
-    fits: list                   # [{log, role, deflection_percent, tyre_percent}]
+    fits: list                   # [{log, role, deflection_percent, tyre_percent, linear_...}]
     modes: list
+    model: str = "friction"      # the model estimated: "friction" or "linear"
+    selection: dict = None       # how it was chosen: {"by", "held_out_percent": {...}, "blocks"}
+    offsets: bool = True         # initial state, offsets and drifts estimated per log
+    response_peak_hz: dict = None  # {"measured", "model"}: the force-to-deflection peak
+    actuator_tau_s: float = 0.0  # the actuator's first-order lag (not in the design's model)
+
+    def predict(self, path, linear: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """The plate positions ``(zs, zus)`` the fitted model gives on a log: with the log's own
+        initial state, offsets and drifts (if the fit estimated them) and, unless ``linear``, the
+        friction force of the friction model."""
+        p = self.parameters
+        theta = np.r_[np.log([p.Mus, p.Ks, p.Kus, p.Bs, p.Bus]), self.force_gain,
+                      np.sqrt(self.actuator_tau_s), self.friction_N]
+        seg = _segment(Path(path).name, read_log(path))
+        return _response(seg, theta, self.Ms_held, self.offsets, friction=not linear)
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify suspension --json`` object."""
@@ -171,7 +248,10 @@ class SuspensionFit:
                                "Bus": p.Bus, "force_gain": self.force_gain},
                 "friction_N": self.friction_N, "Ms_held": True, "confidence95": dict(self.confidence95),
                 "residual": self.residual,
-                "modes": list(self.modes), "fit": list(self.fits)}
+                "modes": list(self.modes), "fit": list(self.fits), "model": self.model,
+                "selection": dict(self.selection or {}), "offsets_estimated": self.offsets,
+                "actuator_tau_s": self.actuator_tau_s,
+                "response_peak_hz": dict(self.response_peak_hz or {})}
 
 
 def _correlation_time(r: np.ndarray, segments: int) -> float:
@@ -228,24 +308,178 @@ def _jacobian(residuals, x) -> np.ndarray:
 
 
 def _params(theta, Ms):
+    """``(parameters, force_gain, tau, friction_N)`` from the full vector
+    ``[log Mus, log Ks, log Kus, log Bs, log Bus, gain, sqrt(tau), friction_N]``."""
     Mus, Ks, Kus, Bs, Bus = np.exp(theta[:5])
-    friction = float(theta[6]) if theta.size > 6 else 0.0
-    return SuspensionParameters(Ms=Ms, Mus=Mus, Ks=Ks, Kus=Kus, Bs=Bs, Bus=Bus), float(theta[5]), friction
+    return (SuspensionParameters(Ms=Ms, Mus=Mus, Ks=Ks, Kus=Kus, Bs=Bs, Bus=Bus), float(theta[5]),
+            float(theta[6]) ** 2, float(theta[7]))
 
 
-def _fit_row(name, role, data, p, gain) -> dict:
+#: Blocks each training log is cut into for the held-out choice between the friction and the
+#: linear model (the even blocks train and the odd ones score, then the other way round).
+SELECTION_BLOCKS = 6
+#: How much better [fit percentage points] the friction model must predict the held-out blocks
+#: to be kept over the linear one.
+SELECTION_MARGIN = 0.1
+
+
+@dataclass(frozen=True)
+class _Segment:
+    """A stretch of one log with everything the residual needs, precomputed."""
+
+    log: str
+    t: np.ndarray
+    zr: np.ndarray
+    zs: np.ndarray
+    zus: np.ndarray
+    F: np.ndarray
+    direction: np.ndarray        # the friction direction, estimated on the whole log
+    scale: tuple                 # spreads of zs and zus (of the whole log)
+
+    def part(self, lo: int, hi: int) -> "_Segment":
+        sl = slice(lo, hi)
+        return _Segment(self.log, self.t[sl], self.zr[sl], self.zs[sl], self.zus[sl], self.F[sl],
+                        self.direction[sl], self.scale)
+
+
+def _segment(name: str, data) -> _Segment:
     t, zr, zs, zus, F = data
-    zs_hat, zus_hat = simulate(p, gain, t, zr, F)
-    return {"log": name, "role": role,
-            "deflection_percent": fit_percent(zs - zus, zs_hat - zus_hat),
-            "tyre_percent": fit_percent(zus - zr, zus_hat - zr)}
+    return _Segment(name, t, zr, zs, zus, F, friction_direction(t, zs, zus),
+                    (float(np.std(zs)) or 1.0, float(np.std(zus)) or 1.0))
+
+
+def _response(seg: _Segment, theta, Ms, offsets: bool, friction: bool = True):
+    """The model's plate positions on a segment: the simulation from rest plus, with ``offsets``,
+    the initial state, offsets and drifts that fit the segment best (linear least squares on the
+    scaled errors; see the module). ``friction=False`` leaves the friction force out (the linear
+    part of the model)."""
+    prm, gain, tau, fc = _params(theta, Ms)
+    Ad, Bd, Cd, Dd = _discrete(prm, gain, float(seg.t[1] - seg.t[0]), tau)
+    direct = -fc * seg.direction if friction and fc != 0.0 else np.zeros(seg.t.size)
+    y = _dlsim(Ad, Bd, Cd, Dd, np.column_stack([seg.zr, seg.F, direct]))
+    if not offsets:
+        return y[:, 0], y[:, 1]
+    n, m = seg.t.size, Ad.shape[0]
+    sx, su = seg.scale
+    free = _free_response(Ad, Cd, n)                       # (n, 2, states)
+    tau_ = (seg.t - seg.t[0]) / max(seg.t[-1] - seg.t[0], 1e-12)
+    basis = np.zeros((2 * n, m + 4))   # scaled columns: initial state, offsets (2), drifts (2)
+    basis[:n, :m], basis[:n, m], basis[:n, m + 2] = free[:, 0, :] / sx, 1.0 / sx, tau_ / sx
+    basis[n:, :m], basis[n:, m + 1], basis[n:, m + 3] = free[:, 1, :] / su, 1.0 / su, tau_ / su
+    err = np.concatenate([(seg.zs - y[:, 0]) / sx, (seg.zus - y[:, 1]) / su])
+    gram, rhs = basis.T @ basis, basis.T @ err
+    d = 1.0 / np.sqrt(np.where(np.diag(gram) > 0, np.diag(gram), 1.0))
+    try:   # the normal equations of columns scaled to unit norm: fast, well conditioned here
+        coef = d * np.linalg.solve(gram * d[:, None] * d[None, :], d * rhs)
+    except np.linalg.LinAlgError:
+        coef, *_ = np.linalg.lstsq(basis, err, rcond=None)
+    fitted = basis @ coef
+    return y[:, 0] + sx * fitted[:n], y[:, 1] + su * fitted[n:]
+
+
+def _fits(seg: _Segment, theta, Ms, offsets) -> dict:
+    """The deflection and tyre fits of a segment, of the model and of its linear part."""
+    out = {}
+    for prefix, friction in (("", True), ("linear_", False)):
+        zs_hat, zus_hat = _response(seg, theta, Ms, offsets, friction)
+        out[f"{prefix}deflection_percent"] = fit_percent(seg.zs - seg.zus, zs_hat - zus_hat)
+        out[f"{prefix}tyre_percent"] = fit_percent(seg.zus - seg.zr, zus_hat - seg.zr)
+    return out
+
+
+def _least_squares(segments, start, free, Ms, offsets, max_nfev: int = 2000):
+    """Levenberg-Marquardt over the ``free`` entries of the full vector ``start`` (see
+    :func:`_params`; :func:`_jacobian` for the steps). Returns the result and the full optimum."""
+    size = 2 * sum(seg.t.size for seg in segments)
+
+    def full(q):
+        x = start.copy()
+        x[free] = q
+        return x
+
+    def residuals(q):
+        theta = full(q)
+        try:
+            with np.errstate(all="ignore"):
+                r = np.concatenate([np.concatenate([zs - seg.zs, zus - seg.zus]) /
+                                    np.repeat(seg.scale, seg.t.size)
+                                    for seg in segments
+                                    for zs, zus in [_response(seg, theta, Ms, offsets)]])
+        except (linalg.LinAlgError, np.linalg.LinAlgError, ValueError, OverflowError, ZeroDivisionError):
+            r = None
+        # a trial step into absurd parameters (a model that overflows) is answered with a huge
+        # residual, so that Levenberg-Marquardt rejects it and shortens the step
+        return r if r is not None and np.all(np.isfinite(r)) else np.full(size, 1e6)
+
+    res = optimize.least_squares(residuals, start[free], jac=lambda x: _jacobian(residuals, x), method="lm",
+                                 x_scale="jac", max_nfev=max_nfev, ftol=1e-12, xtol=1e-12, gtol=1e-12)
+    return res, full(res.x)
+
+
+def _blocks(seg: _Segment, count: int) -> list[_Segment]:
+    edges = np.linspace(0, seg.t.size, count + 1).astype(int)
+    return [seg.part(lo, hi) for lo, hi in zip(edges[:-1], edges[1:])]
+
+
+def _held_out_percent(segments, theta, free, Ms, offsets, blocks: int) -> float:
+    """Two-fold cross-validation over alternate blocks of every training log: the mean of the
+    deflection and tyre fits of the model, fitted from ``theta`` on one fold, on the other fold."""
+    parts = [_blocks(seg, blocks) for seg in segments]
+    folds = ([b for p in parts for b in p[0::2]], [b for p in parts for b in p[1::2]])
+    scores = []
+    for fit_on, score_on in (folds, folds[::-1]):
+        _, fold_theta = _least_squares(fit_on, theta, free, Ms, offsets)
+        for b in score_on:
+            row = _fits(b, fold_theta, Ms, offsets)
+            scores.append(0.5 * (row["deflection_percent"] + row["tyre_percent"]))
+    return float(np.mean(scores))
+
+
+def response_peak_hz(logs_data, p: SuspensionParameters | None = None, gain: float = 1.0) -> float:
+    """The frequency [Hz] of the largest force-to-deflection magnitude between 0.5 Hz and 15 Hz:
+    of the logs (``[(t, zr, zs, zus, F), ...]``, the Welch estimate ``|P_Fy| / P_FF`` with linear
+    detrending, averaged over those whose force varies, at frequencies where the force's power is
+    at least 1 % of its peak) or, with ``p``, of the model (:func:`deflection_response`).
+    ``nan`` when no log drives the actuator."""
+    if p is not None:
+        grid = np.linspace(0.5, 15.0, 2901)
+        return float(grid[np.argmax(deflection_response(p, gain, grid))])
+    curves = []
+    for t, _, zs, zus, F in logs_data:
+        if np.std(F) == 0:
+            continue
+        fs = 1.0 / float(t[1] - t[0])
+        per = min(F.size, int(2 ** np.ceil(np.log2(max(fs * 8.0, 16)))))   # bins of 1/8 Hz or finer
+        f, pff = signal.welch(F, fs=fs, nperseg=per, detrend="linear")
+        _, pfy = signal.csd(F, zs - zus, fs=fs, nperseg=per, detrend="linear")
+        # only where the force has energy: elsewhere the ratio is the offsets' drift over noise
+        driven = pff >= 0.01 * pff.max()
+        curves.append(np.where(driven, np.abs(pfy) / np.where(pff > 0, pff, np.inf), np.nan))
+    if not curves:
+        return float("nan")
+    stack = np.array(curves)
+    count = np.sum(np.isfinite(stack), axis=0)
+    with np.errstate(all="ignore"):
+        mag = np.log(np.nansum(stack, axis=0) / count)   # nan where no log drives the actuator
+    band = np.flatnonzero((f >= 0.5) & (f <= 15.0) & np.isfinite(mag))
+    if band.size == 0:
+        return float("nan")
+    i = band[np.argmax(mag[band])]
+    if 0 < i < f.size - 1 and np.all(np.isfinite(mag[i - 1:i + 2])):   # a parabola through the
+        # peak bin and its neighbours (log magnitude)
+        a, b, c = mag[i - 1], mag[i], mag[i + 1]
+        shift = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c < 0 else 0.0
+        return float(f[i] + shift * (f[1] - f[0]))
+    return float(f[i])
 
 
 def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int = 4, seed: int = 0,
                         start_from: SuspensionParameters = SuspensionParameters(),
-                        friction: bool = True) -> SuspensionFit:
-    """Fit ``Mus, Ks, Kus, Bs, Bus``, ``force_gain`` and (``friction``) the plates' Coulomb
-    friction ``friction_N`` to logs, with ``Ms`` held.
+                        friction: bool | None = None, offsets: bool = True,
+                        actuator_lag: bool = True, blocks: int = SELECTION_BLOCKS) -> SuspensionFit:
+    """Fit ``Mus, Ks, Kus, Bs, Bus``, ``force_gain``, the actuator's lag ``actuator_tau_s`` and, if
+    the friction model is chosen, the plates' Coulomb friction ``friction_N`` to logs, with ``Ms``
+    held (see the module).
 
     Parameters
     ----------
@@ -254,12 +488,22 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
     Ms : float
         The held sprung mass [kg] (the data fix only ratios to the masses).
     starts : int
-        Least-squares starts: the nominal sheet (``start_from``, scaled to ``Ms``) and
+        Least-squares starts of the linear model: the nominal sheet (``start_from``, scaled to
+        ``Ms`` and to the logs' measured first mode, see :func:`response_peak_hz`) and
         ``starts - 1`` seeded starts spread by a factor of up to 2 around it, each with both
-        actuator signs. The best is kept.
-    friction : bool
-        Fit the Coulomb friction between the plates as a force along the estimated direction of
-        their relative velocity (see the module). ``False`` fits the linear model alone.
+        actuator signs. The best is kept; the friction model starts from it.
+    friction : bool or None
+        ``None`` (the default): fit both the friction and the linear model and keep the one with
+        the better held-out fit over alternate blocks of the training logs (the friction model by
+        more than :data:`SELECTION_MARGIN`). ``True`` or ``False`` forces one.
+    offsets : bool
+        Estimate each log's (and block's) initial state, sensor offsets and drifts (the default);
+        ``False`` simulates from rest without offsets.
+    actuator_lag : bool
+        Fit a first-order lag between the commanded and the applied force (the default); its
+        time constant is reported, and the linear model the design uses leaves it out.
+    blocks : int
+        Blocks per training log for the held-out choice (at least 2).
 
     Raises
     ------
@@ -268,6 +512,11 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
     """
     Ms = validation.positive("Ms", Ms)
     starts = validation.integer_at_least("starts", starts, 1)
+    blocks = validation.integer_at_least("blocks", blocks, 2)
+    for name, value in (("friction", friction), ("offsets", offsets), ("actuator_lag", actuator_lag)):
+        allowed = (None, True, False) if name == "friction" else (True, False)
+        if value not in allowed or (value is not None and not isinstance(value, bool)):
+            raise InputError(name, " or ".join(map(repr, allowed)), repr(value))
     train, validate = [Path(p) for p in train], [Path(p) for p in validate]
     if not train:
         raise InputError("LOG", "at least one training log")
@@ -280,57 +529,73 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
             raise InputError(f"{p.name}: time_s", f"a log of at least {3.0 / lowest:.1f} s "
                              f"(three periods of the lowest nominal mode, {lowest:.2f} Hz)",
                              f"{t[-1] - t[0]:.3g} s")
-
-    scales = {p: (np.std(data[p][2]) or 1.0, np.std(data[p][3]) or 1.0) for p in train}
-    direction = {p: friction_direction(data[p][0], data[p][2], data[p][3]) for p in train}
-
-    size = 2 * sum(data[p][0].size for p in train)
-
-    def residuals(theta):
-        prm, gain, fc = _params(theta, Ms)
-        out = []
-        try:
-            with np.errstate(all="ignore"):
-                for p in train:
-                    t, zr, zs, zus, F = data[p]
-                    zs_hat, zus_hat = simulate(prm, 1.0, t, zr, gain * F - fc * direction[p])
-                    out += [(zs_hat - zs) / scales[p][0], (zus_hat - zus) / scales[p][1]]
-            r = np.concatenate(out)
-        except (linalg.LinAlgError, ValueError, OverflowError):
-            r = None
-        # a trial step into absurd parameters (a model that overflows) is answered with a huge
-        # residual, so that Levenberg-Marquardt rejects it and shortens the step
-        return r if r is not None and np.all(np.isfinite(r)) else np.full(size, 1e6)
+    segments = [_segment(p.name, data[p]) for p in train]
 
     ratio = Ms / nominal.Ms      # a start consistent with the held mass
-    base = np.log([nominal.Mus * ratio, nominal.Ks * ratio, nominal.Kus * ratio, nominal.Bs * ratio,
-                   nominal.Bus * ratio])
+    # ... and with the measured first mode: the stiffnesses scaled by the squared ratio of the
+    # logs' force-to-deflection peak to the sheet's, the dampers by its square root (same damping
+    # ratios). A worn rig can sit far from the sheet, outside the spread of the random starts.
+    measured_peak = response_peak_hz([data[p] for p in train])
+    k = (measured_peak / response_peak_hz(None, nominal)) ** 2 if np.isfinite(measured_peak) else 1.0
+    base = np.log([nominal.Mus * ratio, nominal.Ks * ratio * k, nominal.Kus * ratio * k,
+                   nominal.Bs * ratio * np.sqrt(k), nominal.Bus * ratio * np.sqrt(k)])
     rng = np.random.default_rng(seed)
-    extra = [0.0] if friction else []          # friction starts at none
-    candidates = [np.r_[base, s, extra] for s in (1.0, -1.0)]
+    candidates = [np.r_[base, s, 0.0, 0.0] for s in (1.0, -1.0)]
     for _ in range(starts - 1):
         spread = base + rng.uniform(-np.log(2), np.log(2), size=5)
-        candidates += [np.r_[spread, s * rng.uniform(0.5, 2.0), extra] for s in (1.0, -1.0)]
-    best = None
+        candidates += [np.r_[spread, s * rng.uniform(0.5, 2.0), 0.0, 0.0] for s in (1.0, -1.0)]
+    # the starts without the lag (a lag free from the start can run off to absurd values and
+    # take thousands of evaluations), then the lag from the best of them, from two values
+    no_lag = np.array([True] * 6 + [False, False])
+    linear = None
     for x0 in candidates:
-        res = optimize.least_squares(residuals, x0, jac=lambda x: _jacobian(residuals, x), method="lm",
-                                      x_scale="jac", max_nfev=2000, ftol=1e-12, xtol=1e-12, gtol=1e-12)
-        if best is None or res.cost < best.cost:
-            best = res
-    prm, gain, fc = _params(best.x, Ms)
+        res, theta = _least_squares(segments, x0, no_lag, Ms, offsets, max_nfev=START_EVALUATIONS)
+        if linear is None or res.cost < linear[0].cost:
+            linear = (res, theta, no_lag)
+    free_linear = np.array([True] * 6 + [actuator_lag, False])
+    if actuator_lag:
+        for tau0 in TAU_STARTS_S:
+            res, theta = _least_squares(segments, np.r_[linear[1][:6], np.sqrt(tau0), 0.0], free_linear, Ms,
+                                        offsets)
+            if res.cost < linear[0].cost or linear[2] is no_lag:
+                linear = (res, theta, free_linear)
+    else:
+        linear = _least_squares(segments, linear[1], free_linear, Ms, offsets) + (free_linear,)
+    fitted = {"linear": linear}
+    if friction is not False:
+        free_friction = free_linear.copy()
+        free_friction[7] = True
+        res, theta = _least_squares(segments, linear[1], free_friction, Ms, offsets)
+        fitted["friction"] = (res, theta, free_friction)
+    if friction is None:
+        h = float(segments[0].t[1] - segments[0].t[0])
+        usable = max(2, min(blocks, int(min(seg.t.size for seg in segments) * h * lowest / 3.0)))
+        held = {m: _held_out_percent(segments, th, fr, Ms, offsets, usable) for m, (_, th, fr) in fitted.items()}
+        # the larger model must earn its parameter: it is kept only if it predicts the held-out
+        # blocks better by more than SELECTION_MARGIN points
+        model = "friction" if "friction" in held and held["friction"] > held["linear"] + SELECTION_MARGIN \
+            else "linear"
+        selection = {"by": "held-out fit over alternate blocks of the training logs",
+                     "blocks": usable, "held_out_percent": held}
+    else:
+        model = "friction" if friction else "linear"
+        selection = {"by": f"forced (friction={friction})"}
+    best, theta, free = fitted[model]
+    prm, gain, tau, fc = _params(theta, Ms)
     m, k = best.fun.size, best.x.size
     s2 = 2 * best.cost / max(m - k, 1) * _correlation_time(best.fun, len(train) * 2)
-    try:
-        cov = s2 * linalg.inv(best.jac.T @ best.jac)
-        sd = np.sqrt(np.clip(np.diag(cov), 0, None))
-    except linalg.LinAlgError:
-        sd = np.full(k, np.inf)
+    sd_free = np.sqrt(np.clip(np.diag(s2 * linalg.pinv(best.jac.T @ best.jac)), 0, None))
+    sd = np.zeros(theta.size)
+    sd[free] = sd_free
     values = [prm.Mus, prm.Ks, prm.Kus, prm.Bs, prm.Bus]
     conf = {name: float(1.96 * v * s) for name, v, s in zip(FITTED[:5], values, sd[:5])}
     conf["force_gain"] = float(1.96 * sd[5])
-    if friction:
-        conf["friction_N"] = float(1.96 * sd[6])
-    fits = [_fit_row(p.name, "train", data[p], prm, gain) for p in train] + \
-           [_fit_row(p.name, "validate", data[p], prm, gain) for p in validate]
+    if actuator_lag:
+        conf["actuator_tau_s"] = float(1.96 * 2 * abs(theta[6]) * sd[6])   # d(tau) = 2 sqrt(tau) d(sqrt(tau))
+    if model == "friction":
+        conf["friction_N"] = float(1.96 * sd[7])
+    rows = [{"log": p.name, "role": role, **_fits(_segment(p.name, data[p]), theta, Ms, offsets)}
+            for role, group in (("train", train), ("validate", validate)) for p in group]
+    peak = {"measured": measured_peak, "model": response_peak_hz(None, prm, gain)}
     return SuspensionFit(prm, gain, Ms, fc, conf, float(np.sqrt(2 * best.cost / m)), len(candidates),
-                         fits, modes(prm))
+                         rows, modes(prm), model, selection, offsets, peak, tau)

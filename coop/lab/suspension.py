@@ -8,7 +8,11 @@ thesis's, Table 3.5 / eq. 3.33). What real hardware adds on top:
   amplitude;
 * encoder quantisation and Gaussian noise on the three plate positions (road, sprung, unsprung);
 * an actuator with a configurable gain and sign (``force_gain``: the force applied is
-  ``force_gain * sat(F_commanded)``) and saturation at ``force_limit_N``.
+  ``force_gain * sat(F_commanded)``) and saturation at ``force_limit_N``;
+* what a real rig adds beyond that, each off by default: sensor offsets and linear drifts of the
+  three positions (``offset_m``, ``drift_m_per_s``: encoders zeroed by hand, warming up), an
+  actuator that follows its command with a first-order lag (``actuator_tau_s``), and a log that
+  starts while the rig is already moving (``preroll_s`` of the experiment run before logging).
 
 The rig integrates in absolute coordinates ``[z_s, z_s', z_us, z_us']`` with RK4 at
 ``substeps`` per sample, and logs at ``rate_hz`` the columns
@@ -42,6 +46,10 @@ class SuspensionLabConfig:
     rate_hz: float = 500.0             # logging rate (2 ms)
     substeps: int = 4                  # RK4 steps per logged sample
     friction_smoothing: float = 1e-3   # v_s of tanh(v / v_s) [m/s]
+    offset_m: tuple = (0.0, 0.0, 0.0)        # sensor offsets of road, sprung, unsprung [m]
+    drift_m_per_s: tuple = (0.0, 0.0, 0.0)   # their linear drifts [m/s]
+    actuator_tau_s: float = 0.0        # first-order lag of the applied force [s] (0: none)
+    preroll_s: float = 0.0             # experiment time before the log starts [s]
 
     @classmethod
     def ideal(cls, force_gain: float = 1.0) -> "SuspensionLabConfig":
@@ -138,24 +146,28 @@ class VirtualSuspension:
         p, c = self.p, self.c
 
         def f(t, x):
-            zs, vs, zus, vus = x
+            zs, vs, zus, vus = x[:4]
             zr, vr = road(t)
             F = c.force_gain * max(-c.force_limit_N, min(c.force_limit_N, force(t)[0]))
+            if c.actuator_tau_s > 0:   # the applied force is a fifth state, lagging its command
+                F, dF = x[4], (F - x[4]) / c.actuator_tau_s
             spring = p.Ks * (zs - zus) + p.Bs * (vs - vus)
             ff = coulomb(vs - vus, c.friction_N, c.friction_smoothing)
             tyre = p.Kus * (zus - zr) + p.Bus * (vus - vr)
-            return np.array([vs, (-spring + F - ff) / p.Ms, vus, (spring - tyre - F + ff) / p.Mus])
+            dx = [vs, (-spring + F - ff) / p.Ms, vus, (spring - tyre - F + ff) / p.Mus]
+            return np.array(dx + [dF] if c.actuator_tau_s > 0 else dx)
         return f
 
     def run(self, road=_zero, force=_zero, duration: float = 30.0) -> dict:
         """Simulate from rest and log ``time_s, road_m, sprung_m, unsprung_m, force_N``."""
         duration = validation.positive("duration", duration)
         c = self.c
-        n = int(round(duration * c.rate_hz)) + 1
+        skip = int(round(c.preroll_s * c.rate_hz))
+        n = int(round(duration * c.rate_hz)) + 1 + skip
         dt = 1.0 / c.rate_hz / c.substeps
         f = self._rhs(road, force)
-        x = np.zeros(4)
-        states = np.empty((n, 4))
+        x = np.zeros(5 if c.actuator_tau_s > 0 else 4)
+        states = np.empty((n, x.size))
         for k in range(n):
             t0 = k / c.rate_hz
             states[k] = x
@@ -164,9 +176,13 @@ class VirtualSuspension:
         t = np.arange(n) / c.rate_hz
         zr = np.array([road(tk)[0] for tk in t])
         F = np.array([force(tk)[0] for tk in t])
+        t, zr, F, states = t[skip:] - t[skip], zr[skip:], F[skip:], states[skip:]
         read = lambda v: quantise(v, c.count_m, c.noise_counts, self.rng)  # noqa: E731
-        return {"time_s": t, "road_m": read(zr), "sprung_m": read(states[:, 0]),
-                "unsprung_m": read(states[:, 2]), "force_N": F}
+        positions = [zr, states[:, 0], states[:, 2]]
+        if any(c.offset_m) or any(c.drift_m_per_s):
+            positions = [v + off + drift * t for v, off, drift in zip(positions, c.offset_m, c.drift_m_per_s)]
+        return {"time_s": t, "road_m": read(positions[0]), "sprung_m": read(positions[1]),
+                "unsprung_m": read(positions[2]), "force_N": F}
 
     def experiment(self, e: Experiment) -> dict:
         """One of :data:`EXPERIMENTS` (or your own :class:`Experiment`)."""

@@ -49,9 +49,10 @@ def test_round_trip_on_the_shipped_logs(shipped_fit, thesis):
 
 
 def test_amplitude_dependence_is_the_friction(shipped_fit, tmp_path):
-    """With the bearings' Coulomb friction the small-amplitude chirp fits worse than the large
-    training runs; the same experiments on a frictionless rig fit alike."""
-    by = {f["log"]: f["deflection_percent"] for f in shipped_fit.fits}
+    """With the bearings' Coulomb friction the linear part of the model fits the small-amplitude
+    chirp worse than the large training runs; the same experiments on a frictionless rig fit
+    alike."""
+    by = {f["log"]: f["linear_deflection_percent"] for f in shipped_fit.fits}
     assert by["validation_chirp_small.csv"] < min(by["road_chirp.csv"], by["force_chirp.csv"]) - 1.0
     lab = VirtualSuspension(config=replace(SuspensionLabConfig(), friction_N=0.0), seed=5)
     small = Experiment("small", "validate", 10.0, road=dict(amplitude=0.75e-3, f0=1.5, f1=9.0),
@@ -82,6 +83,7 @@ def test_other_parameters_and_a_reversed_actuator(tmp_path):
             Experiment("b", "train", 20.0, road=dict(amplitude=1e-3, f0=2.0, f1=6.0), force=dict(amplitude=5.0, f0=1.0, f1=15.0))]
     paths = [logs.write(tmp_path / f"{e.name}.csv", lab.experiment(e), "suspension", {}) for e in runs]
     fit = ident.identify_suspension(paths)
+    assert fit.model == "friction", fit.selection      # chosen on held-out blocks
     err = ratios(fit.parameters, fit.force_gain) / ratios(truth, gain) - 1
     assert np.all(np.abs(err) <= 0.03), err
     assert fit.friction_N == pytest.approx(0.03, rel=0.1)
@@ -140,7 +142,9 @@ def test_cli_json_and_one_line_errors(tmp_path):
     freqs = [m["frequency_hz"] for m in out["modes"]]
     assert freqs == sorted(freqs) and {"frequency_hz", "damping"} == set(out["modes"][0])
     assert [f["role"] for f in out["fit"]] == ["train", "train", "validate"]
-    assert {"log", "role", "deflection_percent", "tyre_percent"} == set(out["fit"][0])
+    assert {"log", "role", "deflection_percent", "tyre_percent", "linear_deflection_percent",
+            "linear_tyre_percent"} <= set(out["fit"][0])
+    assert out["model"] in ("friction", "linear") and "held_out_percent" in out["selection"]
     bad = _write(tmp_path, "bad.csv", "time_s,road_m\n0,0\n")
     res = subprocess.run([sys.executable, "-m", "coop", "identify", "suspension", str(bad)],
                          capture_output=True, text=True, cwd=ROOT, timeout=600)
