@@ -1,6 +1,10 @@
 """``python -m coop``: see :mod:`coop.cli`."""
 import sys
 
-from coop.cli import main
+try:   # an interrupt while the libraries load is an interrupt too, not a traceback
+    from coop.cli import main
+except KeyboardInterrupt:
+    print("coop: interrupted", file=sys.stderr)
+    sys.exit(130)
 
 sys.exit(main())

@@ -6,7 +6,8 @@ silent ``inf``, ``NaN`` or ``None``.
 """
 from __future__ import annotations
 
-__all__ = ["CoopError", "InputError", "NotStableError", "SolverFailure", "Infeasible", "ImplausibleModel"]
+__all__ = ["CoopError", "InputError", "NotStableError", "SolverFailure", "Infeasible", "ImplausibleModel",
+           "NumericalError"]
 
 
 class CoopError(Exception):
@@ -77,3 +78,13 @@ class ImplausibleModel(CoopError):
         self.value = value
         self.cause = cause
         super().__init__(f"{what} came out {value}: {cause}")
+
+
+class NumericalError(CoopError):
+    """A computation overflowed, met a singular matrix or did not converge (the input was valid,
+    but the numbers it leads to are not representable or not computable)."""
+
+    def __init__(self, what: str, detail: str):
+        self.what = what
+        self.detail = detail
+        super().__init__(f"{what}: {detail}")

@@ -13,12 +13,29 @@ import itertools
 from typing import Iterator, Sequence
 
 from coop import validation
+from coop.errors import InputError
 
-__all__ = ["TIE_TOLERANCE", "format_sequence", "one_based", "sequences", "thesis_index", "zero_based"]
+__all__ = ["TIE_TOLERANCE", "MAX_SEQUENCES", "format_sequence", "one_based", "sequences", "enumerable",
+           "thesis_index", "zero_based"]
 
 #: Costs within this relative distance of the minimum count as ties; ties go
 #: to the lowest thesis index, as the appendix's strict ``Js < Jop`` does.
 TIE_TOLERANCE = 1e-6
+#: Most sequences an exhaustive search may enumerate (each costs an SDP): checked before any is
+#: listed, so that a long period is refused at once instead of filling the memory.
+MAX_SEQUENCES = 1_000_000
+
+
+def enumerable(N: int, kappas, field: str = "kappa") -> int:
+    """The number of sequences in ``C(kappa)`` over all ``kappas``, or :class:`InputError`
+    naming ``field`` when it exceeds :data:`MAX_SEQUENCES`."""
+    total = 0
+    for kappa in kappas:
+        total += N ** kappa
+        if total > MAX_SEQUENCES:
+            raise InputError(field, f"at most {MAX_SEQUENCES} sequences to enumerate (N^kappa summed over "
+                             "kappa; each is an SDP)", f"{N}^{kappa} = {N ** kappa:.3g} at kappa = {kappa}")
+    return total
 
 
 def sequences(N: int, kappa: int) -> Iterator[tuple[int, ...]]:

@@ -19,12 +19,18 @@ A plant may also say ``discrete: true`` (its ``A, B`` are already sampled at ``h
 weigh ``z[n]`` directly), and carry ``vertices: [{A: ..., B: ...}, ...]``, the corners of a
 polytope of ``(A, B)`` sharing ``C, D, H`` (used by ``--robust``; beyond the thesis).
 
-Every error names the field, e.g. ``subsystems[1].C: missing``.
+Every error names the field, e.g. ``subsystems[1].C: missing``. The reader is strict, because
+a typo must not pass silently: an unknown key (``vertice:``), a key given twice, a duplicate plant
+name or a ``name`` that is not a string is refused, naming the key and listing the allowed ones.
+Numbers in exponent form are numbers in YAML too (``h: 2e-1``; YAML 1.1 would read a string).
+Sizes are bounded before anything is built: a file of at most :data:`MAX_SPEC_BYTES`, and at most
+:data:`MAX_SPEC_VALUES` values once YAML's aliases are expanded.
 """
 from __future__ import annotations
 
 import dataclasses
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +38,78 @@ from coop.cooperative.model import Network, network, plant
 from coop.errors import InputError
 from coop.switched.system import SwitchedSystem, switched_system
 
-__all__ = ["load", "switched", "network_spec", "gains"]
+__all__ = ["load", "switched", "network_spec", "gains", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES"]
+
+#: Largest spec file read [bytes].
+MAX_SPEC_BYTES = 1 << 20
+#: Most values (numbers, strings, list and mapping entries) a spec may hold, aliases expanded.
+MAX_SPEC_VALUES = 200_000
+#: The keys each part of a spec may have.
+_KEYS = {"switched": ("h", "H", "subsystems"), "subsystem": ("A", "C", "H"),
+         "network": ("h", "plants"), "plant": ("name", "A", "B", "C", "D", "H", "discrete", "vertices"),
+         "vertex": ("A", "B")}
+#: YAML 1.2's floats, which YAML 1.1 (PyYAML) reads as strings when they lack a dot (``2e-1``).
+_FLOAT = re.compile(r"^[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?$")
+
+
+def _yaml_loader():
+    """PyYAML's safe loader, with exponent floats as numbers and duplicate keys refused."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
+
+    def mapping(loader, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise InputError(f"{key}", "a key given once",
+                                 f"a second '{key}' at line {key_node.start_mark.line + 1}")
+            seen[key] = True
+        return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+    Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                           lambda loader, node: mapping(loader, node, deep=True))
+    return Loader
+
+
+def _json_pairs(pairs):
+    out = {}
+    for key, value in pairs:
+        if key in out:
+            raise InputError(f"{key}", "a key given once", f"a second '{key}'")
+        out[key] = value
+    return out
+
+
+def _count_values(data, field: str) -> None:
+    """Refuse a spec with more than :data:`MAX_SPEC_VALUES` values, aliases expanded (a few
+    hundred bytes of nested YAML aliases can stand for billions); stops as soon as it is over."""
+    budget = MAX_SPEC_VALUES
+    stack = [data]
+    while stack:
+        item = stack.pop()
+        budget -= 1
+        if budget < 0:
+            raise InputError(field, f"at most {MAX_SPEC_VALUES} values (YAML aliases expanded)",
+                             "more (a spec this large is not a network of plants)")
+        if isinstance(item, dict):
+            stack.extend(item.values())
+        elif isinstance(item, (list, tuple)):
+            stack.extend(item)
+
+
+def _only(mapping: dict, kind: str, where: str) -> None:
+    """Refuse keys that a part of a spec does not have, listing the allowed ones."""
+    if not isinstance(mapping, dict):
+        raise InputError(where or "SPEC", "a mapping", type(mapping).__name__)
+    for key in mapping:
+        if key not in _KEYS[kind]:
+            name = f"{where}.{key}" if where else str(key)
+            raise InputError(name, "one of the keys " + ", ".join(_KEYS[kind]), "an unknown key")
 
 
 def load(path: str | Path, field: str = "SPEC") -> dict:
@@ -40,6 +117,12 @@ def load(path: str | Path, field: str = "SPEC") -> dict:
     path = Path(path)
     if not path.is_file():
         raise InputError(field, "an existing YAML or JSON file", str(path))
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise InputError(field, "a readable file", exc.strerror or type(exc).__name__) from None
+    if size > MAX_SPEC_BYTES:
+        raise InputError(field, f"a spec of at most {MAX_SPEC_BYTES} bytes", f"{size} bytes")
     try:
         text = path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -51,15 +134,20 @@ def load(path: str | Path, field: str = "SPEC") -> dict:
         raise InputError(field, "a text file (YAML or JSON)", "a binary file (NUL bytes)")
     try:
         if path.suffix.lower() == ".json":
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=_json_pairs)
         else:
             import yaml
-            data = yaml.safe_load(text)
+            data = yaml.load(text, Loader=_yaml_loader())   # noqa: S506 (a safe loader)
+    except InputError as exc:   # a duplicate key
+        raise InputError(f"{field}: {exc.field}", exc.expected, exc.got) from None
+    except RecursionError:
+        raise InputError(field, "a spec nested at most a few hundred levels deep", "deeper") from None
     except Exception as exc:  # yaml.YAMLError, json.JSONDecodeError
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise InputError(field, "valid YAML or JSON", f"a parse error: {first}") from None
     if not isinstance(data, dict):
         raise InputError(field, "a mapping with the spec's keys", type(data).__name__)
+    _count_values(data, field)
     return data
 
 
@@ -73,9 +161,12 @@ def _require(mapping: dict, key: str, where: str) -> Any:
 
 def switched(data: dict) -> SwitchedSystem:
     """Build the :class:`SwitchedSystem` described by a switched-system spec."""
+    _only(data, "switched", "")
     subs = _require(data, "subsystems", "")
     if not isinstance(subs, list) or not subs:
         raise InputError("subsystems", "a non-empty list of {A, C} entries")
+    for i, sub in enumerate(subs):
+        _only(sub, "subsystem", f"subsystems[{i}]")
     A = [_require(s, "A", f"subsystems[{i}]") for i, s in enumerate(subs)]
     C = [_require(s, "C", f"subsystems[{i}]") for i, s in enumerate(subs)]
     per = [isinstance(s, dict) and "H" in s for s in subs]
@@ -93,20 +184,32 @@ def switched(data: dict) -> SwitchedSystem:
 def network_spec(data: dict) -> Network:
     """Build the :class:`Network` described by a network spec; each plant must be stabilisable
     (:func:`coop.network` checks it)."""
+    _only(data, "network", "")
     h = _require(data, "h", "")
     items = _require(data, "plants", "")
     if not isinstance(items, list) or not items:
         raise InputError("plants", "a non-empty list of {name, A, B, C, D, H} entries")
-    plants = []
+    plants, names = [], {}
     for i, item in enumerate(items):
         where = f"plants[{i}]"
+        _only(item, "plant", where)
+        vertices = item.get("vertices", [])
+        if isinstance(vertices, list):
+            for j, vertex in enumerate(vertices):
+                _only(vertex, "vertex", f"{where}.vertices[{j}]")
+        name = item.get("name", f"plant {i + 1}")
+        if not isinstance(name, str) or not name.strip():
+            raise InputError(f"{where}.name", "a non-empty string", repr(name))
+        if name in names:
+            raise InputError(f"{where}.name", "a name no other plant has",
+                             f"{name!r}, the name of plants[{names[name]}]")
+        names[name] = i
         mats = {k: _require(item, k, where) for k in ("A", "B", "C", "D", "H")}
         discrete = item.get("discrete", False)
         if not isinstance(discrete, bool):
             raise InputError(f"{where}.discrete", "true or false", repr(discrete))
         p = plant(mats["A"], mats["B"], mats["C"], mats["D"], mats["H"], name=where,
-                  discrete=discrete, vertices=item.get("vertices", []))
-        name = str(item.get("name", f"plant {i + 1}"))
+                  discrete=discrete, vertices=vertices)
         plants.append(dataclasses.replace(p, name=name))
     return network(plants, h)   # checks that each plant is stabilisable, naming it
 

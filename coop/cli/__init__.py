@@ -33,6 +33,8 @@ import argparse
 import concurrent.futures
 import contextlib
 import json
+import math
+import os
 import sys
 
 from coop import spec as spec_io
@@ -56,6 +58,8 @@ def parse_kappa(text: str) -> list[int]:
         raise InputError("--kappa", "an integer or a range like 2-6", repr(text)) from None
     if lo < 1 or hi < lo:
         raise InputError("--kappa", "1 <= first <= last (kappa >= 1)", repr(text))
+    if hi - lo >= MAX_KAPPA_RANGE:
+        raise InputError("--kappa", f"a range of at most {MAX_KAPPA_RANGE} periods", repr(text))
     return list(range(lo, hi + 1))
 
 
@@ -64,9 +68,18 @@ def _given(**options) -> dict:
     return {k: v for k, v in options.items() if v is not None}
 
 
+#: Longest ``--kappa`` range; each period is a search of its own.
+MAX_KAPPA_RANGE = 100
+#: Most ``--workers`` per CPU: more processes than that only compete for the same cores.
+WORKERS_PER_CPU = 4
+
+
 @contextlib.contextmanager
 def _pool(workers: int):
     """``--workers`` processes for the library's ``executor``, or none for one worker."""
+    limit = WORKERS_PER_CPU * (os.cpu_count() or 1)
+    if workers > limit:
+        raise InputError("--workers", f"at most {limit} ({WORKERS_PER_CPU} per CPU)", repr(workers))
     if workers <= 1:
         yield None
         return
@@ -74,10 +87,33 @@ def _pool(workers: int):
         yield executor
 
 
+def _strict(value, path: str = ""):
+    """``value`` with every non-finite float replaced by ``None`` (JSON has no NaN), and the
+    paths of those it replaced. The library reports diverged quantities as ``None`` with a reason
+    itself; this is the edge's guarantee that ``--json`` is JSON whatever a result holds."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None, [path or "(top)"]
+    if isinstance(value, dict):
+        out, bad = {}, []
+        for k, v in value.items():
+            out[k], b = _strict(v, f"{path}.{k}" if path else str(k))
+            bad += b
+        return out, bad
+    if isinstance(value, (list, tuple)):
+        items = [_strict(v, f"{path}[{i}]") for i, v in enumerate(value)]
+        return [v for v, _ in items], [p for _, b in items for p in b]
+    return value, []
+
+
 def _emit(args, out: dict, render) -> int:
-    """Print a command's JSON object (``--json``) or its text rendering (:mod:`coop.cli.report`)."""
+    """Print a command's JSON object (``--json``, strict: no NaN or Infinity, see :func:`_strict`)
+    or its text rendering (:mod:`coop.cli.report`)."""
     if args.json:
-        print(json.dumps(out, indent=1))
+        clean, replaced = _strict(out)
+        if replaced:
+            clean["non_finite"] = {"paths": replaced,
+                                   "note": "values that were not finite numbers, written as null"}
+        print(json.dumps(clean, indent=1, allow_nan=False))
     else:
         render(out)
     return 0
@@ -86,6 +122,9 @@ def _emit(args, out: dict, render) -> int:
 def cmd_switched(args) -> int:
     system = spec_io.switched(spec_io.load(args.spec))
     kappas = parse_kappa(args.kappa)
+    validation.integer_at_least("--m", args.m, 1)
+    if args.m > system.N:   # checked here, 1-based, as the user wrote it
+        raise InputError("--m", f"a subsystem index in 1..{system.N}", repr(args.m))
     m = args.m - 1
     rows, met = study.run(system, kappas, args.metzler_step, args.steps, m=m,
                           solver=args.solver, progress=not (args.json or args.quiet))
@@ -165,6 +204,9 @@ def cmd_compare(args) -> int:
     if args.loss is not None:
         packet_loss.probability(args.loss)
     validation.integer_at_least("--trials", args.trials, 1)
+    if args.trials > packet_loss.MAX_TRIALS:
+        raise InputError("--trials", f"at most {packet_loss.MAX_TRIALS} Monte Carlo trials", repr(args.trials))
+    validation.integer_at_least("--seed", args.seed, 0)
     validation.integer_at_least("--workers", args.workers, 1)
     comparison = schedulers.compare(net, kappa, cost=args.cost, robust=args.robust)
     out = comparison.to_dict()
@@ -228,18 +270,21 @@ def cmd_reproduce(args) -> int:
     if args.artefact not in ARTEFACTS:
         raise InputError("artefact", "one of: " + ", ".join(ARTEFACTS), repr(args.artefact))
     compute, render = _reproducers()[args.artefact]
-    result = compute(not (args.json or args.quiet))
-    if args.json:
-        print(json.dumps(result, indent=1))
-    else:
-        render(result)
-    return 0
+    return _emit(args, compute(not (args.json or args.quiet)), render)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its usage errors in one line, like every other error of ``coop``
+    (``--help`` still prints the usage)."""
+
+    def error(self, message):
+        self.exit(2, f"coop: error: {message} (see {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``python -m coop``: one subcommand per command of the module's docstring."""
-    parser = argparse.ArgumentParser(prog="python -m coop", description=__doc__.split("\n\n")[0])
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser = _Parser(prog="python -m coop", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("switched", help="Corollary 2.1 / Theorem 2.2 study of a switched system")
     p.add_argument("spec", help="YAML or JSON spec (see coop.spec)")
@@ -335,8 +380,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    """Run one command; the exit status is 0, 2 for bad input (one line naming the field), 1 for a
-    solver failure or an infeasible problem."""
+    """Run one command. The exit status is 0; 2 for bad input (one line naming the field); 1 for
+    a solver failure, an infeasible problem, a numerical failure or an implausible result (one
+    line saying which); 130 when interrupted. No traceback reaches the terminal: an error that
+    is none of these is a bug of ``coop``, reported in one line that asks for a report."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -347,7 +394,21 @@ def main(argv=None) -> int:
     except CoopError as exc:
         print(f"coop: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("coop: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:   # output piped into `head` and the like: not an error of ours
-        import os
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except MemoryError:
+        print("coop: error: out of memory (the problem is larger than this machine holds)", file=sys.stderr)
+        return 1
+    except (ArithmeticError, ValueError) as exc:   # numpy's LinAlgError is a ValueError
+        first = (str(exc).splitlines() or [""])[0]
+        print(f"coop: error: numerical failure ({type(exc).__name__}: {first})", file=sys.stderr)
+        return 1
+    except Exception as exc:   # noqa: BLE001 (the last guard: one line, never a traceback)
+        first = (str(exc).splitlines() or [""])[0]
+        print(f"coop: internal error ({type(exc).__name__}: {first}); please report it with the "
+              "command line that caused it", file=sys.stderr)
+        return 1

@@ -227,6 +227,11 @@ def compare(out) -> None:
         print(f"  {'scheduler':<14}{'exact':>12}{'Monte Carlo':>12}  95 % CI                  "
               f"unstable  MS limit")
         for r in ls["schedulers"]:
+            if r["mean_cost"] is None and r.get("diverged"):
+                ex = "-" if r["expected_cost"] is None else fmt(r["expected_cost"])
+                print(f"  {r['name']:<14}{ex:>12}  diverged in {r['diverged_trials']} of {ls['trials']} trials "
+                      f"(no finite mean); unstable {r['unstable_fraction']:.1%}")
+                continue
             if r["mean_cost"] is None:
                 print(f"  {r['name']:<14}  {r['note']}")
                 continue

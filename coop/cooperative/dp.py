@@ -46,8 +46,8 @@ from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError
 from coop.sequences import thesis_index
 
-__all__ = ["LQR_BATCHES", "SearchStats", "SequenceValue", "SearchResult", "gains_of", "LQROptimum",
-           "periodic_lqr_optimum", "search"]
+__all__ = ["LQR_BATCHES", "MAX_KAPPA", "SearchStats", "SequenceValue", "SearchResult", "gains_of",
+           "LQROptimum", "periodic_lqr_optimum", "check_kappa", "search"]
 
 INF = float("inf")   # internal DP sentinel for infeasible patterns; never returned as a cost
 
@@ -318,6 +318,23 @@ def periodic_lqr_optimum(net: Network, kappa: int, cost: str = "impulse") -> LQR
                       tuple(plants))
 
 
+#: Longest period the subset DP takes: it visits 3^kappa subset pairs (4.8 million, about 80 MB,
+#: at 14).
+MAX_KAPPA = 14
+
+
+def check_kappa(N: int, kappa) -> int:
+    """``kappa`` as an int, or :class:`InputError`: below ``N`` no sequence serves every plant, and
+    above :data:`MAX_KAPPA` the DP's tables outgrow the memory."""
+    kappa = validation.integer_at_least("kappa", kappa, 1)
+    if kappa < N:
+        raise InputError("kappa", f"kappa >= N = {N}, so that a sequence can serve every plant", f"{kappa}")
+    if kappa > MAX_KAPPA:
+        raise InputError("kappa", f"kappa <= {MAX_KAPPA} (the subset DP visits 3^kappa subset pairs; "
+                         "at kappa = 14 that is 4.8 million, about 80 MB)", f"{kappa}")
+    return kappa
+
+
 def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Executor | None = None,
            progress: bool = False, max_rounds: int = 100000, cost: str = "impulse",
            robust: bool = False) -> SearchResult:
@@ -345,13 +362,8 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
     Infeasible
         If no sequence is feasible.
     """
-    kappa = validation.integer_at_least("kappa", kappa, 1)
     N = net.N
-    if kappa < N:
-        raise InputError("kappa", f"kappa >= N = {N}, so that a sequence can serve every plant", f"{kappa}")
-    if kappa > 14:
-        raise InputError("kappa", "kappa <= 14 (the subset DP visits 3^kappa subset pairs; "
-                         "at kappa = 14 that is 4.8 million, about 80 MB)", f"{kappa}")
+    kappa = check_kappa(N, kappa)
     full = (1 << kappa) - 1
     stats = SearchStats(sequences=N ** kappa, patterns=N * full)
     # sequences that serve every plant = surjections onto N plants

@@ -37,11 +37,15 @@ from coop.errors import InputError, NotStableError
 
 __all__ = ["probability", "second_moment_operator", "fourth_moment_radius", "variance_finite",
            "expected_cost", "ms_stability_limit", "MonteCarlo", "monte_carlo", "monte_carlo_laws",
-           "StackedModes", "stacked_modes", "CHUNK", "MAX_STEPS", "horizon", "LossRow", "LossStudy",
+           "StackedModes", "stacked_modes", "CHUNK", "MAX_STEPS", "MAX_TRIALS", "check_trials", "horizon",
+           "LossRow", "LossStudy",
            "loss_study"]
 
 #: Trials per Monte Carlo task (fixed, so that results do not depend on the executor).
 CHUNK = 250
+#: Most Monte Carlo trials one estimate may ask for (memory stays bounded by :data:`CHUNK`
+#: whatever the count; this bounds the time).
+MAX_TRIALS = 10_000_000
 
 
 def probability(p) -> float:
@@ -248,15 +252,17 @@ class MonteCarlo:
     name: str
     probability: float
     trials: int
-    mean_cost: float
-    ci95: tuple
-    unstable_fraction: float
+    mean_cost: float | None       # None when a trial diverged: the mean is then undefined
+    ci95: tuple | None
+    unstable_fraction: float      # trials that diverged or ended above their initial energy
     steps: int
     costs: np.ndarray
+    diverged: int = 0             # trials whose state overflowed to inf or NaN
 
     def to_dict(self) -> dict:
-        return {"mean_cost": self.mean_cost, "ci95": list(self.ci95),
-                "unstable_fraction": self.unstable_fraction}
+        return {"mean_cost": self.mean_cost, "ci95": None if self.ci95 is None else list(self.ci95),
+                "unstable_fraction": self.unstable_fraction, "diverged": self.diverged > 0,
+                "diverged_trials": self.diverged}
 
 
 def _chunk(args):
@@ -272,6 +278,15 @@ def _chunk(args):
     x = np.repeat(H.T[None, :, :], n, axis=0)
     e0 = np.einsum("tqd,tqd->t", x, x)
     cost = np.zeros(n)
+    with np.errstate(over="ignore", invalid="ignore"):   # a diverging trial is counted below
+        cost, x = _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q)
+        e1 = np.einsum("tqd,tqd->t", x, x)
+    return cost, ~np.isfinite(e1) | (e1 > e0)
+
+
+def _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q):
+    """The steps of :func:`_chunk` (state-dependent and periodic rules)."""
+    n = x.shape[0]
     for step in range(steps):
         k = (start + step) % kappa
         if rule == "periodic":
@@ -284,8 +299,7 @@ def _chunk(args):
         mode = np.where(lost[:, None], N, sigma)                 # (n, q)
         cost += np.einsum("tqd,tqde,tqe->t", x, Q[mode], x)
         x = np.einsum("tqde,tqe->tqd", A[mode], x)
-    e1 = np.einsum("tqd,tqd->t", x, x)
-    return cost, e1 > e0
+    return cost, x
 
 
 def _chunk_laws(args):
@@ -294,18 +308,20 @@ def _chunk_laws(args):
     rng = np.random.default_rng(seed)
     start = (np.arange(n) % kappa) if average else np.zeros(n, dtype=int)
     cost, unstable = np.zeros(n), np.zeros(n, dtype=bool)
-    for As, Qs, Ah, Qh, scheduled, H in modes_per_plant:
-        A = np.concatenate([As, Ah[None]])          # index kappa = lost (hold)
-        Q = np.concatenate([Qs, Qh[None]])
-        x = np.repeat(H.T[None, :, :], n, axis=0)
-        e0 = np.einsum("tqd,tqd->t", x, x)
-        for step in range(steps):
-            k = (start + step) % kappa
-            lost = scheduled[k] & (rng.random(n) < p)
-            mode = np.where(lost, kappa, k)
-            cost += np.einsum("tqd,tde,tqe->t", x, Q[mode], x)
-            x = np.einsum("tde,tqe->tqd", A[mode], x)
-        unstable |= np.einsum("tqd,tqd->t", x, x) > e0
+    with np.errstate(over="ignore", invalid="ignore"):   # a diverging trial is counted as such
+        for As, Qs, Ah, Qh, scheduled, H in modes_per_plant:
+            A = np.concatenate([As, Ah[None]])          # index kappa = lost (hold)
+            Q = np.concatenate([Qs, Qh[None]])
+            x = np.repeat(H.T[None, :, :], n, axis=0)
+            e0 = np.einsum("tqd,tqd->t", x, x)
+            for step in range(steps):
+                k = (start + step) % kappa
+                lost = scheduled[k] & (rng.random(n) < p)
+                mode = np.where(lost, kappa, k)
+                cost += np.einsum("tqd,tde,tqe->t", x, Q[mode], x)
+                x = np.einsum("tde,tqe->tqd", A[mode], x)
+            e1 = np.einsum("tqd,tqd->t", x, x)
+            unstable |= ~np.isfinite(e1) | (e1 > e0)
     return cost, unstable
 
 
@@ -316,7 +332,7 @@ def monte_carlo_laws(net: Network, laws: Sequence[PeriodicLaw], p: float, trials
     :func:`expected_cost`; also for phase-dependent gains and for every plant served each step).
     Each plant's scheduled updates are lost independently with probability ``p``."""
     p = probability(p)
-    trials = validation.integer_at_least("trials", trials, 1)
+    trials = check_trials(trials)
     steps = validation.integer_at_least("steps", steps, 1)
     kappa = laws[0].kappa
     if any(law.kappa != kappa for law in laws):
@@ -331,6 +347,14 @@ def monte_carlo_laws(net: Network, laws: Sequence[PeriodicLaw], p: float, trials
                       else [_chunk_laws(t) for t in tasks])
 
 
+def check_trials(trials) -> int:
+    """``trials`` as an int in ``1..MAX_TRIALS``, or :class:`InputError`."""
+    trials = validation.integer_at_least("trials", trials, 1)
+    if trials > MAX_TRIALS:
+        raise InputError("trials", f"at most {MAX_TRIALS} Monte Carlo trials", repr(trials))
+    return trials
+
+
 def _chunks(trials: int, seed: int) -> list:
     """``(trials, seed)`` of each Monte Carlo task: :data:`CHUNK` trials each, seeds spawned
     from one ``SeedSequence`` (so the estimate does not depend on the executor)."""
@@ -339,8 +363,13 @@ def _chunks(trials: int, seed: int) -> list:
 
 
 def _summarise(name, p, trials, steps, results) -> MonteCarlo:
+    """The estimate, or, when any trial's cost overflowed (diverged to inf or NaN), no mean and
+    no interval: the count of diverged trials says why."""
     costs = np.concatenate([c for c, _ in results])
     unstable = np.concatenate([u for _, u in results])
+    diverged = int(np.count_nonzero(~np.isfinite(costs)))
+    if diverged:
+        return MonteCarlo(name, p, trials, None, None, float(unstable.mean()), steps, costs, diverged)
     mean = float(costs.mean())
     half = 1.96 * float(costs.std(ddof=1)) / np.sqrt(trials) if trials > 1 else 0.0
     return MonteCarlo(name, p, trials, mean, (mean - half, mean + half),
@@ -367,7 +396,7 @@ def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int,
         unstable.
     """
     p = probability(p)
-    trials = validation.integer_at_least("trials", trials, 1)
+    trials = check_trials(trials)
     steps = validation.integer_at_least("steps", steps, 1)
     if rule not in ("periodic", "coordinator", "tod"):
         raise InputError("rule", "'periodic', 'coordinator' or 'tod'", repr(rule))
@@ -463,7 +492,7 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
     ``limits`` (scheduler name to stability limit) saves recomputing them over a grid of ``p``.
     """
     p = probability(p)
-    trials = validation.integer_at_least("trials", trials, 1)
+    trials = check_trials(trials)
     net, kind = comparison.network, comparison.cost_kind
     d = comparison.design
     per = comparison.row("periodic")

@@ -23,9 +23,11 @@ from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError
 from coop.lyapunov import monodromy_radius
+from coop.sdp import lmi
 from coop.sdp.lmi import RELATIVE_TOLERANCE
 from coop.sequences import (
     TIE_TOLERANCE,
+    enumerable,
     format_sequence,
     one_based,
     sequences,
@@ -80,6 +82,7 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
     if max(kappas) < net.N:
         raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
                          f"{max(kappas)}")
+    enumerable(net.N, kappas)
     cache = _Cache(net, solver, cost, robust)
     values, feasible, never_serving = [], [], 0
     seqs = [s for k in kappas for s in sequences(net.N, k)]
@@ -361,9 +364,20 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
     SolverFailure
         If the solver fails where it matters.
     """
+    if not isinstance(network, Network):
+        raise InputError("network", "a coop.Network (build it with coop.network)", type(network).__name__)
     kappas = validation.periods("kappa", kappa)
+    solver = None if solver is None else lmi.solver_name(solver)
     if engine not in ENGINES:
         raise InputError("engine", " or ".join(map(repr, ENGINES)), repr(engine))
+    # every period is checked before the first is solved
+    if engine == "fast":
+        for k in kappas:
+            sequence_search.check_kappa(network.N, k)
+    else:
+        enumerable(network.N, kappas)
+    if executor is not None and not callable(getattr(executor, "map", None)):
+        raise InputError("executor", "a concurrent.futures.Executor (or None)", type(executor).__name__)
     if cost not in codesign.COSTS:
         raise InputError("cost", " or ".join(map(repr, codesign.COSTS)), repr(cost))
     if robust and not any(sp.vertex_models for sp in network.plants):

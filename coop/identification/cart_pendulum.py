@@ -71,7 +71,8 @@ from coop.plants.ip02 import IP02Parameters, accelerations, parameter_set
 __all__ = ["Run", "read_run", "filtered_derivative", "Combinations", "simulate", "scores",
            "extrapolation_scores", "CartPendulumFit", "identify_cart_pendulum", "EquationError",
            "equation_error",
-           "DERIVATIVE_CUTOFF_HZ", "FIT_HORIZON_S", "AHEAD_S", "SIMULATION_S", "COULOMB_VELOCITY_M_S"]
+           "DERIVATIVE_CUTOFF_HZ", "FIT_HORIZON_S", "AHEAD_S", "SIMULATION_S", "COULOMB_VELOCITY_M_S",
+           "MAX_STEP_S", "PLAUSIBLE_FACTOR"]
 
 #: Cut-off [Hz] of the zero-phase low-pass before differentiating the positions: well above the
 #: pendulum's 1.1 Hz and the swing-up's content, well below the 50 Hz Nyquist rate of a 10 ms

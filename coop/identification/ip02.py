@@ -32,13 +32,13 @@ import numpy as np
 from scipy import optimize, special
 
 from coop import validation
-from coop.errors import InputError
+from coop.errors import ImplausibleModel, InputError
 from coop.identification import logs
 from coop.plants.ip02 import pendulum_from_frequency
 
 __all__ = ["CAR_METHODS", "PENDULUM_METHODS", "velocity", "detect_step", "StepFit", "fit_step",
            "fit_step_log", "CarIdentification", "identify_car", "extrema", "PendulumIdentification",
-           "identify_pendulum", "identify_pendulum_log"]
+           "identify_pendulum", "identify_pendulum_log", "PLAUSIBLE_FACTOR"]
 
 CAR_METHODS = ("thesis", "coulomb")
 PENDULUM_METHODS = ("thesis", "corrected")
@@ -156,6 +156,28 @@ class CarIdentification:
         return out
 
 
+#: How far [factor] an identified Aeq, Meq or Beq may lie from the manufacturer's sheet
+#: (:func:`coop.plants.ip02.quanser_sheet_parameters`) before it is refused as implausible.
+PLAUSIBLE_FACTOR = 10.0
+
+
+def _plausible_car(car: "CarIdentification") -> "CarIdentification":
+    """Refuse a car identification no IP02 can have: a parameter that is not positive or lies a
+    factor of :data:`PLAUSIBLE_FACTOR` from the sheet, or a negative dry friction."""
+    from coop.plants.ip02 import quanser_sheet_parameters
+    sheet = quanser_sheet_parameters()
+    for name, unit in (("Aeq", "N/V"), ("Meq", "kg"), ("Beq", "kg/s")):
+        value, ref = getattr(car, name), getattr(sheet, name)
+        if not ref / PLAUSIBLE_FACTOR <= value <= ref * PLAUSIBLE_FACTOR:
+            raise ImplausibleModel(name, f"{value:.4g} {unit}, {value / ref:.3g} times the sheet's {ref:.4g}",
+                                   "check the position column's units (m), the voltage's sign and the added mass")
+    if car.coulomb_N is not None and car.coulomb_N < -0.05 * car.Aeq:
+        raise ImplausibleModel("coulomb_N", f"{car.coulomb_N:.4g} N (a negative dry friction)",
+                               "the steady velocities grow faster than the amplitude: check the units and that "
+                               "every step starts from rest")
+    return car
+
+
 def identify_car(runs_without, runs_with, added_mass: float, method: str = "coulomb") -> CarIdentification:
     """Combine step fits without and with the added mass into ``Aeq, Meq, Beq`` (eq. 3.18).
 
@@ -184,8 +206,8 @@ def identify_car(runs_without, runs_with, added_mass: float, method: str = "coul
             per.append((r.amplitude, Beq * r.gain, Beq * r.tau, Beq))
         arr = np.array([q[1:] for q in per])
         Aeq, Meq, Beq = arr.mean(axis=0)
-        return CarIdentification(float(Aeq), float(Meq), float(Beq), method, runs_without, runs_with,
-                                 per_amplitude=tuple(per))
+        return _plausible_car(CarIdentification(float(Aeq), float(Meq), float(Beq), method, runs_without,
+                                                runs_with, per_amplitude=tuple(per)))
     if method != "coulomb":
         raise InputError("method", f"one of {CAR_METHODS}", repr(method))
     tau = float(np.mean([r.tau for r in runs_without]))
@@ -200,8 +222,8 @@ def identify_car(runs_without, runs_with, added_mass: float, method: str = "coul
         raise InputError("step logs", "at least two different amplitudes for the 'coulomb' method")
     slope, intercept = np.polyfit(amps, vss, 1)
     Beq = Mk / (tau_m - tau)
-    return CarIdentification(float(Beq * slope), float(Beq * tau), float(Beq), method,
-                             runs_without, runs_with, coulomb_N=float(-intercept * Beq))
+    return _plausible_car(CarIdentification(float(Beq * slope), float(Beq * tau), float(Beq), method,
+                                            runs_without, runs_with, coulomb_N=float(-intercept * Beq)))
 
 
 def extrema(t, a, name: str = "log") -> tuple[np.ndarray, np.ndarray]:
@@ -276,8 +298,13 @@ def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str =
     """
     Mp = validation.positive("Mp", Mp)
     lp = validation.positive("lp", lp)
+    g = validation.positive("g", g)
     if method not in PENDULUM_METHODS:
         raise InputError("method", f"one of {PENDULUM_METHODS}", repr(method))
+    peak = float(np.max(np.abs(np.asarray(a, dtype=float)))) if np.size(a) else 0.0
+    if peak > math.pi:
+        raise InputError(f"{name}: column pendulum_angle_rad", "a free swing within +-pi rad of hanging "
+                         "(radians)", f"angles up to {peak:.4g} (degrees or milliradians?)")
     ti, ai = extrema(t, a, name)
     if t_max is not None:
         keep = ti <= t_max
@@ -305,6 +332,14 @@ def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str =
     xi = 1.0 / math.sqrt(1.0 + tg_phi ** 2)                                         # (3.23)
     omega_n = omega_d / math.sqrt(1.0 - xi ** 2)
     Jp, Bp = pendulum_from_frequency(omega_n, xi, Mp, lp, g)                       # (3.29)
+    if Jp < 0:
+        raise ImplausibleModel("Jp", f"{Jp:.4g} kg m^2 (< 0)",
+                               f"omega_n = {omega_n:.4g} rad/s is above sqrt(g / lp) = {math.sqrt(g / lp):.4g}, "
+                               "which no pendulum of this Mp and lp reaches: check lp, g and the log's time column")
+    if Bp < 0 or not 0 <= xi < 1:
+        raise ImplausibleModel("Bp", f"{Bp:.4g} N m s/rad (damping ratio {xi:.3g})",
+                               "the swing does not decay as a damped pendulum's: check that the log is a free "
+                               "oscillation about the hanging position, in radians")
     return PendulumIdentification(xi, omega_n, omega_d, Jp, Bp, m, method, coulomb)
 
 

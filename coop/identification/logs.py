@@ -89,10 +89,20 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
     side = sidecar_path(path)
     if side.is_file():
         try:
-            meta = json.loads(side.read_text())
+            meta = json.loads(side.read_bytes().decode("utf-8"))
+        except UnicodeDecodeError as exc:
+            raise InputError(str(side), "a UTF-8 JSON sidecar", f"undecodable bytes at offset {exc.start}") from None
         except json.JSONDecodeError as exc:
             raise InputError(str(side), "a JSON sidecar", f"a parse error: {exc}") from None
-        for col, unit in meta.get("columns", {}).items():
+        if not isinstance(meta, dict):
+            raise InputError(str(side), "a JSON object (the log's sidecar)", type(meta).__name__)
+        columns = meta.get("columns", {})
+        if not isinstance(columns, dict) or not all(isinstance(u, str) for u in columns.values()):
+            raise InputError(f"{side.name}: columns", "an object of column name to unit string",
+                             type(columns).__name__)
+        if "sha256" in meta and not isinstance(meta["sha256"], str):
+            raise InputError(f"{side.name}: sha256", "a hex string", type(meta["sha256"]).__name__)
+        for col, unit in columns.items():
             if col in expected and unit != expected[col]:
                 raise InputError(f"{path.name}: column {col}", f"unit '{expected[col]}'",
                                  f"'{unit}' in the sidecar")
@@ -107,10 +117,11 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
         if col not in df.columns:
             raise InputError(f"{path.name}: column {col}", "present", f"missing (columns: {list(df.columns)})")
         values = pd.to_numeric(df[col], errors="coerce")
-        if values.isna().any():
-            row = int(np.flatnonzero(values.isna().to_numpy())[0])
-            raise InputError(f"{path.name}: column {col}", "numeric values without NaN",
-                             f"NaN or non-numeric at data row {row + 1}")
+        bad = values.isna().to_numpy() | ~np.isfinite(values.to_numpy(dtype=float, na_value=np.nan))
+        if bad.any():
+            row = int(np.flatnonzero(bad)[0])
+            raise InputError(f"{path.name}: column {col}", "finite numeric values (no NaN or inf)",
+                             f"{df[col].iloc[row]} at data row {row + 1}")
         df[col] = values.astype(float)
     t = df["time_s"].to_numpy()
     if t.size < 3:

@@ -72,12 +72,13 @@ import numpy as np
 from scipy import linalg, optimize, signal
 
 from coop import validation
-from coop.errors import InputError
+from coop.errors import ImplausibleModel, InputError
 from coop.identification import logs
 from coop.identification.criteria import fit_percent
 from coop.plants.suspension import SuspensionParameters, matrices
 
 __all__ = ["SuspensionFit", "deflection_response", "friction_direction", "identify_suspension",
+           "response_peak_hz", "SELECTION_BLOCKS", "SELECTION_MARGIN", "PLAUSIBLE_FACTOR", "MAX_LAG_S",
            "modes", "read_log", "simulate"]
 
 #: The fitted parameters, in order (Ms is held).
@@ -473,6 +474,30 @@ def response_peak_hz(logs_data, p: SuspensionParameters | None = None, gain: flo
     return float(f[i])
 
 
+#: How far [factor] an identified stiffness or damping ratio (to its mass), the mass ratio or the
+#: actuator gain's magnitude may lie from the sheet's before it is refused as implausible (a worn
+#: rig's springs can be several times the sheet's; a log in millimetres is a thousand times off).
+PLAUSIBLE_FACTOR = 20.0
+#: Longest plausible actuator lag [s].
+MAX_LAG_S = 0.2
+
+
+def _plausible(prm: SuspensionParameters, gain: float, tau: float, friction_N: float,
+               sheet: SuspensionParameters) -> None:
+    """Refuse a fit no active suspension can have (see :data:`PLAUSIBLE_FACTOR`)."""
+    cause = "check the logs' units (m, N), the columns' order, and that the plates move"
+    checks = {"Ks/Ms": (prm.Ks / prm.Ms, sheet.Ks / sheet.Ms), "Kus/Mus": (prm.Kus / prm.Mus, sheet.Kus / sheet.Mus),
+              "Bs/Ms": (prm.Bs / prm.Ms, sheet.Bs / sheet.Ms), "Bus/Mus": (prm.Bus / prm.Mus, sheet.Bus / sheet.Mus),
+              "Mus/Ms": (prm.Mus / prm.Ms, sheet.Mus / sheet.Ms), "|force_gain|": (abs(gain), 1.0)}
+    for name, (value, ref) in checks.items():
+        if not ref / PLAUSIBLE_FACTOR <= value <= ref * PLAUSIBLE_FACTOR:
+            raise ImplausibleModel(name, f"{value:.4g}, {value / ref:.3g} times the sheet's {ref:.4g}", cause)
+    if friction_N < 0:
+        raise ImplausibleModel("friction_N", f"{friction_N:.4g} N (a negative dry friction)", cause)
+    if tau > MAX_LAG_S:
+        raise ImplausibleModel("actuator_tau_s", f"{tau:.4g} s", f"an actuator lag above {MAX_LAG_S} s; {cause}")
+
+
 def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int = 4, seed: int = 0,
                         start_from: SuspensionParameters = SuspensionParameters(),
                         friction: bool | None = None, offsets: bool = True,
@@ -582,6 +607,7 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
         selection = {"by": f"forced (friction={friction})"}
     best, theta, free = fitted[model]
     prm, gain, tau, fc = _params(theta, Ms)
+    _plausible(prm, gain, tau, fc, nominal)
     m, k = best.fun.size, best.x.size
     s2 = 2 * best.cost / max(m - k, 1) * _correlation_time(best.fun, len(train) * 2)
     sd_free = np.sqrt(np.clip(np.diag(s2 * linalg.pinv(best.jac.T @ best.jac)), 0, None))

@@ -25,9 +25,9 @@ from typing import Mapping, Sequence
 import cvxpy as cp
 import numpy as np
 
-from coop.errors import Infeasible, SolverFailure
+from coop.errors import Infeasible, InputError, SolverFailure
 
-__all__ = ["DEFAULT_SOLVER", "RELATIVE_TOLERANCE", "sym", "psd", "min_eig", "Certificate",
+__all__ = ["DEFAULT_SOLVER", "solver_name", "RELATIVE_TOLERANCE", "sym", "psd", "min_eig", "Certificate",
            "relative_margin", "certificate", "solve", "CLARABEL_LADDER", "climb", "solve_robust"]
 
 DEFAULT_SOLVER = "CLARABEL"
@@ -109,6 +109,17 @@ def certificate(P: Sequence[np.ndarray], lmis: Mapping[str, np.ndarray]) -> Cert
     return Certificate(tuple(np.array(p, dtype=float) for p in P), margins)
 
 
+def solver_name(solver: str | None, field: str = "solver") -> str:
+    """``solver`` as cvxpy names it (upper case), :data:`DEFAULT_SOLVER` for ``None``; an unknown
+    or uninstalled solver is bad input, named as ``field``, not a solver failure."""
+    if solver is None:
+        return DEFAULT_SOLVER
+    installed = cp.installed_solvers()
+    if not isinstance(solver, str) or solver.upper() not in installed:
+        raise InputError(field, "one of the installed cvxpy solvers: " + ", ".join(installed), repr(solver))
+    return solver.upper()
+
+
 def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) -> float:
     """Solve ``problem`` and return its optimal value, or raise.
 
@@ -135,7 +146,7 @@ def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) 
     SolverFailure
         The solver raised, hit a limit, or returned an inaccurate status.
     """
-    solver = solver or DEFAULT_SOLVER
+    solver = solver_name(solver)
     try:
         with warnings.catch_warnings():
             # cvxpy warns about inaccurate solutions; the status is checked below instead

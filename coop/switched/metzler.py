@@ -23,6 +23,7 @@ Each ``Pi`` enters a DPP-parametrised problem compiled once per objective.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from typing import Iterator
 
@@ -35,7 +36,28 @@ from coop.lyapunov import spectral_radius
 from coop.sdp import lmi
 from coop.switched.system import SwitchedSystem
 
-__all__ = ["metzler_grid", "MetzlerDesign", "MetzlerSearch", "theorem_2_2", "theorem_2_2_grid"]
+__all__ = ["MAX_GRID_POINTS", "grid_size", "metzler_grid", "MetzlerDesign", "MetzlerSearch", "theorem_2_2",
+           "theorem_2_2_grid"]
+
+#: Most Metzler matrices a grid may hold (one SDP each), checked before the grid is built.
+MAX_GRID_POINTS = 100_000
+
+
+def grid_size(N: int, step: float) -> tuple[int, int]:
+    """``(points, 1 / step)`` of the Metzler grid of :func:`metzler_grid`, or :class:`InputError`:
+    a step that does not divide 1, or a grid of more than :data:`MAX_GRID_POINTS` points (it is
+    counted, never built)."""
+    step = validation.positive("metzler_step", step)
+    if step > 1:
+        raise InputError("metzler_step", "a grid step in (0, 1]", repr(step))
+    k = int(round(1 / step))
+    if abs(k * step - 1) > 1e-9:
+        raise InputError("metzler_step", "a step that divides 1 (e.g. 0.1, 0.25, 0.5)", repr(step))
+    points = math.comb(k + N - 1, N - 1) ** N
+    if points > MAX_GRID_POINTS:
+        raise InputError("metzler_step", f"a grid of at most {MAX_GRID_POINTS} Metzler matrices (each is an "
+                         "SDP)", f"{points:.3g} points at step {step:g} for N = {N}")
+    return points, k
 
 
 def metzler_grid(N: int, step: float) -> Iterator[np.ndarray]:
@@ -45,12 +67,7 @@ def metzler_grid(N: int, step: float) -> Iterator[np.ndarray]:
     with ``p`` outer and ``q`` inner, both over ``0:step:1``.
     """
     N = validation.integer_at_least("N", N, 1)
-    step = validation.positive("metzler_step", step)
-    if step > 1:
-        raise InputError("metzler_step", "a grid step in (0, 1]", repr(step))
-    k = int(round(1 / step))
-    if abs(k * step - 1) > 1e-9:
-        raise InputError("metzler_step", "a step that divides 1 (e.g. 0.1, 0.25, 0.5)", repr(step))
+    k = grid_size(N, step)[1]
     # Column i: a point of the simplex grid, its i-th entry (the diagonal) first for N = 2.
     compositions = [c for c in itertools.product(range(k + 1), repeat=N) if sum(c) == k]
     columns = []

@@ -9,7 +9,7 @@ from typing import Iterable
 
 from coop import validation
 from coop.errors import Infeasible
-from coop.sequences import TIE_TOLERANCE, sequences, thesis_index
+from coop.sequences import TIE_TOLERANCE, enumerable, sequences, thesis_index
 from coop.switched.system import SwitchedSystem
 from coop.switched.time_varying import PeriodicDesign, corollary_2_1
 
@@ -71,6 +71,7 @@ def corollary_2_1_search(system: SwitchedSystem, kappa: int, m: int = 0,
         If no sequence of length ``kappa`` is feasible.
     """
     kappa = validation.integer_at_least("kappa", kappa, 1)
+    enumerable(system.N, [kappa])
     seqs = list(sequences(system.N, kappa))
     if progress:
         from tqdm.auto import tqdm

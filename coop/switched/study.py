@@ -12,7 +12,9 @@ from dataclasses import dataclass
 from typing import Iterable
 
 from coop import validation
-from coop.sequences import one_based, thesis_index
+from coop.errors import InputError
+from coop.sdp import lmi
+from coop.sequences import enumerable, one_based, thesis_index
 from coop.switched import metzler, simulate
 from coop.switched import rules as switching
 from coop.switched.search import SearchResult, corollary_2_1_search
@@ -103,6 +105,13 @@ def run(system: SwitchedSystem, kappas: Iterable[int], metzler_step: float | Non
     """The whole study: one :class:`KappaRow` per kappa and, if asked, a :class:`MetzlerRow`."""
     steps = default_steps(system) if steps is None else validation.integer_at_least("steps", steps, 1)
     kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
+    solver = None if solver is None else lmi.solver_name(solver)
+    enumerable(system.N, kappas)                  # every period checked before the first
+    if metzler_step is not None:
+        metzler.grid_size(system.N, metzler_step)
+    m = validation.integer_at_least("m", m, 0)
+    if m >= system.N:
+        raise InputError("m", f"a subsystem index in 0..{system.N - 1}", repr(m))
     if progress:
         from tqdm.auto import tqdm
         kappas = tqdm(kappas, desc="kappa")

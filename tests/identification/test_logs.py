@@ -49,10 +49,13 @@ def test_non_increasing_time(tmp_path):
         logs.read(p, "car")
 
 
-def test_nan(tmp_path):
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", "abc"])
+def test_nan_and_inf(tmp_path, value):
+    """``inf`` is refused like ``NaN`` (issue 20: it was accepted), naming the row."""
     p = _copy(tmp_path)
-    _rewrite(p, lambda ls: ls[:5] + [ls[5].rsplit(",", 1)[0] + ",nan"] + ls[6:])
-    with pytest.raises(InputError, match=r"column cart_position_m: expected numeric values without NaN"):
+    _rewrite(p, lambda ls: ls[:5] + [ls[5].rsplit(",", 1)[0] + "," + value] + ls[6:])
+    with pytest.raises(InputError, match=r"column cart_position_m: expected finite numeric values \(no NaN or "
+                                         r"inf\), got .* at data row 5"):
         logs.read(p, "car")
 
 

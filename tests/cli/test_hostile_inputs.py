@@ -1,0 +1,159 @@
+"""Careless and hostile input on the command line (issue 20): every one gives exit 0, 1 or 2 with
+one line on stderr and no traceback, within bounded memory, and ``--json`` is strict JSON.
+
+Expected outcomes are the issue's contract (written before the fixes): 2 for what the user gave,
+1 for a numerical or solver failure or an implausible result. Each case is one of the issue's
+examples of a class; the limits they hit are the documented ones (README, "Limits").
+"""
+import json
+import resource
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+ACADEMIC = ROOT / "data" / "specs" / "chapter4_academic.yaml"
+CH2 = ROOT / "data" / "specs" / "chapter2_example.yaml"
+
+BOMB = """a: &a [1,1,1,1,1,1,1,1,1,1]
+b: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a,*a]
+c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b,*b]
+d: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c,*c]
+e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d,*d]
+f: &f [*e,*e,*e,*e,*e,*e,*e,*e,*e,*e]
+g: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f,*f]
+h: 0.1
+plants: [{name: p, A: *g, B: [[1]], C: [[1]], D: [[0]], H: [[1]]}]
+"""
+
+
+def run(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "coop", *map(str, args)], capture_output=True, text=True,
+                          cwd=ROOT, timeout=timeout)
+
+
+def one_line(res) -> str:
+    assert "Traceback" not in res.stderr, res.stderr
+    lines = [line for line in res.stderr.splitlines() if line.strip() and "%|" not in line]
+    assert len(lines) == 1, res.stderr
+    return lines[0]
+
+
+def academic_with(tmp_path, old, new, name="spec.yaml"):
+    path = tmp_path / name
+    path.write_text(ACADEMIC.read_text().replace(old, new, 1))
+    return path
+
+
+CASES = {
+    "kappa range of a billion": (["design", ACADEMIC, "--kappa", "2-1000000000"], 2, "--kappa"),
+    "exhaustive at kappa 40": (["design", ACADEMIC, "--kappa", "40", "--engine", "exhaustive"], 2,
+                               "sequences to enumerate"),
+    "fast engine past its cap, checked first": (["design", ACADEMIC, "--kappa", "2-20", "--quiet"], 2,
+                                                "kappa <= 14"),
+    "switched at kappa 40": (["switched", CH2, "--kappa", "40", "--quiet"], 2, "sequences to enumerate"),
+    "Metzler step 1e-9": (["switched", CH2, "--kappa", "2", "--metzler-step", "1e-9", "--quiet"], 2,
+                          "metzler_step"),
+    "a trillion trials": (["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--trials", "1000000000000"], 2,
+                          "--trials"),
+    "a thousand workers": (["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--workers", "1000"], 2,
+                           "--workers"),
+    "unknown solver": (["design", ACADEMIC, "--kappa", "2", "--solver", "NOPE", "--quiet"], 2, "solver"),
+    "subsystem 0 (1-based)": (["switched", CH2, "--kappa", "2", "--m", "0", "--quiet"], 2, "--m"),
+    "negative seed": (["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--seed", "-1"], 2, "--seed"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_bounds_and_words(name):
+    args, code, words = CASES[name]
+    res = run(*args)
+    assert res.returncode == code, (res.returncode, res.stderr)
+    assert words in one_line(res)
+
+
+@pytest.mark.parametrize("change, words", [
+    (("  - name: pendulum 1\n", "  - name: pendulum 1\n    vertice: []\n"), "plants[0].vertice"),
+    (("h: 0.2", "h: 0.2\nh: 0.3"), "a key given once"),
+    (("name: pendulum 2", "name: pendulum 1"), "a name no other plant has"),
+    (("name: pendulum 2", "name: null"), "plants[1].name"),
+])
+def test_strict_specs(tmp_path, change, words):
+    res = run("design", academic_with(tmp_path, *change), "--kappa", "2", "--quiet")
+    assert res.returncode == 2 and words in one_line(res)
+
+
+def test_exponent_numbers_are_numbers_in_yaml(tmp_path):
+    """YAML 1.1 reads ``2e-1`` as a string; the spec reader reads it as the number 0.2."""
+    res = run("design", academic_with(tmp_path, "h: 0.2", "h: 2e-1"), "--kappa", "2", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["sequence"]
+
+
+def test_alias_bomb_is_refused_before_it_is_expanded(tmp_path):
+    path = tmp_path / "bomb.yaml"
+    path.write_text(BOMB)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    res = run("design", path, "--kappa", "2")
+    assert res.returncode == 2 and "values" in one_line(res)
+    # the largest child so far (kB on Linux) stays far below the 2 GiB bound
+    assert max(before, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) < 2 * 1024 * 1024
+
+
+def test_diverged_monte_carlo_is_strict_json_with_a_reason():
+    """At p = 0.5 every scheduler of the academic example diverges: each mean is null, beside the
+    count of diverged trials, and the output parses with a parser that refuses NaN."""
+    res = run("compare", ACADEMIC, "--kappa", "4", "--loss", "0.5", "--trials", "20", "--json")
+    assert res.returncode == 0, res.stderr
+
+    def refuse(constant):
+        raise ValueError(f"not JSON: {constant}")
+
+    out = json.loads(res.stdout, parse_constant=refuse)
+    rows = out["loss"]["schedulers"]
+    assert rows and all(r["mean_cost"] is None and r["diverged"] and r["diverged_trials"] > 0 for r in rows)
+    assert all(r["unstable_fraction"] >= r["diverged_trials"] / 20 for r in rows)
+    text = run("compare", ACADEMIC, "--kappa", "4", "--loss", "0.5", "--trials", "20")
+    assert text.returncode == 0 and "diverged in" in text.stdout
+
+
+def test_sidecars_are_validated_like_specs(tmp_path):
+    log = tmp_path / "p.csv"
+    log.write_text((ROOT / "data" / "ip02" / "pendulum_free.csv").read_text())
+    for content, words in (("[1, 2]", "a JSON object"), ('{"columns": ["a"]}', "columns"),
+                           (b"\xff\xfe", "UTF-8")):
+        side = tmp_path / "p.json"
+        side.write_bytes(content if isinstance(content, bytes) else content.encode())
+        res = run("identify", "pendulum", log)
+        assert res.returncode == 2 and words in one_line(res)
+
+
+@pytest.mark.parametrize("scale, column, args, code, words", [
+    (1000.0, "pendulum_angle_rad", ["identify", "pendulum"], 2, "within +-pi rad"),
+    (None, None, ["identify", "pendulum", "--g", "-9.81"], 2, "g:"),
+    (1000.0, "cart_position_m", ["identify", "car"], 1, "came out"),
+])
+def test_impossible_parameters_are_never_printed(tmp_path, scale, column, args, code, words):
+    """A log in milliradians or millimetres, or g < 0: refused with the parameter named, never an
+    identification with exit 0."""
+    import pandas as pd
+    data = ROOT / "data" / "ip02"
+    if args[1] == "pendulum":
+        df = pd.read_csv(data / "pendulum_free.csv")
+        if scale:
+            df[column] *= scale
+        df.to_csv(tmp_path / "p.csv", index=False)
+        res = run(args[0], args[1], tmp_path / "p.csv", *args[2:])
+    else:
+        paths = {}
+        for name in ("car_2.5V", "car_3.0V", "car_2.5V_mass", "car_3.0V_mass"):
+            df = pd.read_csv(data / f"{name}.csv")
+            df[column] *= scale
+            df.to_csv(tmp_path / f"{name}.csv", index=False)
+            paths[name] = tmp_path / f"{name}.csv"
+        res = run(*args, "--without-mass", paths["car_2.5V"], paths["car_3.0V"],
+                  "--with-mass", paths["car_2.5V_mass"], paths["car_3.0V_mass"])
+    assert res.returncode == code, res.stderr
+    assert words in one_line(res) and res.stdout == ""
