@@ -40,9 +40,16 @@ def matrix(name: str, value: Any, rows: int | None = None, cols: int | None = No
     square : bool
         Require a square matrix.
     """
+    if value is None:
+        raise InputError(name, "a numeric matrix", "None")
     try:
-        arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
+        raw = np.asarray(value)
+        if np.iscomplexobj(raw):
+            raise InputError(name, "real entries", "complex entries")
+        arr = np.array(raw, dtype=float)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, InputError):
+            raise
         raise InputError(name, "a numeric matrix", _describe(value)) from None
     if arr.ndim == 0:
         arr = arr.reshape(1, 1)

@@ -105,7 +105,9 @@ def test_natural_frequency_answer_matches_the_identification_code():
     alpha = 0.1 * np.exp(-xi * wn * t) * np.cos(wd * t)
     assert abs(wd - 2 * math.pi) < 1e-9
     # the thesis's eqs. (3.25), (3.28): the signal is linear, so no large-amplitude correction
-    res = ident.identify_pendulum(t, alpha, Mp=0.230, lp=0.3302, method="thesis")
+    # a 1 Hz pendulum needs lp < g / omega_n^2 = 0.25 m (Jp >= 0); the thesis's 0.3302 m would be
+    # refused as implausible, and omega_n does not depend on Mp and lp
+    res = ident.identify_pendulum(t, alpha, Mp=0.230, lp=0.2, method="thesis")
     assert exercises.check("3.4", res.xi) and exercises.check("3.5", res.omega_n)
 
 

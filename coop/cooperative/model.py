@@ -229,8 +229,15 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
         the error names the plant instead of an infeasible search.
     """
     h = validation.positive("h", h)
+    if isinstance(plants, (str, bytes)) or not hasattr(plants, "__iter__"):
+        raise InputError("plants", "a sequence of coop.Plant", type(plants).__name__)
+    plants = list(plants)
     if not plants:
         raise InputError("plants", "at least one plant")
+    for i, p in enumerate(plants):
+        if not isinstance(p, Plant):
+            raise InputError(f"plants[{i}]", "a coop.Plant (from coop.plant or Plant.from_statespace)",
+                             type(p).__name__)
     sampled = []
     for i, p in enumerate(plants):
         where = f"plants[{i}] ({p.name})" if p.name else f"plants[{i}]"

@@ -157,3 +157,19 @@ def test_impossible_parameters_are_never_printed(tmp_path, scale, column, args, 
                   "--with-mass", paths["car_2.5V_mass"], paths["car_3.0V_mass"])
     assert res.returncode == code, res.stderr
     assert words in one_line(res) and res.stdout == ""
+
+
+def test_the_api_names_wrong_argument_types():
+    """The Python API raises InputError naming the argument (issue 20, class 8), not
+    AttributeError or TypeError, and never reads None as NaN or drops an imaginary part."""
+    import numpy as np
+
+    import coop
+    cases = [(lambda: coop.network([1, 2], h=0.1), "plants[0]"),
+             (lambda: coop.network(None, h=0.1), "plants"),
+             (lambda: coop.design(None, kappa=2), "network"),
+             (lambda: coop.plant(None, [[1]], [[1]], [[0]], [[1]]), "expected a numeric matrix, got None"),
+             (lambda: coop.plant(np.array([[1 + 2j]]), [[1]], [[1]], [[0]], [[1]]), "real entries")]
+    for call, words in cases:
+        with pytest.raises(coop.InputError, match=words.replace("[", r"\[").replace("]", r"\]")):
+            call()
