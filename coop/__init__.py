@@ -23,6 +23,19 @@ Sequences are 0-based in Python and 1-based in the thesis, the CLI and the book
 (:func:`one_based`). Errors: :class:`InputError` names the bad field; :class:`Infeasible` and
 :class:`SolverFailure` are never silent.
 """
+import os as _os
+import signal as _signal
+import sys as _sys
+
+if _sys.argv and (_sys.argv[0] == "-m" or _os.path.basename(_sys.argv[0]) == "coop"):
+    # Started as the command line (``python -m coop`` or ``coop``): an interrupt while the
+    # libraries load ends it in one line; coop.cli.main restores Python's own handler.
+    def _interrupted_while_loading(signum, frame):
+        print("coop: interrupted before any result was found", file=_sys.stderr)
+        _os._exit(130)
+
+    _signal.signal(_signal.SIGINT, _interrupted_while_loading)
+
 from coop import exercises  # noqa: F401  (coop.exercises.check, for the book's exercises)
 from coop.cooperative.model import Network, Plant, network, plant
 from coop.cooperative.packet_loss import loss_study

@@ -35,6 +35,7 @@ import contextlib
 import json
 import math
 import os
+import signal
 import sys
 
 from coop import spec as spec_io
@@ -83,8 +84,15 @@ def _pool(workers: int):
     if workers <= 1:
         yield None
         return
-    with concurrent.futures.ProcessPoolExecutor(workers) as executor:
+    executor = concurrent.futures.ProcessPoolExecutor(workers)
+    try:
         yield executor
+    finally:
+        # an interrupt reaches the workers too: end them rather than wait for them
+        executor.shutdown(wait=False, cancel_futures=True)
+        processes = getattr(executor, "_processes", None) or {}
+        for process in list(processes.values()):
+            process.terminate()
 
 
 def _strict(value, path: str = ""):
@@ -384,6 +392,7 @@ def main(argv=None) -> int:
     a solver failure, an infeasible problem, a numerical failure or an implausible result (one
     line saying which); 130 when interrupted. No traceback reaches the terminal: an error that
     is none of these is a bug of ``coop``, reported in one line that asks for a report."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)   # Ctrl-C is KeyboardInterrupt again
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -395,7 +404,7 @@ def main(argv=None) -> int:
         print(f"coop: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("coop: interrupted", file=sys.stderr)
+        print("coop: interrupted before any result was found", file=sys.stderr)
         return 130
     except BrokenPipeError:   # output piped into `head` and the like: not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -420,8 +420,9 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
         partial = True
         h = np.where(np.isnan(exact), INF, exact)
         value, masks = _dp(h, N, kappa)
-        if masks is not None:
-            best_seq, best_cost = _sequence(masks, kappa), value
+        if masks is None:   # nothing solved yet at this period: an interrupt, not an infeasibility
+            raise
+        best_seq, best_cost = _sequence(masks, kappa), value
     finally:
         if bar is not None:
             bar.close()

@@ -387,12 +387,26 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
         best = exhaustive(network, kappas, solver=solver, progress=progress, cost=cost, robust=robust)
         results, values = [best], best.values
     else:
-        results = [sequence_search.search(network, k, solver, executor, progress=progress, cost=cost,
-                                          robust=robust) for k in kappas]
+        # Ctrl-C: a period interrupted in its SDP rounds returns what it found, marked partial,
+        # and no later period starts; interrupted before any period found a design, it propagates
+        results, interrupted = [], False
+        try:
+            for k in kappas:
+                results.append(sequence_search.search(network, k, solver, executor, progress=progress,
+                                                      cost=cost, robust=robust))
+                if results[-1].partial:
+                    interrupted = True
+                    break
+        except KeyboardInterrupt:
+            if not results:
+                raise
+            interrupted = True
         low = min(r.cost for r in results)
         best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
         values = (SequenceValue(best.sequence, best.cost, best.lower_bound),)   # it never lists the rest
-    partial, certified = any(r.partial for r in results), all(r.certified for r in results)
+    partial = engine == "fast" and (interrupted or len(results) < len(kappas))
+    partial = partial or any(r.partial for r in results)
+    certified = not partial and all(r.certified for r in results)
     stats = {"engine": "exhaustive"}
     if engine == "fast":
         total = lambda field: sum(getattr(r.stats, field) for r in results)   # noqa: E731

@@ -173,3 +173,38 @@ def test_the_api_names_wrong_argument_types():
     for call, words in cases:
         with pytest.raises(coop.InputError, match=words.replace("[", r"\[").replace("]", r"\]")):
             call()
+
+
+@pytest.mark.slow
+def test_ctrl_c_at_ten_moments_of_a_design():
+    """``design data/specs/chapter4_experiment.yaml --kappa 2-9`` interrupted at ten evenly spread
+    moments, with and without ``--json`` and ``--workers 2`` (issue 20): it stops within 1 s (2 s
+    with workers) and either prints the best design so far, marked partial (exit 0; a run that
+    had already finished is not partial), or says in one line that nothing was found (exit 130).
+    Never a traceback."""
+    import signal
+    import time
+    spec = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
+    for i in range(10):
+        delay = 0.3 + 0.4 * i
+        extra = (["--json"] if i % 2 == 0 else ["--quiet"]) + (["--workers", "2"] if i % 3 == 0 else [])
+        proc = subprocess.Popen([sys.executable, "-m", "coop", "design", str(spec), "--kappa", "2-9", *extra],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+        time.sleep(delay)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+        took = time.monotonic() - sent
+        where = f"delay {delay:.1f} s, {extra}"
+        assert "Traceback" not in err, where
+        assert took < (2.0 if "--workers" in extra else 1.0), (where, took)
+        if proc.returncode == 130:
+            done = subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+            assert one_line(done) == "coop: interrupted before any result was found", where
+        else:
+            assert proc.returncode == 0, (where, err)
+            if "--json" in extra:
+                d = json.loads(out)
+                assert isinstance(d["search"]["partial"], bool) and d["sequence"], where
+            else:
+                assert "sequence" in out, where

@@ -123,3 +123,25 @@ def test_repeated_pattern_has_its_base_value(base):
     assert codesign.theorem_4_2(sp, base * 2).sdp_cost == pytest.approx(
         codesign.theorem_4_2(sp, base).sdp_cost, rel=1e-5)
     assert periodic_lqr.solve(sp, base * 2).cost == pytest.approx(periodic_lqr.solve(sp, base).cost, rel=1e-9)
+
+
+class _Counting(cf.Executor):
+    def __init__(self):
+        self.calls = 0
+
+    def map(self, fn, items):
+        self.calls += 1
+        return [fn(x) for x in items]
+
+
+def test_interrupt_between_periods_keeps_the_earlier_periods():
+    """Ctrl-C as the second period starts (issue 20): coop.design returns the first period's
+    design, marked partial and not certified, instead of an 'infeasible' for the second."""
+    import coop
+    net = chapter4_academic_example()
+    counter = _Counting()
+    first = coop.design(net, 2, executor=counter)
+    d = coop.design(net, [2, 3], executor=_InterruptAfter(rounds=counter.calls))
+    assert d.partial and not d.certified_optimum
+    assert d.kappa == 2 and d.sequence == first.sequence
+    assert d.guaranteed_cost == pytest.approx(first.guaranteed_cost, rel=1e-9)
