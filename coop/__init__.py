@@ -27,7 +27,9 @@ import os as _os
 import signal as _signal
 import sys as _sys
 
-if _sys.argv and (_sys.argv[0] == "-m" or _os.path.basename(_sys.argv[0]) == "coop"):
+_argv = list(getattr(_sys, "orig_argv", _sys.argv))
+if ("-m" in _argv[:-1] and _argv[_argv.index("-m") + 1] == "coop") or \
+        (_sys.argv and _os.path.basename(_sys.argv[0]) == "coop"):
     # Started as the command line (``python -m coop`` or ``coop``): an interrupt while the
     # libraries load ends it in one line; coop.cli.main restores Python's own handler.
     def _interrupted_while_loading(signum, frame):
