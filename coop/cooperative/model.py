@@ -20,7 +20,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from coop import lyapunov, sampling, validation
-from coop.errors import InputError
+from coop.errors import InputError, NumericalError
 
 __all__ = ["Plant", "plant", "SampledPlant", "Network", "network", "base_pattern"]
 
@@ -209,10 +209,37 @@ def base_pattern(pattern: tuple) -> tuple:
     return pattern
 
 
-def _sample(p: Plant, A, B, h: float) -> sampling.SampledModel:
+def _sample(p: Plant, A, B, h: float, where: str = "plant") -> sampling.SampledModel:
+    """Eqs. (4.8)-(4.12) for one plant (or vertex); :class:`NumericalError` naming it when the
+    matrix exponential over ``h`` overflows or does not converge."""
     if p.discrete:
         return sampling.already_sampled(A, B, p.C, p.D, h)
-    return sampling.zoh_cost_preserving(A, B, p.C, p.D, h)
+    size = float(np.linalg.norm(A, 2)) * h
+    try:
+        with np.errstate(all="ignore"):
+            model = sampling.zoh_cost_preserving(A, B, p.C, p.D, h)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        raise NumericalError(f"{where}: sampling with h = {h:g}",
+                             f"the matrix exponential fails ({type(exc).__name__}; |A| h = {size:.3g})") from None
+    if not all(np.all(np.isfinite(M)) for M in (model.A, model.B)):
+        raise NumericalError(f"{where}: sampling with h = {h:g}", f"the sampled model overflows (|A| h = {size:.3g})")
+    return model
+
+
+def _sampling_keeps_controllability(A, h: float) -> bool:
+    """Kalman-Ho-Narendra: sampling with ``h`` keeps a (continuous) stabilisable pair
+    stabilisable unless two unstable eigenvalues with the same real part differ in imaginary
+    part by a nonzero multiple of ``2 pi / h`` (pathological sampling). It tells a rank test that
+    failed on the numbers' scale (a strongly unstable mode's huge sampled entries) from a mode
+    that sampling really hides."""
+    lam = [v for v in np.linalg.eigvals(A) if v.real >= -1e-12]
+    for i, a in enumerate(lam):
+        for b in lam[i + 1:]:
+            if abs(a.real - b.real) <= 1e-9 * (1 + abs(a)):
+                k = (a.imag - b.imag) * h / (2 * np.pi)
+                if abs(k) > 0.5 and abs(k - round(k)) < 1e-6:
+                    return False
+    return True
 
 
 def network(plants: Sequence[Plant], h: Any) -> Network:
@@ -247,10 +274,28 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
                              "plant is already sampled)", f"{dt:g} s")
         if not p.discrete:
             lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
-        sp = SampledPlant(p, _sample(p, p.A, p.B, h), tuple(_sample(p, Av, Bv, h) for Av, Bv in p.vertices))
+        sp = SampledPlant(p, _sample(p, p.A, p.B, h, where),
+                          tuple(_sample(p, Av, Bv, h, f"{where}.vertices[{v}]")
+                                for v, (Av, Bv) in enumerate(p.vertices)))
         label = "(A, B)" if p.discrete else "(A, B) sampled with h"
-        models = [(where, sp.model)] + [(f"{where}.vertices[{v}]", m) for v, m in enumerate(sp.vertex_models)]
-        for field, model in models:
-            lyapunov.require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
+        models = [(where, sp.model, p.A, p.B)] + [(f"{where}.vertices[{v}]", m, Av, Bv) for v, (m, (Av, Bv))
+                                                  in enumerate(zip(sp.vertex_models, p.vertices))]
+        for field, model, Ac, Bc in models:
+            if p.discrete:
+                lyapunov.require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
+                continue
+            if field != where:
+                lyapunov.require_stabilisable(f"{field}.(A, B)", Ac, Bc, discrete=False)
+            try:
+                lyapunov.require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
+            except InputError:
+                if not _sampling_keeps_controllability(Ac, h):
+                    raise           # pathological sampling: the pair really loses a mode
+                # the continuous pair is stabilisable and the sampling is not pathological, so
+                # the sampled pair is too: the rank test failed on the numbers' scale
+                radius = float(max(abs(np.linalg.eigvals(model.A))))
+                raise NumericalError(f"{field}: sampling with h = {h:g}",
+                                     f"the sampled model is too badly scaled to compute with (its fastest "
+                                     f"mode grows by {radius:.3g} per period; a shorter h is needed)") from None
         sampled.append(sp)
     return Network(tuple(sampled), h)

@@ -85,6 +85,17 @@ def test_strict_specs(tmp_path, change, words):
     assert res.returncode == 2 and words in one_line(res)
 
 
+@pytest.mark.parametrize("h", ["8", "1000"])
+def test_a_period_too_long_is_a_numerical_failure_naming_the_plant(tmp_path, h):
+    """h = 8 s makes the academic pendulum's unstable mode grow by 8e11 per period, h = 1000 s
+    overflows the matrix exponential: a numerical failure (exit 1) naming the plant and the step,
+    not 'not stabilisable' (the continuous pair is) and not a LinAlgError."""
+    res = run("design", academic_with(tmp_path, "h: 0.2", f"h: {h}"), "--kappa", "2", "--quiet")
+    assert res.returncode == 1
+    line = one_line(res)
+    assert "plants[0] (pendulum 1): sampling with h = " + h in line and "stabilisable" not in line
+
+
 def test_exponent_numbers_are_numbers_in_yaml(tmp_path):
     """YAML 1.1 reads ``2e-1`` as a string; the spec reader reads it as the number 0.2."""
     res = run("design", academic_with(tmp_path, "h: 0.2", "h: 2e-1"), "--kappa", "2", "--json")
