@@ -396,7 +396,11 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        code = args.func(args)
+        # the result is out: an interrupt from here to the exit changes nothing, and must not
+        # turn a finished run into a killed one
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        return code
     except InputError as exc:
         print(f"coop: error: {exc}", file=sys.stderr)
         return 2
