@@ -65,7 +65,7 @@ from scipy import optimize, signal
 from coop import validation
 from coop.errors import ImplausibleModel, InputError
 from coop.identification import logs
-from coop.identification.criteria import fit_percent
+from coop.identification.criteria import fit_percent, near_sheet
 from coop.plants.ip02 import IP02Parameters, accelerations, parameter_set
 
 __all__ = ["Run", "read_run", "filtered_derivative", "Combinations", "simulate", "scores",
@@ -370,11 +370,9 @@ def _plausible(c: Combinations, sheet: Combinations) -> None:
     """Refuse masses, inertias, couplings and damping far from the sheet's: a unit (mm, degrees)
     or a sign (of the voltage, of the angle) that differs from the log format's."""
     for name, unit in (("M", "kg"), ("Mp_lp", "kg m"), ("J", "kg m^2"), ("Beq", "kg/s")):
-        value, ref = getattr(c, name), getattr(sheet, name)
-        if not ref / PLAUSIBLE_FACTOR <= value <= ref * PLAUSIBLE_FACTOR:
-            raise ImplausibleModel(name, f"{value:.4g} {unit}, {value / ref:.3g} times the sheet's {ref:.4g}",
-                                   "check the logs' units (m, rad, V), the signs of the voltage and of the "
-                                   "angle (from hanging, theta = alpha + pi), and that the sheet is this rig's")
+        near_sheet(name, getattr(c, name), getattr(sheet, name), PLAUSIBLE_FACTOR,
+                   "check the logs' units (m, rad, V), the signs of the voltage and of the angle (from "
+                   "hanging, theta = alpha + pi), and that the sheet is this rig's", unit)
 
 
 def _as_runs(paths, cutoff_hz: float) -> list[Run]:

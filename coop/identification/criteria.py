@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from coop.errors import InputError
+from coop.errors import ImplausibleModel, InputError
 
-__all__ = ["fit_percent"]
+__all__ = ["fit_percent", "near_sheet"]
 
 
 def fit_percent(y, y_hat) -> float:
@@ -34,3 +34,16 @@ def fit_percent(y, y_hat) -> float:
         raise InputError("y", "a signal that varies (its fit is undefined otherwise)")
     return float(100.0 * (1.0 - np.linalg.norm(y - y_hat) / spread))
 
+
+def near_sheet(name: str, value: float, sheet: float, factor: float, cause: str, unit: str = "") -> None:
+    """Refuse an identified ``value`` outside ``[sheet / factor, sheet * factor]``: no rig of that
+    kind has it, and the likely ``cause`` (a unit, a sign, a column) is named with it.
+
+    Raises
+    ------
+    ImplausibleModel
+        Naming the parameter, its value and its ratio to the manufacturer's sheet.
+    """
+    if not sheet / factor <= value <= sheet * factor:
+        raise ImplausibleModel(name, f"{value:.4g}{' ' + unit if unit else ''}, {value / sheet:.3g} times the "
+                               f"sheet's {sheet:.4g}", cause)

@@ -34,6 +34,7 @@ from scipy import optimize, special
 from coop import validation
 from coop.errors import ImplausibleModel, InputError
 from coop.identification import logs
+from coop.identification.criteria import near_sheet
 from coop.plants.ip02 import pendulum_from_frequency
 
 __all__ = ["CAR_METHODS", "PENDULUM_METHODS", "velocity", "detect_step", "StepFit", "fit_step",
@@ -167,10 +168,8 @@ def _plausible_car(car: "CarIdentification") -> "CarIdentification":
     from coop.plants.ip02 import quanser_sheet_parameters
     sheet = quanser_sheet_parameters()
     for name, unit in (("Aeq", "N/V"), ("Meq", "kg"), ("Beq", "kg/s")):
-        value, ref = getattr(car, name), getattr(sheet, name)
-        if not ref / PLAUSIBLE_FACTOR <= value <= ref * PLAUSIBLE_FACTOR:
-            raise ImplausibleModel(name, f"{value:.4g} {unit}, {value / ref:.3g} times the sheet's {ref:.4g}",
-                                   "check the position column's units (m), the voltage's sign and the added mass")
+        near_sheet(name, getattr(car, name), getattr(sheet, name), PLAUSIBLE_FACTOR,
+                   "check the position column's units (m), the voltage's sign and the added mass", unit)
     if car.coulomb_N is not None and car.coulomb_N < -0.05 * car.Aeq:
         raise ImplausibleModel("coulomb_N", f"{car.coulomb_N:.4g} N (a negative dry friction)",
                                "the steady velocities grow faster than the amplitude: check the units and that "

@@ -74,7 +74,7 @@ from scipy import linalg, optimize, signal
 from coop import validation
 from coop.errors import ImplausibleModel, InputError
 from coop.identification import logs
-from coop.identification.criteria import fit_percent
+from coop.identification.criteria import fit_percent, near_sheet
 from coop.plants.suspension import SuspensionParameters, matrices
 
 __all__ = ["SuspensionFit", "deflection_response", "friction_direction", "identify_suspension",
@@ -490,8 +490,7 @@ def _plausible(prm: SuspensionParameters, gain: float, tau: float, friction_N: f
               "Bs/Ms": (prm.Bs / prm.Ms, sheet.Bs / sheet.Ms), "Bus/Mus": (prm.Bus / prm.Mus, sheet.Bus / sheet.Mus),
               "Mus/Ms": (prm.Mus / prm.Ms, sheet.Mus / sheet.Ms), "|force_gain|": (abs(gain), 1.0)}
     for name, (value, ref) in checks.items():
-        if not ref / PLAUSIBLE_FACTOR <= value <= ref * PLAUSIBLE_FACTOR:
-            raise ImplausibleModel(name, f"{value:.4g}, {value / ref:.3g} times the sheet's {ref:.4g}", cause)
+        near_sheet(name, value, ref, PLAUSIBLE_FACTOR, cause)
     if friction_N < 0:
         raise ImplausibleModel("friction_N", f"{friction_N:.4g} N (a negative dry friction)", cause)
     if tau > MAX_LAG_S:
