@@ -87,6 +87,8 @@ def main() -> int:
     for path in sorted(NOTEBOOKS.glob("*.ipynb")):
         params = {k: v for k, v in extra.items() if k in declared_parameters(path)}
         params["ledger_dir"] = str(ledgers)
+        if "handout_dir" in declared_parameters(path):
+            params["handout_dir"] = str(GENERATED / "lab")
         if "status_file" in declared_parameters(path):
             params["status_file"] = str(GENERATED / "status.json")
         print(f"executing {path.name} {params}", flush=True)

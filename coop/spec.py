@@ -19,6 +19,17 @@ A plant may also say ``discrete: true`` (its ``A, B`` are already sampled at ``h
 weigh ``z[n]`` directly), and carry ``vertices: [{A: ..., B: ...}, ...]``, the corners of a
 polytope of ``(A, B)`` sharing ``C, D, H`` (used by ``--robust``; beyond the thesis).
 
+For a controller on a rig (``python -m coop export``) a plant may also say what limits its
+actuator and what its rig measures (:func:`rig`; beyond the thesis)::
+
+      u_max: 10.0            # |u| <= 10 for every input (or one value per input; null: none)
+      measure:               # x_hat = position @ y + velocity @ (filtered derivative of y)
+        signals: [x_c, theta]
+        position: [[1, 0], [0, 1], [0, 0], [0, 0]]
+        velocity: [[0, 0], [0, 0], [1, 0], [0, 1]]
+
+Without ``measure`` the rig measures the whole state; without ``u_max`` the input is unlimited.
+
 Every error names the field, e.g. ``subsystems[1].C: missing``. The reader is strict, because
 a typo must not pass silently: an unknown key (``vertice:``), a key given twice, a duplicate plant
 name or a ``name`` that is not a string is refused, naming the key and listing the allowed ones.
@@ -30,15 +41,18 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import re
 from pathlib import Path
 from typing import Any
 
 from coop.cooperative.model import Network, network, plant
 from coop.errors import InputError
+from coop.lab.estimator import Measurement
+from coop.lab.rig_controller import RigPlant
 from coop.switched.system import SwitchedSystem, switched_system
 
-__all__ = ["load", "switched", "network_spec", "gains", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES"]
+__all__ = ["load", "switched", "network_spec", "rig", "gains", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES"]
 
 #: Largest spec file read [bytes].
 MAX_SPEC_BYTES = 1 << 20
@@ -46,8 +60,9 @@ MAX_SPEC_BYTES = 1 << 20
 MAX_SPEC_VALUES = 200_000
 #: The keys each part of a spec may have.
 _KEYS = {"switched": ("h", "H", "subsystems"), "subsystem": ("A", "C", "H"),
-         "network": ("h", "plants"), "plant": ("name", "A", "B", "C", "D", "H", "discrete", "vertices"),
-         "vertex": ("A", "B")}
+         "network": ("h", "plants"),
+         "plant": ("name", "A", "B", "C", "D", "H", "discrete", "vertices", "u_max", "measure"),
+         "vertex": ("A", "B"), "measure": ("signals", "position", "velocity")}
 #: YAML 1.2's floats, which YAML 1.1 (PyYAML) reads as strings when they lack a dot (``2e-1``).
 _FLOAT = re.compile(r"^[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?$")
 
@@ -212,6 +227,34 @@ def network_spec(data: dict) -> Network:
                   discrete=discrete, vertices=vertices)
         plants.append(dataclasses.replace(p, name=name))
     return network(plants, h)   # checks that each plant is stabilisable, naming it
+
+
+def rig(data: dict, net: Network) -> tuple:
+    """Each plant's :class:`~coop.lab.rig_controller.RigPlant` (its ``u_max`` and ``measure``
+    keys) for the network ``network_spec(data)`` built; errors name the plant and the key."""
+    out = []
+    for i, (item, sp) in enumerate(zip(data["plants"], net.plants)):
+        where = f"plants[{i}]"
+        limits = item.get("u_max")
+        if limits is not None:
+            values = limits if isinstance(limits, list) else [limits] * sp.m
+            if len(values) != sp.m:
+                raise InputError(f"{where}.u_max", f"one limit or {sp.m} (one per input)", f"{len(values)}")
+            for v in values:
+                if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
+                                      or not math.isfinite(v) or v <= 0):
+                    raise InputError(f"{where}.u_max", "positive finite limits (or null: none)", repr(v))
+            limits = tuple(None if v is None else float(v) for v in values)
+        if "measure" in item:
+            m = item["measure"]
+            _only(m, "measure", f"{where}.measure")
+            measurement = Measurement.build(_require(m, "position", f"{where}.measure"),
+                                            _require(m, "velocity", f"{where}.measure"), sp.n,
+                                            f"{where}.measure", m.get("signals"))
+        else:
+            measurement = Measurement.full_state(sp.n)
+        out.append(RigPlant(measurement, limits))
+    return tuple(out)
 
 
 def gains(data: dict, net: Network) -> list:

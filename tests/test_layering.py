@@ -20,6 +20,7 @@ LAYERS = [
     {"switched", "identification"},
     {"cooperative", "lab"},
     {"spec", "examples"},
+    {"export"},
     {"reproduce"},
     {"exercises", "cli"},
     {"__init__", "__main__"},

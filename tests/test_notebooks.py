@@ -53,6 +53,10 @@ def test_notebooks_run_with_small_parameters(tmp_path):
             params["status_file"] = str(tmp_path / "status.json")   # absent: the page says so
         else:
             params["ledger_dir"] = str(ledgers)
+        tagged = [c.source for c in nbformat.read(path, as_version=4).cells
+                  if "parameters" in c.metadata.get("tags", [])]
+        if "handout_dir" in tagged[0]:   # the lab handout's tables: not into the tree
+            params["handout_dir"] = str(tmp_path / "lab")
         papermill.execute_notebook(str(path), str(tmp_path / path.name), parameters=params,
                                    kernel_name="python3", cwd=str(path.parent),
                                    execution_timeout=600, progress_bar=False)

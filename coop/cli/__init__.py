@@ -20,6 +20,15 @@ Commands
     Six schedulers side by side, optionally under packet loss (chapter 7, beyond the thesis).
 ``analyze SPEC --sequence 1,2,1,2 --gains GAINS.json [--json]``
     Corollary 4.1: the guaranteed cost of given gains and sequence.
+``analyze SPEC --log LAB2.csv [--design DESIGN.json] [--json]``
+    The measured cost of a Lab 2 log (sum of z'z at the sampling instants, eq. 4.12's weights)
+    beside the bound the design guarantees for the log's start.
+``export SPEC --design DESIGN.json --target c|python --out DIR [--scheduler coordinator|periodic] [--velocity-filter-hz F] [--json]``
+    The design as a self-contained real-time controller (C99 or Python with numpy).
+``lab step-test [--sheet NAME] [--voltages 2.5,3,3.5,4] [--start centre|end] [--json]``
+    Safe durations of Lab 1's car steps (the cart stops before +-0.35 m).
+``lab start SPEC --design DESIGN.json [--scheduler coordinator|periodic] [--json]``
+    How far from rest each plant may start without asking for more than its limits.
 ``reproduce table-2.1 | table-3.2 | table-3.3 | table-3.4 | eq-3.30 | eq-3.33 | example-4 [--json]``
     A thesis artefact beside its published values.
 
@@ -228,8 +237,50 @@ def cmd_compare(args) -> int:
     return _emit(args, out, report.compare)
 
 
+def _design_law(path, net):
+    """``(sequence, gains)`` (0-based) of a ``design --json`` file for ``net``."""
+    d = spec_io.load(path, "--design")
+    seq = d.get("sequence")
+    if not (isinstance(seq, list) and seq and all(isinstance(v, int) and 1 <= v <= net.N for v in seq)):
+        raise InputError("--design: sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
+    return zero_based(seq), spec_io.gains(d, net)
+
+
+def cmd_analyze_log(args) -> int:
+    from coop.cooperative import analysis as cooperative_analysis
+    from coop.cooperative import measured_cost
+    from coop.lab import closed_loop
+    import numpy as np
+    net = spec_io.network_spec(spec_io.load(args.spec))
+    log = closed_loop.read_log(args.log, [(sp.n, sp.m) for sp in net.plants])
+    steps = np.diff(log.t)
+    if np.max(np.abs(steps - net.h)) > 1e-6 * net.h + 1e-9:
+        raise InputError(f"{args.log}: column time_s", f"samples every h = {net.h} s (the spec's period)",
+                         f"steps from {steps.min():.6g} to {steps.max():.6g} s")
+    cost = measured_cost.measured_cost(net, log.x, log.u)
+    out = {**cost.to_dict(), "h": net.h,
+           "served_fraction": [float(np.mean(log.sigma == i)) for i in range(net.N)]}
+    if args.design:
+        seq, gains = _design_law(args.design, net)
+        an = cooperative_analysis.corollary_4_1(net, gains, seq)
+        out["guaranteed_cost"] = an.cost
+        out["bound_from_start"] = measured_cost.bound_from_start(an, [x[0] for x in log.x])
+        out["note"] = ("bound_from_start holds for the linear model without disturbances from the "
+                       "log's first state (Theorem 4.1's Lyapunov argument)")
+    return _emit(args, out, report.measured)
+
+
 def cmd_analyze(args) -> int:
     from coop.cooperative import analysis as cooperative_analysis
+    if args.log is not None:
+        if args.sequence is not None or args.gains is not None:
+            raise InputError("--log", "either --log [--design] or --sequence with --gains", "both")
+        return cmd_analyze_log(args)
+    if args.design is not None:
+        raise InputError("--design", "given with --log", "without --log")
+    if args.sequence is None or args.gains is None:
+        raise InputError("--sequence" if args.sequence is None else "--gains",
+                         "a value (or --log LOG for a Lab 2 log)", "missing")
     net = spec_io.network_spec(spec_io.load(args.spec))
     try:
         printed = [int(v) for v in args.sequence.split(",")]
@@ -247,6 +298,54 @@ def cmd_analyze(args) -> int:
     gains = spec_io.gains(spec_io.load(args.gains, "--gains"), net)
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
     return _emit(args, res.to_dict(), report.analyze)
+
+def cmd_export(args) -> int:
+    from coop.export import controller, render
+    cutoff = None if args.velocity_filter_hz == 0 else args.velocity_filter_hz
+    if cutoff is not None and not (math.isfinite(cutoff) and cutoff > 0):
+        raise InputError("--velocity-filter-hz", "a corner frequency > 0 [Hz] (0: no filter)",
+                         repr(args.velocity_filter_hz))
+    data = controller.load(args.spec, args.design, scheduler=args.scheduler, cutoff_hz=cutoff)
+    paths = render.write(data, args.target, args.out)
+    out = {"target": args.target, "files": [str(p) for p in paths], "scheduler": data.scheduler,
+           "kappa": data.kappa, "sequence": one_based(data.sequence), "h": data.network.h,
+           "velocity_filter_hz": cutoff, "filter_pole": data.filter_pole,
+           "operations": render.operations(data), "stack_bytes": render.stack(data),
+           "provenance": data.provenance,
+           "build": ("cc -std=c99 -O2 -c coop_controller.c" if args.target == "c" else None)}
+    return _emit(args, out, report.export)
+
+
+def cmd_lab(args) -> int:
+    if args.what == "step-test":
+        from coop.lab import step_test
+        from coop.plants import ip02
+        if args.spec is not None or args.design is not None:
+            raise InputError("lab step-test", "no SPEC or --design (it uses --sheet)", "given")
+        p = ip02.parameter_set(args.sheet)
+        try:
+            volts = [float(v) for v in args.voltages.split(",")]
+        except ValueError:
+            raise InputError("--voltages", "comma-separated voltages, e.g. 2.5,3,3.5,4",
+                             repr(args.voltages)) from None
+        rows = step_test.step_durations(p, volts, start=args.start, added_mass_kg=args.added_mass)
+        out = {"sheet": p.name, "start": args.start, "travel_limit_m": step_test.TRAVEL_LIMIT_M,
+               "margin": step_test.MARGIN, "steps": [r.to_dict() for r in rows]}
+        return _emit(args, out, report.step_test)
+    from coop.cooperative import start_limits
+    if args.spec is None or args.design is None:
+        raise InputError("SPEC" if args.spec is None else "--design", "a value for lab start", "missing")
+    data = spec_io.load(args.spec)
+    net = spec_io.network_spec(data)
+    rigs = spec_io.rig(data, net)
+    seq, gains = _design_law(args.design, net)
+    rows = [start_limits.start_limit(net, gains, seq, i, rig.u_max, scheduler=args.scheduler)
+            for i, rig in enumerate(rigs)]
+    out = {"scheduler": args.scheduler, "start": [r.to_dict() for r in rows],
+           "note": "x_i[0] = scale * H_i with the other plants at rest; the largest scale whose "
+                   "linear run stays within u_max"}
+    return _emit(args, out, report.start)
+
 
 def _table_4_1(progress: bool) -> dict:
     from coop.reproduce import chapter4
@@ -337,12 +436,43 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("analyze", help="Corollary 4.1: guaranteed cost of given gains and sequence")
+    p = sub.add_parser("analyze", help="Corollary 4.1: guaranteed cost of given gains and sequence, "
+                       "or the measured cost of a Lab 2 log")
     p.add_argument("spec", help="YAML or JSON network spec")
-    p.add_argument("--sequence", required=True, help="1-based, comma-separated, e.g. 1,2,1,2")
-    p.add_argument("--gains", required=True, help="JSON with the design output's 'plants' layout")
+    p.add_argument("--sequence", default=None, help="1-based, comma-separated, e.g. 1,2,1,2")
+    p.add_argument("--gains", default=None, help="JSON with the design output's 'plants' layout")
+    p.add_argument("--log", default=None, metavar="CSV", help="a Lab 2 log (see the lab handout)")
+    p.add_argument("--design", default=None, metavar="JSON",
+                   help="with --log: the design's JSON, for the bound of the log's start")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_analyze)
+
+    p = sub.add_parser("export", help="the design as a real-time controller in C99 or Python")
+    p.add_argument("spec", help="YAML or JSON network spec (with the rigs' u_max and measure)")
+    p.add_argument("--design", required=True, metavar="JSON", help="the output of design --json")
+    p.add_argument("--target", required=True, choices=["c", "python"])
+    p.add_argument("--out", required=True, metavar="DIR", help="directory to write into")
+    p.add_argument("--scheduler", default="coordinator", choices=["coordinator", "periodic"],
+                   help="rule (4.21) or the periodic sequence (default coordinator)")
+    p.add_argument("--velocity-filter-hz", type=float, default=3.0, metavar="F",
+                   help="corner of the velocity estimator's low-pass [Hz] (default 3, chosen in "
+                        "chapter 5; 0: none)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("lab", help="the lab handout's procedures: step-test durations, start limits")
+    p.add_argument("what", choices=["step-test", "start"])
+    p.add_argument("spec", nargs="?", default=None, help="lab start: the network spec")
+    p.add_argument("--design", default=None, metavar="JSON", help="lab start: the design's JSON")
+    p.add_argument("--scheduler", default="coordinator", choices=["coordinator", "periodic"])
+    p.add_argument("--sheet", default="identified",
+                   help="step-test: the IP02 parameter set (default identified, Table 3.2)")
+    p.add_argument("--voltages", default="2.5,3,3.5,4", help="step-test: the step voltages [V]")
+    p.add_argument("--start", default="centre", choices=["centre", "end"],
+                   help="step-test: the cart starts at the centre or at -0.35 m (default centre)")
+    p.add_argument("--added-mass", type=float, default=0.369, help="step-test: Mk [kg] (default 0.369)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=cmd_lab)
 
     p = sub.add_parser("identify", help="identify the IP02 or the active suspension from logs (chapter 3)")
     p.add_argument("what", choices=["car", "pendulum", "ip02", "suspension"])

@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["fmt", "table_2_1", "pairs", "matrices", "design", "table_3_2", "table_3_3", "table_3_4",
-           "table_4_1", "example_4", "switched", "suspension", "car", "pendulum", "compare", "analyze"]
+           "table_4_1", "example_4", "switched", "suspension", "car", "pendulum", "compare", "analyze",
+           "measured", "export", "step_test", "start"]
 
 
 def fmt(x: float) -> str:
@@ -247,3 +248,51 @@ def analyze(out) -> None:
     """``analyze``: Corollary 4.1's guaranteed cost of given gains and sequence."""
     print(f"Corollary 4.1: guaranteed cost {fmt(out['guaranteed_cost'])} for sequence "
           f"({' '.join(map(str, out['sequence']))}); per plant {[fmt(c) for c in out['plant_costs']]}")
+
+
+def measured(result) -> None:
+    """``analyze SPEC --log LOG``: the measured cost of a Lab 2 log, and the design's bound."""
+    print(f"Measured cost (sum of z'z at the sampling instants, eq. 4.12), {result['steps']} steps of "
+          f"h = {fmt(result['h'])} s: {fmt(result['measured_cost'])}")
+    for i, (c, r, f) in enumerate(zip(result["plant_costs"], result["riemann_costs"],
+                                      result["served_fraction"]), start=1):
+        extra = "" if r is None else f" (Riemann sum of the continuous z'z: {fmt(r)})"
+        print(f"  plant {i}: {fmt(c)}{extra}; served {100 * f:.1f} % of the steps")
+    if "bound_from_start" in result:
+        print(f"Bound for the log's start (no disturbance, linear model): {fmt(result['bound_from_start'])}; "
+              f"the design's guaranteed cost (impulse H): {fmt(result['guaranteed_cost'])}")
+
+
+def export(result) -> None:
+    """``export``: the files written and what one step costs."""
+    ops, st = result["operations"], result["stack_bytes"]
+    print(f"Wrote {', '.join(result['files'])}")
+    print(f"Scheduler {result['scheduler']}, kappa = {result['kappa']}, sequence "
+          f"{' '.join(map(str, result['sequence']))}, h = {fmt(result['h'])} s")
+    print(f"One step: {ops['flops']} floating-point operations, {ops['comparisons']} comparisons; "
+          f"stack at most {st['bound']} bytes")
+    if result.get("build"):
+        print(f"Build: {result['build']}")
+
+
+def step_test(result) -> None:
+    """``lab step-test``: the safe duration of each car step."""
+    print(f"Car steps ({result['sheet']} parameters), cart starting at the {result['start']}; no step "
+          f"may take it past +-{result['travel_limit_m']} m (margin {result['margin']}):")
+    print(f"{'V [V]':>6}  {'T_max [s]':>9}  {'safe [s]':>8}  {'travel [m]':>10}")
+    for r in result["steps"]:
+        print(f"{r['voltage_V']:>6g}  {r['max_s']:>9.3f}  {r['duration_s']:>8.2f}  {r['travel_m']:>10.3f}")
+    tc = result["steps"][0]["time_constants_s"] if result["steps"] else {}
+    if tc:
+        print(f"Time constant M/Beq: {tc['without_mass']:.3f} s without, {tc['with_mass']:.3f} s with "
+              "the added mass; a step should last at least three of them")
+
+
+def start(result) -> None:
+    """``lab start``: the largest start of each plant within its limits."""
+    print(f"Largest start within the limits ({result['scheduler']}), x_i[0] = scale * H_i:")
+    for r in result["start"]:
+        s = "unlimited" if r["scale_max"] is None else fmt(r["scale_max"])
+        print(f"  {r['plant']}: scale {s} (peak |u| per unit scale: {', '.join(fmt(v) for v in r['peaks'])})")
+        if r["safe_start"] is not None:
+            print(f"    enable within {r['margin']:g} of it: x[0] = {', '.join(fmt(v) for v in r['safe_start'])}")

@@ -30,7 +30,8 @@ from coop.switched import rules as switching
 from coop.switched.system import SwitchedSystem
 
 __all__ = ["Gains", "as_gains", "NetworkAnalysis", "corollary_4_1", "plant_cost",
-           "closed_loop_system", "stacked_P", "coordinator", "white_noise_average"]
+           "closed_loop_system", "stacked_P", "coordinator", "coordinator_tables",
+           "white_noise_average"]
 
 
 @dataclass(frozen=True)
@@ -189,6 +190,28 @@ def stacked_P(analysis: NetworkAnalysis) -> list[np.ndarray]:
 def coordinator(system: SwitchedSystem, analysis: NetworkAnalysis) -> switching.Rule:
     """The coordinator of eq. (4.21): ``sigma = argmin_j sum_i eta_i'(A~_ij' P_i[k(n)+1] A~_ij + C~_ij' C~_ij) eta_i``."""
     return switching.state_dependent(system, stacked_P(analysis))
+
+
+def coordinator_tables(net: Network, gains: Sequence, analysis: NetworkAnalysis) -> tuple:
+    """Per plant ``i``, the pair ``(S_i, R_i)`` of lists over the phases ``k = 0..kappa-1``:
+
+    ``S_i[k] = A~_ii' P_i[k+1] A~_ii + C~_ii' C~_ii`` (plant ``i`` served) and
+    ``R_i[k] = A~_ih' P_i[k+1] A~_ih + C~_ih' C~_ih`` (plant ``i`` holding), ``P_i[kappa] = P_i[0]``.
+
+    The score of rule (4.21) for serving plant ``j`` at phase ``k`` is
+    ``sum_{i != j} eta_i' R_i[k] eta_i + eta_j' S_j[k] eta_j``: what a real-time coordinator stores
+    (:func:`coordinator` computes the same score on the stacked state).
+    """
+    gains = as_gains(net, gains)
+    kappa = len(analysis.sequence)
+    out = []
+    for sp, g, P in zip(net.plants, gains, analysis.P):
+        As, Cs = sp.closed_loop(g.L, g.K, served=True)
+        Ah, Ch = sp.closed_loop(g.L, g.K, served=False)
+        S = [As.T @ P[(k + 1) % kappa] @ As + Cs.T @ Cs for k in range(kappa)]
+        R = [Ah.T @ P[(k + 1) % kappa] @ Ah + Ch.T @ Ch for k in range(kappa)]
+        out.append((S, R))
+    return tuple(out)
 
 
 def white_noise_average(net: Network, gains: Sequence, sequence: Sequence[int], tol: float = 1e-13,

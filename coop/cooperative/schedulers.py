@@ -245,7 +245,7 @@ def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | 
     robust = bool(cert.robust)
     # Corollary 4.1 at the nominal plants (for a robust design the certificate's own analysis
     # is at the worst vertices); the coordinator and tod use these P_i[n]
-    nominal = analysis.corollary_4_1(net, d.gains, d.sequence) if robust else cert.analysis
+    nominal = d.nominal_analysis()
     if steps is None:
         steps = max(10 * kappa, horizon(net, d.sequence, d.gains))
     rows = []

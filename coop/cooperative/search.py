@@ -307,7 +307,36 @@ class Design:
             "search": dict(self.stats),
             "cost": self.cost_kind,
             **({"robust": dict(cert.robust)} if cert.robust else {}),
+            "h": self.network.h,
+            "controller": self.controller_data(),
         }
+
+    def controller_data(self) -> dict:
+        """What a real-time controller stores (``controller`` in the design's JSON; ``coop
+        export`` reads it): per plant and phase, Corollary 4.1's ``P_i[k]`` at the nominal plants
+        and the coordinator's ``S_i[k]``, ``R_i[k]`` (:func:`~coop.cooperative.analysis.coordinator_tables`),
+        with the phase convention they assume."""
+        nominal = self.nominal_analysis()
+        tables = cooperative_analysis.coordinator_tables(self.network, self.gains, nominal)
+        return {
+            "phase": "k(n) = n mod kappa, n = 0 at the first sampling instant after the controller "
+                     "starts; P_i[kappa] = P_i[0]; eta_i[n] = [x_i[n]; u_i[n-1]], u_i[-1] = 0",
+            "score": "serve argmin_j sum_{i != j} eta_i' R_i[k] eta_i + eta_j' S_j[k] eta_j "
+                     "(rule 4.21; ties to the lowest index)",
+            "sampling_period": self.network.h,
+            "plants": [{"name": sp.name, "P": [P.tolist() for P in nominal.P[i]],
+                        "S": [m.tolist() for m in S], "R": [m.tolist() for m in R]}
+                       for i, (sp, (S, R)) in enumerate(zip(self.network.plants, tables))],
+        }
+
+    def nominal_analysis(self) -> "cooperative_analysis.NetworkAnalysis":
+        """Corollary 4.1 of the gains and sequence at the nominal plants: the certificate's own
+        for a nominal design; recomputed at the nominal plants for a robust one (whose
+        certificate is at the worst vertices)."""
+        cert = self.certificate
+        if not cert.robust:
+            return cert.analysis
+        return cooperative_analysis.corollary_4_1(self.network, self.gains, self.sequence)
 
     def to_frame(self):
         """Every solved sequence as a pandas DataFrame: 1-based sequence, Theorem 4.2 value,

@@ -62,7 +62,10 @@ def detect_step(t: np.ndarray, V: np.ndarray, name: str = "log") -> tuple[float,
     if dev.max() <= 0:
         raise InputError(f"{name}: column voltage_V", "a voltage step", "a constant voltage")
     k = int(np.flatnonzero(dev > 0.5 * dev.max())[0])
-    return float(t[k]), float(np.median(V[k:]) - np.median(V[:k]) if k > 0 else np.median(V[k:]))
+    # the step lasts while the voltage stays near its first value (a step may end before the log)
+    away = np.flatnonzero(np.abs(V[k:] - V[k]) > 0.5 * dev.max())
+    held = V[k:k + int(away[0])] if away.size else V[k:]
+    return float(t[k]), float(np.median(held) - np.median(V[:k]) if k > 0 else np.median(held))
 
 
 @dataclass(frozen=True)
@@ -95,7 +98,10 @@ def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepF
     """
     t, x, V = (np.asarray(a, dtype=float) for a in (t, x, V))
     t_step, amp = detect_step(t, V, name)
-    after = t >= t_step
+    # a step that ends before the log does (the handout's steps, which must stop before the end
+    # of the track) is fitted while it is applied
+    ends = np.flatnonzero((t > t_step) & (np.abs(V - V[t >= t_step][0]) > 0.5 * abs(amp)))
+    after = (t >= t_step) & ((t < t[ends[0]]) if ends.size else True)
     s, xa = t[after] - t_step, x[after]
     v = velocity(t, x)[after]
     tail = s >= 0.85 * s[-1]

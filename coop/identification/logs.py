@@ -23,7 +23,7 @@ import pandas as pd
 
 from coop.errors import InputError
 
-__all__ = ["KINDS", "sha256", "sidecar_path", "write", "read"]
+__all__ = ["KINDS", "sha256", "sidecar_path", "write", "read", "read_columns"]
 
 #: Expected columns and units of each kind of log.
 KINDS = {
@@ -80,12 +80,17 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
     InputError
         Naming the file (and column) for every defect listed in the module docstring.
     """
-    path = Path(path)
     if kind not in KINDS:
         raise InputError("kind", f"one of {sorted(KINDS)}", repr(kind))
+    return read_columns(path, KINDS[kind])
+
+
+def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
+    """Read and validate a log that must have the columns ``expected`` (name -> unit), as
+    :func:`read` does for the fixed kinds; the columns come back in that order."""
+    path = Path(path)
     if not path.is_file():
         raise InputError(str(path), "an existing CSV file", "no such file")
-    expected = KINDS[kind]
     side = sidecar_path(path)
     if side.is_file():
         try:

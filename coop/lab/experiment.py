@@ -103,11 +103,13 @@ class Actuators:
     """Amplifier limits of the virtual lab, one per plant (``None``: unlimited).
 
     The IP02's power module delivers at most +-10 V (the lab handout's limit). The thesis gives
-    no limit for the active suspension's actuator, so none is assumed.
+    no limit for the active suspension's actuator; 15 N is this project's assumption, the one
+    its virtual suspension rig has (:class:`coop.lab.suspension.SuspensionLabConfig`) and the lab
+    handout states.
     """
 
     voltage_limit_V: float | None = 10.0
-    force_limit_N: float | None = None
+    force_limit_N: float | None = 15.0
 
     @classmethod
     def none(cls) -> "Actuators":
@@ -128,10 +130,12 @@ def pendulum_rhs(p: ip02.IP02Parameters, friction: Friction):
     return f
 
 
-def suspension_rhs(p: suspension.SuspensionParameters, friction: Friction):
+def suspension_rhs(p: suspension.SuspensionParameters, friction: Friction,
+                   road_amplitude: float = ROAD_AMPLITUDE_M):
     """Suspension (eq. 3.31) driven by the filtered road, plus Coulomb friction between the masses.
 
-    State ``[x_1..x_4, xf_1, xf_2]``: the plant state of eq. (3.31) and the road filter.
+    State ``[x_1..x_4, xf_1, xf_2]``: the plant state of eq. (3.31) and the road filter; the road
+    is :func:`road_height` with ``road_amplitude`` (0: a flat road).
     """
     A, B, H = suspension.matrices(p)
 
@@ -141,7 +145,7 @@ def suspension_rhs(p: suspension.SuspensionParameters, friction: Friction):
         fc = coulomb(x[1] - x[3], friction.suspension_N)   # on the relative velocity
         dx[1] -= fc / p.Ms
         dx[3] += fc / p.Mus
-        return np.concatenate([dx, road_filter_rhs(x[4:6], road_height(t))])
+        return np.concatenate([dx, road_filter_rhs(x[4:6], road_height(t, road_amplitude))])
     return f
 
 

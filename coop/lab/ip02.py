@@ -97,28 +97,30 @@ class VirtualIP02:
         return np.arange(n) / rate, out
 
     def car_step(self, amplitude_V: float, added_mass_kg: float = 0.0, t_step: float = 0.25,
-                 duration: float | None = None) -> dict:
+                 duration: float | None = None, pulse_s: float | None = None) -> dict:
         """Car/motor step test with the pendulum removed (eq. 3.13, Mp = 0).
 
         ``(Meq + Mk) xc'' + Beq xc' = Aeq sat(Vm) - Fc tanh(xc'/v_s)``. The
         duration is chosen so that the cart stays within 0.7 m of travel
-        (the rail is 0.814 m) unless given.
+        (the rail is 0.814 m) unless given. ``pulse_s``: the voltage returns to 0 after that
+        long (the handout's steps, :mod:`coop.lab.step_test`); by default it is held.
         """
         p, c = self.p, self.c
         M = p.Meq + added_mass_kg
         if duration is None:
             v_ss = abs(p.Aeq * amplitude_V) / p.Beq
             duration = t_step + min(2.0, 0.7 / max(v_ss, 1e-6) + M / p.Beq)
+        end = math.inf if pulse_s is None else t_step + validation.positive("pulse_s", pulse_s)
 
         def volts(t):
-            return amplitude_V if t >= t_step else 0.0
+            return amplitude_V if t_step <= t < end else 0.0
 
         def rhs(t, s):
             force = p.Aeq * self._amp(volts(t)) - self._friction(s[1], c.cart_coulomb_N)
             return [s[1], (force - p.Beq * s[1]) / M]
 
         t, x = self._run(rhs, [0.0, 0.0], c.car_rate_Hz, duration)
-        V = np.where(t >= t_step, amplitude_V, 0.0)
+        V = np.where((t >= t_step) & (t < end), amplitude_V, 0.0)
         pos = quantise(x[:, 0], c.cart_count_m, c.noise_counts, self.rng)
         return {"time_s": t, "voltage_V": V, "cart_position_m": pos}
 

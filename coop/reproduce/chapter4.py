@@ -243,11 +243,29 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
     return out
 
 
+#: What the two rigs measure and their actuator limits (the spec's ``u_max`` and ``measure``, read
+#: by ``python -m coop export``; beyond the thesis, which gives neither). The IP02's amplifier
+#: delivers +-10 V; the suspension's force limit is the project's assumption, the one its
+#: virtual rig has (:class:`coop.lab.suspension.SuspensionLabConfig`), since the thesis and the
+#: Table 3.5 sheet give none.
+RIGS = {
+    "pendulum": {"u_max": 10.0, "measure": {
+        "signals": ["cart position x_c [m]", "pendulum angle theta from upright [rad]"],
+        "position": [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]],
+        "velocity": [[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]}},
+    "suspension": {"u_max": 15.0, "measure": {
+        "signals": ["road z_r [m]", "sprung plate z_s [m]", "unsprung plate z_us [m]"],
+        "position": [[0.0, 1.0, -1.0], [0.0, 0.0, 0.0], [-1.0, 0.0, 1.0], [0.0, 0.0, 0.0]],
+        "velocity": [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]}},
+}
+
+
 def experiment_spec(ew: ExperimentWeights) -> dict:
-    """The network spec (``python -m coop design``) of the experiment with the recovered weights."""
+    """The network spec (``python -m coop design``) of the experiment with the recovered weights,
+    and each rig's measurements and limits (:data:`RIGS`)."""
     plants = []
     for sp in ew.network.plants:
         p = sp.plant
         plants.append({"name": p.name, "A": p.A.tolist(), "B": p.B.tolist(), "C": p.C.tolist(),
-                       "D": p.D.tolist(), "H": p.H.tolist()})
+                       "D": p.D.tolist(), "H": p.H.tolist(), **RIGS.get(p.name, {})})
     return {"h": ew.network.h, "plants": plants}

@@ -32,7 +32,20 @@ plants:
   - [-0.17453292519943295]
   - [0.0]
   - [0.0]
+  measure:
+    position:
+    - [1.0, 0.0]
+    - [0.0, 1.0]
+    - [0.0, 0.0]
+    - [0.0, 0.0]
+    signals: ['cart position x_c [m]', 'pendulum angle theta from upright [rad]']
+    velocity:
+    - [0.0, 0.0]
+    - [0.0, 0.0]
+    - [1.0, 0.0]
+    - [0.0, 1.0]
   name: pendulum
+  u_max: 10.0
 - A:
   - [0.0, 1.0, 0.0, -1.0]
   - [-367.3469387755102, -3.061224489795918, 0.0, 3.061224489795918]
@@ -62,4 +75,17 @@ plants:
   - [0.0]
   - [-1.0]
   - [5.0]
+  measure:
+    position:
+    - [0.0, 1.0, -1.0]
+    - [0.0, 0.0, 0.0]
+    - [-1.0, 0.0, 1.0]
+    - [0.0, 0.0, 0.0]
+    signals: ['road z_r [m]', 'sprung plate z_s [m]', 'unsprung plate z_us [m]']
+    velocity:
+    - [0.0, 0.0, 0.0]
+    - [0.0, 1.0, 0.0]
+    - [0.0, 0.0, 0.0]
+    - [0.0, 0.0, 1.0]
   name: suspension
+  u_max: 15.0
