@@ -52,12 +52,18 @@ from coop.lab.estimator import Measurement
 from coop.lab.rig_controller import RigPlant
 from coop.switched.system import SwitchedSystem, switched_system
 
-__all__ = ["load", "switched", "network_spec", "rig", "gains", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES"]
+__all__ = ["load", "switched", "network_spec", "rig", "gains", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES",
+           "MAX_DESIGN_BYTES", "MAX_DESIGN_VALUES"]
 
 #: Largest spec file read [bytes].
 MAX_SPEC_BYTES = 1 << 20
 #: Most values (numbers, strings, list and mapping entries) a spec may hold, aliases expanded.
 MAX_SPEC_VALUES = 200_000
+#: Largest design file (``design --json``, read by ``export``, ``analyze`` and ``lab``) [bytes]:
+#: its coordinator tables grow as N kappa (n + m)^2, so it may be larger than a spec.
+MAX_DESIGN_BYTES = 32 << 20
+#: Most values a design file may hold.
+MAX_DESIGN_VALUES = 4_000_000
 #: The keys each part of a spec may have.
 _KEYS = {"switched": ("h", "H", "subsystems"), "subsystem": ("A", "C", "H"),
          "network": ("h", "plants"),
@@ -100,16 +106,16 @@ def _json_pairs(pairs):
     return out
 
 
-def _count_values(data, field: str) -> None:
-    """Refuse a spec with more than :data:`MAX_SPEC_VALUES` values, aliases expanded (a few
+def _count_values(data, field: str, limit: int = MAX_SPEC_VALUES) -> None:
+    """Refuse a spec with more than ``limit`` values, aliases expanded (a few
     hundred bytes of nested YAML aliases can stand for billions); stops as soon as it is over."""
-    budget = MAX_SPEC_VALUES
+    budget = limit
     stack = [data]
     while stack:
         item = stack.pop()
         budget -= 1
         if budget < 0:
-            raise InputError(field, f"at most {MAX_SPEC_VALUES} values (YAML aliases expanded)",
+            raise InputError(field, f"at most {limit} values (YAML aliases expanded)",
                              "more (a spec this large is not a network of plants)")
         if isinstance(item, dict):
             stack.extend(item.values())
@@ -127,8 +133,10 @@ def _only(mapping: dict, kind: str, where: str) -> None:
             raise InputError(name, "one of the keys " + ", ".join(_KEYS[kind]), "an unknown key")
 
 
-def load(path: str | Path, field: str = "SPEC") -> dict:
-    """Read a YAML or JSON spec file into a dict; errors name ``field`` (the file's role)."""
+def load(path: str | Path, field: str = "SPEC", *, max_bytes: int = MAX_SPEC_BYTES,
+         max_values: int = MAX_SPEC_VALUES) -> dict:
+    """Read a YAML or JSON spec file into a dict; errors name ``field`` (the file's role).
+    A design file is read with :data:`MAX_DESIGN_BYTES` and :data:`MAX_DESIGN_VALUES`."""
     path = Path(path)
     if not path.is_file():
         raise InputError(field, "an existing YAML or JSON file", str(path))
@@ -136,8 +144,8 @@ def load(path: str | Path, field: str = "SPEC") -> dict:
         size = path.stat().st_size
     except OSError as exc:
         raise InputError(field, "a readable file", exc.strerror or type(exc).__name__) from None
-    if size > MAX_SPEC_BYTES:
-        raise InputError(field, f"a spec of at most {MAX_SPEC_BYTES} bytes", f"{size} bytes")
+    if size > max_bytes:
+        raise InputError(field, f"a file of at most {max_bytes} bytes", f"{size} bytes")
     try:
         text = path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -162,7 +170,7 @@ def load(path: str | Path, field: str = "SPEC") -> dict:
         raise InputError(field, "valid YAML or JSON", f"a parse error: {first}") from None
     if not isinstance(data, dict):
         raise InputError(field, "a mapping with the spec's keys", type(data).__name__)
-    _count_values(data, field)
+    _count_values(data, field, max_values)
     return data
 
 

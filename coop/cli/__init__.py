@@ -239,7 +239,8 @@ def cmd_compare(args) -> int:
 
 def _design_law(path, net):
     """``(sequence, gains)`` (0-based) of a ``design --json`` file for ``net``."""
-    d = spec_io.load(path, "--design")
+    d = spec_io.load(path, "--design", max_bytes=spec_io.MAX_DESIGN_BYTES,
+                      max_values=spec_io.MAX_DESIGN_VALUES)
     seq = d.get("sequence")
     if not (isinstance(seq, list) and seq and all(isinstance(v, int) and 1 <= v <= net.N for v in seq)):
         raise InputError("--design: sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
@@ -295,7 +296,8 @@ def cmd_analyze(args) -> int:
     if missing:
         raise InputError("--sequence", "a sequence that serves every plant",
                          f"plant(s) {missing} never served (their held inputs never decay)")
-    gains = spec_io.gains(spec_io.load(args.gains, "--gains"), net)
+    gains = spec_io.gains(spec_io.load(args.gains, "--gains", max_bytes=spec_io.MAX_DESIGN_BYTES,
+                                       max_values=spec_io.MAX_DESIGN_VALUES), net)
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
     return _emit(args, res.to_dict(), report.analyze)
 

@@ -3,7 +3,7 @@
 the virtual lab (:func:`coop.lab.closed_loop.run`) can run it in the loop.
 
 The C target is compiled by the system compiler (``cc``, or ``$CC``) into a shared library and
-called through :mod:`ctypes`; the Python target is imported from its file.
+called through ``ctypes``; the Python target is imported from its file.
 """
 from __future__ import annotations
 

@@ -90,7 +90,7 @@ def run(controller, horizon_s: float, h: float = 0.01, theta0: float = -math.pi 
     must then measure the whole state, :meth:`~coop.lab.estimator.Measurement.full_state`).
 
     The pendulum starts at ``[0, theta0, 0, 0]``, the suspension at ``suspension_x0`` (the four
-    states of eq. 3.31; default at rest) with the road of :func:`experiment.road_height` of
+    states of eq. 3.31; default at rest) with the road of :func:`coop.lab.experiment.road_height` of
     ``road_amplitude`` (0: flat). The amplifiers clip what the controller sends
     (``actuators``), as the rigs' do.
     """
