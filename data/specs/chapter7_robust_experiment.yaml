@@ -31,7 +31,20 @@ plants:
   - [-0.17453292519943295]
   - [0.0]
   - [0.0]
+  measure:
+    position:
+    - [1.0, 0.0]
+    - [0.0, 1.0]
+    - [0.0, 0.0]
+    - [0.0, 0.0]
+    signals: ['cart position x_c [m]', 'pendulum angle theta from upright [rad]']
+    velocity:
+    - [0.0, 0.0]
+    - [0.0, 0.0]
+    - [1.0, 0.0]
+    - [0.0, 1.0]
   name: pendulum
+  u_max: 10.0
   vertices:
   - A:
     - [0.0, 0.0, 1.0, 0.0]
@@ -92,4 +105,17 @@ plants:
   - [0.0]
   - [-1.0]
   - [5.0]
+  measure:
+    position:
+    - [0.0, 1.0, -1.0]
+    - [0.0, 0.0, 0.0]
+    - [-1.0, 0.0, 1.0]
+    - [0.0, 0.0, 0.0]
+    signals: ['road z_r [m]', 'sprung plate z_s [m]', 'unsprung plate z_us [m]']
+    velocity:
+    - [0.0, 0.0, 0.0]
+    - [0.0, 1.0, 0.0]
+    - [0.0, 0.0, 0.0]
+    - [0.0, 0.0, 1.0]
   name: suspension
+  u_max: 15.0
