@@ -52,7 +52,7 @@ from coop.lab.estimator import Measurement
 from coop.lab.rig_controller import RigPlant
 from coop.switched.system import SwitchedSystem, switched_system
 
-__all__ = ["load", "switched", "network_spec", "rig", "gains", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES",
+__all__ = ["load", "switched", "network_spec", "rig", "gains", "design_law", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES",
            "MAX_DESIGN_BYTES", "MAX_DESIGN_VALUES"]
 
 #: Largest spec file read [bytes].
@@ -276,3 +276,20 @@ def gains(data: dict, net: Network) -> list:
         K = item.get("K") if isinstance(item, dict) else None
         out.append((L, K))
     return out
+
+
+def design_law(data: dict, net: Network) -> tuple:
+    """``(sequence, gains)`` of a design file (``design --json``) for ``net``: the 0-based
+    sequence and one ``(L_i, K_i)`` per plant, the plants' names checked against the spec's."""
+    seq = _require(data, "sequence", "")
+    if not (isinstance(seq, list) and seq and all(isinstance(v, int) and not isinstance(v, bool)
+                                                    and 1 <= v <= net.N for v in seq)):
+        raise InputError("sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
+    items = _require(data, "plants", "")
+    if not isinstance(items, list) or len(items) != net.N:
+        raise InputError("plants", f"one entry per plant of the spec ({net.N})",
+                         f"{len(items) if isinstance(items, list) else type(items).__name__}")
+    for i, (item, sp) in enumerate(zip(items, net.plants)):
+        if isinstance(item, dict) and "name" in item and item["name"] != sp.name:
+            raise InputError(f"plants[{i}].name", f"{sp.name!r} (the spec's plant {i + 1})", repr(item["name"]))
+    return tuple(v - 1 for v in seq), gains(data, net)

@@ -240,11 +240,11 @@ def cmd_compare(args) -> int:
 def _design_law(path, net):
     """``(sequence, gains)`` (0-based) of a ``design --json`` file for ``net``."""
     d = spec_io.load(path, "--design", max_bytes=spec_io.MAX_DESIGN_BYTES,
-                      max_values=spec_io.MAX_DESIGN_VALUES)
-    seq = d.get("sequence")
-    if not (isinstance(seq, list) and seq and all(isinstance(v, int) and 1 <= v <= net.N for v in seq)):
-        raise InputError("--design: sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
-    return zero_based(seq), spec_io.gains(d, net)
+                     max_values=spec_io.MAX_DESIGN_VALUES)
+    try:
+        return spec_io.design_law(d, net)
+    except InputError as exc:
+        raise InputError(f"--design: {exc.field}", exc.expected, exc.got) from None
 
 
 def cmd_analyze_log(args) -> int:

@@ -23,7 +23,6 @@ from coop.cooperative.model import Network
 from coop.errors import InputError
 from coop.lab.estimator import FilteredDerivative, pole
 from coop.lab.rig_controller import RigController
-from coop.sequences import zero_based
 from coop.switched import rules
 
 __all__ = ["SCHEDULERS", "DEFAULT_CUTOFF_HZ", "TABLE_TOLERANCE", "ExportData", "load", "from_design"]
@@ -148,19 +147,10 @@ def load(spec_path, design_path, *, scheduler: str = "coordinator",
                          repr(d["certificate"].get("verified") if isinstance(d["certificate"], dict) else d["certificate"]))
     if not isinstance(d["h"], (int, float)) or abs(float(d["h"]) - net.h) > 1e-12 * net.h:
         raise InputError("--design: h", f"the spec's sampling period {net.h}", repr(d["h"]))
-    seq = d["sequence"]
-    if not (isinstance(seq, list) and seq and all(isinstance(v, int) and 1 <= v <= net.N for v in seq)):
-        raise InputError("--design: sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
-    sequence = zero_based(seq)
-    items = d["plants"]
-    if not isinstance(items, list) or len(items) != net.N:
-        raise InputError("--design: plants", f"one entry per plant of the spec ({net.N})",
-                         f"{len(items) if isinstance(items, list) else type(items).__name__}")
-    for i, (item, sp) in enumerate(zip(items, net.plants)):
-        if not isinstance(item, dict) or item.get("name") != sp.name:
-            raise InputError(f"--design: plants[{i}].name", f"{sp.name!r} (the spec's plant {i + 1})",
-                             repr(item.get("name") if isinstance(item, dict) else item))
-    gains = spec_io.gains(d, net)
+    try:
+        sequence, gains = spec_io.design_law(d, net)
+    except InputError as exc:
+        raise InputError(f"--design: {exc.field}", exc.expected, exc.got) from None
     out = from_design(net, rigs, sequence, gains, scheduler=scheduler, cutoff_hz=cutoff_hz,
                       provenance={"spec": spec_path.name, "spec_sha256": _sha256(spec_path),
                                   "design": design_path.name, "design_sha256": _sha256(design_path)})
