@@ -21,7 +21,8 @@ Chapter 2 (switched systems): :func:`switched_system`, :func:`corollary_2_1_sear
 :func:`theorem_2_2_grid`; H2 norms: :func:`h2_norm` (a ``control.StateSpace`` or matrices).
 Sequences are 0-based in Python and 1-based in the thesis, the CLI and the book
 (:func:`one_based`). Errors: :class:`InputError` names the bad field; :class:`Infeasible` and
-:class:`SolverFailure` are never silent.
+:class:`SolverFailure` are never silent; a design whose certificate fails raises
+:class:`UnverifiedDesign` (holding it) instead of being returned.
 """
 import os as _os
 import signal as _signal
@@ -43,7 +44,7 @@ from coop.cooperative.model import Network, Plant, network, plant
 from coop.cooperative.packet_loss import loss_study
 from coop.cooperative.schedulers import compare
 from coop.cooperative.search import Certification, Design, certify, design
-from coop.errors import CoopError, Infeasible, InputError, NotStableError, SolverFailure
+from coop.errors import CoopError, Infeasible, InputError, NotStableError, SolverFailure, UnverifiedDesign
 from coop.h2 import h2_norm, h2_squared_gramian
 from coop.sequences import one_based
 from coop.switched.metzler import theorem_2_2_grid
@@ -55,4 +56,4 @@ __version__ = "0.1.0"
 __all__ = ["Certification", "CoopError", "Design", "Infeasible", "InputError", "Network",
            "NotStableError", "Plant", "SolverFailure", "certify", "compare", "corollary_2_1_search", "design",
            "h2_norm", "h2_squared_gramian", "loss_study", "network", "one_based", "plant", "switched_system",
-           "theorem_2_2_grid"]
+           "theorem_2_2_grid", "UnverifiedDesign"]

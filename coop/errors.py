@@ -7,7 +7,7 @@ silent ``inf``, ``NaN`` or ``None``.
 from __future__ import annotations
 
 __all__ = ["CoopError", "InputError", "NotStableError", "SolverFailure", "Infeasible", "ImplausibleModel",
-           "NumericalError"]
+           "NumericalError", "UnverifiedDesign"]
 
 
 class CoopError(Exception):
@@ -88,3 +88,16 @@ class NumericalError(CoopError):
         self.what = what
         self.detail = detail
         super().__init__(f"{what}: {detail}")
+
+
+class UnverifiedDesign(CoopError):
+    """A design whose certificate did not verify (:class:`coop.Certification`): it is not
+    returned as a design. ``design`` holds it for inspection; the message names the failing
+    checks and the worst item."""
+
+    def __init__(self, design, failing: str, worst: str):
+        self.design = design
+        self.failing = failing
+        self.worst = worst
+        super().__init__(f"the design's certificate did not verify ({failing}; worst item {worst}): "
+                         "its gains are not returned as a design")

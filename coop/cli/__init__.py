@@ -50,7 +50,7 @@ import sys
 from coop import spec as spec_io
 from coop import validation
 from coop.cli import report
-from coop.errors import CoopError, InputError
+from coop.errors import CoopError, InputError, UnverifiedDesign
 from coop.sequences import one_based, zero_based
 from coop.switched import study
 
@@ -536,6 +536,13 @@ def main(argv=None) -> int:
     except InputError as exc:
         print(f"coop: error: {exc}", file=sys.stderr)
         return 2
+    except UnverifiedDesign as exc:
+        # the design is not printed as one; with --json it is there to inspect, under its own key
+        if getattr(args, "json", False):
+            clean, _ = _strict({"unverified_design": exc.design.to_dict(), "error": str(exc)})
+            print(json.dumps(clean, indent=1, allow_nan=False))
+        print(f"coop: error: {exc}", file=sys.stderr)
+        return 1
     except CoopError as exc:
         print(f"coop: error: {exc}", file=sys.stderr)
         return 1

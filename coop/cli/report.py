@@ -72,7 +72,7 @@ def design(out) -> None:
         print(f"  {p['name']}: L = {np.array2string(np.array(p['L']), precision=4)}, K = {p['K']}")
     cert = out["certificate"]
     print(f"  certificate: {'verified' if cert['verified'] else 'NOT verified'} "
-          f"(min relative LMI margin {cert['min_margin']:.2e})")
+          f"(min relative margin {cert['min_margin']:.2e}; worst item {cert.get('worst', '?')})")
     if out["unresolved_sequences"]:
         print(f"  WARNING: solver failed on {out['unresolved_sequences']} whose lower bounds do not "
               f"exclude them; the optimum is not certified over those")

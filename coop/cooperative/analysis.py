@@ -113,17 +113,18 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     """
     seq = validation.sequence("sequence", sequence, net.N)
     gains = as_gains(net, gains)
-    costs, Ps, lmis, phase = [], [], {}, []
+    costs, Ps, lmis, scales, phase = [], [], {}, {}, []
     for i, (sp, g) in enumerate(zip(net.plants, gains)):
-        P, residuals = _plant_periodic(sp, g, net.pattern(seq, i), sp.name or f"plant {i + 1}")
+        P, residuals, sizes = _plant_periodic(sp, g, net.pattern(seq, i), sp.name or f"plant {i + 1}")
         H = sp.H_aug
         costs.append(float(np.trace(H.T @ P[0] @ H)))
         phase.append(tuple(float(np.trace(H.T @ Pk @ H)) for Pk in P))
         Ps.append(tuple(P))
-        for k, r in enumerate(residuals):
+        for k, (r, size) in enumerate(zip(residuals, sizes)):
             lmis[f"(4.26) plant {i + 1}, n={k}"] = r
+            scales[f"(4.26) plant {i + 1}, n={k}"] = size
     flat = [p for P in Ps for p in P]
-    return NetworkAnalysis(seq, tuple(costs), tuple(Ps), lmi.certificate(flat, lmis), tuple(phase))
+    return NetworkAnalysis(seq, tuple(costs), tuple(Ps), lmi.certificate(flat, lmis, scales), tuple(phase))
 
 
 def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
@@ -139,7 +140,13 @@ def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
         raise Infeasible(f"Corollary 4.1, {name}",
                          f"the closed loop is not stable under the sequence: {exc.got}") from None
     kappa = len(pattern)
-    return P, [P[k] - As[k].T @ P[(k + 1) % kappa] @ As[k] - Cs[k].T @ Cs[k] for k in range(kappa)]
+    residuals, scales = [], []
+    for k in range(kappa):
+        APA = As[k].T @ P[(k + 1) % kappa] @ As[k]
+        CC = Cs[k].T @ Cs[k]
+        residuals.append(P[k] - APA - CC)
+        scales.append(float(np.linalg.norm(P[k], 2) + np.linalg.norm(APA, 2) + np.linalg.norm(CC, 2)))
+    return P, residuals, scales
 
 
 def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: str = "") -> float:
@@ -153,7 +160,7 @@ def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: 
         If the plant's periodic closed loop is not stable under the pattern.
     """
     g = _gain("gains", gains, sp)
-    P, _ = _plant_periodic(sp, g, tuple(bool(s) for s in pattern), name or sp.name or "plant")
+    P, _, _ = _plant_periodic(sp, g, tuple(bool(s) for s in pattern), name or sp.name or "plant")
     H = sp.H_aug
     costs = [float(np.trace(H.T @ Pk @ H)) for Pk in P]
     if kind == "impulse":

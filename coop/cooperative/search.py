@@ -21,7 +21,7 @@ from coop.cooperative import codesign, periodic_lqr
 from coop.cooperative import dp as sequence_search
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError
+from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
 from coop.lyapunov import monodromy_radius
 from coop.sdp import lmi
 from coop.sdp.lmi import RELATIVE_TOLERANCE
@@ -149,6 +149,7 @@ class Certification:
     analysis: object = field(repr=False)
     checks: dict = field(default_factory=dict)
     robust: dict = field(default_factory=dict)   # vertices, vertex_costs, worst_cost (robust designs)
+    worst: str = ""   # the item with the smallest margin, in words (which LMI or residual, and of what scale)
 
 
 def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bool = False,
@@ -199,7 +200,13 @@ def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bo
         periodic_cost += simulate.h2_cost(system, switching.periodic(seq, net.N), steps) / len(shifts)
         rule = switching.state_dependent(system, P[r:] + P[:r])
         coord_cost += simulate.h2_cost(system, rule, steps) / len(shifts)
-    min_margin = min(min(min(p.margins.values()) for p in plants), analysis.certificate.min_margin)
+    items = {f"{sp.name or f'plant {i + 1}'}, Theorem 4.2 {name}": m
+             for i, (sp, p) in enumerate(zip(net.plants, plants)) for name, m in p.margins.items()}
+    items.update(analysis.certificate.margins)
+    min_margin = min(items.values())
+    worst_name = min(items, key=items.get)
+    worst = (analysis.certificate.describe_worst() if worst_name in analysis.certificate.margins
+             else f"{worst_name}: margin {items[worst_name]:.3g}")
     checks = {
         "LMI margins >= -tolerance": min_margin >= -RELATIVE_TOLERANCE,
         "exact cost <= SDP value": exact <= sdp_cost * (1 + 1e-6),
@@ -211,7 +218,7 @@ def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bo
             c <= p.sdp_cost * (1 + 1e-6) for row, p in zip(robust_costs["vertex_costs"], plants)
             for c in row)
     return Certification(exact, sdp_cost, periodic_cost, coord_cost, min_margin,
-                         all(checks.values()), analysis, checks, robust_costs)
+                         all(checks.values()), analysis, checks, robust_costs, worst)
 
 
 def horizon(net: Network, sequence, gains) -> int:
@@ -299,7 +306,7 @@ class Design:
             "sequences_solved": self.sequences_solved,
             "sequences_feasible": self.sequences_feasible,
             "certificate": {"verified": cert.verified, "min_margin": cert.min_margin,
-                            "checks": cert.checks},
+                            "checks": cert.checks, "worst": cert.worst},
             "periodic_cost": cert.periodic_cost,
             "coordinator_cost": cert.coordinator_cost,
             "periodic_lqr_cost": self.periodic_lqr_cost,
@@ -351,7 +358,8 @@ ENGINES = ("fast", "exhaustive")
 
 
 def design(network: Network, kappa, *, engine: str = "fast", executor=None, progress: bool = False,
-           solver: str | None = None, cost: str = "impulse", robust: bool = False) -> Design:
+           solver: str | None = None, cost: str = "impulse", robust: bool = False,
+           accept_unverified: bool = False) -> Design:
     """Theorem 4.2's best sequence and gains over ``C(kappa)`` (eq. 4.28), certified.
 
     Parameters
@@ -378,6 +386,9 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
         Design one gain per plant for every vertex of its polytope (``Plant.vertices``),
         minimising the worst vertex's cost (beyond the thesis; plants without vertices are their
         own single vertex).
+    accept_unverified : bool
+        Return a design whose certificate did not verify (marked ``certificate.verified =
+        False``) instead of raising :class:`~coop.errors.UnverifiedDesign`.
 
     Returns
     -------
@@ -392,6 +403,9 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
         If no sequence is feasible.
     SolverFailure
         If the solver fails where it matters.
+    UnverifiedDesign
+        If the design's certificate does not verify (the exception holds the design, and names
+        the failing checks and the worst item).
     """
     if not isinstance(network, Network):
         raise InputError("network", "a coop.Network (build it with coop.network)", type(network).__name__)
@@ -447,6 +461,9 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
                  "sequences_evaluated": total("sequences_evaluated"),
                  "sequences_failed": total("sequences_failed")}
     cert = certify(network, best.sequence, best.plants, cost=cost, robust=robust)
-    return Design(network, best.kappa, best.sequence, list(best.gains), best.cost, cert, best.lqr_cost,
-                  partial, certified, stats, values, sum(r.stats.sequences for r in results),
-                  sum(r.sequences_feasible for r in results), best.unresolved, cost)
+    result = Design(network, best.kappa, best.sequence, list(best.gains), best.cost, cert, best.lqr_cost,
+                    partial, certified, stats, values, sum(r.stats.sequences for r in results),
+                    sum(r.sequences_feasible for r in results), best.unresolved, cost)
+    if not cert.verified and not accept_unverified:
+        raise UnverifiedDesign(result, ", ".join(k for k, ok in cert.checks.items() if not ok), cert.worst)
+    return result

@@ -62,14 +62,19 @@ class Certificate:
     P : tuple of ndarray
         The Lyapunov matrices (or other certificate matrices) the claim rests on.
     margins : dict
-        For each LMI ``M >= 0`` (by name), ``lambda_min(M) / max(1, ||M||_2)``:
-        its relative eigenvalue margin rebuilt from the returned numbers. A
-        small negative value is solver round-off at the boundary of the
+        For each LMI ``M >= 0`` (by name), ``lambda_min(M) / scale``: its relative eigenvalue
+        margin rebuilt from the returned numbers, where ``scale`` is ``max(1, ||M||_2)`` for an
+        LMI, and for an equality residual ``M = X - Y`` (exact up to round-off, as in eq. 4.26)
+        the size of what it is the difference of, ``||X||_2 + ||Y||_2`` (see
+        :func:`certificate`). A small negative value is round-off at the boundary of the
         feasible set; see :data:`RELATIVE_TOLERANCE`.
+    scales : dict
+        The scale each margin was divided by.
     """
 
     P: tuple
     margins: Mapping[str, float] = field(default_factory=dict)
+    scales: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def min_margin(self) -> float:
@@ -85,6 +90,14 @@ class Certificate:
         """Name of the LMI with the smallest margin."""
         return min(self.margins, key=self.margins.get)
 
+    def describe_worst(self) -> str:
+        """The worst item in words: ``"(4.26) plant 3, n=9: margin -6e-11 of a scale 8e6"``."""
+        if not self.margins:
+            return "no LMI"
+        name = self.worst()
+        scale = self.scales.get(name)
+        return f"{name}: margin {self.margins[name]:.3g}" + (f" of a scale {scale:.3g}" if scale else "")
+
 
 def relative_margin(M: np.ndarray) -> float:
     """``lambda_min(M) / max(1, ||M||_2)`` for a matrix that should be PSD."""
@@ -94,7 +107,8 @@ def relative_margin(M: np.ndarray) -> float:
     return min_eig(Ms) / scale
 
 
-def certificate(P: Sequence[np.ndarray], lmis: Mapping[str, np.ndarray]) -> Certificate:
+def certificate(P: Sequence[np.ndarray], lmis: Mapping[str, np.ndarray],
+                scales: Mapping[str, float] | None = None) -> Certificate:
     """Build a :class:`Certificate` from matrices that should be PSD.
 
     Parameters
@@ -104,9 +118,24 @@ def certificate(P: Sequence[np.ndarray], lmis: Mapping[str, np.ndarray]) -> Cert
     lmis : mapping of str to ndarray
         Each value is an LMI matrix ``M`` rebuilt in numpy that the claim
         needs to satisfy ``M >= 0``.
+    scales : mapping of str to float, optional
+        For an item that is an equality residual ``X - Y`` rather than an LMI, the size of its
+        terms, ``||X|| + ||Y||``: its margin is ``lambda_min / max(scale, ||M||)``. A residual is
+        round-off of the terms it is the difference of, so its own norm (which may be far below
+        1 for a ``P`` of norm 1e7) is no scale for it: divided by ``max(1, ||M||)``, a residual of
+        -5e-4 against terms of 8e6 would fail a 1e-6 tolerance that it meets by five orders.
     """
-    margins = {name: relative_margin(M) for name, M in lmis.items()}
-    return Certificate(tuple(np.array(p, dtype=float) for p in P), margins)
+    scales = dict(scales or {})
+    margins, used = {}, {}
+    for name, M in lmis.items():
+        if name in scales:
+            Ms = (np.asarray(M, dtype=float) + np.asarray(M, dtype=float).T) / 2
+            used[name] = max(float(scales[name]), float(np.linalg.norm(Ms, 2)), np.finfo(float).tiny)
+            margins[name] = min_eig(Ms) / used[name]
+        else:
+            margins[name] = relative_margin(M)
+            used[name] = max(1.0, float(np.linalg.norm((np.asarray(M) + np.asarray(M).T) / 2, 2)))
+    return Certificate(tuple(np.array(p, dtype=float) for p in P), margins, used)
 
 
 def solver_name(solver: str | None, field: str = "solver") -> str:
