@@ -89,6 +89,9 @@ class NumericalError(CoopError):
         self.detail = detail
         super().__init__(f"{what}: {detail}")
 
+    def __reduce__(self):   # raised in a worker process, it must unpickle in the parent
+        return (type(self), (self.what, self.detail))
+
 
 class UnverifiedDesign(CoopError):
     """A design whose certificate did not verify (:class:`coop.Certification`): it is not

@@ -143,9 +143,10 @@ def cmd_switched(args) -> int:
     if args.m > system.N:   # checked here, 1-based, as the user wrote it
         raise InputError("--m", f"a subsystem index in 1..{system.N}", repr(args.m))
     m = args.m - 1
-    rows, met = study.run(system, kappas, args.metzler_step, args.steps, m=m,
-                          solver=args.solver, progress=not (args.json or args.quiet))
-    out = {"results": [r.as_dict(system.N) for r in rows]}
+    result = study.run(system, kappas, args.metzler_step, args.steps, m=m,
+                       solver=args.solver, progress=not (args.json or args.quiet))
+    rows, met = result
+    out = {"results": [r.as_dict(system.N) for r in rows], "partial": result.partial}
     if met is not None:
         out["metzler"] = met.as_dict()
     return _emit(args, out, lambda o: report.switched(o, args.metzler_step))

@@ -142,6 +142,9 @@ def switched(out, metzler_step=None) -> None:
         mm = out["metzler"]
         print(f"Theorem 2.2 (grid step {metzler_step}): guaranteed cost {fmt(mm['guaranteed_cost'])} "
               f"with Pi = {mm['Pi']}; min-type rule cost {fmt(mm['min_type_cost'])}")
+    if out.get("partial"):
+        print("  WARNING: partial result (interrupted): the periods above are those finished"
+              + ("" if "metzler" in out or metzler_step is None else "; the Metzler grid was not"))
 
 
 def suspension(out) -> None:

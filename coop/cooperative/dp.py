@@ -43,7 +43,7 @@ import numpy as np
 from coop import validation
 from coop.cooperative import codesign, periodic_lqr
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError
+from coop.errors import CoopError, Infeasible, InputError, NumericalError
 from coop.sequences import thesis_index
 
 __all__ = ["LQR_BATCHES", "MAX_KAPPA", "SearchStats", "SequenceValue", "SearchResult", "gains_of",
@@ -71,6 +71,8 @@ def _lqr_task(args):
     for pattern in patterns:
         try:
             out.append((periodic_lqr.solve(sp, pattern), ""))
+        except NumericalError:
+            raise   # not a property of the pattern: the whole problem's numbers (an overflowing cost)
         except CoopError as exc:
             out.append((None, str(exc)))
     return out
@@ -85,6 +87,8 @@ def _sdp_task(args):
     sp, pattern, solver, lqr, cost, robust = args
     try:
         return codesign.theorem_4_2(sp, pattern, solver=solver, lqr=lqr, cost=cost, robust=robust), ""
+    except NumericalError:
+        raise
     except CoopError as exc:
         return None, str(exc)
 

@@ -221,8 +221,16 @@ def _sample(p: Plant, A, B, h: float, where: str = "plant") -> sampling.SampledM
     except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
         raise NumericalError(f"{where}: sampling with h = {h:g}",
                              f"the matrix exponential fails ({type(exc).__name__}; |A| h = {size:.3g})") from None
-    if not all(np.all(np.isfinite(M)) for M in (model.A, model.B)):
+    if not all(np.all(np.isfinite(M)) for M in (model.A, model.B, model.Q)):
         raise NumericalError(f"{where}: sampling with h = {h:g}", f"the sampled model overflows (|A| h = {size:.3g})")
+    n = A.shape[0]
+    R = model.Q[n:, n:]
+    if np.linalg.eigvalsh((R + R.T) / 2).min() <= 1e-12 * max(1.0, float(np.linalg.norm(model.Q, 2))):
+        # (4.12)'s weight on u is only positive semidefinite: some input costs nothing, so the
+        # optimal gain is unbounded (cheap control) and the Riccati and LMI solutions degenerate
+        raise InputError(f"{where}.D", "a cost that weighs every input: D of full column rank, or a C "
+                         "that sees what each input does over a period (eq. 4.12's weight on u "
+                         "positive definite)", "an input that the cost does not weigh")
     return model
 
 
@@ -272,6 +280,11 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
         if p.discrete and dt is not None and abs(dt - h) > 1e-12 * h:
             raise InputError(f"{where}: dt", f"the network's h = {h:g} s (a discrete "
                              "plant is already sampled)", f"{dt:g} s")
+        with np.errstate(over="ignore"):
+            h_energy = float(np.sum(p.H * p.H))
+        if not np.isfinite(h_energy):   # every cost is a quadratic form in H: none is representable
+            raise NumericalError(f"{where}.H", f"the cost scales as |H|^2, which overflows "
+                                 f"(|H| = {np.abs(p.H).max():.3g}); rescale H")
         if not p.discrete:
             lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
         sp = SampledPlant(p, _sample(p, p.A, p.B, h, where),

@@ -27,7 +27,7 @@ from typing import Sequence
 import numpy as np
 
 from coop.cooperative.model import SampledPlant
-from coop.errors import Infeasible, InputError
+from coop.errors import Infeasible, InputError, NumericalError
 
 __all__ = ["Step", "reduced_steps", "reduced_initial", "PeriodicLQR", "rotate", "cost_of", "solve"]
 
@@ -108,7 +108,7 @@ def rotate(sp: SampledPlant, lqr: PeriodicLQR, r: int) -> PeriodicLQR:
     pattern = tuple(lqr.pattern[k] for k in order)
     P = tuple(lqr.P[k] for k in order)
     H0 = reduced_initial(sp, pattern)
-    return PeriodicLQR(pattern, P, tuple(lqr.L[k] for k in order), float(np.trace(H0.T @ P[0] @ H0)),
+    return PeriodicLQR(pattern, P, tuple(lqr.L[k] for k in order), _cost(sp, H0, P[0]),
                        lqr.iterations)
 
 
@@ -201,7 +201,7 @@ def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
     if P0 is not None:
         P, L = _sweep(steps, P0)
         if np.abs(P[0] - P0).max() <= 1e-8 * max(1.0, float(np.abs(P0).max())):
-            return PeriodicLQR(pattern, tuple(P), tuple(L), float(np.trace(H0.T @ P[0] @ H0)), 1)
+            return PeriodicLQR(pattern, tuple(P), tuple(L), _cost(sp, H0, P[0]), 1)
     P_next = np.zeros((steps[0].F.shape[1],) * 2)  # value at phase 0 of the next period
     P0_prev = None
     for it in range(1, max_periods + 1):
@@ -211,8 +211,19 @@ def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
             raise Infeasible(f"periodic LQR of {sp.name}", "the Riccati recursion diverges: "
                              "the pattern cannot stabilise the plant")
         if P0_prev is not None and np.abs(P[0] - P0_prev).max() <= tol * scale:
-            cost = float(np.trace(H0.T @ P[0] @ H0))
+            cost = _cost(sp, H0, P[0])
             return PeriodicLQR(pattern, tuple(P), tuple(L), cost, it)
         P0_prev = P[0]
         P_next = P[0]
     raise Infeasible(f"periodic LQR of {sp.name}", f"no convergence in {max_periods} periods")
+
+
+def _cost(sp: SampledPlant, H0: np.ndarray, P0: np.ndarray) -> float:
+    """``Tr(H0' P0 H0)``, or a :class:`NumericalError` naming the plant when it overflows (an
+    ``H`` of 1e160 gives a cost no double holds; it is not infeasible)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        value = float(np.trace(H0.T @ P0 @ H0))
+    if not np.isfinite(value):
+        raise NumericalError(f"{sp.name}: the cost Tr(H' P H)", f"overflows (|H| = {np.abs(sp.plant.H).max():.3g}, "
+                             f"|P| = {np.abs(P0).max():.3g}): rescale H or the weights C, D")
+    return value

@@ -20,7 +20,7 @@ from coop.switched import rules as switching
 from coop.switched.search import SearchResult, corollary_2_1_search
 from coop.switched.system import SwitchedSystem
 
-__all__ = ["KappaRow", "MetzlerRow", "default_steps", "kappa_row", "metzler_row", "run"]
+__all__ = ["KappaRow", "MetzlerRow", "Study", "default_steps", "kappa_row", "metzler_row", "run"]
 
 
 @dataclass(frozen=True)
@@ -99,10 +99,29 @@ def metzler_row(system: SwitchedSystem, step: float, steps: int, m: int = 0,
     return MetzlerRow(search, cost)
 
 
+@dataclass(frozen=True)
+class Study:
+    """The study's rows; unpacks as ``rows, metzler`` (as it always has).
+
+    ``partial`` is True when Ctrl-C stopped it: ``rows`` are the periods finished before, and
+    the Metzler row is missing unless it was finished too.
+    """
+
+    rows: list
+    metzler: MetzlerRow | None
+    partial: bool = False
+
+    def __iter__(self):
+        return iter((self.rows, self.metzler))
+
+
 def run(system: SwitchedSystem, kappas: Iterable[int], metzler_step: float | None = None,
         steps: int | None = None, m: int = 0, solver: str | None = None,
-        progress: bool = False) -> tuple[list[KappaRow], MetzlerRow | None]:
-    """The whole study: one :class:`KappaRow` per kappa and, if asked, a :class:`MetzlerRow`."""
+        progress: bool = False) -> Study:
+    """The whole study: one :class:`KappaRow` per kappa and, if asked, a :class:`MetzlerRow`.
+
+    Ctrl-C returns the periods finished so far, marked ``partial``; before the first is
+    finished it propagates."""
     steps = default_steps(system) if steps is None else validation.integer_at_least("steps", steps, 1)
     kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
     solver = None if solver is None else lmi.solver_name(solver)
@@ -115,6 +134,14 @@ def run(system: SwitchedSystem, kappas: Iterable[int], metzler_step: float | Non
     if progress:
         from tqdm.auto import tqdm
         kappas = tqdm(kappas, desc="kappa")
-    rows = [kappa_row(system, k, steps, m, solver, progress) for k in kappas]
-    met = None if metzler_step is None else metzler_row(system, metzler_step, steps, m, solver, progress)
-    return rows, met
+    rows, met = [], None
+    try:
+        for k in kappas:
+            rows.append(kappa_row(system, k, steps, m, solver, progress))
+        if metzler_step is not None:
+            met = metzler_row(system, metzler_step, steps, m, solver, progress)
+    except KeyboardInterrupt:
+        if not rows:
+            raise
+        return Study(rows, met, True)
+    return Study(rows, met, False)

@@ -96,6 +96,67 @@ def test_a_period_too_long_is_a_numerical_failure_naming_the_plant(tmp_path, h):
     assert "plants[0] (pendulum 1): sampling with h = " + h in line and "stabilisable" not in line
 
 
+def _academic_plant_1(tmp_path, **changes):
+    import yaml
+    spec = yaml.safe_load(ACADEMIC.read_text())
+    spec["plants"][0].update(changes)
+    path = tmp_path / "plant1.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return path, spec["plants"][0]
+
+
+@pytest.mark.parametrize("engine", ["fast", "exhaustive"])
+def test_a_cost_that_weighs_no_input_is_bad_input_naming_the_plant(tmp_path, engine):
+    """``C: 0, D: 0``: eq. (4.12)'s weight on u is zero, the optimal gain unbounded (was a raw
+    'Singular matrix' from the periodic LQR)."""
+    _, p = _academic_plant_1(tmp_path)
+    path, _ = _academic_plant_1(tmp_path, C=[[0.0] * len(p["A"])], D=[[0.0] * len(p["B"][0])])
+    res = run("design", path, "--kappa", "2", "--quiet", "--engine", engine)
+    assert res.returncode == 2
+    line = one_line(res)
+    assert "plants[0] (pendulum 1).D" in line and "weighs every input" in line
+
+
+@pytest.mark.parametrize("scale, engine, words", [
+    ("1e160", "fast", "plants[0] (pendulum 1).H: the cost scales as |H|^2, which overflows"),
+    ("1e160", "exhaustive", "plants[0] (pendulum 1).H: the cost scales as |H|^2, which overflows"),
+    ("1e152", "fast", "pendulum 1: the cost Tr(H' P H): overflows"),
+])
+def test_an_overflowing_cost_is_a_numerical_failure_not_infeasible(tmp_path, scale, engine, words):
+    _, p = _academic_plant_1(tmp_path)
+    path, _ = _academic_plant_1(tmp_path, H=[[float(scale)] for _ in p["H"]])
+    res = run("design", path, "--kappa", "2", "--quiet", "--engine", engine)
+    assert res.returncode == 1
+    line = one_line(res)
+    assert words in line and "infeasible" not in line
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_a_switched_study_returns_the_periods_finished():
+    """``switched --kappa 2-6 --metzler-step 0.05`` interrupted part way: the periods finished are
+    printed, marked partial (exit 0), or one line if none was (exit 130); never a traceback."""
+    import signal
+    import time
+    for delay in (0.5, 3.0, 6.0):
+        proc = subprocess.Popen([sys.executable, "-m", "coop", "switched", str(CH2), "--kappa", "2-6",
+                                 "--metzler-step", "0.05", "--json"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+        time.sleep(delay)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+        assert "Traceback" not in err, (delay, err)
+        assert time.monotonic() - sent < 2.0, delay
+        if proc.returncode == 130:
+            assert err.strip() == "coop: interrupted before any result was found"
+        else:
+            assert proc.returncode == 0, (delay, err)
+            d = json.loads(out)
+            assert d["results"] and isinstance(d["partial"], bool)
+            if d["partial"]:
+                assert len(d["results"]) < 5 or "metzler" not in d
+
+
 def test_exponent_numbers_are_numbers_in_yaml(tmp_path):
     """YAML 1.1 reads ``2e-1`` as a string; the spec reader reads it as the number 0.2."""
     res = run("design", academic_with(tmp_path, "h: 0.2", "h: 2e-1"), "--kappa", "2", "--json")
