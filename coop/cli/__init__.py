@@ -231,10 +231,14 @@ def cmd_compare(args) -> int:
     if args.robust:
         out["robust"] = dict(comparison.design.certificate.robust)
     if args.loss is not None:
-        with _pool(args.workers) as executor:
-            study = packet_loss.loss_study(comparison, args.loss, args.trials, seed=args.seed,
-                                           executor=executor)
-        out["loss"] = study.to_dict()
+        try:
+            with _pool(args.workers) as executor:
+                study = packet_loss.loss_study(comparison, args.loss, args.trials, seed=args.seed,
+                                               executor=executor)
+            out["loss"] = study.to_dict()
+        except KeyboardInterrupt:   # before any trial finished: the comparison itself is done
+            out["loss"] = None
+            out["loss_interrupted"] = True
     return _emit(args, out, report.compare)
 
 

@@ -225,9 +225,14 @@ def compare(out) -> None:
         cost = "infeasible" if r["cost"] is None else fmt(r["cost"])
         g = "-" if r["guaranteed_cost"] is None else fmt(r["guaranteed_cost"])
         print(f"  {r['name']:<14}{cost:>12}{g:>12}  {seq:<8}  {r['note']}")
-    if "loss" in out:
+    if out.get("loss_interrupted"):
+        print("Packet loss: interrupted (Ctrl-C) before any trial finished")
+    if out.get("loss"):
         ls = out["loss"]
         print(f"Packet loss p = {ls['probability']:g}, {ls['trials']} trials, {ls['steps']} steps:")
+        if ls.get("partial"):
+            print("  WARNING: partial (interrupted): the Monte Carlo of the interrupted scheduler "
+                  "covers the trials finished; the schedulers after it were not run")
         print(f"  {'scheduler':<14}{'exact':>12}{'Monte Carlo':>12}  95 % CI                  "
               f"unstable  MS limit")
         for r in ls["schedulers"]:
@@ -242,6 +247,8 @@ def compare(out) -> None:
             ex = "-" if r["expected_cost"] is None else fmt(r["expected_cost"])
             lim = "-" if r["ms_stability_limit"] is None else f"{r['ms_stability_limit']:.4g}"
             ci = f"[{fmt(r['ci95'][0])}, {fmt(r['ci95'][1])}]"
+            if r.get("partial"):
+                ci += f" ({r['trials_done']} trials)"
             warn = "" if r["variance_finite"] is not False else "  (infinite variance: CI not valid)"
             print(f"  {r['name']:<14}{ex:>12}{fmt(r['mean_cost']):>12}  {ci:<24} "
                   f"{r['unstable_fraction']:>7.1%}  {lim}{warn}")

@@ -258,11 +258,12 @@ class MonteCarlo:
     steps: int
     costs: np.ndarray
     diverged: int = 0             # trials whose state overflowed to inf or NaN
+    partial: bool = False         # Ctrl-C stopped it: ``trials`` is the count done
 
     def to_dict(self) -> dict:
         return {"mean_cost": self.mean_cost, "ci95": None if self.ci95 is None else list(self.ci95),
                 "unstable_fraction": self.unstable_fraction, "diverged": self.diverged > 0,
-                "diverged_trials": self.diverged}
+                "diverged_trials": self.diverged, "trials_done": self.trials, "partial": self.partial}
 
 
 def _chunk(args):
@@ -343,8 +344,7 @@ def monte_carlo_laws(net: Network, laws: Sequence[PeriodicLaw], p: float, trials
         per_plant.append((np.stack(As), np.stack([C.T @ C for C in Cs]), Ah, Ch.T @ Ch,
                           np.array([L is not None for L in law.L]), sp.H_aug))
     tasks = [(per_plant, kappa, p, n, steps, ss, kind == "average") for n, ss in _chunks(trials, seed)]
-    return _summarise(name, p, trials, steps, list(executor.map(_chunk_laws, tasks)) if executor
-                      else [_chunk_laws(t) for t in tasks])
+    return _summarise(name, p, trials, steps, _run_chunks(_chunk_laws, tasks, executor))
 
 
 def check_trials(trials) -> int:
@@ -362,18 +362,36 @@ def _chunks(trials: int, seed: int) -> list:
     return list(zip(sizes, np.random.SeedSequence(seed).spawn(len(sizes))))
 
 
-def _summarise(name, p, trials, steps, results) -> MonteCarlo:
+def _run_chunks(task, tasks, executor):
+    """``[task(t) for t in tasks]`` (on ``executor`` if given) and whether Ctrl-C stopped it: the
+    chunks finished before an interrupt are kept; with none finished, the interrupt propagates."""
+    results = []
+    try:
+        for r in (executor.map(task, tasks) if executor else map(task, tasks)):
+            results.append(r)
+    except KeyboardInterrupt:
+        if not results:
+            raise
+        return results, True
+    return results, False
+
+
+def _summarise(name, p, trials, steps, outcome) -> MonteCarlo:
     """The estimate, or, when any trial's cost overflowed (diverged to inf or NaN), no mean and
-    no interval: the count of diverged trials says why."""
+    no interval: the count of diverged trials says why. ``outcome`` is :func:`_run_chunks`'s; an
+    interrupted run is the estimate of the trials done, marked partial."""
+    results, partial = outcome
     costs = np.concatenate([c for c, _ in results])
+    trials = int(costs.size)
     unstable = np.concatenate([u for _, u in results])
     diverged = int(np.count_nonzero(~np.isfinite(costs)))
     if diverged:
-        return MonteCarlo(name, p, trials, None, None, float(unstable.mean()), steps, costs, diverged)
+        return MonteCarlo(name, p, trials, None, None, float(unstable.mean()), steps, costs, diverged,
+                          partial)
     mean = float(costs.mean())
     half = 1.96 * float(costs.std(ddof=1)) / np.sqrt(trials) if trials > 1 else 0.0
     return MonteCarlo(name, p, trials, mean, (mean - half, mean + half),
-                      float(unstable.mean()), steps, costs)
+                      float(unstable.mean()), steps, costs, 0, partial)
 
 
 def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int, *, seed: int = 0,
@@ -424,8 +442,7 @@ def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int,
                     s = slice(offsets[i], offsets[i + 1])
                     data[k, i][s, s] = P_blocks[i][k]
     tasks = [(modes, rule, data, kappa, p, n, steps, ss, kind == "average") for n, ss in _chunks(trials, seed)]
-    results = list(executor.map(_chunk, tasks)) if executor else [_chunk(t) for t in tasks]
-    return _summarise(name or rule, p, trials, steps, results)
+    return _summarise(name or rule, p, trials, steps, _run_chunks(_chunk, tasks, executor))
 
 
 @dataclass(frozen=True)
@@ -455,6 +472,7 @@ class LossStudy:
     trials: int
     steps: int
     rows: tuple
+    partial: bool = False   # Ctrl-C stopped it: the rows after the interrupted one were not run
 
     def row(self, name: str) -> LossRow:
         return named_row(self.rows, name)
@@ -462,7 +480,7 @@ class LossStudy:
     def to_dict(self) -> dict:
         """The ``loss`` object of ``python -m coop compare --loss P --json``."""
         return {"probability": self.probability, "trials": self.trials, "steps": self.steps,
-                "schedulers": [r.to_dict() for r in self.rows]}
+                "schedulers": [r.to_dict() for r in self.rows], "partial": self.partial}
 
 
 #: Longest Monte Carlo horizon (steps) that :func:`coop.loss_study` chooses by itself.
@@ -490,6 +508,10 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
     The horizon is the periodic design's (:func:`coop.cooperative.packet_loss.horizon`) unless
     ``steps`` is given.
     ``limits`` (scheduler name to stability limit) saves recomputing them over a grid of ``p``.
+
+    Ctrl-C keeps what is done: the interrupted scheduler's Monte Carlo over the trials finished
+    (marked partial, with their count), the schedulers not reached listed as not run, and the
+    study marked ``partial``; before any trial is finished the interrupt propagates.
     """
     p = probability(p)
     trials = check_trials(trials)
@@ -503,7 +525,11 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
     # the state-dependent rules use the P_i[n] that coop.compare used (Corollary 4.1 at the
     # nominal plants, also for a robust design)
     P_nominal = comparison.analysis.P
+    interrupted = False
     for r in comparison.rows:
+        if interrupted:
+            rows.append(LossRow(r.name, None, None, None, None, "not run: interrupted (Ctrl-C)"))
+            continue
         if r.cost is None:          # infeasible in the comparison: stated, not simulated
             rows.append(LossRow(r.name, None, None, None, None, r.note))
             continue
@@ -514,13 +540,29 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
                 note = ""
             except NotStableError:
                 exact, note = None, f"not mean-square stable at p = {p:g} (limit {limit:.4g})"
-            mc = monte_carlo_laws(net, r.laws, p, trials, seed=seed, steps=steps, kind=kind,
-                                  executor=executor, name=r.name)
+            try:
+                mc = monte_carlo_laws(net, r.laws, p, trials, seed=seed, steps=steps, kind=kind,
+                                      executor=executor, name=r.name)
+            except KeyboardInterrupt:
+                if not rows:
+                    raise
+                interrupted = True
+                rows.append(LossRow(r.name, exact, None, limit, None, "Monte Carlo interrupted (Ctrl-C)"))
+                continue
+            interrupted = mc.partial
             rows.append(LossRow(r.name, exact, mc, limit, variance_finite(net, r.laws, p), note))
         else:
-            mc = monte_carlo(net, d.gains, r.name, p, trials, seed=seed, steps=steps,
-                             kappa=d.kappa, P_blocks=P_nominal, kind=kind,
-                             executor=executor, name=r.name)
+            try:
+                mc = monte_carlo(net, d.gains, r.name, p, trials, seed=seed, steps=steps,
+                                 kappa=d.kappa, P_blocks=P_nominal, kind=kind,
+                                 executor=executor, name=r.name)
+            except KeyboardInterrupt:
+                if not rows:
+                    raise
+                interrupted = True
+                rows.append(LossRow(r.name, None, None, None, None, "Monte Carlo interrupted (Ctrl-C)"))
+                continue
+            interrupted = mc.partial
             rows.append(LossRow(r.name, None, mc, None, None,
                                 "state-dependent: Monte Carlo only"))
-    return LossStudy(p, trials, steps, tuple(rows))
+    return LossStudy(p, trials, steps, tuple(rows), interrupted)

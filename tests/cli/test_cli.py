@@ -21,7 +21,7 @@ def test_switched_json_contract(thesis):
     res = run("switched", str(SPEC), "--kappa", "2-3", "--metzler-step", "0.5", "--json")
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
-    assert set(out) == {"results", "metzler"}
+    assert set(out) == {"results", "metzler", "partial"} and out["partial"] is False   # keys are only added
     assert [r["kappa"] for r in out["results"]] == [2, 3]
     for r in out["results"]:
         assert {"kappa", "guaranteed_cost", "sequence", "periodic_cost", "state_dependent_cost"} <= set(r)

@@ -157,6 +157,34 @@ def test_ctrl_c_during_a_switched_study_returns_the_periods_finished():
                 assert len(d["results"]) < 5 or "metzler" not in d
 
 
+@pytest.mark.slow
+def test_ctrl_c_during_a_loss_study_keeps_the_trials_done():
+    """``compare --loss`` interrupted in its Monte Carlo: the comparison and the trials finished
+    are printed, marked partial, with the count done (exit 0)."""
+    import signal
+    import time
+    spec = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
+    proc = subprocess.Popen([sys.executable, "-m", "coop", "compare", str(spec), "--kappa", "4", "--loss", "0.2",
+                             "--trials", "200000", "--json"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    time.sleep(5.0)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert "Traceback" not in err and proc.returncode == 0, err
+    assert time.monotonic() - sent < 2.0
+    d = json.loads(out)
+    assert d["schedulers"]   # the comparison itself
+    if d["loss"] is None:
+        assert d["loss_interrupted"] is True
+    else:
+        loss = d["loss"]
+        assert loss["partial"] is True
+        done = [r for r in loss["schedulers"] if r.get("partial")]
+        assert len(done) == 1 and 0 < done[0]["trials_done"] < 200000
+        assert any("not run" in r["note"] for r in loss["schedulers"])
+
+
 def test_exponent_numbers_are_numbers_in_yaml(tmp_path):
     """YAML 1.1 reads ``2e-1`` as a string; the spec reader reads it as the number 0.2."""
     res = run("design", academic_with(tmp_path, "h: 0.2", "h: 2e-1"), "--kappa", "2", "--json")
