@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LAYERS = [
     {"errors"},
     {"validation"},
-    {"sdp", "lyapunov", "sampling", "sequences", "plants"},
+    {"sdp", "lyapunov", "sampling", "sequences", "plants", "objective"},
     {"h2"},
     {"switched", "identification"},
     {"cooperative", "lab"},

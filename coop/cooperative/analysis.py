@@ -21,6 +21,7 @@ from typing import Sequence
 import numpy as np
 from scipy import linalg
 
+from coop import objective
 from coop import lyapunov, validation
 from coop.cooperative.model import Network
 from coop.errors import Infeasible, InputError, NotStableError
@@ -93,8 +94,7 @@ class NetworkAnalysis:
         """Plant ``i``'s exact cost: the thesis's impulse at phase 0, or the mean over phases."""
         if kind == "impulse":
             return float(self.costs[i])
-        if kind != "average":
-            raise InputError("cost", "'impulse' or 'average'", repr(kind))
+        objective.check(kind, "kind")
         return float(np.mean(self.phase_costs[i]))
 
     def total(self, kind: str = "impulse") -> float:
@@ -165,8 +165,7 @@ def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: 
     costs = [float(np.trace(H.T @ Pk @ H)) for Pk in P]
     if kind == "impulse":
         return costs[0]
-    if kind != "average":
-        raise InputError("cost", "'impulse' or 'average'", repr(kind))
+    objective.check(kind, "kind")
     return float(np.mean(costs))
 
 

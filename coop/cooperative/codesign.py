@@ -43,6 +43,7 @@ from typing import Sequence
 import cvxpy as cp
 import numpy as np
 
+from coop import objective as cost_objective
 from coop.cooperative import periodic_lqr
 from coop.cooperative.model import SampledPlant
 from coop.errors import InputError
@@ -51,7 +52,7 @@ from coop.sdp import conic, lmi
 __all__ = ["COSTS", "PlantDesign", "theorem_4_2", "theorem_4_2_joint"]
 
 #: The objectives: the thesis's impulse at phase 0 (eq. 4.31), or the mean over the phases.
-COSTS = ("impulse", "average")
+COSTS = cost_objective.COSTS   # (coop.objective holds the type and its check)
 
 
 @dataclass(frozen=True)
@@ -182,8 +183,7 @@ def _build(sp: SampledPlant, pattern: tuple, phase_dependent: bool,
     and minimises the worst vertex's objective through an epigraph variable ``t``.
     ``lqr`` is the periodic LQR of vertex 0 (of the plant itself without vertices).
     """
-    if cost not in COSTS:
-        raise InputError("cost", " or ".join(map(repr, COSTS)), repr(cost))
+    cost_objective.check(cost)
     name = f"Theorem 4.2, {sp.name or 'plant'}, pattern {''.join('S' if s else 'h' for s in pattern)}"
     bk = (backend_class or _Direct)(name)
     corners = [sp.at_vertex(v) for v in range(sp.n_vertices)] if robust else [sp]

@@ -30,6 +30,7 @@ from typing import Sequence
 
 import numpy as np
 
+from coop import objective
 from coop import validation
 from coop.cooperative.model import Network, SampledPlant
 from coop.cooperative.schedulers import PeriodicLaw, law_modes, named_row
@@ -128,6 +129,7 @@ def expected_cost(net: Network, laws: Sequence[PeriodicLaw], p: float, kind: str
         If some plant is not mean-square stable at ``p`` (the expected cost is infinite).
     """
     p = probability(p)
+    objective.check(kind, "kind")
     total = 0.0
     for sp, law in zip(net.plants, laws):
         P = _expected_P(sp, law, p)
@@ -335,6 +337,7 @@ def monte_carlo_laws(net: Network, laws: Sequence[PeriodicLaw], p: float, trials
     p = probability(p)
     trials = check_trials(trials)
     steps = validation.integer_at_least("steps", steps, 1)
+    objective.check(kind, "kind")
     kappa = laws[0].kappa
     if any(law.kappa != kappa for law in laws):
         raise InputError("laws", "one period for every plant", str([law.kappa for law in laws]))
@@ -416,6 +419,7 @@ def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int,
     p = probability(p)
     trials = check_trials(trials)
     steps = validation.integer_at_least("steps", steps, 1)
+    objective.check(kind, "kind")
     if rule not in ("periodic", "coordinator", "tod"):
         raise InputError("rule", "'periodic', 'coordinator' or 'tod'", repr(rule))
     modes = stacked_modes(net, gains)

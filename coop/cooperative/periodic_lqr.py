@@ -26,6 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
+from coop import objective
 from coop.cooperative.model import SampledPlant
 from coop.errors import Infeasible, InputError, NumericalError
 
@@ -118,10 +119,8 @@ def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
     at phase ``n``, ``Tr(H_n' P[n] H_n)`` (``H_n = H`` at a served phase, ``[H; 0]`` at a held
     one). The Riccati solution is optimal from every phase at once, so both are lower bounds
     of Theorem 4.2 with the same objective."""
-    if cost == "impulse":
+    if objective.check(cost) == "impulse":
         return lqr.cost
-    if cost != "average":
-        raise InputError("cost", "'impulse' or 'average'", repr(cost))
     vals = []
     for k, served in enumerate(lqr.pattern):
         H0 = sp.plant.H if served else sp.H_aug

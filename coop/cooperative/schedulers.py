@@ -34,6 +34,7 @@ from typing import Sequence
 
 import numpy as np
 
+from coop import objective
 from coop import lyapunov, validation
 from coop.cooperative import analysis, codesign, dp, periodic_lqr
 from coop.cooperative.dp import gains_of
@@ -155,6 +156,7 @@ def law_modes(sp: SampledPlant, law: PeriodicLaw) -> tuple[list, list]:
 
 def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse") -> float:
     """The exact cost of periodic laws (periodic Lyapunov equation, as Corollary 4.1)."""
+    objective.check(kind, "kind")
     total = 0.0
     for sp, law in zip(net.plants, laws):
         As, Cs = law_modes(sp, law)
@@ -168,6 +170,7 @@ def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse")
 def simulated_cost(net: Network, laws: Sequence[PeriodicLaw], steps: int, kind: str = "impulse") -> float:
     """The cost of periodic laws by simulation: each plant on its own (plants share nothing
     under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase."""
+    objective.check(kind, "kind")
     total = 0.0
     for sp, law in zip(net.plants, laws):
         As, Cs = law_modes(sp, law)
@@ -235,8 +238,7 @@ def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | 
         If Theorem 4.2 has no feasible sequence (then no scheduler here has gains).
     """
     kappa = validation.integer_at_least("kappa", kappa, 1)
-    if cost not in codesign.COSTS:
-        raise InputError("cost", " or ".join(map(repr, codesign.COSTS)), repr(cost))
+    objective.check(cost)
     d = found if found is not None else design(net, kappa, cost=cost, robust=robust)
     if d.kappa != kappa or d.cost_kind != cost:
         raise InputError("found", f"a design for kappa = {kappa} and cost {cost!r}",

@@ -15,6 +15,7 @@ from typing import Iterable
 
 import numpy as np
 
+from coop import objective
 from coop import validation
 from coop.cooperative import analysis as cooperative_analysis
 from coop.cooperative import codesign, periodic_lqr
@@ -164,7 +165,7 @@ def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bo
     plant's SDP value, and the simulations run on the network of the worst vertices, whose exact
     cost is the robust guaranteed cost.
     """
-    sequence, kind = validation.sequence("sequence", sequence, net.N), cost
+    sequence, kind = validation.sequence("sequence", sequence, net.N), objective.check(cost)
     if len(plants) != net.N:
         raise InputError("plants", f"one Theorem 4.2 PlantDesign per plant ({net.N})", str(len(plants)))
     if any(p.phase_dependent for p in plants):
@@ -421,8 +422,7 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
         enumerable(network.N, kappas)
     if executor is not None and not callable(getattr(executor, "map", None)):
         raise InputError("executor", "a concurrent.futures.Executor (or None)", type(executor).__name__)
-    if cost not in codesign.COSTS:
-        raise InputError("cost", " or ".join(map(repr, codesign.COSTS)), repr(cost))
+    objective.check(cost)
     if robust and not any(sp.vertex_models for sp in network.plants):
         raise InputError("robust", "at least one plant with vertices (Plant.vertices, or "
                          "'vertices' in the spec)", "no plant has vertices")

@@ -42,3 +42,24 @@ def test_a_never_served_plant_is_named_as_such():
     d = coop.design(net, 2)
     with pytest.raises(coop.Infeasible, match=r"Corollary 4.1, pendulum 2: .*never served"):
         analysis.corollary_4_1(net, d.gains, (0, 0, 0, 0))
+
+
+def test_a_misspelt_objective_is_refused_everywhere():
+    """Issue 20, class 10: one objective type (coop.objective), checked in every function that
+    takes it; ``"impluse"`` was read as "average" by one evaluator and as "impulse" by another."""
+    import coop
+    from coop import examples
+    from coop.cooperative import packet_loss, schedulers
+    net = examples.chapter4_academic_example()
+    c = coop.compare(net, 2)
+    laws = c.row("periodic").laws
+    calls = [lambda: schedulers.exact_cost(net, laws, "impluse"),
+             lambda: schedulers.simulated_cost(net, laws, 10, "impluse"),
+             lambda: packet_loss.expected_cost(net, laws, 0.1, "impluse"),
+             lambda: packet_loss.monte_carlo_laws(net, laws, 0.1, 2, steps=5, kind="impluse"),
+             lambda: c.analysis.total("impluse"),
+             lambda: coop.design(net, 2, cost="impluse"),
+             lambda: coop.compare(net, 2, cost="impluse")]
+    for call in calls:
+        with pytest.raises(coop.InputError, match="'impulse' or 'average'"):
+            call()
