@@ -12,6 +12,8 @@ from __future__ import annotations
 import itertools
 from typing import Iterator, Sequence
 
+import numpy as np
+
 from coop import validation
 from coop.errors import InputError
 
@@ -53,14 +55,27 @@ def thesis_index(sequence: Sequence[int], N: int) -> int:
     return index + 1
 
 
+def _indices(sequence, field: str) -> list[int]:
+    """The integer entries of ``sequence``, or an :class:`InputError` naming ``field``."""
+    if isinstance(sequence, (str, bytes)) or not hasattr(sequence, "__iter__"):
+        raise InputError(field, "a sequence of integer indices", type(sequence).__name__)
+    out = []
+    for i in sequence:
+        integral = isinstance(i, (int, np.integer)) or (isinstance(i, (float, np.floating)) and float(i).is_integer())
+        if isinstance(i, (bool, np.bool_)) or not integral:
+            raise InputError(field, "integer indices", repr(i))
+        out.append(int(i))
+    return out
+
+
 def one_based(sequence: Sequence[int]) -> list[int]:
     """A 0-based sequence as the thesis writes it (plants and subsystems numbered from 1)."""
-    return [int(i) + 1 for i in sequence]
+    return [i + 1 for i in _indices(sequence, "sequence")]
 
 
 def zero_based(sequence: Sequence[int]) -> tuple[int, ...]:
     """A sequence as the thesis prints it (numbered from 1), as the library holds it: 0-based."""
-    return tuple(int(i) - 1 for i in sequence)
+    return tuple(i - 1 for i in _indices(sequence, "sequence"))
 
 
 def format_sequence(sequence: Sequence[int]) -> str:

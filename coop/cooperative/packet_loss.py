@@ -33,7 +33,7 @@ import numpy as np
 from coop import objective
 from coop import validation
 from coop.cooperative.model import Network, SampledPlant
-from coop.cooperative.schedulers import PeriodicLaw, law_modes, named_row
+from coop.cooperative.schedulers import Comparison, PeriodicLaw, law_modes, named_row
 from coop.errors import InputError, NotStableError
 
 __all__ = ["probability", "second_moment_operator", "fourth_moment_radius", "variance_finite",
@@ -517,6 +517,8 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
     (marked partial, with their count), the schedulers not reached listed as not run, and the
     study marked ``partial``; before any trial is finished the interrupt propagates.
     """
+    if not isinstance(comparison, Comparison):
+        raise InputError("comparison", "the result of coop.compare", type(comparison).__name__)
     p = probability(p)
     trials = check_trials(trials)
     net, kind = comparison.network, comparison.cost_kind

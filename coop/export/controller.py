@@ -99,7 +99,7 @@ def from_design(net: Network, rigs, sequence, gains, *, scheduler: str = "coordi
                 ) -> ExportData:
     """The controller of a design given in memory (the tables computed here)."""
     if scheduler not in SCHEDULERS:
-        raise InputError("--scheduler", " or ".join(SCHEDULERS), repr(scheduler))
+        raise InputError("scheduler", " or ".join(SCHEDULERS), repr(scheduler))
     if len(rigs) != net.N:
         raise InputError("rigs", f"one per plant ({net.N})", f"{len(rigs)}")
     pole(cutoff_hz, net.h)   # validates the cutoff
@@ -136,40 +136,40 @@ def load(spec_path, design_path, *, scheduler: str = "coordinator",
     data = spec_io.load(spec_path)
     net = spec_io.network_spec(data)
     rigs = spec_io.rig(data, net)
-    d = spec_io.load(design_path, "--design", max_bytes=spec_io.MAX_DESIGN_BYTES,
+    d = spec_io.load(design_path, "design file", max_bytes=spec_io.MAX_DESIGN_BYTES,
                   max_values=spec_io.MAX_DESIGN_VALUES)
     for key in ("sequence", "plants", "certificate", "controller", "h"):
         if key not in d:
-            raise InputError(f"--design: {key}", "the key that `python -m coop design --json` writes",
+            raise InputError(f"design file: {key}", "the key that `python -m coop design --json` writes",
                              "missing (re-run the design with this version of coop)")
     if not (isinstance(d["certificate"], dict) and d["certificate"].get("verified") is True):
-        raise InputError("--design: certificate.verified", "true (a certified design)",
+        raise InputError("design file: certificate.verified", "true (a certified design)",
                          repr(d["certificate"].get("verified") if isinstance(d["certificate"], dict) else d["certificate"]))
     if not isinstance(d["h"], (int, float)) or abs(float(d["h"]) - net.h) > 1e-12 * net.h:
-        raise InputError("--design: h", f"the spec's sampling period {net.h}", repr(d["h"]))
+        raise InputError("design file: h", f"the spec's sampling period {net.h}", repr(d["h"]))
     try:
         sequence, gains = spec_io.design_law(d, net)
     except InputError as exc:
-        raise InputError(f"--design: {exc.field}", exc.expected, exc.got) from None
+        raise InputError(f"design file: {exc.field}", exc.expected, exc.got) from None
     out = from_design(net, rigs, sequence, gains, scheduler=scheduler, cutoff_hz=cutoff_hz,
                       provenance={"spec": spec_path.name, "spec_sha256": _sha256(spec_path),
                                   "design": design_path.name, "design_sha256": _sha256(design_path)})
     ctrl = d["controller"]
     plants = ctrl.get("plants") if isinstance(ctrl, dict) else None
     if not isinstance(plants, list) or len(plants) != net.N:
-        raise InputError("--design: controller.plants", f"one entry per plant ({net.N})", "something else")
+        raise InputError("design file: controller.plants", f"one entry per plant ({net.N})", "something else")
     for i, (item, sp, (S, R)) in enumerate(zip(plants, net.plants, out.tables)):
         dim = sp.n + sp.m
         for name, ours in (("S", S), ("R", R)):
             given = item.get(name) if isinstance(item, dict) else None
             if not isinstance(given, list) or len(given) != out.kappa:
-                raise InputError(f"--design: controller.plants[{i}].{name}", f"{out.kappa} matrices (one per phase)",
+                raise InputError(f"design file: controller.plants[{i}].{name}", f"{out.kappa} matrices (one per phase)",
                                  f"{len(given) if isinstance(given, list) else type(given).__name__}")
             for k, (g, o) in enumerate(zip(given, ours)):
-                m = _table(g, f"--design: controller.plants[{i}].{name}[{k}]", dim)
+                m = _table(g, f"design file: controller.plants[{i}].{name}[{k}]", dim)
                 scale = max(1.0, float(np.max(np.abs(o))))
                 if np.max(np.abs(m - o)) > TABLE_TOLERANCE * scale:
-                    raise InputError(f"--design: controller.plants[{i}].{name}[{k}]",
+                    raise InputError(f"design file: controller.plants[{i}].{name}[{k}]",
                                      "the table rebuilt from the spec and the gains (Corollary 4.1)",
                                      f"a difference of {np.max(np.abs(m - o)):.3g}: a design of another spec, or edited")
     return out

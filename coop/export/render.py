@@ -145,7 +145,7 @@ def _context(data: ExportData) -> dict:
 def render(data: ExportData, target: str) -> dict:
     """``{file name: source}`` of the ``target`` (one of :data:`TARGETS`)."""
     if target not in TARGETS:
-        raise InputError("--target", " or ".join(TARGETS), repr(target))
+        raise InputError("target", " or ".join(TARGETS), repr(target))
     import jinja2
     env = jinja2.Environment(loader=jinja2.PackageLoader("coop.export", "templates"),
                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True,
@@ -160,7 +160,7 @@ def write(data: ExportData, target: str, out_dir) -> list[Path]:
     """Render ``target`` into ``out_dir`` (created if needed); the paths written."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise InputError("--out", "a directory", f"{out} is a file")
+        raise InputError("out_dir", "a directory", f"{out} is a file")
     sources = render(data, target)
     out.mkdir(parents=True, exist_ok=True)
     paths = []

@@ -69,21 +69,21 @@ def step_durations(p: IP02Parameters, voltages: Sequence[float], *, start: str =
     ``start="end"``: it starts at ``-travel_limit_m`` (against the steps' direction) and may
     travel twice that.
     """
-    travel_limit_m = validation.positive("--travel-limit", travel_limit_m)
+    travel_limit_m = validation.positive("travel_limit_m", travel_limit_m)
     if not 0 < margin <= 1:
         raise InputError("margin", "a number in (0, 1]", repr(margin))
     if start not in ("centre", "end"):
-        raise InputError("--start", "'centre' or 'end'", repr(start))
+        raise InputError("start", "'centre' or 'end'", repr(start))
     added_mass_kg = float(added_mass_kg)
     if not math.isfinite(added_mass_kg) or added_mass_kg < 0:
-        raise InputError("--added-mass", "a mass >= 0 [kg]", repr(added_mass_kg))
+        raise InputError("added_mass_kg", "a mass >= 0 [kg]", repr(added_mass_kg))
     travel = travel_limit_m * (2 if start == "end" else 1)
     taus = {"without_mass": p.Meq / p.Beq, "with_mass": (p.Meq + added_mass_kg) / p.Beq}
     out = []
     for V in voltages:
         V = float(V)
         if not math.isfinite(V) or V == 0:
-            raise InputError("--voltages", "non-zero finite voltages", repr(V))
+            raise InputError("voltages", "non-zero finite voltages", repr(V))
         t_max = travel * p.Beq / (p.Aeq * abs(V))
         duration = math.floor(margin * t_max * 100 + 1e-9) / 100
         out.append(StepDuration(V, t_max, duration, p.Aeq * abs(V) * duration / p.Beq, taus))

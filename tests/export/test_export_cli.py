@@ -78,7 +78,7 @@ def test_export_refuses_a_design_of_another_spec(design_json, tmp_path):
     del d["controller"]
     edited.write_text(json.dumps(d))
     one_line_error(run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
-                   "--design: controller", "re-run")
+                   "design file: controller", "re-run")
     d = json.loads(design_json.read_text())
     d["certificate"]["verified"] = False
     edited.write_text(json.dumps(d))
@@ -168,5 +168,5 @@ def test_lab_commands(design_json):
     assert start[0]["safe_start"][1] == pytest.approx(0.8 * start[0]["scale_max"] * -np.pi / 18)
     one_line_error(run("lab", "start", SPEC), "--design")
     one_line_error(run("lab", "step-test", "--voltages", "2.5,x"), "--voltages")
-    one_line_error(run("lab", "step-test", "--voltages", "0"), "--voltages")
+    one_line_error(run("lab", "step-test", "--voltages", "0"), "voltages")
     one_line_error(run("lab", "step-test", "--sheet", "nonesuch"), "nonesuch")

@@ -1,0 +1,163 @@
+"""The notebooks' parameters, checked before any work (papermill ``-p`` values arrive untyped).
+
+Each chapter's first cell after its ``parameters`` cell calls :func:`check` with one validator per
+parameter::
+
+    globals().update(check(globals(), kappa=count, h=positive, kappas=list_of(count),
+                           ledger_dir=folder))
+
+A wrong value stops the notebook at once with one line naming the parameter, what was expected
+and what was given (``notebook parameter kappa_sweep: expected a list of integers >= 1, got 5``),
+instead of a ``TypeError`` twenty seconds in. A relative folder or file (``ledger_dir``) is
+resolved against the project's ``notebooks/`` folder, where the defaults are written from, not
+against the caller's working directory; an absolute one is kept.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from coop.errors import InputError
+
+__all__ = ["NOTEBOOKS", "count", "non_negative_int", "positive", "non_negative", "boolean", "text",
+           "choice", "list_of", "optional", "folder", "file", "check"]
+
+#: The folder relative paths are read from: the project's ``notebooks/`` (a source checkout),
+#: else the working directory.
+NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
+
+
+class _Bad(Exception):
+    """A value that does not fit (internal: :func:`check` turns it into an InputError)."""
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def count(v):
+    """An integer >= 1."""
+    if not _is_int(v) or v < 1:
+        raise _Bad("an integer >= 1")
+    return v
+
+
+def non_negative_int(v):
+    """An integer >= 0 (a seed)."""
+    if not _is_int(v) or v < 0:
+        raise _Bad("an integer >= 0")
+    return v
+
+
+def positive(v):
+    """A finite number > 0."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+        raise _Bad("a finite number > 0")
+    return float(v)
+
+
+def non_negative(v):
+    """A finite number >= 0."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+        raise _Bad("a finite number >= 0")
+    return float(v)
+
+
+def boolean(v):
+    """True or False."""
+    if not isinstance(v, bool):
+        raise _Bad("True or False")
+    return v
+
+
+def text(v):
+    """A non-empty string."""
+    if not isinstance(v, str) or not v.strip():
+        raise _Bad("a non-empty string")
+    return v
+
+
+def choice(*options):
+    """One of ``options``."""
+    def validate(v):
+        if v not in options:
+            raise _Bad("one of " + ", ".join(map(repr, options)))
+        return v
+    validate.__doc__ = "one of " + ", ".join(map(repr, options))
+    return validate
+
+
+def list_of(item):
+    """A non-empty list whose every entry passes ``item``."""
+    def validate(v):
+        if not isinstance(v, (list, tuple)) or not v:
+            raise _Bad(_entry_message(item))
+        try:
+            return [item(x) for x in v]
+        except _Bad as exc:
+            raise _Bad(f"a non-empty list, each entry {exc}") from None
+    return validate
+
+
+def _entry_message(item) -> str:
+    try:
+        item(object())
+    except _Bad as exc:
+        return f"a non-empty list, each entry {exc}"
+    return "a non-empty list"
+
+
+def optional(item):
+    """``None`` or a value that passes ``item``."""
+    def validate(v):
+        if v is None:
+            return None
+        try:
+            return item(v)
+        except _Bad as exc:
+            raise _Bad(f"None or {exc}") from None
+    return validate
+
+
+def _resolve(v) -> Path:
+    if not isinstance(v, (str, Path)) or not str(v).strip():
+        raise _Bad("a path (absolute, or relative to notebooks/)")
+    path = Path(v).expanduser()
+    if path.is_absolute():
+        return path
+    base = NOTEBOOKS if NOTEBOOKS.is_dir() else Path.cwd()
+    return (base / path).resolve()
+
+
+def folder(v):
+    """A folder path; a relative one is resolved against the project's ``notebooks/``."""
+    return str(_resolve(v))
+
+
+def file(v):
+    """A file path, resolved like :func:`folder`."""
+    return str(_resolve(v))
+
+
+def check(namespace: dict, **schema) -> dict:
+    """The parameters named in ``schema``, read from ``namespace`` (the notebook's
+    ``globals()``) and validated; returns them cleaned (paths resolved), for
+    ``globals().update``.
+
+    Raises
+    ------
+    InputError
+        ``notebook parameter NAME``, what was expected, and the value given.
+    """
+    out = {}
+    for name, validate in schema.items():
+        if name not in namespace:
+            raise InputError(f"notebook parameter {name}", "a value (it is declared in the parameters cell)",
+                             "missing")
+        value = namespace[name]
+        try:
+            out[name] = validate(value)
+        except _Bad as exc:
+            raise InputError(f"notebook parameter {name}", str(exc),
+                             f"{value!r} ({type(value).__name__})") from None
+    return out
