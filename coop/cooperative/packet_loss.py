@@ -546,29 +546,23 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
                 note = ""
             except NotStableError:
                 exact, note = None, f"not mean-square stable at p = {p:g} (limit {limit:.4g})"
-            try:
-                mc = monte_carlo_laws(net, r.laws, p, trials, seed=seed, steps=steps, kind=kind,
-                                      executor=executor, name=r.name)
-            except KeyboardInterrupt:
-                if not rows:
-                    raise
-                interrupted = True
-                rows.append(LossRow(r.name, exact, None, limit, None, "Monte Carlo interrupted (Ctrl-C)"))
-                continue
-            interrupted = mc.partial
-            rows.append(LossRow(r.name, exact, mc, limit, variance_finite(net, r.laws, p), note))
+            run = lambda r=r: monte_carlo_laws(net, r.laws, p, trials, seed=seed, steps=steps,  # noqa: E731
+                                               kind=kind, executor=executor, name=r.name)
+            finite = lambda r=r: variance_finite(net, r.laws, p)  # noqa: E731
         else:
-            try:
-                mc = monte_carlo(net, d.gains, r.name, p, trials, seed=seed, steps=steps,
-                                 kappa=d.kappa, P_blocks=P_nominal, kind=kind,
-                                 executor=executor, name=r.name)
-            except KeyboardInterrupt:
-                if not rows:
-                    raise
-                interrupted = True
-                rows.append(LossRow(r.name, None, None, None, None, "Monte Carlo interrupted (Ctrl-C)"))
-                continue
-            interrupted = mc.partial
-            rows.append(LossRow(r.name, None, mc, None, None,
-                                "state-dependent: Monte Carlo only"))
+            exact, limit, note = None, None, "state-dependent: Monte Carlo only"
+            run = lambda r=r: monte_carlo(net, d.gains, r.name, p, trials, seed=seed, steps=steps,  # noqa: E731
+                                          kappa=d.kappa, P_blocks=P_nominal, kind=kind,
+                                          executor=executor, name=r.name)
+            finite = lambda: None  # noqa: E731
+        try:
+            mc = run()
+        except KeyboardInterrupt:   # before this scheduler finished a trial: keep the rows done
+            if not rows:
+                raise
+            interrupted = True
+            rows.append(LossRow(r.name, exact, None, limit, None, "Monte Carlo interrupted (Ctrl-C)"))
+            continue
+        interrupted = mc.partial
+        rows.append(LossRow(r.name, exact, mc, limit, finite(), note))
     return LossStudy(p, trials, steps, tuple(rows), interrupted)
