@@ -52,7 +52,7 @@ from coop.lab.estimator import Measurement
 from coop.lab.rig_controller import RigPlant
 from coop.switched.system import SwitchedSystem, switched_system
 
-__all__ = ["load", "switched", "network_spec", "rig", "gains", "design_law", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES",
+__all__ = ["load", "load_design", "switched", "network_spec", "rig", "gains", "design_law", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES",
            "MAX_DESIGN_BYTES", "MAX_DESIGN_VALUES"]
 
 #: Largest spec file read [bytes].
@@ -172,6 +172,12 @@ def load(path: str | Path, field: str = "SPEC", *, max_bytes: int = MAX_SPEC_BYT
         raise InputError(field, "a mapping with the spec's keys", type(data).__name__)
     _count_values(data, field, max_values)
     return data
+
+
+def load_design(path: str | Path, field: str = "design") -> dict:
+    """A design file (``design --json``, or a gains file in its layout): :func:`load` with
+    :data:`MAX_DESIGN_BYTES` and :data:`MAX_DESIGN_VALUES`."""
+    return load(path, field, max_bytes=MAX_DESIGN_BYTES, max_values=MAX_DESIGN_VALUES)
 
 
 def _require(mapping: dict, key: str, where: str) -> Any:

@@ -244,8 +244,7 @@ def cmd_compare(args) -> int:
 
 def _design_law(path, net):
     """``(sequence, gains)`` (0-based) of a ``design --json`` file for ``net``."""
-    d = spec_io.load(path, "--design", max_bytes=spec_io.MAX_DESIGN_BYTES,
-                     max_values=spec_io.MAX_DESIGN_VALUES)
+    d = spec_io.load_design(path, "--design")
     try:
         return spec_io.design_law(d, net)
     except InputError as exc:
@@ -301,8 +300,7 @@ def cmd_analyze(args) -> int:
     if missing:
         raise InputError("--sequence", "a sequence that serves every plant",
                          f"plant(s) {missing} never served (their held inputs never decay)")
-    gains = spec_io.gains(spec_io.load(args.gains, "--gains", max_bytes=spec_io.MAX_DESIGN_BYTES,
-                                       max_values=spec_io.MAX_DESIGN_VALUES), net)
+    gains = spec_io.gains(spec_io.load_design(args.gains, "--gains"), net)
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
     return _emit(args, res.to_dict(), report.analyze)
 
@@ -346,8 +344,7 @@ def cmd_lab(args) -> int:
     net = spec_io.network_spec(data)
     rigs = spec_io.rig(data, net)
     seq, gains = _design_law(args.design, net)
-    rows = [start_limits.start_limit(net, gains, seq, i, rig.u_max, scheduler=args.scheduler)
-            for i, rig in enumerate(rigs)]
+    rows = start_limits.start_limits(net, gains, seq, [rig.u_max for rig in rigs], scheduler=args.scheduler)
     out = {"scheduler": args.scheduler, "start": [r.to_dict() for r in rows],
            "note": "x_i[0] = scale * H_i with the other plants at rest; the largest scale whose "
                    "linear run stays within u_max"}

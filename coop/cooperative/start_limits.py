@@ -22,7 +22,7 @@ from coop.cooperative.model import Network
 from coop.errors import InputError
 from coop.switched import rules, simulate
 
-__all__ = ["MARGIN", "StartLimit", "start_limit"]
+__all__ = ["MARGIN", "StartLimit", "start_limit", "start_limits"]
 
 #: The fraction of the largest start that the lab handout allows.
 MARGIN = 0.8
@@ -65,14 +65,20 @@ class StartLimit:
                 "margin": MARGIN, "steps": self.steps}
 
 
-def start_limit(net: Network, gains: Sequence, sequence: Sequence[int], plant: int, u_max,
-                *, direction=None, scheduler: str = "coordinator", steps: int = 2000) -> StartLimit:
-    """:class:`StartLimit` of plant ``plant`` (0-based) with input limits ``u_max`` (one per
-    input, ``None`` for unlimited) under ``scheduler`` (``"coordinator"`` or ``"periodic"``)."""
-    if not 0 <= plant < net.N:
-        raise InputError("plant", f"0..{net.N - 1}", repr(plant))
+def _loop(net: Network, gains: Sequence, sequence: Sequence[int], scheduler: str):
+    """The closed loop (4.13) and its rule, built once for every plant's start."""
     if scheduler not in ("coordinator", "periodic"):
         raise InputError("scheduler", "'coordinator' or 'periodic'", repr(scheduler))
+    system = cooperative_analysis.closed_loop_system(net, gains)
+    an = cooperative_analysis.corollary_4_1(net, gains, sequence)
+    rule = (cooperative_analysis.coordinator(system, an) if scheduler == "coordinator"
+            else rules.periodic(an.sequence, net.N))
+    return system, rule
+
+
+def _start(net: Network, system, rule, plant: int, u_max, direction, steps: int) -> StartLimit:
+    if not 0 <= plant < net.N:
+        raise InputError("plant", f"0..{net.N - 1}", repr(plant))
     sp = net.plants[plant]
     d = sp.plant.H[:, 0] if direction is None else np.asarray(direction, dtype=float).ravel()
     if d.shape != (sp.n,) or not np.all(np.isfinite(d)) or not np.any(d):
@@ -80,10 +86,6 @@ def start_limit(net: Network, gains: Sequence, sequence: Sequence[int], plant: i
     limits = [None] * sp.m if u_max is None else list(u_max)
     if len(limits) != sp.m:
         raise InputError("u_max", f"{sp.m} limits", f"{len(limits)}")
-    system = cooperative_analysis.closed_loop_system(net, gains)
-    an = cooperative_analysis.corollary_4_1(net, gains, sequence)
-    rule = (cooperative_analysis.coordinator(system, an) if scheduler == "coordinator"
-            else rules.periodic(an.sequence, net.N))
     sizes = [q.n + q.m for q in net.plants]
     off = int(np.sum(sizes[:plant]))
     x0 = np.zeros(system.n)
@@ -93,3 +95,21 @@ def start_limit(net: Network, gains: Sequence, sequence: Sequence[int], plant: i
     peaks = np.max(np.abs(u), axis=0)
     ratios = [lim / pk for lim, pk in zip(limits, peaks) if lim is not None and pk > 0]
     return StartLimit(sp.name, d, peaks, float(min(ratios)) if ratios else float("inf"), steps)
+
+
+def start_limit(net: Network, gains: Sequence, sequence: Sequence[int], plant: int, u_max,
+                *, direction=None, scheduler: str = "coordinator", steps: int = 2000) -> StartLimit:
+    """:class:`StartLimit` of plant ``plant`` (0-based) with input limits ``u_max`` (one per
+    input, ``None`` for unlimited) under ``scheduler`` (``"coordinator"`` or ``"periodic"``)."""
+    system, rule = _loop(net, gains, sequence, scheduler)
+    return _start(net, system, rule, plant, u_max, direction, steps)
+
+
+def start_limits(net: Network, gains: Sequence, sequence: Sequence[int], u_max: Sequence, *,
+                 scheduler: str = "coordinator", steps: int = 2000) -> tuple:
+    """:func:`start_limit` of every plant along its ``H_i`` (``u_max[i]``: plant ``i``'s limits),
+    with the closed loop and Corollary 4.1 built once."""
+    if len(u_max) != net.N:
+        raise InputError("u_max", f"one entry per plant ({net.N})", f"{len(u_max)}")
+    system, rule = _loop(net, gains, sequence, scheduler)
+    return tuple(_start(net, system, rule, i, lim, None, steps) for i, lim in enumerate(u_max))

@@ -136,8 +136,7 @@ def load(spec_path, design_path, *, scheduler: str = "coordinator",
     data = spec_io.load(spec_path)
     net = spec_io.network_spec(data)
     rigs = spec_io.rig(data, net)
-    d = spec_io.load(design_path, "design file", max_bytes=spec_io.MAX_DESIGN_BYTES,
-                  max_values=spec_io.MAX_DESIGN_VALUES)
+    d = spec_io.load_design(design_path, "design file")
     for key in ("sequence", "plants", "certificate", "controller", "h"):
         if key not in d:
             raise InputError(f"design file: {key}", "the key that `python -m coop design --json` writes",

@@ -66,9 +66,10 @@ class Measurement:
         """Validated maps (``n`` rows each, the same number of columns); errors name ``where``."""
         Mp = validation.matrix(f"{where}.position", position, rows=n)
         Mv = validation.matrix(f"{where}.velocity", velocity, rows=n, cols=Mp.shape[1])
-        if np.linalg.matrix_rank(np.hstack([Mp, Mv])) < n:
+        rank = int(np.linalg.matrix_rank(np.hstack([Mp, Mv])))
+        if rank < n:
             raise InputError(where, "maps from which every state can be estimated (rank n of "
-                             "[position velocity])", f"rank {np.linalg.matrix_rank(np.hstack([Mp, Mv]))} of {n}")
+                             "[position velocity])", f"rank {rank} of {n}")
         names = tuple(signals) if signals is not None else tuple(f"y{k + 1}" for k in range(Mp.shape[1]))
         if not all(isinstance(v, str) and v.strip() for v in names):
             raise InputError(f"{where}.signals", "non-empty strings", repr(list(names)))

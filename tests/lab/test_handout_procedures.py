@@ -144,3 +144,11 @@ def test_coordinator_never_exceeds_the_bound_of_its_start(rig):
         an, x, u = _linear_run(net, d, ca.coordinator, x0)
         got = measured_cost.measured_cost(net, x, u).total
         assert got <= measured_cost.bound_from_start(an, starts) * (1 + 1e-9)
+
+
+def test_every_plants_window_at_once_is_each_plants_own(rig):
+    net, rigs, d = rig
+    together = start_limits.start_limits(net, d.gains, d.sequence, [r.u_max for r in rigs])
+    for i, (r, w) in enumerate(zip(rigs, together)):
+        alone = start_limits.start_limit(net, d.gains, d.sequence, i, r.u_max)
+        assert w.scale_max == alone.scale_max and np.array_equal(w.peaks, alone.peaks)
