@@ -1,6 +1,6 @@
 # Jupyter Book 1.x configuration (jupyter-book==1.0.4.post1; version 2 cannot build offline).
 title: "Sharing one channel: H2 cooperative control, reproduced and extended"
-author: "The coop developers, after F. Alvarez (2019)"
+author: "The coop developers, after A. M. Flores Alvarez (2019)"
 copyright: "2026"
 logo: ""
 only_build_toc_files: true

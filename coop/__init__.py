@@ -1,4 +1,4 @@
-"""coop: a reproducible companion to F. Alvarez (2019), *H2 Cooperative Control of
+"""coop: a reproducible companion to A. M. Flores Alvarez (2019), *H2 Cooperative Control of
 Dynamical Systems Based on a Time-Varying Lyapunov Function*.
 
 The public API, for your own plants (every name below is documented with the thesis's equation

@@ -7,6 +7,9 @@ what sort of evidence it is:
     an independent recomputation of a number printed in the thesis. The reference must be a
     :class:`~coop.reproduce.published.Printed` value, and the default tolerance is half a unit
     in its last printed digit.
+``peer``
+    an independent recomputation of a number printed by another author (Demirel et al.), not
+    the thesis. It is reported beside the thesis's numbers, never counted among them.
 ``identity``
     a value that one of the thesis's equations says the computed value must equal (or, with
     ``relation="at most"``, must not exceed). The reference is computed another way.
@@ -24,14 +27,30 @@ what sort of evidence it is:
     :meth:`Ledger.fit`, which states how many free parameters were fitted to how many distinct
     published numbers.
 
-The **expected** status (``"matches"`` or ``"differs"``) is written by the caller before the
-run, as a literal; it is never derived from the result (``tests/test_ledger_rules.py``
-enforces that on the notebooks). In a ledger that is *binding* (the published configuration),
-an entry expected to match that does not raises ``AssertionError`` and stops the notebook. With
-other parameters (``binding=False``) the same entries are recorded and shown, marked as not
-binding, and do not stop it.
+The **expected** status is recorded by the caller as a literal in the source; it is never
+derived from the result (``tests/reproduce/test_ledger_rules.py`` enforces that on the
+notebooks). It is one of
+
+``"matches"``
+    asserted: in a ledger that is *binding* (the published configuration), an entry that does
+    not match raises ``AssertionError`` and stops the notebook;
+``"differs"``
+    asserted too: a binding entry that *matches* raises ``AssertionError`` ("unexpected
+    match"), because a predicted difference that vanished is information;
+``"undetermined"``
+    the reference is one of many values the thesis's problem allows (an entry of a Lyapunov
+    matrix the objective does not pin, the cost of a rule that uses such a matrix). It is shown
+    with its note and asserted neither way, and counted neither as a match nor as a difference.
+
+With other parameters (``binding=False``) the entries are recorded and shown, marked as not
+binding, and do not stop the notebook.
 
 A tolerance other than the printed-precision default needs a ``reason``, shown on the page.
+
+The Reproduced page's headline (:func:`headline`) counts only **thesis numbers recomputed
+independently, at printed precision**: ``published`` entries with ``relation="equal"``, a
+tolerance no wider than half a unit in the last printed digit, and an expectation other than
+``"undetermined"``. Everything else is counted beside it, each group as what it is.
 """
 from __future__ import annotations
 
@@ -42,15 +61,27 @@ from pathlib import Path
 
 from coop.reproduce.published import Printed
 
-__all__ = ["KINDS", "EVIDENCE", "RELATIONS", "EXPECTATIONS", "CLOSE", "Entry", "Fit", "Ledger",
-           "load_all"]
+__all__ = ["KINDS", "EVIDENCE", "RELATIONS", "EXPECTATIONS", "CLOSE", "HEADLINE_GROUPS", "Entry",
+           "Fit", "Ledger", "load_all", "headline"]
 
 #: The kinds of evidence, in the order the Reproduced page shows them.
-KINDS = ("published", "identity", "round-trip", "real data", "fitted")
-#: The kinds that count as reproduced in the page's headline.
+KINDS = ("published", "peer", "identity", "round-trip", "real data", "fitted")
+#: The kinds that are evidence about the thesis (independent recomputations and identities).
 EVIDENCE = ("published", "identity")
 RELATIONS = ("equal", "at most", "at least")
-EXPECTATIONS = ("matches", "differs")
+EXPECTATIONS = ("matches", "differs", "undetermined")
+#: The groups of :func:`headline`, in the order the Reproduced page shows them.
+HEADLINE_GROUPS = (
+    ("thesis", "thesis numbers recomputed independently, at printed precision"),
+    ("thesis, wider tolerance", "thesis numbers recomputed at a stated wider tolerance"),
+    ("thesis, bound", "thesis numbers used as bounds (computed ≤ or ≥ printed)"),
+    ("undetermined", "thesis numbers the problem does not determine (shown, not counted)"),
+    ("peer", "a peer's printed numbers (Demirel et al.), recomputed"),
+    ("identity", "identities and inequalities the thesis's equations demand"),
+    ("round-trip", "round trips through our own synthetic data"),
+    ("real data", "the method on another lab's real logs"),
+    ("fitted", "fitted to printed numbers (never evidence)"),
+)
 #: Relative differences up to this count as "close" rather than "differs".
 CLOSE = 0.05
 
@@ -69,7 +100,7 @@ class Entry:
     reference: float       # the printed value, or the value an equation demands
     computed: float
     tolerance: float       # relative
-    expected: str          # "matches" or "differs", written before the run
+    expected: str          # "matches", "differs" or "undetermined", recorded as a literal
     printed: str = ""      # the reference as printed in the thesis ("" if not printed)
     relation: str = "equal"
     reason: str = ""       # why the tolerance is not the printed-precision default
@@ -97,7 +128,26 @@ class Entry:
 
     @property
     def as_expected(self) -> bool:
+        if self.expected == "undetermined":
+            return True
         return (self.status == "matches") == (self.expected == "matches")
+
+    @property
+    def group(self) -> str:
+        """This entry's group in :func:`headline` (see the module docstring)."""
+        if self.kind != "published":
+            return self.kind
+        if self.expected == "undetermined":
+            return "undetermined"
+        if self.relation != "equal":
+            return "thesis, bound"
+        if self.printed and self.tolerance <= _printed_half_unit(self.printed) * (1 + 1e-9):
+            return "thesis"
+        return "thesis, wider tolerance"
+
+
+def _printed_half_unit(text: str) -> float:
+    return Printed(text).relative_half_unit
 
 
 @dataclass(frozen=True)
@@ -147,8 +197,8 @@ class Ledger:
         relation : ``"equal"``, ``"at most"`` or ``"at least"``
             ``"at most"`` asserts ``computed <= reference * (1 + tolerance)``; ``"at least"``
             asserts ``computed >= reference * (1 - tolerance)`` (a target, a baseline to beat).
-        expect : ``"matches"`` or ``"differs"``
-            Written before the run. ``"differs"`` needs ``note`` saying why.
+        expect : ``"matches"``, ``"differs"`` or ``"undetermined"``
+            Recorded as a literal. ``"differs"`` and ``"undetermined"`` need ``note`` saying why.
         binding : bool
             False records this entry without asserting it even in a binding ledger (for a row
             whose premise does not hold in this run, such as a round trip on logs that did not
@@ -158,14 +208,14 @@ class Ledger:
         if kind not in KINDS:
             raise ValueError(f"{where}: kind: one of {KINDS}, got {kind!r}")
         if expect not in EXPECTATIONS:
-            raise ValueError(f"{where}: expect: 'matches' or 'differs', got {expect!r}")
+            raise ValueError(f"{where}: expect: one of {EXPECTATIONS}, got {expect!r}")
         if relation not in RELATIONS:
             raise ValueError(f"{where}: relation: one of {RELATIONS}, got {relation!r}")
         printed_text = ""
         if isinstance(reference, Printed):
             printed_text = reference.text
             default_tol = reference.relative_half_unit
-        elif kind in ("published", "fitted"):
+        elif kind in ("published", "peer", "fitted"):
             raise ValueError(f"{where}: a {kind} entry needs the printed value "
                              "(coop.reproduce.published.printed), got a bare number")
         else:
@@ -180,8 +230,8 @@ class Ledger:
         if kind == "fitted" and fit not in self.fits:
             raise ValueError(f"{where}: fit: a fitted entry names a fit registered with "
                              f"Ledger.fit, got {fit!r}")
-        if expect == "differs" and not note:
-            raise AssertionError(f"{where}: a known difference needs a note")
+        if expect in ("differs", "undetermined") and not note:
+            raise AssertionError(f"{where}: an expected {expect!r} needs a note saying why")
         reference = float(reference)
         computed = float(computed)
         if not (math.isfinite(reference) and math.isfinite(computed)):
@@ -195,6 +245,11 @@ class Ledger:
             raise AssertionError(
                 f"{where}: computed {computed:.6g} vs {kind} {printed_text or reference:} "
                 f"(relative difference {rel:+.3e}, tolerance {tolerance:.3e}, {relation})")
+        if entry.binding and expect == "differs" and entry.status == "matches":
+            raise AssertionError(
+                f"{where}: unexpected match: computed {computed:.6g} vs {kind} "
+                f"{printed_text or reference:} within {tolerance:.3e}, although a difference was "
+                f"expected ({note}); update the expectation and its explanation")
         self.entries.append(entry)
         return entry
 
@@ -220,7 +275,8 @@ class Ledger:
         data = {"chapter": self.chapter, "page": self.page, "binding": self.binding,
                 "fits": [asdict(f) for f in self.fits.values()],
                 "entries": [dict(asdict(e), status=e.status, as_expected=e.as_expected,
-                                 relative_difference=e.relative_difference) for e in self.entries]}
+                                 relative_difference=e.relative_difference, group=e.group)
+                            for e in self.entries]}
         path.write_text(json.dumps(data, indent=1))
         return path
 
@@ -229,3 +285,22 @@ def load_all(folder: str | Path) -> list[dict]:
     """Every saved ledger in ``folder``, sorted by chapter name."""
     folder = Path(folder)
     return [json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))]
+
+
+def headline(entries) -> dict:
+    """Count saved ledger entries by group: ``{group: {"rows", "match", "expected_differ",
+    "unexpected"}}``, every group of :data:`HEADLINE_GROUPS` present.
+
+    ``entries`` are the dicts of :meth:`Ledger.save` (``load_all``). The first group,
+    ``"thesis"``, is the headline: published thesis numbers, relation "equal", at a tolerance no
+    wider than half a unit in the last printed digit, not undetermined.
+    """
+    counts = {g: {"rows": 0, "match": 0, "expected_differ": 0, "unexpected": 0}
+              for g, _ in HEADLINE_GROUPS}
+    for e in entries:
+        c = counts[e["group"]]
+        c["rows"] += 1
+        c["match"] += e["status"] == "matches"
+        c["expected_differ"] += e["expected"] == "differs"
+        c["unexpected"] += not e["as_expected"]
+    return counts

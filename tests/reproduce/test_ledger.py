@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from coop.reproduce.ledger import EVIDENCE, KINDS, Ledger, load_all
+from coop.reproduce.ledger import EVIDENCE, KINDS, Ledger, headline, load_all
 from coop.reproduce.published import Printed, printed
 
 
@@ -97,3 +97,45 @@ def test_at_least_relation_and_the_real_data_kind():
         led.check("Real IP02", "x fit [%]", 90.0, 89.0, kind="real data", tolerance=0.0,
                   reason="a target", relation="at least")
     assert "real data" in KINDS and "real data" not in EVIDENCE
+
+
+def test_an_expected_difference_that_vanishes_stops_the_notebook():
+    # Expected (issue 23): a binding "differs" row that matches is an "unexpected match".
+    led = Ledger("x", "x.html")
+    with pytest.raises(AssertionError, match="unexpected match"):
+        led.check("T", "a", Printed("100"), 100.0, kind="published", expect="differs", note="n")
+    # Not binding: recorded, flagged as not as expected.
+    loose = Ledger("x", "x.html", binding=False)
+    e = loose.check("T", "a", Printed("100"), 100.0, kind="published", expect="differs", note="n")
+    assert e.status == "matches" and not e.as_expected
+
+
+def test_undetermined_rows_are_shown_not_asserted_and_not_counted():
+    led = Ledger("x", "x.html")
+    with pytest.raises(AssertionError, match="needs a note"):
+        led.check("T", "a", Printed("100"), 120.0, kind="published", expect="undetermined")
+    a = led.check("T", "a", Printed("100"), 120.0, kind="published", expect="undetermined", note="n")
+    b = led.check("T", "b", Printed("100"), 100.0, kind="published", expect="undetermined", note="n")
+    assert a.as_expected and b.as_expected and a.group == b.group == "undetermined"
+
+
+def test_headline_counts_thesis_numbers_at_printed_precision_only(tmp_path):
+    # The headline's definition (issue 23), on hand-made rows whose groups are known:
+    led = Ledger("x", "x.html")
+    led.check("T", "printed precision", Printed("129.9"), 129.93, kind="published")        # thesis
+    led.check("T", "an index", Printed("53"), 53, kind="published", tolerance=0.0,
+              reason="exact")                                                             # thesis
+    led.check("T", "widened", Printed("1.3931"), 1.3935, kind="published", tolerance=1e-3,
+              reason="r")                                                       # wider tolerance
+    led.check("T", "bound", Printed("129.91"), 129.90, kind="published", relation="at most")
+    led.check("T", "peer", Printed("576.2013"), 576.2013, kind="peer")
+    led.check("T", "P entry", Printed("2.1"), 3.0, kind="published", expect="undetermined",
+              note="not pinned")
+    led.check("T", "identity", 1.0, 1.0, kind="identity", tolerance=1e-9, reason="r")
+    led.check("T", "differs", Printed("127.691"), 127.69, kind="published", expect="differs",
+              note="LMI Lab")
+    led.save(tmp_path)
+    counts = headline(load_all(tmp_path)[0]["entries"])
+    assert counts["thesis"] == {"rows": 3, "match": 2, "expected_differ": 1, "unexpected": 0}
+    assert [counts[g]["rows"] for g in ("thesis, wider tolerance", "thesis, bound", "undetermined",
+                                        "peer", "identity", "fitted")] == [1, 1, 1, 1, 1, 0]

@@ -37,7 +37,7 @@ def _check_calls(tree):
 
 
 def _is_literal_expectation(value, literal_names):
-    if isinstance(value, ast.Constant) and value.value in ("matches", "differs"):
+    if isinstance(value, ast.Constant) and value.value in ("matches", "differs", "undetermined"):
         return True
     return (isinstance(value, ast.Subscript) and isinstance(value.value, ast.Name)
             and value.value.id in literal_names)
