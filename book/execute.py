@@ -43,9 +43,31 @@ def declared_parameters(path: Path) -> set[str]:
     return names
 
 
+def bookkeeping(source: str) -> bool:
+    """Whether a code cell is bookkeeping a student need not read: it records ledger rows, or
+    consists only of asserts and ``glue`` calls (values for the prose)."""
+    if "ledger." in source:
+        return True
+    try:
+        body = ast.parse(source).body
+    except SyntaxError:
+        return False
+    def quiet(node):
+        if isinstance(node, ast.Assert):
+            return True
+        if isinstance(node, ast.Expr) and isinstance(node.value, ast.Call):
+            return getattr(node.value.func, "id", "") == "glue"
+        if isinstance(node, (ast.For, ast.If)):
+            return all(quiet(n) for n in node.body + node.orelse)
+        return False
+    return bool(body) and all(quiet(n) for n in body)
+
+
 def tidy(path: Path, summary: bool) -> None:
     """Tags for the book: drop papermill's injected-parameters cell (it shows this machine's
-    paths), and on the summary pages hide the code, showing only what it computed."""
+    paths); on the summary pages hide the code, showing only what it computed; on the chapter
+    pages fold the bookkeeping cells (ledger rows, asserts, glue) behind a "show code" button,
+    so a page shows prose, equations, results and the calls a student should read."""
     nb = nbformat.read(path, as_version=4)
     for cell in nb.cells:
         if cell.cell_type != "code":
@@ -55,6 +77,9 @@ def tidy(path: Path, summary: bool) -> None:
             tags.append("remove-cell")
         elif summary:
             tags.append("remove-input")
+        elif bookkeeping(cell.source) and not {"remove-cell", "remove-input", "hide-input",
+                                                "hide-cell"} & set(tags):
+            tags.append("hide-input")
     nbformat.write(nb, path)
 
 
