@@ -39,17 +39,47 @@ if ("-m" in _argv[:-1] and _argv[_argv.index("-m") + 1] == "coop") or \
 
     _signal.signal(_signal.SIGINT, _interrupted_while_loading)
 
-from coop import exercises  # noqa: F401  (coop.exercises.check, for the book's exercises)
-from coop.cooperative.model import Network, Plant, network, plant
-from coop.cooperative.packet_loss import loss_study
-from coop.cooperative.schedulers import compare
-from coop.cooperative.search import Certification, Design, certify, design
 from coop.errors import CoopError, Infeasible, InputError, NotStableError, SolverFailure, UnverifiedDesign
-from coop.h2 import h2_norm, h2_squared_gramian
-from coop.sequences import one_based
-from coop.switched.metzler import theorem_2_2_grid
-from coop.switched.search import corollary_2_1_search
-from coop.switched.system import switched_system
+
+# The rest of the API loads on first use (PEP 562), so that ``import coop``, ``coop --help`` and
+# spec validation do not import the solver stack (cvxpy takes most of a second and a half).
+_LAZY = {
+    "exercises": ("coop.exercises", None),
+    "Network": ("coop.cooperative.model", "Network"),
+    "Plant": ("coop.cooperative.model", "Plant"),
+    "network": ("coop.cooperative.model", "network"),
+    "plant": ("coop.cooperative.model", "plant"),
+    "loss_study": ("coop.cooperative.packet_loss", "loss_study"),
+    "compare": ("coop.cooperative.schedulers", "compare"),
+    "Certification": ("coop.cooperative.search", "Certification"),
+    "Design": ("coop.cooperative.search", "Design"),
+    "certify": ("coop.cooperative.search", "certify"),
+    "design": ("coop.cooperative.search", "design"),
+    "h2_norm": ("coop.h2", "h2_norm"),
+    "h2_squared_gramian": ("coop.h2", "h2_squared_gramian"),
+    "one_based": ("coop.sequences", "one_based"),
+    "theorem_2_2_grid": ("coop.switched.metzler", "theorem_2_2_grid"),
+    "corollary_2_1_search": ("coop.switched.search", "corollary_2_1_search"),
+    "switched_system": ("coop.switched.system", "switched_system"),
+}
+
+
+def __getattr__(name):
+    try:
+        module, attr = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module 'coop' has no attribute {name!r}") from None
+    import importlib
+    value = importlib.import_module(module)
+    if attr is not None:
+        value = getattr(value, attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __version__ = "0.1.0"
 

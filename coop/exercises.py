@@ -2,9 +2,10 @@
 
 Each entry names the exercise by chapter and number, as the book does ("7.2" is the second
 exercise of chapter 7). It also says where its expected value comes from: worked by hand in the
-solution, or computed by the library from the thesis's data. Numeric answers are compared with a
-relative tolerance that the entry states. An answer that is not a finite number is refused with
-a message that names the exercise.
+solution, or computed by the library from the thesis's data. One rule for every tolerance, which
+each exercise states: a numeric answer is right within a relative :data:`RTOL` (four
+significant figures), and a count or an index only exactly. An answer that is not a finite
+number is refused with a message that names the exercise.
 """
 from __future__ import annotations
 
@@ -14,7 +15,10 @@ from typing import Callable
 
 from coop.errors import InputError
 
-__all__ = ["Exercise", "Verdict", "EXERCISES", "check", "expected"]
+__all__ = ["RTOL", "Exercise", "Verdict", "EXERCISES", "check", "expected"]
+
+#: The relative tolerance of every numeric answer (counts and indices are exact).
+RTOL = 1e-4
 
 
 @dataclass(frozen=True)
@@ -88,32 +92,53 @@ def _ip02_unstable_pole() -> float:
     return float(max(np.linalg.eigvals(A).real))
 
 
+def _margin_slope() -> float:
+    import numpy as np
+
+    from coop import lyapunov
+    from coop.plants import suspension
+    A, _, H = suspension.matrices()
+    P1 = lyapunov.lyapunov(A, np.eye(A.shape[0]))
+    return float(np.trace(H.T @ P1 @ H))
+
+
+def _samples_to_e() -> float:
+    # exercise 5.4: an error grows by e in 1/lambda seconds, 1/(lambda h) samples at h = 0.01 s
+    return 1.0 / (_ip02_unstable_pole() * 0.01)
+
+
 EXERCISES = {
+    "1.1": Exercise("1.1", "the slope Tr(H'P_1H) of the LMI value's excess over the norm, chapter 1's "
+                    "suspension, with A'P_1 + P_1A + I = 0", _margin_slope, RTOL,
+                    "computed by coop.lyapunov from the thesis's eq. (3.33)"),
     "1.3": Exercise("1.3", "the squared H2 norm of 1/(s^2 + 2 zeta w s + w^2), zeta = 0.5, w = 2",
-                    lambda: 1 / (4 * 0.5 * 2.0 ** 3), 1e-9, "worked by hand: 1/(4 zeta w^3)"),
+                    lambda: 1 / (4 * 0.5 * 2.0 ** 3), RTOL, "worked by hand: 1/(4 zeta w^3)"),
     "1.4": Exercise("1.4", "the input weight D_h'D_h of the sampled integrator at h = 0.1 s",
-                    lambda: 0.1 ** 3 / 3, 1e-9, "worked by hand: h^3 / 3"),
+                    lambda: 0.1 ** 3 / 3, RTOL, "worked by hand: h^3 / 3"),
     "2.3": Exercise("2.3", "the thesis index of (2 2 1 2 1 1) in C(6), N = 2",
                     lambda: 1 + 32 + 16 + 4, 0.0, "worked by hand: 1 + sum i[n] N^(kappa-1-n)"),
     "2.4": Exercise("2.4", "the supremum of pi_11 allowed by (2.32) when a_1 = 2",
-                    lambda: 1 / 2.0 ** 2, 1e-9, "worked by hand: 1 / a^2"),
-    "3.1": Exercise("3.1", "the factor by which 95 % intervals widen with ten times the noise and a third "
-                    "of the samples", lambda: 10 * math.sqrt(3), 1e-3,
+                    lambda: 1 / 2.0 ** 2, RTOL, "worked by hand: 1 / a^2"),
+    "3.1": Exercise("3.1", "the factor by which 95 % intervals widen with ten times the noise and a sixth "
+                    "of the samples (one 10 s log instead of two 30 s logs)",
+                    lambda: 10 * math.sqrt(6), RTOL,
                     "worked by hand: intervals scale as noise / sqrt(samples)"),
     "3.4": Exercise("3.4", "the damping ratio when successive extrema shrink by 0.9",
-                    lambda: _decrement_xi(0.9), 1e-4,
+                    lambda: _decrement_xi(0.9), RTOL,
                     "worked by hand from (3.23) and (3.27)"),
     "3.5": Exercise("3.5", "the natural frequency when extrema are 0.5 s apart and shrink by 0.9 [rad/s]",
-                    lambda: 2 * math.pi / math.sqrt(1 - _decrement_xi(0.9) ** 2), 1e-4,
+                    lambda: 2 * math.pi / math.sqrt(1 - _decrement_xi(0.9) ** 2), RTOL,
                     "worked by hand from (3.21), (3.25) and exercise 3.4"),
     "4.3": Exercise("4.3", "the exact cost of x+ = 1.2 x + u, z = [x; u], H = 1, served every step with L = -1",
-                    lambda: 2 / (1 - 0.2 ** 2), 1e-6, "worked by hand: (1 + L^2) / (1 - (a + L)^2)"),
+                    lambda: 2 / (1 - 0.2 ** 2), RTOL, "worked by hand: (1 + L^2) / (1 - (a + L)^2)"),
     "4.4": Exercise("4.4", "the Riccati solution of x+ = 2x + u with q = r = 1",
-                    lambda: 2 + math.sqrt(5), 1e-6, "worked by hand: P^2 - 4P - 1 = 0"),
+                    lambda: 2 + math.sqrt(5), RTOL, "worked by hand: P^2 - 4P - 1 = 0"),
     "5.3": Exercise("5.3", "the sequences of C(7) that serve both plants", lambda: 2 ** 7 - 2, 0.0,
                     "worked by hand: 2^7 - 2"),
     "5.4": Exercise("5.4", "the unstable eigenvalue of eq. (3.30) with the identified parameters [rad/s]",
-                    _ip02_unstable_pole, 1e-3, "computed by numpy from coop.plants.ip02"),
+                    _ip02_unstable_pole, RTOL, "computed by numpy from coop.plants.ip02"),
+    "5.5": Exercise("5.5", "samples at h = 0.01 s for an error of the unheld pendulum to grow by e",
+                    _samples_to_e, RTOL, "worked by hand: 1/(lambda h), lambda from exercise 5.4"),
     "6.1": Exercise("6.1", "sequences of C(5) that serve each of three plants", lambda: _surjections(3, 5),
                     0.0, "worked by hand: 3^5 - 3 * 2^5 + 3"),
     "6.2": Exercise("6.2", "periodic LQRs per plant to bound every non-empty pattern at kappa = 8",
@@ -121,12 +146,12 @@ EXERCISES = {
     "6.3": Exercise("6.3", "subset pairs (t, s), s a non-empty subset of t, per plant at kappa = 10",
                     lambda: 3 ** 10 - 2 ** 10, 0.0, "worked by hand: 3^kappa - 2^kappa"),
     "7.2": Exercise("7.2", "the largest loss probability p at which x+ = 2x + u with the dead-beat gain "
-                    "and held input stays mean-square stable", lambda: _scalar_loss_limit(2.0), 1e-6,
+                    "and held input stays mean-square stable", lambda: _scalar_loss_limit(2.0), RTOL,
                     "worked by hand: p = 1/(a(2a + 1)) with a = 2"),
     "7.3": Exercise("7.3", "the average cost (mean over the phases) of [2 1 2 1] on the academic example",
-                    _average_rotation, 1e-5, "computed by Theorem 4.2 with cost='average'"),
+                    _average_rotation, RTOL, "computed by Theorem 4.2 with cost='average'"),
     "7.5": Exercise("7.5", "Tr(S W) summed over the three plants of the published study with perfect "
-                    "state measurement, every plant updated every step", _meeting_point, 1e-6,
+                    "state measurement, every plant updated every step", _meeting_point, RTOL,
                     "computed by coop.cooperative.prediction from the study's seed"),
 }
 

@@ -113,10 +113,54 @@ def test_natural_frequency_answer_matches_the_identification_code():
 
 def test_interval_scaling_answer_against_least_squares_standard_errors():
     """Exercise 3.1's scaling law against the exact standard error of a least-squares slope:
-    ten times the noise and a third of the samples (same record, coarser sampling)."""
+    ten times the noise and a sixth of the samples (same record, coarser sampling; enough
+    samples that the finite-sample correction is below the checker's 1e-4)."""
     def slope_se(sigma, n):
         x = np.linspace(0.0, 1.0, n)
         X = np.column_stack([x, np.ones(n)])
         return sigma * np.sqrt(np.linalg.inv(X.T @ X)[0, 0])
-    assert exercises.check("3.1", slope_se(10.0, 3000) / slope_se(1.0, 9000))
+    assert exercises.check("3.1", slope_se(10.0, 15000) / slope_se(1.0, 90000))
     assert not exercises.check("3.1", 10.0)
+
+
+def _exercise_texts():
+    """(notebook, label, exercise text) of every exercise in the chapters."""
+    import json
+    import re
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1] / "notebooks"
+    out = []
+    for path in sorted(root.glob("0*.ipynb")):
+        for cell in json.loads(path.read_text())["cells"]:
+            if cell["cell_type"] == "markdown":
+                for label, body in re.findall(r":::\{exercise\}\n:label: (\S+)\n(.*?)\n:::",
+                                              "".join(cell["source"]), re.S):
+                    out.append((path.name, label, " ".join(body.split())))
+    return out
+
+
+def test_every_checked_exercise_states_its_tolerance():
+    """Issue 23: each exercise that names a checker says how close is right, and the statement
+    is the checker's own rule (exercises.RTOL for numbers, exact for counts)."""
+    import re
+    seen = set()
+    for name, label, text in _exercise_texts():
+        for key in re.findall(r'check\("([0-9.]+)"', text):
+            seen.add(key)
+            rtol = exercises.EXERCISES[key].rtol
+            stated = "relative error of 1e-4" in text if rtol == exercises.RTOL else "only the exact value" in text
+            assert rtol in (0.0, exercises.RTOL), (key, rtol)
+            assert stated, f"{name} {label}: exercise {key} does not state its tolerance ({rtol:g})"
+    assert seen == set(exercises.EXERCISES), set(exercises.EXERCISES) ^ seen
+
+
+def test_every_chapter_has_a_proof_exercise():
+    chapters = {name for name, _, _ in _exercise_texts()}
+    with_proof = {name for name, _, text in _exercise_texts()
+                  if text.startswith(("Prove", "Show that")) or " show that " in text}
+    assert chapters == with_proof, chapters - with_proof
+
+
+def test_exercise_3_1_key_is_ten_root_six():
+    # worked by hand: a 10 s log has a sixth of the samples of the chapter's two 30 s logs
+    assert exercises.check("3.1", 10 * 6 ** 0.5) and not exercises.check("3.1", 10 * 3 ** 0.5)

@@ -52,7 +52,6 @@ from coop import validation
 from coop.cli import report
 from coop.errors import CoopError, InputError, UnverifiedDesign
 from coop.sequences import one_based, zero_based
-from coop.switched import study
 
 __all__ = ["parse_kappa", "build_parser", "main"]
 
@@ -143,6 +142,7 @@ def cmd_switched(args) -> int:
     if args.m > system.N:   # checked here, 1-based, as the user wrote it
         raise InputError("--m", f"a subsystem index in 1..{system.N}", repr(args.m))
     m = args.m - 1
+    from coop.switched import study   # the solver stack loads only for a command that solves
     result = study.run(system, kappas, args.metzler_step, args.steps, m=m,
                        solver=args.solver, progress=not (args.json or args.quiet))
     rows, met = result
@@ -197,8 +197,8 @@ ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-
 
 
 def cmd_design(args) -> int:
+    net = spec_io.network_spec(spec_io.load(args.spec))   # validated before the solver loads
     from coop.cooperative.search import design
-    net = spec_io.network_spec(spec_io.load(args.spec))
     kappas = parse_kappa(args.kappa)
     workers = validation.integer_at_least("--workers", args.workers, 1)
     with _pool(workers if args.engine == "fast" else 1) as executor:
@@ -211,8 +211,8 @@ def cmd_design(args) -> int:
 
 
 def cmd_compare(args) -> int:
+    net = spec_io.network_spec(spec_io.load(args.spec))   # validated before the solver loads
     from coop.cooperative import packet_loss, schedulers
-    net = spec_io.network_spec(spec_io.load(args.spec))
     try:
         kappa = int(args.kappa)
     except ValueError:

@@ -13,10 +13,11 @@ friction the thesis names as the cause of its 0.7 V mismatch, Figure 3.3):
 .. math::
 
    (M_p + M_{eq})\\ddot x_c + B_{eq}\\dot x_c + F_c \\tanh(\\dot x_c / v_0)
-     - M_p l_p \\cos\\theta\\,\\ddot\\theta + M_p l_p \\sin\\theta\\,\\dot\\theta^2 = A_{eq} V_m,
+     - M_p l_p \\cos\\theta\\,\\ddot\\theta &\\\\
+     + M_p l_p \\sin\\theta\\,\\dot\\theta^2 &= A_{eq} V_m,
 
    (M_p l_p^2 + J_p)\\ddot\\theta + B_p\\dot\\theta - M_p l_p\\cos\\theta\\,\\ddot x_c
-     - M_p l_p g \\sin\\theta = 0,
+     - M_p l_p g \\sin\\theta &= 0,
 
 with ``theta = 0`` upright. Logs carry ``alpha = theta - pi``, the angle from the **hanging**
 position, positive counter-clockwise seen with positive ``x_c`` to the right (the book's

@@ -49,8 +49,9 @@ A tolerance other than the printed-precision default needs a ``reason``, shown o
 
 The Reproduced page's headline (:func:`headline`) counts only **thesis numbers recomputed
 independently, at printed precision**: ``published`` entries with ``relation="equal"``, a
-tolerance no wider than half a unit in the last printed digit, and an expectation other than
-``"undetermined"``. Everything else is counted beside it, each group as what it is.
+tolerance no wider than half a unit in the last printed digit, an expectation other than
+``"undetermined"``, and no ``fit`` (a published entry that names a fit is checked *given* that
+fit: consistent with it, not independent of it). Everything else is counted beside it, each group as what it is.
 """
 from __future__ import annotations
 
@@ -75,6 +76,7 @@ HEADLINE_GROUPS = (
     ("thesis", "thesis numbers recomputed independently, at printed precision"),
     ("thesis, wider tolerance", "thesis numbers recomputed at a stated wider tolerance"),
     ("thesis, bound", "thesis numbers used as bounds (computed ≤ or ≥ printed)"),
+    ("thesis, given a fit", "thesis numbers checked given a fit (consistent with it, not independent)"),
     ("undetermined", "thesis numbers the problem does not determine (shown, not counted)"),
     ("peer", "a peer's printed numbers (Demirel et al.), recomputed"),
     ("identity", "identities and inequalities the thesis's equations demand"),
@@ -139,6 +141,8 @@ class Entry:
             return self.kind
         if self.expected == "undetermined":
             return "undetermined"
+        if self.fit:
+            return "thesis, given a fit"
         if self.relation != "equal":
             return "thesis, bound"
         if self.printed and self.tolerance <= _printed_half_unit(self.printed) * (1 + 1e-9):
@@ -230,6 +234,11 @@ class Ledger:
         if kind == "fitted" and fit not in self.fits:
             raise ValueError(f"{where}: fit: a fitted entry names a fit registered with "
                              f"Ledger.fit, got {fit!r}")
+        if fit and kind not in ("fitted", "published"):
+            raise ValueError(f"{where}: fit: only a fitted entry, or a published one checked "
+                             f"given a fit, names a fit (got kind {kind!r})")
+        if fit and fit not in self.fits:
+            raise ValueError(f"{where}: fit: {fit!r} is not registered with Ledger.fit")
         if expect in ("differs", "undetermined") and not note:
             raise AssertionError(f"{where}: an expected {expect!r} needs a note saying why")
         reference = float(reference)

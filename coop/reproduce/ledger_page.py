@@ -20,6 +20,7 @@ TITLES = {
     "thesis": "Thesis numbers, recomputed independently at printed precision",
     "thesis, wider tolerance": "Thesis numbers at a stated wider tolerance",
     "thesis, bound": "Thesis numbers as bounds",
+    "thesis, given a fit": "Thesis numbers checked given a fit (consistent with it, not independent)",
     "undetermined": "Thesis numbers the problem does not determine (shown, not counted)",
     "peer": "A peer's numbers (Demirel et al.), not the thesis's",
     "identity": "Identities and inequalities the thesis's equations demand",
@@ -41,9 +42,12 @@ def headline_text(entries) -> str:
     """
     counts = headline(entries)
     t = counts["thesis"]
+    other = t["rows"] - t["match"]
     lines = [f"**{t['match']} of {t['rows']} thesis numbers, recomputed independently, match at "
-             f"printed precision**; the other {t['rows'] - t['match']} were expected to differ "
-             f"({t['expected_differ']} recorded so), and their notes say why."]
+             f"printed precision**; "
+             + (f"the other {other} differ, as recorded in their expectations, and their notes "
+                "say why." if other == t["expected_differ"] else
+                f"{t['expected_differ']} were recorded as expected to differ.")]
     beside = []
     for group, label in HEADLINE_GROUPS[1:]:
         c = counts[group]

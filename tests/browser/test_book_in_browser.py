@@ -214,3 +214,35 @@ def test_every_figure_has_a_numbered_caption_and_alt_text(page_name):
         assert re.search(r'<span class="caption-number">Fig\. \d+\.\d+ </span>', f), f"{page_name}: unnumbered figure"
         alt = re.search(r'alt="([^"]*)"', f).group(1)
         assert len(alt.split()) >= 5 and not re.search(r"\.(png|svg|jpg)$", alt), f"{page_name}: alt text {alt!r}"
+
+
+@pytest.mark.parametrize("page_name", PAGES)
+def test_every_display_equation_fits_its_column(browser, page_name):
+    """At a 1280-px window every display equation lies inside its column, both edges: a wide
+    equation is centred and loses its *left* part, which no scroll bar reaches (issue 23). Long
+    equations are broken with ``aligned``/``split`` instead."""
+    page = browser.new_page(viewport={"width": 1280, "height": 900})
+    page.goto((HTML / page_name).as_uri(), wait_until="load")
+    if not page.evaluate("() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"):
+        page.close()
+        return
+    page.evaluate("() => MathJax.startup.promise")
+    outside = page.evaluate("""() => {
+        const main = document.querySelector('main article') || document.querySelector('main');
+        if (!main) return [];
+        const items = MathJax.startup.document.getMathItemsWithin(document.body);
+        const out = [];
+        for (const item of items) {
+            if (!item.display || !item.typesetRoot) continue;
+            const math = item.typesetRoot.querySelector('mjx-math') || item.typesetRoot;
+            if (!math.getClientRects().length) continue;            // folded (a closed dropdown)
+            let column = item.typesetRoot.parentElement;
+            while (column && column !== main && getComputedStyle(column).display !== 'block') column = column.parentElement;
+            const c = (column || main).getBoundingClientRect(), r = math.getBoundingClientRect();
+            if (r.left < c.left - 1 || r.right > c.right + 1)
+                out.push(`${Math.round(r.width)} px in ${Math.round(c.width)} px: ${item.math.slice(0, 60)}`);
+        }
+        return out;
+    }""")
+    page.close()
+    assert not outside, f"{page_name}: display equations outside their column: {outside}"

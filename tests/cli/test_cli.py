@@ -48,7 +48,7 @@ def test_reproduce_table_2_1_json(thesis):
                 "published"} <= set(r)
         assert r["guaranteed_cost"] == pytest.approx(pub, rel=1e-3)
         assert r["published"]["guaranteed_cost"] == pub
-    assert out["metzler_cost"] == pytest.approx(129.91, rel=1e-3)
+    assert out["metzler_cost"] == pytest.approx(129.91, rel=1e-3)   # printed, Theorem 2.2 (2.46)
 
 
 def _bad(tmp_path, data, name="spec.yaml"):

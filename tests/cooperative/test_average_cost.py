@@ -14,7 +14,9 @@ def _sequence_value(net, seq, cost):
 
 def test_average_cost_does_not_depend_on_rotation_but_impulse_cost_does():
     net = chapter4_academic_example()
-    # impulse: the issue prints 15198.59 and 17429.41 for [1 2 1 2] and [2 1 2 1]
+    # impulse: 15198.59 and 17429.41 for [1 2 1 2] and [2 1 2 1] are our own earlier output
+    # (quoted in issue 19); the thesis prints only the first, as 1.5212e4 (LMI Lab's stopping
+    # point above the infimum)
     assert _sequence_value(net, (0, 1, 0, 1), "impulse") == pytest.approx(15198.59, abs=0.01)
     assert _sequence_value(net, (1, 0, 1, 0), "impulse") == pytest.approx(17429.41, abs=0.01)
     a, b = (_sequence_value(net, s, "average") for s in [(0, 1, 0, 1), (1, 0, 1, 0)])

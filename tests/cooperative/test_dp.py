@@ -58,6 +58,10 @@ def test_academic_example_and_counts():
     net = chapter4_academic_example()
     r = sequence_search.search(net, 4)
     assert [i + 1 for i in r.sequence] == [1, 2, 1, 2]
+    # 15198.59: our own earlier output, not a printed number: the infimum of the reduced Theorem 4.2 SDP for
+    # [1 2 1 2] (section 4.1.3), which the solver-free exact cost of its gains (Corollary 4.1)
+    # confirms in chapter 4's certificate; the thesis prints 1.5212e4, LMI Lab's stopping
+    # point above it
     assert r.cost == pytest.approx(15198.59, rel=1e-5)
     assert r.stats.sequences == 16 and r.stats.never_serving == 2
     assert r.stats.sdps_solved < 2 * 15          # the bound spares most SDPs

@@ -24,7 +24,10 @@ def test_a_single_vertex_equal_to_the_nominal_plant_gives_the_nominal_design():
     net = chapter4_academic_example()
     plants = [dataclasses.replace(sp.plant, vertices=((sp.plant.A, sp.plant.B),)) for sp in net.plants]
     robust = coop.design(coop.network(plants, net.h), 4, robust=True)
-    # the thesis's printed optimum, J = 15198.6 with [1 2 1 2] (section 4.1.3), within 0.1 %
+    # 15198.6, within 0.1 %: our own earlier output, not a printed number: the infimum of the reduced Theorem 4.2 SDP for
+    # [1 2 1 2] (section 4.1.3), which the solver-free exact cost of its gains (Corollary 4.1)
+    # confirms in chapter 4's certificate; the thesis prints 1.5212e4, LMI Lab's stopping
+    # point above it
     assert robust.guaranteed_cost == pytest.approx(15198.6, rel=1e-3)
     assert robust.sequence == (0, 1, 0, 1) and robust.certificate.verified
 

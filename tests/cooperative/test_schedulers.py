@@ -24,7 +24,10 @@ def test_names_and_order(comparison):
 
 def test_periodic_row_is_the_thesis_optimum(comparison):
     row = comparison.row("periodic")
-    # published: J = 15198.6 with sequence [1 2 1 2] (thesis section 4.1.3)
+    # 15198.6: our own earlier output, not a printed number: the infimum of the reduced Theorem 4.2 SDP for
+    # [1 2 1 2] (section 4.1.3), which the solver-free exact cost of its gains (Corollary 4.1)
+    # confirms in chapter 4's certificate; the thesis prints 1.5212e4, LMI Lab's stopping
+    # point above it
     assert row.cost == pytest.approx(15198.6, abs=0.05)
     assert row.sequence == (0, 1, 0, 1)
     assert row.cost == pytest.approx(row.guaranteed_cost, rel=1e-6)   # simulated = exact

@@ -134,8 +134,12 @@ def test_headline_counts_thesis_numbers_at_printed_precision_only(tmp_path):
     led.check("T", "identity", 1.0, 1.0, kind="identity", tolerance=1e-9, reason="r")
     led.check("T", "differs", Printed("127.691"), 127.69, kind="published", expect="differs",
               note="LMI Lab")
+    led.fit("weights", 2, 4, "two weights to four printed numbers")
+    led.check("T", "given the fit", Printed("6"), 6, kind="published", tolerance=0.0,
+              reason="an index", fit="weights")
     led.save(tmp_path)
     counts = headline(load_all(tmp_path)[0]["entries"])
+    assert counts["thesis, given a fit"]["rows"] == 1
     assert counts["thesis"] == {"rows": 3, "match": 2, "expected_differ": 1, "unexpected": 0}
     assert [counts[g]["rows"] for g in ("thesis, wider tolerance", "thesis, bound", "undetermined",
                                         "peer", "identity", "fitted")] == [1, 1, 1, 1, 1, 0]

@@ -40,7 +40,7 @@ def test_closed_form_min_trace_above_a_matrix():
     sdp.psd(X)
     sdp.minimize(conic.trace(X))
     sol = sdp.solve()
-    assert sol.value == pytest.approx(4.5, rel=1e-7)
+    assert sol.value == pytest.approx(4.5, rel=1e-7)   # worked by hand: 3.0 + 1.5
     assert sol.solve_time > 0
 
 
