@@ -13,11 +13,13 @@ an :class:`~coop.errors.InputError` everywhere, never silently one objective or 
 """
 from __future__ import annotations
 
-from typing import Literal
+from typing import Literal, Sequence
+
+import numpy as np
 
 from coop.errors import InputError
 
-__all__ = ["Cost", "COSTS", "check"]
+__all__ = ["Cost", "COSTS", "check", "phase_costs", "reduce", "start_phases"]
 
 #: The objective's type.
 Cost = Literal["impulse", "average"]
@@ -30,3 +32,41 @@ def check(value, field: str = "cost") -> str:
     if not isinstance(value, str) or value not in COSTS:
         raise InputError(field, " or ".join(map(repr, COSTS)), repr(value))
     return value
+
+
+def phase_costs(H: np.ndarray, P: Sequence[np.ndarray]) -> list[float]:
+    """The cost of an impulse through ``H`` at each phase: ``Tr(H' P[n] H)`` (as in eq. 4.25).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> phase_costs(np.eye(2), [np.eye(2), 2 * np.eye(2)])
+    [2.0, 4.0]
+    """
+    return [float(np.trace(H.T @ Pk @ H)) for Pk in P]
+
+
+def reduce(costs: Sequence[float], kind: str, field: str = "kind") -> float:
+    """The objective's value from the per-phase costs: the first (the thesis's impulse at phase
+    0) or their mean (``"average"``). The one place where the two objectives differ.
+
+    Examples
+    --------
+    >>> reduce([2.0, 4.0], "impulse"), reduce([2.0, 4.0], "average")
+    (2.0, 3.0)
+    """
+    if check(kind, field) == "impulse":
+        return float(costs[0])
+    return float(np.mean(costs))
+
+
+def start_phases(kind: str, kappa: int) -> range:
+    """The phases at which a simulated impulse starts: phase 0 for the thesis's cost, every
+    phase for ``"average"`` (whose value is the mean over them).
+
+    Examples
+    --------
+    >>> list(start_phases("impulse", 3)), list(start_phases("average", 3))
+    ([0], [0, 1, 2])
+    """
+    return range(kappa) if check(kind, "kind") == "average" else range(1)

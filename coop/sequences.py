@@ -15,10 +15,11 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from coop import validation
-from coop.errors import InputError
+from coop.errors import Infeasible, InputError
 
 __all__ = ["TIE_TOLERANCE", "MAX_SEQUENCES", "format_sequence", "one_based", "sequences", "enumerable",
-           "thesis_index", "zero_based"]
+           "thesis_index", "zero_based", "ties", "within_tie", "best_of", "unserved", "require_served",
+           "require_period_serves_all"]
 
 #: Costs within this relative distance of the minimum count as ties; ties go
 #: to the lowest thesis index, as the appendix's strict ``Js < Jop`` does.
@@ -81,3 +82,62 @@ def zero_based(sequence: Sequence[int]) -> tuple[int, ...]:
 def format_sequence(sequence: Sequence[int]) -> str:
     """The thesis's 1-based notation, e.g. ``(2 2 1 2 1 1)``."""
     return "(" + " ".join(map(str, one_based(sequence))) + ")"
+
+
+def within_tie(cost: float, low: float) -> bool:
+    """Whether ``cost`` ties the minimum ``low``: within :data:`TIE_TOLERANCE` of it."""
+    return cost <= low * (1 + TIE_TOLERANCE)
+
+
+def ties(items, cost):
+    """The items whose ``cost(item)`` ties the least (:func:`within_tie`), in their order."""
+    items = list(items)
+    low = min(cost(x) for x in items)
+    return [x for x in items if within_tie(cost(x), low)]
+
+
+def best_of(items, cost, tiebreak):
+    """The item of least ``cost``; among ties (:func:`within_tie`), the least ``tiebreak``.
+
+    The one tie rule of every search: the thesis's appendix keeps the first sequence it meets
+    with a strictly lower cost, so ties go to the lowest thesis index (and, across periods, to
+    the shorter period).
+
+    Examples
+    --------
+    >>> best_of([("b", 1.0), ("a", 1.0 + 1e-9), ("c", 0.5 + 1.0)], lambda x: x[1],
+    ...         lambda x: x[0])
+    ('a', 1.000000001)
+    """
+    return min(ties(items, cost), key=tiebreak)
+
+
+def unserved(sequence: Sequence[int], N: int) -> tuple[int, ...]:
+    """The plants (0-based) that ``sequence`` never serves: each holds its input forever, whose
+    eigenvalue 1 never decays, so no such sequence has a finite cost (eq. 4.14 with
+    ``delta = 0`` at every step).
+
+    Examples
+    --------
+    >>> unserved((0, 0, 2), 3)
+    (1,)
+    """
+    present = set(int(j) for j in sequence)
+    return tuple(i for i in range(N) if i not in present)
+
+
+def require_served(pattern: Sequence[bool], what: str, plant: str = "the plant") -> None:
+    """Raise :class:`~coop.errors.Infeasible` naming ``plant`` if its service ``pattern`` has no
+    served step (see :func:`unserved`)."""
+    if not any(bool(s) for s in pattern):
+        raise Infeasible(what, f"{plant} is never served, so its held input never decays "
+                               "(no finite cost)")
+
+
+def require_period_serves_all(N: int, kappa: int, field: str = "kappa") -> int:
+    """``kappa`` if a sequence of that length can serve each of ``N`` plants (``kappa >= N``), else
+    an :class:`~coop.errors.InputError` naming ``field``."""
+    if kappa < N:
+        raise InputError(field, f"kappa >= N = {N}, so that a sequence can serve every plant",
+                         f"{kappa}")
+    return kappa

@@ -51,7 +51,7 @@ from coop import spec as spec_io
 from coop import validation
 from coop.cli import report
 from coop.errors import CoopError, InputError, UnverifiedDesign
-from coop.sequences import one_based, zero_based
+from coop.sequences import one_based, unserved, zero_based
 
 __all__ = ["parse_kappa", "build_parser", "main"]
 
@@ -296,7 +296,7 @@ def cmd_analyze(args) -> int:
     if bad:   # checked here, 1-based, as the user wrote it (the library checks 0-based indices)
         raise InputError("--sequence", f"plant indices in 1..{net.N}", f"{bad[0]}")
     seq = zero_based(printed)
-    missing = one_based(i for i in range(net.N) if i not in seq)
+    missing = one_based(unserved(seq, net.N))
     if missing:
         raise InputError("--sequence", "a sequence that serves every plant",
                          f"plant(s) {missing} never served (their held inputs never decay)")

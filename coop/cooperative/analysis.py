@@ -26,7 +26,7 @@ from coop import lyapunov, validation
 from coop.cooperative.model import Network
 from coop.errors import Infeasible, InputError, NotStableError
 from coop.sdp import lmi
-from coop.sequences import one_based
+from coop.sequences import one_based, require_served
 from coop.switched import rules as switching
 from coop.switched.system import SwitchedSystem
 
@@ -92,10 +92,7 @@ class NetworkAnalysis:
 
     def plant_cost(self, i: int, kind: str = "impulse") -> float:
         """Plant ``i``'s exact cost: the thesis's impulse at phase 0, or the mean over phases."""
-        if kind == "impulse":
-            return float(self.costs[i])
-        objective.check(kind, "kind")
-        return float(np.mean(self.phase_costs[i]))
+        return objective.reduce(self.phase_costs[i], kind)
 
     def total(self, kind: str = "impulse") -> float:
         """The network's exact cost for an objective (the sum over plants)."""
@@ -116,9 +113,8 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     costs, Ps, lmis, scales, phase = [], [], {}, {}, []
     for i, (sp, g) in enumerate(zip(net.plants, gains)):
         P, residuals, sizes = _plant_periodic(sp, g, net.pattern(seq, i), sp.name or f"plant {i + 1}")
-        H = sp.H_aug
-        costs.append(float(np.trace(H.T @ P[0] @ H)))
-        phase.append(tuple(float(np.trace(H.T @ Pk @ H)) for Pk in P))
+        phase.append(tuple(objective.phase_costs(sp.H_aug, P)))
+        costs.append(phase[-1][0])
         Ps.append(tuple(P))
         for k, (r, size) in enumerate(zip(residuals, sizes)):
             lmis[f"(4.26) plant {i + 1}, n={k}"] = r
@@ -130,9 +126,7 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
 def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
     """One plant's periodic Lyapunov solution of (4.26) under its service pattern, and the
     residuals ``P[n] - A[n]' P[n+1] A[n] - C[n]' C[n]`` of (4.26) rebuilt from it."""
-    if not any(pattern):   # held at every step: the held input's eigenvalue 1 never decays
-        raise Infeasible(f"Corollary 4.1, {name}", "the plant is never served by the sequence, so "
-                         "its held input never decays (no finite cost)")
+    require_served(pattern, f"Corollary 4.1, {name}", "the plant")
     As, Cs = zip(*(sp.closed_loop(g.L, g.K, served=served) for served in pattern))
     try:
         P = lyapunov.periodic_lyapunov(list(As), [C.T @ C for C in Cs])
@@ -161,12 +155,7 @@ def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: 
     """
     g = _gain("gains", gains, sp)
     P, _, _ = _plant_periodic(sp, g, tuple(bool(s) for s in pattern), name or sp.name or "plant")
-    H = sp.H_aug
-    costs = [float(np.trace(H.T @ Pk @ H)) for Pk in P]
-    if kind == "impulse":
-        return costs[0]
-    objective.check(kind, "kind")
-    return float(np.mean(costs))
+    return objective.reduce(objective.phase_costs(sp.H_aug, P), kind)
 
 
 def closed_loop_system(net: Network, gains: Sequence) -> SwitchedSystem:

@@ -44,7 +44,7 @@ from coop import validation
 from coop.cooperative import codesign, periodic_lqr
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError, NumericalError
-from coop.sequences import thesis_index
+from coop.sequences import require_period_serves_all, thesis_index, within_tie
 
 __all__ = ["LQR_BATCHES", "MAX_KAPPA", "SearchStats", "SequenceValue", "SearchResult", "gains_of",
            "LQROptimum", "periodic_lqr_optimum", "check_kappa", "search"]
@@ -304,10 +304,7 @@ def periodic_lqr_optimum(net: Network, kappa: int, cost: str = "impulse") -> LQR
     Infeasible
         If no sequence can stabilise every plant.
     """
-    kappa = validation.integer_at_least("kappa", kappa, 1)
-    if kappa < net.N:
-        raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
-                         f"{kappa}")
+    kappa = require_period_serves_all(net.N, validation.integer_at_least("kappa", kappa, 1))
     bounds = _bounds(net, kappa, lambda fn, items: [fn(x) for x in items], cost)
     value, masks = _dp(bounds.lower, net.N, kappa)
     if masks is None:
@@ -330,9 +327,7 @@ MAX_KAPPA = 14
 def check_kappa(N: int, kappa) -> int:
     """``kappa`` as an int, or :class:`InputError`: below ``N`` no sequence serves every plant, and
     above :data:`MAX_KAPPA` the DP's tables outgrow the memory."""
-    kappa = validation.integer_at_least("kappa", kappa, 1)
-    if kappa < N:
-        raise InputError("kappa", f"kappa >= N = {N}, so that a sequence can serve every plant", f"{kappa}")
+    kappa = require_period_serves_all(N, validation.integer_at_least("kappa", kappa, 1))
     if kappa > MAX_KAPPA:
         raise InputError("kappa", f"kappa <= {MAX_KAPPA} (the subset DP visits 3^kappa subset pairs; "
                          "at kappa = 14 that is 4.8 million, about 80 MB)", f"{kappa}")
@@ -457,7 +452,7 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
                       n_feasible, failures)
 
 
-def _lowest_index_tie(net, kappa, seq, cost, exact, tol=1e-6):
+def _lowest_index_tie(net, kappa, seq, cost, exact):
     """Among sequences whose *solved* value ties the optimum, the lowest thesis index.
 
     Only sequences made of solved patterns can tie (an unsolved one has a lower bound above
@@ -469,7 +464,7 @@ def _lowest_index_tie(net, kappa, seq, cost, exact, tol=1e-6):
 
     def rec(i, used, acc, masks):
         nonlocal best
-        if acc > cost * (1 + tol):
+        if not within_tie(acc, cost):   # the one tie rule (coop.sequences.best_of)
             return
         if i == N:
             if used == (1 << kappa) - 1:

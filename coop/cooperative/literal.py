@@ -14,8 +14,8 @@ import cvxpy as cp
 import numpy as np
 
 from coop.cooperative.model import SampledPlant
-from coop.errors import Infeasible
 from coop.sdp import lmi
+from coop.sequences import require_served
 
 __all__ = ["lmis", "theorem_4_2", "theorem_4_2_joint"]
 
@@ -68,8 +68,7 @@ def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], solver: str | None = 
     docstring); use small, well-scaled cases.
     """
     pattern = tuple(bool(s) for s in pattern)
-    if not any(pattern):
-        raise Infeasible("Theorem 4.2 (literal)", "the plant is never served")
+    require_served(pattern, "Theorem 4.2 (literal)")
     W, G, Y, cons = lmis(sp, pattern, margin, robust)
     if robust:
         t = cp.Variable()
@@ -90,8 +89,7 @@ def theorem_4_2_joint(plants: Sequence[SampledPlant], sequence: Sequence[int],
     Ws, cons = [], []
     for i, sp in enumerate(plants):
         pattern = tuple(j == i for j in seq)
-        if not any(pattern):
-            raise Infeasible("Theorem 4.2 (joint)", f"plant {i + 1} is never served")
+        require_served(pattern, "Theorem 4.2 (joint)", f"plant {i + 1}")
         W, _, _, c = lmis(sp, pattern)
         Ws.append(W)
         cons += c

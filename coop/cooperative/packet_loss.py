@@ -132,10 +132,7 @@ def expected_cost(net: Network, laws: Sequence[PeriodicLaw], p: float, kind: str
     objective.check(kind, "kind")
     total = 0.0
     for sp, law in zip(net.plants, laws):
-        P = _expected_P(sp, law, p)
-        H = sp.H_aug
-        costs = [float(np.trace(H.T @ Pk @ H)) for Pk in P]
-        total += costs[0] if kind == "impulse" else float(np.mean(costs))
+        total += objective.reduce(objective.phase_costs(sp.H_aug, _expected_P(sp, law, p)), kind)
     return total
 
 

@@ -29,6 +29,7 @@ import numpy as np
 from coop import objective
 from coop.cooperative.model import SampledPlant
 from coop.errors import Infeasible, InputError, NumericalError
+from coop.sequences import require_served
 
 __all__ = ["Step", "reduced_steps", "reduced_initial", "PeriodicLQR", "rotate", "cost_of", "solve"]
 
@@ -121,11 +122,8 @@ def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
     of Theorem 4.2 with the same objective."""
     if objective.check(cost) == "impulse":
         return lqr.cost
-    vals = []
-    for k, served in enumerate(lqr.pattern):
-        H0 = sp.plant.H if served else sp.H_aug
-        vals.append(float(np.trace(H0.T @ lqr.P[k] @ H0)))
-    return float(np.mean(vals))
+    return objective.reduce([objective.phase_costs(sp.plant.H if served else sp.H_aug, [P])[0]
+                             for served, P in zip(lqr.pattern, lqr.P)], cost, "cost")
 
 
 def _sweep(steps, P_next):
@@ -191,9 +189,7 @@ def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
         stabilise the plant).
     """
     pattern = tuple(bool(s) for s in pattern)
-    if not any(pattern):
-        raise Infeasible(f"periodic LQR of {sp.name}", f"{sp.name} is never served: its held input "
-                         "is an undamped mode of every period")
+    require_served(pattern, f"periodic LQR of {sp.name}", sp.name)
     steps = reduced_steps(sp, pattern)
     H0 = reduced_initial(sp, pattern)
     P0 = _lifted_P0(steps)

@@ -160,16 +160,11 @@ def to_plants(plants: Sequence[LQGPlant]) -> list[Plant]:
 def best_schedule(plants: Sequence[LQGPlant], kappa: int) -> tuple[tuple, float]:
     """The cheapest sequence of ``C(kappa)`` for :func:`schedule_cost`, by exhaustive search
     (``N^kappa`` sequences; ties go to the lowest thesis index). Returns ``(sequence, cost)``."""
-    from coop.sequences import sequences
+    from coop.sequences import best_of, require_period_serves_all, sequences, thesis_index, unserved
     N = len(plants)
     terms = [_plant_terms(p) for p in plants]
-    best, value = None, None
-    for seq in sequences(N, kappa):
-        if len(set(seq)) < N:
-            continue
-        cost = sum(_loop_cost(p, t, elapsed(seq, i)) for i, (p, t) in enumerate(zip(plants, terms)))
-        if value is None or cost < value * (1 - 1e-12):
-            best, value = seq, cost
-    if best is None:
-        raise InputError("kappa", f"kappa >= N = {N}", str(kappa))
-    return best, value
+    rows = [(seq, sum(_loop_cost(p, t, elapsed(seq, i)) for i, (p, t) in enumerate(zip(plants, terms))))
+            for seq in sequences(N, kappa) if not unserved(seq, N)]
+    if not rows:
+        require_period_serves_all(N, kappa)
+    return best_of(rows, lambda r: r[1], lambda r: thesis_index(r[0], N))

@@ -35,10 +35,11 @@ from typing import Sequence
 import numpy as np
 
 from coop import objective
-from coop import lyapunov, validation
+from coop import validation
 from coop.cooperative import analysis, codesign, dp, periodic_lqr
+from coop.cooperative.laws import PeriodicLaw, exact_cost, law_modes, periodic_laws, simulated_cost
 from coop.cooperative.dp import gains_of
-from coop.cooperative.model import Network, SampledPlant
+from coop.cooperative.model import Network
 from coop.cooperative.search import Design, certify, design, horizon
 from coop.errors import CoopError, InputError
 from coop.sequences import one_based
@@ -49,18 +50,6 @@ __all__ = ["NAMES", "SchedulerResult", "Comparison", "PeriodicLaw", "compare", "
 
 #: The scheduler names, exactly as the CLI's JSON spells them.
 NAMES = ("periodic", "coordinator", "round-robin", "tod", "periodic-lqr", "unconstrained")
-
-
-@dataclass(frozen=True)
-class PeriodicLaw:
-    """One plant's control law over a period: at phase ``k`` it is served with gain ``L[k]``
-    (``u = L[k] x``) or holds (``L[k] is None``). Phase-dependent gains allowed."""
-
-    L: tuple
-
-    @property
-    def kappa(self) -> int:
-        return len(self.L)
 
 
 @dataclass(frozen=True)
@@ -132,59 +121,8 @@ class Comparison:
                               "guaranteed": r.guaranteed_cost, "note": r.note} for r in self.rows])
 
 
-def periodic_laws(net: Network, sequence: Sequence[int], gains: Sequence) -> tuple:
-    """Constant gains under a sequence, as per-plant :class:`PeriodicLaw`."""
-    seq = tuple(int(j) for j in sequence)
-    return tuple(PeriodicLaw(tuple(np.asarray(g[0]) if j == i else None for j in seq))
-                 for i, g in enumerate(gains))
-
-
 def _lqr_laws(lqrs: Sequence[periodic_lqr.PeriodicLQR]) -> tuple:
     return tuple(PeriodicLaw(tuple(q.L)) for q in lqrs)
-
-
-def law_modes(sp: SampledPlant, law: PeriodicLaw) -> tuple[list, list]:
-    """``(A~[k], C~[k])`` of eqs. (4.15)-(4.17) over the law's period, on ``eta = [x; u[n-1]]``."""
-    As, Cs = [], []
-    for L in law.L:
-        A, C = sp.closed_loop(L, None, served=True) if L is not None else sp.closed_loop(
-            np.zeros((sp.m, sp.n)), None, served=False)
-        As.append(A)
-        Cs.append(C)
-    return As, Cs
-
-
-def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse") -> float:
-    """The exact cost of periodic laws (periodic Lyapunov equation, as Corollary 4.1)."""
-    objective.check(kind, "kind")
-    total = 0.0
-    for sp, law in zip(net.plants, laws):
-        As, Cs = law_modes(sp, law)
-        P = lyapunov.periodic_lyapunov(As, [C.T @ C for C in Cs])
-        H = sp.H_aug
-        costs = [float(np.trace(H.T @ Pk @ H)) for Pk in P]
-        total += costs[0] if kind == "impulse" else float(np.mean(costs))
-    return total
-
-
-def simulated_cost(net: Network, laws: Sequence[PeriodicLaw], steps: int, kind: str = "impulse") -> float:
-    """The cost of periodic laws by simulation: each plant on its own (plants share nothing
-    under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase."""
-    objective.check(kind, "kind")
-    total = 0.0
-    for sp, law in zip(net.plants, laws):
-        As, Cs = law_modes(sp, law)
-        kappa = law.kappa
-        shifts = range(kappa) if kind == "average" else [0]
-        for r in shifts:
-            eta = sp.H_aug.copy()
-            acc = 0.0
-            for n in range(steps):
-                k = (n + r) % kappa
-                acc += float(np.sum((Cs[k] @ eta) ** 2))
-                eta = As[k] @ eta
-            total += acc / len(shifts)
-    return total
 
 
 def tod_rule(system, P_blocks: Sequence[Sequence[np.ndarray]], sizes: Sequence[int]) -> rules.Rule:
@@ -206,7 +144,7 @@ def tod_rule(system, P_blocks: Sequence[Sequence[np.ndarray]], sizes: Sequence[i
 
 
 def _rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
-    shifts = range(kappa) if kind == "average" else [0]
+    shifts = objective.start_phases(kind, kappa)
     return sum(simulate.h2_cost(system, make_rule(r), steps) for r in shifts) / len(shifts)
 
 

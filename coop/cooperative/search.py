@@ -18,7 +18,7 @@ import numpy as np
 from coop import objective
 from coop import validation
 from coop.cooperative import analysis as cooperative_analysis
-from coop.cooperative import codesign, periodic_lqr
+from coop.cooperative import codesign, laws, periodic_lqr
 from coop.cooperative import dp as sequence_search
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
@@ -27,12 +27,14 @@ from coop.lyapunov import monodromy_radius
 from coop.sdp import lmi
 from coop.sdp.lmi import RELATIVE_TOLERANCE
 from coop.sequences import (
-    TIE_TOLERANCE,
+    best_of,
     enumerable,
     format_sequence,
     one_based,
     sequences,
     thesis_index,
+    require_period_serves_all,
+    unserved,
 )
 from coop.switched import rules as switching
 from coop.switched import simulate
@@ -80,9 +82,7 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
         If no sequence is feasible.
     """
     kappas = validation.periods("kappa", kappas)
-    if max(kappas) < net.N:
-        raise InputError("kappa", f"kappa >= N = {net.N}, so that a sequence can serve every plant",
-                         f"{max(kappas)}")
+    require_period_serves_all(net.N, max(kappas))
     enumerable(net.N, kappas)
     cache = _Cache(net, solver, cost, robust)
     values, feasible, never_serving = [], [], 0
@@ -91,7 +91,7 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
         from tqdm.auto import tqdm
         seqs = tqdm(seqs, desc="Theorem 4.2 sequences", leave=False)
     for seq in seqs:
-        missing = one_based(i for i in range(net.N) if i not in seq)
+        missing = one_based(unserved(seq, net.N))
         if missing:
             values.append(SequenceValue(seq, None, None, f"plant(s) {missing} never served: pruned"))
             never_serving += 1
@@ -110,9 +110,8 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
         feasible.append((seq, value, tuple(parts), bound))
     if not feasible:
         raise Infeasible("Theorem 4.2", f"no sequence is feasible for kappa in {kappas}")
-    low = min(f[1] for f in feasible)
-    ties = [f for f in feasible if f[1] <= low * (1 + TIE_TOLERANCE)]
-    seq, value, parts, bound = min(ties, key=lambda f: (len(f[0]), thesis_index(f[0], net.N)))
+    seq, value, parts, bound = best_of(feasible, lambda f: f[1],
+                                       lambda f: (len(f[0]), thesis_index(f[0], net.N)))
     unresolved = tuple(v for v in values if not v.feasible and v.lqr_cost is not None and v.lqr_cost <= value)
     solved = [d for d in cache.design.values() if not isinstance(d, CoopError)]
     stats = SearchStats(sequences=len(values), sdps_solved=len(solved),
@@ -193,12 +192,12 @@ def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bo
     kappa = len(sequence)
     if steps is None:
         steps = horizon(net, sequence, gains)
-    shifts = range(kappa) if kind == "average" else [0]
+    shifts = objective.start_phases(kind, kappa)
     P = cooperative_analysis.stacked_P(analysis)
-    periodic_cost = coord_cost = 0.0
+    # the periodic schedule simulated plant by plant (coop.cooperative.laws, as compare does)
+    periodic_cost = laws.simulated_cost(net, laws.periodic_laws(net, sequence, gains), steps, kind)
+    coord_cost = 0.0
     for r in shifts:
-        seq = sequence[r:] + sequence[:r]
-        periodic_cost += simulate.h2_cost(system, switching.periodic(seq, net.N), steps) / len(shifts)
         rule = switching.state_dependent(system, P[r:] + P[:r])
         coord_cost += simulate.h2_cost(system, rule, steps) / len(shifts)
     items = {f"{sp.name or f'plant {i + 1}'}, Theorem 4.2 {name}": m
@@ -444,8 +443,7 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
             if not results:
                 raise
             interrupted = True
-        low = min(r.cost for r in results)
-        best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
+        best = best_of(results, lambda r: r.cost, lambda r: r.kappa)
         values = (SequenceValue(best.sequence, best.cost, best.lower_bound),)   # it never lists the rest
     partial = engine == "fast" and (interrupted or len(results) < len(kappas))
     partial = partial or any(r.partial for r in results)

@@ -13,7 +13,7 @@ from coop.cooperative import search as design_search
 from coop.examples import chapter4_academic_example
 from coop.plants import ip02, suspension
 from coop.reproduce.published import values
-from coop.sequences import one_based, zero_based
+from coop.sequences import one_based, unserved, zero_based
 
 __all__ = ["Example4", "example_4", "ExperimentWeights", "DISTINCT_COST_KAPPAS",
            "experiment_plants_unit", "experiment_weights", "ShareScan", "share_scan", "Table41Row",
@@ -172,7 +172,7 @@ def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> Sh
     for k in kappas:
         seqs, vals = [], []
         for seq in product(range(2), repeat=k):
-            if len(set(seq)) < 2:
+            if unserved(seq, 2):
                 continue  # a plant never served: infeasible (pruned, as in the search)
             v = [value(i, unit.pattern(seq, i)) for i in range(2)]
             if None in v:

@@ -9,7 +9,7 @@ from typing import Iterable
 
 from coop import validation
 from coop.errors import Infeasible
-from coop.sequences import TIE_TOLERANCE, enumerable, sequences, thesis_index
+from coop.sequences import best_of, enumerable, sequences, thesis_index
 from coop.switched.system import SwitchedSystem
 from coop.switched.time_varying import PeriodicDesign, corollary_2_1
 
@@ -50,11 +50,8 @@ class SearchResult:
 
 
 def pick_best(designs: Iterable, N: int):
-    """The design of least cost; ties within :data:`TIE_TOLERANCE` go to the lowest thesis index."""
-    designs = list(designs)
-    low = min(d.cost for d in designs)
-    ties = [d for d in designs if d.cost <= low * (1 + TIE_TOLERANCE)]
-    return min(ties, key=lambda d: thesis_index(d.sequence, N))
+    """The design of least cost; ties within :data:`coop.sequences.TIE_TOLERANCE` go to the lowest thesis index."""
+    return best_of(designs, lambda d: d.cost, lambda d: thesis_index(d.sequence, N))
 
 
 def corollary_2_1_search(system: SwitchedSystem, kappa: int, m: int = 0,

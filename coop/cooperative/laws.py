@@ -1,0 +1,80 @@
+"""Periodic control laws: one plant's gains over a period, and their exact and simulated cost.
+
+A law is what a periodic schedule does to one plant (eq. 4.3): at phase ``k`` the plant is served
+with gain ``L[k]`` or holds its input. Under a fixed schedule the plants share nothing, so a
+network's cost is the sum of its plants' (Proposition "The problem splits by plant"). This is the
+one place where a periodic schedule is costed: exactly, by the periodic Lyapunov equation
+(Corollary 4.1), and by simulation (the check that the two agree, in ``certify`` and ``compare``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from coop import lyapunov, objective
+from coop.cooperative.model import Network, SampledPlant
+
+__all__ = ["PeriodicLaw", "periodic_laws", "law_modes", "exact_cost", "simulated_cost"]
+
+
+@dataclass(frozen=True)
+class PeriodicLaw:
+    """One plant's control law over a period: at phase ``k`` it is served with gain ``L[k]``
+    (``u = L[k] x``) or holds (``L[k] is None``). Phase-dependent gains allowed."""
+
+    L: tuple
+
+    @property
+    def kappa(self) -> int:
+        return len(self.L)
+
+
+def periodic_laws(net: Network, sequence: Sequence[int], gains: Sequence) -> tuple:
+    """Constant gains under a sequence, as per-plant :class:`PeriodicLaw`."""
+    seq = tuple(int(j) for j in sequence)
+    return tuple(PeriodicLaw(tuple(np.asarray(g[0]) if j == i else None for j in seq))
+                 for i, g in enumerate(gains))
+
+
+def law_modes(sp: SampledPlant, law: PeriodicLaw) -> tuple[list, list]:
+    """``(A~[k], C~[k])`` of eqs. (4.15)-(4.17) over the law's period, on ``eta = [x; u[n-1]]``."""
+    As, Cs = [], []
+    for L in law.L:
+        A, C = sp.closed_loop(L, None, served=True) if L is not None else sp.closed_loop(
+            np.zeros((sp.m, sp.n)), None, served=False)
+        As.append(A)
+        Cs.append(C)
+    return As, Cs
+
+
+def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse") -> float:
+    """The exact cost of periodic laws (periodic Lyapunov equation, as Corollary 4.1)."""
+    objective.check(kind, "kind")
+    total = 0.0
+    for sp, law in zip(net.plants, laws):
+        As, Cs = law_modes(sp, law)
+        P = lyapunov.periodic_lyapunov(As, [C.T @ C for C in Cs])
+        total += objective.reduce(objective.phase_costs(sp.H_aug, P), kind)
+    return total
+
+
+def simulated_cost(net: Network, laws: Sequence[PeriodicLaw], steps: int, kind: str = "impulse") -> float:
+    """The cost of periodic laws by simulation: each plant on its own (plants share nothing
+    under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase."""
+    objective.check(kind, "kind")
+    total = 0.0
+    for sp, law in zip(net.plants, laws):
+        As, Cs = law_modes(sp, law)
+        kappa = law.kappa
+        shifts = objective.start_phases(kind, kappa)
+        for r in shifts:
+            eta = sp.H_aug.copy()
+            acc = 0.0
+            for n in range(steps):
+                k = (n + r) % kappa
+                acc += float(np.sum((Cs[k] @ eta) ** 2))
+                eta = As[k] @ eta
+            total += acc / len(shifts)
+    return total
