@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
 
-.PHONY: install book notebooks html pdf test browser-test clean
+.PHONY: install book notebooks html pdf test test-slow browser-test clean
 
 install: $(STAMP)
 
@@ -34,8 +34,14 @@ endif
 
 book: notebooks html
 
+# `make test`: every check but the slow ones (whole-log fits, the notebooks' smoke run, the
+# documented commands, Ctrl-C at ten moments), in a few minutes. `make test-slow` runs those; CI
+# (.ci/run) runs both, so every check runs there.
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -m "not slow and not notebooks"
+
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -m "slow or notebooks"
 
 # The whole book as one printable PDF, book/_build/html/coop-book.pdf (linked from the intro):
 # headless Chromium prints every page of the toc and pypdf joins them. Run after `make book`.

@@ -6,6 +6,7 @@ Counts per package of ``coop/`` (a top-level module is its own package). With ``
 (a JSON list of module paths, such as ``benchmarks/code_lines_baseline.json``), modules are split
 into those that existed then ("today's modules") and those added since.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -26,13 +27,24 @@ def code_lines(source: str) -> int:
     for node in ast.walk(tree):
         if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
             body = node.body
-            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
-                    and isinstance(body[0].value.value, str):
+            if (
+                body
+                and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)
+            ):
                 doc_lines.update(range(body[0].lineno, body[0].end_lineno + 1))
     lines: set[int] = set()
     for tok in tokenize.generate_tokens(io.StringIO(source).readline):
-        if tok.type in (tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT,
-                        tokenize.DEDENT, tokenize.ENDMARKER, tokenize.ENCODING):
+        if tok.type in (
+            tokenize.COMMENT,
+            tokenize.NL,
+            tokenize.NEWLINE,
+            tokenize.INDENT,
+            tokenize.DEDENT,
+            tokenize.ENDMARKER,
+            tokenize.ENCODING,
+        ):
             continue
         lines.update(range(tok.start[0], tok.end[0] + 1))
     return len(lines - doc_lines)

@@ -14,6 +14,7 @@ see how a step grows), exports both schedulers to C and Python and times:
 beside the operation count the generator states. Prints a table and writes
 ``benchmarks/controller_step.json``. Not a test: timings depend on the machine.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,7 +43,11 @@ def _network(copies: int):
     if copies == 2:
         return net, rigs
     from dataclasses import replace
-    plants = [replace(net.plants[i % 2].plant, name=f"{net.plants[i % 2].name} {i // 2 + 1}") for i in range(copies)]
+
+    plants = [
+        replace(net.plants[i % 2].plant, name=f"{net.plants[i % 2].name} {i // 2 + 1}")
+        for i in range(copies)
+    ]
     return network(plants, net.h), tuple(rigs[i % 2] for i in range(copies))
 
 
@@ -57,7 +62,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=200_000)
     parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--plants", type=int, default=2, help="plants (copies of section 4.2's two)")
+    parser.add_argument(
+        "--plants", type=int, default=2, help="plants (copies of section 4.2's two)"
+    )
     args = parser.parse_args()
     net, rigs = _network(args.plants)
     kappa = max(4, net.N)
@@ -73,20 +80,44 @@ def main() -> int:
         py = build.PythonController(where)
         y = np.linspace(-0.01, 0.01, sum(r.measurement.p for r in rigs))
         few = max(1000, args.steps // 50)
-        rows.append({"scheduler": scheduler, "plants": net.N, "kappa": kappa,
-                     "flops": render.operations(ex)["flops"],
-                     "stack_bytes_gcc": build.stack_usage(where),
-                     "c_us_median": statistics.median(c_times), "c_us_runs": c_times,
-                     "ctypes_us": statistics.median(_per_step(cc.step, y, few) for _ in range(args.repeats)),
-                     "python_us": statistics.median(_per_step(py.step, y, few) for _ in range(args.repeats))})
-    print(f"{'scheduler':<12} {'N':>3} {'flops':>6} {'stack [B]':>9} {'C [us]':>8} {'ctypes [us]':>11} {'Python [us]':>11}")
+        rows.append(
+            {
+                "scheduler": scheduler,
+                "plants": net.N,
+                "kappa": kappa,
+                "flops": render.operations(ex)["flops"],
+                "stack_bytes_gcc": build.stack_usage(where),
+                "c_us_median": statistics.median(c_times),
+                "c_us_runs": c_times,
+                "ctypes_us": statistics.median(
+                    _per_step(cc.step, y, few) for _ in range(args.repeats)
+                ),
+                "python_us": statistics.median(
+                    _per_step(py.step, y, few) for _ in range(args.repeats)
+                ),
+            }
+        )
+    print(
+        f"{'scheduler':<12} {'N':>3} {'flops':>6} {'stack [B]':>9} {'C [us]':>8} "
+        f"{'ctypes [us]':>11} {'Python [us]':>11}"
+    )
     for r in rows:
-        print(f"{r['scheduler']:<12} {r['plants']:>3} {r['flops']:>6} {r['stack_bytes_gcc']:>9} "
-              f"{r['c_us_median']:>8.3f} {r['ctypes_us']:>11.2f} {r['python_us']:>11.2f}")
-    print("h = 10 ms leaves", f"{1e4 / max(r['python_us'] for r in rows):.0f} times the Python step's time")
-    out = {"rows": rows, "machine": platform.platform(), "processor": platform.machine(),
-           "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()), "steps": args.steps,
-           "repeats": args.repeats}
+        print(
+            f"{r['scheduler']:<12} {r['plants']:>3} {r['flops']:>6} {r['stack_bytes_gcc']:>9} "
+            f"{r['c_us_median']:>8.3f} {r['ctypes_us']:>11.2f} {r['python_us']:>11.2f}"
+        )
+    print(
+        "h = 10 ms leaves",
+        f"{1e4 / max(r['python_us'] for r in rows):.0f} times the Python step's time",
+    )
+    out = {
+        "rows": rows,
+        "machine": platform.platform(),
+        "processor": platform.machine(),
+        "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+        "steps": args.steps,
+        "repeats": args.repeats,
+    }
     (ROOT / "benchmarks" / "controller_step.json").write_text(json.dumps(out, indent=1) + "\n")
     return 0
 

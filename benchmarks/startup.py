@@ -6,6 +6,7 @@ Usage: python benchmarks/startup.py [--runs N]
 Prints the median wall time of each over N runs (default 7) and whether it meets the target,
 and exits 1 if one does not. Run it on a quiet machine.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -34,16 +35,20 @@ def main() -> int:
     args = ap.parse_args()
     bad = Path(tempfile.mkdtemp()) / "bad.yaml"
     bad.write_text("h: -1\nplants: []\n")
-    cases = {"coop --help": [sys.executable, "-m", "coop", "--help"],
-             "coop design <bad spec>": [sys.executable, "-m", "coop", "design", str(bad)],
-             "python -c 'import coop'": [sys.executable, "-c", "import coop"]}
+    cases = {
+        "coop --help": [sys.executable, "-m", "coop", "--help"],
+        "coop design <bad spec>": [sys.executable, "-m", "coop", "design", str(bad)],
+        "python -c 'import coop'": [sys.executable, "-c", "import coop"],
+    }
     failed = 0
     for name, cmd in cases.items():
         t = median_time(cmd, args.runs)
         ok = t < TARGET_S
         failed += not ok
-        print(f"{name:<26} median {t:.3f} s over {args.runs} runs  "
-              f"{'meets' if ok else 'MISSES'} the {TARGET_S} s target")
+        print(
+            f"{name:<26} median {t:.3f} s over {args.runs} runs  "
+            f"{'meets' if ok else 'MISSES'} the {TARGET_S} s target"
+        )
     return 1 if failed else 0
 
 

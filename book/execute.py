@@ -8,6 +8,7 @@ wrote. Timings and versions go to ``book/_generated/status.json``.
 Usage: python book/execute.py [--timeout SECONDS] [-p NAME VALUE ...]
 Parameters given with ``-p`` are passed to every notebook that declares them.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -28,8 +29,17 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 OUT = ROOT / "book" / "chapters"
 GENERATED = ROOT / "book" / "_generated"
-PACKAGES = ["numpy", "scipy", "cvxpy", "clarabel", "control", "matplotlib", "pandas",
-            "papermill", "jupyter-book"]
+PACKAGES = [
+    "numpy",
+    "scipy",
+    "cvxpy",
+    "clarabel",
+    "control",
+    "matplotlib",
+    "pandas",
+    "papermill",
+    "jupyter-book",
+]
 
 
 def declared_parameters(path: Path) -> set[str]:
@@ -52,6 +62,7 @@ def bookkeeping(source: str) -> bool:
         body = ast.parse(source).body
     except SyntaxError:
         return False
+
     def quiet(node):
         if isinstance(node, ast.Assert):
             return True
@@ -60,6 +71,7 @@ def bookkeeping(source: str) -> bool:
         if isinstance(node, (ast.For, ast.If)):
             return all(quiet(n) for n in node.body + node.orelse)
         return False
+
     return bool(body) and all(quiet(n) for n in body)
 
 
@@ -77,8 +89,12 @@ def tidy(path: Path, summary: bool) -> None:
             tags.append("remove-cell")
         elif summary:
             tags.append("remove-input")
-        elif bookkeeping(cell.source) and not {"remove-cell", "remove-input", "hide-input",
-                                                "hide-cell"} & set(tags):
+        elif bookkeeping(cell.source) and not {
+            "remove-cell",
+            "remove-input",
+            "hide-input",
+            "hide-cell",
+        } & set(tags):
             tags.append("hide-input")
     nbformat.write(nb, path)
 
@@ -86,8 +102,14 @@ def tidy(path: Path, summary: bool) -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--timeout", type=int, default=1800, help="per-cell timeout [s]")
-    parser.add_argument("-p", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
-                        help="a parameter (value parsed as a Python literal when possible)")
+    parser.add_argument(
+        "-p",
+        nargs=2,
+        action="append",
+        default=[],
+        metavar=("NAME", "VALUE"),
+        help="a parameter (value parsed as a Python literal when possible)",
+    )
     args = parser.parse_args()
     extra = {}
     for name, value in args.p:
@@ -104,10 +126,15 @@ def main() -> int:
         shutil.rmtree(ledgers)
     ledgers.mkdir(parents=True)
 
-    status = {"python": platform.python_version(), "machine": platform.platform(),
-              "processor": platform.machine(), "cores": os.cpu_count(),
-              "built": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
-              "versions": {p: metadata.version(p) for p in PACKAGES}, "notebooks": []}
+    status = {
+        "python": platform.python_version(),
+        "machine": platform.platform(),
+        "processor": platform.machine(),
+        "cores": os.cpu_count(),
+        "built": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+        "versions": {p: metadata.version(p) for p in PACKAGES},
+        "notebooks": [],
+    }
     (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
     for path in sorted(NOTEBOOKS.glob("*.ipynb")):
         params = {k: v for k, v in extra.items() if k in declared_parameters(path)}
@@ -118,9 +145,15 @@ def main() -> int:
             params["status_file"] = str(GENERATED / "status.json")
         print(f"executing {path.name} {params}", flush=True)
         start = time.perf_counter()
-        papermill.execute_notebook(str(path), str(OUT / path.name), parameters=params,
-                                   kernel_name="python3", cwd=str(NOTEBOOKS),
-                                   execution_timeout=args.timeout, progress_bar=False)
+        papermill.execute_notebook(
+            str(path),
+            str(OUT / path.name),
+            parameters=params,
+            kernel_name="python3",
+            cwd=str(NOTEBOOKS),
+            execution_timeout=args.timeout,
+            progress_bar=False,
+        )
         elapsed = time.perf_counter() - start
         tidy(OUT / path.name, summary=path.name.startswith("9"))
         print(f"  done in {elapsed:.1f} s", flush=True)

@@ -10,6 +10,7 @@ first heading.
 Run after ``make book``. Exits 2 with one line when the book is not built or Chromium is
 missing.
 """
+
 from __future__ import annotations
 
 import shutil
@@ -22,15 +23,24 @@ import yaml
 BOOK = Path(__file__).resolve().parent
 HTML = BOOK / "_build" / "html"
 OUT = HTML / "coop-book.pdf"
-BROWSER_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+BROWSER_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 #: The print preparation: unfold proofs and solutions, and wait for MathJax if the page has it.
 PREPARE = """async () => {
     const style = document.createElement('style');
-    style.textContent = '* { transition: none !important; } button.toggle-button { display: none !important; }';
+    style.textContent = '* { transition: none !important; } button.toggle-button { display: none
+    !important; }';
     document.head.appendChild(style);
     document.querySelectorAll('.toggle-hidden').forEach(e => e.classList.remove('toggle-hidden'));
-    if (window.MathJax && MathJax.startup && MathJax.startup.promise) { await MathJax.startup.promise; }
+    if (window.MathJax && MathJax.startup && MathJax.startup.promise) { await
+    MathJax.startup.promise; }
     const h = document.querySelector('main h1');
     return h ? h.textContent.replace(/[#¶]\\s*$/, '').trim() : document.title;
 }"""
@@ -64,8 +74,12 @@ def main() -> int:
             page.goto((HTML / f"{name}.html").as_uri(), wait_until="load")
             title = page.evaluate(PREPARE)
             part = Path(tmp) / f"{i:02d}.pdf"
-            page.pdf(path=str(part), format="A4", print_background=True,
-                     margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"})
+            page.pdf(
+                path=str(part),
+                format="A4",
+                print_background=True,
+                margin={"top": "15mm", "bottom": "15mm", "left": "12mm", "right": "12mm"},
+            )
             page.close()
             start = len(writer.pages)
             writer.append(PdfReader(str(part)))

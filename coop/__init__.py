@@ -24,13 +24,15 @@ Sequences are 0-based in Python and 1-based in the thesis, the CLI and the book
 :class:`SolverFailure` are never silent; a design whose certificate fails raises
 :class:`UnverifiedDesign` (holding it) instead of being returned.
 """
+
 import os as _os
 import signal as _signal
 import sys as _sys
 
 _argv = list(getattr(_sys, "orig_argv", _sys.argv))
-if ("-m" in _argv[:-1] and _argv[_argv.index("-m") + 1] == "coop") or \
-        (_sys.argv and _os.path.basename(_sys.argv[0]) == "coop"):
+if ("-m" in _argv[:-1] and _argv[_argv.index("-m") + 1] == "coop") or (
+    _sys.argv and _os.path.basename(_sys.argv[0]) == "coop"
+):
     # Started as the command line (``python -m coop`` or ``coop``): an interrupt while the
     # libraries load ends it in one line; coop.cli.main restores Python's own handler.
     def _interrupted_while_loading(signum, frame):
@@ -39,7 +41,14 @@ if ("-m" in _argv[:-1] and _argv[_argv.index("-m") + 1] == "coop") or \
 
     _signal.signal(_signal.SIGINT, _interrupted_while_loading)
 
-from coop.errors import CoopError, Infeasible, InputError, NotStableError, SolverFailure, UnverifiedDesign
+from coop.errors import (  # noqa: E402  (after the load-time interrupt handler)
+    CoopError,
+    Infeasible,
+    InputError,
+    NotStableError,
+    SolverFailure,
+    UnverifiedDesign,
+)
 
 # The rest of the API loads on first use (PEP 562), so that ``import coop``, ``coop --help`` and
 # spec validation do not import the solver stack (cvxpy takes most of a second and a half).
@@ -70,6 +79,7 @@ def __getattr__(name):
     except KeyError:
         raise AttributeError(f"module 'coop' has no attribute {name!r}") from None
     import importlib
+
     value = importlib.import_module(module)
     if attr is not None:
         value = getattr(value, attr)
@@ -83,7 +93,27 @@ def __dir__():
 
 __version__ = "0.1.0"
 
-__all__ = ["Certification", "CoopError", "Design", "Infeasible", "InputError", "Network",
-           "NotStableError", "Plant", "SolverFailure", "certify", "compare", "corollary_2_1_search", "design",
-           "h2_norm", "h2_squared_gramian", "loss_study", "network", "one_based", "plant", "switched_system",
-           "theorem_2_2_grid", "UnverifiedDesign"]
+__all__ = [
+    "Certification",
+    "CoopError",
+    "Design",
+    "Infeasible",
+    "InputError",
+    "Network",
+    "NotStableError",
+    "Plant",
+    "SolverFailure",
+    "certify",
+    "compare",
+    "corollary_2_1_search",
+    "design",
+    "h2_norm",
+    "h2_squared_gramian",
+    "loss_study",
+    "network",
+    "one_based",
+    "plant",
+    "switched_system",
+    "theorem_2_2_grid",
+    "UnverifiedDesign",
+]

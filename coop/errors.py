@@ -4,10 +4,19 @@ Every error names the offending argument or field, so a command-line user
 or a notebook reader sees *what* was wrong and *what was expected*, never a
 silent ``inf``, ``NaN`` or ``None``.
 """
+
 from __future__ import annotations
 
-__all__ = ["CoopError", "InputError", "NotStableError", "SolverFailure", "Infeasible", "ImplausibleModel",
-           "NumericalError", "UnverifiedDesign"]
+__all__ = [
+    "CoopError",
+    "InputError",
+    "NotStableError",
+    "SolverFailure",
+    "Infeasible",
+    "ImplausibleModel",
+    "NumericalError",
+    "UnverifiedDesign",
+]
 
 
 class CoopError(Exception):
@@ -89,7 +98,7 @@ class NumericalError(CoopError):
         self.detail = detail
         super().__init__(f"{what}: {detail}")
 
-    def __reduce__(self):   # raised in a worker process, it must unpickle in the parent
+    def __reduce__(self):  # raised in a worker process, it must unpickle in the parent
         return (type(self), (self.what, self.detail))
 
 
@@ -102,5 +111,7 @@ class UnverifiedDesign(CoopError):
         self.design = design
         self.failing = failing
         self.worst = worst
-        super().__init__(f"the design's certificate did not verify ({failing}; worst item {worst}): "
-                         "its gains are not returned as a design")
+        super().__init__(
+            f"the design's certificate did not verify ({failing}; worst item {worst}): "
+            "its gains are not returned as a design"
+        )

@@ -1,8 +1,9 @@
 """The academic examples of the thesis, as library objects.
 
-The matrices are typed from the thesis; ``tests/test_examples.py`` checks
+The matrices are typed from the thesis; ``tests/plants/test_examples.py`` checks
 them against the independent transcription in ``data/thesis-values.json``.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -11,18 +12,29 @@ from coop.cooperative.model import Network, Plant, network, plant
 from coop.errors import InputError
 from coop.switched.system import SwitchedSystem, switched_system
 
-__all__ = ["CHAPTER2_AC", "CHAPTER2_C", "CHAPTER2_H", "CHAPTER2_H_PERIOD", "chapter2_example",
-           "cart_pendulum", "ACADEMIC", "chapter4_academic_example", "random_plant",
-           "PENDULUM_MASSES", "PENDULUM_ANGLES", "pendulum_network"]
+__all__ = [
+    "CHAPTER2_AC",
+    "CHAPTER2_C",
+    "CHAPTER2_H",
+    "CHAPTER2_H_PERIOD",
+    "chapter2_example",
+    "cart_pendulum",
+    "ACADEMIC",
+    "chapter4_academic_example",
+    "random_plant",
+    "PENDULUM_MASSES",
+    "PENDULUM_ANGLES",
+    "pendulum_network",
+]
 
 #: Section 2.4.3, eqs. (2.43)-(2.44): two unstable subsystems, h = 0.1 s.
 CHAPTER2_AC = (
-    [[0, 1, 0], [0, 0, 1], [-45, -29, 1]],    # A_c1, eq. (2.43)
-    [[0, 1, 0], [0, 0, 1], [10, -5, -50]],    # A_c2, eq. (2.44)
+    [[0, 1, 0], [0, 0, 1], [-45, -29, 1]],  # A_c1, eq. (2.43)
+    [[0, 1, 0], [0, 0, 1], [10, -5, -50]],  # A_c2, eq. (2.44)
 )
-CHAPTER2_C = ([[3, 0, 2]], [[1, 0, 2]])        # C_1, C_2
-CHAPTER2_H = [[-1], [1], [1]]                  # H_1 = H_2
-CHAPTER2_H_PERIOD = 0.1                        # h [s]
+CHAPTER2_C = ([[3, 0, 2]], [[1, 0, 2]])  # C_1, C_2
+CHAPTER2_H = [[-1], [1], [1]]  # H_1 = H_2
+CHAPTER2_H_PERIOD = 0.1  # h [s]
 
 
 def chapter2_example(h: float = CHAPTER2_H_PERIOD) -> SwitchedSystem:
@@ -30,7 +42,7 @@ def chapter2_example(h: float = CHAPTER2_H_PERIOD) -> SwitchedSystem:
     return switched_system(list(CHAPTER2_AC), list(CHAPTER2_C), CHAPTER2_H, h=h)
 
 
-def cart_pendulum(m: float, l: float, M: float, g: float, d: float, H, name: str) -> Plant:
+def cart_pendulum(m: float, l: float, M: float, g: float, d: float, H, name: str) -> Plant:  # noqa: E741
     """One plant of the academic example of section 4.1.3, eq. (4.35).
 
     ``(M + m) r'' - m l theta'' = f`` and ``r'' - l theta'' + g theta = 0``, so
@@ -48,15 +60,26 @@ def cart_pendulum(m: float, l: float, M: float, g: float, d: float, H, name: str
 
 
 #: Section 4.1.3: masses m_i, lengths l_i, cart masses M_i, weights d_i; h = 0.2 s.
-ACADEMIC = {"m": (2.0, 4.0), "l": (1.0, 1.0), "M": (10.0, 10.0), "d": (0.5, 0.5), "g": 9.8, "h": 0.2,
-            "H": ([[0], [0], [np.pi / 3], [0]], [[0], [0], [-np.pi / 4], [0]])}
+ACADEMIC = {
+    "m": (2.0, 4.0),
+    "l": (1.0, 1.0),
+    "M": (10.0, 10.0),
+    "d": (0.5, 0.5),
+    "g": 9.8,
+    "h": 0.2,
+    "H": ([[0], [0], [np.pi / 3], [0]], [[0], [0], [-np.pi / 4], [0]]),
+}
 
 
 def chapter4_academic_example(h: float | None = None) -> Network:
     """The two decoupled cart-pendulums of section 4.1.3 (eq. 4.35), sampled with h (0.2 s)."""
     a = ACADEMIC
-    plants = [cart_pendulum(a["m"][i], a["l"][i], a["M"][i], a["g"], a["d"][i], a["H"][i],
-                            f"pendulum {i + 1}") for i in range(2)]
+    plants = [
+        cart_pendulum(
+            a["m"][i], a["l"][i], a["M"][i], a["g"], a["d"][i], a["H"][i], f"pendulum {i + 1}"
+        )
+        for i in range(2)
+    ]
     return network(plants, a["h"] if h is None else h)
 
 
@@ -77,12 +100,34 @@ def random_plant(rng: np.random.Generator, n: int = 2, name: str = "p") -> Plant
 #: Beyond the thesis: masses and initial angles of up to eight cart-pendulums of eq. (4.35)
 #: (l = 1 m, M = 10 kg, d = 0.5), for the scaling study (notebook 06, ``benchmarks/``).
 PENDULUM_MASSES = (2.0, 4.0, 3.0, 5.0, 2.5, 3.5, 4.5, 1.5)
-PENDULUM_ANGLES = (np.pi / 3, -np.pi / 4, np.pi / 6, -np.pi / 5, np.pi / 8, -np.pi / 7, np.pi / 9, -np.pi / 10)
+PENDULUM_ANGLES = (
+    np.pi / 3,
+    -np.pi / 4,
+    np.pi / 6,
+    -np.pi / 5,
+    np.pi / 8,
+    -np.pi / 7,
+    np.pi / 9,
+    -np.pi / 10,
+)
 
 
 def pendulum_network(N: int, h: float = 0.2) -> Network:
     """``N`` cart-pendulums of eq. (4.35) with the masses and angles above, sampled with ``h``."""
     if not 1 <= N <= len(PENDULUM_MASSES):
         raise InputError("N", f"between 1 and {len(PENDULUM_MASSES)}", repr(N))
-    return network([cart_pendulum(PENDULUM_MASSES[i], 1.0, 10.0, 9.8, 0.5, [[0], [0], [PENDULUM_ANGLES[i]], [0]],
-                                  f"pendulum {i + 1}") for i in range(N)], h)
+    return network(
+        [
+            cart_pendulum(
+                PENDULUM_MASSES[i],
+                1.0,
+                10.0,
+                9.8,
+                0.5,
+                [[0], [0], [PENDULUM_ANGLES[i]], [0]],
+                f"pendulum {i + 1}",
+            )
+            for i in range(N)
+        ],
+        h,
+    )

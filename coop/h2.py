@@ -12,6 +12,7 @@ The H2 norm is computed two ways, as in the thesis:
 All functions return the *squared* norm, the quantity the thesis works with
 (``J2`` is a squared norm), except :func:`coop.h2_norm`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -26,8 +27,16 @@ from coop.errors import InputError
 from coop.lyapunov import lyapunov, require_stable
 from coop.sdp import lmi
 
-__all__ = ["LMIResult", "LTISystem", "as_system", "frequency_energy", "h2_norm", "h2_squared_gramian",
-           "h2_squared_lmi", "impulse_energy"]
+__all__ = [
+    "LMIResult",
+    "LTISystem",
+    "as_system",
+    "frequency_energy",
+    "h2_norm",
+    "h2_squared_gramian",
+    "h2_squared_lmi",
+    "impulse_energy",
+]
 
 
 @dataclass(frozen=True)
@@ -41,8 +50,9 @@ class LTISystem:
     discrete: bool
 
 
-def as_system(A: Any, H: Any = None, C: Any = None, E: Any = None,
-              discrete: bool | None = None) -> LTISystem:
+def as_system(
+    A: Any, H: Any = None, C: Any = None, E: Any = None, discrete: bool | None = None
+) -> LTISystem:
     """Validate a system given as matrices or as a ``control.StateSpace``.
 
     A ``control.StateSpace`` passed as ``A`` supplies ``H = B`` and ``E = D``;
@@ -56,18 +66,24 @@ def as_system(A: Any, H: Any = None, C: Any = None, E: Any = None,
         A, H, C, E = validation.state_space("sys", sys)
     else:
         if H is None or C is None:
-            raise InputError("H, C", "the input matrix H and output matrix C (or a control.StateSpace)")
+            raise InputError(
+                "H, C", "the input matrix H and output matrix C (or a control.StateSpace)"
+            )
         A = validation.matrix("A", A, square=True)
         n = A.shape[0]
         H = validation.matrix("H", H, rows=n)
         C = validation.matrix("C", C, cols=n)
-        E = np.zeros((C.shape[0], H.shape[1])) if E is None else validation.matrix(
-            "E", E, rows=C.shape[0], cols=H.shape[1])
+        E = (
+            np.zeros((C.shape[0], H.shape[1]))
+            if E is None
+            else validation.matrix("E", E, rows=C.shape[0], cols=H.shape[1])
+        )
     return LTISystem(A, H, C, E, bool(discrete))
 
 
-def h2_squared_gramian(A: Any, H: Any = None, C: Any = None, E: Any = None,
-                       discrete: bool | None = None) -> float:
+def h2_squared_gramian(
+    A: Any, H: Any = None, C: Any = None, E: Any = None, discrete: bool | None = None
+) -> float:
     """Squared H2 norm via the observability Gramian, eq. (2.18).
 
     ``||H_wz||_2^2 = Tr(H' Po H)`` with ``A' Po + Po A + C' C = 0``. In
@@ -84,8 +100,11 @@ def h2_squared_gramian(A: Any, H: Any = None, C: Any = None, E: Any = None,
     """
     sys = as_system(A, H, C, E, discrete)
     if not sys.discrete and np.any(sys.E != 0):
-        raise InputError("E", "E = 0 (a strictly proper system); the continuous-time H2 norm "
-                         "of a system with feedthrough is infinite, eq. (2.17)")
+        raise InputError(
+            "E",
+            "E = 0 (a strictly proper system); the continuous-time H2 norm "
+            "of a system with feedthrough is infinite, eq. (2.17)",
+        )
     Po = lyapunov(sys.A, sys.C.T @ sys.C, discrete=sys.discrete)
     value = float(np.trace(sys.H.T @ Po @ sys.H))
     if sys.discrete:
@@ -93,8 +112,9 @@ def h2_squared_gramian(A: Any, H: Any = None, C: Any = None, E: Any = None,
     return value
 
 
-def h2_norm(A: Any, H: Any = None, C: Any = None, E: Any = None,
-            discrete: bool | None = None) -> float:
+def h2_norm(
+    A: Any, H: Any = None, C: Any = None, E: Any = None, discrete: bool | None = None
+) -> float:
     """The H2 norm itself (square root of :func:`coop.h2_squared_gramian`), eq. (2.14)."""
     return float(np.sqrt(h2_squared_gramian(A, H, C, E, discrete)))
 
@@ -108,9 +128,15 @@ class LMIResult:
     certificate: lmi.Certificate
 
 
-def h2_squared_lmi(A: Any, H: Any = None, C: Any = None, E: Any = None,
-                   discrete: bool | None = None, margin: float = 0.0,
-                   solver: str | None = None) -> LMIResult:
+def h2_squared_lmi(
+    A: Any,
+    H: Any = None,
+    C: Any = None,
+    E: Any = None,
+    discrete: bool | None = None,
+    margin: float = 0.0,
+    solver: str | None = None,
+) -> LMIResult:
     """Squared H2 norm as the LMI infimum of eq. (2.20).
 
     ``inf { Tr(H' P H) : P > 0, A' P + P A + C' C < 0 }``, posed as
@@ -129,8 +155,11 @@ def h2_squared_lmi(A: Any, H: Any = None, C: Any = None, E: Any = None,
     """
     sys = as_system(A, H, C, E, discrete)
     if not sys.discrete and np.any(sys.E != 0):
-        raise InputError("E", "E = 0 (a strictly proper system); the continuous-time H2 norm "
-                         "of a system with feedthrough is infinite, eq. (2.17)")
+        raise InputError(
+            "E",
+            "E = 0 (a strictly proper system); the continuous-time H2 norm "
+            "of a system with feedthrough is infinite, eq. (2.17)",
+        )
     margin = float(margin)
     if not np.isfinite(margin) or margin < 0:
         raise InputError("margin", "a finite number >= 0", repr(margin))
@@ -151,13 +180,15 @@ def h2_squared_lmi(A: Any, H: Any = None, C: Any = None, E: Any = None,
         rebuilt = -(sys.A.T @ Pv @ sys.A - Pv + Q)
     else:
         rebuilt = -(sys.A.T @ Pv + Pv @ sys.A + Q)
-    cert = lmi.certificate([Pv], {"(2.20) Lyapunov inequality": rebuilt - margin * np.eye(n),
-                                  "P > 0": Pv})
+    cert = lmi.certificate(
+        [Pv], {"(2.20) Lyapunov inequality": rebuilt - margin * np.eye(n), "P > 0": Pv}
+    )
     return LMIResult(value, Pv, cert)
 
 
-def impulse_energy(A: Any, H: Any = None, C: Any = None, t_final: float = 20.0,
-                   n_points: int = 20001) -> tuple[np.ndarray, np.ndarray, float]:
+def impulse_energy(
+    A: Any, H: Any = None, C: Any = None, t_final: float = 20.0, n_points: int = 20001
+) -> tuple[np.ndarray, np.ndarray, float]:
     """Time-domain side of Parseval (eq. 2.15): the impulse response and its energy.
 
     Returns the sample times, the response ``h(t) = C e^{At} H`` (shape
@@ -175,12 +206,13 @@ def impulse_energy(A: Any, H: Any = None, C: Any = None, t_final: float = 20.0,
     for k in range(n_points):
         resp[k] = sys.C @ x
         x = step @ x
-    energy = float(np.trapezoid(np.sum(resp ** 2, axis=(1, 2)), t))
+    energy = float(np.trapezoid(np.sum(resp**2, axis=(1, 2)), t))
     return t, resp, energy
 
 
-def frequency_energy(A: Any, H: Any = None, C: Any = None, omega_max: float = 1e4,
-                     n_points: int = 200001) -> float:
+def frequency_energy(
+    A: Any, H: Any = None, C: Any = None, omega_max: float = 1e4, n_points: int = 200001
+) -> float:
     """Frequency-domain side of Parseval (eq. 2.13-2.14).
 
     ``(1/pi) int_0^inf Tr(H(jw)^~ H(jw)) dw`` with ``H(s) = C (sI - A)^-1 H``,
@@ -195,9 +227,9 @@ def frequency_energy(A: Any, H: Any = None, C: Any = None, omega_max: float = 1e
     eye = np.eye(n)
     vals = np.empty_like(w)
     for start in range(0, w.size, 20000):  # batched solves, bounded memory
-        wk = w[start:start + 20000]
+        wk = w[start : start + 20000]
         G = sys.C @ np.linalg.solve(1j * wk[:, None, None] * eye - sys.A, sys.H)
-        vals[start:start + wk.size] = np.sum(np.abs(G) ** 2, axis=(1, 2))
+        vals[start : start + wk.size] = np.sum(np.abs(G) ** 2, axis=(1, 2))
     integral = float(np.trapezoid(vals, w))
     tail = vals[-1] * w[-1]  # int_W^inf c/w^2 dw with c = vals[-1] W^2
     return (integral + tail) / np.pi

@@ -16,6 +16,7 @@ holding with equality. Any feasible ``P`` of those LMIs satisfies
 ``P[n] >= P_exact[n]``, so ``Tr(H' P_exact[0] H)`` is the infimum they
 compute, and the periodic rule's actual cost (DEAECTO; GEROMEL, 2018).
 """
+
 from __future__ import annotations
 
 from typing import Any, Sequence
@@ -26,8 +27,16 @@ from scipy import linalg
 from coop import validation
 from coop.errors import InputError, NotStableError
 
-__all__ = ["lyapunov", "monodromy", "monodromy_radius", "periodic_lyapunov", "require_stabilisable",
-           "require_stable", "spectral_abscissa", "spectral_radius"]
+__all__ = [
+    "lyapunov",
+    "monodromy",
+    "monodromy_radius",
+    "periodic_lyapunov",
+    "require_stabilisable",
+    "require_stable",
+    "spectral_abscissa",
+    "spectral_radius",
+]
 
 
 def spectral_abscissa(A: np.ndarray) -> float:
@@ -45,13 +54,17 @@ def require_stable(name: str, A: np.ndarray, discrete: bool) -> None:
     if discrete:
         rho = spectral_radius(A)
         if rho >= 1:
-            raise NotStableError(name, "a Schur-stable matrix (spectral radius < 1)",
-                                 f"spectral radius {rho:.6g}")
+            raise NotStableError(
+                name, "a Schur-stable matrix (spectral radius < 1)", f"spectral radius {rho:.6g}"
+            )
     else:
         alpha = spectral_abscissa(A)
         if alpha >= 0:
-            raise NotStableError(name, "a Hurwitz matrix (all eigenvalues in Re < 0)",
-                                 f"spectral abscissa {alpha:.6g}")
+            raise NotStableError(
+                name,
+                "a Hurwitz matrix (all eigenvalues in Re < 0)",
+                f"spectral abscissa {alpha:.6g}",
+            )
 
 
 def require_stabilisable(name: str, A: np.ndarray, B: np.ndarray, discrete: bool) -> None:
@@ -68,8 +81,11 @@ def require_stabilisable(name: str, A: np.ndarray, B: np.ndarray, discrete: bool
         M = np.hstack([lam * np.eye(n) - A, B.astype(complex)])
         sv = np.linalg.svd(M, compute_uv=False)
         if sv[-1] <= 1e-9 * max(1.0, sv[0]):
-            raise InputError(name, "a stabilisable pair (A, B)",
-                             f"the mode at eigenvalue {complex(lam):.6g} cannot be moved by B")
+            raise InputError(
+                name,
+                "a stabilisable pair (A, B)",
+                f"the mode at eigenvalue {complex(lam):.6g} cannot be moved by B",
+            )
 
 
 def lyapunov(A: Any, Q: Any, discrete: bool = False) -> np.ndarray:
@@ -148,8 +164,11 @@ def periodic_lyapunov(As: Sequence[np.ndarray], Qs: Sequence[np.ndarray]) -> lis
     kappa = len(As)
     rho = monodromy_radius(As)
     if rho >= 1:
-        raise NotStableError("sequence", "a stabilising sequence (monodromy spectral radius < 1)",
-                             f"spectral radius {rho:.6g}")
+        raise NotStableError(
+            "sequence",
+            "a stabilising sequence (monodromy spectral radius < 1)",
+            f"spectral radius {rho:.6g}",
+        )
     n = As[0].shape[0]
     # Lift to one period: P[0] = Phi' P[0] Phi + sum_n Psi_n' Q_n Psi_n, Psi_n = A_{n-1}..A_0.
     Psi = np.eye(n)

@@ -11,6 +11,7 @@ Every function that takes an objective (``cost=`` in the design entry points and
 ``kind=`` in the cost evaluators) validates it with :func:`check`, so a misspelt ``"impluse"`` is
 an :class:`~coop.errors.InputError` everywhere, never silently one objective or the other.
 """
+
 from __future__ import annotations
 
 from typing import Literal, Sequence

@@ -17,6 +17,7 @@ IEEE TAC 23(3), 1978), not by quadrature as in the thesis's appendix
 (``quadv``): for ``M = [[-F', G'G], [0, F]] h``, ``expm(M) = [[*, E12], [0, E22]]``
 and the integral is ``E22' E12``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -27,11 +28,18 @@ from scipy import linalg
 
 from coop import validation
 
-__all__ = ["transition", "SampledModel", "output_gramian", "zoh_cost_preserving", "already_sampled"]
+__all__ = [
+    "transition",
+    "SampledModel",
+    "output_gramian",
+    "zoh_cost_preserving",
+    "already_sampled",
+]
 
 
 def transition(A: Any, h: Any) -> np.ndarray:
-    """``expm(A h)``: the state transition over one sampling period (chapter 2, ``A_i = e^{A_ci h}``)."""
+    """``expm(A h)``: the state transition over one sampling period (chapter 2, ``A_i = e^{A_ci
+    h}``)."""
     A = validation.matrix("A", A, square=True)
     h = validation.positive("h", h)
     return linalg.expm(A * h)

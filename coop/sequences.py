@@ -5,8 +5,10 @@ lexicographic with subsystem 1 first, so that the thesis's index ``l`` of ``C_l(
 ``1 + sum_n i[n] N^(kappa-1-n)`` with 0-based ``i[n]``. For example ``C_53(6) = (2 2 1 2 1 1)``.
 
 Inside the library sequences are 0-based tuples; they become 1-based only for display
-(:func:`coop.one_based`, :func:`format_sequence`; :func:`zero_based` reads a printed one), as the thesis, the CLI and the book write them.
+(:func:`coop.one_based`, :func:`format_sequence`; :func:`zero_based` reads a printed one), as the
+thesis, the CLI and the book write them.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -17,9 +19,22 @@ import numpy as np
 from coop import validation
 from coop.errors import Infeasible, InputError
 
-__all__ = ["TIE_TOLERANCE", "MAX_SEQUENCES", "format_sequence", "one_based", "sequences", "enumerable",
-           "thesis_index", "zero_based", "ties", "within_tie", "best_of", "unserved", "require_served",
-           "require_period_serves_all"]
+__all__ = [
+    "TIE_TOLERANCE",
+    "MAX_SEQUENCES",
+    "format_sequence",
+    "one_based",
+    "sequences",
+    "enumerable",
+    "thesis_index",
+    "zero_based",
+    "ties",
+    "within_tie",
+    "best_of",
+    "unserved",
+    "require_served",
+    "require_period_serves_all",
+]
 
 #: Costs within this relative distance of the minimum count as ties; ties go
 #: to the lowest thesis index, as the appendix's strict ``Js < Jop`` does.
@@ -34,10 +49,14 @@ def enumerable(N: int, kappas, field: str = "kappa") -> int:
     naming ``field`` when it exceeds :data:`MAX_SEQUENCES`."""
     total = 0
     for kappa in kappas:
-        total += N ** kappa
+        total += N**kappa
         if total > MAX_SEQUENCES:
-            raise InputError(field, f"at most {MAX_SEQUENCES} sequences to enumerate (N^kappa summed over "
-                             "kappa; each is an SDP)", f"{N}^{kappa} = {N ** kappa:.3g} at kappa = {kappa}")
+            raise InputError(
+                field,
+                f"at most {MAX_SEQUENCES} sequences to enumerate (N^kappa summed over "
+                "kappa; each is an SDP)",
+                f"{N}^{kappa} = {N**kappa:.3g} at kappa = {kappa}",
+            )
     return total
 
 
@@ -62,7 +81,9 @@ def _indices(sequence, field: str) -> list[int]:
         raise InputError(field, "a sequence of integer indices", type(sequence).__name__)
     out = []
     for i in sequence:
-        integral = isinstance(i, (int, np.integer)) or (isinstance(i, (float, np.floating)) and float(i).is_integer())
+        integral = isinstance(i, (int, np.integer)) or (
+            isinstance(i, (float, np.floating)) and float(i).is_integer()
+        )
         if isinstance(i, (bool, np.bool_)) or not integral:
             raise InputError(field, "integer indices", repr(i))
         out.append(int(i))
@@ -130,14 +151,16 @@ def require_served(pattern: Sequence[bool], what: str, plant: str = "the plant")
     """Raise :class:`~coop.errors.Infeasible` naming ``plant`` if its service ``pattern`` has no
     served step (see :func:`unserved`)."""
     if not any(bool(s) for s in pattern):
-        raise Infeasible(what, f"{plant} is never served, so its held input never decays "
-                               "(no finite cost)")
+        raise Infeasible(
+            what, f"{plant} is never served, so its held input never decays (no finite cost)"
+        )
 
 
 def require_period_serves_all(N: int, kappa: int, field: str = "kappa") -> int:
     """``kappa`` if a sequence of that length can serve each of ``N`` plants (``kappa >= N``), else
     an :class:`~coop.errors.InputError` naming ``field``."""
     if kappa < N:
-        raise InputError(field, f"kappa >= N = {N}, so that a sequence can serve every plant",
-                         f"{kappa}")
+        raise InputError(
+            field, f"kappa >= N = {N}, so that a sequence can serve every plant", f"{kappa}"
+        )
     return kappa

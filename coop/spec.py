@@ -37,6 +37,7 @@ Numbers in exponent form are numbers in YAML too (``h: 2e-1``; YAML 1.1 would re
 Sizes are bounded before anything is built: a file of at most :data:`MAX_SPEC_BYTES`, and at most
 :data:`MAX_SPEC_VALUES` values once YAML's aliases are expanded.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -52,8 +53,19 @@ from coop.lab.estimator import Measurement
 from coop.lab.rig_controller import RigPlant
 from coop.switched.system import SwitchedSystem, switched_system
 
-__all__ = ["load", "load_design", "switched", "network_spec", "rig", "gains", "design_law", "MAX_SPEC_BYTES", "MAX_SPEC_VALUES",
-           "MAX_DESIGN_BYTES", "MAX_DESIGN_VALUES"]
+__all__ = [
+    "load",
+    "load_design",
+    "switched",
+    "network_spec",
+    "rig",
+    "gains",
+    "design_law",
+    "MAX_SPEC_BYTES",
+    "MAX_SPEC_VALUES",
+    "MAX_DESIGN_BYTES",
+    "MAX_DESIGN_VALUES",
+]
 
 #: Largest spec file read [bytes].
 MAX_SPEC_BYTES = 1 << 20
@@ -65,10 +77,14 @@ MAX_DESIGN_BYTES = 32 << 20
 #: Most values a design file may hold.
 MAX_DESIGN_VALUES = 4_000_000
 #: The keys each part of a spec may have.
-_KEYS = {"switched": ("h", "H", "subsystems"), "subsystem": ("A", "C", "H"),
-         "network": ("h", "plants"),
-         "plant": ("name", "A", "B", "C", "D", "H", "discrete", "vertices", "u_max", "measure"),
-         "vertex": ("A", "B"), "measure": ("signals", "position", "velocity")}
+_KEYS = {
+    "switched": ("h", "H", "subsystems"),
+    "subsystem": ("A", "C", "H"),
+    "network": ("h", "plants"),
+    "plant": ("name", "A", "B", "C", "D", "H", "discrete", "vertices", "u_max", "measure"),
+    "vertex": ("A", "B"),
+    "measure": ("signals", "position", "velocity"),
+}
 #: YAML 1.2's floats, which YAML 1.1 (PyYAML) reads as strings when they lack a dot (``2e-1``).
 _FLOAT = re.compile(r"^[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?$")
 
@@ -87,13 +103,18 @@ def _yaml_loader():
         for key_node, _ in node.value:
             key = loader.construct_object(key_node, deep=deep)
             if key in seen:
-                raise InputError(f"{key}", "a key given once",
-                                 f"a second '{key}' at line {key_node.start_mark.line + 1}")
+                raise InputError(
+                    f"{key}",
+                    "a key given once",
+                    f"a second '{key}' at line {key_node.start_mark.line + 1}",
+                )
             seen[key] = True
         return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
 
-    Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
-                           lambda loader, node: mapping(loader, node, deep=True))
+    Loader.add_constructor(
+        yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+        lambda loader, node: mapping(loader, node, deep=True),
+    )
     return Loader
 
 
@@ -115,8 +136,11 @@ def _count_values(data, field: str, limit: int = MAX_SPEC_VALUES) -> None:
         item = stack.pop()
         budget -= 1
         if budget < 0:
-            raise InputError(field, f"at most {limit} values (YAML aliases expanded)",
-                             "more (a spec this large is not a network of plants)")
+            raise InputError(
+                field,
+                f"at most {limit} values (YAML aliases expanded)",
+                "more (a spec this large is not a network of plants)",
+            )
         if isinstance(item, dict):
             stack.extend(item.values())
         elif isinstance(item, (list, tuple)):
@@ -133,8 +157,13 @@ def _only(mapping: dict, kind: str, where: str) -> None:
             raise InputError(name, "one of the keys " + ", ".join(_KEYS[kind]), "an unknown key")
 
 
-def load(path: str | Path, field: str = "SPEC", *, max_bytes: int = MAX_SPEC_BYTES,
-         max_values: int = MAX_SPEC_VALUES) -> dict:
+def load(
+    path: str | Path,
+    field: str = "SPEC",
+    *,
+    max_bytes: int = MAX_SPEC_BYTES,
+    max_values: int = MAX_SPEC_VALUES,
+) -> dict:
     """Read a YAML or JSON spec file into a dict; errors name ``field`` (the file's role).
     A design file is read with :data:`MAX_DESIGN_BYTES` and :data:`MAX_DESIGN_VALUES`."""
     path = Path(path)
@@ -149,8 +178,9 @@ def load(path: str | Path, field: str = "SPEC", *, max_bytes: int = MAX_SPEC_BYT
     try:
         text = path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise InputError(field, "a UTF-8 text file (YAML or JSON)",
-                         f"undecodable bytes at offset {exc.start}") from None
+        raise InputError(
+            field, "a UTF-8 text file (YAML or JSON)", f"undecodable bytes at offset {exc.start}"
+        ) from None
     except OSError as exc:
         raise InputError(field, "a readable file", exc.strerror or type(exc).__name__) from None
     if "\x00" in text:
@@ -160,11 +190,14 @@ def load(path: str | Path, field: str = "SPEC", *, max_bytes: int = MAX_SPEC_BYT
             data = json.loads(text, object_pairs_hook=_json_pairs)
         else:
             import yaml
-            data = yaml.load(text, Loader=_yaml_loader())   # noqa: S506 (a safe loader)
-    except InputError as exc:   # a duplicate key
+
+            data = yaml.load(text, Loader=_yaml_loader())  # noqa: S506 (a safe loader)
+    except InputError as exc:  # a duplicate key
         raise InputError(f"{field}: {exc.field}", exc.expected, exc.got) from None
     except RecursionError:
-        raise InputError(field, "a spec nested at most a few hundred levels deep", "deeper") from None
+        raise InputError(
+            field, "a spec nested at most a few hundred levels deep", "deeper"
+        ) from None
     except Exception as exc:  # yaml.YAMLError, json.JSONDecodeError
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise InputError(field, "valid YAML or JSON", f"a parse error: {first}") from None
@@ -202,8 +235,9 @@ def switched(data: dict) -> SwitchedSystem:
     if any(per):
         if not all(per):
             missing = per.index(False)
-            raise InputError(f"subsystems[{missing}].H", "a value when any subsystem has its own H",
-                             "missing")
+            raise InputError(
+                f"subsystems[{missing}].H", "a value when any subsystem has its own H", "missing"
+            )
         return switched_system(A, C, [s["H"] for s in subs], h=data.get("h"), per_subsystem_H=True)
     if "H" not in data:
         raise InputError("H", "a shared H or one H per subsystem", "missing")
@@ -230,17 +264,28 @@ def network_spec(data: dict) -> Network:
         if not isinstance(name, str) or not name.strip():
             raise InputError(f"{where}.name", "a non-empty string", repr(name))
         if name in names:
-            raise InputError(f"{where}.name", "a name no other plant has",
-                             f"{name!r}, the name of plants[{names[name]}]")
+            raise InputError(
+                f"{where}.name",
+                "a name no other plant has",
+                f"{name!r}, the name of plants[{names[name]}]",
+            )
         names[name] = i
         mats = {k: _require(item, k, where) for k in ("A", "B", "C", "D", "H")}
         discrete = item.get("discrete", False)
         if not isinstance(discrete, bool):
             raise InputError(f"{where}.discrete", "true or false", repr(discrete))
-        p = plant(mats["A"], mats["B"], mats["C"], mats["D"], mats["H"], name=where,
-                  discrete=discrete, vertices=vertices)
+        p = plant(
+            mats["A"],
+            mats["B"],
+            mats["C"],
+            mats["D"],
+            mats["H"],
+            name=where,
+            discrete=discrete,
+            vertices=vertices,
+        )
         plants.append(dataclasses.replace(p, name=name))
-    return network(plants, h)   # checks that each plant is stabilisable, naming it
+    return network(plants, h)  # checks that each plant is stabilisable, naming it
 
 
 def rig(data: dict, net: Network) -> tuple:
@@ -253,18 +298,30 @@ def rig(data: dict, net: Network) -> tuple:
         if limits is not None:
             values = limits if isinstance(limits, list) else [limits] * sp.m
             if len(values) != sp.m:
-                raise InputError(f"{where}.u_max", f"one limit or {sp.m} (one per input)", f"{len(values)}")
+                raise InputError(
+                    f"{where}.u_max", f"one limit or {sp.m} (one per input)", f"{len(values)}"
+                )
             for v in values:
-                if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))
-                                      or not math.isfinite(v) or v <= 0):
-                    raise InputError(f"{where}.u_max", "positive finite limits (or null: none)", repr(v))
+                if v is not None and (
+                    isinstance(v, bool)
+                    or not isinstance(v, (int, float))
+                    or not math.isfinite(v)
+                    or v <= 0
+                ):
+                    raise InputError(
+                        f"{where}.u_max", "positive finite limits (or null: none)", repr(v)
+                    )
             limits = tuple(None if v is None else float(v) for v in values)
         if "measure" in item:
             m = item["measure"]
             _only(m, "measure", f"{where}.measure")
-            measurement = Measurement.build(_require(m, "position", f"{where}.measure"),
-                                            _require(m, "velocity", f"{where}.measure"), sp.n,
-                                            f"{where}.measure", m.get("signals"))
+            measurement = Measurement.build(
+                _require(m, "position", f"{where}.measure"),
+                _require(m, "velocity", f"{where}.measure"),
+                sp.n,
+                f"{where}.measure",
+                m.get("signals"),
+            )
         else:
             measurement = Measurement.full_state(sp.n)
         out.append(RigPlant(measurement, limits))
@@ -288,14 +345,22 @@ def design_law(data: dict, net: Network) -> tuple:
     """``(sequence, gains)`` of a design file (``design --json``) for ``net``: the 0-based
     sequence and one ``(L_i, K_i)`` per plant, the plants' names checked against the spec's."""
     seq = _require(data, "sequence", "")
-    if not (isinstance(seq, list) and seq and all(isinstance(v, int) and not isinstance(v, bool)
-                                                    and 1 <= v <= net.N for v in seq)):
+    if not (
+        isinstance(seq, list)
+        and seq
+        and all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= net.N for v in seq)
+    ):
         raise InputError("sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
     items = _require(data, "plants", "")
     if not isinstance(items, list) or len(items) != net.N:
-        raise InputError("plants", f"one entry per plant of the spec ({net.N})",
-                         f"{len(items) if isinstance(items, list) else type(items).__name__}")
+        raise InputError(
+            "plants",
+            f"one entry per plant of the spec ({net.N})",
+            f"{len(items) if isinstance(items, list) else type(items).__name__}",
+        )
     for i, (item, sp) in enumerate(zip(items, net.plants)):
         if isinstance(item, dict) and "name" in item and item["name"] != sp.name:
-            raise InputError(f"plants[{i}].name", f"{sp.name!r} (the spec's plant {i + 1})", repr(item["name"]))
+            raise InputError(
+                f"plants[{i}].name", f"{sp.name!r} (the spec's plant {i + 1})", repr(item["name"])
+            )
     return tuple(v - 1 for v in seq), gains(data, net)

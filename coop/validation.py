@@ -3,6 +3,7 @@
 Every public function converts its inputs through these helpers, so that a
 bad argument is reported with its name and with what was expected.
 """
+
 from __future__ import annotations
 
 from numbers import Integral, Real
@@ -22,8 +23,9 @@ def _describe(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def matrix(name: str, value: Any, rows: int | None = None, cols: int | None = None,
-           square: bool = False) -> np.ndarray:
+def matrix(
+    name: str, value: Any, rows: int | None = None, cols: int | None = None, square: bool = False
+) -> np.ndarray:
     """Return ``value`` as a finite 2-D float array, or raise :class:`InputError`.
 
     A 1-D input is read as a column vector when ``cols == 1`` (or when its
@@ -99,8 +101,9 @@ def periods(name: str, value: Any) -> list[int]:
         try:
             values = list(value)
         except TypeError:
-            raise InputError(name, "an integer >= 1 or an iterable of them (e.g. range(2, 7))",
-                             _describe(value)) from None
+            raise InputError(
+                name, "an integer >= 1 or an iterable of them (e.g. range(2, 7))", _describe(value)
+            ) from None
         if not values:
             raise InputError(name, "at least one period", "none")
     return [integer_at_least(name, v, 1) for v in values]

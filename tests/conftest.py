@@ -9,13 +9,31 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Small parameters for a quick run of each notebook (smoke tests and documented commands).
 SMALL = {
-    "01_lyapunov_h2.ipynb": {"n_random": 3, "margins": [1e-2, 1e-4, 0.0], "sampling_periods": [0.01]},
-    "02_switched_systems.ipynb": {"kappa_max": 3, "metzler_step": 0.5, "spread_solvers": ["CLARABEL"]},
+    "01_lyapunov_h2.ipynb": {
+        "n_random": 3,
+        "margins": [1e-2, 1e-4, 0.0],
+        "sampling_periods": [0.01],
+    },
+    "02_switched_systems.ipynb": {
+        "kappa_max": 3,
+        "metzler_step": 0.5,
+        "spread_solvers": ["CLARABEL"],
+    },
     "03_identification.ipynb": {"suspension_ablations": False},
     "04_cooperative_control.ipynb": {"kappa": 2, "kappa_sweep": [2, 3], "sim_steps": 40},
-    "05_experiment.ipynb": {"kappas": [2, 3, 4], "trials": 3, "horizon_s": 2.0, "weight_starts": 3},
+    "05_experiment.ipynb": {
+        "kappas": [2, 3, 4],
+        "trials": 3,
+        "horizon_s": 2.0,
+        "weight_starts": 3,
+    },
     "06_scaling.ipynb": {"Ns": [2], "kappas": [2, 3], "best_kappas": [3, 4]},
-    "07_beyond.ipynb": {"p_points": 2, "trials": 60, "polytope_samples": 10, "demirel_max_period": 4},
+    "07_beyond.ipynb": {
+        "p_points": 2,
+        "trials": 60,
+        "polytope_samples": 10,
+        "demirel_max_period": 4,
+    },
 }
 
 # The browser tests need the built book; `make browser-test` runs them after `make book`.
@@ -50,6 +68,7 @@ def regenerated_logs_match(generator: str, committed: Path, out: Path) -> list:
     import importlib.util
 
     from coop.identification import logs
+
     spec = importlib.util.spec_from_file_location(generator, ROOT / "data" / f"{generator}.py")
     gen = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(gen)

@@ -9,6 +9,7 @@ the academic example of section 4.1.3 (``coop.examples``, itself checked against
 transcription in ``tests/plants/test_examples.py``). After each block, what it computed is held
 against the printed values.
 """
+
 import json
 import re
 from pathlib import Path
@@ -31,6 +32,7 @@ def _chapter2() -> dict:
 
 def _chapter4() -> dict:
     from coop.examples import chapter4_academic_example
+
     out = {}
     for i, sp in enumerate(chapter4_academic_example().plants, 1):
         p = sp.plant
@@ -70,7 +72,11 @@ def test_readme_python_block_runs_and_matches_the_thesis(name, code, capsys):
         d = ns["d"]
         assert d.kappa == 2 and ns["coop"].one_based(d.sequence) == [1, 2]
         assert pub["optimal_sequence"] == [1, 2, 1, 2]
-        assert pub["guaranteed_cost"] * (1 - 1e-3) <= d.sdp_cost <= pub["guaranteed_cost"] * (1 + 1e-9)
+        assert (
+            pub["guaranteed_cost"] * (1 - 1e-3)
+            <= d.sdp_cost
+            <= pub["guaranteed_cost"] * (1 + 1e-9)
+        )
         assert d.guaranteed_cost <= d.sdp_cost * (1 + 1e-6)
         assert d.certificate.verified and d.certified_optimum and not d.partial
 
@@ -83,7 +89,9 @@ def _mentioned_names():
     for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
         cells = json.loads(nb.read_text())["cells"]
         texts.append((nb.name, "\n".join("".join(c["source"]) for c in cells)))
-    texts += [(str(p.relative_to(ROOT)), p.read_text()) for p in sorted((ROOT / "coop").rglob("*.py"))]
+    texts += [
+        (str(p.relative_to(ROOT)), p.read_text()) for p in sorted((ROOT / "coop").rglob("*.py"))
+    ]
     found = {}
     for where, text in texts:
         for m in re.finditer(r"\bcoop(?:\.[A-Za-z_]\w*)+", text):
@@ -97,6 +105,7 @@ def test_every_coop_name_the_documents_mention_exists():
     chapter 2 once credited ``coop.periodic``, a module the reshape had folded into
     ``coop.lyapunov``). The longest importable prefix is imported; the rest must be attributes."""
     import importlib
+
     stale, mentioned = [], _mentioned_names()
     for name, where in sorted(mentioned.items()):
         parts = name.split(".")

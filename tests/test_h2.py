@@ -1,5 +1,6 @@
 """Lyapunov equations and the H2 norm (thesis Lemma 2.1, eqs. 2.18 and 2.20),
 cross-checked against scipy and python-control on random stable systems."""
+
 import control
 import numpy as np
 import pytest
@@ -89,6 +90,7 @@ def test_unstable_rejected():
 
 def test_lmi_unstable_reported_infeasible_or_failed():
     from coop.errors import Infeasible, SolverFailure
+
     A = np.array([[0.5, 1.0], [0.0, -1.0]])
     with pytest.raises((Infeasible, SolverFailure)):
         h2.h2_squared_lmi(A, [[1.0], [1.0]], [[1.0, 0.0]])

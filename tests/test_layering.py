@@ -6,6 +6,7 @@ building blocks at the bottom, the chapter packages above them (``cooperative`` 
 Every import counts, also one inside a function (a lazy import is still a dependency). Inside one
 package (``coop/cooperative/`` ...) modules may import each other.
 """
+
 import ast
 from pathlib import Path
 
@@ -41,13 +42,14 @@ def _imported_units(path: Path):
             names = [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             # "from coop import spec" names the unit in the imported names
-            names = ([f"coop.{a.name}" for a in node.names] if node.module == "coop"
-                     else [node.module])
+            names = (
+                [f"coop.{a.name}" for a in node.names] if node.module == "coop" else [node.module]
+            )
         else:
             continue
         for name in names:
             parts = name.split(".")
-            if parts[0] == "coop":   # a bare "import coop" is the package's top: __init__
+            if parts[0] == "coop":  # a bare "import coop" is the package's top: __init__
                 yield node.lineno, parts[1] if len(parts) > 1 else "__init__"
 
 
@@ -63,8 +65,25 @@ def test_no_module_imports_from_its_own_layer_or_above():
         for line, target in _imported_units(path):
             if target == "__version__" or target == unit:
                 continue
-            if target not in RANK:   # a public name re-exported by coop/__init__.py
+            if target not in RANK:  # a public name re-exported by coop/__init__.py
                 target = "__init__"
             if RANK[target] >= RANK[unit]:
                 upward.append(f"{path.relative_to(ROOT)}:{line} imports coop.{target}")
     assert not upward, upward
+
+
+def test_every_test_path_cited_in_the_library_and_the_book_exists():
+    """A docstring or page that cites a test names one that exists (issue 24 found three that did
+    not)."""
+    import re
+
+    cited = set()
+    for path in (
+        list((ROOT / "coop").rglob("*.py"))
+        + list((ROOT / "book").glob("*.md"))
+        + list((ROOT / "notebooks").glob("*.ipynb"))
+        + list((ROOT / "benchmarks").glob("*.py"))
+    ):
+        cited.update(re.findall(r"tests/[A-Za-z0-9_/]+\.py", path.read_text()))
+    missing = sorted(c for c in cited if not (ROOT / c).is_file())
+    assert not missing, missing

@@ -3,6 +3,7 @@ columns (notebooks/ruff.toml), and no line wider than the code box (79 character
 
 Evidence: a property of the committed sources (issue 23: code cut on screen and in print).
 """
+
 import json
 import subprocess
 import sys
@@ -13,9 +14,14 @@ WIDTH = 79
 
 
 def test_notebook_code_is_ruff_formatted():
-    run = subprocess.run([sys.executable, "-m", "ruff", "format", "--check", str(NOTEBOOKS)],
-                         capture_output=True, text=True)
-    assert run.returncode == 0, "run `.venv/bin/ruff format notebooks/`:\n" + run.stdout + run.stderr
+    run = subprocess.run(
+        [sys.executable, "-m", "ruff", "format", "--check", str(NOTEBOOKS)],
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, (
+        "run `.venv/bin/ruff format notebooks/`:\n" + run.stdout + run.stderr
+    )
 
 
 def test_no_notebook_code_line_is_wider_than_the_code_box():
@@ -36,9 +42,13 @@ def test_figures_use_the_book_style_and_no_smaller_text():
     import re
 
     from coop.reproduce.figure_style import MIN_FONT_PT
+
     for path in sorted(NOTEBOOKS.glob("*.ipynb")):
-        code = "\n".join("".join(c["source"]) for c in json.loads(path.read_text())["cells"]
-                         if c["cell_type"] == "code")
+        code = "\n".join(
+            "".join(c["source"])
+            for c in json.loads(path.read_text())["cells"]
+            if c["cell_type"] == "code"
+        )
         if "plt.subplots" not in code:
             continue
         assert "figure_style.apply()" in code, path.name

@@ -1,6 +1,7 @@
 """Notebooks: stored without outputs, each with a parameters cell, and each runs with small
 parameters (a smoke test; the full runs happen in ``make book``), drawing every figure at print
 width."""
+
 import base64
 import json
 import struct
@@ -50,6 +51,7 @@ def figure_widths_in(path: Path) -> list[tuple[int, float]]:
     """(cell index, width in inches) of every PNG figure in an executed notebook, from the PNG's
     own header: the notebooks draw at ``figure_style.DPI`` and show twice the pixels (retina)."""
     from coop.reproduce.figure_style import DPI
+
     widths = []
     for n, cell in enumerate(json.loads(path.read_text())["cells"]):
         for out in cell.get("outputs", []):
@@ -69,24 +71,42 @@ def test_notebooks_run_with_small_parameters(tmp_path):
     for path in NOTEBOOKS:  # in order: the summary notebook reads the chapters' ledgers
         params = dict(SMALL.get(path.name, {}))
         if path.name == "91_status.ipynb":
-            params["status_file"] = str(tmp_path / "status.json")   # absent: the page says so
+            params["status_file"] = str(tmp_path / "status.json")  # absent: the page says so
         else:
             params["ledger_dir"] = str(ledgers)
-        tagged = [c.source for c in nbformat.read(path, as_version=4).cells
-                  if "parameters" in c.metadata.get("tags", [])]
-        if "handout_dir" in tagged[0]:   # the lab handout's tables: not into the tree
+        tagged = [
+            c.source
+            for c in nbformat.read(path, as_version=4).cells
+            if "parameters" in c.metadata.get("tags", [])
+        ]
+        if "handout_dir" in tagged[0]:  # the lab handout's tables: not into the tree
             params["handout_dir"] = str(tmp_path / "lab")
-        papermill.execute_notebook(str(path), str(tmp_path / path.name), parameters=params,
-                                   kernel_name="python3", cwd=str(path.parent),
-                                   execution_timeout=600, progress_bar=False)
+        papermill.execute_notebook(
+            str(path),
+            str(tmp_path / path.name),
+            parameters=params,
+            kernel_name="python3",
+            cwd=str(path.parent),
+            execution_timeout=600,
+            progress_bar=False,
+        )
         # Print width (issue 23): a figure wider than the text column is shrunk when printed,
         # and its 9-pt text with it. 0.25 in allows the tight bounding box's padding.
         from coop.reproduce.figure_style import PRINT_WIDTH_IN
-        wide = [(n, w) for n, w in figure_widths_in(tmp_path / path.name) if w > PRINT_WIDTH_IN + 0.25]
+
+        wide = [
+            (n, w) for n, w in figure_widths_in(tmp_path / path.name) if w > PRINT_WIDTH_IN + 0.25
+        ]
         assert not wide, f"{path.name}: figures wider than the print width (cell, inches): {wide}"
-    assert {p.stem for p in ledgers.glob("*.json")} >= {"01_lyapunov_h2", "02_switched_systems",
-                                                      "03_identification", "04_cooperative_control",
-                                                      "05_experiment", "06_scaling", "07_beyond"}
+    assert {p.stem for p in ledgers.glob("*.json")} >= {
+        "01_lyapunov_h2",
+        "02_switched_systems",
+        "03_identification",
+        "04_cooperative_control",
+        "05_experiment",
+        "06_scaling",
+        "07_beyond",
+    }
     # Chapter 4 ran with kappa = 2, not the thesis's 4: its comparisons with the printed values are
     # still recorded (a student sees them), each marked not binding, and none stopped the run.
     ch4 = json.loads((ledgers / "04_cooperative_control.json").read_text())

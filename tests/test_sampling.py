@@ -1,4 +1,5 @@
 """Cost-preserving zero-order hold, eqs. (4.8)-(4.12)."""
+
 import control
 import numpy as np
 import pytest
@@ -27,8 +28,13 @@ def test_output_gramian_matches_quadrature(rng):
     F = np.block([[A, B], [np.zeros((m, n)), np.zeros((m, m))]])
     G = np.hstack([C, D])
     h = 0.2
-    quad, _ = integrate.quad_vec(lambda t: linalg.expm(F.T * t) @ G.T @ G @ linalg.expm(F * t), 0, h,
-                                 epsabs=1e-13, epsrel=1e-12)
+    quad, _ = integrate.quad_vec(
+        lambda t: linalg.expm(F.T * t) @ G.T @ G @ linalg.expm(F * t),
+        0,
+        h,
+        epsabs=1e-13,
+        epsrel=1e-12,
+    )
     model = sampling.zoh_cost_preserving(A, B, C, D, h)
     assert np.allclose(model.Q, quad, rtol=1e-9, atol=1e-12)
     W = np.hstack([model.C, model.D])
@@ -46,10 +52,12 @@ def test_cost_is_preserved_along_a_trajectory(rng):
     # continuous: integrate each interval finely
     x, total = x0.copy(), 0.0
     for k in range(N):
+
         def f(t, s, uk=u[k]):
             xs = s[:3]
             z = C @ xs + D @ uk
             return np.concatenate([A @ xs + B @ uk, [z @ z]])
+
         sol = integrate.solve_ivp(f, (0, h), np.concatenate([x, [0.0]]), rtol=1e-11, atol=1e-13)
         x, total = sol.y[:3, -1], total + sol.y[3, -1]
     # discrete

@@ -11,31 +11,36 @@ Commands
 ``identify ip02 LOG [LOG ...] [--validate LOG ...] [--sheet NAME] [--hold lp|Mp] [--json]``
     Identify the whole IP02 (eqs. 3.1-3.2 with Coulomb friction) from runs of any kind, open- or
     closed-loop, by short-window output error; fits beside the sheet's and extrapolation's.
-``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--friction|--no-friction] [--json]``
+``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--friction|--no-friction]
+[--json]``
     Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain, plate friction if
     held-out data prefer it; Ms held) from logs, with each log's initial state and sensor offsets.
 ``design SPEC --kappa 4 [--cost impulse|average] [--robust] [--json]``
     Theorem 4.2 co-design for N plants (chapter 4), certified.
-``compare SPEC --kappa K [--cost impulse|average] [--loss P] [--trials T] [--seed S] [--workers W] [--robust] [--json]``
+``compare SPEC --kappa K [--cost impulse|average] [--loss P] [--trials T] [--seed S] [--workers W]
+[--robust] [--json]``
     Six schedulers side by side, optionally under packet loss (chapter 7, beyond the thesis).
 ``analyze SPEC --sequence 1,2,1,2 --gains GAINS.json [--json]``
     Corollary 4.1: the guaranteed cost of given gains and sequence.
 ``analyze SPEC --log LAB2.csv [--design DESIGN.json] [--json]``
     The measured cost of a Lab 2 log (sum of z'z at the sampling instants, eq. 4.12's weights)
     beside the bound the design guarantees for the log's start.
-``export SPEC --design DESIGN.json --target c|python --out DIR [--scheduler coordinator|periodic] [--velocity-filter-hz F] [--json]``
+``export SPEC --design DESIGN.json --target c|python --out DIR [--scheduler coordinator|periodic]
+[--velocity-filter-hz F] [--json]``
     The design as a self-contained real-time controller (C99 or Python with numpy).
 ``lab step-test [--sheet NAME] [--voltages 2.5,3,3.5,4] [--start centre|end] [--json]``
     Safe durations of Lab 1's car steps (the cart stops before +-0.35 m).
 ``lab start SPEC --design DESIGN.json [--scheduler coordinator|periodic] [--json]``
     How far from rest each plant may start without asking for more than its limits.
-``reproduce table-2.1 | table-3.2 | table-3.3 | table-3.4 | eq-3.30 | eq-3.33 | example-4 [--json]``
+``reproduce table-2.1 | table-3.2 | table-3.3 | table-3.4 | eq-3.30 | eq-3.33 | example-4
+[--json]``
     A thesis artefact beside its published values.
 
 Exit status: 0 on success; 2 for bad input (a bad spec, option or file),
 with one line naming the field; 1 when a solver fails or a problem is
 infeasible, with one line saying so.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -88,7 +93,9 @@ def _pool(workers: int):
     """``--workers`` processes for the library's ``executor``, or none for one worker."""
     limit = WORKERS_PER_CPU * (os.cpu_count() or 1)
     if workers > limit:
-        raise InputError("--workers", f"at most {limit} ({WORKERS_PER_CPU} per CPU)", repr(workers))
+        raise InputError(
+            "--workers", f"at most {limit} ({WORKERS_PER_CPU} per CPU)", repr(workers)
+        )
     if workers <= 1:
         yield None
         return
@@ -127,8 +134,10 @@ def _emit(args, out: dict, render) -> int:
     if args.json:
         clean, replaced = _strict(out)
         if replaced:
-            clean["non_finite"] = {"paths": replaced,
-                                   "note": "values that were not finite numbers, written as null"}
+            clean["non_finite"] = {
+                "paths": replaced,
+                "note": "values that were not finite numbers, written as null",
+            }
         print(json.dumps(clean, indent=1, allow_nan=False))
     else:
         render(out)
@@ -139,38 +148,60 @@ def cmd_switched(args) -> int:
     system = spec_io.switched(spec_io.load(args.spec))
     kappas = parse_kappa(args.kappa)
     validation.integer_at_least("--m", args.m, 1)
-    if args.m > system.N:   # checked here, 1-based, as the user wrote it
+    if args.m > system.N:  # checked here, 1-based, as the user wrote it
         raise InputError("--m", f"a subsystem index in 1..{system.N}", repr(args.m))
     m = args.m - 1
-    from coop.switched import study   # the solver stack loads only for a command that solves
-    result = study.run(system, kappas, args.metzler_step, args.steps, m=m,
-                       solver=args.solver, progress=not (args.json or args.quiet))
+    from coop.switched import study  # the solver stack loads only for a command that solves
+
+    result = study.run(
+        system,
+        kappas,
+        args.metzler_step,
+        args.steps,
+        m=m,
+        solver=args.solver,
+        progress=not (args.json or args.quiet),
+    )
     rows, met = result
-    out = {"results": [r.as_dict(system.N) for r in rows], "partial": result.partial}
+    out = {"results": [r.to_dict() for r in rows], "partial": result.partial}
     if met is not None:
-        out["metzler"] = met.as_dict()
+        out["metzler"] = met.to_dict()
     return _emit(args, out, lambda o: report.switched(o, args.metzler_step))
+
 
 def _identify_suspension(args) -> int:
     from coop.identification import suspension
+
     if not args.logs:
-        raise InputError("LOG", "one or more suspension logs (time_s, road_m, sprung_m, unsprung_m, force_N)")
-    fit = suspension.identify_suspension(args.logs, args.validate, Ms=args.Ms,
-                                         friction=False if args.no_friction else (True if args.friction else None))
+        raise InputError(
+            "LOG", "one or more suspension logs (time_s, road_m, sprung_m, unsprung_m, force_N)"
+        )
+    fit = suspension.identify_suspension(
+        args.logs,
+        args.validate,
+        Ms=args.Ms,
+        friction=False if args.no_friction else (True if args.friction else None),
+    )
     return _emit(args, fit.to_dict(), report.suspension)
+
 
 def _identify_ip02(args) -> int:
     from coop.identification import cart_pendulum
+
     if not args.logs:
-        raise InputError("LOG", "one or more IP02 runs (time_s, voltage_V, cart_position_m, pendulum_angle_rad)")
+        raise InputError(
+            "LOG", "one or more IP02 runs (time_s, voltage_V, cart_position_m, pendulum_angle_rad)"
+        )
     held = {"lp": args.lp, "Mp": args.Mp}[args.hold]
-    fit = cart_pendulum.identify_cart_pendulum(args.logs, args.validate, sheet=args.sheet, hold=args.hold,
-                                               held_value=held)
+    fit = cart_pendulum.identify_cart_pendulum(
+        args.logs, args.validate, sheet=args.sheet, hold=args.hold, held_value=held
+    )
     return _emit(args, fit.to_dict(), report.ip02_run)
 
 
 def cmd_identify(args) -> int:
     from coop.identification import ip02 as identification
+
     if args.what == "suspension":
         return _identify_suspension(args)
     if args.what == "ip02":
@@ -180,30 +211,58 @@ def cmd_identify(args) -> int:
             raise InputError("--without-mass", "one or more step logs without the added mass")
         if not args.with_mass:
             raise InputError("--with-mass", "one or more step logs with the added mass")
-        res = identification.identify_car([identification.fit_step_log(p, args.fit) for p in args.without_mass],
-                                          [identification.fit_step_log(p, args.fit) for p in args.with_mass],
-                                          args.added_mass, **_given(method=args.method))
+        res = identification.identify_car(
+            [identification.fit_step_log(p, args.fit) for p in args.without_mass],
+            [identification.fit_step_log(p, args.fit) for p in args.with_mass],
+            args.added_mass,
+            **_given(method=args.method),
+        )
         return _emit(args, res.to_dict(), report.car)
     else:
         if len(args.logs) != 1:
-            raise InputError("LOG.csv", "exactly one free-oscillation log", f"{len(args.logs)} files")
-        res = identification.identify_pendulum_log(args.logs[0], 0.230 if args.Mp is None else args.Mp,
-                                                   0.3302 if args.lp is None else args.lp, args.g,
-                                                   t_max=args.t_max, **_given(method=args.method))
+            raise InputError(
+                "LOG.csv", "exactly one free-oscillation log", f"{len(args.logs)} files"
+            )
+        res = identification.identify_pendulum_log(
+            args.logs[0],
+            0.230 if args.Mp is None else args.Mp,
+            0.3302 if args.lp is None else args.lp,
+            args.g,
+            t_max=args.t_max,
+            **_given(method=args.method),
+        )
         return _emit(args, res.to_dict(), report.pendulum)
 
-ARTEFACTS = ("table-2.1", "table-3.2", "table-3.3", "table-3.4", "eq-3.30", "eq-3.33", "example-4",
-             "table-4.1")
+
+ARTEFACTS = (
+    "table-2.1",
+    "table-3.2",
+    "table-3.3",
+    "table-3.4",
+    "eq-3.30",
+    "eq-3.33",
+    "example-4",
+    "table-4.1",
+)
 
 
 def cmd_design(args) -> int:
-    net = spec_io.network_spec(spec_io.load(args.spec))   # validated before the solver loads
+    net = spec_io.network_spec(spec_io.load(args.spec))  # validated before the solver loads
     from coop.cooperative.search import design
+
     kappas = parse_kappa(args.kappa)
     workers = validation.integer_at_least("--workers", args.workers, 1)
     with _pool(workers if args.engine == "fast" else 1) as executor:
-        result = design(net, kappas, engine=args.engine, executor=executor, solver=args.solver,
-                        progress=not (args.json or args.quiet), cost=args.cost, robust=args.robust)
+        result = design(
+            net,
+            kappas,
+            engine=args.engine,
+            executor=executor,
+            solver=args.solver,
+            progress=not (args.json or args.quiet),
+            cost=args.cost,
+            robust=args.robust,
+        )
     out = result.to_dict()
     if args.engine == "fast":
         out["search"]["workers"] = args.workers
@@ -211,8 +270,9 @@ def cmd_design(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    net = spec_io.network_spec(spec_io.load(args.spec))   # validated before the solver loads
+    net = spec_io.network_spec(spec_io.load(args.spec))  # validated before the solver loads
     from coop.cooperative import packet_loss, schedulers
+
     try:
         kappa = int(args.kappa)
     except ValueError:
@@ -223,7 +283,9 @@ def cmd_compare(args) -> int:
         packet_loss.probability(args.loss)
     validation.integer_at_least("--trials", args.trials, 1)
     if args.trials > packet_loss.MAX_TRIALS:
-        raise InputError("--trials", f"at most {packet_loss.MAX_TRIALS} Monte Carlo trials", repr(args.trials))
+        raise InputError(
+            "--trials", f"at most {packet_loss.MAX_TRIALS} Monte Carlo trials", repr(args.trials)
+        )
     validation.integer_at_least("--seed", args.seed, 0)
     validation.integer_at_least("--workers", args.workers, 1)
     comparison = schedulers.compare(net, kappa, cost=args.cost, robust=args.robust)
@@ -233,10 +295,11 @@ def cmd_compare(args) -> int:
     if args.loss is not None:
         try:
             with _pool(args.workers) as executor:
-                study = packet_loss.loss_study(comparison, args.loss, args.trials, seed=args.seed,
-                                               executor=executor)
+                study = packet_loss.loss_study(
+                    comparison, args.loss, args.trials, seed=args.seed, executor=executor
+                )
             out["loss"] = study.to_dict()
-        except KeyboardInterrupt:   # before any trial finished: the comparison itself is done
+        except KeyboardInterrupt:  # before any trial finished: the comparison itself is done
             out["loss"] = None
             out["loss_interrupted"] = True
     return _emit(args, out, report.compare)
@@ -256,27 +319,37 @@ def cmd_analyze_log(args) -> int:
     from coop.cooperative import measured_cost
     from coop.lab import closed_loop
     import numpy as np
+
     net = spec_io.network_spec(spec_io.load(args.spec))
     log = closed_loop.read_log(args.log, [(sp.n, sp.m) for sp in net.plants])
     steps = np.diff(log.t)
     if np.max(np.abs(steps - net.h)) > 1e-6 * net.h + 1e-9:
-        raise InputError(f"{args.log}: column time_s", f"samples every h = {net.h} s (the spec's period)",
-                         f"steps from {steps.min():.6g} to {steps.max():.6g} s")
+        raise InputError(
+            f"{args.log}: column time_s",
+            f"samples every h = {net.h} s (the spec's period)",
+            f"steps from {steps.min():.6g} to {steps.max():.6g} s",
+        )
     cost = measured_cost.measured_cost(net, log.x, log.u)
-    out = {**cost.to_dict(), "h": net.h,
-           "served_fraction": [float(np.mean(log.sigma == i)) for i in range(net.N)]}
+    out = {
+        **cost.to_dict(),
+        "h": net.h,
+        "served_fraction": [float(np.mean(log.sigma == i)) for i in range(net.N)],
+    }
     if args.design:
         seq, gains = _design_law(args.design, net)
         an = cooperative_analysis.corollary_4_1(net, gains, seq)
         out["guaranteed_cost"] = an.cost
         out["bound_from_start"] = measured_cost.bound_from_start(an, [x[0] for x in log.x])
-        out["note"] = ("bound_from_start holds for the linear model without disturbances from the "
-                       "log's first state (Theorem 4.1's Lyapunov argument)")
+        out["note"] = (
+            "bound_from_start holds for the linear model without disturbances from the "
+            "log's first state (Theorem 4.1's Lyapunov argument)"
+        )
     return _emit(args, out, report.measured)
 
 
 def cmd_analyze(args) -> int:
     from coop.cooperative import analysis as cooperative_analysis
+
     if args.log is not None:
         if args.sequence is not None or args.gains is not None:
             raise InputError("--log", "either --log [--design] or --sequence with --gains", "both")
@@ -284,40 +357,62 @@ def cmd_analyze(args) -> int:
     if args.design is not None:
         raise InputError("--design", "given with --log", "without --log")
     if args.sequence is None or args.gains is None:
-        raise InputError("--sequence" if args.sequence is None else "--gains",
-                         "a value (or --log LOG for a Lab 2 log)", "missing")
+        raise InputError(
+            "--sequence" if args.sequence is None else "--gains",
+            "a value (or --log LOG for a Lab 2 log)",
+            "missing",
+        )
     net = spec_io.network_spec(spec_io.load(args.spec))
     try:
         printed = [int(v) for v in args.sequence.split(",")]
     except ValueError:
-        raise InputError("--sequence", "comma-separated 1-based plant indices, e.g. 1,2,1,2",
-                         repr(args.sequence)) from None
+        raise InputError(
+            "--sequence",
+            "comma-separated 1-based plant indices, e.g. 1,2,1,2",
+            repr(args.sequence),
+        ) from None
     bad = [v for v in printed if not 1 <= v <= net.N]
-    if bad:   # checked here, 1-based, as the user wrote it (the library checks 0-based indices)
+    if bad:  # checked here, 1-based, as the user wrote it (the library checks 0-based indices)
         raise InputError("--sequence", f"plant indices in 1..{net.N}", f"{bad[0]}")
     seq = zero_based(printed)
     missing = one_based(unserved(seq, net.N))
     if missing:
-        raise InputError("--sequence", "a sequence that serves every plant",
-                         f"plant(s) {missing} never served (their held inputs never decay)")
+        raise InputError(
+            "--sequence",
+            "a sequence that serves every plant",
+            f"plant(s) {missing} never served (their held inputs never decay)",
+        )
     gains = spec_io.gains(spec_io.load_design(args.gains, "--gains"), net)
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
     return _emit(args, res.to_dict(), report.analyze)
 
+
 def cmd_export(args) -> int:
     from coop.export import controller, render
+
     cutoff = None if args.velocity_filter_hz == 0 else args.velocity_filter_hz
     if cutoff is not None and not (math.isfinite(cutoff) and cutoff > 0):
-        raise InputError("--velocity-filter-hz", "a corner frequency > 0 [Hz] (0: no filter)",
-                         repr(args.velocity_filter_hz))
+        raise InputError(
+            "--velocity-filter-hz",
+            "a corner frequency > 0 [Hz] (0: no filter)",
+            repr(args.velocity_filter_hz),
+        )
     data = controller.load(args.spec, args.design, scheduler=args.scheduler, cutoff_hz=cutoff)
     paths = render.write(data, args.target, args.out)
-    out = {"target": args.target, "files": [str(p) for p in paths], "scheduler": data.scheduler,
-           "kappa": data.kappa, "sequence": one_based(data.sequence), "h": data.network.h,
-           "velocity_filter_hz": cutoff, "filter_pole": data.filter_pole,
-           "operations": render.operations(data), "stack_bytes": render.stack(data),
-           "provenance": data.provenance,
-           "build": ("cc -std=c99 -O2 -c coop_controller.c" if args.target == "c" else None)}
+    out = {
+        "target": args.target,
+        "files": [str(p) for p in paths],
+        "scheduler": data.scheduler,
+        "kappa": data.kappa,
+        "sequence": one_based(data.sequence),
+        "h": data.network.h,
+        "velocity_filter_hz": cutoff,
+        "filter_pole": data.filter_pole,
+        "operations": render.operations(data),
+        "stack_bytes": render.stack(data),
+        "provenance": data.provenance,
+        "build": ("cc -std=c99 -O2 -c coop_controller.c" if args.target == "c" else None),
+    }
     return _emit(args, out, report.export)
 
 
@@ -325,53 +420,85 @@ def cmd_lab(args) -> int:
     if args.what == "step-test":
         from coop.lab import step_test
         from coop.plants import ip02
+
         if args.spec is not None or args.design is not None:
             raise InputError("lab step-test", "no SPEC or --design (it uses --sheet)", "given")
         p = ip02.parameter_set(args.sheet)
         try:
             volts = [float(v) for v in args.voltages.split(",")]
         except ValueError:
-            raise InputError("--voltages", "comma-separated voltages, e.g. 2.5,3,3.5,4",
-                             repr(args.voltages)) from None
+            raise InputError(
+                "--voltages", "comma-separated voltages, e.g. 2.5,3,3.5,4", repr(args.voltages)
+            ) from None
         rows = step_test.step_durations(p, volts, start=args.start, added_mass_kg=args.added_mass)
-        out = {"sheet": p.name, "start": args.start, "travel_limit_m": step_test.TRAVEL_LIMIT_M,
-               "margin": step_test.MARGIN, "steps": [r.to_dict() for r in rows]}
+        out = {
+            "sheet": p.name,
+            "start": args.start,
+            "travel_limit_m": step_test.TRAVEL_LIMIT_M,
+            "margin": step_test.MARGIN,
+            "steps": [r.to_dict() for r in rows],
+        }
         return _emit(args, out, report.step_test)
     from coop.cooperative import start_limits
+
     if args.spec is None or args.design is None:
-        raise InputError("SPEC" if args.spec is None else "--design", "a value for lab start", "missing")
+        raise InputError(
+            "SPEC" if args.spec is None else "--design", "a value for lab start", "missing"
+        )
     data = spec_io.load(args.spec)
     net = spec_io.network_spec(data)
     rigs = spec_io.rig(data, net)
     seq, gains = _design_law(args.design, net)
-    rows = start_limits.start_limits(net, gains, seq, [rig.u_max for rig in rigs], scheduler=args.scheduler)
-    out = {"scheduler": args.scheduler, "start": [r.to_dict() for r in rows],
-           "note": "x_i[0] = scale * H_i with the other plants at rest; the largest scale whose "
-                   "linear run stays within u_max"}
+    rows = start_limits.start_limits(
+        net, gains, seq, [rig.u_max for rig in rigs], scheduler=args.scheduler
+    )
+    out = {
+        "scheduler": args.scheduler,
+        "start": [r.to_dict() for r in rows],
+        "note": "x_i[0] = scale * H_i with the other plants at rest; the largest scale whose "
+        "linear run stays within u_max",
+    }
     return _emit(args, out, report.start)
 
 
 def _table_4_1(progress: bool) -> dict:
     from coop.reproduce import chapter4
+
     ew = chapter4.experiment_weights()
     rows = chapter4.table_4_1(ew.network, progress=progress)
-    return {"rows": [r.to_dict() for r in rows],
-            "weights": {"scales": ew.scales.tolist(),
-                        "note": "output weights recovered from the published gains and costs; "
-                                "see the book, chapter 'The experiment'"}}
+    return {
+        "rows": [r.to_dict() for r in rows],
+        "weights": {
+            "scales": ew.scales.tolist(),
+            "note": "output weights recovered from the published gains and costs; "
+            "see the book, chapter 'The experiment'",
+        },
+    }
 
 
 def _reproducers() -> dict:
     """The artefacts of ``reproduce``: name -> (function of ``progress``, text renderer)."""
     from coop.reproduce import chapter2, chapter3, chapter4
+
     return {
-        "table-2.1": (lambda progress: chapter2.table_2_1(progress=progress).to_dict(), report.table_2_1),
+        "table-2.1": (
+            lambda progress: chapter2.table_2_1(progress=progress).to_dict(),
+            report.table_2_1,
+        ),
         "table-3.2": (lambda progress: chapter3.table_3_2().to_dict(), report.table_3_2),
         "table-3.3": (lambda progress: chapter3.table_3_3().to_dict(), report.table_3_3),
-        "table-3.4": (lambda progress: {k: r.to_dict() for k, r in chapter3.table_3_4().items()},
-                      report.table_3_4),
-        "eq-3.30": (lambda progress: chapter3.eq_3_30().to_dict(), lambda r: report.matrices("Eq. (3.30)", r)),
-        "eq-3.33": (lambda progress: chapter3.eq_3_33().to_dict(), lambda r: report.matrices("Eq. (3.33)", r)),
+        "table-3.4": (
+            lambda progress: {k: r.to_dict() for k, r in chapter3.table_3_4().items()},
+            report.table_3_4,
+        ),
+        "eq-3.30": (
+            lambda progress: chapter3.eq_3_30().to_dict(),
+            lambda r: report.matrices("Eq. (3.30)", r),
+        ),
+        "eq-3.33": (
+            lambda progress: chapter3.eq_3_33().to_dict(),
+            lambda r: report.matrices("Eq. (3.33)", r),
+        ),
         "example-4": (lambda progress: chapter4.example_4().to_dict(), report.example_4),
         "table-4.1": (_table_4_1, report.table_4_1),
     }
@@ -393,17 +520,26 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``python -m coop``: one subcommand per command of the module's docstring."""
+    """The argument parser of ``python -m coop``: one subcommand per command of the module's
+    docstring."""
     parser = _Parser(prog="python -m coop", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("switched", help="Corollary 2.1 / Theorem 2.2 study of a switched system")
     p.add_argument("spec", help="YAML or JSON spec (see coop.spec)")
     p.add_argument("--kappa", default="2-6", help="kappa or a range, e.g. 4 or 2-6 (default 2-6)")
-    p.add_argument("--metzler-step", type=float, default=None,
-                   help="also solve Theorem 2.2 on a Metzler grid of this step (e.g. 0.1)")
-    p.add_argument("--steps", type=int, default=None,
-                   help="simulation steps (default: 10 s / h, or 100 without h)")
+    p.add_argument(
+        "--metzler-step",
+        type=float,
+        default=None,
+        help="also solve Theorem 2.2 on a Metzler grid of this step (e.g. 0.1)",
+    )
+    p.add_argument(
+        "--steps",
+        type=int,
+        default=None,
+        help="simulation steps (default: 10 s / h, or 100 without h)",
+    )
     p.add_argument("--m", type=int, default=1, help="sigma[-1], 1-based: x[0] = H_m (default 1)")
     p.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -413,14 +549,27 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("design", help="Theorem 4.2 co-design for N plants (chapter 4)")
     p.add_argument("spec", help="YAML or JSON network spec (see coop.spec)")
     p.add_argument("--kappa", default="4", help="kappa or a range, e.g. 4 or 2-7 (default 4)")
-    p.add_argument("--engine", default="fast", choices=["fast", "exhaustive"],
-                   help="fast: bounded DP over patterns (default); exhaustive: every sequence, as the thesis")
-    p.add_argument("--workers", type=int, default=1, help="processes for the fast engine (default 1)")
+    p.add_argument(
+        "--engine",
+        default="fast",
+        choices=["fast", "exhaustive"],
+        help="fast: bounded DP over patterns (default); exhaustive: every sequence, as the thesis",
+    )
+    p.add_argument(
+        "--workers", type=int, default=1, help="processes for the fast engine (default 1)"
+    )
     p.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL)")
-    p.add_argument("--cost", default="impulse", choices=["impulse", "average"],
-                   help="impulse at phase 0 (the thesis's, default) or the mean over the phases")
-    p.add_argument("--robust", action="store_true",
-                   help="one gain per plant for every vertex of its polytope ('vertices' in the spec)")
+    p.add_argument(
+        "--cost",
+        default="impulse",
+        choices=["impulse", "average"],
+        help="impulse at phase 0 (the thesis's, default) or the mean over the phases",
+    )
+    p.add_argument(
+        "--robust",
+        action="store_true",
+        help="one gain per plant for every vertex of its polytope ('vertices' in the spec)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_design)
@@ -428,26 +577,45 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare", help="six schedulers side by side, optionally under packet loss")
     p.add_argument("spec", help="YAML or JSON network spec (see coop.spec)")
     p.add_argument("--kappa", required=True, help="the period (one integer >= N)")
-    p.add_argument("--cost", default="impulse", choices=["impulse", "average"],
-                   help="impulse at phase 0 (the thesis's, default) or the mean over the phases")
-    p.add_argument("--loss", type=float, default=None, metavar="P",
-                   help="probability in [0, 1) that an update is lost")
+    p.add_argument(
+        "--cost",
+        default="impulse",
+        choices=["impulse", "average"],
+        help="impulse at phase 0 (the thesis's, default) or the mean over the phases",
+    )
+    p.add_argument(
+        "--loss",
+        type=float,
+        default=None,
+        metavar="P",
+        help="probability in [0, 1) that an update is lost",
+    )
     p.add_argument("--trials", type=int, default=1000, help="Monte Carlo trials (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="Monte Carlo seed (default 0)")
     p.add_argument("--workers", type=int, default=1, help="processes for Monte Carlo (default 1)")
-    p.add_argument("--robust", action="store_true",
-                   help="the periodic design is robust over the spec's vertices")
+    p.add_argument(
+        "--robust",
+        action="store_true",
+        help="the periodic design is robust over the spec's vertices",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("analyze", help="Corollary 4.1: guaranteed cost of given gains and sequence, "
-                       "or the measured cost of a Lab 2 log")
+    p = sub.add_parser(
+        "analyze",
+        help="Corollary 4.1: guaranteed cost of given gains and sequence, "
+        "or the measured cost of a Lab 2 log",
+    )
     p.add_argument("spec", help="YAML or JSON network spec")
     p.add_argument("--sequence", default=None, help="1-based, comma-separated, e.g. 1,2,1,2")
     p.add_argument("--gains", default=None, help="JSON with the design output's 'plants' layout")
     p.add_argument("--log", default=None, metavar="CSV", help="a Lab 2 log (see the lab handout)")
-    p.add_argument("--design", default=None, metavar="JSON",
-                   help="with --log: the design's JSON, for the bound of the log's start")
+    p.add_argument(
+        "--design",
+        default=None,
+        metavar="JSON",
+        help="with --log: the design's JSON, for the bound of the log's start",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_analyze)
 
@@ -456,60 +624,130 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--design", required=True, metavar="JSON", help="the output of design --json")
     p.add_argument("--target", required=True, choices=["c", "python"])
     p.add_argument("--out", required=True, metavar="DIR", help="directory to write into")
-    p.add_argument("--scheduler", default="coordinator", choices=["coordinator", "periodic"],
-                   help="rule (4.21) or the periodic sequence (default coordinator)")
-    p.add_argument("--velocity-filter-hz", type=float, default=3.0, metavar="F",
-                   help="corner of the velocity estimator's low-pass [Hz] (default 3, chosen in "
-                        "chapter 5; 0: none)")
+    p.add_argument(
+        "--scheduler",
+        default="coordinator",
+        choices=["coordinator", "periodic"],
+        help="rule (4.21) or the periodic sequence (default coordinator)",
+    )
+    p.add_argument(
+        "--velocity-filter-hz",
+        type=float,
+        default=3.0,
+        metavar="F",
+        help="corner of the velocity estimator's low-pass [Hz] (default 3, chosen in "
+        "chapter 5; 0: none)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_export)
 
-    p = sub.add_parser("lab", help="the lab handout's procedures: step-test durations, start limits")
+    p = sub.add_parser(
+        "lab", help="the lab handout's procedures: step-test durations, start limits"
+    )
     p.add_argument("what", choices=["step-test", "start"])
     p.add_argument("spec", nargs="?", default=None, help="lab start: the network spec")
     p.add_argument("--design", default=None, metavar="JSON", help="lab start: the design's JSON")
     p.add_argument("--scheduler", default="coordinator", choices=["coordinator", "periodic"])
-    p.add_argument("--sheet", default="identified",
-                   help="step-test: the IP02 parameter set (default identified, Table 3.2)")
+    p.add_argument(
+        "--sheet",
+        default="identified",
+        help="step-test: the IP02 parameter set (default identified, Table 3.2)",
+    )
     p.add_argument("--voltages", default="2.5,3,3.5,4", help="step-test: the step voltages [V]")
-    p.add_argument("--start", default="centre", choices=["centre", "end"],
-                   help="step-test: the cart starts at the centre or at -0.35 m (default centre)")
-    p.add_argument("--added-mass", type=float, default=0.369, help="step-test: Mk [kg] (default 0.369)")
+    p.add_argument(
+        "--start",
+        default="centre",
+        choices=["centre", "end"],
+        help="step-test: the cart starts at the centre or at -0.35 m (default centre)",
+    )
+    p.add_argument(
+        "--added-mass", type=float, default=0.369, help="step-test: Mk [kg] (default 0.369)"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_lab)
 
-    p = sub.add_parser("identify", help="identify the IP02 or the active suspension from logs (chapter 3)")
+    p = sub.add_parser(
+        "identify", help="identify the IP02 or the active suspension from logs (chapter 3)"
+    )
     p.add_argument("what", choices=["car", "pendulum", "ip02", "suspension"])
-    p.add_argument("logs", nargs="*",
-                   help="pendulum: the free-oscillation log; ip02, suspension: training logs")
-    p.add_argument("--validate", nargs="+", default=[], metavar="CSV",
-                   help="ip02, suspension: logs only to report the fit on")
-    p.add_argument("--sheet", default=None,
-                   help="ip02: the rig's sheet parameter set (quanser-sheet, sheet-medium, ...; default: the "
-                        "one the first log's sidecar names, else quanser-sheet)")
-    p.add_argument("--hold", default="lp", choices=["lp", "Mp"],
-                   help="ip02: the measured quantity that splits the coupling Mp lp (default lp)")
-    p.add_argument("--Ms", type=float, default=2.45,
-                   help="suspension: the held sprung mass [kg] (default 2.45, the sheet's)")
-    p.add_argument("--no-friction", action="store_true",
-                   help="suspension: fit the linear model alone, without the plates' Coulomb friction")
-    p.add_argument("--friction", action="store_true",
-                   help="suspension: fit the model with the plates' Coulomb friction (default: the "
-                        "friction or the linear model, whichever fits held-out blocks of the logs better)")
+    p.add_argument(
+        "logs",
+        nargs="*",
+        help="pendulum: the free-oscillation log; ip02, suspension: training logs",
+    )
+    p.add_argument(
+        "--validate",
+        nargs="+",
+        default=[],
+        metavar="CSV",
+        help="ip02, suspension: logs only to report the fit on",
+    )
+    p.add_argument(
+        "--sheet",
+        default=None,
+        help="ip02: the rig's sheet parameter set (quanser-sheet, sheet-medium, ...; default: the "
+        "one the first log's sidecar names, else quanser-sheet)",
+    )
+    p.add_argument(
+        "--hold",
+        default="lp",
+        choices=["lp", "Mp"],
+        help="ip02: the measured quantity that splits the coupling Mp lp (default lp)",
+    )
+    p.add_argument(
+        "--Ms",
+        type=float,
+        default=2.45,
+        help="suspension: the held sprung mass [kg] (default 2.45, the sheet's)",
+    )
+    p.add_argument(
+        "--no-friction",
+        action="store_true",
+        help="suspension: fit the linear model alone, without the plates' Coulomb friction",
+    )
+    p.add_argument(
+        "--friction",
+        action="store_true",
+        help="suspension: fit the model with the plates' Coulomb friction (default: the "
+        "friction or the linear model, whichever fits held-out blocks of the logs better)",
+    )
     p.add_argument("--without-mass", nargs="+", default=[], metavar="CSV", help="car step logs")
-    p.add_argument("--with-mass", nargs="+", default=[], metavar="CSV",
-                   help="car step logs with the added mass")
+    p.add_argument(
+        "--with-mass",
+        nargs="+",
+        default=[],
+        metavar="CSV",
+        help="car step logs with the added mass",
+    )
     p.add_argument("--added-mass", type=float, default=0.369, help="Mk [kg] (default 0.369)")
-    p.add_argument("--fit", default="least-squares", choices=["least-squares", "63%"],
-                   help="per-run fit (default least-squares; 63%% is the thesis's method)")
-    p.add_argument("--method", default=None,
-                   help="car: coulomb (default) or thesis; pendulum: corrected (default) or thesis")
-    p.add_argument("--Mp", type=float, default=None,
-                   help="pendulum mass [kg] (pendulum: default 0.230; ip02 with --hold Mp: default the sheet's)")
-    p.add_argument("--lp", type=float, default=None,
-                   help="pivot to centre of mass [m] (pendulum: default 0.3302; ip02: default the sheet's)")
+    p.add_argument(
+        "--fit",
+        default="least-squares",
+        choices=["least-squares", "63%"],
+        help="per-run fit (default least-squares; 63%% is the thesis's method)",
+    )
+    p.add_argument(
+        "--method",
+        default=None,
+        help="car: coulomb (default) or thesis; pendulum: corrected (default) or thesis",
+    )
+    p.add_argument(
+        "--Mp",
+        type=float,
+        default=None,
+        help="pendulum mass [kg] (pendulum: default 0.230; ip02 with --hold Mp: default the "
+        "sheet's)",
+    )
+    p.add_argument(
+        "--lp",
+        type=float,
+        default=None,
+        help="pivot to centre of mass [m] (pendulum: default 0.3302; ip02: default the sheet's)",
+    )
     p.add_argument("--g", type=float, default=9.81, help="gravity [m/s^2]")
-    p.add_argument("--t-max", type=float, default=None, help="pendulum: use extrema before this time [s]")
+    p.add_argument(
+        "--t-max", type=float, default=None, help="pendulum: use extrema before this time [s]"
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=cmd_identify)
 
@@ -526,9 +764,12 @@ def main(argv=None) -> int:
     a solver failure, an infeasible problem, a numerical failure or an implausible result (one
     line saying which); 130 when interrupted. No traceback reaches the terminal: an error that
     is none of these is a bug of ``coop``, reported in one line that asks for a report."""
-    signal.signal(signal.SIGINT, signal.default_int_handler)   # Ctrl-C is KeyboardInterrupt again
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C is KeyboardInterrupt again
+    try:  # the libraries load lazily, so an interrupt may land while the parser is built too
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:
+        print("coop: interrupted before any result was found", file=sys.stderr)
+        return 130
     try:
         code = args.func(args)
         # the result is out: an interrupt from here to the exit changes nothing, and must not
@@ -551,18 +792,24 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("coop: interrupted before any result was found", file=sys.stderr)
         return 130
-    except BrokenPipeError:   # output piped into `head` and the like: not an error of ours
+    except BrokenPipeError:  # output piped into `head` and the like: not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except MemoryError:
-        print("coop: error: out of memory (the problem is larger than this machine holds)", file=sys.stderr)
+        print(
+            "coop: error: out of memory (the problem is larger than this machine holds)",
+            file=sys.stderr,
+        )
         return 1
-    except (ArithmeticError, ValueError) as exc:   # numpy's LinAlgError is a ValueError
+    except (ArithmeticError, ValueError) as exc:  # numpy's LinAlgError is a ValueError
         first = (str(exc).splitlines() or [""])[0]
         print(f"coop: error: numerical failure ({type(exc).__name__}: {first})", file=sys.stderr)
         return 1
-    except Exception as exc:   # noqa: BLE001 (the last guard: one line, never a traceback)
+    except Exception as exc:  # noqa: BLE001 (the last guard: one line, never a traceback)
         first = (str(exc).splitlines() or [""])[0]
-        print(f"coop: internal error ({type(exc).__name__}: {first}); please report it with the "
-              "command line that caused it", file=sys.stderr)
+        print(
+            f"coop: internal error ({type(exc).__name__}: {first}); please report it with the "
+            "command line that caused it",
+            file=sys.stderr,
+        )
         return 1

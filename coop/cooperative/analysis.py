@@ -1,4 +1,5 @@
-"""Corollary 4.1: guaranteed cost of given gains and a sequence; the closed loop as a switched system.
+"""Corollary 4.1: guaranteed cost of given gains and a sequence; the closed loop as a switched
+system.
 
 For gains ``K_i = [L_i K_i]`` and a sequence ``j[0..kappa-1]``, each plant's
 closed loop ``eta_i[n+1] = A~_{i j[n]} eta_i[n]`` (eqs. 4.15-4.17) is a
@@ -13,6 +14,7 @@ eq. (4.21) is then exactly the state-dependent rule (2.36) on that system with
 ``P[n] = blkdiag_i(P_i[n])``, so :mod:`coop.switched.rules` and :mod:`coop.switched.simulate`
 serve chapter 4 unchanged.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -30,9 +32,18 @@ from coop.sequences import one_based, require_served
 from coop.switched import rules as switching
 from coop.switched.system import SwitchedSystem
 
-__all__ = ["Gains", "as_gains", "NetworkAnalysis", "corollary_4_1", "plant_cost",
-           "closed_loop_system", "stacked_P", "coordinator", "coordinator_tables",
-           "white_noise_average"]
+__all__ = [
+    "Gains",
+    "as_gains",
+    "NetworkAnalysis",
+    "corollary_4_1",
+    "plant_cost",
+    "closed_loop_system",
+    "stacked_P",
+    "coordinator",
+    "coordinator_tables",
+    "white_noise_average",
+]
 
 
 @dataclass(frozen=True)
@@ -54,7 +65,11 @@ def _gain(field: str, g, sp) -> Gains:
     """One plant's ``(L, K)`` (``K = None``: zero), checked against its sizes."""
     L, K = (g.L, g.K) if isinstance(g, Gains) else g
     L = validation.matrix(f"{field}.L", L, rows=sp.m, cols=sp.n)
-    K = np.zeros((sp.m, sp.m)) if K is None else validation.matrix(f"{field}.K", K, rows=sp.m, cols=sp.m)
+    K = (
+        np.zeros((sp.m, sp.m))
+        if K is None
+        else validation.matrix(f"{field}.K", K, rows=sp.m, cols=sp.m)
+    )
     return Gains(L, K)
 
 
@@ -78,7 +93,7 @@ class NetworkAnalysis:
     costs: tuple
     P: tuple
     certificate: lmi.Certificate
-    phase_costs: tuple = ()     # per plant, the cost of an impulse at each phase n: Tr(H' P_i[n] H)
+    phase_costs: tuple = ()  # per plant, the cost of an impulse at each phase n: Tr(H' P_i[n] H)
 
     @property
     def cost(self) -> float:
@@ -87,8 +102,15 @@ class NetworkAnalysis:
 
     def to_dict(self) -> dict:
         """The ``python -m coop analyze --json`` object (1-based sequence)."""
-        return {"guaranteed_cost": self.cost, "plant_costs": list(self.costs), "sequence": one_based(self.sequence),
-                "certificate": {"verified": self.certificate.verified, "min_margin": self.certificate.min_margin}}
+        return {
+            "guaranteed_cost": self.cost,
+            "plant_costs": list(self.costs),
+            "sequence": one_based(self.sequence),
+            "certificate": {
+                "verified": self.certificate.verified,
+                "min_margin": self.certificate.min_margin,
+            },
+        }
 
     def plant_cost(self, i: int, kind: str = "impulse") -> float:
         """Plant ``i``'s exact cost: the thesis's impulse at phase 0, or the mean over phases."""
@@ -112,7 +134,9 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     gains = as_gains(net, gains)
     costs, Ps, lmis, scales, phase = [], [], {}, {}, []
     for i, (sp, g) in enumerate(zip(net.plants, gains)):
-        P, residuals, sizes = _plant_periodic(sp, g, net.pattern(seq, i), sp.name or f"plant {i + 1}")
+        P, residuals, sizes = _plant_periodic(
+            sp, g, net.pattern(seq, i), sp.name or f"plant {i + 1}"
+        )
         phase.append(tuple(objective.phase_costs(sp.H_aug, P)))
         costs.append(phase[-1][0])
         Ps.append(tuple(P))
@@ -120,7 +144,9 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
             lmis[f"(4.26) plant {i + 1}, n={k}"] = r
             scales[f"(4.26) plant {i + 1}, n={k}"] = size
     flat = [p for P in Ps for p in P]
-    return NetworkAnalysis(seq, tuple(costs), tuple(Ps), lmi.certificate(flat, lmis, scales), tuple(phase))
+    return NetworkAnalysis(
+        seq, tuple(costs), tuple(Ps), lmi.certificate(flat, lmis, scales), tuple(phase)
+    )
 
 
 def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
@@ -131,15 +157,19 @@ def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
     try:
         P = lyapunov.periodic_lyapunov(list(As), [C.T @ C for C in Cs])
     except NotStableError as exc:
-        raise Infeasible(f"Corollary 4.1, {name}",
-                         f"the closed loop is not stable under the sequence: {exc.got}") from None
+        raise Infeasible(
+            f"Corollary 4.1, {name}",
+            f"the closed loop is not stable under the sequence: {exc.got}",
+        ) from None
     kappa = len(pattern)
     residuals, scales = [], []
     for k in range(kappa):
         APA = As[k].T @ P[(k + 1) % kappa] @ As[k]
         CC = Cs[k].T @ Cs[k]
         residuals.append(P[k] - APA - CC)
-        scales.append(float(np.linalg.norm(P[k], 2) + np.linalg.norm(APA, 2) + np.linalg.norm(CC, 2)))
+        scales.append(
+            float(np.linalg.norm(P[k], 2) + np.linalg.norm(APA, 2) + np.linalg.norm(CC, 2))
+        )
     return P, residuals, scales
 
 
@@ -171,8 +201,12 @@ def closed_loop_system(net: Network, gains: Sequence) -> SwitchedSystem:
             blocks_C.append(C)
         A_modes.append(linalg.block_diag(*blocks_A))
         C_modes.append(linalg.block_diag(*blocks_C))
-    H = np.vstack([np.hstack([sp.H_aug, np.zeros((sp.H_aug.shape[0], nw - sp.H_aug.shape[1]))])
-                   for sp in net.plants])
+    H = np.vstack(
+        [
+            np.hstack([sp.H_aug, np.zeros((sp.H_aug.shape[0], nw - sp.H_aug.shape[1]))])
+            for sp in net.plants
+        ]
+    )
     return SwitchedSystem(tuple(A_modes), tuple(C_modes), (H,) * net.N, net.h)
 
 
@@ -183,7 +217,8 @@ def stacked_P(analysis: NetworkAnalysis) -> list[np.ndarray]:
 
 
 def coordinator(system: SwitchedSystem, analysis: NetworkAnalysis) -> switching.Rule:
-    """The coordinator of eq. (4.21): ``sigma = argmin_j sum_i eta_i'(A~_ij' P_i[k(n)+1] A~_ij + C~_ij' C~_ij) eta_i``."""
+    """The coordinator of eq. (4.21): ``sigma = argmin_j sum_i eta_i'(A~_ij' P_i[k(n)+1] A~_ij +
+    C~_ij' C~_ij) eta_i``."""
     return switching.state_dependent(system, stacked_P(analysis))
 
 
@@ -191,7 +226,8 @@ def coordinator_tables(net: Network, gains: Sequence, analysis: NetworkAnalysis)
     """Per plant ``i``, the pair ``(S_i, R_i)`` of lists over the phases ``k = 0..kappa-1``:
 
     ``S_i[k] = A~_ii' P_i[k+1] A~_ii + C~_ii' C~_ii`` (plant ``i`` served) and
-    ``R_i[k] = A~_ih' P_i[k+1] A~_ih + C~_ih' C~_ih`` (plant ``i`` holding), ``P_i[kappa] = P_i[0]``.
+    ``R_i[k] = A~_ih' P_i[k+1] A~_ih + C~_ih' C~_ih`` (plant ``i`` holding), ``P_i[kappa] =
+    P_i[0]``.
 
     The score of rule (4.21) for serving plant ``j`` at phase ``k`` is
     ``sum_{i != j} eta_i' R_i[k] eta_i + eta_j' S_j[k] eta_j``: what a real-time coordinator stores
@@ -209,8 +245,13 @@ def coordinator_tables(net: Network, gains: Sequence, analysis: NetworkAnalysis)
     return tuple(out)
 
 
-def white_noise_average(net: Network, gains: Sequence, sequence: Sequence[int], tol: float = 1e-13,
-                        max_periods: int = 100000) -> float:
+def white_noise_average(
+    net: Network,
+    gains: Sequence,
+    sequence: Sequence[int],
+    tol: float = 1e-13,
+    max_periods: int = 100000,
+) -> float:
     """The per-step average of ``z'z`` for unit white noise ``w`` entering each plant through
     ``[H_i; 0]`` under a periodic sequence, from the periodic covariance recursion
     ``S[n+1] = A~_n S[n] A~_n' + H H'`` iterated to convergence (beyond the thesis).
@@ -234,7 +275,7 @@ def white_noise_average(net: Network, gains: Sequence, sequence: Sequence[int], 
         previous = None
         for _ in range(max_periods):
             acc = 0.0
-            with np.errstate(over="ignore", invalid="ignore"):   # divergence is reported below
+            with np.errstate(over="ignore", invalid="ignore"):  # divergence is reported below
                 for A, C in modes:
                     acc += float(np.trace(C @ S @ C.T))
                     S = A @ S @ A.T + HH
@@ -246,9 +287,15 @@ def white_noise_average(net: Network, gains: Sequence, sequence: Sequence[int], 
                 break
             previous = acc
         else:
-            raise NotStableError(f"{sp.name}: white-noise covariance", "a converging covariance "
-                                 "(a stable periodic closed loop)", f"no convergence in {max_periods} periods")
+            raise NotStableError(
+                f"{sp.name}: white-noise covariance",
+                "a converging covariance (a stable periodic closed loop)",
+                f"no convergence in {max_periods} periods",
+            )
         if not np.isfinite(acc):
-            raise NotStableError(f"{sp.name}: white-noise covariance", "a stable periodic closed loop",
-                                 "a diverging covariance")
+            raise NotStableError(
+                f"{sp.name}: white-noise covariance",
+                "a stable periodic closed loop",
+                "a diverging covariance",
+            )
     return total

@@ -35,6 +35,7 @@ returned ``X``.
 ``(G[n], Y[n])`` per served step; it is still an LMI and it reaches the
 periodic LQR, the exact optimum for the schedule.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -52,7 +53,7 @@ from coop.sdp import conic, lmi
 __all__ = ["COSTS", "PlantDesign", "theorem_4_2", "theorem_4_2_joint"]
 
 #: The objectives: the thesis's impulse at phase 0 (eq. 4.31), or the mean over the phases.
-COSTS = cost_objective.COSTS   # (coop.objective holds the type and its check)
+COSTS = cost_objective.COSTS  # (coop.objective holds the type and its check)
 
 
 @dataclass(frozen=True)
@@ -82,9 +83,9 @@ class PlantDesign:
     lqr_cost: float
     phase_dependent: bool
     margins: dict
-    solve_time: float = 0.0     # the solver's own reported time [s]
-    cost: str = "impulse"       # the objective: "impulse" (eq. 4.31) or "average" (over phases)
-    vertex_X: tuple = ()        # X[n] of every vertex (robust design); X is vertex 1's
+    solve_time: float = 0.0  # the solver's own reported time [s]
+    cost: str = "impulse"  # the objective: "impulse" (eq. 4.31) or "average" (over phases)
+    vertex_X: tuple = ()  # X[n] of every vertex (robust design); X is vertex 1's
 
     @property
     def gain(self) -> np.ndarray:
@@ -132,9 +133,9 @@ class _Built:
     """One plant's eliminated, preconditioned SDP (variables, constraints and how to read them)."""
 
     backend: object
-    objective: object           # the scaled objective (divide by J ... multiply back by J)
+    objective: object  # the scaled objective (divide by J ... multiply back by J)
     J: float
-    vertices: list              # per vertex: (steps, R, Xs, H0 per phase)
+    vertices: list  # per vertex: (steps, R, Xs, H0 per phase)
     G: dict
     Y: dict
     pattern: tuple
@@ -143,7 +144,8 @@ class _Built:
     cost: str
 
     def design(self, value, solve_time: float = 0.0) -> PlantDesign:
-        """The design read from the solved variables (``value(expr)`` gives an expression's value)."""
+        """The design read from the solved variables (``value(expr)`` gives an expression's
+        value)."""
         Gv = {k: value(self.G[k]) for k in self.G}
         Yv = {k: value(self.Y[k]) for k in self.Y}
         kappa = len(self.pattern)
@@ -157,8 +159,18 @@ class _Built:
             suffix = f" vertex {v + 1}" if robust else ""
             for label, m in _margins(steps, Xv, Gv, Yv, H0s, sdp_value, self.cost).items():
                 margins[label + suffix] = m
-        return PlantDesign(self.pattern, sdp_value, L, Xs_all[0], self.J, self.phase_dependent,
-                           margins, solve_time, self.cost, tuple(Xs_all))
+        return PlantDesign(
+            self.pattern,
+            sdp_value,
+            L,
+            Xs_all[0],
+            self.J,
+            self.phase_dependent,
+            margins,
+            solve_time,
+            self.cost,
+            tuple(Xs_all),
+        )
 
 
 def _phase_initials(sp: SampledPlant, pattern: tuple, cost: str) -> dict:
@@ -169,9 +181,15 @@ def _phase_initials(sp: SampledPlant, pattern: tuple, cost: str) -> dict:
     return {k: (sp.plant.H if pattern[k] else sp.H_aug) for k in phases}
 
 
-def _build(sp: SampledPlant, pattern: tuple, phase_dependent: bool,
-           lqr: periodic_lqr.PeriodicLQR | None, backend_class=None, cost: str = "impulse",
-           robust: bool = False) -> _Built:
+def _build(
+    sp: SampledPlant,
+    pattern: tuple,
+    phase_dependent: bool,
+    lqr: periodic_lqr.PeriodicLQR | None,
+    backend_class=None,
+    cost: str = "impulse",
+    robust: bool = False,
+) -> _Built:
     """Eqs. (4.29)-(4.31), eliminated and preconditioned (module docstring), for one plant.
 
     ``backend_class`` is :class:`_Direct` (Clarabel's conic data, the default) or
@@ -184,7 +202,9 @@ def _build(sp: SampledPlant, pattern: tuple, phase_dependent: bool,
     ``lqr`` is the periodic LQR of vertex 0 (of the plant itself without vertices).
     """
     cost_objective.check(cost)
-    name = f"Theorem 4.2, {sp.name or 'plant'}, pattern {''.join('S' if s else 'h' for s in pattern)}"
+    name = (
+        f"Theorem 4.2, {sp.name or 'plant'}, pattern {''.join('S' if s else 'h' for s in pattern)}"
+    )
     bk = (backend_class or _Direct)(name)
     corners = [sp.at_vertex(v) for v in range(sp.n_vertices)] if robust else [sp]
     lqr = lqr or periodic_lqr.solve(corners[0], pattern)
@@ -221,13 +241,17 @@ def _build(sp: SampledPlant, pattern: tuple, phase_dependent: bool,
             else:
                 first, mid, out = X[k], st.F @ X[k], st.C @ X[k]
             d0, d1 = first.shape[0], X[k1].shape[0]
-            M = bk.bmat([[first, mid.T, out.T],
-                         [mid, X[k1], np.zeros((d1, nz))],
-                         [out, np.zeros((nz, d1)), np.eye(nz)]])
+            M = bk.bmat(
+                [
+                    [first, mid.T, out.T],
+                    [mid, X[k1], np.zeros((d1, nz))],
+                    [out, np.zeros((nz, d1)), np.eye(nz)],
+                ]
+            )
             S = np.zeros((d0 + d1 + nz,) * 2)
             S[:d0, :d0] = Rinv[k]
-            S[d0:d0 + d1, d0:d0 + d1] = Rinv[k1]
-            S[d0 + d1:, d0 + d1:] = np.eye(nz)
+            S[d0 : d0 + d1, d0 : d0 + d1] = Rinv[k1]
+            S[d0 + d1 :, d0 + d1 :] = np.eye(nz)
             bk.psd(S @ M @ S.T)
         H0s = _phase_initials(corner, pattern, cost)
         terms = []
@@ -255,9 +279,16 @@ def _solve_time(problem) -> float:
     return float(stats.solve_time) if stats is not None and stats.solve_time is not None else 0.0
 
 
-def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], phase_dependent: bool = False,
-                solver: str | None = None, lqr: periodic_lqr.PeriodicLQR | None = None,
-                assembly: str = "direct", cost: str = "impulse", robust: bool = False) -> PlantDesign:
+def theorem_4_2(
+    sp: SampledPlant,
+    pattern: Sequence[bool],
+    phase_dependent: bool = False,
+    solver: str | None = None,
+    lqr: periodic_lqr.PeriodicLQR | None = None,
+    assembly: str = "direct",
+    cost: str = "impulse",
+    robust: bool = False,
+) -> PlantDesign:
     """Solve Theorem 4.2 (eqs. 4.28-4.31) for one plant and pattern, eliminated and preconditioned.
 
     ``assembly="direct"`` (the default, Clarabel only) writes the conic data straight for
@@ -291,8 +322,9 @@ def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], phase_dependent: bool
     return built.design(_Cvxpy.value, _solve_time(problem))
 
 
-def theorem_4_2_joint(plants: Sequence[SampledPlant], sequence: Sequence[int],
-                      solver: str | None = None) -> tuple[float, float]:
+def theorem_4_2_joint(
+    plants: Sequence[SampledPlant], sequence: Sequence[int], solver: str | None = None
+) -> tuple[float, float]:
     """One SDP for the whole sequence, joint over all plants, as the thesis's appendix poses it
     (eliminated and preconditioned like :func:`theorem_4_2`). Returns ``(cost, solver time)``.
 
@@ -300,7 +332,9 @@ def theorem_4_2_joint(plants: Sequence[SampledPlant], sequence: Sequence[int],
     ``benchmarks/sequence_search.py``.
     """
     seq = tuple(int(j) for j in sequence)
-    built = [_build(sp, tuple(j == i for j in seq), False, None, _Cvxpy) for i, sp in enumerate(plants)]
+    built = [
+        _build(sp, tuple(j == i for j in seq), False, None, _Cvxpy) for i, sp in enumerate(plants)
+    ]
     scale = sum(b.J for b in built)
     objective = sum(b.J * b.objective for b in built) / scale
     problem = cp.Problem(cp.Minimize(objective), [c for b in built for c in b.backend.constraints])
@@ -315,20 +349,30 @@ def _margins(steps, X, G, Y, H0s, value, cost) -> dict:
     for k, st in enumerate(steps):
         k1 = (k + 1) % kappa
         if st.served:
-            first, mid, outp = G[k].T + G[k] - X[k], st.F @ G[k] + st.G @ Y[k], st.C @ G[k] + st.D @ Y[k]
+            first, mid, outp = (
+                G[k].T + G[k] - X[k],
+                st.F @ G[k] + st.G @ Y[k],
+                st.C @ G[k] + st.D @ Y[k],
+            )
             label = f"(4.29) n={k}"
         else:
             first, mid, outp = X[k], st.F @ X[k], st.C @ X[k]
             label = f"(4.30) n={k}"
         nz, d1 = outp.shape[0], X[k1].shape[0]
-        M = np.block([[first, mid.T, outp.T], [mid, X[k1], np.zeros((d1, nz))],
-                      [outp, np.zeros((nz, d1)), np.eye(nz)]])
+        M = np.block(
+            [
+                [first, mid.T, outp.T],
+                [mid, X[k1], np.zeros((d1, nz))],
+                [outp, np.zeros((nz, d1)), np.eye(nz)],
+            ]
+        )
         # congruence by the block diagonal of M keeps the margin scale-free
         d = np.sqrt(np.clip(np.abs(np.diag(M)), 1e-300, None))
         out[label] = lmi.relative_margin(M / np.outer(d, d))
     # (4.31) in Schur form: W - H0' X[0]^-1 H0 >= 0 is equivalent; check the objective's bound
     bounds = [float(np.trace(H0.T @ np.linalg.solve(X[k], H0))) for k, H0 in H0s.items()]
     bound = float(np.mean(bounds))
-    out["(4.31)" if cost == "impulse" else "(4.31) averaged over phases"] = (
-        (value - bound) / max(1.0, abs(value)))
+    out["(4.31)" if cost == "impulse" else "(4.31) averaged over phases"] = (value - bound) / max(
+        1.0, abs(value)
+    )
     return out

@@ -12,7 +12,8 @@ the subset pairs), never listing the ``N^kappa`` sequences. Only ``f_i(S)`` need
 most are never solved:
 
 * the periodic LQR ``g_i(S) <= f_i(S)`` bounds every pattern from below. A rotation of a
-  pattern has the same periodic Riccati solution, shifted (:func:`coop.cooperative.periodic_lqr.rotate`),
+  pattern has the same periodic Riccati solution, shifted
+  (:func:`coop.cooperative.periodic_lqr.rotate`),
   so one LQR per plant and necklace (rotation class) gives all of them: at kappa = 8, 35
   solves per plant instead of 255;
 * each round runs the DP on ``h = f`` where solved and ``h = g`` elsewhere; the DP value is a
@@ -31,6 +32,7 @@ milliseconds and one to three of them per round, a process pool gains little on 
 (measured in ``benchmarks/sequence_search.py``); filling rounds with speculative SDPs of the
 lowest bounds was tried and did not reduce the number of rounds.
 """
+
 from __future__ import annotations
 
 import concurrent.futures as cf
@@ -46,10 +48,20 @@ from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError, NumericalError
 from coop.sequences import require_period_serves_all, thesis_index, within_tie
 
-__all__ = ["LQR_BATCHES", "MAX_KAPPA", "SearchStats", "SequenceValue", "SearchResult", "gains_of",
-           "LQROptimum", "periodic_lqr_optimum", "check_kappa", "search"]
+__all__ = [
+    "LQR_BATCHES",
+    "MAX_KAPPA",
+    "SearchStats",
+    "SequenceValue",
+    "SearchResult",
+    "gains_of",
+    "LQROptimum",
+    "periodic_lqr_optimum",
+    "check_kappa",
+    "search",
+]
 
-INF = float("inf")   # internal DP sentinel for infeasible patterns; never returned as a cost
+INF = float("inf")  # internal DP sentinel for infeasible patterns; never returned as a cost
 
 
 def _pattern(mask: int, kappa: int) -> tuple:
@@ -72,7 +84,9 @@ def _lqr_task(args):
         try:
             out.append((periodic_lqr.solve(sp, pattern), ""))
         except NumericalError:
-            raise   # not a property of the pattern: the whole problem's numbers (an overflowing cost)
+            # not a property of the pattern: the whole problem's numbers (an
+            # overflowing cost)
+            raise
         except CoopError as exc:
             out.append((None, str(exc)))
     return out
@@ -86,7 +100,9 @@ LQR_BATCHES = 8
 def _sdp_task(args):
     sp, pattern, solver, lqr, cost, robust = args
     try:
-        return codesign.theorem_4_2(sp, pattern, solver=solver, lqr=lqr, cost=cost, robust=robust), ""
+        return codesign.theorem_4_2(
+            sp, pattern, solver=solver, lqr=lqr, cost=cost, robust=robust
+        ), ""
     except NumericalError:
         raise
     except CoopError as exc:
@@ -97,26 +113,29 @@ def _sdp_task(args):
 class SearchStats:
     """What the search did."""
 
-    sequences: int = 0            # N ** kappa
-    never_serving: int = 0        # sequences pruned because some plant is never served
-    patterns: int = 0             # N (2^kappa - 1)
-    lqr_infeasible: int = 0       # patterns the periodic LQR cannot stabilise
-    lqr_solved: int = 0           # periodic LQRs solved (one per necklace; rotations share it)
+    sequences: int = 0  # N ** kappa
+    never_serving: int = 0  # sequences pruned because some plant is never served
+    patterns: int = 0  # N (2^kappa - 1)
+    lqr_infeasible: int = 0  # patterns the periodic LQR cannot stabilise
+    lqr_solved: int = 0  # periodic LQRs solved (one per necklace; rotations share it)
     sdps_solved: int = 0
     sdps_failed: int = 0
     rounds: int = 0
-    solver_seconds: float = 0.0   # sum of the solver's own times over the SDPs solved
+    solver_seconds: float = 0.0  # sum of the solver's own times over the SDPs solved
     # The N^kappa sequences, split four ways (they add up to ``sequences``):
-    sequences_pruned: int = 0     # a plant never served, or a pattern the periodic LQR cannot stabilise
-    sequences_bounded_out: int = 0   # some pattern unsolved: their LQR bound is above the optimum
+    sequences_pruned: int = (
+        0  # a plant never served, or a pattern the periodic LQR cannot stabilise
+    )
+    sequences_bounded_out: int = 0  # some pattern unsolved: their LQR bound is above the optimum
     #                                 (for a partial result: not decided yet)
     sequences_evaluated: int = 0  # every pattern solved: their exact value is known
-    sequences_failed: int = 0     # some pattern's SDP failed (see SearchResult.certified)
+    sequences_failed: int = 0  # some pattern's SDP failed (see SearchResult.certified)
 
 
 @dataclass(frozen=True)
 class SequenceValue:
-    """One sequence of a search: its Theorem 4.2 value and periodic-LQR bound, or why it has none."""
+    """One sequence of a search: its Theorem 4.2 value and periodic-LQR bound, or why it has
+    none."""
 
     sequence: tuple
     cost: float | None
@@ -136,17 +155,17 @@ class SearchResult:
     :func:`coop.design` certifies it and returns a :class:`coop.Design`."""
 
     kappa: int
-    sequence: tuple               # 0-based
-    cost: float                   # sum of the per-plant SDP values
-    lower_bound: float            # periodic-LQR value of the same sequence
+    sequence: tuple  # 0-based
+    cost: float  # sum of the per-plant SDP values
+    lower_bound: float  # periodic-LQR value of the same sequence
     partial: bool
-    certified: bool               # no failed SDP could hide a better sequence
+    certified: bool  # no failed SDP could hide a better sequence
     stats: SearchStats
-    plants: tuple                 # codesign.PlantDesign of each plant for the optimal sequence
-    sequences_feasible: int       # sequences serving every plant whose patterns all have an LQR
-    failures: dict = field(default_factory=dict)   # (plant, mask) -> message
-    values: tuple = ()            # SequenceValue of every sequence (the exhaustive engine only)
-    unresolved: tuple = ()        # failed SequenceValues that could hide a better one (exhaustive)
+    plants: tuple  # codesign.PlantDesign of each plant for the optimal sequence
+    sequences_feasible: int  # sequences serving every plant whose patterns all have an LQR
+    failures: dict = field(default_factory=dict)  # (plant, mask) -> message
+    values: tuple = ()  # SequenceValue of every sequence (the exhaustive engine only)
+    unresolved: tuple = ()  # failed SequenceValues that could hide a better one (exhaustive)
 
     @property
     def gains(self) -> tuple:
@@ -224,7 +243,7 @@ def _count(ok: np.ndarray, N: int, kappa: int) -> int:
     full = (1 << kappa) - 1
     T, S, starts = _submask_pairs(kappa)
     # exact integers: int64 while N^kappa fits, Python integers beyond
-    dtype = np.int64 if N ** kappa < 2 ** 62 else object
+    dtype = np.int64 if N**kappa < 2**62 else object
     count = np.zeros(full + 1, dtype=dtype)
     count[0] = 1
     for i in range(N):
@@ -244,9 +263,9 @@ def _sequence(masks, kappa):
 
 @dataclass
 class _Bounds:
-    lower: np.ndarray      # (N, 2^kappa): the periodic-LQR value of each plant and pattern mask
-    lqr_of: dict           # (plant, base pattern) -> PeriodicLQR or None
-    base: dict             # (plant, mask) -> base pattern
+    lower: np.ndarray  # (N, 2^kappa): the periodic-LQR value of each plant and pattern mask
+    lqr_of: dict  # (plant, base pattern) -> PeriodicLQR or None
+    base: dict  # (plant, mask) -> base pattern
     lqr_infeasible: int
     lqr_solved: int
 
@@ -261,9 +280,9 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
     neck = {b: _necklace(b) for b in set(base.values())}
     unique = sorted({(i, neck[base[(i, m)]][0]) for i, m in jobs})
     size = -(-len(unique) // LQR_BATCHES)
-    groups = []   # (plant, its patterns) within one batch
+    groups = []  # (plant, its patterns) within one batch
     for k in range(0, len(unique), size):
-        chunk = unique[k:k + size]
+        chunk = unique[k : k + size]
         for i in sorted({j for j, _ in chunk}):
             groups.append((i, [c for j, c in chunk if j == i]))
     bound_plant = [sp.at_vertex(0) if robust else sp for sp in net.plants]
@@ -288,9 +307,9 @@ class LQROptimum:
     """The best periodic schedule of ``C(kappa)`` with phase-dependent gains (periodic LQR)."""
 
     kappa: int
-    sequence: tuple            # 0-based
-    cost: float                # sum of the plants' periodic-LQR values for the objective
-    plants: tuple              # periodic_lqr.PeriodicLQR per plant, for the sequence's patterns
+    sequence: tuple  # 0-based
+    cost: float  # sum of the plants' periodic-LQR values for the objective
+    plants: tuple  # periodic_lqr.PeriodicLQR per plant, for the sequence's patterns
 
 
 def periodic_lqr_optimum(net: Network, kappa: int, cost: str = "impulse") -> LQROptimum:
@@ -315,8 +334,9 @@ def periodic_lqr_optimum(net: Network, kappa: int, cost: str = "impulse") -> LQR
     for i, sp in enumerate(net.plants):
         # the pattern itself (not its base), so that the gains are indexed by the phases of seq
         plants.append(periodic_lqr.solve(sp, _pattern(masks[i], kappa)))
-    return LQROptimum(kappa, seq, float(sum(bounds.lower[i, m] for i, m in enumerate(masks))),
-                      tuple(plants))
+    return LQROptimum(
+        kappa, seq, float(sum(bounds.lower[i, m] for i, m in enumerate(masks))), tuple(plants)
+    )
 
 
 #: Longest period the subset DP takes: it visits 3^kappa subset pairs (4.8 million, about 80 MB,
@@ -329,14 +349,25 @@ def check_kappa(N: int, kappa) -> int:
     above :data:`MAX_KAPPA` the DP's tables outgrow the memory."""
     kappa = require_period_serves_all(N, validation.integer_at_least("kappa", kappa, 1))
     if kappa > MAX_KAPPA:
-        raise InputError("kappa", f"kappa <= {MAX_KAPPA} (the subset DP visits 3^kappa subset pairs; "
-                         "at kappa = 14 that is 4.8 million, about 80 MB)", f"{kappa}")
+        raise InputError(
+            "kappa",
+            f"kappa <= {MAX_KAPPA} (the subset DP visits 3^kappa subset pairs; "
+            "at kappa = 14 that is 4.8 million, about 80 MB)",
+            f"{kappa}",
+        )
     return kappa
 
 
-def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Executor | None = None,
-           progress: bool = False, max_rounds: int = 100000, cost: str = "impulse",
-           robust: bool = False) -> SearchResult:
+def search(
+    net: Network,
+    kappa: int,
+    solver: str | None = None,
+    executor: cf.Executor | None = None,
+    progress: bool = False,
+    max_rounds: int = 100000,
+    cost: str = "impulse",
+    robust: bool = False,
+) -> SearchResult:
     """Exact minimum of Theorem 4.2 over ``C(kappa)`` by bounded dynamic programming.
 
     Parameters
@@ -364,16 +395,20 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
     N = net.N
     kappa = check_kappa(N, kappa)
     full = (1 << kappa) - 1
-    stats = SearchStats(sequences=N ** kappa, patterns=N * full)
+    stats = SearchStats(sequences=N**kappa, patterns=N * full)
     # sequences that serve every plant = surjections onto N plants
     surj = sum((-1) ** j * comb(N, j) * (N - j) ** kappa for j in range(N + 1))
-    stats.never_serving = N ** kappa - surj
-    run = (lambda fn, items: list(executor.map(fn, items))) if executor else (lambda fn, items: [fn(x) for x in items])
+    stats.never_serving = N**kappa - surj
+    run = (
+        (lambda fn, items: list(executor.map(fn, items)))
+        if executor
+        else (lambda fn, items: [fn(x) for x in items])
+    )
 
     bounds = _bounds(net, kappa, run, cost, robust)
     lower, lqr_of, base = bounds.lower, bounds.lqr_of, bounds.base
     stats.lqr_infeasible, stats.lqr_solved = bounds.lqr_infeasible, bounds.lqr_solved
-    sdp_of = {}   # (plant, base pattern) -> (design or None, message)
+    sdp_of = {}  # (plant, base pattern) -> (design or None, message)
     exact = np.full((N, full + 1), np.nan)
     designs = {}
     failures = {}
@@ -381,13 +416,14 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
     bar = None
     if progress:
         from tqdm.auto import tqdm
+
         bar = tqdm(desc=f"kappa={kappa}: SDP rounds", unit="round")
     try:
         for _ in range(max_rounds):
             stats.rounds += 1
             h = np.where(np.isnan(exact), lower, exact)
-            for (i, m) in failures:
-                h[i, m] = INF   # a failed SDP cannot be certified; excluded and reported
+            for i, m in failures:
+                h[i, m] = INF  # a failed SDP cannot be certified; excluded and reported
             value, masks = _dp(h, N, kappa)
             if masks is None:
                 break
@@ -396,8 +432,15 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
                 best_seq, best_cost = _sequence(masks, kappa), value
                 break
             new = sorted({(i, base[(i, m)]) for i, m in todo} - set(sdp_of))
-            sdp_of.update(zip(new, run(_sdp_task, [(net.plants[i], b, solver, lqr_of[(i, b)],
-                                                    cost, robust) for i, b in new])))
+            sdp_of.update(
+                zip(
+                    new,
+                    run(
+                        _sdp_task,
+                        [(net.plants[i], b, solver, lqr_of[(i, b)], cost, robust) for i, b in new],
+                    ),
+                )
+            )
             for i, m in todo:
                 design, msg = sdp_of[(i, base[(i, m)])]
                 if design is None:
@@ -419,15 +462,17 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
         partial = True
         h = np.where(np.isnan(exact), INF, exact)
         value, masks = _dp(h, N, kappa)
-        if masks is None:   # nothing solved yet at this period: an interrupt, not an infeasibility
+        if masks is None:  # nothing solved yet at this period: an interrupt, not an infeasibility
             raise
         best_seq, best_cost = _sequence(masks, kappa), value
     finally:
         if bar is not None:
             bar.close()
     if best_seq is None:
-        raise Infeasible(f"Theorem 4.2, kappa={kappa}", "no sequence is feasible"
-                         + (f" ({len(failures)} SDPs failed)" if failures else ""))
+        raise Infeasible(
+            f"Theorem 4.2, kappa={kappa}",
+            "no sequence is feasible" + (f" ({len(failures)} SDPs failed)" if failures else ""),
+        )
     best_seq = _lowest_index_tie(net, kappa, best_seq, best_cost, exact)
     masks = [sum(1 << k for k in range(kappa) if best_seq[k] == i) for i in range(N)]
     cost = float(sum(exact[i, m] for i, m in enumerate(masks)))
@@ -441,15 +486,16 @@ def search(net: Network, kappa: int, solver: str | None = None, executor: cf.Exe
     plants = tuple(designs[(i, m)] for i, m in enumerate(masks))
     feasible = np.isfinite(lower)
     not_failed = feasible.copy()
-    for (i, m) in failures:
+    for i, m in failures:
         not_failed[i, m] = False
     n_feasible, n_not_failed = _count(feasible, N, kappa), _count(not_failed, N, kappa)
     stats.sequences_evaluated = _count(~np.isnan(exact), N, kappa)
     stats.sequences_pruned = stats.sequences - n_feasible
     stats.sequences_failed = n_feasible - n_not_failed
     stats.sequences_bounded_out = n_not_failed - stats.sequences_evaluated
-    return SearchResult(kappa, best_seq, cost, bound, partial, certified, stats, plants,
-                      n_feasible, failures)
+    return SearchResult(
+        kappa, best_seq, cost, bound, partial, certified, stats, plants, n_feasible, failures
+    )
 
 
 def _lowest_index_tie(net, kappa, seq, cost, exact):
@@ -464,7 +510,7 @@ def _lowest_index_tie(net, kappa, seq, cost, exact):
 
     def rec(i, used, acc, masks):
         nonlocal best
-        if not within_tie(acc, cost):   # the one tie rule (coop.sequences.best_of)
+        if not within_tie(acc, cost):  # the one tie rule (coop.sequences.best_of)
             return
         if i == N:
             if used == (1 << kappa) - 1:
@@ -476,5 +522,6 @@ def _lowest_index_tie(net, kappa, seq, cost, exact):
             if m & used:
                 continue
             rec(i + 1, used | m, acc + exact[i, m], masks + [m])
+
     rec(0, 0, 0.0, [])
     return best

@@ -6,6 +6,7 @@ network's cost is the sum of its plants' (Proposition "The problem splits by pla
 one place where a periodic schedule is costed: exactly, by the periodic Lyapunov equation
 (Corollary 4.1), and by simulation (the check that the two agree, in ``certify`` and ``compare``).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -34,16 +35,21 @@ class PeriodicLaw:
 def periodic_laws(net: Network, sequence: Sequence[int], gains: Sequence) -> tuple:
     """Constant gains under a sequence, as per-plant :class:`PeriodicLaw`."""
     seq = tuple(int(j) for j in sequence)
-    return tuple(PeriodicLaw(tuple(np.asarray(g[0]) if j == i else None for j in seq))
-                 for i, g in enumerate(gains))
+    return tuple(
+        PeriodicLaw(tuple(np.asarray(g[0]) if j == i else None for j in seq))
+        for i, g in enumerate(gains)
+    )
 
 
 def law_modes(sp: SampledPlant, law: PeriodicLaw) -> tuple[list, list]:
     """``(A~[k], C~[k])`` of eqs. (4.15)-(4.17) over the law's period, on ``eta = [x; u[n-1]]``."""
     As, Cs = [], []
     for L in law.L:
-        A, C = sp.closed_loop(L, None, served=True) if L is not None else sp.closed_loop(
-            np.zeros((sp.m, sp.n)), None, served=False)
+        A, C = (
+            sp.closed_loop(L, None, served=True)
+            if L is not None
+            else sp.closed_loop(np.zeros((sp.m, sp.n)), None, served=False)
+        )
         As.append(A)
         Cs.append(C)
     return As, Cs
@@ -60,7 +66,9 @@ def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse")
     return total
 
 
-def simulated_cost(net: Network, laws: Sequence[PeriodicLaw], steps: int, kind: str = "impulse") -> float:
+def simulated_cost(
+    net: Network, laws: Sequence[PeriodicLaw], steps: int, kind: str = "impulse"
+) -> float:
     """The cost of periodic laws by simulation: each plant on its own (plants share nothing
     under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase."""
     objective.check(kind, "kind")

@@ -6,6 +6,7 @@ numerically hard: the infimum is not attained). This module keeps the thesis's f
 test oracle of that equivalence on small, well-scaled cases (``tests/cooperative/``,
 ``tests/sdp/``) and as the baseline of ``benchmarks/sequence_search.py``.
 """
+
 from __future__ import annotations
 
 from typing import Sequence
@@ -49,8 +50,13 @@ def lmis(sp: SampledPlant, pattern: tuple, margin: float = 0.0, robust: bool = F
                 first, mid, out = (sigma * a + (1 - sigma) * b for a, b in zip(served, held))
             else:
                 first, mid, out = served if pattern[k] else held
-            M = cp.bmat([[first, mid.T, out.T], [mid, X[k1], np.zeros((d, nz))],
-                         [out, np.zeros((nz, d)), np.eye(nz)]])
+            M = cp.bmat(
+                [
+                    [first, mid.T, out.T],
+                    [mid, X[k1], np.zeros((d, nz))],
+                    [out, np.zeros((nz, d)), np.eye(nz)],
+                ]
+            )
             cons.append(lmi.psd(M - margin * np.eye(2 * d + nz)))
         H = corner.H_aug
         W = cp.Variable((H.shape[1],) * 2, symmetric=True)
@@ -59,8 +65,13 @@ def lmis(sp: SampledPlant, pattern: tuple, margin: float = 0.0, robust: bool = F
     return (Ws if robust else Ws[0]), G, Y, cons
 
 
-def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], solver: str | None = None,
-                        margin: float = 0.0, robust: bool = False) -> tuple[float, np.ndarray]:
+def theorem_4_2(
+    sp: SampledPlant,
+    pattern: Sequence[bool],
+    solver: str | None = None,
+    margin: float = 0.0,
+    robust: bool = False,
+) -> tuple[float, np.ndarray]:
     """Eqs. (4.29)-(4.31) exactly as printed, on the full ``eta`` (a test oracle).
 
     Returns ``(Tr(W), K)`` with ``K = Y G^-1 = [L K_u]``; with ``robust=True`` the value is the
@@ -76,12 +87,15 @@ def theorem_4_2(sp: SampledPlant, pattern: Sequence[bool], solver: str | None = 
         objective = t
     else:
         objective = cp.trace(W)
-    value = lmi.solve_robust(cp.Problem(cp.Minimize(objective), cons), "Theorem 4.2 (literal)", solver)
+    value = lmi.solve_robust(
+        cp.Problem(cp.Minimize(objective), cons), "Theorem 4.2 (literal)", solver
+    )
     return value, np.linalg.solve(G.value.T, Y.value.T).T
 
 
-def theorem_4_2_joint(plants: Sequence[SampledPlant], sequence: Sequence[int],
-                              solver: str | None = None) -> float:
+def theorem_4_2_joint(
+    plants: Sequence[SampledPlant], sequence: Sequence[int], solver: str | None = None
+) -> float:
     """The thesis's joint problem for one sequence: every plant's literal LMIs in one SDP,
     minimising ``sum_i Tr(W_i)`` (eq. 4.28), as the appendix's ``lmi_condition`` does.
     A test oracle for the per-plant decomposition; small, well-scaled cases only."""

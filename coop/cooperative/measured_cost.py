@@ -17,6 +17,7 @@ sum_i eta_i[0]' P_i[0] eta_i[0]`` with ``eta_i[0] = [x_i[0]; 0]`` for **any** st
 Lyapunov argument of Theorem 4.1: ``V(eta[n+1], n+1) + z[n]'z[n] <= V(eta[n], n)`` at every
 step), with ``P_i`` of Corollary 4.1: :func:`bound_from_start`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -41,7 +42,8 @@ class MeasuredCost:
     plant_costs : tuple of float
         ``sum_n ||C_h x_i[n] + D_h u_i[n]||^2`` per plant (eq. 4.12's weights).
     riemann_costs : tuple of float or None
-        ``h sum_n ||C x_i + D u_i||^2`` with the continuous weights (``None`` for a discrete plant).
+        ``h sum_n ||C x_i + D u_i||^2`` with the continuous weights (``None`` for a discrete
+        plant).
     steps : int
     """
 
@@ -56,8 +58,12 @@ class MeasuredCost:
 
     def to_dict(self) -> dict:
         """The ``measured_cost``, ``plant_costs``, ``riemann_costs`` and ``steps`` of the JSON."""
-        return {"measured_cost": self.total, "plant_costs": list(self.plant_costs),
-                "riemann_costs": list(self.riemann_costs), "steps": self.steps}
+        return {
+            "measured_cost": self.total,
+            "plant_costs": list(self.plant_costs),
+            "riemann_costs": list(self.riemann_costs),
+            "steps": self.steps,
+        }
 
 
 def measured_cost(net: Network, x: Sequence, u: Sequence) -> MeasuredCost:
@@ -71,7 +77,9 @@ def measured_cost(net: Network, x: Sequence, u: Sequence) -> MeasuredCost:
         ui = validation.matrix(f"log: u of {sp.name}", u[i], rows=xi.shape[0], cols=sp.m)
         steps = xi.shape[0] if steps is None else steps
         if xi.shape[0] != steps:
-            raise InputError(f"log: x of {sp.name}", f"{steps} rows (the other plants')", f"{xi.shape[0]}")
+            raise InputError(
+                f"log: x of {sp.name}", f"{steps} rows (the other plants')", f"{xi.shape[0]}"
+            )
         z = xi @ sp.model.C.T + ui @ sp.model.D.T
         costs.append(float(np.sum(z * z)))
         if sp.plant.discrete:

@@ -12,6 +12,7 @@ is the switched system (4.13) with the matrices of eq. (4.14):
 
 and ``eta_i[0] = [H_i; 0] e_q``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -35,9 +36,9 @@ class Plant:
     D: np.ndarray
     H: np.ndarray
     name: str = ""
-    discrete: bool = False      # A, B already sampled at the network's h; z[n] = C x + D u
-    vertices: tuple = ()        # ((A_v, B_v), ...): corners of a polytope of (A, B), beyond the thesis
-    dt: float | None = None     # a discrete plant's own sampling period, if it states one
+    discrete: bool = False  # A, B already sampled at the network's h; z[n] = C x + D u
+    vertices: tuple = ()  # ((A_v, B_v), ...): corners of a polytope of (A, B), beyond the thesis
+    dt: float | None = None  # a discrete plant's own sampling period, if it states one
 
     @property
     def n(self) -> int:
@@ -66,15 +67,36 @@ class Plant:
             raise InputError(f"{name}: sys", "a control.StateSpace", type(sys).__name__)
         dt = getattr(sys, "dt", 0)
         if dt is True:
-            raise InputError(f"{name}: sys.dt", "0 (continuous time) or the sampling period "
-                             "in seconds", "True (unspecified sampling period)")
+            raise InputError(
+                f"{name}: sys.dt",
+                "0 (continuous time) or the sampling period in seconds",
+                "True (unspecified sampling period)",
+            )
         discrete = dt is not None and float(dt) > 0
-        return plant(sys.A, sys.B, sys.C, sys.D, H, name, discrete=discrete,
-                     dt=float(dt) if discrete else None)
+        return plant(
+            sys.A,
+            sys.B,
+            sys.C,
+            sys.D,
+            H,
+            name,
+            discrete=discrete,
+            dt=float(dt) if discrete else None,
+        )
 
 
-def plant(A: Any, B: Any, C: Any, D: Any, H: Any, name: str = "plant", *, discrete: bool = False,
-          vertices: Sequence = (), dt: float | None = None) -> Plant:
+def plant(
+    A: Any,
+    B: Any,
+    C: Any,
+    D: Any,
+    H: Any,
+    name: str = "plant",
+    *,
+    discrete: bool = False,
+    vertices: Sequence = (),
+    dt: float | None = None,
+) -> Plant:
     """Validate the matrices of eq. (4.1); errors name the plant and the matrix.
 
     ``discrete=True``: ``A, B`` are already sampled at the network's ``h`` and ``C, D`` weigh
@@ -91,8 +113,11 @@ def plant(A: Any, B: Any, C: Any, D: Any, H: Any, name: str = "plant", *, discre
     if discrete and np.linalg.matrix_rank(D) < D.shape[1]:
         # (eq. 4.12's weight is positive definite on u for a sampled continuous plant; a discrete
         # plant must weigh its input itself, or the optimal gain is unbounded: cheap control)
-        raise InputError(f"{name}.D", "full column rank for a discrete plant (the cost must weigh "
-                         "every input)", f"rank {np.linalg.matrix_rank(D)} of {D.shape[1]}")
+        raise InputError(
+            f"{name}.D",
+            "full column rank for a discrete plant (the cost must weigh every input)",
+            f"rank {np.linalg.matrix_rank(D)} of {D.shape[1]}",
+        )
     corners = []
     if not isinstance(vertices, (list, tuple)):
         raise InputError(f"{name}.vertices", "a list of {A, B} corners", type(vertices).__name__)
@@ -107,8 +132,12 @@ def plant(A: Any, B: Any, C: Any, D: Any, H: Any, name: str = "plant", *, discre
             Av, Bv = item
         else:
             raise InputError(where, "a mapping {A, B} or a pair (A, B)", type(item).__name__)
-        corners.append((validation.matrix(f"{where}.A", Av, rows=n, cols=n),
-                        validation.matrix(f"{where}.B", Bv, rows=n, cols=B.shape[1])))
+        corners.append(
+            (
+                validation.matrix(f"{where}.A", Av, rows=n, cols=n),
+                validation.matrix(f"{where}.B", Bv, rows=n, cols=B.shape[1]),
+            )
+        )
     return Plant(A, B, C, D, H, name, bool(discrete), tuple(corners), dt)
 
 
@@ -118,7 +147,7 @@ class SampledPlant:
 
     plant: Plant
     model: sampling.SampledModel
-    vertex_models: tuple = ()     # one SampledModel per polytope vertex (robust design)
+    vertex_models: tuple = ()  # one SampledModel per polytope vertex (robust design)
 
     def at_vertex(self, v: int) -> "SampledPlant":
         """This plant with vertex ``v``'s sampled model (no vertices: ``v = 0`` is the plant)."""
@@ -166,8 +195,9 @@ class SampledPlant:
         C = np.hstack([s.C, s.D])
         return A, B, C, np.zeros_like(s.D)
 
-    def closed_loop(self, L: np.ndarray, K: np.ndarray | None = None, served: bool = True
-                    ) -> tuple[np.ndarray, np.ndarray]:
+    def closed_loop(
+        self, L: np.ndarray, K: np.ndarray | None = None, served: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
         """``(A~, C~)`` of eqs. (4.15)-(4.17) for the gain ``[L K]``."""
         if not served:
             A, _, C, _ = self.held()
@@ -180,10 +210,46 @@ class SampledPlant:
 
 @dataclass(frozen=True)
 class Network:
-    """N sampled plants sharing one channel with period ``h``."""
+    """N sampled plants sharing one channel with period ``h``.
+
+    Build one with :func:`network`, which samples each :class:`Plant` (eqs. 4.8-4.12) and checks
+    that it is stabilisable. Constructed directly, a network checks that it holds plants sampled
+    that way with its own ``h``, so that no unsampled plant gets in.
+
+    Examples
+    --------
+    >>> import coop
+    >>> p = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p")
+    >>> net = coop.network([p], h=0.1)
+    >>> coop.Network(net.plants, 0.1).N
+    1
+    >>> coop.Network((p,), 0.1)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    coop.errors.InputError: plants[0]: expected a plant sampled by coop.network ...
+    """
 
     plants: tuple
     h: float
+
+    def __post_init__(self):
+        if not isinstance(self.plants, tuple) or not self.plants:
+            raise InputError(
+                "plants",
+                "a non-empty tuple of sampled plants (use coop.network)",
+                type(self.plants).__name__,
+            )
+        for i, sp in enumerate(self.plants):
+            if not isinstance(sp, SampledPlant):
+                raise InputError(
+                    f"plants[{i}]",
+                    "a plant sampled by coop.network (a SampledPlant)",
+                    type(sp).__name__,
+                )
+            if not np.isclose(sp.model.h, self.h, rtol=1e-12, atol=0.0):
+                raise InputError(
+                    f"plants[{i}]", f"a plant sampled with h = {self.h:g}", f"h = {sp.model.h:g}"
+                )
 
     @property
     def N(self) -> int:
@@ -219,18 +285,29 @@ def _sample(p: Plant, A, B, h: float, where: str = "plant") -> sampling.SampledM
         with np.errstate(all="ignore"):
             model = sampling.zoh_cost_preserving(A, B, p.C, p.D, h)
     except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
-        raise NumericalError(f"{where}: sampling with h = {h:g}",
-                             f"the matrix exponential fails ({type(exc).__name__}; |A| h = {size:.3g})") from None
+        raise NumericalError(
+            f"{where}: sampling with h = {h:g}",
+            f"the matrix exponential fails ({type(exc).__name__}; |A| h = {size:.3g})",
+        ) from None
     if not all(np.all(np.isfinite(M)) for M in (model.A, model.B, model.Q)):
-        raise NumericalError(f"{where}: sampling with h = {h:g}", f"the sampled model overflows (|A| h = {size:.3g})")
+        raise NumericalError(
+            f"{where}: sampling with h = {h:g}",
+            f"the sampled model overflows (|A| h = {size:.3g})",
+        )
     n = A.shape[0]
     R = model.Q[n:, n:]
-    if np.linalg.eigvalsh((R + R.T) / 2).min() <= 1e-12 * max(1.0, float(np.linalg.norm(model.Q, 2))):
+    if np.linalg.eigvalsh((R + R.T) / 2).min() <= 1e-12 * max(
+        1.0, float(np.linalg.norm(model.Q, 2))
+    ):
         # (4.12)'s weight on u is only positive semidefinite: some input costs nothing, so the
         # optimal gain is unbounded (cheap control) and the Riccati and LMI solutions degenerate
-        raise InputError(f"{where}.D", "a cost that weighs every input: D of full column rank, or a C "
-                         "that sees what each input does over a period (eq. 4.12's weight on u "
-                         "positive definite)", "an input that the cost does not weigh")
+        raise InputError(
+            f"{where}.D",
+            "a cost that weighs every input: D of full column rank, or a C "
+            "that sees what each input does over a period (eq. 4.12's weight on u "
+            "positive definite)",
+            "an input that the cost does not weigh",
+        )
     return model
 
 
@@ -242,7 +319,7 @@ def _sampling_keeps_controllability(A, h: float) -> bool:
     that sampling really hides."""
     lam = [v for v in np.linalg.eigvals(A) if v.real >= -1e-12]
     for i, a in enumerate(lam):
-        for b in lam[i + 1:]:
+        for b in lam[i + 1 :]:
             if abs(a.real - b.real) <= 1e-9 * (1 + abs(a)):
                 k = (a.imag - b.imag) * h / (2 * np.pi)
                 if abs(k) > 0.5 and abs(k - round(k)) < 1e-6:
@@ -271,28 +348,44 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
         raise InputError("plants", "at least one plant")
     for i, p in enumerate(plants):
         if not isinstance(p, Plant):
-            raise InputError(f"plants[{i}]", "a coop.Plant (from coop.plant or Plant.from_statespace)",
-                             type(p).__name__)
+            raise InputError(
+                f"plants[{i}]",
+                "a coop.Plant (from coop.plant or Plant.from_statespace)",
+                type(p).__name__,
+            )
     sampled = []
     for i, p in enumerate(plants):
         where = f"plants[{i}] ({p.name})" if p.name else f"plants[{i}]"
         dt = p.dt
         if p.discrete and dt is not None and abs(dt - h) > 1e-12 * h:
-            raise InputError(f"{where}: dt", f"the network's h = {h:g} s (a discrete "
-                             "plant is already sampled)", f"{dt:g} s")
+            raise InputError(
+                f"{where}: dt",
+                f"the network's h = {h:g} s (a discrete plant is already sampled)",
+                f"{dt:g} s",
+            )
         with np.errstate(over="ignore"):
             h_energy = float(np.sum(p.H * p.H))
-        if not np.isfinite(h_energy):   # every cost is a quadratic form in H: none is representable
-            raise NumericalError(f"{where}.H", f"the cost scales as |H|^2, which overflows "
-                                 f"(|H| = {np.abs(p.H).max():.3g}); rescale H")
+        if not np.isfinite(h_energy):  # every cost is a quadratic form in H: none is representable
+            raise NumericalError(
+                f"{where}.H",
+                f"the cost scales as |H|^2, which overflows "
+                f"(|H| = {np.abs(p.H).max():.3g}); rescale H",
+            )
         if not p.discrete:
             lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
-        sp = SampledPlant(p, _sample(p, p.A, p.B, h, where),
-                          tuple(_sample(p, Av, Bv, h, f"{where}.vertices[{v}]")
-                                for v, (Av, Bv) in enumerate(p.vertices)))
+        sp = SampledPlant(
+            p,
+            _sample(p, p.A, p.B, h, where),
+            tuple(
+                _sample(p, Av, Bv, h, f"{where}.vertices[{v}]")
+                for v, (Av, Bv) in enumerate(p.vertices)
+            ),
+        )
         label = "(A, B)" if p.discrete else "(A, B) sampled with h"
-        models = [(where, sp.model, p.A, p.B)] + [(f"{where}.vertices[{v}]", m, Av, Bv) for v, (m, (Av, Bv))
-                                                  in enumerate(zip(sp.vertex_models, p.vertices))]
+        models = [(where, sp.model, p.A, p.B)] + [
+            (f"{where}.vertices[{v}]", m, Av, Bv)
+            for v, (m, (Av, Bv)) in enumerate(zip(sp.vertex_models, p.vertices))
+        ]
         for field, model, Ac, Bc in models:
             if p.discrete:
                 lyapunov.require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
@@ -303,12 +396,14 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
                 lyapunov.require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
             except InputError:
                 if not _sampling_keeps_controllability(Ac, h):
-                    raise           # pathological sampling: the pair really loses a mode
+                    raise  # pathological sampling: the pair really loses a mode
                 # the continuous pair is stabilisable and the sampling is not pathological, so
                 # the sampled pair is too: the rank test failed on the numbers' scale
                 radius = float(max(abs(np.linalg.eigvals(model.A))))
-                raise NumericalError(f"{field}: sampling with h = {h:g}",
-                                     f"the sampled model is too badly scaled to compute with (its fastest "
-                                     f"mode grows by {radius:.3g} per period; a shorter h is needed)") from None
+                raise NumericalError(
+                    f"{field}: sampling with h = {h:g}",
+                    f"the sampled model is too badly scaled to compute with (its fastest "
+                    f"mode grows by {radius:.3g} per period; a shorter h is needed)",
+                ) from None
         sampled.append(sp)
     return Network(tuple(sampled), h)

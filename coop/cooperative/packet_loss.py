@@ -22,6 +22,7 @@ across trials), in fixed chunks with their own seeds from one ``numpy.random.See
 on any ``concurrent.futures.Executor`` (a dask client's ``get_executor()`` works unchanged). The
 result does not depend on the executor or the number of workers.
 """
+
 from __future__ import annotations
 
 import concurrent.futures as cf
@@ -36,11 +37,27 @@ from coop.cooperative.model import Network, SampledPlant
 from coop.cooperative.schedulers import Comparison, PeriodicLaw, law_modes, named_row
 from coop.errors import InputError, NotStableError
 
-__all__ = ["probability", "second_moment_operator", "fourth_moment_radius", "variance_finite",
-           "expected_cost", "ms_stability_limit", "MonteCarlo", "monte_carlo", "monte_carlo_laws",
-           "StackedModes", "stacked_modes", "CHUNK", "MAX_STEPS", "MAX_TRIALS", "check_trials", "horizon",
-           "LossRow", "LossStudy",
-           "loss_study"]
+__all__ = [
+    "probability",
+    "second_moment_operator",
+    "fourth_moment_radius",
+    "variance_finite",
+    "expected_cost",
+    "ms_stability_limit",
+    "MonteCarlo",
+    "monte_carlo",
+    "monte_carlo_laws",
+    "StackedModes",
+    "stacked_modes",
+    "CHUNK",
+    "MAX_STEPS",
+    "MAX_TRIALS",
+    "check_trials",
+    "horizon",
+    "LossRow",
+    "LossStudy",
+    "loss_study",
+]
 
 #: Trials per Monte Carlo task (fixed, so that results do not depend on the executor).
 CHUNK = 250
@@ -90,7 +107,7 @@ def _expected_steps(sp: SampledPlant, law: PeriodicLaw, p: float) -> tuple[list,
 def second_moment_operator(sp: SampledPlant, law: PeriodicLaw, p: float) -> np.ndarray:
     """``T(p)``: the linear part of the expected Lyapunov map over one period, on ``vec P[0]``."""
     T = np.eye(sp.H_aug.shape[0] ** 2)
-    for M in _expected_steps(sp, law, p)[0]:   # P[0] = M_0 M_1 ... M_{kappa-1} P[kappa] + ...
+    for M in _expected_steps(sp, law, p)[0]:  # P[0] = M_0 M_1 ... M_{kappa-1} P[kappa] + ...
         T = T @ M
     return T
 
@@ -105,9 +122,11 @@ def _expected_P(sp: SampledPlant, law: PeriodicLaw, p: float) -> list:
         T = T @ Ms[k]
     rho = float(np.max(np.abs(np.linalg.eigvals(T))))
     if rho >= 1.0:
-        raise NotStableError(f"{sp.name}: expected cost at p = {p:g}", "a mean-square stable "
-                             "closed loop (spectral radius of the second-moment operator < 1)",
-                             f"{rho:.6g}")
+        raise NotStableError(
+            f"{sp.name}: expected cost at p = {p:g}",
+            "a mean-square stable closed loop (spectral radius of the second-moment operator < 1)",
+            f"{rho:.6g}",
+        )
     P0 = np.linalg.solve(np.eye(d * d) - T, q).reshape(d, d, order="F")
     P = [None] * kappa
     P[0] = (P0 + P0.T) / 2
@@ -120,7 +139,9 @@ def _expected_P(sp: SampledPlant, law: PeriodicLaw, p: float) -> list:
     return P
 
 
-def expected_cost(net: Network, laws: Sequence[PeriodicLaw], p: float, kind: str = "impulse") -> float:
+def expected_cost(
+    net: Network, laws: Sequence[PeriodicLaw], p: float, kind: str = "impulse"
+) -> float:
     """The exact expected cost of periodic laws under loss probability ``p``.
 
     Raises
@@ -140,6 +161,7 @@ def _symmetric_basis(d: int) -> np.ndarray:
     """An orthonormal basis (columns) of the symmetric tensors of order 4 on ``R^d``,
     ``C(d + 3, 4)`` of them, as vectors of length ``d^4``."""
     import itertools
+
     cols = []
     for idx in itertools.combinations_with_replacement(range(d), 4):
         v = np.zeros((d,) * 4)
@@ -168,7 +190,7 @@ def fourth_moment_radius(sp: SampledPlant, law: PeriodicLaw, p: float) -> float:
             X = (A @ X.reshape(d, -1)).reshape(d, d, d, d).transpose(1, 2, 3, 0)
         return X
 
-    Y = S.T.reshape(-1, d, d, d, d)        # one symmetric basis tensor per row
+    Y = S.T.reshape(-1, d, d, d, d)  # one symmetric basis tensor per row
     out = []
     for X in Y:
         for k in range(law.kappa):
@@ -184,12 +206,15 @@ def variance_finite(net: Network, laws: Sequence[PeriodicLaw], p: float) -> bool
 
 
 def _radius(net: Network, laws, p: float) -> float:
-    return max(float(np.max(np.abs(np.linalg.eigvals(second_moment_operator(sp, law, p)))))
-               for sp, law in zip(net.plants, laws))
+    return max(
+        float(np.max(np.abs(np.linalg.eigvals(second_moment_operator(sp, law, p)))))
+        for sp, law in zip(net.plants, laws)
+    )
 
 
-def ms_stability_limit(net: Network, laws: Sequence[PeriodicLaw], grid: int = 200,
-                       tol: float = 1e-6) -> float:
+def ms_stability_limit(
+    net: Network, laws: Sequence[PeriodicLaw], grid: int = 200, tol: float = 1e-6
+) -> float:
     """The largest loss probability at which periodic laws stay mean-square stable.
 
     ``rho(T(p))`` is scanned on ``grid`` points of ``[0, 1)``; the first crossing of 1 is
@@ -198,7 +223,9 @@ def ms_stability_limit(net: Network, laws: Sequence[PeriodicLaw], grid: int = 20
     lossless loop is not stable.
     """
     if _radius(net, laws, 0.0) >= 1.0:
-        raise NotStableError("ms_stability_limit", "a stable lossless closed loop", "rho >= 1 at p = 0")
+        raise NotStableError(
+            "ms_stability_limit", "a stable lossless closed loop", "rho >= 1 at p = 0"
+        )
     ps = np.linspace(0.0, 1.0, grid + 1)[1:-1]
     lo, hi = 0.0, None
     for p in ps:
@@ -222,15 +249,16 @@ class StackedModes:
     """The network on the stacked state, one mode per served plant plus ``N`` = nobody served
     (every plant holds: the update was lost)."""
 
-    A: np.ndarray          # (N + 1, d, d)
-    Q: np.ndarray          # (N + 1, d, d): C_j' C_j
-    H: np.ndarray          # (d, q): the stacked impulse directions (one column per disturbance)
+    A: np.ndarray  # (N + 1, d, d)
+    Q: np.ndarray  # (N + 1, d, d): C_j' C_j
+    H: np.ndarray  # (d, q): the stacked impulse directions (one column per disturbance)
     sizes: tuple
 
 
 def stacked_modes(net: Network, gains: Sequence) -> StackedModes:
     """:class:`StackedModes` for constant gains ``(L_i, K_i)``."""
     from coop.cooperative import analysis
+
     system = analysis.closed_loop_system(net, gains)
     held_A, held_C = [], []
     for sp in net.plants:
@@ -238,6 +266,7 @@ def stacked_modes(net: Network, gains: Sequence) -> StackedModes:
         held_A.append(A)
         held_C.append(C)
     from scipy import linalg
+
     A = np.stack(list(system.A) + [linalg.block_diag(*held_A)])
     Cs = list(system.C) + [linalg.block_diag(*held_C)]
     Q = np.stack([C.T @ C for C in Cs])
@@ -251,18 +280,24 @@ class MonteCarlo:
     name: str
     probability: float
     trials: int
-    mean_cost: float | None       # None when a trial diverged: the mean is then undefined
+    mean_cost: float | None  # None when a trial diverged: the mean is then undefined
     ci95: tuple | None
-    unstable_fraction: float      # trials that diverged or ended above their initial energy
+    unstable_fraction: float  # trials that diverged or ended above their initial energy
     steps: int
     costs: np.ndarray
-    diverged: int = 0             # trials whose state overflowed to inf or NaN
-    partial: bool = False         # Ctrl-C stopped it: ``trials`` is the count done
+    diverged: int = 0  # trials whose state overflowed to inf or NaN
+    partial: bool = False  # Ctrl-C stopped it: ``trials`` is the count done
 
     def to_dict(self) -> dict:
-        return {"mean_cost": self.mean_cost, "ci95": None if self.ci95 is None else list(self.ci95),
-                "unstable_fraction": self.unstable_fraction, "diverged": self.diverged > 0,
-                "diverged_trials": self.diverged, "trials_done": self.trials, "partial": self.partial}
+        return {
+            "mean_cost": self.mean_cost,
+            "ci95": None if self.ci95 is None else list(self.ci95),
+            "unstable_fraction": self.unstable_fraction,
+            "diverged": self.diverged > 0,
+            "diverged_trials": self.diverged,
+            "trials_done": self.trials,
+            "partial": self.partial,
+        }
 
 
 def _chunk(args):
@@ -278,7 +313,7 @@ def _chunk(args):
     x = np.repeat(H.T[None, :, :], n, axis=0)
     e0 = np.einsum("tqd,tqd->t", x, x)
     cost = np.zeros(n)
-    with np.errstate(over="ignore", invalid="ignore"):   # a diverging trial is counted below
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverging trial is counted below
         cost, x = _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q)
         e1 = np.einsum("tqd,tqd->t", x, x)
     return cost, ~np.isfinite(e1) | (e1 > e0)
@@ -292,11 +327,11 @@ def _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q)
         if rule == "periodic":
             sigma = np.repeat(rule_data[k][:, None], q, axis=1)
         else:
-            M = rule_data[k]                                     # (n, N, d, d)
-            vals = np.einsum("tqd,tjde,tqe->tqj", x, M, x)       # each plant's value
+            M = rule_data[k]  # (n, N, d, d)
+            vals = np.einsum("tqd,tjde,tqe->tqj", x, M, x)  # each plant's value
             sigma = np.argmin(vals, axis=2) if rule == "coordinator" else np.argmax(vals, axis=2)
         lost = rng.random(n) < p
-        mode = np.where(lost[:, None], N, sigma)                 # (n, q)
+        mode = np.where(lost[:, None], N, sigma)  # (n, q)
         cost += np.einsum("tqd,tqde,tqe->t", x, Q[mode], x)
         x = np.einsum("tqde,tqe->tqd", A[mode], x)
     return cost, x
@@ -308,9 +343,9 @@ def _chunk_laws(args):
     rng = np.random.default_rng(seed)
     start = (np.arange(n) % kappa) if average else np.zeros(n, dtype=int)
     cost, unstable = np.zeros(n), np.zeros(n, dtype=bool)
-    with np.errstate(over="ignore", invalid="ignore"):   # a diverging trial is counted as such
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverging trial is counted as such
         for As, Qs, Ah, Qh, scheduled, H in modes_per_plant:
-            A = np.concatenate([As, Ah[None]])          # index kappa = lost (hold)
+            A = np.concatenate([As, Ah[None]])  # index kappa = lost (hold)
             Q = np.concatenate([Qs, Qh[None]])
             x = np.repeat(H.T[None, :, :], n, axis=0)
             e0 = np.einsum("tqd,tqd->t", x, x)
@@ -325,9 +360,18 @@ def _chunk_laws(args):
     return cost, unstable
 
 
-def monte_carlo_laws(net: Network, laws: Sequence[PeriodicLaw], p: float, trials: int, *,
-                     seed: int = 0, steps: int, kind: str = "impulse",
-                     executor: cf.Executor | None = None, name: str = "periodic") -> MonteCarlo:
+def monte_carlo_laws(
+    net: Network,
+    laws: Sequence[PeriodicLaw],
+    p: float,
+    trials: int,
+    *,
+    seed: int = 0,
+    steps: int,
+    kind: str = "impulse",
+    executor: cf.Executor | None = None,
+    name: str = "periodic",
+) -> MonteCarlo:
     """Monte Carlo expected cost of periodic laws under loss ``p`` (the check of
     :func:`expected_cost`; also for phase-dependent gains and for every plant served each step).
     Each plant's scheduled updates are lost independently with probability ``p``."""
@@ -341,9 +385,19 @@ def monte_carlo_laws(net: Network, laws: Sequence[PeriodicLaw], p: float, trials
     per_plant = []
     for sp, law in zip(net.plants, laws):
         As, Cs, Ah, Ch = _modes(sp, law)
-        per_plant.append((np.stack(As), np.stack([C.T @ C for C in Cs]), Ah, Ch.T @ Ch,
-                          np.array([L is not None for L in law.L]), sp.H_aug))
-    tasks = [(per_plant, kappa, p, n, steps, ss, kind == "average") for n, ss in _chunks(trials, seed)]
+        per_plant.append(
+            (
+                np.stack(As),
+                np.stack([C.T @ C for C in Cs]),
+                Ah,
+                Ch.T @ Ch,
+                np.array([L is not None for L in law.L]),
+                sp.H_aug,
+            )
+        )
+    tasks = [
+        (per_plant, kappa, p, n, steps, ss, kind == "average") for n, ss in _chunks(trials, seed)
+    ]
     return _summarise(name, p, trials, steps, _run_chunks(_chunk_laws, tasks, executor))
 
 
@@ -367,7 +421,7 @@ def _run_chunks(task, tasks, executor):
     chunks finished before an interrupt are kept; with none finished, the interrupt propagates."""
     results = []
     try:
-        for r in (executor.map(task, tasks) if executor else map(task, tasks)):
+        for r in executor.map(task, tasks) if executor else map(task, tasks):
             results.append(r)
     except KeyboardInterrupt:
         if not results:
@@ -386,18 +440,41 @@ def _summarise(name, p, trials, steps, outcome) -> MonteCarlo:
     unstable = np.concatenate([u for _, u in results])
     diverged = int(np.count_nonzero(~np.isfinite(costs)))
     if diverged:
-        return MonteCarlo(name, p, trials, None, None, float(unstable.mean()), steps, costs, diverged,
-                          partial)
+        return MonteCarlo(
+            name, p, trials, None, None, float(unstable.mean()), steps, costs, diverged, partial
+        )
     mean = float(costs.mean())
     half = 1.96 * float(costs.std(ddof=1)) / np.sqrt(trials) if trials > 1 else 0.0
-    return MonteCarlo(name, p, trials, mean, (mean - half, mean + half),
-                      float(unstable.mean()), steps, costs, 0, partial)
+    return MonteCarlo(
+        name,
+        p,
+        trials,
+        mean,
+        (mean - half, mean + half),
+        float(unstable.mean()),
+        steps,
+        costs,
+        0,
+        partial,
+    )
 
 
-def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int, *, seed: int = 0,
-                steps: int, kappa: int, sequence: Sequence[int] | None = None,
-                P_blocks: Sequence | None = None, kind: str = "impulse",
-                executor: cf.Executor | None = None, name: str | None = None) -> MonteCarlo:
+def monte_carlo(
+    net: Network,
+    gains: Sequence,
+    rule: str,
+    p: float,
+    trials: int,
+    *,
+    seed: int = 0,
+    steps: int,
+    kappa: int,
+    sequence: Sequence[int] | None = None,
+    P_blocks: Sequence | None = None,
+    kind: str = "impulse",
+    executor: cf.Executor | None = None,
+    name: str | None = None,
+) -> MonteCarlo:
     """Monte Carlo expected cost of a scheduler with constant gains under loss ``p``.
 
     Parameters
@@ -430,6 +507,7 @@ def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int,
         if P_blocks is None:
             raise InputError("P_blocks", "each plant's P_i[k]", "missing")
         from scipy import linalg
+
         offsets = np.concatenate([[0], np.cumsum(modes.sizes)])
         d = modes.A.shape[1]
         data = np.zeros((kappa, N, d, d))
@@ -442,7 +520,10 @@ def monte_carlo(net: Network, gains: Sequence, rule: str, p: float, trials: int,
                 for i in range(N):
                     s = slice(offsets[i], offsets[i + 1])
                     data[k, i][s, s] = P_blocks[i][k]
-    tasks = [(modes, rule, data, kappa, p, n, steps, ss, kind == "average") for n, ss in _chunks(trials, seed)]
+    tasks = [
+        (modes, rule, data, kappa, p, n, steps, ss, kind == "average")
+        for n, ss in _chunks(trials, seed)
+    ]
     return _summarise(name or rule, p, trials, steps, _run_chunks(_chunk, tasks, executor))
 
 
@@ -451,18 +532,26 @@ class LossRow:
     """One scheduler under loss: the exact expected cost where it exists, and Monte Carlo."""
 
     name: str
-    expected_cost: float | None      # exact (periodic schedulers, mean-square stable), else None
-    monte_carlo: MonteCarlo | None   # None only for a scheduler that is infeasible (note says why)
+    expected_cost: float | None  # exact (periodic schedulers, mean-square stable), else None
+    monte_carlo: MonteCarlo | None  # None only for a scheduler that is infeasible (note says why)
     ms_stability_limit: float | None  # periodic schedulers only
-    variance_finite: bool | None      # periodic schedulers only: is the CI meaningful?
+    variance_finite: bool | None  # periodic schedulers only: is the CI meaningful?
     note: str = ""
 
     def to_dict(self) -> dict:
-        mc = (self.monte_carlo.to_dict() if self.monte_carlo is not None
-              else {"mean_cost": None, "ci95": None, "unstable_fraction": None})
-        return {"name": self.name, "expected_cost": self.expected_cost, **mc,
-                "ms_stability_limit": self.ms_stability_limit,
-                "variance_finite": self.variance_finite, "note": self.note}
+        mc = (
+            self.monte_carlo.to_dict()
+            if self.monte_carlo is not None
+            else {"mean_cost": None, "ci95": None, "unstable_fraction": None}
+        )
+        return {
+            "name": self.name,
+            "expected_cost": self.expected_cost,
+            **mc,
+            "ms_stability_limit": self.ms_stability_limit,
+            "variance_finite": self.variance_finite,
+            "note": self.note,
+        }
 
 
 @dataclass(frozen=True)
@@ -473,15 +562,20 @@ class LossStudy:
     trials: int
     steps: int
     rows: tuple
-    partial: bool = False   # Ctrl-C stopped it: the rows after the interrupted one were not run
+    partial: bool = False  # Ctrl-C stopped it: the rows after the interrupted one were not run
 
     def row(self, name: str) -> LossRow:
         return named_row(self.rows, name)
 
     def to_dict(self) -> dict:
         """The ``loss`` object of ``python -m coop compare --loss P --json``."""
-        return {"probability": self.probability, "trials": self.trials, "steps": self.steps,
-                "schedulers": [r.to_dict() for r in self.rows], "partial": self.partial}
+        return {
+            "probability": self.probability,
+            "trials": self.trials,
+            "steps": self.steps,
+            "schedulers": [r.to_dict() for r in self.rows],
+            "partial": self.partial,
+        }
 
 
 #: Longest Monte Carlo horizon (steps) that :func:`coop.loss_study` chooses by itself.
@@ -499,8 +593,16 @@ def horizon(net: Network, laws: Sequence[PeriodicLaw], p: float, floor: int) -> 
     return int(min(MAX_STEPS, max(floor, kappa * periods)))
 
 
-def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int | None = None,
-               executor: cf.Executor | None = None, limits: dict | None = None) -> LossStudy:
+def loss_study(
+    comparison,
+    p: float,
+    trials: int,
+    *,
+    seed: int = 0,
+    steps: int | None = None,
+    executor: cf.Executor | None = None,
+    limits: dict | None = None,
+) -> LossStudy:
     """Every scheduler of ``comparison`` under loss probability ``p``.
 
     Periodic schedulers (``periodic``, ``round-robin``, ``periodic-lqr``, ``unconstrained``)
@@ -533,32 +635,56 @@ def loss_study(comparison, p: float, trials: int, *, seed: int = 0, steps: int |
         if interrupted:
             rows.append(LossRow(r.name, None, None, None, None, "not run: interrupted (Ctrl-C)"))
             continue
-        if r.cost is None:          # infeasible in the comparison: stated, not simulated
+        if r.cost is None:  # infeasible in the comparison: stated, not simulated
             rows.append(LossRow(r.name, None, None, None, None, r.note))
             continue
         if r.laws is not None:
-            limit = limits[r.name] if limits and r.name in limits else ms_stability_limit(net, r.laws)
+            limit = (
+                limits[r.name] if limits and r.name in limits else ms_stability_limit(net, r.laws)
+            )
             try:
                 exact = expected_cost(net, r.laws, p, kind)
                 note = ""
             except NotStableError:
                 exact, note = None, f"not mean-square stable at p = {p:g} (limit {limit:.4g})"
-            run = lambda r=r: monte_carlo_laws(net, r.laws, p, trials, seed=seed, steps=steps,  # noqa: E731
-                                               kind=kind, executor=executor, name=r.name)
+            run = lambda r=r: monte_carlo_laws(  # noqa: E731
+                net,
+                r.laws,
+                p,
+                trials,
+                seed=seed,
+                steps=steps,
+                kind=kind,
+                executor=executor,
+                name=r.name,
+            )
             finite = lambda r=r: variance_finite(net, r.laws, p)  # noqa: E731
         else:
             exact, limit, note = None, None, "state-dependent: Monte Carlo only"
-            run = lambda r=r: monte_carlo(net, d.gains, r.name, p, trials, seed=seed, steps=steps,  # noqa: E731
-                                          kappa=d.kappa, P_blocks=P_nominal, kind=kind,
-                                          executor=executor, name=r.name)
+            run = lambda r=r: monte_carlo(  # noqa: E731
+                net,
+                d.gains,
+                r.name,
+                p,
+                trials,
+                seed=seed,
+                steps=steps,
+                kappa=d.kappa,
+                P_blocks=P_nominal,
+                kind=kind,
+                executor=executor,
+                name=r.name,
+            )
             finite = lambda: None  # noqa: E731
         try:
             mc = run()
-        except KeyboardInterrupt:   # before this scheduler finished a trial: keep the rows done
+        except KeyboardInterrupt:  # before this scheduler finished a trial: keep the rows done
             if not rows:
                 raise
             interrupted = True
-            rows.append(LossRow(r.name, exact, None, limit, None, "Monte Carlo interrupted (Ctrl-C)"))
+            rows.append(
+                LossRow(r.name, exact, None, limit, None, "Monte Carlo interrupted (Ctrl-C)")
+            )
             continue
         interrupted = mc.partial
         rows.append(LossRow(r.name, exact, mc, limit, finite(), note))

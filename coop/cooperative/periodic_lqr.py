@@ -19,6 +19,7 @@ transition is projected onto the next step's coordinates:
 
 with outputs ``z = C_h x + D_h u`` (served) and ``z = [C_h, D_h] eta`` (held).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -65,8 +66,15 @@ def reduced_steps(sp: SampledPlant, pattern: Sequence[bool]) -> list[Step]:
             steps.append(Step(True, F, G, Ch, Dh))
         else:
             F = np.hstack([Ah, Bh]) if nxt else np.block([[Ah, Bh], [np.zeros((m, n)), np.eye(m)]])
-            steps.append(Step(False, F, np.zeros((F.shape[0], 0)), np.hstack([Ch, Dh]),
-                              np.zeros((Ch.shape[0], 0))))
+            steps.append(
+                Step(
+                    False,
+                    F,
+                    np.zeros((F.shape[0], 0)),
+                    np.hstack([Ch, Dh]),
+                    np.zeros((Ch.shape[0], 0)),
+                )
+            )
     return steps
 
 
@@ -99,7 +107,8 @@ class PeriodicLQR:
 
 
 def rotate(sp: SampledPlant, lqr: PeriodicLQR, r: int) -> PeriodicLQR:
-    """The periodic LQR of the pattern rotated to start at phase ``r`` (``pattern[(k + r) % kappa]``),
+    """The periodic LQR of the pattern rotated to start at phase ``r`` (``pattern[(k + r) %
+    kappa]``),
     read off the same Riccati solution: its ``P[k]`` is ``lqr.P[(k + r) % kappa]``, and only
     the initial condition changes (``H`` if phase ``r`` is served, ``[H; 0]`` if not). One
     solve thus gives every rotation's cost, which :mod:`coop.cooperative.dp` uses.
@@ -110,8 +119,9 @@ def rotate(sp: SampledPlant, lqr: PeriodicLQR, r: int) -> PeriodicLQR:
     pattern = tuple(lqr.pattern[k] for k in order)
     P = tuple(lqr.P[k] for k in order)
     H0 = reduced_initial(sp, pattern)
-    return PeriodicLQR(pattern, P, tuple(lqr.L[k] for k in order), _cost(sp, H0, P[0]),
-                       lqr.iterations)
+    return PeriodicLQR(
+        pattern, P, tuple(lqr.L[k] for k in order), _cost(sp, H0, P[0]), lqr.iterations
+    )
 
 
 def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
@@ -122,8 +132,14 @@ def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
     of Theorem 4.2 with the same objective."""
     if objective.check(cost) == "impulse":
         return lqr.cost
-    return objective.reduce([objective.phase_costs(sp.plant.H if served else sp.H_aug, [P])[0]
-                             for served, P in zip(lqr.pattern, lqr.P)], cost, "cost")
+    return objective.reduce(
+        [
+            objective.phase_costs(sp.plant.H if served else sp.H_aug, [P])[0]
+            for served, P in zip(lqr.pattern, lqr.P)
+        ],
+        cost,
+        "cost",
+    )
 
 
 def _sweep(steps, P_next):
@@ -156,7 +172,7 @@ def _lifted_P0(steps) -> np.ndarray | None:
     col = 0
     for st, w in zip(steps, widths):
         E = np.zeros((w, nu))
-        E[:, col:col + w] = np.eye(w)
+        E[:, col : col + w] = np.eye(w)
         Cz.append(st.C @ Phi)
         Dz.append(st.C @ Gam + st.D @ E)
         Phi, Gam = st.F @ Phi, st.F @ Gam + st.G @ E
@@ -167,14 +183,16 @@ def _lifted_P0(steps) -> np.ndarray | None:
         return None
     try:
         from scipy import linalg
+
         X = linalg.solve_discrete_are(Phi, Gam, Cz.T @ Cz, R, s=Cz.T @ Dz)
     except (np.linalg.LinAlgError, ValueError):
         return None
     return (X + X.T) / 2 if np.all(np.isfinite(X)) else None
 
 
-def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
-          max_periods: int = 200000) -> PeriodicLQR:
+def solve(
+    sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12, max_periods: int = 200000
+) -> PeriodicLQR:
     """Periodic LQR: one DARE of the lifted system, checked by one Riccati sweep; if that
     fails, the Riccati recursion swept backwards over periods until it converges.
 
@@ -203,8 +221,10 @@ def solve(sp: SampledPlant, pattern: Sequence[bool], tol: float = 1e-12,
         P, L = _sweep(steps, P_next)
         scale = max(1.0, float(np.abs(P[0]).max()))
         if not np.all(np.isfinite(P[0])) or scale > 1e15:
-            raise Infeasible(f"periodic LQR of {sp.name}", "the Riccati recursion diverges: "
-                             "the pattern cannot stabilise the plant")
+            raise Infeasible(
+                f"periodic LQR of {sp.name}",
+                "the Riccati recursion diverges: the pattern cannot stabilise the plant",
+            )
         if P0_prev is not None and np.abs(P[0] - P0_prev).max() <= tol * scale:
             cost = _cost(sp, H0, P[0])
             return PeriodicLQR(pattern, tuple(P), tuple(L), cost, it)
@@ -219,6 +239,9 @@ def _cost(sp: SampledPlant, H0: np.ndarray, P0: np.ndarray) -> float:
     with np.errstate(over="ignore", invalid="ignore"):
         value = float(np.trace(H0.T @ P0 @ H0))
     if not np.isfinite(value):
-        raise NumericalError(f"{sp.name}: the cost Tr(H' P H)", f"overflows (|H| = {np.abs(sp.plant.H).max():.3g}, "
-                             f"|P| = {np.abs(P0).max():.3g}): rescale H or the weights C, D")
+        raise NumericalError(
+            f"{sp.name}: the cost Tr(H' P H)",
+            f"overflows (|H| = {np.abs(sp.plant.H).max():.3g}, "
+            f"|P| = {np.abs(P0).max():.3g}): rescale H or the weights C, D",
+        )
     return value

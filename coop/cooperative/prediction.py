@@ -27,6 +27,7 @@ the discrete plant ``z = [Q^1/2 x; R^1/2 u]`` with disturbance input ``H = W^1/2
 last input between updates and co-designs the gain with the schedule, this one *predicts* with
 the model and keeps the LQR gain; and measurement noise adds ``Tr(F M)`` and a larger ``N``.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -39,8 +40,16 @@ from coop import validation
 from coop.cooperative.model import Plant, plant
 from coop.errors import InputError
 
-__all__ = ["LQGPlant", "lqg_plant", "random_plants", "schedule_cost", "elapsed", "to_plants",
-           "perfect_measurement", "best_schedule"]
+__all__ = [
+    "LQGPlant",
+    "lqg_plant",
+    "random_plants",
+    "schedule_cost",
+    "elapsed",
+    "to_plants",
+    "perfect_measurement",
+    "best_schedule",
+]
 
 
 @dataclass(frozen=True)
@@ -107,10 +116,10 @@ def elapsed(sequence: Sequence[int], i: int) -> list[int]:
     if i not in seq:
         raise InputError("sequence", f"a sequence that updates plant {i + 1}", str(seq))
     k, out = 0, []
-    for j in seq * 2:            # two periods: the second has seen an update of plant i
+    for j in seq * 2:  # two periods: the second has seen an update of plant i
         k = 0 if j == i else k + 1
         out.append(k)
-    return out[len(seq):]
+    return out[len(seq) :]
 
 
 def _plant_terms(p: LQGPlant):
@@ -139,8 +148,10 @@ def _loop_cost(p: LQGPlant, terms, taus) -> float:
 def schedule_cost(plants: Sequence[LQGPlant], sequence: Sequence[int] | None) -> float:
     """The per-step average LQG cost of a periodic sequence (0-based; ``None``: every plant
     updated at every step), summed over the plants (module docstring)."""
-    return sum(_loop_cost(p, _plant_terms(p), [0] if sequence is None else elapsed(sequence, i))
-               for i, p in enumerate(plants))
+    return sum(
+        _loop_cost(p, _plant_terms(p), [0] if sequence is None else elapsed(sequence, i))
+        for i, p in enumerate(plants)
+    )
 
 
 def to_plants(plants: Sequence[LQGPlant]) -> list[Plant]:
@@ -160,11 +171,24 @@ def to_plants(plants: Sequence[LQGPlant]) -> list[Plant]:
 def best_schedule(plants: Sequence[LQGPlant], kappa: int) -> tuple[tuple, float]:
     """The cheapest sequence of ``C(kappa)`` for :func:`schedule_cost`, by exhaustive search
     (``N^kappa`` sequences; ties go to the lowest thesis index). Returns ``(sequence, cost)``."""
-    from coop.sequences import best_of, require_period_serves_all, sequences, thesis_index, unserved
+    from coop.sequences import (
+        best_of,
+        require_period_serves_all,
+        sequences,
+        thesis_index,
+        unserved,
+    )
+
     N = len(plants)
     terms = [_plant_terms(p) for p in plants]
-    rows = [(seq, sum(_loop_cost(p, t, elapsed(seq, i)) for i, (p, t) in enumerate(zip(plants, terms))))
-            for seq in sequences(N, kappa) if not unserved(seq, N)]
+    rows = [
+        (
+            seq,
+            sum(_loop_cost(p, t, elapsed(seq, i)) for i, (p, t) in enumerate(zip(plants, terms))),
+        )
+        for seq in sequences(N, kappa)
+        if not unserved(seq, N)
+    ]
     if not rows:
         require_period_serves_all(N, kappa)
     return best_of(rows, lambda r: r[1], lambda r: thesis_index(r[0], N))

@@ -9,6 +9,7 @@ polytope (Dirichlet weights on its vertices), samples them with the network's ``
 computes the exact Corollary 4.1 cost of given gains and sequence on each, or records that the
 closed loop is unstable.
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -37,8 +38,12 @@ def draw(net: Network, rng: np.random.Generator, samples: int) -> list[list]:
                 row.append((p.A, p.B))
                 continue
             w = rng.dirichlet(np.ones(len(p.vertices)))
-            row.append((sum(wi * A for wi, (A, _) in zip(w, p.vertices)),
-                        sum(wi * B for wi, (_, B) in zip(w, p.vertices))))
+            row.append(
+                (
+                    sum(wi * A for wi, (A, _) in zip(w, p.vertices)),
+                    sum(wi * B for wi, (_, B) in zip(w, p.vertices)),
+                )
+            )
         out.append(row)
     return out
 
@@ -65,8 +70,13 @@ class PolytopeCosts:
         return self.unstable / self.samples
 
 
-def costs_over_polytope(net: Network, gains: Sequence, sequence: Sequence[int],
-                        draws: Sequence[Sequence], kind: str = "impulse") -> PolytopeCosts:
+def costs_over_polytope(
+    net: Network,
+    gains: Sequence,
+    sequence: Sequence[int],
+    draws: Sequence[Sequence],
+    kind: str = "impulse",
+) -> PolytopeCosts:
     """The exact cost (Corollary 4.1; ``kind`` is ``"impulse"`` or ``"average"``) of ``gains``
     under ``sequence`` for each draw of :func:`draw`."""
     if not draws:
@@ -75,8 +85,12 @@ def costs_over_polytope(net: Network, gains: Sequence, sequence: Sequence[int],
     for row in draws:
         if len(row) != net.N:
             raise InputError("draws", f"one (A, B) per plant ({net.N})", str(len(row)))
-        plants = [dataclasses.replace(sp.plant, A=validation.matrix("A", A), B=validation.matrix("B", B),
-                                      vertices=()) for sp, (A, B) in zip(net.plants, row)]
+        plants = [
+            dataclasses.replace(
+                sp.plant, A=validation.matrix("A", A), B=validation.matrix("B", B), vertices=()
+            )
+            for sp, (A, B) in zip(net.plants, row)
+        ]
         try:
             res = analysis.corollary_4_1(network(plants, net.h), gains, sequence)
         except Infeasible:

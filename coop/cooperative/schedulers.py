@@ -27,6 +27,7 @@ reports as ``periodic_cost``: the H2 cost of an impulse ``eta_i[0] = [H_i; 0]`` 
 
 Simulated costs are checked against the exact ones wherever a certificate exists.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -45,8 +46,20 @@ from coop.errors import CoopError, InputError
 from coop.sequences import one_based
 from coop.switched import rules, simulate
 
-__all__ = ["NAMES", "SchedulerResult", "Comparison", "PeriodicLaw", "compare", "tod_rule",
-           "exact_cost", "simulated_cost", "law_modes", "named_row", "periodic_laws", "trajectory"]
+__all__ = [
+    "NAMES",
+    "SchedulerResult",
+    "Comparison",
+    "PeriodicLaw",
+    "compare",
+    "tod_rule",
+    "exact_cost",
+    "simulated_cost",
+    "law_modes",
+    "named_row",
+    "periodic_laws",
+    "trajectory",
+]
 
 #: The scheduler names, exactly as the CLI's JSON spells them.
 NAMES = ("periodic", "coordinator", "round-robin", "tod", "periodic-lqr", "unconstrained")
@@ -80,9 +93,13 @@ class SchedulerResult:
     laws: tuple | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict:
-        return {"name": self.name, "cost": self.cost,
-                "sequence": None if self.sequence is None else one_based(self.sequence),
-                "guaranteed_cost": self.guaranteed_cost, "note": self.note}
+        return {
+            "name": self.name,
+            "cost": self.cost,
+            "sequence": None if self.sequence is None else one_based(self.sequence),
+            "guaranteed_cost": self.guaranteed_cost,
+            "note": self.note,
+        }
 
 
 def named_row(rows, name: str):
@@ -104,28 +121,46 @@ class Comparison:
     rows: tuple
     design: Design = field(repr=False)
     steps: int = 0
-    analysis: object = field(default=None, repr=False)   # Cor. 4.1 of the design at the nominal plants
+    analysis: object = field(
+        default=None, repr=False
+    )  # Cor. 4.1 of the design at the nominal plants
 
     def row(self, name: str) -> SchedulerResult:
         return named_row(self.rows, name)
 
     def to_dict(self) -> dict:
         """The ``python -m coop compare --json`` object (without ``loss``)."""
-        return {"kappa": self.kappa, "cost": self.cost_kind, "steps": self.steps,
-                "schedulers": [r.to_dict() for r in self.rows]}
+        return {
+            "kappa": self.kappa,
+            "cost": self.cost_kind,
+            "steps": self.steps,
+            "schedulers": [r.to_dict() for r in self.rows],
+        }
 
     def to_frame(self):
         import pandas as pd
-        return pd.DataFrame([{"scheduler": r.name, "cost": r.cost,
-                              "sequence": "" if r.sequence is None else " ".join(map(str, one_based(r.sequence))),
-                              "guaranteed": r.guaranteed_cost, "note": r.note} for r in self.rows])
+
+        return pd.DataFrame(
+            [
+                {
+                    "scheduler": r.name,
+                    "cost": r.cost,
+                    "sequence": ""
+                    if r.sequence is None
+                    else " ".join(map(str, one_based(r.sequence))),
+                    "guaranteed": r.guaranteed_cost,
+                    "note": r.note,
+                }
+                for r in self.rows
+            ]
+        )
 
 
 def _lqr_laws(lqrs: Sequence[periodic_lqr.PeriodicLQR]) -> tuple:
     return tuple(PeriodicLaw(tuple(q.L)) for q in lqrs)
 
 
-def tod_rule(system, P_blocks: Sequence[Sequence[np.ndarray]], sizes: Sequence[int]) -> rules.Rule:
+def tod_rule(P_blocks: Sequence[Sequence[np.ndarray]], sizes: Sequence[int]) -> rules.Rule:
     """Try-once-discard, maximum-error-first: serve ``argmax_i eta_i' P_i[k(n)] eta_i``.
 
     ``P_blocks[i][k]`` is plant ``i``'s ``P_i[k]`` on ``eta_i``; ``sizes[i]`` the size of
@@ -136,8 +171,10 @@ def tod_rule(system, P_blocks: Sequence[Sequence[np.ndarray]], sizes: Sequence[i
 
     def rule(n: int, x: np.ndarray) -> int:
         k = n % kappa
-        errs = [x[offsets[i]:offsets[i + 1]] @ P_blocks[i][k] @ x[offsets[i]:offsets[i + 1]]
-                for i in range(len(sizes))]
+        errs = [
+            x[offsets[i] : offsets[i + 1]] @ P_blocks[i][k] @ x[offsets[i] : offsets[i + 1]]
+            for i in range(len(sizes))
+        ]
         return int(np.argmax(errs))
 
     return rule
@@ -148,8 +185,15 @@ def _rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
     return sum(simulate.h2_cost(system, make_rule(r), steps) for r in shifts) / len(shifts)
 
 
-def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | None = None,
-            steps: int | None = None, robust: bool = False) -> Comparison:
+def compare(
+    net: Network,
+    kappa: int,
+    *,
+    cost: str = "impulse",
+    found: Design | None = None,
+    steps: int | None = None,
+    robust: bool = False,
+) -> Comparison:
     """Every scheduler of :data:`NAMES` on ``net`` with period ``kappa``.
 
     Parameters
@@ -179,8 +223,11 @@ def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | 
     objective.check(cost)
     d = found if found is not None else design(net, kappa, cost=cost, robust=robust)
     if d.kappa != kappa or d.cost_kind != cost:
-        raise InputError("found", f"a design for kappa = {kappa} and cost {cost!r}",
-                         f"kappa = {d.kappa}, cost {d.cost_kind!r}")
+        raise InputError(
+            "found",
+            f"a design for kappa = {kappa} and cost {cost!r}",
+            f"kappa = {d.kappa}, cost {d.cost_kind!r}",
+        )
     cert = d.certificate
     robust = bool(cert.robust)
     # Corollary 4.1 at the nominal plants (for a robust design the certificate's own analysis
@@ -191,23 +238,49 @@ def compare(net: Network, kappa: int, *, cost: str = "impulse", found: Design | 
     rows = []
     laws = periodic_laws(net, d.sequence, d.gains)
     periodic_sim = simulated_cost(net, laws, steps, cost)
-    rows.append(SchedulerResult(
-        "periodic", periodic_sim, d.sequence, cert.guaranteed_cost,
-        "robust Theorem 4.2 over C(kappa): cost at the nominal plants, guarantee over every vertex"
-        if robust else "Theorem 4.2 optimum over C(kappa)", laws))
+    rows.append(
+        SchedulerResult(
+            "periodic",
+            periodic_sim,
+            d.sequence,
+            cert.guaranteed_cost,
+            "robust Theorem 4.2 over C(kappa): cost at the nominal plants, guarantee over every "
+            "vertex"
+            if robust
+            else "Theorem 4.2 optimum over C(kappa)",
+            laws,
+        )
+    )
     system = analysis.closed_loop_system(net, d.gains)
     P = analysis.stacked_P(nominal)
-    coord = _rule_cost(system, lambda r: rules.state_dependent(system, P[r:] + P[:r]), kappa, steps, cost)
-    rows.append(SchedulerResult("coordinator", coord, None, nominal.total(cost),
-                                "rule (4.21); bound = the periodic schedule's exact cost with these gains"))
+    coord = _rule_cost(
+        system, lambda r: rules.state_dependent(system, P[r:] + P[:r]), kappa, steps, cost
+    )
+    rows.append(
+        SchedulerResult(
+            "coordinator",
+            coord,
+            None,
+            nominal.total(cost),
+            "rule (4.21); bound = the periodic schedule's exact cost with these gains",
+        )
+    )
     rows.append(_round_robin(net, kappa, cost, steps, d))
     sizes = [sp.n + sp.m for sp in net.plants]
     Pb = nominal.P
 
     def tod(r):
-        return tod_rule(system, [list(Pi[r:]) + list(Pi[:r]) for Pi in Pb], sizes)
-    rows.append(SchedulerResult("tod", _rule_cost(system, tod, kappa, steps, cost), None, None,
-                                "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)"))
+        return tod_rule([list(Pi[r:]) + list(Pi[:r]) for Pi in Pb], sizes)
+
+    rows.append(
+        SchedulerResult(
+            "tod",
+            _rule_cost(system, tod, kappa, steps, cost),
+            None,
+            None,
+            "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)",
+        )
+    )
     rows.append(_periodic_lqr_row(net, kappa, cost, steps))
     rows.append(_unconstrained_row(net, cost, steps))
     return Comparison(net, kappa, cost, tuple(rows), d, steps, nominal)
@@ -217,8 +290,10 @@ def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) 
     seq = tuple(range(net.N))
     member = kappa % net.N == 0
     try:
-        parts = tuple(codesign.theorem_4_2(sp, net.pattern(seq, i), cost=cost)
-                      for i, sp in enumerate(net.plants))
+        parts = tuple(
+            codesign.theorem_4_2(sp, net.pattern(seq, i), cost=cost)
+            for i, sp in enumerate(net.plants)
+        )
     except CoopError as exc:
         return SchedulerResult("round-robin", None, seq, None, f"infeasible: {exc}")
     cert = certify(net, seq, parts, cost=cost, steps=steps)
@@ -228,8 +303,9 @@ def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) 
         note = "its own nominal Theorem 4.2 gains (the periodic row is a robust design)"
     elif member:
         tie = abs(cert.sdp_cost / best.sdp_cost - 1) <= 1e-6
-        note = ("in C(kappa) (N divides kappa): its Theorem 4.2 value " +
-                ("ties the optimum's" if tie else "cannot beat the optimum's"))
+        note = "in C(kappa) (N divides kappa): its Theorem 4.2 value " + (
+            "ties the optimum's" if tie else "cannot beat the optimum's"
+        )
     else:
         note = "not in C(kappa) (N does not divide kappa): not bounded by the optimum"
     return SchedulerResult("round-robin", sim, seq, cert.guaranteed_cost, note, laws)
@@ -242,21 +318,33 @@ def _periodic_lqr_row(net: Network, kappa: int, cost: str, steps: int) -> Schedu
         return SchedulerResult("periodic-lqr", None, None, None, f"infeasible: {exc}")
     laws = _lqr_laws(opt.plants)
     sim = simulated_cost(net, laws, steps, cost)
-    return SchedulerResult("periodic-lqr", sim, opt.sequence, exact_cost(net, laws, cost),
-                           "phase-dependent gains (periodic Riccati): lower bound of periodic designs",
-                           laws)
+    return SchedulerResult(
+        "periodic-lqr",
+        sim,
+        opt.sequence,
+        exact_cost(net, laws, cost),
+        "phase-dependent gains (periodic Riccati): lower bound of periodic designs",
+        laws,
+    )
 
 
 def _unconstrained_row(net: Network, cost: str, steps: int) -> SchedulerResult:
     lqrs = [periodic_lqr.solve(sp, (True,)) for sp in net.plants]
     laws = _lqr_laws(lqrs)
     sim = simulated_cost(net, laws, steps, cost)
-    return SchedulerResult("unconstrained", sim, None, exact_cost(net, laws, cost),
-                           "every plant served every step (no shared channel): each plant's LQR",
-                           laws)
+    return SchedulerResult(
+        "unconstrained",
+        sim,
+        None,
+        exact_cost(net, laws, cost),
+        "every plant served every step (no shared channel): each plant's LQR",
+        laws,
+    )
 
 
-def trajectory(comparison: Comparison, name: str, plant: int = 0, steps: int | None = None) -> dict:
+def trajectory(
+    comparison: Comparison, name: str, plant: int = 0, steps: int | None = None
+) -> dict:
     """One plant's state and applied input under a scheduler, from the impulse at phase 0.
 
     Returns ``{"t": seconds, "x": (steps + 1, n), "u": (steps, m), "served": (steps,) bool}``.
@@ -283,13 +371,21 @@ def trajectory(comparison: Comparison, name: str, plant: int = 0, steps: int | N
     else:
         d = comparison.design
         system = analysis.closed_loop_system(net, d.gains)
-        P = analysis.stacked_P(d.certificate.analysis)
+        # the coordinator's tables at the nominal plants, as compare and loss_study use them (for
+        # a robust design the certificate's analysis is at the worst vertices)
+        nominal = (
+            comparison.analysis if comparison.analysis is not None else d.certificate.analysis
+        )
+        P = analysis.stacked_P(nominal)
         sizes = [q.n + q.m for q in net.plants]
-        rule = (rules.state_dependent(system, P) if name == "coordinator"
-                else tod_rule(system, d.certificate.analysis.P, sizes))
+        rule = (
+            rules.state_dependent(system, P)
+            if name == "coordinator"
+            else tod_rule(nominal.P, sizes)
+        )
         tr = simulate.switched(system, rule, system.x0(0)[:, 0], steps)
         off = int(np.sum(sizes[:plant]))
-        eta = tr.x[:, off:off + sizes[plant]]
+        eta = tr.x[:, off : off + sizes[plant]]
         served = tr.sigma == plant
     t = np.arange(steps + 1) * net.h
-    return {"t": t, "x": eta[:, :sp.n], "u": eta[1:, sp.n:], "served": served}
+    return {"t": t, "x": eta[:, : sp.n], "u": eta[1:, sp.n :], "served": served}

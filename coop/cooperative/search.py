@@ -1,6 +1,7 @@
 """Theorem 4.2 over all sequences of ``C(kappa)`` (eq. 4.28), and the certificate of the result.
 
-:func:`coop.design` is the one entry point (either engine); it returns a certified :class:`coop.Design`.
+:func:`coop.design` is the one entry point (either engine); it returns a certified
+:class:`coop.Design`.
 
 The LMIs of Theorem 4.2 share no variable between plants and the objective is
 a sum, so a sequence's value is the sum of per-plant values, and a plant's
@@ -8,6 +9,7 @@ value depends only on its service pattern. Each (plant, pattern) is solved
 once and cached. Sequences that never serve some plant are pruned before
 solving and reported infeasible with that reason.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -41,14 +43,17 @@ from coop.switched import simulate
 
 
 class _Cache:
-    def __init__(self, net: Network, solver: str | None, cost: str = "impulse", robust: bool = False):
+    def __init__(
+        self, net: Network, solver: str | None, cost: str = "impulse", robust: bool = False
+    ):
         self.net, self.solver, self.cost, self.robust = net, solver, cost, robust
         self.lqr, self.design = {}, {}
 
     def plant(self, i: int, pattern: tuple):
         """``(periodic LQR or error, Theorem 4.2 design or error)`` for plant ``i`` and a pattern.
 
-        A repeated pattern is solved on its shortest period (:func:`coop.cooperative.model.base_pattern`)."""
+        A repeated pattern is solved on its shortest period
+        (:func:`coop.cooperative.model.base_pattern`)."""
         pattern = base_pattern(pattern)
         key = (i, pattern)
         if key not in self.design:
@@ -59,15 +64,27 @@ class _Cache:
                 self.lqr[key] = self.design[key] = exc
             else:
                 try:
-                    self.design[key] = codesign.theorem_4_2(sp, pattern, solver=self.solver, lqr=self.lqr[key],
-                                                            cost=self.cost, robust=self.robust)
+                    self.design[key] = codesign.theorem_4_2(
+                        sp,
+                        pattern,
+                        solver=self.solver,
+                        lqr=self.lqr[key],
+                        cost=self.cost,
+                        robust=self.robust,
+                    )
                 except CoopError as exc:
                     self.design[key] = exc
         return self.lqr[key], self.design[key]
 
 
-def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = None,
-               progress: bool = False, cost: str = "impulse", robust: bool = False) -> SearchResult:
+def exhaustive(
+    net: Network,
+    kappas: int | Iterable[int],
+    solver: str | None = None,
+    progress: bool = False,
+    cost: str = "impulse",
+    robust: bool = False,
+) -> SearchResult:
     """Minimise Theorem 4.2 over every sequence of ``C(kappa)`` for each kappa given (eq. 4.28),
     as the thesis's appendix does: the engine ``coop.design(..., engine="exhaustive")`` runs.
 
@@ -89,18 +106,26 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
     seqs = [s for k in kappas for s in sequences(net.N, k)]
     if progress:
         from tqdm.auto import tqdm
+
         seqs = tqdm(seqs, desc="Theorem 4.2 sequences", leave=False)
     for seq in seqs:
         missing = one_based(unserved(seq, net.N))
         if missing:
-            values.append(SequenceValue(seq, None, None, f"plant(s) {missing} never served: pruned"))
+            values.append(
+                SequenceValue(seq, None, None, f"plant(s) {missing} never served: pruned")
+            )
             never_serving += 1
             continue
         pairs = [cache.plant(i, net.pattern(seq, i)) for i in range(net.N)]
         lqrs = [q for q, _ in pairs]
         parts = [d for _, d in pairs]
-        bound = None if any(isinstance(q, CoopError) for q in lqrs) else float(
-            sum(periodic_lqr.cost_of(net.plants[i], q, cost) for i, q in enumerate(lqrs)))
+        bound = (
+            None
+            if any(isinstance(q, CoopError) for q in lqrs)
+            else float(
+                sum(periodic_lqr.cost_of(net.plants[i], q, cost) for i, q in enumerate(lqrs))
+            )
+        )
         bad = [p for p in parts if isinstance(p, CoopError)]
         if bad:
             values.append(SequenceValue(seq, None, bound, str(bad[0])))
@@ -110,14 +135,29 @@ def exhaustive(net: Network, kappas: int | Iterable[int], solver: str | None = N
         feasible.append((seq, value, tuple(parts), bound))
     if not feasible:
         raise Infeasible("Theorem 4.2", f"no sequence is feasible for kappa in {kappas}")
-    seq, value, parts, bound = best_of(feasible, lambda f: f[1],
-                                       lambda f: (len(f[0]), thesis_index(f[0], net.N)))
-    unresolved = tuple(v for v in values if not v.feasible and v.lqr_cost is not None and v.lqr_cost <= value)
+    seq, value, parts, bound = best_of(
+        feasible, lambda f: f[1], lambda f: (len(f[0]), thesis_index(f[0], net.N))
+    )
+    unresolved = tuple(
+        v for v in values if not v.feasible and v.lqr_cost is not None and v.lqr_cost <= value
+    )
     solved = [d for d in cache.design.values() if not isinstance(d, CoopError)]
-    stats = SearchStats(sequences=len(values), sdps_solved=len(solved),
-                        never_serving=never_serving)
-    return SearchResult(len(seq), seq, value, bound, False, not unresolved, stats, parts, len(feasible),
-                        values=tuple(values), unresolved=unresolved)
+    stats = SearchStats(
+        sequences=len(values), sdps_solved=len(solved), never_serving=never_serving
+    )
+    return SearchResult(
+        len(seq),
+        seq,
+        value,
+        bound,
+        False,
+        not unresolved,
+        stats,
+        parts,
+        len(feasible),
+        values=tuple(values),
+        unresolved=unresolved,
+    )
 
 
 @dataclass(frozen=True)
@@ -148,13 +188,24 @@ class Certification:
     verified: bool
     analysis: object = field(repr=False)
     checks: dict = field(default_factory=dict)
-    robust: dict = field(default_factory=dict)   # vertices, vertex_costs, worst_cost (robust designs)
-    worst: str = ""   # the item with the smallest margin, in words (which LMI or residual, and of what scale)
+    robust: dict = field(
+        default_factory=dict
+    )  # vertices, vertex_costs, worst_cost (robust designs)
+    # the item with the smallest margin, in words (which LMI or residual, and of what scale)
+    worst: str = ""
 
 
-def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bool = False,
-            steps: int | None = None) -> Certification:
-    """Rebuild the gains of ``plants`` (each plant's :class:`~coop.cooperative.codesign.PlantDesign`
+def certify(
+    net: Network,
+    sequence,
+    plants,
+    *,
+    cost: str = "impulse",
+    robust: bool = False,
+    steps: int | None = None,
+) -> Certification:
+    """Rebuild the gains of ``plants`` (each plant's
+    :class:`~coop.cooperative.codesign.PlantDesign`
     for ``sequence``), compute their exact cost (Cor. 4.1), rebuild the LMI margins, and simulate
     the periodic schedule and the coordinator (eq. 4.21).
 
@@ -166,10 +217,15 @@ def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bo
     """
     sequence, kind = validation.sequence("sequence", sequence, net.N), objective.check(cost)
     if len(plants) != net.N:
-        raise InputError("plants", f"one Theorem 4.2 PlantDesign per plant ({net.N})", str(len(plants)))
+        raise InputError(
+            "plants", f"one Theorem 4.2 PlantDesign per plant ({net.N})", str(len(plants))
+        )
     if any(p.phase_dependent for p in plants):
-        raise Infeasible("certify", "phase-dependent designs are certified by their periodic LQR; "
-                         "Corollary 4.1 is for constant gains")
+        raise Infeasible(
+            "certify",
+            "phase-dependent designs are certified by their periodic LQR; "
+            "Corollary 4.1 is for constant gains",
+        )
     gains, sdp_cost = gains_of(plants), float(sum(p.sdp_cost for p in plants))
     robust_costs = {}
     if robust:
@@ -177,14 +233,23 @@ def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bo
         for i, sp in enumerate(net.plants):
             # each plant's Corollary 4.1 at each of its vertices, alone (the others do not enter)
             pattern = net.pattern(sequence, i)
-            row = [cooperative_analysis.plant_cost(sp.at_vertex(v), gains[i], pattern, kind,
-                                                   f"{sp.name or f'plant {i + 1}'}, vertex {v + 1}")
-                   for v in range(sp.n_vertices)]
+            row = [
+                cooperative_analysis.plant_cost(
+                    sp.at_vertex(v),
+                    gains[i],
+                    pattern,
+                    kind,
+                    f"{sp.name or f'plant {i + 1}'}, vertex {v + 1}",
+                )
+                for v in range(sp.n_vertices)
+            ]
             vertex_costs.append(row)
             worst.append(sp.at_vertex(int(np.argmax(row))))
-        robust_costs = {"vertices": [sp.n_vertices for sp in net.plants],
-                        "vertex_costs": vertex_costs,
-                        "worst_cost": float(sum(max(r) for r in vertex_costs))}
+        robust_costs = {
+            "vertices": [sp.n_vertices for sp in net.plants],
+            "vertex_costs": vertex_costs,
+            "worst_cost": float(sum(max(r) for r in vertex_costs)),
+        }
         net = Network(tuple(worst), net.h)
     analysis = cooperative_analysis.corollary_4_1(net, gains, sequence)
     exact = analysis.total(kind)
@@ -200,25 +265,44 @@ def certify(net: Network, sequence, plants, *, cost: str = "impulse", robust: bo
     for r in shifts:
         rule = switching.state_dependent(system, P[r:] + P[:r])
         coord_cost += simulate.h2_cost(system, rule, steps) / len(shifts)
-    items = {f"{sp.name or f'plant {i + 1}'}, Theorem 4.2 {name}": m
-             for i, (sp, p) in enumerate(zip(net.plants, plants)) for name, m in p.margins.items()}
+    items = {
+        f"{sp.name or f'plant {i + 1}'}, Theorem 4.2 {name}": m
+        for i, (sp, p) in enumerate(zip(net.plants, plants))
+        for name, m in p.margins.items()
+    }
     items.update(analysis.certificate.margins)
     min_margin = min(items.values())
     worst_name = min(items, key=items.get)
-    worst = (analysis.certificate.describe_worst() if worst_name in analysis.certificate.margins
-             else f"{worst_name}: margin {items[worst_name]:.3g}")
+    worst = (
+        analysis.certificate.describe_worst()
+        if worst_name in analysis.certificate.margins
+        else f"{worst_name}: margin {items[worst_name]:.3g}"
+    )
     checks = {
         "LMI margins >= -tolerance": min_margin >= -RELATIVE_TOLERANCE,
         "exact cost <= SDP value": exact <= sdp_cost * (1 + 1e-6),
-        "simulated periodic cost = guaranteed cost (0.1 %)": abs(periodic_cost / exact - 1) <= 1e-3,
+        "simulated periodic cost = guaranteed cost (0.1 %)": abs(periodic_cost / exact - 1)
+        <= 1e-3,
         "coordinator cost <= guaranteed cost": coord_cost <= exact * (1 + 1e-9),
     }
     if robust:
         checks["every vertex's exact cost <= its plant's SDP value"] = all(
-            c <= p.sdp_cost * (1 + 1e-6) for row, p in zip(robust_costs["vertex_costs"], plants)
-            for c in row)
-    return Certification(exact, sdp_cost, periodic_cost, coord_cost, min_margin,
-                         all(checks.values()), analysis, checks, robust_costs, worst)
+            c <= p.sdp_cost * (1 + 1e-6)
+            for row, p in zip(robust_costs["vertex_costs"], plants)
+            for c in row
+        )
+    return Certification(
+        exact,
+        sdp_cost,
+        periodic_cost,
+        coord_cost,
+        min_margin,
+        all(checks.values()),
+        analysis,
+        checks,
+        robust_costs,
+        worst,
+    )
 
 
 def horizon(net: Network, sequence, gains) -> int:
@@ -232,7 +316,15 @@ def horizon(net: Network, sequence, gains) -> int:
     return max(10, len(sequence) * max(1, periods))
 
 
-__all__ = ["Certification", "Design", "SequenceValue", "certify", "design", "exhaustive", "horizon"]
+__all__ = [
+    "Certification",
+    "Design",
+    "SequenceValue",
+    "certify",
+    "design",
+    "exhaustive",
+    "horizon",
+]
 
 
 # --- The one entry point -----------------------------------------------------------------------
@@ -301,12 +393,18 @@ class Design:
             "guaranteed_cost": cert.guaranteed_cost,
             "sdp_cost": self.sdp_cost,
             "sequence": one_based(self.sequence),
-            "plants": [{"name": sp.name, "L": np.asarray(L).tolist(), "K": np.asarray(K).tolist()}
-                       for sp, (L, K) in zip(self.network.plants, self.gains)],
+            "plants": [
+                {"name": sp.name, "L": np.asarray(L).tolist(), "K": np.asarray(K).tolist()}
+                for sp, (L, K) in zip(self.network.plants, self.gains)
+            ],
             "sequences_solved": self.sequences_solved,
             "sequences_feasible": self.sequences_feasible,
-            "certificate": {"verified": cert.verified, "min_margin": cert.min_margin,
-                            "checks": cert.checks, "worst": cert.worst},
+            "certificate": {
+                "verified": cert.verified,
+                "min_margin": cert.min_margin,
+                "checks": cert.checks,
+                "worst": cert.worst,
+            },
             "periodic_cost": cert.periodic_cost,
             "coordinator_cost": cert.coordinator_cost,
             "periodic_lqr_cost": self.periodic_lqr_cost,
@@ -321,19 +419,27 @@ class Design:
     def controller_data(self) -> dict:
         """What a real-time controller stores (``controller`` in the design's JSON; ``coop
         export`` reads it): per plant and phase, Corollary 4.1's ``P_i[k]`` at the nominal plants
-        and the coordinator's ``S_i[k]``, ``R_i[k]`` (:func:`~coop.cooperative.analysis.coordinator_tables`),
+        and the coordinator's ``S_i[k]``, ``R_i[k]``
+        (:func:`~coop.cooperative.analysis.coordinator_tables`),
         with the phase convention they assume."""
         nominal = self.nominal_analysis()
         tables = cooperative_analysis.coordinator_tables(self.network, self.gains, nominal)
         return {
-            "phase": "k(n) = n mod kappa, n = 0 at the first sampling instant after the controller "
-                     "starts; P_i[kappa] = P_i[0]; eta_i[n] = [x_i[n]; u_i[n-1]], u_i[-1] = 0",
+            "phase": "k(n) = n mod kappa, n = 0 at the first sampling instant after the "
+            "controller "
+            "starts; P_i[kappa] = P_i[0]; eta_i[n] = [x_i[n]; u_i[n-1]], u_i[-1] = 0",
             "score": "serve argmin_j sum_{i != j} eta_i' R_i[k] eta_i + eta_j' S_j[k] eta_j "
-                     "(rule 4.21; ties to the lowest index)",
+            "(rule 4.21; ties to the lowest index)",
             "sampling_period": self.network.h,
-            "plants": [{"name": sp.name, "P": [P.tolist() for P in nominal.P[i]],
-                        "S": [m.tolist() for m in S], "R": [m.tolist() for m in R]}
-                       for i, (sp, (S, R)) in enumerate(zip(self.network.plants, tables))],
+            "plants": [
+                {
+                    "name": sp.name,
+                    "P": [P.tolist() for P in nominal.P[i]],
+                    "S": [m.tolist() for m in S],
+                    "R": [m.tolist() for m in R],
+                }
+                for i, (sp, (S, R)) in enumerate(zip(self.network.plants, tables))
+            ],
         }
 
     def nominal_analysis(self) -> "cooperative_analysis.NetworkAnalysis":
@@ -349,17 +455,36 @@ class Design:
         """Every solved sequence as a pandas DataFrame: 1-based sequence, Theorem 4.2 value,
         periodic-LQR bound and, for a sequence without a value, the reason."""
         import pandas as pd
-        return pd.DataFrame([{"kappa": len(v.sequence), "sequence": format_sequence(v.sequence),
-                              "theorem_4_2": v.cost, "periodic_lqr": v.lqr_cost, "reason": v.reason}
-                             for v in self.values])
+
+        return pd.DataFrame(
+            [
+                {
+                    "kappa": len(v.sequence),
+                    "sequence": format_sequence(v.sequence),
+                    "theorem_4_2": v.cost,
+                    "periodic_lqr": v.lqr_cost,
+                    "reason": v.reason,
+                }
+                for v in self.values
+            ]
+        )
 
 
 ENGINES = ("fast", "exhaustive")
 
 
-def design(network: Network, kappa, *, engine: str = "fast", executor=None, progress: bool = False,
-           solver: str | None = None, cost: str = "impulse", robust: bool = False,
-           accept_unverified: bool = False) -> Design:
+def design(
+    network: Network,
+    kappa,
+    *,
+    engine: str = "fast",
+    executor=None,
+    progress: bool = False,
+    solver: str | None = None,
+    cost: str = "impulse",
+    robust: bool = False,
+    accept_unverified: bool = False,
+) -> Design:
     """Theorem 4.2's best sequence and gains over ``C(kappa)`` (eq. 4.28), certified.
 
     Parameters
@@ -408,7 +533,9 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
         the failing checks and the worst item).
     """
     if not isinstance(network, Network):
-        raise InputError("network", "a coop.Network (build it with coop.network)", type(network).__name__)
+        raise InputError(
+            "network", "a coop.Network (build it with coop.network)", type(network).__name__
+        )
     kappas = validation.periods("kappa", kappa)
     solver = None if solver is None else lmi.solver_name(solver)
     if engine not in ENGINES:
@@ -420,13 +547,20 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
     else:
         enumerable(network.N, kappas)
     if executor is not None and not callable(getattr(executor, "map", None)):
-        raise InputError("executor", "a concurrent.futures.Executor (or None)", type(executor).__name__)
+        raise InputError(
+            "executor", "a concurrent.futures.Executor (or None)", type(executor).__name__
+        )
     objective.check(cost)
     if robust and not any(sp.vertex_models for sp in network.plants):
-        raise InputError("robust", "at least one plant with vertices (Plant.vertices, or "
-                         "'vertices' in the spec)", "no plant has vertices")
+        raise InputError(
+            "robust",
+            "at least one plant with vertices (Plant.vertices, or 'vertices' in the spec)",
+            "no plant has vertices",
+        )
     if engine == "exhaustive":
-        best = exhaustive(network, kappas, solver=solver, progress=progress, cost=cost, robust=robust)
+        best = exhaustive(
+            network, kappas, solver=solver, progress=progress, cost=cost, robust=robust
+        )
         results, values = [best], best.values
     else:
         # Ctrl-C: a period interrupted in its SDP rounds returns what it found, marked partial,
@@ -434,8 +568,11 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
         results, interrupted = [], False
         try:
             for k in kappas:
-                results.append(sequence_search.search(network, k, solver, executor, progress=progress,
-                                                      cost=cost, robust=robust))
+                results.append(
+                    sequence_search.search(
+                        network, k, solver, executor, progress=progress, cost=cost, robust=robust
+                    )
+                )
                 if results[-1].partial:
                     interrupted = True
                     break
@@ -444,24 +581,49 @@ def design(network: Network, kappa, *, engine: str = "fast", executor=None, prog
                 raise
             interrupted = True
         best = best_of(results, lambda r: r.cost, lambda r: r.kappa)
-        values = (SequenceValue(best.sequence, best.cost, best.lower_bound),)   # it never lists the rest
+        values = (
+            SequenceValue(best.sequence, best.cost, best.lower_bound),
+        )  # it never lists the rest
     partial = engine == "fast" and (interrupted or len(results) < len(kappas))
     partial = partial or any(r.partial for r in results)
     certified = not partial and all(r.certified for r in results)
     stats = {"engine": "exhaustive"}
     if engine == "fast":
-        total = lambda field: sum(getattr(r.stats, field) for r in results)   # noqa: E731
-        stats = {"engine": "fast", "partial": partial, "certified_optimum": certified,
-                 "sdps_solved": total("sdps_solved"), "sdps_failed": total("sdps_failed"),
-                 "patterns": total("patterns"), "never_serving_pruned": total("never_serving"),
-                 "periodic_lqrs": total("lqr_solved"), "sequences_pruned": total("sequences_pruned"),
-                 "sequences_bounded_out": total("sequences_bounded_out"),
-                 "sequences_evaluated": total("sequences_evaluated"),
-                 "sequences_failed": total("sequences_failed")}
+        total = lambda field: sum(getattr(r.stats, field) for r in results)  # noqa: E731
+        stats = {
+            "engine": "fast",
+            "partial": partial,
+            "certified_optimum": certified,
+            "sdps_solved": total("sdps_solved"),
+            "sdps_failed": total("sdps_failed"),
+            "patterns": total("patterns"),
+            "never_serving_pruned": total("never_serving"),
+            "periodic_lqrs": total("lqr_solved"),
+            "sequences_pruned": total("sequences_pruned"),
+            "sequences_bounded_out": total("sequences_bounded_out"),
+            "sequences_evaluated": total("sequences_evaluated"),
+            "sequences_failed": total("sequences_failed"),
+        }
     cert = certify(network, best.sequence, best.plants, cost=cost, robust=robust)
-    result = Design(network, best.kappa, best.sequence, list(best.gains), best.cost, cert, best.lqr_cost,
-                    partial, certified, stats, values, sum(r.stats.sequences for r in results),
-                    sum(r.sequences_feasible for r in results), best.unresolved, cost)
+    result = Design(
+        network,
+        best.kappa,
+        best.sequence,
+        list(best.gains),
+        best.cost,
+        cert,
+        best.lqr_cost,
+        partial,
+        certified,
+        stats,
+        values,
+        sum(r.stats.sequences for r in results),
+        sum(r.sequences_feasible for r in results),
+        best.unresolved,
+        cost,
+    )
     if not cert.verified and not accept_unverified:
-        raise UnverifiedDesign(result, ", ".join(k for k, ok in cert.checks.items() if not ok), cert.worst)
+        raise UnverifiedDesign(
+            result, ", ".join(k for k, ok in cert.checks.items() if not ok), cert.worst
+        )
     return result

@@ -10,6 +10,7 @@ alone), so every input is proportional to ``s``: the largest start within the li
 The handout enables the controller only within :data:`MARGIN` of it (``safe_scale``): a start
 held by hand is not at rest, and the rig's model is not exact.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -58,11 +59,16 @@ class StartLimit:
     def to_dict(self) -> dict:
         """The ``start`` entries of ``python -m coop lab start --json``."""
         finite = bool(np.isfinite(self.scale_max))
-        return {"plant": self.plant, "direction": self.direction.tolist(), "peaks": self.peaks.tolist(),
-                "scale_max": self.scale_max if finite else None,
-                "safe_scale": self.safe_scale if finite else None,
-                "safe_start": (self.safe_scale * self.direction).tolist() if finite else None,
-                "margin": MARGIN, "steps": self.steps}
+        return {
+            "plant": self.plant,
+            "direction": self.direction.tolist(),
+            "peaks": self.peaks.tolist(),
+            "scale_max": self.scale_max if finite else None,
+            "safe_scale": self.safe_scale if finite else None,
+            "safe_start": (self.safe_scale * self.direction).tolist() if finite else None,
+            "margin": MARGIN,
+            "steps": self.steps,
+        }
 
 
 def _loop(net: Network, gains: Sequence, sequence: Sequence[int], scheduler: str):
@@ -71,8 +77,11 @@ def _loop(net: Network, gains: Sequence, sequence: Sequence[int], scheduler: str
         raise InputError("scheduler", "'coordinator' or 'periodic'", repr(scheduler))
     system = cooperative_analysis.closed_loop_system(net, gains)
     an = cooperative_analysis.corollary_4_1(net, gains, sequence)
-    rule = (cooperative_analysis.coordinator(system, an) if scheduler == "coordinator"
-            else rules.periodic(an.sequence, net.N))
+    rule = (
+        cooperative_analysis.coordinator(system, an)
+        if scheduler == "coordinator"
+        else rules.periodic(an.sequence, net.N)
+    )
     return system, rule
 
 
@@ -89,24 +98,40 @@ def _start(net: Network, system, rule, plant: int, u_max, direction, steps: int)
     sizes = [q.n + q.m for q in net.plants]
     off = int(np.sum(sizes[:plant]))
     x0 = np.zeros(system.n)
-    x0[off:off + sp.n] = d
+    x0[off : off + sp.n] = d
     tr = simulate.switched(system, rule, x0, steps)
-    u = tr.x[1:, off + sp.n:off + sp.n + sp.m]
+    u = tr.x[1:, off + sp.n : off + sp.n + sp.m]
     peaks = np.max(np.abs(u), axis=0)
     ratios = [lim / pk for lim, pk in zip(limits, peaks) if lim is not None and pk > 0]
     return StartLimit(sp.name, d, peaks, float(min(ratios)) if ratios else float("inf"), steps)
 
 
-def start_limit(net: Network, gains: Sequence, sequence: Sequence[int], plant: int, u_max,
-                *, direction=None, scheduler: str = "coordinator", steps: int = 2000) -> StartLimit:
+def start_limit(
+    net: Network,
+    gains: Sequence,
+    sequence: Sequence[int],
+    plant: int,
+    u_max,
+    *,
+    direction=None,
+    scheduler: str = "coordinator",
+    steps: int = 2000,
+) -> StartLimit:
     """:class:`StartLimit` of plant ``plant`` (0-based) with input limits ``u_max`` (one per
     input, ``None`` for unlimited) under ``scheduler`` (``"coordinator"`` or ``"periodic"``)."""
     system, rule = _loop(net, gains, sequence, scheduler)
     return _start(net, system, rule, plant, u_max, direction, steps)
 
 
-def start_limits(net: Network, gains: Sequence, sequence: Sequence[int], u_max: Sequence, *,
-                 scheduler: str = "coordinator", steps: int = 2000) -> tuple:
+def start_limits(
+    net: Network,
+    gains: Sequence,
+    sequence: Sequence[int],
+    u_max: Sequence,
+    *,
+    scheduler: str = "coordinator",
+    steps: int = 2000,
+) -> tuple:
     """:func:`start_limit` of every plant along its ``H_i`` (``u_max[i]``: plant ``i``'s limits),
     with the closed loop and Corollary 4.1 built once."""
     if len(u_max) != net.N:

@@ -5,7 +5,7 @@ publishes the kappa = 4 gains for the sequence [1 2 1 2], in which each plant
 is served every other step: its input is held for ``2h``. With one served step
 per period, Theorem 4.2's constant gain is the periodic LQR gain, which is the
 discrete LQR gain of the plant sampled with period ``2h`` by the
-cost-preserving hold (eqs. 4.8-4.12) (``tests/test_weights.py`` checks this
+cost-preserving hold (eqs. 4.8-4.12) (``tests/cooperative/test_weights.py`` checks this
 against :mod:`coop.cooperative.periodic_lqr`). So each plant's weights can be sought, up
 to a common scale, as those whose ``2h``-LQR gain equals the published one.
 
@@ -15,6 +15,7 @@ with ``r = 1`` (only ratios ``q/r`` matter for a gain), where the optional row
 plant's weights does not change its gain and multiplies its cost; the scales
 are then fitted to published costs (:func:`fit_scales`).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -28,8 +29,9 @@ from coop.errors import InputError
 __all__ = ["output_matrices", "held_lqr_gain", "WeightFit", "recover", "fit_scales"]
 
 
-def output_matrices(q, qa: float = 0.0, extra_row: tuple | None = None, n_inputs: int = 1
-                    ) -> tuple[np.ndarray, np.ndarray]:
+def output_matrices(
+    q, qa: float = 0.0, extra_row: tuple | None = None, n_inputs: int = 1
+) -> tuple[np.ndarray, np.ndarray]:
     """``(C, D)`` of the parametrisation above (state weights ``q``, optional extra row)."""
     q = np.asarray(q, dtype=float)
     n = q.size
@@ -61,14 +63,22 @@ class WeightFit:
     qa: float
     gain: np.ndarray
     target: np.ndarray
-    relative_residual: float   # max over entries of |L - L_target| / max(|L_target|, floor)
+    relative_residual: float  # max over entries of |L - L_target| / max(|L_target|, floor)
 
     def matrices(self, extra_row=None) -> tuple[np.ndarray, np.ndarray]:
         return output_matrices(self.q, self.qa, extra_row, self.gain.shape[0])
 
 
-def recover(A, B, target_gain, period: float, extra_row: tuple | None = None, starts: int = 12,
-            seed: int = 0, floor: float = 1e-2) -> WeightFit:
+def recover(
+    A,
+    B,
+    target_gain,
+    period: float,
+    extra_row: tuple | None = None,
+    starts: int = 12,
+    seed: int = 0,
+    floor: float = 1e-2,
+) -> WeightFit:
     """Least-squares search for weights whose ``period``-LQR gain equals ``target_gain``.
 
     Multi-start in ``log q`` (seeded, so the result is reproducible); the entries
@@ -84,7 +94,9 @@ def recover(A, B, target_gain, period: float, extra_row: tuple | None = None, st
 
     def gain_of(logq):
         q = np.exp(logq)
-        C, D = output_matrices(q[:n], q[n] if extra_row is not None else 0.0, extra_row, B.shape[1])
+        C, D = output_matrices(
+            q[:n], q[n] if extra_row is not None else 0.0, extra_row, B.shape[1]
+        )
         return held_lqr_gain(A, B, C, D, period)
 
     def residual(logq):
@@ -104,8 +116,13 @@ def recover(A, B, target_gain, period: float, extra_row: tuple | None = None, st
     q = np.exp(best.x)
     q[q < 1e-10] = 0.0  # at the lower bound: the weight is zero to the fit's accuracy
     L = gain_of(np.log(np.maximum(q, np.exp(-30))))
-    return WeightFit(q[:n], float(q[n]) if extra_row is not None else 0.0, L, target,
-                     float(np.max(np.abs((L - target) / scale))))
+    return WeightFit(
+        q[:n],
+        float(q[n]) if extra_row is not None else 0.0,
+        L,
+        target,
+        float(np.max(np.abs((L - target) / scale))),
+    )
 
 
 def fit_scales(costs: np.ndarray, published: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -5,6 +5,7 @@ the virtual lab (:func:`coop.lab.closed_loop.run`) can run it in the loop.
 The C target is compiled by the system compiler (``cc``, or ``$CC``) into a shared library and
 called through ``ctypes``; the Python target is imported from its file.
 """
+
 from __future__ import annotations
 
 import ctypes
@@ -20,7 +21,14 @@ import numpy as np
 
 from coop.errors import CoopError, InputError
 
-__all__ = ["compiler", "compile_c", "stack_usage", "time_c_step", "CController", "PythonController"]
+__all__ = [
+    "compiler",
+    "compile_c",
+    "stack_usage",
+    "time_c_step",
+    "CController",
+    "PythonController",
+]
 
 
 def compiler() -> str:
@@ -38,10 +46,25 @@ def compile_c(out_dir, *, optimise: str = "-O2") -> Path:
     out = Path(out_dir)
     src = out / "coop_controller.c"
     if not src.is_file():
-        raise InputError("controller", "a directory written by `coop export --target c`", f"no {src}")
+        raise InputError(
+            "controller", "a directory written by `coop export --target c`", f"no {src}"
+        )
     lib = out / "libcoop_controller.so"
-    cmd = [compiler(), "-std=c99", optimise, "-Wall", "-Wextra", "-Werror", "-pedantic",
-           "-fstack-usage", "-fPIC", "-shared", "-o", str(lib), str(src)]
+    cmd = [
+        compiler(),
+        "-std=c99",
+        optimise,
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-pedantic",
+        "-fstack-usage",
+        "-fPIC",
+        "-shared",
+        "-o",
+        str(lib),
+        str(src),
+    ]
     res = subprocess.run(cmd, cwd=out, capture_output=True, text=True)
     if res.returncode != 0:
         first = (res.stderr.strip().splitlines() or ["(no message)"])[0]
@@ -79,7 +102,8 @@ int main(int argc, char **argv)
         sink += u[0];
     }
     clock_gettime(CLOCK_MONOTONIC, &b);
-    printf("%.6f %g\n", ((b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec)) / 1e3 / steps, sink);
+    printf("%.6f %g\n", ((b.tv_sec - a.tv_sec) * 1e9 + (b.tv_nsec - a.tv_nsec)) / 1e3 / steps,
+    sink);
     return 0;
 }
 """
@@ -92,7 +116,15 @@ def time_c_step(out_dir, steps: int = 200_000, *, optimise: str = "-O2") -> floa
     main = out / "coop_timing_main.c"
     main.write_text(_TIMING_MAIN)
     exe = out / "coop_timing"
-    cmd = [compiler(), "-std=c99", optimise, "-o", str(exe), str(main), str(out / "coop_controller.c")]
+    cmd = [
+        compiler(),
+        "-std=c99",
+        optimise,
+        "-o",
+        str(exe),
+        str(main),
+        str(out / "coop_controller.c"),
+    ]
     res = subprocess.run(cmd, cwd=out, capture_output=True, text=True)
     if res.returncode != 0:
         first = (res.stderr.strip().splitlines() or ["(no message)"])[0]
@@ -105,11 +137,20 @@ def time_c_step(out_dir, steps: int = 200_000, *, optimise: str = "-O2") -> floa
 
 def _state_type(neta: int, nx: int, nu: int, ny: int, N: int):
     class State(ctypes.Structure):
-        _fields_ = [("n", ctypes.c_ulong), ("phase", ctypes.c_int), ("started", ctypes.c_int),
-                    ("sigma", ctypes.c_int), ("u", ctypes.c_double * nu), ("x", ctypes.c_double * nx),
-                    ("eta", ctypes.c_double * neta), ("y_prev", ctypes.c_double * ny),
-                    ("v", ctypes.c_double * ny), ("score", ctypes.c_double * N),
-                    ("u_new", ctypes.c_double * nu)]
+        _fields_ = [
+            ("n", ctypes.c_ulong),
+            ("phase", ctypes.c_int),
+            ("started", ctypes.c_int),
+            ("sigma", ctypes.c_int),
+            ("u", ctypes.c_double * nu),
+            ("x", ctypes.c_double * nx),
+            ("eta", ctypes.c_double * neta),
+            ("y_prev", ctypes.c_double * ny),
+            ("v", ctypes.c_double * ny),
+            ("score", ctypes.c_double * N),
+            ("u_new", ctypes.c_double * nu),
+        ]
+
     return State
 
 
@@ -133,7 +174,9 @@ class CController:
         self.sizes = _header_sizes((out / "coop_controller.h").read_text())
         self.x_sizes = list(x_sizes)
         if sum(self.x_sizes) != self.sizes["NX"]:
-            raise InputError("x_sizes", f"states adding up to {self.sizes['NX']}", repr(self.x_sizes))
+            raise InputError(
+                "x_sizes", f"states adding up to {self.sizes['NX']}", repr(self.x_sizes)
+            )
         lib = ctypes.CDLL(str(self.library))
         s = self.sizes
         self._State = _state_type(s["NETA"], s["NX"], s["NU"], s["NY"], s["N"])
@@ -177,7 +220,9 @@ class PythonController:
     def __init__(self, out_dir):
         path = Path(out_dir) / "coop_controller.py"
         if not path.is_file():
-            raise InputError("controller", "a directory written by `coop export --target python`", f"no {path}")
+            raise InputError(
+                "controller", "a directory written by `coop export --target python`", f"no {path}"
+            )
         name = f"coop_exported_{abs(hash(str(path.resolve())))}"
         spec = importlib.util.spec_from_file_location(name, path)
         module = importlib.util.module_from_spec(spec)

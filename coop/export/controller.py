@@ -9,6 +9,7 @@ written, the tables are rebuilt from the spec and the gains (Corollary 4.1 and
 of another spec, or a hand-edited one, is refused. So is a design whose certificate is not
 verified.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -25,7 +26,14 @@ from coop.lab.estimator import FilteredDerivative, pole
 from coop.lab.rig_controller import RigController
 from coop.switched import rules
 
-__all__ = ["SCHEDULERS", "DEFAULT_CUTOFF_HZ", "TABLE_TOLERANCE", "ExportData", "load", "from_design"]
+__all__ = [
+    "SCHEDULERS",
+    "DEFAULT_CUTOFF_HZ",
+    "TABLE_TOLERANCE",
+    "ExportData",
+    "load",
+    "from_design",
+]
 
 #: The schedulers an exported controller can run.
 SCHEDULERS = ("coordinator", "periodic")
@@ -94,21 +102,37 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def from_design(net: Network, rigs, sequence, gains, *, scheduler: str = "coordinator",
-                cutoff_hz: float | None = DEFAULT_CUTOFF_HZ, provenance: dict | None = None
-                ) -> ExportData:
+def from_design(
+    net: Network,
+    rigs,
+    sequence,
+    gains,
+    *,
+    scheduler: str = "coordinator",
+    cutoff_hz: float | None = DEFAULT_CUTOFF_HZ,
+    provenance: dict | None = None,
+) -> ExportData:
     """The controller of a design given in memory (the tables computed here)."""
     if scheduler not in SCHEDULERS:
         raise InputError("scheduler", " or ".join(SCHEDULERS), repr(scheduler))
     if len(rigs) != net.N:
         raise InputError("rigs", f"one per plant ({net.N})", f"{len(rigs)}")
-    pole(cutoff_hz, net.h)   # validates the cutoff
+    pole(cutoff_hz, net.h)  # validates the cutoff
     g = cooperative_analysis.as_gains(net, gains)
     analysis = cooperative_analysis.corollary_4_1(net, g, sequence)
     tables = cooperative_analysis.coordinator_tables(net, g, analysis)
     from coop import __version__
-    return ExportData(net, tuple(rigs), tuple(analysis.sequence), tuple((x.L, x.K) for x in g),
-                      tables, scheduler, cutoff_hz, {"coop": __version__, **(provenance or {})})
+
+    return ExportData(
+        net,
+        tuple(rigs),
+        tuple(analysis.sequence),
+        tuple((x.L, x.K) for x in g),
+        tables,
+        scheduler,
+        cutoff_hz,
+        {"coop": __version__, **(provenance or {})},
+    )
 
 
 def _table(value, where: str, d: int) -> np.ndarray:
@@ -121,8 +145,13 @@ def _table(value, where: str, d: int) -> np.ndarray:
     return m
 
 
-def load(spec_path, design_path, *, scheduler: str = "coordinator",
-         cutoff_hz: float | None = DEFAULT_CUTOFF_HZ) -> ExportData:
+def load(
+    spec_path,
+    design_path,
+    *,
+    scheduler: str = "coordinator",
+    cutoff_hz: float | None = DEFAULT_CUTOFF_HZ,
+) -> ExportData:
     """The controller of ``design_path`` (a ``design --json`` file) for ``spec_path``.
 
     Raises
@@ -139,37 +168,65 @@ def load(spec_path, design_path, *, scheduler: str = "coordinator",
     d = spec_io.load_design(design_path, "design file")
     for key in ("sequence", "plants", "certificate", "controller", "h"):
         if key not in d:
-            raise InputError(f"design file: {key}", "the key that `python -m coop design --json` writes",
-                             "missing (re-run the design with this version of coop)")
+            raise InputError(
+                f"design file: {key}",
+                "the key that `python -m coop design --json` writes",
+                "missing (re-run the design with this version of coop)",
+            )
     if not (isinstance(d["certificate"], dict) and d["certificate"].get("verified") is True):
-        raise InputError("design file: certificate.verified", "true (a certified design)",
-                         repr(d["certificate"].get("verified") if isinstance(d["certificate"], dict) else d["certificate"]))
+        raise InputError(
+            "design file: certificate.verified",
+            "true (a certified design)",
+            repr(
+                d["certificate"].get("verified")
+                if isinstance(d["certificate"], dict)
+                else d["certificate"]
+            ),
+        )
     if not isinstance(d["h"], (int, float)) or abs(float(d["h"]) - net.h) > 1e-12 * net.h:
         raise InputError("design file: h", f"the spec's sampling period {net.h}", repr(d["h"]))
     try:
         sequence, gains = spec_io.design_law(d, net)
     except InputError as exc:
         raise InputError(f"design file: {exc.field}", exc.expected, exc.got) from None
-    out = from_design(net, rigs, sequence, gains, scheduler=scheduler, cutoff_hz=cutoff_hz,
-                      provenance={"spec": spec_path.name, "spec_sha256": _sha256(spec_path),
-                                  "design": design_path.name, "design_sha256": _sha256(design_path)})
+    out = from_design(
+        net,
+        rigs,
+        sequence,
+        gains,
+        scheduler=scheduler,
+        cutoff_hz=cutoff_hz,
+        provenance={
+            "spec": spec_path.name,
+            "spec_sha256": _sha256(spec_path),
+            "design": design_path.name,
+            "design_sha256": _sha256(design_path),
+        },
+    )
     ctrl = d["controller"]
     plants = ctrl.get("plants") if isinstance(ctrl, dict) else None
     if not isinstance(plants, list) or len(plants) != net.N:
-        raise InputError("design file: controller.plants", f"one entry per plant ({net.N})", "something else")
+        raise InputError(
+            "design file: controller.plants", f"one entry per plant ({net.N})", "something else"
+        )
     for i, (item, sp, (S, R)) in enumerate(zip(plants, net.plants, out.tables)):
         dim = sp.n + sp.m
         for name, ours in (("S", S), ("R", R)):
             given = item.get(name) if isinstance(item, dict) else None
             if not isinstance(given, list) or len(given) != out.kappa:
-                raise InputError(f"design file: controller.plants[{i}].{name}", f"{out.kappa} matrices (one per phase)",
-                                 f"{len(given) if isinstance(given, list) else type(given).__name__}")
+                raise InputError(
+                    f"design file: controller.plants[{i}].{name}",
+                    f"{out.kappa} matrices (one per phase)",
+                    f"{len(given) if isinstance(given, list) else type(given).__name__}",
+                )
             for k, (g, o) in enumerate(zip(given, ours)):
                 m = _table(g, f"design file: controller.plants[{i}].{name}[{k}]", dim)
                 scale = max(1.0, float(np.max(np.abs(o))))
                 if np.max(np.abs(m - o)) > TABLE_TOLERANCE * scale:
-                    raise InputError(f"design file: controller.plants[{i}].{name}[{k}]",
-                                     "the table rebuilt from the spec and the gains (Corollary 4.1)",
-                                     f"a difference of {np.max(np.abs(m - o)):.3g}: a design of another spec, or edited")
+                    raise InputError(
+                        f"design file: controller.plants[{i}].{name}[{k}]",
+                        "the table rebuilt from the spec and the gains (Corollary 4.1)",
+                        f"a difference of {np.max(np.abs(m - o)):.3g}: a design of another spec, "
+                        "or edited",
+                    )
     return out
-

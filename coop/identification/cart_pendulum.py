@@ -43,15 +43,18 @@ a second-order Butterworth at ``cutoff_hz`` run forwards and backwards, then dif
 and simulated ``fit_horizon_s`` ahead (:data:`FIT_HORIZON_S`, 0.2 s) with the logged voltage held
 over each period (fourth-order Runge-Kutta, steps of at most :data:`MAX_STEP_S`). The residuals
 are the predicted positions at every step of every window, each signal scaled by the spread of
-its change over the window in that log. A free simulation over a whole swing-up is no criterion: near upright the
+its change over the window in that log. A free simulation over a whole swing-up is no criterion:
+near upright the
 unstable equilibrium amplifies any error, and a 5 s simulation drifts away from the log
 whatever the parameters.
 
 Scores, per log (:func:`scores`): the fit (:func:`coop.identification.criteria.fit_percent`)
 of a ``SIMULATION_S`` free simulation from the log's first sample, and the fit of the
-predicted *change* of ``x_c`` and ``alpha`` over :data:`AHEAD_S` (0.1 s, ten steps at 10 ms). The same scores for two
+predicted *change* of ``x_c`` and ``alpha`` over :data:`AHEAD_S` (0.1 s, ten steps at 10 ms). The
+same scores for two
 baselines: the manufacturer's sheet model and extrapolation of the current velocity.
 """
+
 from __future__ import annotations
 
 import json
@@ -69,11 +72,26 @@ from coop.identification import logs
 from coop.identification.criteria import fit_percent, near_sheet
 from coop.plants.ip02 import IP02Parameters, accelerations, parameter_set
 
-__all__ = ["Run", "read_run", "filtered_derivative", "Combinations", "simulate", "scores",
-           "extrapolation_scores", "CartPendulumFit", "identify_cart_pendulum", "EquationError",
-           "equation_error",
-           "DERIVATIVE_CUTOFF_HZ", "FIT_HORIZON_S", "AHEAD_S", "SIMULATION_S", "COULOMB_VELOCITY_M_S",
-           "MAX_STEP_S", "PLAUSIBLE_FACTOR"]
+__all__ = [
+    "Run",
+    "read_run",
+    "filtered_derivative",
+    "Combinations",
+    "simulate",
+    "scores",
+    "extrapolation_scores",
+    "CartPendulumFit",
+    "identify_cart_pendulum",
+    "EquationError",
+    "equation_error",
+    "DERIVATIVE_CUTOFF_HZ",
+    "FIT_HORIZON_S",
+    "AHEAD_S",
+    "SIMULATION_S",
+    "COULOMB_VELOCITY_M_S",
+    "MAX_STEP_S",
+    "PLAUSIBLE_FACTOR",
+]
 
 #: Cut-off [Hz] of the zero-phase low-pass before differentiating the positions: well above the
 #: pendulum's 1.1 Hz and the swing-up's content, well below the 50 Hz Nyquist rate of a 10 ms
@@ -104,7 +122,9 @@ def filtered_derivative(h: float, y, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ):
     cutoff_hz = validation.positive("cutoff_hz", cutoff_hz)
     y = np.asarray(y, dtype=float)
     b, a = signal.butter(2, min(2.0 * h * cutoff_hz, 0.99))
-    yf = signal.filtfilt(b, a, y, padtype="odd", padlen=min(3 * max(len(a), len(b)) * 10, y.size - 1))
+    yf = signal.filtfilt(
+        b, a, y, padtype="odd", padlen=min(3 * max(len(a), len(b)) * 10, y.size - 1)
+    )
     return yf, np.gradient(yf, h)
 
 
@@ -120,7 +140,7 @@ class Run:
     alpha: np.ndarray
     v: np.ndarray
     omega: np.ndarray
-    sheet: str | None = None     # the parameter set the log's sidecar names for its rig
+    sheet: str | None = None  # the parameter set the log's sidecar names for its rig
 
     @property
     def state(self) -> np.ndarray:
@@ -146,17 +166,26 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
     dt = np.diff(t)
     h = float(np.median(dt))
     if np.max(np.abs(dt - h)) > 0.1 * h:
-        raise InputError(f"{name}: time_s", "uniform sampling (steps within 10 % of their median)",
-                         f"steps from {dt.min():.6g} to {dt.max():.6g} s")
+        raise InputError(
+            f"{name}: time_s",
+            "uniform sampling (steps within 10 % of their median)",
+            f"steps from {dt.min():.6g} to {dt.max():.6g} s",
+        )
     alpha = df.pendulum_angle_rad.to_numpy()
     jumps = np.flatnonzero(np.abs(np.diff(alpha)) > _WRAP_JUMP)
     if jumps.size:
-        raise InputError(f"{name}: pendulum_angle_rad", "an unwrapped angle in radians (numpy.unwrap "
-                         "it; an angle in degrees shows as such jumps too)",
-                         f"a jump of {alpha[jumps[0] + 1] - alpha[jumps[0]]:.3g} rad at data row {int(jumps[0]) + 2}")
+        raise InputError(
+            f"{name}: pendulum_angle_rad",
+            "an unwrapped angle in radians (numpy.unwrap "
+            "it; an angle in degrees shows as such jumps too)",
+            f"a jump of {alpha[jumps[0] + 1] - alpha[jumps[0]]:.3g} rad at data row "
+            f"{int(jumps[0]) + 2}",
+        )
     need = int(round(SIMULATION_S / h)) + 1
     if t.size < max(need, 4 * _steps(FIT_HORIZON_S, h)):
-        raise InputError(f"{name}: time_s", f"at least {need} samples ({SIMULATION_S} s)", f"{t.size}")
+        raise InputError(
+            f"{name}: time_s", f"at least {need} samples ({SIMULATION_S} s)", f"{t.size}"
+        )
     x = df.cart_position_m.to_numpy()
     _, v = filtered_derivative(h, x, cutoff_hz)
     _, omega = filtered_derivative(h, alpha, cutoff_hz)
@@ -164,27 +193,36 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
     side = logs.sidecar_path(path)
     if side.is_file():
         sheet = json.loads(side.read_text()).get("sheet")
-    return Run(name, h, t, df.voltage_V.to_numpy(), x, alpha, v, omega,
-               sheet if isinstance(sheet, str) else None)
+    return Run(
+        name,
+        h,
+        t,
+        df.voltage_V.to_numpy(),
+        x,
+        alpha,
+        v,
+        omega,
+        sheet if isinstance(sheet, str) else None,
+    )
 
 
 @dataclass(frozen=True)
 class Combinations:
     """The six quantities the logs determine (with ``Aeq`` held), in SI units."""
 
-    M: float          # Mp + Meq [kg]
-    Beq: float        # [kg/s], back-EMF included (the model is driven by voltage)
+    M: float  # Mp + Meq [kg]
+    Beq: float  # [kg/s], back-EMF included (the model is driven by voltage)
     coulomb_N: float  # Fc [N]
-    Mp_lp: float      # [kg m]
-    J: float          # Mp lp^2 + Jp [kg m^2], the pendulum's inertia about its pivot
-    Bp: float         # [N m s/rad]
+    Mp_lp: float  # [kg m]
+    J: float  # Mp lp^2 + Jp [kg m^2], the pendulum's inertia about its pivot
+    Bp: float  # [N m s/rad]
 
     NAMES = ("M", "Beq", "coulomb_N", "Mp_lp", "J", "Bp")
 
     @classmethod
     def of(cls, p: IP02Parameters, coulomb_N: float = 0.0) -> "Combinations":
         """The combinations of a full parameter set."""
-        return cls(p.Mp + p.Meq, p.Beq, coulomb_N, p.Mp * p.lp, p.Mp * p.lp ** 2 + p.Jp, p.Bp)
+        return cls(p.Mp + p.Meq, p.Beq, coulomb_N, p.Mp * p.lp, p.Mp * p.lp**2 + p.Jp, p.Bp)
 
     def vector(self) -> np.ndarray:
         return np.array([getattr(self, n) for n in self.NAMES])
@@ -208,18 +246,33 @@ class Combinations:
             Mp, lp = value, self.Mp_lp / value
         else:
             raise InputError("hold", "'lp' or 'Mp'", repr(hold))
-        Meq, Jp = self.M - Mp, self.J - Mp * lp ** 2
+        Meq, Jp = self.M - Mp, self.J - Mp * lp**2
         if Meq <= 0:
-            raise ImplausibleModel("Meq", f"{Meq:.4g} kg",
-                                   f"with {hold} held at {value:g} the pendulum outweighs the cart "
-                                   f"(M = {self.M:.4g} kg); check {hold} and the logs' units")
+            raise ImplausibleModel(
+                "Meq",
+                f"{Meq:.4g} kg",
+                f"with {hold} held at {value:g} the pendulum outweighs the cart "
+                f"(M = {self.M:.4g} kg); check {hold} and the logs' units",
+            )
         if Jp < 0:
-            raise ImplausibleModel("Jp", f"{Jp:.4g} kg m^2 (< 0)",
-                                   f"with {hold} held at {value:g}, Mp lp^2 = {Mp * lp ** 2:.4g} exceeds the "
-                                   f"identified pivot inertia J = {self.J:.4g}; hold the other quantity "
-                                   f"(--hold {'Mp' if hold == 'lp' else 'lp'}) or check {hold}")
-        return IP02Parameters(Mp=Mp, lp=lp, Jp=Jp, Bp=self.Bp, Meq=Meq, Beq=self.Beq, Aeq=Aeq, g=g,
-                              name="identified (closed loop)")
+            raise ImplausibleModel(
+                "Jp",
+                f"{Jp:.4g} kg m^2 (< 0)",
+                f"with {hold} held at {value:g}, Mp lp^2 = {Mp * lp**2:.4g} exceeds the "
+                f"identified pivot inertia J = {self.J:.4g}; hold the other quantity "
+                f"(--hold {'Mp' if hold == 'lp' else 'lp'}) or check {hold}",
+            )
+        return IP02Parameters(
+            Mp=Mp,
+            lp=lp,
+            Jp=Jp,
+            Bp=self.Bp,
+            Meq=Meq,
+            Beq=self.Beq,
+            Aeq=Aeq,
+            g=g,
+            name="identified (closed loop)",
+        )
 
 
 def _model(c: Combinations, Aeq: float, g: float) -> IP02Parameters | None:
@@ -227,10 +280,12 @@ def _model(c: Combinations, Aeq: float, g: float) -> IP02Parameters | None:
     ``lp = J / (Mp lp)``, ``Mp = (Mp lp)^2 / J`` leave ``Mp lp``, ``Mp lp^2 + Jp`` and ``Mp + Meq``
     as they are. ``None`` where no rigid body has them (``M J <= (Mp lp)^2``: the mass matrix of
     eqs. 3.1-3.2 would be singular), as at some trial points of the fit."""
-    if not c.M * c.J > c.Mp_lp ** 2:
+    if not c.M * c.J > c.Mp_lp**2:
         return None
-    Mp = c.Mp_lp ** 2 / c.J
-    return IP02Parameters(Mp=Mp, lp=c.J / c.Mp_lp, Jp=0.0, Bp=c.Bp, Meq=c.M - Mp, Beq=c.Beq, Aeq=Aeq, g=g)
+    Mp = c.Mp_lp**2 / c.J
+    return IP02Parameters(
+        Mp=Mp, lp=c.J / c.Mp_lp, Jp=0.0, Bp=c.Bp, Meq=c.M - Mp, Beq=c.Beq, Aeq=Aeq, g=g
+    )
 
 
 def _rhs(p: IP02Parameters, coulomb_N: float, s: np.ndarray, V) -> np.ndarray:
@@ -250,7 +305,8 @@ def _steps(seconds: float, h: float) -> int:
 def simulate(c: Combinations, Aeq: float, g: float, s0, V, h: float) -> np.ndarray:
     """Simulate eqs. (3.1)-(3.2) from states ``s0`` (``(4, n)``: ``n`` runs at once) with the
     voltages ``V`` (``(k, n)``) held over each period ``h``. Returns ``(k + 1, 4, n)``, the
-    initial state first (fourth-order Runge-Kutta, steps of at most :data:`MAX_STEP_S`); all ``NaN`` for
+    initial state first (fourth-order Runge-Kutta, steps of at most :data:`MAX_STEP_S`); all
+    ``NaN`` for
     combinations that no rigid body has."""
     s = np.array(s0, dtype=float)
     V = np.asarray(V, dtype=float)
@@ -282,7 +338,9 @@ def _windows(run: Run, k: int):
     return run.state[:, starts], run.V[idx[:-1]], np.array([run.x[idx], run.alpha[idx]])
 
 
-def _predicted(c: Combinations, Aeq: float, g: float, run: Run, k: int) -> tuple[np.ndarray, np.ndarray]:
+def _predicted(
+    c: Combinations, Aeq: float, g: float, run: Run, k: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Predicted and measured positions over every ``k``-step window, ``(2, k + 1, n)`` each."""
     s0, V, Y = _windows(run, k)
     S = simulate(c, Aeq, g, s0, V, run.h)
@@ -290,8 +348,14 @@ def _predicted(c: Combinations, Aeq: float, g: float, run: Run, k: int) -> tuple
 
 
 def _score_row(name: str, role: str, sim_x, sim_a, ahead_x, ahead_a) -> dict:
-    return {"log": name, "role": role, "x_sim_percent": sim_x, "theta_sim_percent": sim_a,
-            "x_ahead_percent": ahead_x, "theta_ahead_percent": ahead_a}
+    return {
+        "log": name,
+        "role": role,
+        "x_sim_percent": sim_x,
+        "theta_sim_percent": sim_a,
+        "x_ahead_percent": ahead_x,
+        "theta_ahead_percent": ahead_a,
+    }
 
 
 def scores(c: Combinations, Aeq: float, g: float, run: Run, role: str = "validate") -> dict:
@@ -304,8 +368,14 @@ def scores(c: Combinations, Aeq: float, g: float, run: Run, role: str = "validat
     free = simulate(c, Aeq, g, run.state[:, :1], run.V[:n, None], run.h)[:, :, 0]
     pred, meas = _predicted(c, Aeq, g, run, horizon_steps)
     change_hat, change = pred[:, -1] - meas[:, 0], meas[:, -1] - meas[:, 0]
-    return _score_row(run.name, role, _fit(run.x[:n + 1], free[:, 0]), _fit(run.alpha[:n + 1], free[:, 1]),
-                      _fit(change[0], change_hat[0]), _fit(change[1], change_hat[1]))
+    return _score_row(
+        run.name,
+        role,
+        _fit(run.x[: n + 1], free[:, 0]),
+        _fit(run.alpha[: n + 1], free[:, 1]),
+        _fit(change[0], change_hat[0]),
+        _fit(change[1], change_hat[1]),
+    )
 
 
 def extrapolation_scores(run: Run, role: str = "validate") -> dict:
@@ -316,9 +386,14 @@ def extrapolation_scores(run: Run, role: str = "validate") -> dict:
     k = _steps(AHEAD_S, run.h)
     change = np.array([run.x[k:] - run.x[:-k], run.alpha[k:] - run.alpha[:-k]])
     change_hat = np.array([run.v[:-k], run.omega[:-k]]) * k * run.h
-    return _score_row(run.name, role, _fit(run.x[:n + 1], run.x[0] + run.v[0] * tau),
-                      _fit(run.alpha[:n + 1], run.alpha[0] + run.omega[0] * tau),
-                      _fit(change[0], change_hat[0]), _fit(change[1], change_hat[1]))
+    return _score_row(
+        run.name,
+        role,
+        _fit(run.x[: n + 1], run.x[0] + run.v[0] * tau),
+        _fit(run.alpha[: n + 1], run.alpha[0] + run.omega[0] * tau),
+        _fit(change[0], change_hat[0]),
+        _fit(change[1], change_hat[1]),
+    )
 
 
 def _fit(y, y_hat) -> float | None:
@@ -336,30 +411,51 @@ class CartPendulumFit:
     parameters: IP02Parameters
     coulomb_N: float
     combinations: Combinations
-    held: dict                # {"Aeq": value, "lp" or "Mp": value}
+    held: dict  # {"Aeq": value, "lp" or "Mp": value}
     sheet: IP02Parameters
     natural_frequency_rad_s: float
-    fits: list                # [{log, role, x_sim_percent, theta_sim_percent, x_ahead_percent, theta_ahead_percent}]
-    baselines: dict           # {"sheet": [...], "extrapolation": [...]}
-    residual: float           # RMS of the scaled training residuals
+    # [{log, role, x_sim_percent, theta_sim_percent, x_ahead_percent, theta_ahead_percent}]
+    fits: list
+    baselines: dict  # {"sheet": [...], "extrapolation": [...]}
+    residual: float  # RMS of the scaled training residuals
     settings: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify ip02 --json`` object."""
         p = self.parameters
         c = self.combinations
-        return {"parameters": {"Mp": p.Mp, "lp": p.lp, "Jp": p.Jp, "Bp": p.Bp, "Meq": p.Meq,
-                               "Beq": p.Beq, "Aeq": p.Aeq, "coulomb_N": self.coulomb_N},
-                "natural_frequency_rad_s": self.natural_frequency_rad_s,
-                "fit": list(self.fits),
-                "baselines": {k: list(v) for k, v in self.baselines.items()},
-                "held": dict(self.held),
-                "combinations": {n: getattr(c, n) for n in Combinations.NAMES},
-                "sheet": {"name": self.sheet.name, "Mp": self.sheet.Mp, "lp": self.sheet.lp,
-                          "Jp": self.sheet.Jp, "Bp": self.sheet.Bp, "Meq": self.sheet.Meq,
-                          "Beq": self.sheet.Beq, "Aeq": self.sheet.Aeq,
-                          "natural_frequency_rad_s": Combinations.of(self.sheet).natural_frequency(self.sheet.g)},
-                "residual": self.residual, "settings": dict(self.settings)}
+        return {
+            "parameters": {
+                "Mp": p.Mp,
+                "lp": p.lp,
+                "Jp": p.Jp,
+                "Bp": p.Bp,
+                "Meq": p.Meq,
+                "Beq": p.Beq,
+                "Aeq": p.Aeq,
+                "coulomb_N": self.coulomb_N,
+            },
+            "natural_frequency_rad_s": self.natural_frequency_rad_s,
+            "fit": list(self.fits),
+            "baselines": {k: list(v) for k, v in self.baselines.items()},
+            "held": dict(self.held),
+            "combinations": {n: getattr(c, n) for n in Combinations.NAMES},
+            "sheet": {
+                "name": self.sheet.name,
+                "Mp": self.sheet.Mp,
+                "lp": self.sheet.lp,
+                "Jp": self.sheet.Jp,
+                "Bp": self.sheet.Bp,
+                "Meq": self.sheet.Meq,
+                "Beq": self.sheet.Beq,
+                "Aeq": self.sheet.Aeq,
+                "natural_frequency_rad_s": Combinations.of(self.sheet).natural_frequency(
+                    self.sheet.g
+                ),
+            },
+            "residual": self.residual,
+            "settings": dict(self.settings),
+        }
 
 
 #: How far [factor] an identified mass, inertia or coupling may lie from the sheet's before the
@@ -371,19 +467,31 @@ def _plausible(c: Combinations, sheet: Combinations) -> None:
     """Refuse masses, inertias, couplings and damping far from the sheet's: a unit (mm, degrees)
     or a sign (of the voltage, of the angle) that differs from the log format's."""
     for name, unit in (("M", "kg"), ("Mp_lp", "kg m"), ("J", "kg m^2"), ("Beq", "kg/s")):
-        near_sheet(name, getattr(c, name), getattr(sheet, name), PLAUSIBLE_FACTOR,
-                   "check the logs' units (m, rad, V), the signs of the voltage and of the angle (from "
-                   "hanging, theta = alpha + pi), and that the sheet is this rig's", unit)
+        near_sheet(
+            name,
+            getattr(c, name),
+            getattr(sheet, name),
+            PLAUSIBLE_FACTOR,
+            "check the logs' units (m, rad, V), the signs of the voltage and of the angle (from "
+            "hanging, theta = alpha + pi), and that the sheet is this rig's",
+            unit,
+        )
 
 
 def _as_runs(paths, cutoff_hz: float) -> list[Run]:
     return [p if isinstance(p, Run) else read_run(p, cutoff_hz) for p in paths]
 
 
-def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | None = None,
-                           hold: str = "lp", held_value: float | None = None,
-                           fit_horizon_s: float = FIT_HORIZON_S,
-                           cutoff_hz: float = DERIVATIVE_CUTOFF_HZ, fixed: dict | None = None) -> CartPendulumFit:
+def identify_cart_pendulum(
+    train,
+    validate=(),
+    sheet: IP02Parameters | str | None = None,
+    hold: str = "lp",
+    held_value: float | None = None,
+    fit_horizon_s: float = FIT_HORIZON_S,
+    cutoff_hz: float = DERIVATIVE_CUTOFF_HZ,
+    fixed: dict | None = None,
+) -> CartPendulumFit:
     """Fit eqs. (3.1)-(3.2) with a Coulomb cart force to logged runs (see the module).
 
     Parameters
@@ -431,7 +539,9 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
         raise InputError("sheet", "an IP02Parameters or a parameter-set name", repr(sheet))
     if hold not in ("lp", "Mp"):
         raise InputError("hold", "'lp' or 'Mp'", repr(hold))
-    held_value = validation.positive(hold, getattr(sheet, hold) if held_value is None else held_value)
+    held_value = validation.positive(
+        hold, getattr(sheet, hold) if held_value is None else held_value
+    )
     Aeq, g = sheet.Aeq, sheet.g
     fixed = dict(fixed or {})
     unknown = sorted(set(fixed) - set(Combinations.NAMES))
@@ -441,8 +551,11 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
     free = np.array([n not in fixed for n in Combinations.NAMES])
     for i, n in enumerate(Combinations.NAMES):
         if n in fixed:
-            start[i] = validation.positive(f"fixed[{n!r}]", fixed[n]) if n not in ("coulomb_N", "Bp") \
+            start[i] = (
+                validation.positive(f"fixed[{n!r}]", fixed[n])
+                if n not in ("coulomb_N", "Bp")
                 else float(fixed[n])
+            )
 
     def full(q):
         x = start.copy()
@@ -453,7 +566,10 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
     spreads = {}
     for run in train:
         k = _steps(fit_horizon_s, run.h)
-        spreads[run.name] = (np.std(run.x[k:] - run.x[:-k]) or 1.0, np.std(run.alpha[k:] - run.alpha[:-k]) or 1.0)
+        spreads[run.name] = (
+            np.std(run.x[k:] - run.x[:-k]) or 1.0,
+            np.std(run.alpha[k:] - run.alpha[:-k]) or 1.0,
+        )
 
     def residuals(q):
         c = Combinations(*full(q))
@@ -461,7 +577,10 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
         for run in train:
             pred, meas = _predicted(c, Aeq, g, run, _steps(fit_horizon_s, run.h))
             sx, sa = spreads[run.name]
-            out += [((pred[0, 1:] - meas[0, 1:]) / sx).ravel(), ((pred[1, 1:] - meas[1, 1:]) / sa).ravel()]
+            out += [
+                ((pred[0, 1:] - meas[0, 1:]) / sx).ravel(),
+                ((pred[1, 1:] - meas[1, 1:]) / sa).ravel(),
+            ]
         r = np.concatenate(out)
         # a trial step into a diverging model is answered with a large, finite residual
         return np.where(np.isfinite(r), np.clip(r, -1e6, 1e6), 1e6)
@@ -470,32 +589,63 @@ def identify_cart_pendulum(train, validate=(), sheet: IP02Parameters | str | Non
     upper = np.full(int(free.sum()), np.inf)
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore", RuntimeWarning)
-        res = optimize.least_squares(residuals, np.clip(x0, lower + 1e-9, None), bounds=(lower, upper),
-                                     x_scale=np.maximum(np.abs(x0), np.array([0.1, 1.0, 0.1, 1e-3, 1e-4, 1e-3])[free]),
-                                     method="trf", max_nfev=200)
+        res = optimize.least_squares(
+            residuals,
+            np.clip(x0, lower + 1e-9, None),
+            bounds=(lower, upper),
+            x_scale=np.maximum(np.abs(x0), np.array([0.1, 1.0, 0.1, 1e-3, 1e-4, 1e-3])[free]),
+            method="trf",
+            max_nfev=200,
+        )
     c = Combinations(*full(res.x))
     if not res.success and res.status <= 0:
         raise ImplausibleModel("the fit", "without converging", res.message)
-    fits = [scores(c, Aeq, g, r, "train") for r in train] + [scores(c, Aeq, g, r, "validate") for r in validate]
-    for row in fits[:len(train)]:
+    fits = [scores(c, Aeq, g, r, "train") for r in train] + [
+        scores(c, Aeq, g, r, "validate") for r in validate
+    ]
+    for row in fits[: len(train)]:
         worst = min((row["x_ahead_percent"] or -np.inf), (row["theta_ahead_percent"] or -np.inf))
         if worst < 50.0:
-            raise ImplausibleModel(f"the fit of {row['log']}", f"{worst:.3g} % on the predicted change",
-                                   "the model does not explain this log: check the units (m, rad, V), "
-                                   "that the angle is from the hanging position, and the column order")
+            raise ImplausibleModel(
+                f"the fit of {row['log']}",
+                f"{worst:.3g} % on the predicted change",
+                "the model does not explain this log: check the units (m, rad, V), "
+                "that the angle is from the hanging position, and the column order",
+            )
     _plausible(c, Combinations.of(sheet))
     parameters = c.parameters(Aeq, g, hold, held_value)
     sheet_c = Combinations.of(sheet)
-    baselines = {"sheet": [scores(sheet_c, Aeq, g, r, role)
-                           for role, group in (("train", train), ("validate", validate)) for r in group],
-                 "extrapolation": [extrapolation_scores(r, role)
-                                   for role, group in (("train", train), ("validate", validate)) for r in group]}
-    return CartPendulumFit(parameters, c.coulomb_N, c, {"Aeq": Aeq, hold: held_value}, sheet,
-                           c.natural_frequency(g), fits, baselines,
-                           float(np.sqrt(2 * res.cost / res.fun.size)),
-                           {"fit_horizon_s": fit_horizon_s, "ahead_s": AHEAD_S, "cutoff_hz": cutoff_hz,
-                            "simulation_s": SIMULATION_S, "coulomb_velocity_m_s": COULOMB_VELOCITY_M_S,
-                            "fixed": fixed})
+    baselines = {
+        "sheet": [
+            scores(sheet_c, Aeq, g, r, role)
+            for role, group in (("train", train), ("validate", validate))
+            for r in group
+        ],
+        "extrapolation": [
+            extrapolation_scores(r, role)
+            for role, group in (("train", train), ("validate", validate))
+            for r in group
+        ],
+    }
+    return CartPendulumFit(
+        parameters,
+        c.coulomb_N,
+        c,
+        {"Aeq": Aeq, hold: held_value},
+        sheet,
+        c.natural_frequency(g),
+        fits,
+        baselines,
+        float(np.sqrt(2 * res.cost / res.fun.size)),
+        {
+            "fit_horizon_s": fit_horizon_s,
+            "ahead_s": AHEAD_S,
+            "cutoff_hz": cutoff_hz,
+            "simulation_s": SIMULATION_S,
+            "coulomb_velocity_m_s": COULOMB_VELOCITY_M_S,
+            "fixed": fixed,
+        },
+    )
 
 
 @dataclass(frozen=True)
@@ -505,13 +655,15 @@ class EquationError:
     parameter absorbs, not an identification (the accelerations are twice-differentiated
     positions, and the fit does not simulate)."""
 
-    omega_n: float             # sqrt(Mp lp g / J) from eq. (3.2)'s gravity term [rad/s]
-    coupling_ratio: float      # eq. (3.2)'s coupling Mp lp / J over its gravity term's Mp lp g / J, times g
-    M: float                   # eq. (3.1): Mp + Meq [kg]
-    Beq: float                 # [kg/s]
-    coulomb_N: float           # [N]
-    tangential_Mp_lp: float    # the coefficient of cos(theta) theta'' in eq. (3.1) [kg m]
-    centripetal_Mp_lp: float   # the coefficient of sin(theta) theta'^2 in eq. (3.1) [kg m]
+    omega_n: float  # sqrt(Mp lp g / J) from eq. (3.2)'s gravity term [rad/s]
+    coupling_ratio: (
+        float  # eq. (3.2)'s coupling Mp lp / J over its gravity term's Mp lp g / J, times g
+    )
+    M: float  # eq. (3.1): Mp + Meq [kg]
+    Beq: float  # [kg/s]
+    coulomb_N: float  # [N]
+    tangential_Mp_lp: float  # the coefficient of cos(theta) theta'' in eq. (3.1) [kg m]
+    centripetal_Mp_lp: float  # the coefficient of sin(theta) theta'^2 in eq. (3.1) [kg m]
 
 
 def equation_error(run: Run, Aeq: float, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> EquationError:
@@ -533,11 +685,22 @@ def equation_error(run: Run, Aeq: float, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ
     keep = slice(10, -10)
     pend = np.column_stack([-np.sin(alpha), -w, -np.cos(alpha) * xdd])[keep]
     (w2, _, gamma), *_ = np.linalg.lstsq(pend, add[keep], rcond=None)
-    cart = np.column_stack([xdd, v, np.tanh(v / COULOMB_VELOCITY_M_S), np.cos(alpha) * add,
-                            -np.sin(alpha) * w ** 2])[keep]
+    cart = np.column_stack(
+        [xdd, v, np.tanh(v / COULOMB_VELOCITY_M_S), np.cos(alpha) * add, -np.sin(alpha) * w**2]
+    )[keep]
     (M, B, Fc, c1, c2), *_ = np.linalg.lstsq(cart, Aeq * run.V[keep], rcond=None)
     if not w2 > 0:
-        raise ImplausibleModel(f"the pendulum equation of {run.name}", f"omega_n^2 = {w2:.3g}",
-                               "no restoring gravity torque: check the angle's zero (hanging) and sign")
-    return EquationError(float(math.sqrt(w2)), float(gamma * 9.81 / w2), float(M), float(B), float(Fc),
-                         float(c1), float(c2))
+        raise ImplausibleModel(
+            f"the pendulum equation of {run.name}",
+            f"omega_n^2 = {w2:.3g}",
+            "no restoring gravity torque: check the angle's zero (hanging) and sign",
+        )
+    return EquationError(
+        float(math.sqrt(w2)),
+        float(gamma * 9.81 / w2),
+        float(M),
+        float(B),
+        float(Fc),
+        float(c1),
+        float(c2),
+    )

@@ -9,6 +9,7 @@ signal is near 100 % for any model (the prediction starts at the measurement), s
 identifications score the predicted *change* ``y[n+k] - y[n]`` with the same formula instead: a
 model that predicts no motion scores about 0 there.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -35,7 +36,9 @@ def fit_percent(y, y_hat) -> float:
     return float(100.0 * (1.0 - np.linalg.norm(y - y_hat) / spread))
 
 
-def near_sheet(name: str, value: float, sheet: float, factor: float, cause: str, unit: str = "") -> None:
+def near_sheet(
+    name: str, value: float, sheet: float, factor: float, cause: str, unit: str = ""
+) -> None:
     """Refuse an identified ``value`` outside ``[sheet / factor, sheet * factor]``: no rig of that
     kind has it, and the likely ``cause`` (a unit, a sign, a column) is named with it.
 
@@ -45,5 +48,9 @@ def near_sheet(name: str, value: float, sheet: float, factor: float, cause: str,
         Naming the parameter, its value and its ratio to the manufacturer's sheet.
     """
     if not sheet / factor <= value <= sheet * factor:
-        raise ImplausibleModel(name, f"{value:.4g}{' ' + unit if unit else ''}, {value / sheet:.3g} times the "
-                               f"sheet's {sheet:.4g}", cause)
+        raise ImplausibleModel(
+            name,
+            f"{value:.4g}{' ' + unit if unit else ''}, {value / sheet:.3g} times the "
+            f"sheet's {sheet:.4g}",
+            cause,
+        )

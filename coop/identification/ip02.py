@@ -23,6 +23,7 @@ because the logs contain what the linear models omit:
   ``A[i+1] = r A[i] - b``: ``r`` is the viscous ratio ``exp(-pi/tg(phi))`` of
   eq. (3.27), ``b`` the Coulomb drop per half swing.
 """
+
 from __future__ import annotations
 
 import math
@@ -37,9 +38,22 @@ from coop.identification import logs
 from coop.identification.criteria import near_sheet
 from coop.plants.ip02 import pendulum_from_frequency
 
-__all__ = ["CAR_METHODS", "PENDULUM_METHODS", "velocity", "detect_step", "StepFit", "fit_step",
-           "fit_step_log", "CarIdentification", "identify_car", "extrema", "PendulumIdentification",
-           "identify_pendulum", "identify_pendulum_log", "PLAUSIBLE_FACTOR"]
+__all__ = [
+    "CAR_METHODS",
+    "PENDULUM_METHODS",
+    "velocity",
+    "detect_step",
+    "StepFit",
+    "fit_step",
+    "fit_step_log",
+    "CarIdentification",
+    "identify_car",
+    "extrema",
+    "PendulumIdentification",
+    "identify_pendulum",
+    "identify_pendulum_log",
+    "PLAUSIBLE_FACTOR",
+]
 
 CAR_METHODS = ("thesis", "coulomb")
 PENDULUM_METHODS = ("thesis", "corrected")
@@ -50,7 +64,7 @@ def velocity(t: np.ndarray, x: np.ndarray, window_s: float = 0.01) -> np.ndarray
     dt = float(np.median(np.diff(t)))
     k = max(1, int(round(window_s / dt / 2)))
     v = np.empty_like(x)
-    v[k:-k] = (x[2 * k:] - x[:-2 * k]) / (t[2 * k:] - t[:-2 * k])
+    v[k:-k] = (x[2 * k :] - x[: -2 * k]) / (t[2 * k :] - t[: -2 * k])
     v[:k] = v[k]
     v[-k:] = v[-k - 1]
     return v
@@ -64,7 +78,7 @@ def detect_step(t: np.ndarray, V: np.ndarray, name: str = "log") -> tuple[float,
     k = int(np.flatnonzero(dev > 0.5 * dev.max())[0])
     # the step lasts while the voltage stays near its first value (a step may end before the log)
     away = np.flatnonzero(np.abs(V[k:] - V[k]) > 0.5 * dev.max())
-    held = V[k:k + int(away[0])] if away.size else V[k:]
+    held = V[k : k + int(away[0])] if away.size else V[k:]
     return float(t[k]), float(np.median(held) - np.median(V[:k]) if k > 0 else np.median(held))
 
 
@@ -107,8 +121,11 @@ def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepF
     tail = s >= 0.85 * s[-1]
     v_ss = float(np.mean(v[tail]))
     if v_ss == 0 or np.sign(v_ss) != np.sign(amp):
-        raise InputError(f"{name}: column cart_position_m", "a cart that moves with the step",
-                         f"steady velocity {v_ss:.3g} m/s")
+        raise InputError(
+            f"{name}: column cart_position_m",
+            "a cart that moves with the step",
+            f"steady velocity {v_ss:.3g} m/s",
+        )
     target = 0.632 * v_ss
     idx = int(np.flatnonzero(np.abs(v) >= abs(target))[0])
     if idx == 0:
@@ -125,19 +142,28 @@ def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepF
         x0, vss, tau = q
         return x0 + vss * (s - tau * (1 - np.exp(-s / tau))) - xa
 
-    sol = optimize.least_squares(resid, [xa[0], v_ss, max(tau63, 1e-3)],
-                                 bounds=([-np.inf, -np.inf, 1e-4], [np.inf, np.inf, 100.0]))
+    sol = optimize.least_squares(
+        resid,
+        [xa[0], v_ss, max(tau63, 1e-3)],
+        bounds=([-np.inf, -np.inf, 1e-4], [np.inf, np.inf, 100.0]),
+    )
     if not sol.success:
         raise InputError(f"{name}", "a log the first-order model can fit", sol.message)
     return StepFit(name, amp, t_step, float(sol.x[1]), float(sol.x[2]), method)
 
 
 def fit_step_log(path, method: str = "least-squares", name: str | None = None) -> StepFit:
-    """:func:`fit_step` on a car log file (columns checked by :func:`coop.identification.logs.read`);
+    """:func:`fit_step` on a car log file (columns checked by
+    :func:`coop.identification.logs.read`);
     the fit is named ``name``, or the path as given."""
     df = logs.read(path, "car")
-    return fit_step(df.time_s.to_numpy(), df.cart_position_m.to_numpy(), df.voltage_V.to_numpy(),
-                    method, str(path) if name is None else name)
+    return fit_step(
+        df.time_s.to_numpy(),
+        df.cart_position_m.to_numpy(),
+        df.voltage_V.to_numpy(),
+        method,
+        str(path) if name is None else name,
+    )
 
 
 @dataclass(frozen=True)
@@ -150,14 +176,22 @@ class CarIdentification:
     method: str
     runs_without: tuple
     runs_with: tuple
-    coulomb_N: float | None = None   # estimated Coulomb force ("coulomb" method)
+    coulomb_N: float | None = None  # estimated Coulomb force ("coulomb" method)
     per_amplitude: tuple = field(default=())  # (amplitude, Aeq, Meq, Beq) ("thesis" method)
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify car --json`` object."""
-        out = {"Aeq": self.Aeq, "Meq": self.Meq, "Beq": self.Beq,
-               "runs": [{"file": r.file, "gain": r.gain, "tau": r.tau} for r in self.runs_without + self.runs_with],
-               "method": self.method, "fit": self.runs_without[0].method}
+        out = {
+            "Aeq": self.Aeq,
+            "Meq": self.Meq,
+            "Beq": self.Beq,
+            "runs": [
+                {"file": r.file, "gain": r.gain, "tau": r.tau}
+                for r in self.runs_without + self.runs_with
+            ],
+            "method": self.method,
+            "fit": self.runs_without[0].method,
+        }
         if self.coulomb_N is not None:
             out["coulomb_N"] = self.coulomb_N
         return out
@@ -172,24 +206,37 @@ def _plausible_car(car: "CarIdentification") -> "CarIdentification":
     """Refuse a car identification no IP02 can have: a parameter that is not positive or lies a
     factor of :data:`PLAUSIBLE_FACTOR` from the sheet, or a negative dry friction."""
     from coop.plants.ip02 import quanser_sheet_parameters
+
     sheet = quanser_sheet_parameters()
     for name, unit in (("Aeq", "N/V"), ("Meq", "kg"), ("Beq", "kg/s")):
-        near_sheet(name, getattr(car, name), getattr(sheet, name), PLAUSIBLE_FACTOR,
-                   "check the position column's units (m), the voltage's sign and the added mass", unit)
+        near_sheet(
+            name,
+            getattr(car, name),
+            getattr(sheet, name),
+            PLAUSIBLE_FACTOR,
+            "check the position column's units (m), the voltage's sign and the added mass",
+            unit,
+        )
     if car.coulomb_N is not None and car.coulomb_N < -0.05 * car.Aeq:
-        raise ImplausibleModel("coulomb_N", f"{car.coulomb_N:.4g} N (a negative dry friction)",
-                               "the steady velocities grow faster than the amplitude: check the units and that "
-                               "every step starts from rest")
+        raise ImplausibleModel(
+            "coulomb_N",
+            f"{car.coulomb_N:.4g} N (a negative dry friction)",
+            "the steady velocities grow faster than the amplitude: check the units and that "
+            "every step starts from rest",
+        )
     return car
 
 
-def identify_car(runs_without, runs_with, added_mass: float, method: str = "coulomb") -> CarIdentification:
+def identify_car(
+    runs_without, runs_with, added_mass: float, method: str = "coulomb"
+) -> CarIdentification:
     """Combine step fits without and with the added mass into ``Aeq, Meq, Beq`` (eq. 3.18).
 
     ``method="thesis"``: for each amplitude, ``Beq = Mk/(tau' - tau)``,
     ``Meq = Beq tau``, ``Aeq = Beq kappa_0``, then the mean over amplitudes
     (Table 3.2 is "the mean of the values").
-    ``method="coulomb"`` (the default, as on the command line): ``tau`` and ``tau'`` averaged over their runs, and
+    ``method="coulomb"`` (the default, as on the command line): ``tau`` and ``tau'`` averaged over
+    their runs, and
     ``kappa_0`` the slope of ``v_ss`` against amplitude over all runs (a
     Coulomb force shifts the line, not its slope); the intercept gives the
     Coulomb force ``Fc = -intercept * Beq``.
@@ -205,21 +252,36 @@ def identify_car(runs_without, runs_with, added_mass: float, method: str = "coul
         for r in runs_without:
             partner = min(runs_with, key=lambda w: abs(w.amplitude - r.amplitude))
             if partner.tau <= r.tau:
-                raise InputError(partner.file, "a longer time constant with the added mass",
-                                 f"tau' = {partner.tau:.4g} <= tau = {r.tau:.4g}")
+                raise InputError(
+                    partner.file,
+                    "a longer time constant with the added mass",
+                    f"tau' = {partner.tau:.4g} <= tau = {r.tau:.4g}",
+                )
             Beq = Mk / (partner.tau - r.tau)
             per.append((r.amplitude, Beq * r.gain, Beq * r.tau, Beq))
         arr = np.array([q[1:] for q in per])
         Aeq, Meq, Beq = arr.mean(axis=0)
-        return _plausible_car(CarIdentification(float(Aeq), float(Meq), float(Beq), method, runs_without,
-                                                runs_with, per_amplitude=tuple(per)))
+        return _plausible_car(
+            CarIdentification(
+                float(Aeq),
+                float(Meq),
+                float(Beq),
+                method,
+                runs_without,
+                runs_with,
+                per_amplitude=tuple(per),
+            )
+        )
     if method != "coulomb":
         raise InputError("method", f"one of {CAR_METHODS}", repr(method))
     tau = float(np.mean([r.tau for r in runs_without]))
     tau_m = float(np.mean([r.tau for r in runs_with]))
     if tau_m <= tau:
-        raise InputError("runs_with", "a longer mean time constant with the added mass",
-                         f"tau' = {tau_m:.4g} <= tau = {tau:.4g}")
+        raise InputError(
+            "runs_with",
+            "a longer mean time constant with the added mass",
+            f"tau' = {tau_m:.4g} <= tau = {tau:.4g}",
+        )
     runs = runs_without + runs_with
     amps = np.array([abs(r.amplitude) for r in runs])
     vss = np.array([abs(r.v_ss) for r in runs])
@@ -227,8 +289,17 @@ def identify_car(runs_without, runs_with, added_mass: float, method: str = "coul
         raise InputError("step logs", "at least two different amplitudes for the 'coulomb' method")
     slope, intercept = np.polyfit(amps, vss, 1)
     Beq = Mk / (tau_m - tau)
-    return _plausible_car(CarIdentification(float(Beq * slope), float(Beq * tau), float(Beq), method,
-                                            runs_without, runs_with, coulomb_N=float(-intercept * Beq)))
+    return _plausible_car(
+        CarIdentification(
+            float(Beq * slope),
+            float(Beq * tau),
+            float(Beq),
+            method,
+            runs_without,
+            runs_with,
+            coulomb_N=float(-intercept * Beq),
+        )
+    )
 
 
 def extrema(t, a, name: str = "log") -> tuple[np.ndarray, np.ndarray]:
@@ -242,7 +313,9 @@ def extrema(t, a, name: str = "log") -> tuple[np.ndarray, np.ndarray]:
     dt = float(np.median(np.diff(t)))
     crossings = np.flatnonzero(np.diff(np.signbit(a - np.median(a))))
     if crossings.size < 4:
-        raise InputError(f"{name}: column pendulum_angle_rad", "an oscillation (at least two periods)")
+        raise InputError(
+            f"{name}: column pendulum_angle_rad", "an oscillation (at least two periods)"
+        )
     half = float(np.median(np.diff(t[crossings])))
     w = max(1, int(round(0.1 * 2 * half / dt)))
     smooth = np.convolve(a, np.ones(2 * w + 1) / (2 * w + 1), mode="same")
@@ -258,11 +331,11 @@ def extrema(t, a, name: str = "log") -> tuple[np.ndarray, np.ndarray]:
         ts = -c1 / (2 * c2)
         if abs(ts) > w * dt:
             continue
-        sign = 1 if c2 < 0 else -1   # maximum or minimum
+        sign = 1 if c2 < 0 else -1  # maximum or minimum
         if sign == last_sign or (times and t[i] + ts - times[-1] < 0.5 * half):
             continue
         times.append(t[i] + ts)
-        values.append(c0 - c1 ** 2 / (4 * c2))
+        values.append(c0 - c1**2 / (4 * c2))
         last_sign = sign
     return np.array(times), np.array(values)
 
@@ -282,12 +355,26 @@ class PendulumIdentification:
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify pendulum --json`` object."""
-        return {"xi": self.xi, "omega_n": self.omega_n, "Jp": self.Jp, "Bp": self.Bp,
-                "n_extrema": self.n_extrema, "method": self.method}
+        return {
+            "xi": self.xi,
+            "omega_n": self.omega_n,
+            "Jp": self.Jp,
+            "Bp": self.Bp,
+            "n_extrema": self.n_extrema,
+            "method": self.method,
+        }
 
 
-def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str = "corrected",
-                      t_max: float | None = None, name: str = "log") -> PendulumIdentification:
+def identify_pendulum(
+    t,
+    a,
+    Mp: float,
+    lp: float,
+    g: float = 9.81,
+    method: str = "corrected",
+    t_max: float | None = None,
+    name: str = "log",
+) -> PendulumIdentification:
     """Identify the locked-cart pendulum from its free oscillation (eqs. 3.19-3.29).
 
     Parameters
@@ -308,8 +395,11 @@ def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str =
         raise InputError("method", f"one of {PENDULUM_METHODS}", repr(method))
     peak = float(np.max(np.abs(np.asarray(a, dtype=float)))) if np.size(a) else 0.0
     if peak > math.pi:
-        raise InputError(f"{name}: column pendulum_angle_rad", "a free swing within +-pi rad of hanging "
-                         "(radians)", f"angles up to {peak:.4g} (degrees or milliradians?)")
+        raise InputError(
+            f"{name}: column pendulum_angle_rad",
+            "a free swing within +-pi rad of hanging (radians)",
+            f"angles up to {peak:.4g} (degrees or milliradians?)",
+        )
     ti, ai = extrema(t, a, name)
     if t_max is not None:
         keep = ti <= t_max
@@ -320,38 +410,54 @@ def identify_pendulum(t, a, Mp: float, lp: float, g: float = 9.81, method: str =
     amp = np.abs(ai)
     dts = np.diff(ti)
     if method == "thesis":
-        omega_d = (m - 1) * math.pi / float(np.sum(dts))                            # (3.25)
+        omega_d = (m - 1) * math.pi / float(np.sum(dts))  # (3.25)
         tg_phi = (m - 1) * math.pi / float(np.sum(np.log(amp[:-1]) - np.log(amp[1:])))  # (3.28)
         coulomb = None
     else:
         mean_amp = 0.5 * (amp[:-1] + amp[1:])
-        factor = 2 * special.ellipk(np.sin(mean_amp / 2) ** 2) / math.pi        # T(A)/T(0)
+        factor = 2 * special.ellipk(np.sin(mean_amp / 2) ** 2) / math.pi  # T(A)/T(0)
         omega_d = (m - 1) * math.pi / float(np.sum(dts / factor))
         r, b = np.polyfit(amp[:-1], amp[1:], 1)
         r, b = float(r), -float(b)
         if not 0 < r < 1:
-            raise InputError(f"{name}: column pendulum_angle_rad", "a decaying oscillation",
-                             f"amplitude ratio {r:.4g}")
+            raise InputError(
+                f"{name}: column pendulum_angle_rad",
+                "a decaying oscillation",
+                f"amplitude ratio {r:.4g}",
+            )
         tg_phi = -math.pi / math.log(r)
         coulomb = b * Mp * lp * g / 2
-    xi = 1.0 / math.sqrt(1.0 + tg_phi ** 2)                                         # (3.23)
-    omega_n = omega_d / math.sqrt(1.0 - xi ** 2)
-    Jp, Bp = pendulum_from_frequency(omega_n, xi, Mp, lp, g)                       # (3.29)
+    xi = 1.0 / math.sqrt(1.0 + tg_phi**2)  # (3.23)
+    omega_n = omega_d / math.sqrt(1.0 - xi**2)
+    Jp, Bp = pendulum_from_frequency(omega_n, xi, Mp, lp, g)  # (3.29)
     if Jp < 0:
-        raise ImplausibleModel("Jp", f"{Jp:.4g} kg m^2 (< 0)",
-                               f"omega_n = {omega_n:.4g} rad/s is above sqrt(g / lp) = {math.sqrt(g / lp):.4g}, "
-                               "which no pendulum of this Mp and lp reaches: check lp, g and the log's time column")
+        raise ImplausibleModel(
+            "Jp",
+            f"{Jp:.4g} kg m^2 (< 0)",
+            f"omega_n = {omega_n:.4g} rad/s is above sqrt(g / lp) = {math.sqrt(g / lp):.4g}, "
+            "which no pendulum of this Mp and lp reaches: check lp, g and the log's time column",
+        )
     if Bp < 0 or not 0 <= xi < 1:
-        raise ImplausibleModel("Bp", f"{Bp:.4g} N m s/rad (damping ratio {xi:.3g})",
-                               "the swing does not decay as a damped pendulum's: check that the log is a free "
-                               "oscillation about the hanging position, in radians")
+        raise ImplausibleModel(
+            "Bp",
+            f"{Bp:.4g} N m s/rad (damping ratio {xi:.3g})",
+            "the swing does not decay as a damped pendulum's: check that the log is a free "
+            "oscillation about the hanging position, in radians",
+        )
     return PendulumIdentification(xi, omega_n, omega_d, Jp, Bp, m, method, coulomb)
 
 
-def identify_pendulum_log(path, Mp: float, lp: float, g: float = 9.81, method: str = "corrected",
-                          t_max: float | None = None) -> PendulumIdentification:
+def identify_pendulum_log(
+    path,
+    Mp: float,
+    lp: float,
+    g: float = 9.81,
+    method: str = "corrected",
+    t_max: float | None = None,
+) -> PendulumIdentification:
     """:func:`identify_pendulum` on a free-oscillation log file (columns checked by
     :func:`coop.identification.logs.read`)."""
     df = logs.read(path, "pendulum")
-    return identify_pendulum(df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(), Mp, lp, g, method,
-                             t_max, str(path))
+    return identify_pendulum(
+        df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(), Mp, lp, g, method, t_max, str(path)
+    )

@@ -11,6 +11,7 @@ missing columns, non-increasing time, NaNs, a unit in the sidecar that
 differs from the expected one, and a CSV whose SHA-256 no longer matches its
 sidecar.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -29,16 +30,33 @@ __all__ = ["KINDS", "sha256", "sidecar_path", "write", "read", "read_columns"]
 KINDS = {
     "car": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m"},
     "pendulum": {"time_s": "s", "pendulum_angle_rad": "rad"},
-    "square_wave": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m",
-                    "pendulum_angle_rad": "rad"},
+    "square_wave": {
+        "time_s": "s",
+        "voltage_V": "V",
+        "cart_position_m": "m",
+        "pendulum_angle_rad": "rad",
+    },
     # any run of the whole rig, open- or closed-loop (coop.identification.cart_pendulum)
     "ip02": {"time_s": "s", "voltage_V": "V", "cart_position_m": "m", "pendulum_angle_rad": "rad"},
-    "suspension": {"time_s": "s", "road_m": "m", "sprung_m": "m", "unsprung_m": "m", "force_N": "N"},
+    "suspension": {
+        "time_s": "s",
+        "road_m": "m",
+        "sprung_m": "m",
+        "unsprung_m": "m",
+        "force_N": "N",
+    },
 }
 
-_FORMATS = {"time_s": "{:.6f}", "voltage_V": "{:.4f}", "cart_position_m": "{:.10f}",
-            "pendulum_angle_rad": "{:.10f}", "road_m": "{:.9f}", "sprung_m": "{:.9f}",
-            "unsprung_m": "{:.9f}", "force_N": "{:.6f}"}
+_FORMATS = {
+    "time_s": "{:.6f}",
+    "voltage_V": "{:.4f}",
+    "cart_position_m": "{:.10f}",
+    "pendulum_angle_rad": "{:.10f}",
+    "road_m": "{:.9f}",
+    "sprung_m": "{:.9f}",
+    "unsprung_m": "{:.9f}",
+    "force_N": "{:.6f}",
+}
 
 
 def sha256(path: str | Path) -> str:
@@ -65,9 +83,14 @@ def write(path: str | Path, columns: dict, kind: str, metadata: dict) -> Path:
         buf.write(",".join(f.format(v) for f, v in zip(fmts, row)) + "\n")
     path.write_text(buf.getvalue())
     t = arrays[0]
-    side = {"kind": kind, "columns": units, "rows": int(t.size),
-            "sample_rate_Hz": round(float(1.0 / np.median(np.diff(t))), 6), **metadata,
-            "sha256": sha256(path)}
+    side = {
+        "kind": kind,
+        "columns": units,
+        "rows": int(t.size),
+        "sample_rate_Hz": round(float(1.0 / np.median(np.diff(t))), 6),
+        **metadata,
+        "sha256": sha256(path),
+    }
     sidecar_path(path).write_text(json.dumps(side, indent=1) + "\n")
     return path
 
@@ -96,44 +119,67 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
         try:
             meta = json.loads(side.read_bytes().decode("utf-8"))
         except UnicodeDecodeError as exc:
-            raise InputError(str(side), "a UTF-8 JSON sidecar", f"undecodable bytes at offset {exc.start}") from None
+            raise InputError(
+                str(side), "a UTF-8 JSON sidecar", f"undecodable bytes at offset {exc.start}"
+            ) from None
         except json.JSONDecodeError as exc:
             raise InputError(str(side), "a JSON sidecar", f"a parse error: {exc}") from None
         if not isinstance(meta, dict):
             raise InputError(str(side), "a JSON object (the log's sidecar)", type(meta).__name__)
         columns = meta.get("columns", {})
         if not isinstance(columns, dict) or not all(isinstance(u, str) for u in columns.values()):
-            raise InputError(f"{side.name}: columns", "an object of column name to unit string",
-                             type(columns).__name__)
+            raise InputError(
+                f"{side.name}: columns",
+                "an object of column name to unit string",
+                type(columns).__name__,
+            )
         if "sha256" in meta and not isinstance(meta["sha256"], str):
             raise InputError(f"{side.name}: sha256", "a hex string", type(meta["sha256"]).__name__)
         for col, unit in columns.items():
             if col in expected and unit != expected[col]:
-                raise InputError(f"{path.name}: column {col}", f"unit '{expected[col]}'",
-                                 f"'{unit}' in the sidecar")
+                raise InputError(
+                    f"{path.name}: column {col}",
+                    f"unit '{expected[col]}'",
+                    f"'{unit}' in the sidecar",
+                )
         if "sha256" in meta and meta["sha256"] != sha256(path):
-            raise InputError(f"{path.name}", "the SHA-256 recorded in its sidecar",
-                             "a different checksum (the CSV changed after its sidecar was written)")
+            raise InputError(
+                f"{path.name}",
+                "the SHA-256 recorded in its sidecar",
+                "a different checksum (the CSV changed after its sidecar was written)",
+            )
     try:
         df = pd.read_csv(path)
     except Exception as exc:
-        raise InputError(str(path), "a CSV file with a header row", str(exc).splitlines()[0]) from None
+        raise InputError(
+            str(path), "a CSV file with a header row", str(exc).splitlines()[0]
+        ) from None
     for col in expected:
         if col not in df.columns:
-            raise InputError(f"{path.name}: column {col}", "present", f"missing (columns: {list(df.columns)})")
+            raise InputError(
+                f"{path.name}: column {col}", "present", f"missing (columns: {list(df.columns)})"
+            )
         values = pd.to_numeric(df[col], errors="coerce")
-        bad = values.isna().to_numpy() | ~np.isfinite(values.to_numpy(dtype=float, na_value=np.nan))
+        bad = values.isna().to_numpy() | ~np.isfinite(
+            values.to_numpy(dtype=float, na_value=np.nan)
+        )
         if bad.any():
             row = int(np.flatnonzero(bad)[0])
-            raise InputError(f"{path.name}: column {col}", "finite numeric values (no NaN or inf)",
-                             f"{df[col].iloc[row]} at data row {row + 1}")
+            raise InputError(
+                f"{path.name}: column {col}",
+                "finite numeric values (no NaN or inf)",
+                f"{df[col].iloc[row]} at data row {row + 1}",
+            )
         df[col] = values.astype(float)
     t = df["time_s"].to_numpy()
     if t.size < 3:
         raise InputError(f"{path.name}: column time_s", "at least 3 samples", f"{t.size}")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
-        raise InputError(f"{path.name}: column time_s", "strictly increasing time",
-                         f"time does not increase at data row {int(bad[0]) + 2}")
+        raise InputError(
+            f"{path.name}: column time_s",
+            "strictly increasing time",
+            f"time does not increase at data row {int(bad[0]) + 2}",
+        )
     df.attrs["path"] = str(path)
     return df[list(expected)]

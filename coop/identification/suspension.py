@@ -34,7 +34,8 @@ What a real rig adds, and how the fit meets it:
   (:func:`friction_direction`); with ``d`` a known input the model stays linear in its states.
   On a rig whose friction is not of that form the extra input can cost accuracy, so by default
   (``friction=None``) both models are fitted and the one with the better **held-out** fit is
-  kept (the friction model only if it is better by more than :data:`SELECTION_MARGIN` points): each training log is cut into :data:`SELECTION_BLOCKS` blocks, the model is fitted on
+  kept (the friction model only if it is better by more than :data:`SELECTION_MARGIN` points):
+  each training log is cut into :data:`SELECTION_BLOCKS` blocks, the model is fitted on
   the even blocks and scored on the odd ones, then the other way round (each block with its own
   initial state and offsets). The training fit never decides, since the larger model always
   fits its own data at least as well.
@@ -54,7 +55,8 @@ What a real rig adds, and how the fit meets it:
 The criterion is the simulation error of the two plate positions over all training logs (each
 log's signals scaled by their spread), minimised by ``scipy.optimize.least_squares``
 (Levenberg-Marquardt) in log coordinates, first for the linear model from the mode-matched
-sheet and a few spread starts, then for the friction model from the linear optimum. Confidence intervals
+sheet and a few spread starts, then for the friction model from the linear optimum. Confidence
+intervals
 come from the Jacobian at the optimum (95 %), inflated by the residuals' integrated
 autocorrelation time: the simulation errors are strongly correlated in time, and treating them as
 white would make the intervals far too narrow. They describe noise, not model error.
@@ -63,6 +65,7 @@ Fit quality is the normalised RMSE fit ``100 (1 - |y - y_hat| / |y - mean(y)|)``
 (:func:`coop.identification.criteria.fit_percent`) of the suspension deflection ``zs - zus`` and
 the tyre deflection ``zus - zr``, per log.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -77,9 +80,20 @@ from coop.identification import logs
 from coop.identification.criteria import fit_percent, near_sheet
 from coop.plants.suspension import SuspensionParameters, matrices
 
-__all__ = ["SuspensionFit", "deflection_response", "friction_direction", "identify_suspension",
-           "response_peak_hz", "SELECTION_BLOCKS", "SELECTION_MARGIN", "PLAUSIBLE_FACTOR", "MAX_LAG_S",
-           "modes", "read_log", "simulate"]
+__all__ = [
+    "SuspensionFit",
+    "deflection_response",
+    "friction_direction",
+    "identify_suspension",
+    "response_peak_hz",
+    "SELECTION_BLOCKS",
+    "SELECTION_MARGIN",
+    "PLAUSIBLE_FACTOR",
+    "MAX_LAG_S",
+    "modes",
+    "read_log",
+    "simulate",
+]
 
 #: The fitted parameters, in order (Ms is held).
 FITTED = ("Mus", "Ks", "Kus", "Bs", "Bus", "force_gain", "actuator_tau_s", "friction_N")
@@ -100,7 +114,8 @@ DEFAULT_MS = 2.45
 
 
 def read_log(path: str | Path):
-    """A suspension log as arrays ``(t, zr, zs, zus, F)``, validated (see :func:`coop.identification.logs.read`).
+    """A suspension log as arrays ``(t, zr, zs, zus, F)``, validated (see
+    :func:`coop.identification.logs.read`).
 
     Raises
     ------
@@ -115,8 +130,16 @@ def read_log(path: str | Path):
     if dt.size < 10:
         raise InputError(f"{name}: time_s", "at least 10 samples", f"{t.size}")
     if np.max(np.abs(dt - dt.mean())) > 1e-3 * dt.mean() + 1e-9:
-        raise InputError(f"{name}: time_s", "uniform sampling", f"steps from {dt.min():.6g} to {dt.max():.6g} s")
-    return t, df.road_m.to_numpy(), df.sprung_m.to_numpy(), df.unsprung_m.to_numpy(), df.force_N.to_numpy()
+        raise InputError(
+            f"{name}: time_s", "uniform sampling", f"steps from {dt.min():.6g} to {dt.max():.6g} s"
+        )
+    return (
+        t,
+        df.road_m.to_numpy(),
+        df.sprung_m.to_numpy(),
+        df.unsprung_m.to_numpy(),
+        df.force_N.to_numpy(),
+    )
 
 
 def _continuous(p: SuspensionParameters, gain: float, tau: float = 0.0):
@@ -125,15 +148,17 @@ def _continuous(p: SuspensionParameters, gain: float, tau: float = 0.0):
     and, with ``tau > 0``, its first-order lag; ``d`` a force between the plates applied directly
     (the fit passes the friction, ``-Fc * direction``, there)."""
     r = p.Bus / p.Mus
-    A = np.array([
-        [0.0, 1.0, 0.0, 0.0],
-        [-p.Ks / p.Ms, -p.Bs / p.Ms, p.Ks / p.Ms, p.Bs / p.Ms],
-        [0.0, 0.0, 0.0, 1.0],
-        [p.Ks / p.Mus, p.Bs / p.Mus, -(p.Ks + p.Kus) / p.Mus, -(p.Bs + p.Bus) / p.Mus],
-    ])
+    A = np.array(
+        [
+            [0.0, 1.0, 0.0, 0.0],
+            [-p.Ks / p.Ms, -p.Bs / p.Ms, p.Ks / p.Ms, p.Bs / p.Ms],
+            [0.0, 0.0, 0.0, 1.0],
+            [p.Ks / p.Mus, p.Bs / p.Mus, -(p.Ks + p.Kus) / p.Mus, -(p.Bs + p.Bus) / p.Mus],
+        ]
+    )
     # zus' = xi + r zr, so every zus' in the equations brings r * zr with it
     road = np.array([0.0, p.Bs / p.Ms * r, r, p.Kus / p.Mus - (p.Bs + p.Bus) / p.Mus * r])
-    force = np.array([0.0, 1.0 / p.Ms, 0.0, -1.0 / p.Mus])      # one newton between the plates
+    force = np.array([0.0, 1.0 / p.Ms, 0.0, -1.0 / p.Mus])  # one newton between the plates
     if tau <= 0:
         return A, np.column_stack([road, gain * force, force])
     A5 = np.zeros((5, 5))
@@ -170,7 +195,7 @@ def _free_response(Ad, Cd, n: int) -> np.ndarray:
     power, m = Ad.copy(), 1
     while m < n:
         k = min(m, n - m)
-        out[m:m + k] = out[:k] @ power
+        out[m : m + k] = out[:k] @ power
         power, m = power @ power, 2 * m
     return out
 
@@ -185,7 +210,9 @@ def deflection_response(p: SuspensionParameters, gain: float, frequencies_hz) ->
     A, B = _continuous(p, gain)
     c = np.array([1.0, 0.0, -1.0, 0.0])
     s = 2j * np.pi * np.asarray(frequencies_hz, dtype=float)
-    return np.array([abs(c @ np.linalg.solve(si * np.eye(4) - A, B[:, 1])) for si in np.atleast_1d(s)])
+    return np.array(
+        [abs(c @ np.linalg.solve(si * np.eye(4) - A, B[:, 1])) for si in np.atleast_1d(s)]
+    )
 
 
 def _dlsim(Ad, Bd, Cd, Dd, u, x0=None):
@@ -197,7 +224,7 @@ def _dlsim(Ad, Bd, Cd, Dd, u, x0=None):
         if not np.any(u[:, j]):
             continue
         for i in range(Cd.shape[0]):
-            num, den = signal.ss2tf(Ad, Bd[:, j:j + 1], Cd[i:i + 1], Dd[i:i + 1, j:j + 1])
+            num, den = signal.ss2tf(Ad, Bd[:, j : j + 1], Cd[i : i + 1], Dd[i : i + 1, j : j + 1])
             y[:, i] += signal.lfilter(num[0], den, u[:, j])
     return y
 
@@ -220,15 +247,15 @@ class SuspensionFit:
     parameters: SuspensionParameters
     force_gain: float
     Ms_held: float
-    friction_N: float            # the Coulomb friction between the plates (0 for the linear model)
-    confidence95: dict           # parameter -> half-width of the 95 % interval (same units)
-    residual: float              # RMS of the scaled residuals at the optimum
+    friction_N: float  # the Coulomb friction between the plates (0 for the linear model)
+    confidence95: dict  # parameter -> half-width of the 95 % interval (same units)
+    residual: float  # RMS of the scaled residuals at the optimum
     starts: int
-    fits: list                   # [{log, role, deflection_percent, tyre_percent, linear_...}]
+    fits: list  # [{log, role, deflection_percent, tyre_percent, linear_...}]
     modes: list
-    model: str = "friction"      # the model estimated: "friction" or "linear"
-    selection: dict = None       # how it was chosen: {"by", "held_out_percent": {...}, "blocks"}
-    offsets: bool = True         # initial state, offsets and drifts estimated per log
+    model: str = "friction"  # the model estimated: "friction" or "linear"
+    selection: dict = None  # how it was chosen: {"by", "held_out_percent": {...}, "blocks"}
+    offsets: bool = True  # initial state, offsets and drifts estimated per log
     response_peak_hz: dict = None  # {"measured", "model"}: the force-to-deflection peak
     actuator_tau_s: float = 0.0  # the actuator's first-order lag (not in the design's model)
 
@@ -237,22 +264,40 @@ class SuspensionFit:
         initial state, offsets and drifts (if the fit estimated them) and, unless ``linear``, the
         friction force of the friction model."""
         p = self.parameters
-        theta = np.r_[np.log([p.Mus, p.Ks, p.Kus, p.Bs, p.Bus]), self.force_gain,
-                      np.sqrt(self.actuator_tau_s), self.friction_N]
+        theta = np.r_[
+            np.log([p.Mus, p.Ks, p.Kus, p.Bs, p.Bus]),
+            self.force_gain,
+            np.sqrt(self.actuator_tau_s),
+            self.friction_N,
+        ]
         seg = _segment(Path(path).name, read_log(path))
         return _response(seg, theta, self.Ms_held, self.offsets, friction=not linear)
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify suspension --json`` object."""
         p = self.parameters
-        return {"parameters": {"Ms": p.Ms, "Mus": p.Mus, "Ks": p.Ks, "Kus": p.Kus, "Bs": p.Bs,
-                               "Bus": p.Bus, "force_gain": self.force_gain},
-                "friction_N": self.friction_N, "Ms_held": True, "confidence95": dict(self.confidence95),
-                "residual": self.residual,
-                "modes": list(self.modes), "fit": list(self.fits), "model": self.model,
-                "selection": dict(self.selection or {}), "offsets_estimated": self.offsets,
-                "actuator_tau_s": self.actuator_tau_s,
-                "response_peak_hz": dict(self.response_peak_hz or {})}
+        return {
+            "parameters": {
+                "Ms": p.Ms,
+                "Mus": p.Mus,
+                "Ks": p.Ks,
+                "Kus": p.Kus,
+                "Bs": p.Bs,
+                "Bus": p.Bus,
+                "force_gain": self.force_gain,
+            },
+            "friction_N": self.friction_N,
+            "Ms_held": True,
+            "confidence95": dict(self.confidence95),
+            "residual": self.residual,
+            "modes": list(self.modes),
+            "fit": list(self.fits),
+            "model": self.model,
+            "selection": dict(self.selection or {}),
+            "offsets_estimated": self.offsets,
+            "actuator_tau_s": self.actuator_tau_s,
+            "response_peak_hz": dict(self.response_peak_hz or {}),
+        }
 
 
 def _correlation_time(r: np.ndarray, segments: int) -> float:
@@ -262,7 +307,7 @@ def _correlation_time(r: np.ndarray, segments: int) -> float:
     for seg in np.array_split(r, segments):
         seg = seg - seg.mean()
         spec = np.fft.rfft(seg, 2 * seg.size)
-        acf = np.fft.irfft(spec * np.conj(spec))[:seg.size]
+        acf = np.fft.irfft(spec * np.conj(spec))[: seg.size]
         if acf[0] <= 0:
             continue
         rho = acf / acf[0]
@@ -272,8 +317,13 @@ def _correlation_time(r: np.ndarray, segments: int) -> float:
     return float(max(np.mean(taus), 1.0)) if taus else 1.0
 
 
-def friction_direction(t, zs, zus, cutoff_hz: float = FRICTION_CUTOFF_HZ,
-                       velocity_scale: float = FRICTION_VELOCITY_M_S) -> np.ndarray:
+def friction_direction(
+    t,
+    zs,
+    zus,
+    cutoff_hz: float = FRICTION_CUTOFF_HZ,
+    velocity_scale: float = FRICTION_VELOCITY_M_S,
+) -> np.ndarray:
     """The direction of the plates' Coulomb friction, estimated from the logged positions:
     ``tanh(v / v0)`` of the relative velocity ``v = d(zs - zus)/dt``.
 
@@ -312,8 +362,12 @@ def _params(theta, Ms):
     """``(parameters, force_gain, tau, friction_N)`` from the full vector
     ``[log Mus, log Ks, log Kus, log Bs, log Bus, gain, sqrt(tau), friction_N]``."""
     Mus, Ks, Kus, Bs, Bus = np.exp(theta[:5])
-    return (SuspensionParameters(Ms=Ms, Mus=Mus, Ks=Ks, Kus=Kus, Bs=Bs, Bus=Bus), float(theta[5]),
-            float(theta[6]) ** 2, float(theta[7]))
+    return (
+        SuspensionParameters(Ms=Ms, Mus=Mus, Ks=Ks, Kus=Kus, Bs=Bs, Bus=Bus),
+        float(theta[5]),
+        float(theta[6]) ** 2,
+        float(theta[7]),
+    )
 
 
 #: Blocks each training log is cut into for the held-out choice between the friction and the
@@ -334,19 +388,35 @@ class _Segment:
     zs: np.ndarray
     zus: np.ndarray
     F: np.ndarray
-    direction: np.ndarray        # the friction direction, estimated on the whole log
-    scale: tuple                 # spreads of zs and zus (of the whole log)
+    direction: np.ndarray  # the friction direction, estimated on the whole log
+    scale: tuple  # spreads of zs and zus (of the whole log)
 
     def part(self, lo: int, hi: int) -> "_Segment":
         sl = slice(lo, hi)
-        return _Segment(self.log, self.t[sl], self.zr[sl], self.zs[sl], self.zus[sl], self.F[sl],
-                        self.direction[sl], self.scale)
+        return _Segment(
+            self.log,
+            self.t[sl],
+            self.zr[sl],
+            self.zs[sl],
+            self.zus[sl],
+            self.F[sl],
+            self.direction[sl],
+            self.scale,
+        )
 
 
 def _segment(name: str, data) -> _Segment:
     t, zr, zs, zus, F = data
-    return _Segment(name, t, zr, zs, zus, F, friction_direction(t, zs, zus),
-                    (float(np.std(zs)) or 1.0, float(np.std(zus)) or 1.0))
+    return _Segment(
+        name,
+        t,
+        zr,
+        zs,
+        zus,
+        F,
+        friction_direction(t, zs, zus),
+        (float(np.std(zs)) or 1.0, float(np.std(zus)) or 1.0),
+    )
 
 
 def _response(seg: _Segment, theta, Ms, offsets: bool, friction: bool = True):
@@ -362,15 +432,15 @@ def _response(seg: _Segment, theta, Ms, offsets: bool, friction: bool = True):
         return y[:, 0], y[:, 1]
     n, m = seg.t.size, Ad.shape[0]
     sx, su = seg.scale
-    free = _free_response(Ad, Cd, n)                       # (n, 2, states)
+    free = _free_response(Ad, Cd, n)  # (n, 2, states)
     tau_ = (seg.t - seg.t[0]) / max(seg.t[-1] - seg.t[0], 1e-12)
-    basis = np.zeros((2 * n, m + 4))   # scaled columns: initial state, offsets (2), drifts (2)
+    basis = np.zeros((2 * n, m + 4))  # scaled columns: initial state, offsets (2), drifts (2)
     basis[:n, :m], basis[:n, m], basis[:n, m + 2] = free[:, 0, :] / sx, 1.0 / sx, tau_ / sx
     basis[n:, :m], basis[n:, m + 1], basis[n:, m + 3] = free[:, 1, :] / su, 1.0 / su, tau_ / su
     err = np.concatenate([(seg.zs - y[:, 0]) / sx, (seg.zus - y[:, 1]) / su])
     gram, rhs = basis.T @ basis, basis.T @ err
     d = 1.0 / np.sqrt(np.where(np.diag(gram) > 0, np.diag(gram), 1.0))
-    try:   # the normal equations of columns scaled to unit norm: fast, well conditioned here
+    try:  # the normal equations of columns scaled to unit norm: fast, well conditioned here
         coef = d * np.linalg.solve(gram * d[:, None] * d[None, :], d * rhs)
     except np.linalg.LinAlgError:
         coef, *_ = np.linalg.lstsq(basis, err, rcond=None)
@@ -402,18 +472,37 @@ def _least_squares(segments, start, free, Ms, offsets, max_nfev: int = 2000):
         theta = full(q)
         try:
             with np.errstate(all="ignore"):
-                r = np.concatenate([np.concatenate([zs - seg.zs, zus - seg.zus]) /
-                                    np.repeat(seg.scale, seg.t.size)
-                                    for seg in segments
-                                    for zs, zus in [_response(seg, theta, Ms, offsets)]])
-        except (linalg.LinAlgError, np.linalg.LinAlgError, ValueError, OverflowError, ZeroDivisionError):
+                r = np.concatenate(
+                    [
+                        np.concatenate([zs - seg.zs, zus - seg.zus])
+                        / np.repeat(seg.scale, seg.t.size)
+                        for seg in segments
+                        for zs, zus in [_response(seg, theta, Ms, offsets)]
+                    ]
+                )
+        except (
+            linalg.LinAlgError,
+            np.linalg.LinAlgError,
+            ValueError,
+            OverflowError,
+            ZeroDivisionError,
+        ):
             r = None
         # a trial step into absurd parameters (a model that overflows) is answered with a huge
         # residual, so that Levenberg-Marquardt rejects it and shortens the step
         return r if r is not None and np.all(np.isfinite(r)) else np.full(size, 1e6)
 
-    res = optimize.least_squares(residuals, start[free], jac=lambda x: _jacobian(residuals, x), method="lm",
-                                 x_scale="jac", max_nfev=max_nfev, ftol=1e-12, xtol=1e-12, gtol=1e-12)
+    res = optimize.least_squares(
+        residuals,
+        start[free],
+        jac=lambda x: _jacobian(residuals, x),
+        method="lm",
+        x_scale="jac",
+        max_nfev=max_nfev,
+        ftol=1e-12,
+        xtol=1e-12,
+        gtol=1e-12,
+    )
     return res, full(res.x)
 
 
@@ -450,7 +539,7 @@ def response_peak_hz(logs_data, p: SuspensionParameters | None = None, gain: flo
         if np.std(F) == 0:
             continue
         fs = 1.0 / float(t[1] - t[0])
-        per = min(F.size, int(2 ** np.ceil(np.log2(max(fs * 8.0, 16)))))   # bins of 1/8 Hz or finer
+        per = min(F.size, int(2 ** np.ceil(np.log2(max(fs * 8.0, 16)))))  # bins of 1/8 Hz or finer
         f, pff = signal.welch(F, fs=fs, nperseg=per, detrend="linear")
         _, pfy = signal.csd(F, zs - zus, fs=fs, nperseg=per, detrend="linear")
         # only where the force has energy: elsewhere the ratio is the offsets' drift over noise
@@ -461,12 +550,12 @@ def response_peak_hz(logs_data, p: SuspensionParameters | None = None, gain: flo
     stack = np.array(curves)
     count = np.sum(np.isfinite(stack), axis=0)
     with np.errstate(all="ignore"):
-        mag = np.log(np.nansum(stack, axis=0) / count)   # nan where no log drives the actuator
+        mag = np.log(np.nansum(stack, axis=0) / count)  # nan where no log drives the actuator
     band = np.flatnonzero((f >= 0.5) & (f <= 15.0) & np.isfinite(mag))
     if band.size == 0:
         return float("nan")
     i = band[np.argmax(mag[band])]
-    if 0 < i < f.size - 1 and np.all(np.isfinite(mag[i - 1:i + 2])):   # a parabola through the
+    if 0 < i < f.size - 1 and np.all(np.isfinite(mag[i - 1 : i + 2])):  # a parabola through the
         # peak bin and its neighbours (log magnitude)
         a, b, c = mag[i - 1], mag[i], mag[i + 1]
         shift = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c < 0 else 0.0
@@ -482,25 +571,47 @@ PLAUSIBLE_FACTOR = 20.0
 MAX_LAG_S = 0.2
 
 
-def _plausible(prm: SuspensionParameters, gain: float, tau: float, friction_N: float,
-               sheet: SuspensionParameters) -> None:
+def _plausible(
+    prm: SuspensionParameters,
+    gain: float,
+    tau: float,
+    friction_N: float,
+    sheet: SuspensionParameters,
+) -> None:
     """Refuse a fit no active suspension can have (see :data:`PLAUSIBLE_FACTOR`)."""
     cause = "check the logs' units (m, N), the columns' order, and that the plates move"
-    checks = {"Ks/Ms": (prm.Ks / prm.Ms, sheet.Ks / sheet.Ms), "Kus/Mus": (prm.Kus / prm.Mus, sheet.Kus / sheet.Mus),
-              "Bs/Ms": (prm.Bs / prm.Ms, sheet.Bs / sheet.Ms), "Bus/Mus": (prm.Bus / prm.Mus, sheet.Bus / sheet.Mus),
-              "Mus/Ms": (prm.Mus / prm.Ms, sheet.Mus / sheet.Ms), "|force_gain|": (abs(gain), 1.0)}
+    checks = {
+        "Ks/Ms": (prm.Ks / prm.Ms, sheet.Ks / sheet.Ms),
+        "Kus/Mus": (prm.Kus / prm.Mus, sheet.Kus / sheet.Mus),
+        "Bs/Ms": (prm.Bs / prm.Ms, sheet.Bs / sheet.Ms),
+        "Bus/Mus": (prm.Bus / prm.Mus, sheet.Bus / sheet.Mus),
+        "Mus/Ms": (prm.Mus / prm.Ms, sheet.Mus / sheet.Ms),
+        "|force_gain|": (abs(gain), 1.0),
+    }
     for name, (value, ref) in checks.items():
         near_sheet(name, value, ref, PLAUSIBLE_FACTOR, cause)
     if friction_N < 0:
-        raise ImplausibleModel("friction_N", f"{friction_N:.4g} N (a negative dry friction)", cause)
+        raise ImplausibleModel(
+            "friction_N", f"{friction_N:.4g} N (a negative dry friction)", cause
+        )
     if tau > MAX_LAG_S:
-        raise ImplausibleModel("actuator_tau_s", f"{tau:.4g} s", f"an actuator lag above {MAX_LAG_S} s; {cause}")
+        raise ImplausibleModel(
+            "actuator_tau_s", f"{tau:.4g} s", f"an actuator lag above {MAX_LAG_S} s; {cause}"
+        )
 
 
-def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int = 4, seed: int = 0,
-                        start_from: SuspensionParameters = SuspensionParameters(),
-                        friction: bool | None = None, offsets: bool = True,
-                        actuator_lag: bool = True, blocks: int = SELECTION_BLOCKS) -> SuspensionFit:
+def identify_suspension(
+    train,
+    validate=(),
+    Ms: float = DEFAULT_MS,
+    starts: int = 4,
+    seed: int = 0,
+    start_from: SuspensionParameters = SuspensionParameters(),
+    friction: bool | None = None,
+    offsets: bool = True,
+    actuator_lag: bool = True,
+    blocks: int = SELECTION_BLOCKS,
+) -> SuspensionFit:
     """Fit ``Mus, Ks, Kus, Bs, Bus``, ``force_gain``, the actuator's lag ``actuator_tau_s`` and, if
     the friction model is chosen, the plates' Coulomb friction ``friction_N`` to logs, with ``Ms``
     held (see the module).
@@ -537,7 +648,11 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
     Ms = validation.positive("Ms", Ms)
     starts = validation.integer_at_least("starts", starts, 1)
     blocks = validation.integer_at_least("blocks", blocks, 2)
-    for name, value in (("friction", friction), ("offsets", offsets), ("actuator_lag", actuator_lag)):
+    for name, value in (
+        ("friction", friction),
+        ("offsets", offsets),
+        ("actuator_lag", actuator_lag),
+    ):
         allowed = (None, True, False) if name == "friction" else (True, False)
         if value not in allowed or (value is not None and not isinstance(value, bool)):
             raise InputError(name, " or ".join(map(repr, allowed)), repr(value))
@@ -550,19 +665,33 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
     for p in train:
         t = data[p][0]
         if t[-1] - t[0] < 3.0 / lowest:
-            raise InputError(f"{p.name}: time_s", f"a log of at least {3.0 / lowest:.1f} s "
-                             f"(three periods of the lowest nominal mode, {lowest:.2f} Hz)",
-                             f"{t[-1] - t[0]:.3g} s")
+            raise InputError(
+                f"{p.name}: time_s",
+                f"a log of at least {3.0 / lowest:.1f} s "
+                f"(three periods of the lowest nominal mode, {lowest:.2f} Hz)",
+                f"{t[-1] - t[0]:.3g} s",
+            )
     segments = [_segment(p.name, data[p]) for p in train]
 
-    ratio = Ms / nominal.Ms      # a start consistent with the held mass
+    ratio = Ms / nominal.Ms  # a start consistent with the held mass
     # ... and with the measured first mode: the stiffnesses scaled by the squared ratio of the
     # logs' force-to-deflection peak to the sheet's, the dampers by its square root (same damping
     # ratios). A worn rig can sit far from the sheet, outside the spread of the random starts.
     measured_peak = response_peak_hz([data[p] for p in train])
-    k = (measured_peak / response_peak_hz(None, nominal)) ** 2 if np.isfinite(measured_peak) else 1.0
-    base = np.log([nominal.Mus * ratio, nominal.Ks * ratio * k, nominal.Kus * ratio * k,
-                   nominal.Bs * ratio * np.sqrt(k), nominal.Bus * ratio * np.sqrt(k)])
+    k = (
+        (measured_peak / response_peak_hz(None, nominal)) ** 2
+        if np.isfinite(measured_peak)
+        else 1.0
+    )
+    base = np.log(
+        [
+            nominal.Mus * ratio,
+            nominal.Ks * ratio * k,
+            nominal.Kus * ratio * k,
+            nominal.Bs * ratio * np.sqrt(k),
+            nominal.Bus * ratio * np.sqrt(k),
+        ]
+    )
     rng = np.random.default_rng(seed)
     candidates = [np.r_[base, s, 0.0, 0.0] for s in (1.0, -1.0)]
     for _ in range(starts - 1):
@@ -579,8 +708,9 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
     free_linear = np.array([True] * 6 + [actuator_lag, False])
     if actuator_lag:
         for tau0 in TAU_STARTS_S:
-            res, theta = _least_squares(segments, np.r_[linear[1][:6], np.sqrt(tau0), 0.0], free_linear, Ms,
-                                        offsets)
+            res, theta = _least_squares(
+                segments, np.r_[linear[1][:6], np.sqrt(tau0), 0.0], free_linear, Ms, offsets
+            )
             if res.cost < linear[0].cost or linear[2] is no_lag:
                 linear = (res, theta, free_linear)
     else:
@@ -594,13 +724,22 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
     if friction is None:
         h = float(segments[0].t[1] - segments[0].t[0])
         usable = max(2, min(blocks, int(min(seg.t.size for seg in segments) * h * lowest / 3.0)))
-        held = {m: _held_out_percent(segments, th, fr, Ms, offsets, usable) for m, (_, th, fr) in fitted.items()}
+        held = {
+            m: _held_out_percent(segments, th, fr, Ms, offsets, usable)
+            for m, (_, th, fr) in fitted.items()
+        }
         # the larger model must earn its parameter: it is kept only if it predicts the held-out
         # blocks better by more than SELECTION_MARGIN points
-        model = "friction" if "friction" in held and held["friction"] > held["linear"] + SELECTION_MARGIN \
+        model = (
+            "friction"
+            if "friction" in held and held["friction"] > held["linear"] + SELECTION_MARGIN
             else "linear"
-        selection = {"by": "held-out fit over alternate blocks of the training logs",
-                     "blocks": usable, "held_out_percent": held}
+        )
+        selection = {
+            "by": "held-out fit over alternate blocks of the training logs",
+            "blocks": usable,
+            "held_out_percent": held,
+        }
     else:
         model = "friction" if friction else "linear"
         selection = {"by": f"forced (friction={friction})"}
@@ -616,11 +755,30 @@ def identify_suspension(train, validate=(), Ms: float = DEFAULT_MS, starts: int 
     conf = {name: float(1.96 * v * s) for name, v, s in zip(FITTED[:5], values, sd[:5])}
     conf["force_gain"] = float(1.96 * sd[5])
     if actuator_lag:
-        conf["actuator_tau_s"] = float(1.96 * 2 * abs(theta[6]) * sd[6])   # d(tau) = 2 sqrt(tau) d(sqrt(tau))
+        conf["actuator_tau_s"] = float(
+            1.96 * 2 * abs(theta[6]) * sd[6]
+        )  # d(tau) = 2 sqrt(tau) d(sqrt(tau))
     if model == "friction":
         conf["friction_N"] = float(1.96 * sd[7])
-    rows = [{"log": p.name, "role": role, **_fits(_segment(p.name, data[p]), theta, Ms, offsets)}
-            for role, group in (("train", train), ("validate", validate)) for p in group]
+    rows = [
+        {"log": p.name, "role": role, **_fits(_segment(p.name, data[p]), theta, Ms, offsets)}
+        for role, group in (("train", train), ("validate", validate))
+        for p in group
+    ]
     peak = {"measured": measured_peak, "model": response_peak_hz(None, prm, gain)}
-    return SuspensionFit(prm, gain, Ms, fc, conf, float(np.sqrt(2 * best.cost / m)), len(candidates),
-                         rows, modes(prm), model, selection, offsets, peak, tau)
+    return SuspensionFit(
+        prm,
+        gain,
+        Ms,
+        fc,
+        conf,
+        float(np.sqrt(2 * best.cost / m)),
+        len(candidates),
+        rows,
+        modes(prm),
+        model,
+        selection,
+        offsets,
+        peak,
+        tau,
+    )

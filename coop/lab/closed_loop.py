@@ -21,6 +21,7 @@ measurements, ``x<i>_<k>`` the controller's state estimate and ``u<i>_<k>`` the 
 receives on ``[t_n, t_n + h)`` (held or new, after the limits). :func:`read_log` needs ``time_s``,
 ``sigma``, every ``x`` and every ``u``; the ``y`` are optional.
 """
+
 from __future__ import annotations
 
 import io
@@ -69,20 +70,33 @@ def measure(states, sensors: experiment.Sensors, rng) -> np.ndarray:
     zus = xs[2] + zr
     zs = xs[0] + zus
     s = sensors
-    return np.array([quantise(xp[0], s.cart_count_m, s.noise_counts, rng),
-                     quantise(xp[1], s.pendulum_count_rad, s.noise_counts, rng),
-                     quantise(zr, s.suspension_count_m, s.noise_counts, rng),
-                     quantise(zs, s.suspension_count_m, s.noise_counts, rng),
-                     quantise(zus, s.suspension_count_m, s.noise_counts, rng)])
+    return np.array(
+        [
+            quantise(xp[0], s.cart_count_m, s.noise_counts, rng),
+            quantise(xp[1], s.pendulum_count_rad, s.noise_counts, rng),
+            quantise(zr, s.suspension_count_m, s.noise_counts, rng),
+            quantise(zs, s.suspension_count_m, s.noise_counts, rng),
+            quantise(zus, s.suspension_count_m, s.noise_counts, rng),
+        ]
+    )
 
 
-def run(controller, horizon_s: float, h: float = 0.01, theta0: float = -math.pi / 18,
-        suspension_x0=None, road_amplitude: float = experiment.ROAD_AMPLITUDE_M,
-        pendulum: ip02.IP02Parameters | None = None,
-        suspension_params: suspension.SuspensionParameters | None = None,
-        sensors: experiment.Sensors = experiment.Sensors(),
-        friction: experiment.Friction = experiment.Friction(), seed: int = 0, substeps: int = 10,
-        actuators: experiment.Actuators = experiment.Actuators(), measure_state: bool = False):
+def run(
+    controller,
+    horizon_s: float,
+    h: float = 0.01,
+    theta0: float = -math.pi / 18,
+    suspension_x0=None,
+    road_amplitude: float = experiment.ROAD_AMPLITUDE_M,
+    pendulum: ip02.IP02Parameters | None = None,
+    suspension_params: suspension.SuspensionParameters | None = None,
+    sensors: experiment.Sensors = experiment.Sensors(),
+    friction: experiment.Friction = experiment.Friction(),
+    seed: int = 0,
+    substeps: int = 10,
+    actuators: experiment.Actuators = experiment.Actuators(),
+    measure_state: bool = False,
+):
     """The experiment with ``controller`` in the loop: ``(Trial, RigLog)``.
 
     ``measure_state=True``: the controller receives the true states (pendulum, then the four
@@ -90,7 +104,8 @@ def run(controller, horizon_s: float, h: float = 0.01, theta0: float = -math.pi 
     must then measure the whole state, :meth:`~coop.lab.estimator.Measurement.full_state`).
 
     The pendulum starts at ``[0, theta0, 0, 0]``, the suspension at ``suspension_x0`` (the four
-    states of eq. 3.31; default at rest) with the road of :func:`coop.lab.experiment.road_height` of
+    states of eq. 3.31; default at rest) with the road of :func:`coop.lab.experiment.road_height`
+    of
     ``road_amplitude`` (0: flat). The amplifiers clip what the controller sends
     (``actuators``), as the rigs' do.
     """
@@ -107,7 +122,11 @@ def run(controller, horizon_s: float, h: float = 0.01, theta0: float = -math.pi 
     limits = actuators.limits
 
     def decide(n, t, states):
-        y = np.concatenate([states[0], states[1][:4]]) if measure_state else measure(states, sensors, rng)
+        y = (
+            np.concatenate([states[0], states[1][:4]])
+            if measure_state
+            else measure(states, sensors, rng)
+        )
         u = np.asarray(controller.step(y), dtype=float)
         rows["y"].append(y)
         rows["x"].append(np.concatenate([np.asarray(x, float) for x in controller.x_hat]))
@@ -115,14 +134,26 @@ def run(controller, horizon_s: float, h: float = 0.01, theta0: float = -math.pi 
         rows["sigma"].append(int(controller.sigma))
         return int(controller.sigma), [saturate(u[:1], limits[0]), saturate(u[1:2], limits[1])]
 
-    traj = simulate.sampled_data([experiment.pendulum_rhs(p, friction),
-                                  experiment.suspension_rhs(s, friction, road_amplitude)],
-                                 [[0.0, theta0, 0.0, 0.0], xs0], decide, h,
-                                 int(round(horizon_s / h)), substeps)
+    traj = simulate.sampled_data(
+        [
+            experiment.pendulum_rhs(p, friction),
+            experiment.suspension_rhs(s, friction, road_amplitude),
+        ],
+        [[0.0, theta0, 0.0, 0.0], xs0],
+        decide,
+        h,
+        int(round(horizon_s / h)),
+        substeps,
+    )
     y, x, u = (np.array(rows[k]) for k in ("y", "x", "u"))
     split = 4 if measure_state else 2
-    log = RigLog(traj.t[:-1], np.array(rows["sigma"]), (y[:, :split], y[:, split:]), (x[:, :4], x[:, 4:]),
-                 (u[:, :1], u[:, 1:]))
+    log = RigLog(
+        traj.t[:-1],
+        np.array(rows["sigma"]),
+        (y[:, :split], y[:, split:]),
+        (x[:, :4], x[:, 4:]),
+        (u[:, :1], u[:, 1:]),
+    )
     return experiment.Trial(traj, p, s, theta0), log
 
 
@@ -164,8 +195,15 @@ def read_log(path, sizes) -> RigLog:
     N = len(sizes)
     bad = np.flatnonzero((sigma != np.round(sigma)) | (sigma < 1) | (sigma > N))
     if bad.size:
-        raise InputError(f"{Path(path).name}: column sigma", f"plant numbers 1..{N}",
-                         f"{sigma[bad[0]]!r} at data row {int(bad[0]) + 1}")
-    x = tuple(df[[f"x{i}_{k}" for k in range(1, n + 1)]].to_numpy() for i, (n, _) in enumerate(sizes, 1))
-    u = tuple(df[[f"u{i}_{k}" for k in range(1, m + 1)]].to_numpy() for i, (_, m) in enumerate(sizes, 1))
+        raise InputError(
+            f"{Path(path).name}: column sigma",
+            f"plant numbers 1..{N}",
+            f"{sigma[bad[0]]!r} at data row {int(bad[0]) + 1}",
+        )
+    x = tuple(
+        df[[f"x{i}_{k}" for k in range(1, n + 1)]].to_numpy() for i, (n, _) in enumerate(sizes, 1)
+    )
+    u = tuple(
+        df[[f"u{i}_{k}" for k in range(1, m + 1)]].to_numpy() for i, (_, m) in enumerate(sizes, 1)
+    )
     return RigLog(df["time_s"].to_numpy(), sigma.astype(int) - 1, (), x, u)

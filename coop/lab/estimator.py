@@ -17,6 +17,7 @@ The IP02 measures ``y = [x_c, theta]`` (``x = [x_c, theta, x_c', theta']``); the
 suspension the absolute plate positions ``y = [z_r, z_s, z_us]``, from which
 ``x = [z_s - z_us, z_s', z_us - z_r, z_us']``.
 """
+
 from __future__ import annotations
 
 import math
@@ -68,9 +69,16 @@ class Measurement:
         Mv = validation.matrix(f"{where}.velocity", velocity, rows=n, cols=Mp.shape[1])
         rank = int(np.linalg.matrix_rank(np.hstack([Mp, Mv])))
         if rank < n:
-            raise InputError(where, "maps from which every state can be estimated (rank n of "
-                             "[position velocity])", f"rank {rank} of {n}")
-        names = tuple(signals) if signals is not None else tuple(f"y{k + 1}" for k in range(Mp.shape[1]))
+            raise InputError(
+                where,
+                "maps from which every state can be estimated (rank n of [position velocity])",
+                f"rank {rank} of {n}",
+            )
+        names = (
+            tuple(signals)
+            if signals is not None
+            else tuple(f"y{k + 1}" for k in range(Mp.shape[1]))
+        )
         if not all(isinstance(v, str) and v.strip() for v in names):
             raise InputError(f"{where}.signals", "non-empty strings", repr(list(names)))
         if len(names) != Mp.shape[1]:

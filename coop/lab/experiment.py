@@ -14,6 +14,7 @@ the periodic schedule) which plant to serve, updates that plant's input with
 IP02's at +-10 V, the limit of its power module; the held input is the saturated one, which is
 what the plant receives.
 """
+
 from __future__ import annotations
 
 import math
@@ -27,10 +28,26 @@ from coop.plants import ip02, suspension
 from coop.switched import rules as switching
 from coop.switched import simulate
 
-__all__ = ["ROAD_AMPLITUDE_M", "ROAD_PERIOD_S", "ROAD_FILTER_GAIN", "road_height",
-           "road_filter_rhs", "road_velocity", "filtered_road", "chassis_position", "Sensors",
-           "Friction", "Actuators", "pendulum_rhs", "suspension_rhs", "NetworkController", "Trial",
-           "run", "spread", "periodic_rule_factory"]
+__all__ = [
+    "ROAD_AMPLITUDE_M",
+    "ROAD_PERIOD_S",
+    "ROAD_FILTER_GAIN",
+    "road_height",
+    "road_filter_rhs",
+    "road_velocity",
+    "filtered_road",
+    "chassis_position",
+    "Sensors",
+    "Friction",
+    "Actuators",
+    "pendulum_rhs",
+    "suspension_rhs",
+    "NetworkController",
+    "Trial",
+    "run",
+    "spread",
+    "periodic_rule_factory",
+]
 
 ROAD_AMPLITUDE_M = 0.02
 ROAD_PERIOD_S = 4.0
@@ -38,7 +55,9 @@ ROAD_PERIOD_S = 4.0
 ROAD_FILTER_GAIN = 2.5e5
 
 
-def road_height(t: float, amplitude: float = ROAD_AMPLITUDE_M, period: float = ROAD_PERIOD_S) -> float:
+def road_height(
+    t: float, amplitude: float = ROAD_AMPLITUDE_M, period: float = ROAD_PERIOD_S
+) -> float:
     """The square-wave road profile ``zr(t)``: ``amplitude`` for the first half of each period."""
     return amplitude if (t % period) < period / 2 else 0.0
 
@@ -55,7 +74,8 @@ def road_velocity(xf: np.ndarray) -> float:
 
 def filtered_road(x: np.ndarray) -> np.ndarray:
     """The road height the suspension sees, ``z_r = 2.5e5 xf_1`` (its derivative is ``w``), from
-    rows of suspension states ``[..., xf_1, xf_2]`` (the plant state of eq. 3.31, then the filter)."""
+    rows of suspension states ``[..., xf_1, xf_2]`` (the plant state of eq. 3.31, then the
+    filter)."""
     return ROAD_FILTER_GAIN * np.atleast_2d(x)[:, 4]
 
 
@@ -76,9 +96,9 @@ class Sensors:
 
     cart_count_m: float = 22.7485e-6
     pendulum_count_rad: float = 2 * math.pi / 4096
-    suspension_count_m: float = 1e-5     # assumed; the thesis does not give it
+    suspension_count_m: float = 1e-5  # assumed; the thesis does not give it
     noise_counts: float = 0.3
-    velocity_filter_rad_s: float = 0.0   # optional first-order filter on the differenced positions
+    velocity_filter_rad_s: float = 0.0  # optional first-order filter on the differenced positions
 
     @classmethod
     def ideal(cls) -> "Sensors":
@@ -91,7 +111,7 @@ class Friction:
 
     cart_N: float = 0.15
     pendulum_Nm: float = 2.0e-4
-    suspension_N: float = 0.5            # between sprung and unsprung masses; assumed
+    suspension_N: float = 0.5  # between sprung and unsprung masses; assumed
 
     @classmethod
     def none(cls) -> "Friction":
@@ -122,16 +142,21 @@ class Actuators:
 
 def pendulum_rhs(p: ip02.IP02Parameters, friction: Friction):
     """Nonlinear IP02 (eqs. 3.1-3.2) with Coulomb friction; input ``Vm`` [V]."""
+
     def f(t, x, u):
         force = p.Aeq * float(u[0]) - coulomb(x[2], friction.cart_N)
         torque = -coulomb(x[3], friction.pendulum_Nm)
         a, alpha = ip02.accelerations(p, x, force, torque)
         return np.array([x[2], x[3], a, alpha])
+
     return f
 
 
-def suspension_rhs(p: suspension.SuspensionParameters, friction: Friction,
-                   road_amplitude: float = ROAD_AMPLITUDE_M):
+def suspension_rhs(
+    p: suspension.SuspensionParameters,
+    friction: Friction,
+    road_amplitude: float = ROAD_AMPLITUDE_M,
+):
     """Suspension (eq. 3.31) driven by the filtered road, plus Coulomb friction between the masses.
 
     State ``[x_1..x_4, xf_1, xf_2]``: the plant state of eq. (3.31) and the road filter; the road
@@ -142,10 +167,11 @@ def suspension_rhs(p: suspension.SuspensionParameters, friction: Friction,
     def f(t, x, u):
         w = road_velocity(x[4:6])
         dx = A @ x[:4] + B[:, 0] * float(u[0]) + H[:, 0] * w
-        fc = coulomb(x[1] - x[3], friction.suspension_N)   # on the relative velocity
+        fc = coulomb(x[1] - x[3], friction.suspension_N)  # on the relative velocity
         dx[1] -= fc / p.Ms
         dx[3] += fc / p.Mus
         return np.concatenate([dx, road_filter_rhs(x[4:6], road_height(t, road_amplitude))])
+
     return f
 
 
@@ -165,7 +191,9 @@ class NetworkController:
         Saturation of each plant's amplifier; the held input is the saturated one.
     """
 
-    def __init__(self, gains, rule, sensors: Sensors, h: float, rng, actuators: Actuators = Actuators()):
+    def __init__(
+        self, gains, rule, sensors: Sensors, h: float, rng, actuators: Actuators = Actuators()
+    ):
         self.gains = [(np.atleast_2d(L), np.atleast_2d(K)) for L, K in gains]
         self.rule, self.sensors, self.h, self.rng = rule, sensors, h, rng
         self.limits = actuators.limits
@@ -181,8 +209,14 @@ class NetworkController:
     def measure(self, states) -> list[np.ndarray]:
         s = self.sensors
         xp, xs = states[0], states[1]
-        pos = np.array([self._quantise(xp[0], s.cart_count_m), self._quantise(xp[1], s.pendulum_count_rad),
-                        self._quantise(xs[0], s.suspension_count_m), self._quantise(xs[2], s.suspension_count_m)])
+        pos = np.array(
+            [
+                self._quantise(xp[0], s.cart_count_m),
+                self._quantise(xp[1], s.pendulum_count_rad),
+                self._quantise(xs[0], s.suspension_count_m),
+                self._quantise(xs[2], s.suspension_count_m),
+            ]
+        )
         if s == Sensors.ideal():
             vel = np.array([xp[2], xp[3], xs[1], xs[3]])
         else:
@@ -191,11 +225,20 @@ class NetworkController:
             # with the same relative noise, since positions give only relative motion
             prev = pos if self.last_pos is None else self.last_pos
             dv = (pos - prev) / self.h
-            self.vel = self.alpha * self.vel + (1 - self.alpha) * dv[:2]   # filtered derivative
-            vel = np.array([self.vel[0], self.vel[1], xs[1] * (1 + 0.01 * self.rng.standard_normal()),
-                            xs[3] * (1 + 0.01 * self.rng.standard_normal())])
+            self.vel = self.alpha * self.vel + (1 - self.alpha) * dv[:2]  # filtered derivative
+            vel = np.array(
+                [
+                    self.vel[0],
+                    self.vel[1],
+                    xs[1] * (1 + 0.01 * self.rng.standard_normal()),
+                    xs[3] * (1 + 0.01 * self.rng.standard_normal()),
+                ]
+            )
         self.last_pos = pos
-        return [np.array([pos[0], pos[1], vel[0], vel[1]]), np.array([pos[2], vel[2], pos[3], vel[3]])]
+        return [
+            np.array([pos[0], pos[1], vel[0], vel[1]]),
+            np.array([pos[2], vel[2], pos[3], vel[3]]),
+        ]
 
     def __call__(self, n, t, states):
         meas = self.measure(states)
@@ -216,11 +259,20 @@ class Trial:
     theta0: float
 
 
-def run(gains, rule_factory, horizon_s: float, h: float = 0.01, theta0: float = -math.pi / 18,
-        pendulum: ip02.IP02Parameters | None = None,
-        suspension_params: suspension.SuspensionParameters | None = None,
-        sensors: Sensors = Sensors(), friction: Friction = Friction(), seed: int = 0,
-        substeps: int = 10, actuators: Actuators = Actuators()) -> Trial:
+def run(
+    gains,
+    rule_factory,
+    horizon_s: float,
+    h: float = 0.01,
+    theta0: float = -math.pi / 18,
+    pendulum: ip02.IP02Parameters | None = None,
+    suspension_params: suspension.SuspensionParameters | None = None,
+    sensors: Sensors = Sensors(),
+    friction: Friction = Friction(),
+    seed: int = 0,
+    substeps: int = 10,
+    actuators: Actuators = Actuators(),
+) -> Trial:
     """One run: pendulum from ``x0 = [0, theta0, 0, 0]``, suspension at rest on the road.
 
     ``rule_factory()`` returns a fresh switching rule (``rule(n, eta) -> i``). ``actuators``
@@ -231,9 +283,14 @@ def run(gains, rule_factory, horizon_s: float, h: float = 0.01, theta0: float = 
     s = suspension_params or suspension.SuspensionParameters()
     rng = np.random.default_rng(seed)
     ctrl = NetworkController(gains, rule_factory(), sensors, h, rng, actuators)
-    traj = simulate.sampled_data([pendulum_rhs(p, friction), suspension_rhs(s, friction)],
-                                 [[0.0, theta0, 0.0, 0.0], np.zeros(6)], ctrl, h,
-                                 int(round(horizon_s / h)), substeps)
+    traj = simulate.sampled_data(
+        [pendulum_rhs(p, friction), suspension_rhs(s, friction)],
+        [[0.0, theta0, 0.0, 0.0], np.zeros(6)],
+        ctrl,
+        h,
+        int(round(horizon_s / h)),
+        substeps,
+    )
     return Trial(traj, p, s, theta0)
 
 
@@ -242,8 +299,15 @@ def spread(seed: int, relative: float = 0.02, theta_relative: float = 0.05):
     rng = np.random.default_rng(seed)
     base = ip02.parameter_set("identified")
     factors = 1 + relative * rng.standard_normal(5)
-    p = replace(base, Meq=base.Meq * factors[0], Beq=base.Beq * factors[1], Aeq=base.Aeq * factors[2],
-                Jp=base.Jp * factors[3], Bp=base.Bp * factors[4], name="trial")
+    p = replace(
+        base,
+        Meq=base.Meq * factors[0],
+        Beq=base.Beq * factors[1],
+        Aeq=base.Aeq * factors[2],
+        Jp=base.Jp * factors[3],
+        Bp=base.Bp * factors[4],
+        name="trial",
+    )
     sb = suspension.SuspensionParameters()
     fs = 1 + relative * rng.standard_normal(4)
     s = replace(sb, Ks=sb.Ks * fs[0], Bs=sb.Bs * fs[1], Kus=sb.Kus * fs[2], Bus=sb.Bus * fs[3])
@@ -252,5 +316,6 @@ def spread(seed: int, relative: float = 0.02, theta_relative: float = 0.05):
 
 
 def periodic_rule_factory(sequence, N: int = 2):
-    """A fresh periodic rule (eq. 4.4) for each trial of :func:`run`: the schedule without the coordinator."""
+    """A fresh periodic rule (eq. 4.4) for each trial of :func:`run`: the schedule without the
+    coordinator."""
     return lambda: switching.periodic(sequence, N)

@@ -16,6 +16,7 @@ the thesis's identified one) plus a :class:`LabConfig`. Logs are sampled at
 fixed rates; time integration is fixed-step RK4 with sub-steps, in plain
 floating point, so a seed reproduces a log exactly.
 """
+
 from __future__ import annotations
 
 import math
@@ -35,13 +36,13 @@ __all__ = ["LabConfig", "VirtualIP02"]
 class LabConfig:
     """Non-idealities of the virtual rig (SI units)."""
 
-    cart_coulomb_N: float = 0.15          # dry friction force on the cart
-    pendulum_coulomb_Nm: float = 2.0e-4   # dry friction torque at the pivot
-    cart_count_m: float = 22.7485e-6      # cart encoder resolution
-    pendulum_count_rad: float = 2 * math.pi / 4096   # pendulum encoder resolution
-    noise_counts: float = 0.3             # sensor noise std, in encoder counts
-    amplifier_limit_V: float = 10.0       # saturation of the power amplifier
-    friction_smoothing: float = 1e-3      # v_s of tanh(v / v_s), m/s or rad/s
+    cart_coulomb_N: float = 0.15  # dry friction force on the cart
+    pendulum_coulomb_Nm: float = 2.0e-4  # dry friction torque at the pivot
+    cart_count_m: float = 22.7485e-6  # cart encoder resolution
+    pendulum_count_rad: float = 2 * math.pi / 4096  # pendulum encoder resolution
+    noise_counts: float = 0.3  # sensor noise std, in encoder counts
+    amplifier_limit_V: float = 10.0  # saturation of the power amplifier
+    friction_smoothing: float = 1e-3  # v_s of tanh(v / v_s), m/s or rad/s
     car_rate_Hz: float = 1000.0
     pendulum_rate_Hz: float = 200.0
     substeps: int = 4
@@ -49,8 +50,13 @@ class LabConfig:
     @classmethod
     def ideal(cls) -> "LabConfig":
         """No friction beyond the viscous terms, exact sensors: the model itself (eqs. 3.1-3.2)."""
-        return cls(cart_coulomb_N=0.0, pendulum_coulomb_Nm=0.0, cart_count_m=0.0,
-                   pendulum_count_rad=0.0, noise_counts=0.0)
+        return cls(
+            cart_coulomb_N=0.0,
+            pendulum_coulomb_Nm=0.0,
+            cart_count_m=0.0,
+            pendulum_count_rad=0.0,
+            noise_counts=0.0,
+        )
 
 
 class VirtualIP02:
@@ -96,8 +102,14 @@ class VirtualIP02:
             t = (k + 1) / rate
         return np.arange(n) / rate, out
 
-    def car_step(self, amplitude_V: float, added_mass_kg: float = 0.0, t_step: float = 0.25,
-                 duration: float | None = None, pulse_s: float | None = None) -> dict:
+    def car_step(
+        self,
+        amplitude_V: float,
+        added_mass_kg: float = 0.0,
+        t_step: float = 0.25,
+        duration: float | None = None,
+        pulse_s: float | None = None,
+    ) -> dict:
         """Car/motor step test with the pendulum removed (eq. 3.13, Mp = 0).
 
         ``(Meq + Mk) xc'' + Beq xc' = Aeq sat(Vm) - Fc tanh(xc'/v_s)``. The
@@ -131,19 +143,23 @@ class VirtualIP02:
         released from rest at ``alpha0`` (angle from the hanging position).
         """
         p, c = self.p, self.c
-        J = p.Mp * p.lp ** 2 + p.Jp
+        J = p.Mp * p.lp**2 + p.Jp
         k = p.Mp * p.lp * p.g
 
         def rhs(t, s):
-            return [s[1], -(p.Bp * s[1] + k * math.sin(s[0])
-                            + self._friction(s[1], c.pendulum_coulomb_Nm)) / J]
+            return [
+                s[1],
+                -(p.Bp * s[1] + k * math.sin(s[0]) + self._friction(s[1], c.pendulum_coulomb_Nm))
+                / J,
+            ]
 
         t, x = self._run(rhs, [alpha0_rad, 0.0], c.pendulum_rate_Hz, duration)
         ang = quantise(x[:, 0], c.pendulum_count_rad, c.noise_counts, self.rng)
         return {"time_s": t, "pendulum_angle_rad": ang}
 
-    def square_wave(self, frequency_Hz: float = 1.5, amplitude_V: float = 4.0,
-                    duration: float = 4.0) -> dict:
+    def square_wave(
+        self, frequency_Hz: float = 1.5, amplitude_V: float = 4.0, duration: float = 4.0
+    ) -> dict:
         """Cart with the hanging pendulum driven by a square wave (Figure 3.5).
 
         Full nonlinear eqs. (3.1)-(3.2) about ``theta = pi``; the logged angle is

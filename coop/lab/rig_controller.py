@@ -15,6 +15,7 @@ The exported code computes the same law from tables (the coordinator's ``S_i[k]`
 this one from the rule objects, so the two are independent implementations of one law, and the
 software-in-the-loop test holds them to each other.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -67,13 +68,22 @@ class RigController:
         Per plant, the symmetric limit of every input (``None``: unlimited).
     """
 
-    def __init__(self, gains: Sequence, rule, estimators: Sequence[FilteredDerivative],
-                 limits: Sequence):
-        self.gains = [(np.atleast_2d(np.asarray(L, float)), None if K is None else np.atleast_2d(np.asarray(K, float)))
-                      for L, K in gains]
+    def __init__(
+        self, gains: Sequence, rule, estimators: Sequence[FilteredDerivative], limits: Sequence
+    ):
+        self.gains = [
+            (
+                np.atleast_2d(np.asarray(L, float)),
+                None if K is None else np.atleast_2d(np.asarray(K, float)),
+            )
+            for L, K in gains
+        ]
         if not (len(self.gains) == len(estimators) == len(limits)):
-            raise InputError("RigController", "one gain, estimator and limit per plant",
-                             f"{len(self.gains)}, {len(estimators)}, {len(limits)}")
+            raise InputError(
+                "RigController",
+                "one gain, estimator and limit per plant",
+                f"{len(self.gains)}, {len(estimators)}, {len(limits)}",
+            )
         self.rule, self.estimators, self.limits = rule, list(estimators), list(limits)
         self.sizes_y = [e.measurement.p for e in self.estimators]
         self.reset()

@@ -13,6 +13,7 @@ margin (0.8 by default, for a ``Beq`` or ``Aeq`` off by 20 %), rounded down to 1
 with the time constant ``M / Beq`` that the step must exceed for the identification to see the
 steady velocity.
 """
+
 from __future__ import annotations
 
 import math
@@ -56,13 +57,24 @@ class StepDuration:
 
     def to_dict(self) -> dict:
         """One row of ``python -m coop lab step-test --json``."""
-        return {"voltage_V": self.voltage_V, "max_s": self.max_s, "duration_s": self.duration_s,
-                "travel_m": self.travel_m, "time_constants_s": dict(self.time_constants)}
+        return {
+            "voltage_V": self.voltage_V,
+            "max_s": self.max_s,
+            "duration_s": self.duration_s,
+            "travel_m": self.travel_m,
+            "time_constants_s": dict(self.time_constants),
+        }
 
 
-def step_durations(p: IP02Parameters, voltages: Sequence[float], *, start: str = "centre",
-                   travel_limit_m: float = TRAVEL_LIMIT_M, margin: float = MARGIN,
-                   added_mass_kg: float = 0.369) -> list[StepDuration]:
+def step_durations(
+    p: IP02Parameters,
+    voltages: Sequence[float],
+    *,
+    start: str = "centre",
+    travel_limit_m: float = TRAVEL_LIMIT_M,
+    margin: float = MARGIN,
+    added_mass_kg: float = 0.369,
+) -> list[StepDuration]:
     """Safe durations of car steps of ``voltages`` for the rig ``p`` (module docstring).
 
     ``start="centre"``: the cart starts at the centre and may travel ``travel_limit_m``;

@@ -19,6 +19,7 @@ The rig integrates in absolute coordinates ``[z_s, z_s', z_us, z_us']`` with RK4
 ``time_s, road_m, sprung_m, unsprung_m, force_N`` (the *commanded* force). The sensor constants
 are assumptions of this project (the thesis gives none); the sidecar of each log says so.
 """
+
 from __future__ import annotations
 
 import math
@@ -38,24 +39,29 @@ __all__ = ["SuspensionLabConfig", "VirtualSuspension", "chirp", "square_wave", "
 class SuspensionLabConfig:
     """What the rig adds to the linear model (assumed values, stated in every sidecar)."""
 
-    friction_N: float = 0.03           # Coulomb friction between the plates [N]
-    count_m: float = 2.0e-6            # encoder resolution of each plate position [m/count]
-    noise_counts: float = 0.5          # sensor noise [counts, 1 sigma]
-    force_gain: float = 1.0            # actuator gain and sign: applied = gain * sat(commanded)
-    force_limit_N: float = 15.0        # actuator saturation [N]
-    rate_hz: float = 500.0             # logging rate (2 ms)
-    substeps: int = 4                  # RK4 steps per logged sample
-    friction_smoothing: float = 1e-3   # v_s of tanh(v / v_s) [m/s]
-    offset_m: tuple = (0.0, 0.0, 0.0)        # sensor offsets of road, sprung, unsprung [m]
-    drift_m_per_s: tuple = (0.0, 0.0, 0.0)   # their linear drifts [m/s]
-    actuator_tau_s: float = 0.0        # first-order lag of the applied force [s] (0: none)
-    preroll_s: float = 0.0             # experiment time before the log starts [s]
+    friction_N: float = 0.03  # Coulomb friction between the plates [N]
+    count_m: float = 2.0e-6  # encoder resolution of each plate position [m/count]
+    noise_counts: float = 0.5  # sensor noise [counts, 1 sigma]
+    force_gain: float = 1.0  # actuator gain and sign: applied = gain * sat(commanded)
+    force_limit_N: float = 15.0  # actuator saturation [N]
+    rate_hz: float = 500.0  # logging rate (2 ms)
+    substeps: int = 4  # RK4 steps per logged sample
+    friction_smoothing: float = 1e-3  # v_s of tanh(v / v_s) [m/s]
+    offset_m: tuple = (0.0, 0.0, 0.0)  # sensor offsets of road, sprung, unsprung [m]
+    drift_m_per_s: tuple = (0.0, 0.0, 0.0)  # their linear drifts [m/s]
+    actuator_tau_s: float = 0.0  # first-order lag of the applied force [s] (0: none)
+    preroll_s: float = 0.0  # experiment time before the log starts [s]
 
     @classmethod
     def ideal(cls, force_gain: float = 1.0) -> "SuspensionLabConfig":
         """No friction, exact sensors, no saturation: the linear model itself."""
-        return cls(friction_N=0.0, count_m=0.0, noise_counts=0.0, force_gain=force_gain,
-                   force_limit_N=math.inf)
+        return cls(
+            friction_N=0.0,
+            count_m=0.0,
+            noise_counts=0.0,
+            force_gain=force_gain,
+            force_limit_N=math.inf,
+        )
 
 
 def chirp(amplitude: float, f0: float, f1: float, duration: float, fade: float = 1.0):
@@ -70,23 +76,35 @@ def chirp(amplitude: float, f0: float, f1: float, duration: float, fade: float =
         dphase = 2 * math.pi * (f0 + k * t)
         w, dw = 1.0, 0.0
         if t < fade:
-            w, dw = math.sin(0.5 * math.pi * t / fade) ** 2, 0.5 * math.pi / fade * math.sin(math.pi * t / fade)
+            w, dw = (
+                math.sin(0.5 * math.pi * t / fade) ** 2,
+                0.5 * math.pi / fade * math.sin(math.pi * t / fade),
+            )
         elif t > duration - fade:
             s = duration - t
-            w, dw = math.sin(0.5 * math.pi * s / fade) ** 2, -0.5 * math.pi / fade * math.sin(math.pi * s / fade)
-        return amplitude * w * math.sin(phase), amplitude * (dw * math.sin(phase) + w * dphase * math.cos(phase))
+            w, dw = (
+                math.sin(0.5 * math.pi * s / fade) ** 2,
+                -0.5 * math.pi / fade * math.sin(math.pi * s / fade),
+            )
+        return amplitude * w * math.sin(phase), amplitude * (
+            dw * math.sin(phase) + w * dphase * math.cos(phase)
+        )
+
     return signal
 
 
 def square_wave(amplitude: float, period: float, rise: float = 0.02, start: float = 0.5):
     """A road square wave of ``amplitude`` m and ``period`` s, with raised-cosine edges of
     ``rise`` s (a real road plate cannot jump): ``signal(t) -> (value, derivative)``."""
+
     def edge(s):
         if s <= 0:
             return 0.0, 0.0
         if s >= rise:
             return 1.0, 0.0
-        return 0.5 - 0.5 * math.cos(math.pi * s / rise), 0.5 * math.pi / rise * math.sin(math.pi * s / rise)
+        return 0.5 - 0.5 * math.cos(math.pi * s / rise), 0.5 * math.pi / rise * math.sin(
+            math.pi * s / rise
+        )
 
     def signal(t: float):
         if t < start:
@@ -98,6 +116,7 @@ def square_wave(amplitude: float, period: float, rise: float = 0.02, start: floa
             v, d = edge(s - period / 2)
             v, d = 1.0 - v, -d
         return amplitude * v, amplitude * d
+
     return signal
 
 
@@ -110,10 +129,10 @@ class Experiment:
     """One logged run: the road and force signals and the duration."""
 
     name: str
-    role: str                     # "train" or "validate"
+    role: str  # "train" or "validate"
     duration: float
-    road: dict = field(default_factory=dict)    # keyword arguments of chirp or square_wave
-    force: dict = field(default_factory=dict)   # keyword arguments of chirp (empty: no force)
+    road: dict = field(default_factory=dict)  # keyword arguments of chirp or square_wave
+    force: dict = field(default_factory=dict)  # keyword arguments of chirp (empty: no force)
     road_kind: str = "chirp"
 
 
@@ -121,22 +140,46 @@ class Experiment:
 #: with large amplitudes (where the bearings' Coulomb friction matters least) and two validation
 #: runs, a road square wave and a chirp with small amplitudes (where it matters most).
 EXPERIMENTS = (
-    Experiment("road_chirp", "train", 30.0, road=dict(amplitude=5e-3, f0=1.0, f1=10.0),
-               force=dict(amplitude=1.5, f0=0.7, f1=12.0)),
-    Experiment("force_chirp", "train", 30.0, road=dict(amplitude=1e-3, f0=2.0, f1=6.0),
-               force=dict(amplitude=5.0, f0=1.0, f1=15.0)),
-    Experiment("validation_road_square", "validate", 30.0, road_kind="square",
-               road=dict(amplitude=5e-3, period=3.0)),
-    Experiment("validation_chirp_small", "validate", 30.0, road=dict(amplitude=0.75e-3, f0=1.5, f1=9.0),
-               force=dict(amplitude=0.5, f0=3.0, f1=8.0)),
+    Experiment(
+        "road_chirp",
+        "train",
+        30.0,
+        road=dict(amplitude=5e-3, f0=1.0, f1=10.0),
+        force=dict(amplitude=1.5, f0=0.7, f1=12.0),
+    ),
+    Experiment(
+        "force_chirp",
+        "train",
+        30.0,
+        road=dict(amplitude=1e-3, f0=2.0, f1=6.0),
+        force=dict(amplitude=5.0, f0=1.0, f1=15.0),
+    ),
+    Experiment(
+        "validation_road_square",
+        "validate",
+        30.0,
+        road_kind="square",
+        road=dict(amplitude=5e-3, period=3.0),
+    ),
+    Experiment(
+        "validation_chirp_small",
+        "validate",
+        30.0,
+        road=dict(amplitude=0.75e-3, f0=1.5, f1=9.0),
+        force=dict(amplitude=0.5, f0=3.0, f1=8.0),
+    ),
 )
 
 
 class VirtualSuspension:
     """A seeded virtual Quanser active suspension (see the module docstring)."""
 
-    def __init__(self, params: SuspensionParameters = SuspensionParameters(),
-                 config: SuspensionLabConfig = SuspensionLabConfig(), seed: int = 0):
+    def __init__(
+        self,
+        params: SuspensionParameters = SuspensionParameters(),
+        config: SuspensionLabConfig = SuspensionLabConfig(),
+        seed: int = 0,
+    ):
         for name in ("Ms", "Mus", "Ks", "Kus"):
             validation.positive(f"params.{name}", getattr(params, name))
         self.p, self.c = params, config
@@ -149,13 +192,14 @@ class VirtualSuspension:
             zs, vs, zus, vus = x[:4]
             zr, vr = road(t)
             F = c.force_gain * max(-c.force_limit_N, min(c.force_limit_N, force(t)[0]))
-            if c.actuator_tau_s > 0:   # the applied force is a fifth state, lagging its command
+            if c.actuator_tau_s > 0:  # the applied force is a fifth state, lagging its command
                 F, dF = x[4], (F - x[4]) / c.actuator_tau_s
             spring = p.Ks * (zs - zus) + p.Bs * (vs - vus)
             ff = coulomb(vs - vus, c.friction_N, c.friction_smoothing)
             tyre = p.Kus * (zus - zr) + p.Bus * (vus - vr)
             dx = [vs, (-spring + F - ff) / p.Ms, vus, (spring - tyre - F + ff) / p.Mus]
             return np.array(dx + [dF] if c.actuator_tau_s > 0 else dx)
+
         return f
 
     def run(self, road=_zero, force=_zero, duration: float = 30.0) -> dict:
@@ -180,18 +224,35 @@ class VirtualSuspension:
         read = lambda v: quantise(v, c.count_m, c.noise_counts, self.rng)  # noqa: E731
         positions = [zr, states[:, 0], states[:, 2]]
         if any(c.offset_m) or any(c.drift_m_per_s):
-            positions = [v + off + drift * t for v, off, drift in zip(positions, c.offset_m, c.drift_m_per_s)]
-        return {"time_s": t, "road_m": read(positions[0]), "sprung_m": read(positions[1]),
-                "unsprung_m": read(positions[2]), "force_N": F}
+            positions = [
+                v + off + drift * t
+                for v, off, drift in zip(positions, c.offset_m, c.drift_m_per_s)
+            ]
+        return {
+            "time_s": t,
+            "road_m": read(positions[0]),
+            "sprung_m": read(positions[1]),
+            "unsprung_m": read(positions[2]),
+            "force_N": F,
+        }
 
     def experiment(self, e: Experiment) -> dict:
         """One of :data:`EXPERIMENTS` (or your own :class:`Experiment`)."""
-        road = (square_wave(**e.road) if e.road_kind == "square" else chirp(duration=e.duration, **e.road)) \
-            if e.road else _zero
+        road = (
+            (
+                square_wave(**e.road)
+                if e.road_kind == "square"
+                else chirp(duration=e.duration, **e.road)
+            )
+            if e.road
+            else _zero
+        )
         force = chirp(duration=e.duration, **e.force) if e.force else _zero
         return self.run(road, force, e.duration)
 
     def provenance(self) -> dict:
         """What generated the logs (for the sidecar): ground truth and the rig's assumptions."""
-        return {"ground_truth": asdict(self.p), "rig": {k: (None if v == math.inf else v)
-                                                       for k, v in asdict(self.c).items()}}
+        return {
+            "ground_truth": asdict(self.p),
+            "rig": {k: (None if v == math.inf else v) for k, v in asdict(self.c).items()},
+        }

@@ -10,6 +10,7 @@ about the upright point, eqs. (3.6)-(3.10), with state ``[xc, theta, xc_dot,
 theta_dot]`` and input ``Vm``. The parameter sets live in
 ``ip02_parameters.json`` beside this file, with units and sources.
 """
+
 from __future__ import annotations
 
 import json
@@ -23,10 +24,23 @@ import numpy as np
 from coop import validation
 from coop.errors import InputError
 
-__all__ = ["STATE", "parameter_file", "IP02Parameters", "PARAMETER_SETS", "parameter_set",
-           "LumpedConstants", "lumped_constants", "quanser_lumped_constants",
-           "quanser_sheet_parameters", "medium_sheet_parameters", "accelerations", "nonlinear_rhs", "linearised",
-           "pendulum_frequency", "pendulum_from_frequency"]
+__all__ = [
+    "STATE",
+    "parameter_file",
+    "IP02Parameters",
+    "PARAMETER_SETS",
+    "parameter_set",
+    "LumpedConstants",
+    "lumped_constants",
+    "quanser_lumped_constants",
+    "quanser_sheet_parameters",
+    "medium_sheet_parameters",
+    "accelerations",
+    "nonlinear_rhs",
+    "linearised",
+    "pendulum_frequency",
+    "pendulum_from_frequency",
+]
 
 STATE = ("xc [m]", "theta [rad]", "xc_dot [m/s]", "theta_dot [rad/s]")
 _DATA = Path(__file__).with_name("ip02_parameters.json")
@@ -85,7 +99,9 @@ def parameter_set(name: str) -> IP02Parameters:
     """
     data = parameter_file()
     if name not in PARAMETER_SETS:
-        raise InputError("parameter_set", "one of " + ", ".join(map(repr, PARAMETER_SETS)), repr(name))
+        raise InputError(
+            "parameter_set", "one of " + ", ".join(map(repr, PARAMETER_SETS)), repr(name)
+        )
     if name == "quanser-sheet":
         return quanser_sheet_parameters()
     if name == "sheet-medium":
@@ -104,16 +120,26 @@ class LumpedConstants:
     Aeq: float
 
 
-def lumped_constants(Mc: float, Jm: float, Kg: float, r_mp: float, Kt: float, Km: float,
-                     Rm: float, eta_g: float, eta_m: float, Bc: float = 0.0) -> LumpedConstants:
+def lumped_constants(
+    Mc: float,
+    Jm: float,
+    Kg: float,
+    r_mp: float,
+    Kt: float,
+    Km: float,
+    Rm: float,
+    eta_g: float,
+    eta_m: float,
+    Bc: float = 0.0,
+) -> LumpedConstants:
     """Eqs. (3.3)-(3.5): equivalent mass, viscous friction and actuation gain.
 
     ``Meq = Mc + eta_g Kg^2 Jm / r_mp^2`` (3.3),
     ``Beq = Bc + eta_m eta_g Kg^2 Kt Km / (r_mp^2 Rm)`` (3.4),
     ``Aeq = eta_m eta_g Kg Kt / (r_mp Rm)`` (3.5).
     """
-    Meq = Mc + eta_g * Kg ** 2 * Jm / r_mp ** 2
-    Beq = Bc + eta_m * eta_g * Kg ** 2 * Kt * Km / (r_mp ** 2 * Rm)
+    Meq = Mc + eta_g * Kg**2 * Jm / r_mp**2
+    Beq = Bc + eta_m * eta_g * Kg**2 * Kt * Km / (r_mp**2 * Rm)
     Aeq = eta_m * eta_g * Kg * Kt / (r_mp * Rm)
     return LumpedConstants(Meq, Beq, Aeq)
 
@@ -121,8 +147,17 @@ def lumped_constants(Mc: float, Jm: float, Kg: float, r_mp: float, Kt: float, Km
 def quanser_lumped_constants() -> LumpedConstants:
     """Eqs. (3.3)-(3.5) evaluated with the Quanser motor and gear data."""
     mg = {k: v["value"] for k, v in parameter_file()["motor_gear"].items()}
-    return lumped_constants(mg["Mc"], mg["Jm"], mg["Kg"], mg["r_mp"], mg["Kt"], mg["Km"],
-                            mg["Rm"], mg["eta_g"], mg["eta_m"])
+    return lumped_constants(
+        mg["Mc"],
+        mg["Jm"],
+        mg["Kg"],
+        mg["r_mp"],
+        mg["Kt"],
+        mg["Km"],
+        mg["Rm"],
+        mg["eta_g"],
+        mg["eta_m"],
+    )
 
 
 def quanser_sheet_parameters() -> IP02Parameters:
@@ -145,16 +180,38 @@ def medium_sheet_parameters() -> IP02Parameters:
 def _from_sheet(sheet: dict, name: str) -> IP02Parameters:
     """Eqs. (3.3)-(3.5) with the motor and gear data, overridden by ``sheet`` where it says
     (``Mc``, ``eta_g``, ``eta_m``), plus the sheet's pendulum and cart friction ``Bc``."""
-    mg = dict({k: v["value"] for k, v in parameter_file()["motor_gear"].items()},
-              **{k: sheet[k] for k in ("Mc", "eta_g", "eta_m") if k in sheet})
-    lumped = lumped_constants(mg["Mc"], mg["Jm"], mg["Kg"], mg["r_mp"], mg["Kt"], mg["Km"],
-                              mg["Rm"], mg["eta_g"], mg["eta_m"], Bc=sheet["Bc"])
-    return IP02Parameters(Mp=sheet["Mp"], lp=sheet["lp"], Jp=sheet["Jp"], Bp=sheet["Bp"], Meq=lumped.Meq,
-                          Beq=lumped.Beq_motor, Aeq=lumped.Aeq, g=sheet.get("g", 9.81), name=name)
+    mg = dict(
+        {k: v["value"] for k, v in parameter_file()["motor_gear"].items()},
+        **{k: sheet[k] for k in ("Mc", "eta_g", "eta_m") if k in sheet},
+    )
+    lumped = lumped_constants(
+        mg["Mc"],
+        mg["Jm"],
+        mg["Kg"],
+        mg["r_mp"],
+        mg["Kt"],
+        mg["Km"],
+        mg["Rm"],
+        mg["eta_g"],
+        mg["eta_m"],
+        Bc=sheet["Bc"],
+    )
+    return IP02Parameters(
+        Mp=sheet["Mp"],
+        lp=sheet["lp"],
+        Jp=sheet["Jp"],
+        Bp=sheet["Bp"],
+        Meq=lumped.Meq,
+        Beq=lumped.Beq_motor,
+        Aeq=lumped.Aeq,
+        g=sheet.get("g", 9.81),
+        name=name,
+    )
 
 
-def accelerations(p: IP02Parameters, x: np.ndarray, force: float, pendulum_torque: float = 0.0
-                  ) -> tuple[float, float]:
+def accelerations(
+    p: IP02Parameters, x: np.ndarray, force: float, pendulum_torque: float = 0.0
+) -> tuple[float, float]:
     """``(xc'', theta'')`` from eqs. (3.1)-(3.2) for state ``x``.
 
     ``force`` is the cart force ``Aeq Vm`` plus any other force on the cart
@@ -173,8 +230,8 @@ def accelerations(p: IP02Parameters, x: np.ndarray, force: float, pendulum_torqu
         c, s = np.cos(theta), np.sin(theta)
     m11 = p.Mp + p.Meq
     m12 = -p.Mp * p.lp * c
-    m22 = p.Mp * p.lp ** 2 + p.Jp
-    r1 = force - p.Beq * v - p.Mp * p.lp * s * omega ** 2
+    m22 = p.Mp * p.lp**2 + p.Jp
+    r1 = force - p.Beq * v - p.Mp * p.lp * s * omega**2
     r2 = pendulum_torque - p.Bp * omega + p.Mp * p.lp * p.g * s
     det = m11 * m22 - m12 * m12
     return (m22 * r1 - m12 * r2) / det, (m11 * r2 - m12 * r1) / det
@@ -192,30 +249,31 @@ def linearised(p: IP02Parameters) -> tuple[np.ndarray, np.ndarray]:
     ``JT = Meq (Mp lp^2 + Jp) + Jp Mp``; with the identified parameters this
     gives eq. (3.30).
     """
-    JT = p.Meq * (p.Mp * p.lp ** 2 + p.Jp) + p.Jp * p.Mp
+    JT = p.Meq * (p.Mp * p.lp**2 + p.Jp) + p.Jp * p.Mp
     A = np.zeros((4, 4))
     A[0, 2] = A[1, 3] = 1.0
-    A[2, 1] = p.Mp ** 2 * p.lp ** 2 * p.g / JT
-    A[2, 2] = -p.Beq * (p.Mp * p.lp ** 2 + p.Jp) / JT
+    A[2, 1] = p.Mp**2 * p.lp**2 * p.g / JT
+    A[2, 2] = -p.Beq * (p.Mp * p.lp**2 + p.Jp) / JT
     A[2, 3] = -p.Bp * p.Mp * p.lp / JT
     A[3, 1] = p.Mp * p.lp * p.g * (p.Meq + p.Mp) / JT
     A[3, 2] = -p.Beq * p.Mp * p.lp / JT
     A[3, 3] = -p.Bp * (p.Meq + p.Mp) / JT
-    B = p.Aeq / JT * np.array([[0.0], [0.0], [p.Mp * p.lp ** 2 + p.Jp], [p.Mp * p.lp]])
+    B = p.Aeq / JT * np.array([[0.0], [0.0], [p.Mp * p.lp**2 + p.Jp], [p.Mp * p.lp]])
     return A, B
 
 
 def pendulum_frequency(p: IP02Parameters) -> tuple[float, float]:
     """``(omega_n, xi)`` of the locked-cart pendulum, eq. (3.20)."""
-    J = p.Mp * p.lp ** 2 + p.Jp
+    J = p.Mp * p.lp**2 + p.Jp
     wn = math.sqrt(p.Mp * p.lp * p.g / J)
     return wn, p.Bp / (2 * wn * J)
 
 
-def pendulum_from_frequency(omega_n: float, xi: float, Mp: float, lp: float, g: float = 9.81
-                            ) -> tuple[float, float]:
+def pendulum_from_frequency(
+    omega_n: float, xi: float, Mp: float, lp: float, g: float = 9.81
+) -> tuple[float, float]:
     """``(Jp, Bp)`` from ``omega_n`` and ``xi``, eq. (3.29)."""
     omega_n = validation.positive("omega_n", omega_n)
-    Jp = Mp * lp * g / omega_n ** 2 - Mp * lp ** 2
-    Bp = 2 * xi * omega_n * (Mp * lp ** 2 + Jp)
+    Jp = Mp * lp * g / omega_n**2 - Mp * lp**2
+    Bp = 2 * xi * omega_n * (Mp * lp**2 + Jp)
     return Jp, Bp

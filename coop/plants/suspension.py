@@ -3,6 +3,7 @@
 State ``x = [zs - zus, zs_dot, zus - zr, zus_dot]``, input ``u = Fc`` [N],
 disturbance ``w = zr_dot`` [m/s] (road velocity).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -19,22 +20,26 @@ class SuspensionParameters:
     """Parameters of Table 3.5, values from the Quanser manual (QUANSER, 2012a), as printed
     before eq. (3.33)."""
 
-    Ms: float = 2.45    # sprung mass [kg]
-    Mus: float = 1.0    # unsprung mass [kg]
-    Ks: float = 900.0   # suspension stiffness [N/m]
+    Ms: float = 2.45  # sprung mass [kg]
+    Mus: float = 1.0  # unsprung mass [kg]
+    Ks: float = 900.0  # suspension stiffness [N/m]
     Kus: float = 2300.0  # tyre stiffness [N/m]
-    Bs: float = 7.5     # suspension damping [N s/m]
-    Bus: float = 5.0    # tyre damping [N s/m]
+    Bs: float = 7.5  # suspension damping [N s/m]
+    Bus: float = 5.0  # tyre damping [N s/m]
 
 
-def matrices(p: SuspensionParameters = SuspensionParameters()) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def matrices(
+    p: SuspensionParameters = SuspensionParameters(),
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(A, B, H)`` of eq. (3.32); with the default parameters, eq. (3.33)."""
-    A = np.array([
-        [0.0, 1.0, 0.0, -1.0],
-        [-p.Ks / p.Ms, -p.Bs / p.Ms, 0.0, p.Bs / p.Ms],
-        [0.0, 0.0, 0.0, 1.0],
-        [p.Ks / p.Mus, p.Bs / p.Mus, -p.Kus / p.Mus, -(p.Bs + p.Bus) / p.Mus],
-    ])
+    A = np.array(
+        [
+            [0.0, 1.0, 0.0, -1.0],
+            [-p.Ks / p.Ms, -p.Bs / p.Ms, 0.0, p.Bs / p.Ms],
+            [0.0, 0.0, 0.0, 1.0],
+            [p.Ks / p.Mus, p.Bs / p.Mus, -p.Kus / p.Mus, -(p.Bs + p.Bus) / p.Mus],
+        ]
+    )
     B = np.array([[0.0], [1.0 / p.Ms], [0.0], [-1.0 / p.Mus]])
     H = np.array([[0.0], [0.0], [-1.0], [p.Bus / p.Mus]])
     return A, B, H

@@ -6,6 +6,7 @@ Tables 3.2-3.3 shows that the identification procedure recovers what
 generated the data; it does not re-measure the thesis's rig. Point
 ``log_dir`` at real IP02 logs with the same columns to identify a real rig.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -18,9 +19,21 @@ from coop.identification import logs
 from coop.plants import ip02, suspension
 from coop.reproduce.published import data_dir, values
 
-__all__ = ["AMPLITUDES", "default_log_dir", "car_fits", "Table32", "Table33", "LinearModel",
-           "table_3_2", "table_3_3", "Table34Row", "table_3_4", "eq_3_30", "SuspensionModel",
-           "eq_3_33"]
+__all__ = [
+    "AMPLITUDES",
+    "default_log_dir",
+    "car_fits",
+    "Table32",
+    "Table33",
+    "LinearModel",
+    "table_3_2",
+    "table_3_3",
+    "Table34Row",
+    "table_3_4",
+    "eq_3_30",
+    "SuspensionModel",
+    "eq_3_33",
+]
 
 AMPLITUDES = (2.5, 3.0, 3.5, 4.0)
 
@@ -54,16 +67,24 @@ class Table32:
     coulomb_N: float | None
     fit_method: str
     method: str
-    runs: tuple                      # identification.StepFit: the four runs without the mass, then with
-    published: dict                  # Aeq_N_per_V, Meq_kg, Beq_kg_per_s
+    runs: tuple  # identification.StepFit: the four runs without the mass, then with
+    published: dict  # Aeq_N_per_V, Meq_kg, Beq_kg_per_s
 
     def to_dict(self) -> dict:
         """The ``python -m coop reproduce table-3.2 --json`` object."""
-        return {"Aeq": self.Aeq, "Meq": self.Meq, "Beq": self.Beq, "coulomb_N": self.coulomb_N,
-                "fit_method": self.fit_method, "method": self.method,
-                "runs": [{"file": r.file, "gain": r.gain, "tau": r.tau, "amplitude": r.amplitude}
-                         for r in self.runs],
-                "published": dict(self.published)}
+        return {
+            "Aeq": self.Aeq,
+            "Meq": self.Meq,
+            "Beq": self.Beq,
+            "coulomb_N": self.coulomb_N,
+            "fit_method": self.fit_method,
+            "method": self.method,
+            "runs": [
+                {"file": r.file, "gain": r.gain, "tau": r.tau, "amplitude": r.amplitude}
+                for r in self.runs
+            ],
+            "published": dict(self.published),
+        }
 
 
 @dataclass(frozen=True)
@@ -83,9 +104,16 @@ class Table33:
 
     def to_dict(self) -> dict:
         """The ``python -m coop reproduce table-3.3 --json`` object."""
-        return {"xi": self.xi, "omega_n": self.omega_n, "Jp": self.Jp, "Bp": self.Bp,
-                "coulomb_Nm": self.coulomb_Nm, "n_extrema": self.n_extrema, "method": self.method,
-                "published": dict(self.published)}
+        return {
+            "xi": self.xi,
+            "omega_n": self.omega_n,
+            "Jp": self.Jp,
+            "Bp": self.Bp,
+            "coulomb_Nm": self.coulomb_Nm,
+            "n_extrema": self.n_extrema,
+            "method": self.method,
+            "published": dict(self.published),
+        }
 
 
 @dataclass(frozen=True)
@@ -102,20 +130,35 @@ class LinearModel:
 
     def to_dict(self) -> dict:
         """The ``python -m coop reproduce eq-3.30 --json`` object (nested lists)."""
-        return {"A": self.A.tolist(), "B": self.B.tolist(),
-                "published": {"A": self.published_A.tolist(), "B": self.published_B.tolist()},
-                "relative_difference": {"A": self.relative_A.tolist(), "B": self.relative_B.tolist()}}
+        return {
+            "A": self.A.tolist(),
+            "B": self.B.tolist(),
+            "published": {"A": self.published_A.tolist(), "B": self.published_B.tolist()},
+            "relative_difference": {"A": self.relative_A.tolist(), "B": self.relative_B.tolist()},
+        }
 
 
-def table_3_2(log_dir=None, fit_method: str = "least-squares", method: str = "coulomb",
-              added_mass: float | None = None) -> Table32:
+def table_3_2(
+    log_dir=None,
+    fit_method: str = "least-squares",
+    method: str = "coulomb",
+    added_mass: float | None = None,
+) -> Table32:
     """Table 3.2 (Aeq, Meq, Beq) identified from the car logs, with the published row."""
     pub = values()["chapter3_ip02"]["table_3_2_identified_car"]
     without, with_ = car_fits(log_dir, fit_method)
     mk = pub["added_mass_kg"] if added_mass is None else added_mass
     res = identification.identify_car(without, with_, mk, method)
-    return Table32(res.Aeq, res.Meq, res.Beq, res.coulomb_N, fit_method, method, tuple(without + with_),
-                   {k: pub[k] for k in ("Aeq_N_per_V", "Meq_kg", "Beq_kg_per_s")})
+    return Table32(
+        res.Aeq,
+        res.Meq,
+        res.Beq,
+        res.coulomb_N,
+        fit_method,
+        method,
+        tuple(without + with_),
+        {k: pub[k] for k in ("Aeq_N_per_V", "Meq_kg", "Beq_kg_per_s")},
+    )
 
 
 def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = None) -> Table33:
@@ -123,11 +166,26 @@ def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = Non
     pub = values()["chapter3_ip02"]
     log_dir = Path(log_dir) if log_dir else default_log_dir()
     df = logs.read(log_dir / "pendulum_free.csv", "pendulum")
-    res = identification.identify_pendulum(df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(),
-                                           pub["Mp_kg_inferred"], pub["lp_m_inferred"], pub["g"],
-                                           method=method, t_max=t_max, name="pendulum_free.csv")
-    return Table33(res.xi, res.omega_n, res.Jp, res.Bp, res.coulomb_Nm, res.n_extrema, method,
-                   pub["table_3_3_identified_pendulum"])
+    res = identification.identify_pendulum(
+        df.time_s.to_numpy(),
+        df.pendulum_angle_rad.to_numpy(),
+        pub["Mp_kg_inferred"],
+        pub["lp_m_inferred"],
+        pub["g"],
+        method=method,
+        t_max=t_max,
+        name="pendulum_free.csv",
+    )
+    return Table33(
+        res.xi,
+        res.omega_n,
+        res.Jp,
+        res.Bp,
+        res.coulomb_Nm,
+        res.n_extrema,
+        method,
+        pub["table_3_3_identified_pendulum"],
+    )
 
 
 @dataclass(frozen=True)
@@ -141,8 +199,12 @@ class Table34Row:
     published: dict
 
     def to_dict(self) -> dict:
-        return {"quanser": self.quanser, "identified": self.identified,
-                "variation_percent": self.variation_percent, "published": self.published}
+        return {
+            "quanser": self.quanser,
+            "identified": self.identified,
+            "variation_percent": self.variation_percent,
+            "published": self.published,
+        }
 
 
 def table_3_4(car: Table32 | None = None, pend: Table33 | None = None) -> dict[str, Table34Row]:
@@ -177,18 +239,25 @@ class SuspensionModel:
     A: np.ndarray
     B: np.ndarray
     H: np.ndarray
-    published: dict                  # A, B, H as printed (nested lists)
+    published: dict  # A, B, H as printed (nested lists)
 
     def to_dict(self) -> dict:
         """The ``python -m coop reproduce eq-3.33 --json`` object (nested lists)."""
-        return {"A": self.A.tolist(), "B": self.B.tolist(), "H": self.H.tolist(), "published": dict(self.published)}
+        return {
+            "A": self.A.tolist(),
+            "B": self.B.tolist(),
+            "H": self.H.tolist(),
+            "published": dict(self.published),
+        }
 
 
 def eq_3_33() -> SuspensionModel:
     """Eq. (3.33): the suspension's A, B, H from the parameters printed before it."""
     A, B, H = suspension.matrices()
     pub = values()["chapter3_suspension"]
-    return SuspensionModel(A, B, H, {"A": pub["eq_3_33_A"], "B": pub["eq_3_33_B"], "H": pub["eq_3_33_H"]})
+    return SuspensionModel(
+        A, B, H, {"A": pub["eq_3_33_A"], "B": pub["eq_3_33_B"], "H": pub["eq_3_33_H"]}
+    )
 
 
 def _rel(X, X_pub):

@@ -1,5 +1,6 @@
 """Chapter 4 artefacts: the academic example of section 4.1.3 (eq. 4.35) and the experiment of
 section 4.2 (recovered weights, Table 4.1)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -15,9 +16,19 @@ from coop.plants import ip02, suspension
 from coop.reproduce.published import values
 from coop.sequences import one_based, unserved, zero_based
 
-__all__ = ["Example4", "example_4", "ExperimentWeights", "DISTINCT_COST_KAPPAS",
-           "experiment_plants_unit", "experiment_weights", "ShareScan", "share_scan", "Table41Row",
-           "table_4_1", "experiment_spec"]
+__all__ = [
+    "Example4",
+    "example_4",
+    "ExperimentWeights",
+    "DISTINCT_COST_KAPPAS",
+    "experiment_plants_unit",
+    "experiment_weights",
+    "ShareScan",
+    "share_scan",
+    "Table41Row",
+    "table_4_1",
+    "experiment_spec",
+]
 
 
 @dataclass(frozen=True)
@@ -28,10 +39,11 @@ class Example4:
 
     design: design_search.Design
     gain_relative_difference: tuple
-    published: dict                  # kappa, guaranteed_cost, sequence (1-based, as printed), L1, L2
+    published: dict  # kappa, guaranteed_cost, sequence (1-based, as printed), L1, L2
 
     def to_dict(self) -> dict:
-        """The ``python -m coop reproduce example-4 --json`` object (the design's, and two keys)."""
+        """The ``python -m coop reproduce example-4 --json`` object (the design's, and two
+        keys)."""
         out = self.design.to_dict()
         out["gain_relative_difference"] = list(self.gain_relative_difference)
         out["published"] = dict(self.published)
@@ -44,9 +56,21 @@ def example_4(kappa: int = 4, solver: str | None = None) -> Example4:
     net = chapter4_academic_example()
     d = design_search.design(net, kappa, engine="exhaustive", solver=solver)
     L_pub = [np.array(pub["L1"]), np.array(pub["L2"])]
-    diff = tuple(float(np.linalg.norm(np.asarray(L) - Lp) / np.linalg.norm(Lp)) for (L, _), Lp in zip(d.gains, L_pub))
-    return Example4(d, diff, {"kappa": pub["kappa"], "guaranteed_cost": pub["guaranteed_cost"],
-                              "sequence": pub["optimal_sequence"], "L1": pub["L1"], "L2": pub["L2"]})
+    diff = tuple(
+        float(np.linalg.norm(np.asarray(L) - Lp) / np.linalg.norm(Lp))
+        for (L, _), Lp in zip(d.gains, L_pub)
+    )
+    return Example4(
+        d,
+        diff,
+        {
+            "kappa": pub["kappa"],
+            "guaranteed_cost": pub["guaranteed_cost"],
+            "sequence": pub["optimal_sequence"],
+            "L1": pub["L1"],
+            "L2": pub["L2"],
+        },
+    )
 
 
 # --- Section 4.2: the experiment -------------------------------------------------------------
@@ -59,12 +83,12 @@ class ExperimentWeights:
     pendulum: weights.WeightFit
     suspension: weights.WeightFit
     suspension_diagonal_only: weights.WeightFit
-    scales: np.ndarray              # c_1, c_2 multiplying each plant's unit-scale weights
-    scale_rows: tuple               # (kappa, sequence, published cost) used for the scales
+    scales: np.ndarray  # c_1, c_2 multiplying each plant's unit-scale weights
+    scale_rows: tuple  # (kappa, sequence, published cost) used for the scales
     scale_residuals: np.ndarray
     network: network_mod.Network
-    unit_network: network_mod.Network   # the same plants with unit-scale weights
-    unit_costs: np.ndarray          # unit_costs[k, i]: plant i's Theorem 4.2 value in scale row k
+    unit_network: network_mod.Network  # the same plants with unit-scale weights
+    unit_costs: np.ndarray  # unit_costs[k, i]: plant i's Theorem 4.2 value in scale row k
 
 
 #: Table 4.1's rows whose costs are distinct published numbers. kappa = 4 ([1 2 1 2]) repeats
@@ -80,7 +104,9 @@ def experiment_plants_unit():
     return (A1, B1), (A2, B2, H2)
 
 
-def experiment_weights(starts: int = 6, seed: int = 0, h: float | None = None) -> ExperimentWeights:
+def experiment_weights(
+    starts: int = 6, seed: int = 0, h: float | None = None
+) -> ExperimentWeights:
     """Recover the unpublished weights behind Table 4.1 (see :mod:`coop.cooperative.weights`).
 
     1. Pendulum: diagonal state weights whose 2h-LQR gain is the published L1.
@@ -105,18 +131,36 @@ def experiment_weights(starts: int = 6, seed: int = 0, h: float | None = None) -
     C1, D1 = f1.matrices()
     C2, D2 = f2.matrices(row)
     H1 = np.array(pub["H1"], dtype=float)
-    unit = network_mod.network([network_mod.plant(A1, B1, C1, D1, H1, "pendulum"),
-                                network_mod.plant(A2, B2, C2, D2, H2, "suspension")], h)
+    unit = network_mod.network(
+        [
+            network_mod.plant(A1, B1, C1, D1, H1, "pendulum"),
+            network_mod.plant(A2, B2, C2, D2, H2, "suspension"),
+        ],
+        h,
+    )
     table = pub["table_4_1"]
-    rows = [(k, zero_based(s), c) for k, s, c in
-            zip(table["kappa"], table["optimal_sequence"], table["guaranteed_cost"])
-            if k in DISTINCT_COST_KAPPAS]
-    M = np.array([[codesign.theorem_4_2(sp, unit.pattern(seq, i)).sdp_cost
-                   for i, sp in enumerate(unit.plants)] for _, seq, _ in rows])
+    rows = [
+        (k, zero_based(s), c)
+        for k, s, c in zip(table["kappa"], table["optimal_sequence"], table["guaranteed_cost"])
+        if k in DISTINCT_COST_KAPPAS
+    ]
+    M = np.array(
+        [
+            [
+                codesign.theorem_4_2(sp, unit.pattern(seq, i)).sdp_cost
+                for i, sp in enumerate(unit.plants)
+            ]
+            for _, seq, _ in rows
+        ]
+    )
     c, res = weights.fit_scales(M, [cost for _, _, cost in rows])
-    scaled = network_mod.network([
-        network_mod.plant(A1, B1, np.sqrt(c[0]) * C1, np.sqrt(c[0]) * D1, H1, "pendulum"),
-        network_mod.plant(A2, B2, np.sqrt(c[1]) * C2, np.sqrt(c[1]) * D2, H2, "suspension")], h)
+    scaled = network_mod.network(
+        [
+            network_mod.plant(A1, B1, np.sqrt(c[0]) * C1, np.sqrt(c[0]) * D1, H1, "pendulum"),
+            network_mod.plant(A2, B2, np.sqrt(c[1]) * C2, np.sqrt(c[1]) * D2, H2, "suspension"),
+        ],
+        h,
+    )
     return ExperimentWeights(f1, f2, f2d, c, tuple(rows), res, scaled, unit, M)
 
 
@@ -130,10 +174,10 @@ class ShareScan:
 
     shares: np.ndarray
     kappas: tuple
-    cost_residual: dict          # kappa -> relative residual of the optimum against the printed cost
-    sequence_as_printed: dict    # kappa -> bool array: the optimal sequence is the printed one
-    half_unit: dict              # kappa -> half a unit of the printed cost, relative
-    failed_patterns: int         # (plant, pattern) SDPs that failed and were left out
+    cost_residual: dict  # kappa -> relative residual of the optimum against the printed cost
+    sequence_as_printed: dict  # kappa -> bool array: the optimal sequence is the printed one
+    half_unit: dict  # kappa -> half a unit of the printed cost, relative
+    failed_patterns: int  # (plant, pattern) SDPs that failed and were left out
 
 
 def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> ShareScan:
@@ -179,8 +223,8 @@ def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> Sh
                 continue
             seqs.append(seq)
             vals.append(v)
-        vals = np.array(vals)                        # (sequences, 2)
-        costs = np.outer(c1, vals[:, 0]) + np.outer(c2, vals[:, 1])   # (shares, sequences)
+        vals = np.array(vals)  # (sequences, 2)
+        costs = np.outer(c1, vals[:, 0]) + np.outer(c2, vals[:, 1])  # (shares, sequences)
         best = np.argmin(costs, axis=1)
         j = kappa_list.index(k)
         pub_cost = table["guaranteed_cost"][j]
@@ -201,29 +245,41 @@ class Table41Row:
 
     kappa: int
     guaranteed_cost: float
-    sequence: tuple                  # the optimal sequence, 0-based
+    sequence: tuple  # the optimal sequence, 0-based
     sequences_solved: int
     sequences_feasible: int
     sdps_solved: int
-    certified: bool                  # the search proved this sequence optimal
-    periodic_lqr_cost: float         # the periodic LQR of that sequence (a lower bound)
-    result: sequence_search.SearchResult   # the fast search's, with each plant's design
-    published_cost: float | None = None          # the thesis's value, where it prints this kappa
-    published_sequence: tuple | None = None      # the thesis's sequence, 0-based
+    certified: bool  # the search proved this sequence optimal
+    periodic_lqr_cost: float  # the periodic LQR of that sequence (a lower bound)
+    result: sequence_search.SearchResult  # the fast search's, with each plant's design
+    published_cost: float | None = None  # the thesis's value, where it prints this kappa
+    published_sequence: tuple | None = None  # the thesis's sequence, 0-based
 
     def to_dict(self) -> dict:
-        out = {"kappa": self.kappa, "guaranteed_cost": self.guaranteed_cost,
-               "sequence": one_based(self.sequence), "sequences_solved": self.sequences_solved,
-               "sequences_feasible": self.sequences_feasible, "sdps_solved": self.sdps_solved,
-               "certified": self.certified, "periodic_lqr_cost": self.periodic_lqr_cost}
+        out = {
+            "kappa": self.kappa,
+            "guaranteed_cost": self.guaranteed_cost,
+            "sequence": one_based(self.sequence),
+            "sequences_solved": self.sequences_solved,
+            "sequences_feasible": self.sequences_feasible,
+            "sdps_solved": self.sdps_solved,
+            "certified": self.certified,
+            "periodic_lqr_cost": self.periodic_lqr_cost,
+        }
         if self.published_cost is not None:
-            out["published"] = {"guaranteed_cost": self.published_cost,
-                                "sequence": one_based(self.published_sequence)}
+            out["published"] = {
+                "guaranteed_cost": self.published_cost,
+                "sequence": one_based(self.published_sequence),
+            }
         return out
 
 
-def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str | None = None,
-              progress: bool = False) -> list[Table41Row]:
+def table_4_1(
+    net: network_mod.Network,
+    kappas=(2, 3, 4, 5, 6, 7),
+    solver: str | None = None,
+    progress: bool = False,
+) -> list[Table41Row]:
     """Table 4.1 recomputed: the best Theorem 4.2 value and sequence for each kappa.
 
     Uses the fast, exact search (:mod:`coop.cooperative.dp`); ``tests/cooperative/test_dp.py``
@@ -235,11 +291,24 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
         published = {}
         if k in table["kappa"]:
             j = table["kappa"].index(k)
-            published = {"published_cost": table["guaranteed_cost"][j],
-                         "published_sequence": zero_based(table["optimal_sequence"][j])}
-        out.append(Table41Row(k, r.cost, tuple(r.sequence), r.stats.sequences, r.sequences_feasible,
-                              r.stats.sdps_solved, r.certified, r.lower_bound, r,
-                              **published))
+            published = {
+                "published_cost": table["guaranteed_cost"][j],
+                "published_sequence": zero_based(table["optimal_sequence"][j]),
+            }
+        out.append(
+            Table41Row(
+                k,
+                r.cost,
+                tuple(r.sequence),
+                r.stats.sequences,
+                r.sequences_feasible,
+                r.stats.sdps_solved,
+                r.certified,
+                r.lower_bound,
+                r,
+                **published,
+            )
+        )
     return out
 
 
@@ -249,14 +318,22 @@ def table_4_1(net: network_mod.Network, kappas=(2, 3, 4, 5, 6, 7), solver: str |
 #: virtual rig has (:class:`coop.lab.suspension.SuspensionLabConfig`), since the thesis and the
 #: Table 3.5 sheet give none.
 RIGS = {
-    "pendulum": {"u_max": 10.0, "measure": {
-        "signals": ["cart position x_c [m]", "pendulum angle theta from upright [rad]"],
-        "position": [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]],
-        "velocity": [[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]}},
-    "suspension": {"u_max": 15.0, "measure": {
-        "signals": ["road z_r [m]", "sprung plate z_s [m]", "unsprung plate z_us [m]"],
-        "position": [[0.0, 1.0, -1.0], [0.0, 0.0, 0.0], [-1.0, 0.0, 1.0], [0.0, 0.0, 0.0]],
-        "velocity": [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]}},
+    "pendulum": {
+        "u_max": 10.0,
+        "measure": {
+            "signals": ["cart position x_c [m]", "pendulum angle theta from upright [rad]"],
+            "position": [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]],
+            "velocity": [[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
+        },
+    },
+    "suspension": {
+        "u_max": 15.0,
+        "measure": {
+            "signals": ["road z_r [m]", "sprung plate z_s [m]", "unsprung plate z_us [m]"],
+            "position": [[0.0, 1.0, -1.0], [0.0, 0.0, 0.0], [-1.0, 0.0, 1.0], [0.0, 0.0, 0.0]],
+            "velocity": [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+        },
+    },
 }
 
 
@@ -266,6 +343,15 @@ def experiment_spec(ew: ExperimentWeights) -> dict:
     plants = []
     for sp in ew.network.plants:
         p = sp.plant
-        plants.append({"name": p.name, "A": p.A.tolist(), "B": p.B.tolist(), "C": p.C.tolist(),
-                       "D": p.D.tolist(), "H": p.H.tolist(), **RIGS.get(p.name, {})})
+        plants.append(
+            {
+                "name": p.name,
+                "A": p.A.tolist(),
+                "B": p.B.tolist(),
+                "C": p.C.tolist(),
+                "D": p.D.tolist(),
+                "H": p.H.tolist(),
+                **RIGS.get(p.name, {}),
+            }
+        )
     return {"h": ew.network.h, "plants": plants}

@@ -7,6 +7,7 @@
 * :func:`demirel_table`: the periodic-scheduling study of Demirel et al. recomputed beside its
   printed table (``data/demirel2020.json``), with this library's formulation on the same plants.
 """
+
 from __future__ import annotations
 
 import json
@@ -21,9 +22,20 @@ from coop.plants import ip02
 from coop.reproduce.published import Printed, data_dir
 from coop.sequences import zero_based
 
-__all__ = ["ROBUST_SETS", "experiment_network", "robust_experiment_spec", "robust_experiment_network",
-           "DemirelRow", "demirel_published", "demirel_plants", "demirel_table", "meeting_point",
-           "loss_curves", "polytope_study", "PolytopeStudy"]
+__all__ = [
+    "ROBUST_SETS",
+    "experiment_network",
+    "robust_experiment_spec",
+    "robust_experiment_network",
+    "DemirelRow",
+    "demirel_published",
+    "demirel_plants",
+    "demirel_table",
+    "meeting_point",
+    "loss_curves",
+    "polytope_study",
+    "PolytopeStudy",
+]
 
 #: The IP02 parameter sets whose linearisations (eq. 3.30) are the polytope's vertices.
 ROBUST_SETS = ("identified", "quanser", "quanser-sheet")
@@ -52,7 +64,8 @@ def robust_experiment_network() -> Network:
 
 @lru_cache(maxsize=None)
 def demirel_published() -> dict:
-    """The published periodic-scheduling study's numbers, as transcribed in ``data/demirel2020.json``."""
+    """The published periodic-scheduling study's numbers, as transcribed in
+    ``data/demirel2020.json``."""
     return json.loads((data_dir() / "demirel2020.json").read_text())
 
 
@@ -103,6 +116,7 @@ def demirel_table(max_search_period: int = 7, progress: bool = False) -> list[De
     table = demirel_published()["table"]
     if progress:
         from tqdm.auto import tqdm
+
         table = tqdm(table, desc="periods", leave=False)
     for item in table:
         kappa = int(item["period"])
@@ -112,11 +126,19 @@ def demirel_table(max_search_period: int = 7, progress: bool = False) -> list[De
             search = prediction.best_schedule(plants, kappa)
             perfect_loss = prediction.schedule_cost(perfect, search[0])
             held = design(net, kappa, cost="average")
-        rows.append(DemirelRow(
-            kappa, seq, Printed(item["total_loss"]), prediction.schedule_cost(plants, seq),
-            None if search is None else search[0], None if search is None else search[1],
-            perfect_loss, None if held is None else held.sequence,
-            None if held is None else held.guaranteed_cost))
+        rows.append(
+            DemirelRow(
+                kappa,
+                seq,
+                Printed(item["total_loss"]),
+                prediction.schedule_cost(plants, seq),
+                None if search is None else search[0],
+                None if search is None else search[1],
+                perfect_loss,
+                None if held is None else held.sequence,
+                None if held is None else held.guaranteed_cost,
+            )
+        )
     return rows
 
 
@@ -124,6 +146,7 @@ def meeting_point() -> tuple[float, float]:
     """Every plant updated at every step with perfect measurement: the study's ``Tr(S W)`` and
     this library's ``unconstrained`` average cost of the same plants, which must be equal."""
     from coop.cooperative import periodic_lqr
+
     plants = [prediction.perfect_measurement(p) for p in demirel_plants()]
     net = network(prediction.to_plants(plants), 1.0)
     ours = 0.0
@@ -133,41 +156,61 @@ def meeting_point() -> tuple[float, float]:
     return prediction.schedule_cost(plants, None), ours
 
 
-def loss_curves(comparison, ps, trials: int, *, seed: int = 0, executor=None, progress: bool = False):
+def loss_curves(
+    comparison, ps, trials: int, *, seed: int = 0, executor=None, progress: bool = False
+):
     """Every scheduler's cost against the loss probability: one
     :func:`coop.loss_study` per ``p`` (the stability limits computed once).
     Returns a pandas DataFrame with one row per ``(p, scheduler)``."""
     import pandas as pd
 
     from coop.cooperative import packet_loss
+
     net = comparison.network
-    limits = {r.name: packet_loss.ms_stability_limit(net, r.laws) for r in comparison.rows
-              if r.laws is not None and r.cost is not None}
+    limits = {
+        r.name: packet_loss.ms_stability_limit(net, r.laws)
+        for r in comparison.rows
+        if r.laws is not None and r.cost is not None
+    }
     grid = list(ps)
     if progress:
         from tqdm.auto import tqdm
+
         grid = tqdm(grid, desc="loss probabilities", leave=False)
     rows = []
     for p in grid:
-        study = packet_loss.loss_study(comparison, p, trials, seed=seed, executor=executor, limits=limits)
+        study = packet_loss.loss_study(
+            comparison, p, trials, seed=seed, executor=executor, limits=limits
+        )
         for r in study.rows:
             mc = r.monte_carlo
-            if mc is None:          # an infeasible scheduler: no cost to plot
+            if mc is None:  # an infeasible scheduler: no cost to plot
                 continue
-            rows.append({"p": float(p), "scheduler": r.name, "expected_cost": r.expected_cost,
-                         "mean_cost": mc.mean_cost, "ci_low": mc.ci95[0], "ci_high": mc.ci95[1],
-                         "unstable_fraction": mc.unstable_fraction, "variance_finite": r.variance_finite,
-                         "ms_stability_limit": r.ms_stability_limit, "steps": study.steps})
+            rows.append(
+                {
+                    "p": float(p),
+                    "scheduler": r.name,
+                    "expected_cost": r.expected_cost,
+                    "mean_cost": mc.mean_cost,
+                    "ci_low": mc.ci95[0],
+                    "ci_high": mc.ci95[1],
+                    "unstable_fraction": mc.unstable_fraction,
+                    "variance_finite": r.variance_finite,
+                    "ms_stability_limit": r.ms_stability_limit,
+                    "steps": study.steps,
+                }
+            )
     return pd.DataFrame(rows)
 
 
 @dataclass(frozen=True)
 class PolytopeStudy:
-    """Nominal and robust designs on plants drawn inside the polytope (:mod:`coop.cooperative.robustness`)."""
+    """Nominal and robust designs on plants drawn inside the polytope
+    (:mod:`coop.cooperative.robustness`)."""
 
-    nominal: object            # coop.Design on the nominal plants
-    robust: object             # coop.Design with robust=True
-    nominal_costs: object      # robustness.PolytopeCosts of the nominal design
+    nominal: object  # coop.Design on the nominal plants
+    robust: object  # coop.Design with robust=True
+    nominal_costs: object  # robustness.PolytopeCosts of the nominal design
     robust_costs: object
     nominal_at_nominal: float  # exact cost of each design at the nominal plants
     robust_at_nominal: float
@@ -184,11 +227,17 @@ def polytope_study(net: Network, kappa: int, samples: int = 200, seed: int = 0) 
     import numpy as np
 
     from coop.cooperative import analysis, robustness
+
     nominal = design(net, kappa)
     robust = design(net, kappa, robust=True)
     draws = robustness.draw(net, np.random.default_rng(seed), samples)
     nc = robustness.costs_over_polytope(net, nominal.gains, nominal.sequence, draws)
     rc = robustness.costs_over_polytope(net, robust.gains, robust.sequence, draws)
-    return PolytopeStudy(nominal, robust, nc, rc,
-                         nominal.guaranteed_cost,   # Cor. 4.1 at the nominal plants already
-                         analysis.corollary_4_1(net, robust.gains, robust.sequence).cost)
+    return PolytopeStudy(
+        nominal,
+        robust,
+        nc,
+        rc,
+        nominal.guaranteed_cost,  # Cor. 4.1 at the nominal plants already
+        analysis.corollary_4_1(net, robust.gains, robust.sequence).cost,
+    )

@@ -5,6 +5,7 @@ with text of at least :data:`MIN_FONT_PT` points. Shown at that width on paper o
 its text keeps that size; a figure drawn 13 in wide and shrunk to the column would print its
 10-pt text at 5 pt. ``tests/test_notebooks.py`` measures every figure the notebooks draw.
 """
+
 from __future__ import annotations
 
 __all__ = ["PRINT_WIDTH_IN", "MIN_FONT_PT", "DPI", "apply"]
@@ -30,15 +31,24 @@ def apply() -> None:
     import matplotlib
 
     size = MIN_FONT_PT
-    matplotlib.rcParams.update({
-        "figure.figsize": (PRINT_WIDTH_IN, 4.0), "figure.dpi": DPI, "savefig.dpi": 2 * DPI,
-        "figure.facecolor": "white", "font.size": size, "axes.titlesize": size + 1,
-        "axes.labelsize": size, "xtick.labelsize": size, "ytick.labelsize": size,
-        "legend.fontsize": size, "legend.title_fontsize": size,
-        "figure.titlesize": size + 1,
-    })
+    matplotlib.rcParams.update(
+        {
+            "figure.figsize": (PRINT_WIDTH_IN, 4.0),
+            "figure.dpi": DPI,
+            "savefig.dpi": 2 * DPI,
+            "figure.facecolor": "white",
+            "font.size": size,
+            "axes.titlesize": size + 1,
+            "axes.labelsize": size,
+            "xtick.labelsize": size,
+            "ytick.labelsize": size,
+            "legend.fontsize": size,
+            "legend.title_fontsize": size,
+            "figure.titlesize": size + 1,
+        }
+    )
     try:
         from matplotlib_inline.backend_inline import set_matplotlib_formats
-    except ImportError:   # outside Jupyter
+    except ImportError:  # outside Jupyter
         return
-    set_matplotlib_formats("retina")   # twice the pixels at the same size
+    set_matplotlib_formats("retina")  # twice the pixels at the same size

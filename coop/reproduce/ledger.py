@@ -51,8 +51,10 @@ The Reproduced page's headline (:func:`headline`) counts only **thesis numbers r
 independently, at printed precision**: ``published`` entries with ``relation="equal"``, a
 tolerance no wider than half a unit in the last printed digit, an expectation other than
 ``"undetermined"``, and no ``fit`` (a published entry that names a fit is checked *given* that
-fit: consistent with it, not independent of it). Everything else is counted beside it, each group as what it is.
+fit: consistent with it, not independent of it). Everything else is counted beside it, each group
+as what it is.
 """
+
 from __future__ import annotations
 
 import json
@@ -62,8 +64,19 @@ from pathlib import Path
 
 from coop.reproduce.published import Printed
 
-__all__ = ["KINDS", "EVIDENCE", "RELATIONS", "EXPECTATIONS", "CLOSE", "HEADLINE_GROUPS", "Entry",
-           "Fit", "Ledger", "load_all", "headline"]
+__all__ = [
+    "KINDS",
+    "EVIDENCE",
+    "RELATIONS",
+    "EXPECTATIONS",
+    "CLOSE",
+    "HEADLINE_GROUPS",
+    "Entry",
+    "Fit",
+    "Ledger",
+    "load_all",
+    "headline",
+]
 
 #: The kinds of evidence, in the order the Reproduced page shows them.
 KINDS = ("published", "peer", "identity", "round-trip", "real data", "fitted")
@@ -76,7 +89,10 @@ HEADLINE_GROUPS = (
     ("thesis", "thesis numbers recomputed independently, at printed precision"),
     ("thesis, wider tolerance", "thesis numbers recomputed at a stated wider tolerance"),
     ("thesis, bound", "thesis numbers used as bounds (computed ≤ or ≥ printed)"),
-    ("thesis, given a fit", "thesis numbers checked given a fit (consistent with it, not independent)"),
+    (
+        "thesis, given a fit",
+        "thesis numbers checked given a fit (consistent with it, not independent)",
+    ),
     ("undetermined", "thesis numbers the problem does not determine (shown, not counted)"),
     ("peer", "a peer's printed numbers (Demirel et al.), recomputed"),
     ("identity", "identities and inequalities the thesis's equations demand"),
@@ -96,20 +112,20 @@ _RELATION_MARK = {"equal": "±", "at most": "≤ ", "at least": "≥ "}
 class Entry:
     """One compared number."""
 
-    artefact: str          # e.g. "Table 2.1"
-    quantity: str          # e.g. "guaranteed cost, kappa = 2"
-    kind: str              # one of KINDS
-    reference: float       # the printed value, or the value an equation demands
+    artefact: str  # e.g. "Table 2.1"
+    quantity: str  # e.g. "guaranteed cost, kappa = 2"
+    kind: str  # one of KINDS
+    reference: float  # the printed value, or the value an equation demands
     computed: float
-    tolerance: float       # relative
-    expected: str          # "matches", "differs" or "undetermined", recorded as a literal
-    printed: str = ""      # the reference as printed in the thesis ("" if not printed)
+    tolerance: float  # relative
+    expected: str  # "matches", "differs" or "undetermined", recorded as a literal
+    printed: str = ""  # the reference as printed in the thesis ("" if not printed)
     relation: str = "equal"
-    reason: str = ""       # why the tolerance is not the printed-precision default
-    note: str = ""         # why a difference is expected, or what the row means
-    link: str = ""         # page#anchor of the explanation
-    fit: str = ""          # for kind "fitted": the name of the fit
-    binding: bool = True   # False: recorded under non-published parameters, not asserted
+    reason: str = ""  # why the tolerance is not the printed-precision default
+    note: str = ""  # why a difference is expected, or what the row means
+    link: str = ""  # page#anchor of the explanation
+    fit: str = ""  # for kind "fitted": the name of the fit
+    binding: bool = True  # False: recorded under non-published parameters, not asserted
 
     @property
     def relative_difference(self) -> float:
@@ -159,7 +175,7 @@ class Fit:
     """A fit of unpublished quantities to published numbers."""
 
     name: str
-    parameters: int        # free parameters fitted
+    parameters: int  # free parameters fitted
     distinct_numbers: int  # distinct published numbers they were fitted to
     what: str
 
@@ -184,10 +200,23 @@ class Ledger:
         self.fits[name] = f
         return f
 
-    def check(self, artefact: str, quantity: str, reference, computed: float, *, kind: str,
-              expect: str = "matches", tolerance: float | None = None, reason: str = "",
-              relation: str = "equal", anchor: str = "", note: str = "", fit: str = "",
-              binding: bool = True) -> Entry:
+    def check(
+        self,
+        artefact: str,
+        quantity: str,
+        reference,
+        computed: float,
+        *,
+        kind: str,
+        expect: str = "matches",
+        tolerance: float | None = None,
+        reason: str = "",
+        relation: str = "equal",
+        anchor: str = "",
+        note: str = "",
+        fit: str = "",
+        binding: bool = True,
+    ) -> Entry:
         """Record one compared value; raise ``AssertionError`` if a binding expectation fails.
 
         Parameters
@@ -220,8 +249,10 @@ class Ledger:
             printed_text = reference.text
             default_tol = reference.relative_half_unit
         elif kind in ("published", "peer", "fitted"):
-            raise ValueError(f"{where}: a {kind} entry needs the printed value "
-                             "(coop.reproduce.published.printed), got a bare number")
+            raise ValueError(
+                f"{where}: a {kind} entry needs the printed value "
+                "(coop.reproduce.published.printed), got a bare number"
+            )
         else:
             default_tol = None
         if tolerance is None:
@@ -229,14 +260,19 @@ class Ledger:
                 raise ValueError(f"{where}: tolerance: required for a {kind} entry")
             tolerance = default_tol
         elif not reason and not (default_tol is not None and math.isclose(tolerance, default_tol)):
-            raise ValueError(f"{where}: reason: a tolerance other than half a unit in the last "
-                             "printed digit needs a reason")
+            raise ValueError(
+                f"{where}: reason: a tolerance other than half a unit in the last "
+                "printed digit needs a reason"
+            )
         if kind == "fitted" and fit not in self.fits:
-            raise ValueError(f"{where}: fit: a fitted entry names a fit registered with "
-                             f"Ledger.fit, got {fit!r}")
+            raise ValueError(
+                f"{where}: fit: a fitted entry names a fit registered with Ledger.fit, got {fit!r}"
+            )
         if fit and kind not in ("fitted", "published"):
-            raise ValueError(f"{where}: fit: only a fitted entry, or a published one checked "
-                             f"given a fit, names a fit (got kind {kind!r})")
+            raise ValueError(
+                f"{where}: fit: only a fitted entry, or a published one checked "
+                f"given a fit, names a fit (got kind {kind!r})"
+            )
         if fit and fit not in self.fits:
             raise ValueError(f"{where}: fit: {fit!r} is not registered with Ledger.fit")
         if expect in ("differs", "undetermined") and not note:
@@ -244,21 +280,38 @@ class Ledger:
         reference = float(reference)
         computed = float(computed)
         if not (math.isfinite(reference) and math.isfinite(computed)):
-            raise AssertionError(f"{where}: non-finite value (reference {reference}, "
-                                 f"computed {computed})")
+            raise AssertionError(
+                f"{where}: non-finite value (reference {reference}, computed {computed})"
+            )
         link = f"{self.page}#{anchor}" if anchor else self.page
-        entry = Entry(artefact, quantity, kind, reference, computed, float(tolerance), expect,
-                      printed_text, relation, reason, note, link, fit, self.binding and binding)
+        entry = Entry(
+            artefact,
+            quantity,
+            kind,
+            reference,
+            computed,
+            float(tolerance),
+            expect,
+            printed_text,
+            relation,
+            reason,
+            note,
+            link,
+            fit,
+            self.binding and binding,
+        )
         if entry.binding and expect == "matches" and entry.status != "matches":
             rel = entry.relative_difference
             raise AssertionError(
                 f"{where}: computed {computed:.6g} vs {kind} {printed_text or reference:} "
-                f"(relative difference {rel:+.3e}, tolerance {tolerance:.3e}, {relation})")
+                f"(relative difference {rel:+.3e}, tolerance {tolerance:.3e}, {relation})"
+            )
         if entry.binding and expect == "differs" and entry.status == "matches":
             raise AssertionError(
                 f"{where}: unexpected match: computed {computed:.6g} vs {kind} "
                 f"{printed_text or reference:} within {tolerance:.3e}, although a difference was "
-                f"expected ({note}); update the expectation and its explanation")
+                f"expected ({note}); update the expectation and its explanation"
+            )
         self.entries.append(entry)
         return entry
 
@@ -266,11 +319,21 @@ class Ledger:
         """The entries as a pandas DataFrame (for display on a chapter page); a ``binding`` column
         appears when some entry was recorded under other parameters than the published ones."""
         import pandas as pd
-        rows = [{"artefact": e.artefact, "quantity": e.quantity, "kind": e.kind,
-                 "reference": e.printed or f"{e.reference:.6g}", "computed": f"{e.computed:.6g}",
-                 "rel. diff.": f"{e.relative_difference:+.2e}",
-                 "tolerance": f"{_RELATION_MARK[e.relation]}{e.tolerance:.1e}",
-                 "expected": e.expected, "status": e.status} for e in self.entries]
+
+        rows = [
+            {
+                "artefact": e.artefact,
+                "quantity": e.quantity,
+                "kind": e.kind,
+                "reference": e.printed or f"{e.reference:.6g}",
+                "computed": f"{e.computed:.6g}",
+                "rel. diff.": f"{e.relative_difference:+.2e}",
+                "tolerance": f"{_RELATION_MARK[e.relation]}{e.tolerance:.1e}",
+                "expected": e.expected,
+                "status": e.status,
+            }
+            for e in self.entries
+        ]
         if any(not e.binding for e in self.entries):
             for row, e in zip(rows, self.entries):
                 row["binding"] = "yes" if e.binding else "no (other parameters)"
@@ -281,11 +344,22 @@ class Ledger:
         folder = Path(folder)
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / f"{self.chapter}.json"
-        data = {"chapter": self.chapter, "page": self.page, "binding": self.binding,
-                "fits": [asdict(f) for f in self.fits.values()],
-                "entries": [dict(asdict(e), status=e.status, as_expected=e.as_expected,
-                                 relative_difference=e.relative_difference, group=e.group)
-                            for e in self.entries]}
+        data = {
+            "chapter": self.chapter,
+            "page": self.page,
+            "binding": self.binding,
+            "fits": [asdict(f) for f in self.fits.values()],
+            "entries": [
+                dict(
+                    asdict(e),
+                    status=e.status,
+                    as_expected=e.as_expected,
+                    relative_difference=e.relative_difference,
+                    group=e.group,
+                )
+                for e in self.entries
+            ],
+        }
         path.write_text(json.dumps(data, indent=1))
         return path
 
@@ -304,8 +378,10 @@ def headline(entries) -> dict:
     ``"thesis"``, is the headline: published thesis numbers, relation "equal", at a tolerance no
     wider than half a unit in the last printed digit, not undetermined.
     """
-    counts = {g: {"rows": 0, "match": 0, "expected_differ": 0, "unexpected": 0}
-              for g, _ in HEADLINE_GROUPS}
+    counts = {
+        g: {"rows": 0, "match": 0, "expected_differ": 0, "unexpected": 0}
+        for g, _ in HEADLINE_GROUPS
+    }
     for e in entries:
         c = counts[e["group"]]
         c["rows"] += 1

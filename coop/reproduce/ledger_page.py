@@ -5,6 +5,7 @@ printed precision** (:func:`coop.reproduce.ledger.headline`, group ``"thesis"``)
 group (wider tolerances, bounds, undetermined values, a peer's numbers, identities, round
 trips, real data, fits) is counted beside it under its own name, never added to it.
 """
+
 from __future__ import annotations
 
 import html
@@ -20,7 +21,8 @@ TITLES = {
     "thesis": "Thesis numbers, recomputed independently at printed precision",
     "thesis, wider tolerance": "Thesis numbers at a stated wider tolerance",
     "thesis, bound": "Thesis numbers as bounds",
-    "thesis, given a fit": "Thesis numbers checked given a fit (consistent with it, not independent)",
+    "thesis, given a fit": "Thesis numbers checked given a fit (consistent with it, not "
+    "independent)",
     "undetermined": "Thesis numbers the problem does not determine (shown, not counted)",
     "peer": "A peer's numbers (Demirel et al.), not the thesis's",
     "identity": "Identities and inequalities the thesis's equations demand",
@@ -43,11 +45,16 @@ def headline_text(entries) -> str:
     counts = headline(entries)
     t = counts["thesis"]
     other = t["rows"] - t["match"]
-    lines = [f"**{t['match']} of {t['rows']} thesis numbers, recomputed independently, match at "
-             f"printed precision**; "
-             + (f"the other {other} differ, as recorded in their expectations, and their notes "
-                "say why." if other == t["expected_differ"] else
-                f"{t['expected_differ']} were recorded as expected to differ.")]
+    lines = [
+        f"**{t['match']} of {t['rows']} thesis numbers, recomputed independently, match at "
+        f"printed precision**; "
+        + (
+            f"the other {other} differ, as recorded in their expectations, and their notes "
+            "say why."
+            if other == t["expected_differ"]
+            else f"{t['expected_differ']} were recorded as expected to differ."
+        )
+    ]
     beside = []
     for group, label in HEADLINE_GROUPS[1:]:
         c = counts[group]
@@ -61,12 +68,16 @@ def headline_text(entries) -> str:
             beside.append(f"{label}: {c['match']} of {c['rows']} hold")
     lines.append("Beside it, each counted as what it is: " + "; ".join(beside) + ".")
     unexpected = sum(c["unexpected"] for c in counts.values())
-    lines.append(f"Rows whose outcome was not the expected one: {unexpected}." if unexpected
-                 else "Every row came out as expected.")
+    lines.append(
+        f"Rows whose outcome was not the expected one: {unexpected}."
+        if unexpected
+        else "Every row came out as expected."
+    )
     not_binding = sum(1 for e in entries if not e["binding"])
     if not_binding:
-        lines.append(f"{not_binding} rows were recorded under non-published parameters and did "
-                     "not bind.")
+        lines.append(
+            f"{not_binding} rows were recorded under non-published parameters and did not bind."
+        )
     return " ".join(lines)
 
 
@@ -90,17 +101,20 @@ def group_table(rows: pd.DataFrame) -> str:
             small.append("fit: " + html.escape(r["fit"]))
         if not r["binding"]:
             small.append("recorded under non-published parameters: not asserted")
-        note = f'<br/><small>{"<br/>".join(small)}</small>' if small else ""
+        note = f"<br/><small>{'<br/>'.join(small)}</small>" if small else ""
         mark = {"at most": "≤ ", "at least": "≥ "}.get(r["relation"], "± ")
-        shown.append({
-            "artefact": html.escape(r["artefact"]),
-            "quantity": html.escape(r["quantity"]) + note,
-            "reference": html.escape(r["printed"] or _fmt(r["reference"])),
-            "computed": _fmt(r["computed"]),
-            "rel. diff.": f"{r['relative_difference']:+.2e}",
-            "tolerance": f"{mark}{r['tolerance']:.1e}",
-            "expected": r["expected"],
-            "status": f"<b>{r['status']}{'' if r['as_expected'] else ' (unexpected)'}</b>",
-            "explained in": f'<a href="{html.escape(r["link"])}">{html.escape(page)}</a>'})
+        shown.append(
+            {
+                "artefact": html.escape(r["artefact"]),
+                "quantity": html.escape(r["quantity"]) + note,
+                "reference": html.escape(r["printed"] or _fmt(r["reference"])),
+                "computed": _fmt(r["computed"]),
+                "rel. diff.": f"{r['relative_difference']:+.2e}",
+                "tolerance": f"{mark}{r['tolerance']:.1e}",
+                "expected": r["expected"],
+                "status": f"<b>{r['status']}{'' if r['as_expected'] else ' (unexpected)'}</b>",
+                "explained in": f'<a href="{html.escape(r["link"])}">{html.escape(page)}</a>',
+            }
+        )
     styler = pd.DataFrame(shown).style.hide(axis="index").set_table_attributes('class="table"')
     return f'<div class="ledger-table">{styler.to_html()}</div>'

@@ -12,6 +12,7 @@ instead of a ``TypeError`` twenty seconds in. A relative folder or file (``ledge
 resolved against the project's ``notebooks/`` folder, where the defaults are written from, not
 against the caller's working directory; an absolute one is kept.
 """
+
 from __future__ import annotations
 
 import math
@@ -19,8 +20,21 @@ from pathlib import Path
 
 from coop.errors import InputError
 
-__all__ = ["NOTEBOOKS", "count", "non_negative_int", "positive", "non_negative", "boolean", "text",
-           "choice", "list_of", "optional", "folder", "file", "check"]
+__all__ = [
+    "NOTEBOOKS",
+    "count",
+    "non_negative_int",
+    "positive",
+    "non_negative",
+    "boolean",
+    "text",
+    "choice",
+    "list_of",
+    "optional",
+    "folder",
+    "file",
+    "check",
+]
 
 #: The folder relative paths are read from: the project's ``notebooks/`` (a source checkout),
 #: else the working directory.
@@ -79,16 +93,19 @@ def text(v):
 
 def choice(*options):
     """One of ``options``."""
+
     def validate(v):
         if v not in options:
             raise _Bad("one of " + ", ".join(map(repr, options)))
         return v
+
     validate.__doc__ = "one of " + ", ".join(map(repr, options))
     return validate
 
 
 def list_of(item):
     """A non-empty list whose every entry passes ``item``."""
+
     def validate(v):
         if not isinstance(v, (list, tuple)) or not v:
             raise _Bad(_entry_message(item))
@@ -96,6 +113,7 @@ def list_of(item):
             return [item(x) for x in v]
         except _Bad as exc:
             raise _Bad(f"a non-empty list, each entry {exc}") from None
+
     return validate
 
 
@@ -109,6 +127,7 @@ def _entry_message(item) -> str:
 
 def optional(item):
     """``None`` or a value that passes ``item``."""
+
     def validate(v):
         if v is None:
             return None
@@ -116,6 +135,7 @@ def optional(item):
             return item(v)
         except _Bad as exc:
             raise _Bad(f"None or {exc}") from None
+
     return validate
 
 
@@ -152,12 +172,16 @@ def check(namespace: dict, **schema) -> dict:
     out = {}
     for name, validate in schema.items():
         if name not in namespace:
-            raise InputError(f"notebook parameter {name}", "a value (it is declared in the parameters cell)",
-                             "missing")
+            raise InputError(
+                f"notebook parameter {name}",
+                "a value (it is declared in the parameters cell)",
+                "missing",
+            )
         value = namespace[name]
         try:
             out[name] = validate(value)
         except _Bad as exc:
-            raise InputError(f"notebook parameter {name}", str(exc),
-                             f"{value!r} ({type(value).__name__})") from None
+            raise InputError(
+                f"notebook parameter {name}", str(exc), f"{value!r} ({type(value).__name__})"
+            ) from None
     return out

@@ -7,6 +7,7 @@ Numbers are written there **as printed** (``129.9``, ``127.691``, ``1.5212e4``),
 :func:`printed` can recover how many digits the thesis gives and the ledger can take its
 default tolerance from them: half a unit in the last printed digit.
 """
+
 from __future__ import annotations
 
 import json
@@ -26,15 +27,20 @@ def data_dir() -> Path:
     env = os.environ.get("COOP_DATA")
     path = Path(env) if env else Path(__file__).resolve().parents[2] / "data"
     if not path.is_dir():
-        raise InputError("COOP_DATA", "the coop repository's data/ folder (run from a clone, "
-                         "or set COOP_DATA)", str(path))
+        raise InputError(
+            "COOP_DATA",
+            "the coop repository's data/ folder (run from a clone, or set COOP_DATA)",
+            str(path),
+        )
     return path
 
 
 def _path() -> Path:
     path = data_dir() / "thesis-values.json"
     if not path.is_file():
-        raise InputError("data/thesis-values.json", "the transcribed thesis values", "missing file")
+        raise InputError(
+            "data/thesis-values.json", "the transcribed thesis values", "missing file"
+        )
     return path
 
 
@@ -104,6 +110,7 @@ def printed(*keys):
         try:
             node = node[key]
         except (KeyError, IndexError, TypeError):
-            raise InputError("data/thesis-values.json", f"an entry at {list(keys[:depth + 1])}",
-                             "missing") from None
+            raise InputError(
+                "data/thesis-values.json", f"an entry at {list(keys[: depth + 1])}", "missing"
+            ) from None
     return node

@@ -2,7 +2,8 @@
 
 :mod:`coop.cooperative.dp` solves hundreds of small SDPs of the same shape. Compiling each
 through cvxpy took three (pendulums) to thirteen (a second-order plant) times the solver's own
-time, against under one time assembled directly (``benchmarks/sequence_search.py``), so :mod:`coop.cooperative.codesign` can instead write its LMIs with
+time, against under one time assembled directly (``benchmarks/sequence_search.py``), so
+:mod:`coop.cooperative.codesign` can instead write its LMIs with
 :class:`Affine` matrices and hand the conic data straight to Clarabel:
 
     minimise  q'x   subject to   A x + s = b,   s in K = PSD_1 x ... x PSD_L,
@@ -22,6 +23,7 @@ The acceptance rules are those of :mod:`coop.sdp.lmi`: only ``Solved`` is accept
 next setting of :data:`coop.sdp.lmi.CLARABEL_LADDER` and finally raises
 :class:`~coop.errors.SolverFailure`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -51,14 +53,18 @@ def _coeff(x) -> np.ndarray:
 
 def _padded(*coeffs):
     depth = max(c.shape[0] for c in coeffs)
-    return [c if c.shape[0] == depth else
-            np.concatenate([c, np.zeros((depth - c.shape[0],) + c.shape[1:])]) for c in coeffs]
+    return [
+        c
+        if c.shape[0] == depth
+        else np.concatenate([c, np.zeros((depth - c.shape[0],) + c.shape[1:])])
+        for c in coeffs
+    ]
 
 
 class Affine:
     """A matrix-valued affine function of the variables of one :class:`SDP`."""
 
-    __array_ufunc__ = None       # numpy defers ``ndarray @ Affine`` to ``__rmatmul__``
+    __array_ufunc__ = None  # numpy defers ``ndarray @ Affine`` to ``__rmatmul__``
 
     def __init__(self, coeff: np.ndarray):
         self.coeff = coeff
@@ -105,7 +111,7 @@ class Affine:
     def value(self, x: np.ndarray) -> np.ndarray:
         """The matrix at the variable vector ``x``."""
         c = self.coeff
-        return c[0] + np.tensordot(x[:c.shape[0] - 1], c[1:], axes=1)
+        return c[0] + np.tensordot(x[: c.shape[0] - 1], c[1:], axes=1)
 
 
 def bmat(blocks) -> Affine:
@@ -127,9 +133,9 @@ class Solution:
     """What Clarabel returned for an SDP solved with status ``Solved``."""
 
     x: np.ndarray
-    value: float          # optimal objective value, constant term included
-    solve_time: float     # Clarabel's own reported time [s], summed over the ladder's attempts
-    settings: dict        # the rung of the settings ladder that succeeded
+    value: float  # optimal objective value, constant term included
+    solve_time: float  # Clarabel's own reported time [s], summed over the ladder's attempts
+    settings: dict  # the rung of the settings ladder that succeeded
 
 
 class SDP:
@@ -173,31 +179,39 @@ class SDP:
     def data(self):
         """``(q, A, b, cones, q0)`` of the standard form (``q0`` the objective's constant)."""
         import clarabel
+
         nv = self.nv
         blocks_A, blocks_b, cones = [], [], []
         for M in self.lmis:
             s = M.shape[0]
-            col, row = np.tril_indices(s)          # (row, col) of the upper triangle, by column
+            col, row = np.tril_indices(s)  # (row, col) of the upper triangle, by column
             scale = np.where(row == col, 1.0, np.sqrt(2.0))
-            v = M.coeff[:, row, col] * scale       # (1 + k, s(s+1)/2)
+            v = M.coeff[:, row, col] * scale  # (1 + k, s(s+1)/2)
             # Round-off of structural zeros (products with the preconditioner leave entries
             # near 1e-28) is dropped: it changes the data by less than DROP relative to the
             # LMI's largest coefficient, far below the solver's 1e-8 tolerances, and it once
             # turned a "Solved" into "AlmostSolved" through Clarabel's chordal decomposition.
             v = np.where(np.abs(v) < DROP * max(1.0, float(np.abs(v).max())), 0.0, v)
             a = np.zeros((v.shape[1], nv))
-            a[:, :v.shape[0] - 1] = -v[1:].T
+            a[:, : v.shape[0] - 1] = -v[1:].T
             blocks_A.append(a)
             blocks_b.append(v[0])
             cones.append(clarabel.PSDTriangleConeT(s))
         f = self.objective.coeff[:, 0, 0]
         q = np.zeros(nv)
-        q[:len(f) - 1] = f[1:]
-        return q, sparse.csc_matrix(np.vstack(blocks_A)), np.concatenate(blocks_b), cones, float(f[0])
+        q[: len(f) - 1] = f[1:]
+        return (
+            q,
+            sparse.csc_matrix(np.vstack(blocks_A)),
+            np.concatenate(blocks_b),
+            cones,
+            float(f[0]),
+        )
 
     def solve(self) -> Solution:
         """Solve with Clarabel, climbing :data:`coop.sdp.lmi.CLARABEL_LADDER` until ``Solved``."""
         import clarabel
+
         q, A, b, cones, q0 = self.data()
         P = sparse.csc_matrix((self.nv, self.nv))
         seconds = [0.0]
@@ -213,7 +227,9 @@ class SDP:
             if status == "PrimalInfeasible":
                 raise Infeasible(self.name, "certified by CLARABEL")
             if status != "Solved":
-                raise SolverFailure(self.name, status, "inaccurate or incomplete results are never accepted")
+                raise SolverFailure(
+                    self.name, status, "inaccurate or incomplete results are never accepted"
+                )
             x = np.asarray(sol.x, dtype=float)
             value = float(q @ x) + q0
             if not np.isfinite(value):

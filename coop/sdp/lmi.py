@@ -16,6 +16,7 @@ Strict inequalities (``> 0`` in the thesis) are posed as non-strict ones. The
 optimal value is then the thesis's *infimum*; any point strictly inside is a
 strict certificate with a cost above the infimum by an arbitrarily small amount.
 """
+
 from __future__ import annotations
 
 import warnings
@@ -27,8 +28,21 @@ import numpy as np
 
 from coop.errors import Infeasible, InputError, SolverFailure
 
-__all__ = ["DEFAULT_SOLVER", "solver_name", "RELATIVE_TOLERANCE", "sym", "psd", "min_eig", "Certificate",
-           "relative_margin", "certificate", "solve", "CLARABEL_LADDER", "climb", "solve_robust"]
+__all__ = [
+    "DEFAULT_SOLVER",
+    "solver_name",
+    "RELATIVE_TOLERANCE",
+    "sym",
+    "psd",
+    "min_eig",
+    "Certificate",
+    "relative_margin",
+    "certificate",
+    "solve",
+    "CLARABEL_LADDER",
+    "climb",
+    "solve_robust",
+]
 
 DEFAULT_SOLVER = "CLARABEL"
 
@@ -96,7 +110,9 @@ class Certificate:
             return "no LMI"
         name = self.worst()
         scale = self.scales.get(name)
-        return f"{name}: margin {self.margins[name]:.3g}" + (f" of a scale {scale:.3g}" if scale else "")
+        return f"{name}: margin {self.margins[name]:.3g}" + (
+            f" of a scale {scale:.3g}" if scale else ""
+        )
 
 
 def relative_margin(M: np.ndarray) -> float:
@@ -107,8 +123,11 @@ def relative_margin(M: np.ndarray) -> float:
     return min_eig(Ms) / scale
 
 
-def certificate(P: Sequence[np.ndarray], lmis: Mapping[str, np.ndarray],
-                scales: Mapping[str, float] | None = None) -> Certificate:
+def certificate(
+    P: Sequence[np.ndarray],
+    lmis: Mapping[str, np.ndarray],
+    scales: Mapping[str, float] | None = None,
+) -> Certificate:
     """Build a :class:`Certificate` from matrices that should be PSD.
 
     Parameters
@@ -130,7 +149,9 @@ def certificate(P: Sequence[np.ndarray], lmis: Mapping[str, np.ndarray],
     for name, M in lmis.items():
         if name in scales:
             Ms = (np.asarray(M, dtype=float) + np.asarray(M, dtype=float).T) / 2
-            used[name] = max(float(scales[name]), float(np.linalg.norm(Ms, 2)), np.finfo(float).tiny)
+            used[name] = max(
+                float(scales[name]), float(np.linalg.norm(Ms, 2)), np.finfo(float).tiny
+            )
             margins[name] = min_eig(Ms) / used[name]
         else:
             margins[name] = relative_margin(M)
@@ -145,7 +166,9 @@ def solver_name(solver: str | None, field: str = "solver") -> str:
         return DEFAULT_SOLVER
     installed = cp.installed_solvers()
     if not isinstance(solver, str) or solver.upper() not in installed:
-        raise InputError(field, "one of the installed cvxpy solvers: " + ", ".join(installed), repr(solver))
+        raise InputError(
+            field, "one of the installed cvxpy solvers: " + ", ".join(installed), repr(solver)
+        )
     return solver.upper()
 
 
@@ -182,7 +205,9 @@ def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) 
             warnings.simplefilter("ignore", UserWarning)
             problem.solve(solver=solver, **options)
     except cp.error.SolverError as exc:
-        raise SolverFailure(name, "solver_error", str(exc).splitlines()[0] if str(exc) else "") from None
+        raise SolverFailure(
+            name, "solver_error", str(exc).splitlines()[0] if str(exc) else ""
+        ) from None
     status = problem.status
     if status == cp.OPTIMAL:
         value = float(problem.value)

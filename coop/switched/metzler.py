@@ -20,6 +20,7 @@ The grid for general ``N`` puts each column of ``Pi`` on the simplex grid of
 the given step, which has ``C(1/step + N - 1, N - 1)`` points per column.
 Each ``Pi`` enters a DPP-parametrised problem compiled once per objective.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -36,8 +37,15 @@ from coop.lyapunov import spectral_radius
 from coop.sdp import lmi
 from coop.switched.system import SwitchedSystem
 
-__all__ = ["MAX_GRID_POINTS", "grid_size", "metzler_grid", "MetzlerDesign", "MetzlerSearch", "theorem_2_2",
-           "theorem_2_2_grid"]
+__all__ = [
+    "MAX_GRID_POINTS",
+    "grid_size",
+    "metzler_grid",
+    "MetzlerDesign",
+    "MetzlerSearch",
+    "theorem_2_2",
+    "theorem_2_2_grid",
+]
 
 #: Most Metzler matrices a grid may hold (one SDP each), checked before the grid is built.
 MAX_GRID_POINTS = 100_000
@@ -55,8 +63,11 @@ def grid_size(N: int, step: float) -> tuple[int, int]:
         raise InputError("metzler_step", "a step that divides 1 (e.g. 0.1, 0.25, 0.5)", repr(step))
     points = math.comb(k + N - 1, N - 1) ** N
     if points > MAX_GRID_POINTS:
-        raise InputError("metzler_step", f"a grid of at most {MAX_GRID_POINTS} Metzler matrices (each is an "
-                         "SDP)", f"{points:.3g} points at step {step:g} for N = {N}")
+        raise InputError(
+            "metzler_step",
+            f"a grid of at most {MAX_GRID_POINTS} Metzler matrices (each is an SDP)",
+            f"{points:.3g} points at step {step:g} for N = {N}",
+        )
     return points, k
 
 
@@ -129,16 +140,18 @@ class _Problems:
             mix = sum(self.Pi[j, i] * (A.T @ self.P[j] @ A) for j in range(N))
             cons.append(lmi.psd(self.P[i] - mix - C.T @ C))
             cons.append(self.P[i] >> 0)
-        if objective == "min":   # the bound (2.31): one SDP per i
+        if objective == "min":  # the bound (2.31): one SDP per i
             targets = [self.P[i] for i in range(N)]
         elif objective == "sum":  # the appendix's objective Tr(H'(P_1 + ... + P_N)H)
             targets = [sum(self.P)]
         else:
-            raise InputError("objective", "'min' (eq. 2.31) or 'sum' (the appendix's code)",
-                             repr(objective))
+            raise InputError(
+                "objective", "'min' (eq. 2.31) or 'sum' (the appendix's code)", repr(objective)
+            )
         self.objective = objective
-        self.problems = [cp.Problem(cp.Minimize(cp.trace(self.H.T @ t @ self.H)), cons)
-                         for t in targets]
+        self.problems = [
+            cp.Problem(cp.Minimize(cp.trace(self.H.T @ t @ self.H)), cons) for t in targets
+        ]
 
     def rebuilt(self, Pi, P) -> dict:
         out = {}
@@ -154,7 +167,9 @@ class _Problems:
         errors = []
         for i, prob in enumerate(self.problems):
             try:
-                value = lmi.solve(prob, f"Theorem 2.2, Pi={Pi.tolist()}, min Tr(H'P_{i + 1}H)", solver)
+                value = lmi.solve(
+                    prob, f"Theorem 2.2, Pi={Pi.tolist()}, min Tr(H'P_{i + 1}H)", solver
+                )
             except (Infeasible, SolverFailure) as exc:
                 errors.append(exc)
                 continue
@@ -176,8 +191,9 @@ def _necessary_condition(system: SwitchedSystem, Pi: np.ndarray) -> str:
     return ""
 
 
-def theorem_2_2(system: SwitchedSystem, Pi, m: int = 0, solver: str | None = None,
-                objective: str = "min") -> MetzlerDesign:
+def theorem_2_2(
+    system: SwitchedSystem, Pi, m: int = 0, solver: str | None = None, objective: str = "min"
+) -> MetzlerDesign:
     """Solve Theorem 2.2 for a given Metzler matrix ``Pi`` (eqs. 2.29-2.31).
 
     ``objective="min"`` minimises the bound (2.31), ``min_i Tr(H_m' P_i H_m)``.
@@ -194,15 +210,22 @@ def theorem_2_2(system: SwitchedSystem, Pi, m: int = 0, solver: str | None = Non
     """
     Pi = validation.matrix("Pi", Pi, rows=system.N, cols=system.N)
     if np.any(Pi < 0) or not np.allclose(Pi.sum(axis=0), 1.0):
-        raise InputError("Pi", "a Metzler matrix of class (2.29): entries >= 0, columns summing to 1")
+        raise InputError(
+            "Pi", "a Metzler matrix of class (2.29): entries >= 0, columns summing to 1"
+        )
     reason = _necessary_condition(system, Pi)
     if reason:
         raise Infeasible("Theorem 2.2", reason)
     return _Problems(system, m, objective).solve(Pi, solver)
 
 
-def theorem_2_2_grid(system: SwitchedSystem, step: float = 0.1, m: int = 0,
-                     solver: str | None = None, progress: bool = False) -> MetzlerSearch:
+def theorem_2_2_grid(
+    system: SwitchedSystem,
+    step: float = 0.1,
+    m: int = 0,
+    solver: str | None = None,
+    progress: bool = False,
+) -> MetzlerSearch:
     """Grid search of Theorem 2.2 over ``Pi`` (section 2.4.3: step 0.1).
 
     Grid points that fail the necessary condition (2.32) are pruned without
@@ -214,6 +237,7 @@ def theorem_2_2_grid(system: SwitchedSystem, step: float = 0.1, m: int = 0,
     it = grid
     if progress:
         from tqdm.auto import tqdm
+
         it = tqdm(grid, desc="Theorem 2.2 grid", leave=False)
     costs, best, pruned = [], None, 0
     for Pi in it:
@@ -231,6 +255,8 @@ def theorem_2_2_grid(system: SwitchedSystem, step: float = 0.1, m: int = 0,
         if best is None or design.cost < best.cost * (1 - 1e-9):
             best = design
     if best is None:
-        raise Infeasible("Theorem 2.2", f"no Metzler matrix on the grid of step {step} is feasible")
+        raise Infeasible(
+            "Theorem 2.2", f"no Metzler matrix on the grid of step {step} is feasible"
+        )
     n_feasible = sum(c is not None for _, c, _ in costs)
     return MetzlerSearch(best, step, len(grid), n_feasible, pruned, tuple(costs))

@@ -4,6 +4,7 @@ A rule is a callable ``rule(n, x) -> i`` returning the 0-based subsystem
 that is active at step ``n`` given the state ``x[n]``. Ties go to the lowest
 index, as MATLAB's ``min`` in the thesis's appendix does.
 """
+
 from __future__ import annotations
 
 from typing import Callable, Sequence
@@ -41,8 +42,10 @@ def state_dependent(system: SwitchedSystem, P: Sequence[np.ndarray]) -> Rule:
     if kappa == 0:
         raise InputError("P", "at least one Lyapunov matrix")
     # M[k][i] = A_i' P[k+1] A_i + C_i' C_i, precomputed for every phase k.
-    M = [[A.T @ P[(k + 1) % kappa] @ A + C.T @ C for A, C in zip(system.A, system.C)]
-         for k in range(kappa)]
+    M = [
+        [A.T @ P[(k + 1) % kappa] @ A + C.T @ C for A, C in zip(system.A, system.C)]
+        for k in range(kappa)
+    ]
 
     def rule(n: int, x: np.ndarray) -> int:
         return int(np.argmin([x @ Mi @ x for Mi in M[n % kappa]]))

@@ -2,6 +2,7 @@
 
 The sequences, their order and the thesis's index are in :mod:`coop.sequences`.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -50,13 +51,19 @@ class SearchResult:
 
 
 def pick_best(designs: Iterable, N: int):
-    """The design of least cost; ties within :data:`coop.sequences.TIE_TOLERANCE` go to the lowest thesis index."""
+    """The design of least cost; ties within :data:`coop.sequences.TIE_TOLERANCE` go to the lowest
+    thesis index."""
     return best_of(designs, lambda d: d.cost, lambda d: thesis_index(d.sequence, N))
 
 
-def corollary_2_1_search(system: SwitchedSystem, kappa: int, m: int = 0,
-                         solver: str | None = None, selection: str = "solver",
-                         progress: bool = False) -> SearchResult:
+def corollary_2_1_search(
+    system: SwitchedSystem,
+    kappa: int,
+    m: int = 0,
+    solver: str | None = None,
+    selection: str = "solver",
+    progress: bool = False,
+) -> SearchResult:
     """Solve Corollary 2.1 for every sequence of ``C(kappa)`` and keep the best (eq. 2.41).
 
     Non-stabilising sequences are pruned exactly (see
@@ -72,6 +79,7 @@ def corollary_2_1_search(system: SwitchedSystem, kappa: int, m: int = 0,
     seqs = list(sequences(system.N, kappa))
     if progress:
         from tqdm.auto import tqdm
+
         seqs = tqdm(seqs, desc=f"Cor. 2.1, kappa={kappa}", leave=False)
     outcomes = []
     for seq in seqs:

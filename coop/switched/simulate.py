@@ -1,4 +1,5 @@
 """Closed-loop simulation of switched systems and their actual H2 cost (eq. 2.26)."""
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -9,7 +10,14 @@ from coop import validation
 from coop.switched.rules import Rule
 from coop.switched.system import SwitchedSystem
 
-__all__ = ["Trajectory", "switched", "h2_cost", "SampledDataTrajectory", "rk4_step", "sampled_data"]
+__all__ = [
+    "Trajectory",
+    "switched",
+    "h2_cost",
+    "SampledDataTrajectory",
+    "rk4_step",
+    "sampled_data",
+]
 
 
 @dataclass(frozen=True)
@@ -33,7 +41,7 @@ class Trajectory:
     @property
     def cost(self) -> float:
         """``sum_n z[n]' z[n]`` over the simulated horizon."""
-        return float(np.sum(self.z ** 2))
+        return float(np.sum(self.z**2))
 
 
 def switched(system: SwitchedSystem, rule: Rule, x0, steps: int) -> Trajectory:
@@ -104,8 +112,9 @@ def rk4_step(f, t, x, dt):
     return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
-def sampled_data(derivatives, x0, decide, h: float, steps: int, substeps: int = 10
-                 ) -> SampledDataTrajectory:
+def sampled_data(
+    derivatives, x0, decide, h: float, steps: int, substeps: int = 10
+) -> SampledDataTrajectory:
     """Simulate continuous plants under a zero-order hold (eq. 4.2).
 
     Parameters

@@ -6,6 +6,7 @@ of the state-dependent rule (2.36) built from the returned ``P[n]``; and,
 optionally, Theorem 2.2 over a grid of Metzler matrices with the actual cost
 of its min-type rule (2.28).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -31,6 +32,7 @@ class KappaRow:
     search: SearchResult
     periodic_cost: float
     state_dependent_cost: float
+    N: int = 2  # the number of subsystems (for the thesis index)
 
     @property
     def guaranteed_cost(self) -> float:
@@ -40,8 +42,9 @@ class KappaRow:
     def sequence(self) -> tuple:
         return self.search.best.sequence
 
-    def as_dict(self, N: int) -> dict:
+    def to_dict(self) -> dict:
         best = self.search.best
+        N = self.N
         return {
             "kappa": self.kappa,
             "guaranteed_cost": best.cost,
@@ -52,8 +55,10 @@ class KappaRow:
             "state_dependent_cost": self.state_dependent_cost,
             "sequences_solved": len(self.search.outcomes),
             "sequences_feasible": self.search.n_feasible,
-            "certificate": {"verified": best.certificate.verified,
-                            "min_margin": best.certificate.min_margin},
+            "certificate": {
+                "verified": best.certificate.verified,
+                "min_margin": best.certificate.min_margin,
+            },
         }
 
 
@@ -64,14 +69,20 @@ class MetzlerRow:
     search: metzler.MetzlerSearch
     min_type_cost: float
 
-    def as_dict(self) -> dict:
+    def to_dict(self) -> dict:
         best = self.search.best
-        return {"guaranteed_cost": best.cost, "Pi": best.Pi.tolist(),
-                "objective_index": best.objective_index + 1,
-                "min_type_cost": self.min_type_cost,
-                "grid_points": self.search.n_grid, "grid_feasible": self.search.n_feasible,
-                "certificate": {"verified": best.certificate.verified,
-                                "min_margin": best.certificate.min_margin}}
+        return {
+            "guaranteed_cost": best.cost,
+            "Pi": best.Pi.tolist(),
+            "objective_index": best.objective_index + 1,
+            "min_type_cost": self.min_type_cost,
+            "grid_points": self.search.n_grid,
+            "grid_feasible": self.search.n_feasible,
+            "certificate": {
+                "verified": best.certificate.verified,
+                "min_margin": best.certificate.min_margin,
+            },
+        }
 
 
 def default_steps(system: SwitchedSystem, horizon_s: float = 10.0) -> int:
@@ -81,18 +92,30 @@ def default_steps(system: SwitchedSystem, horizon_s: float = 10.0) -> int:
     return max(1, int(round(validation.positive("horizon", horizon_s) / system.h)))
 
 
-def kappa_row(system: SwitchedSystem, kappa: int, steps: int, m: int = 0,
-              solver: str | None = None, progress: bool = False) -> KappaRow:
+def kappa_row(
+    system: SwitchedSystem,
+    kappa: int,
+    steps: int,
+    m: int = 0,
+    solver: str | None = None,
+    progress: bool = False,
+) -> KappaRow:
     """Corollary 2.1 for one kappa, with both rules simulated over ``steps`` steps."""
     search = corollary_2_1_search(system, kappa, m, solver, progress=progress)
     best = search.best
     periodic_cost = simulate.h2_cost(system, switching.periodic(best.sequence, system.N), steps, m)
     sd_cost = simulate.h2_cost(system, switching.state_dependent(system, best.P), steps, m)
-    return KappaRow(kappa, search, periodic_cost, sd_cost)
+    return KappaRow(kappa, search, periodic_cost, sd_cost, system.N)
 
 
-def metzler_row(system: SwitchedSystem, step: float, steps: int, m: int = 0,
-                solver: str | None = None, progress: bool = False) -> MetzlerRow:
+def metzler_row(
+    system: SwitchedSystem,
+    step: float,
+    steps: int,
+    m: int = 0,
+    solver: str | None = None,
+    progress: bool = False,
+) -> MetzlerRow:
     """Theorem 2.2 on a grid of step ``step``, with the min-type rule simulated."""
     search = metzler.theorem_2_2_grid(system, step, m, solver, progress)
     cost = simulate.h2_cost(system, switching.min_type(search.best.P), steps, m)
@@ -115,17 +138,25 @@ class Study:
         return iter((self.rows, self.metzler))
 
 
-def run(system: SwitchedSystem, kappas: Iterable[int], metzler_step: float | None = None,
-        steps: int | None = None, m: int = 0, solver: str | None = None,
-        progress: bool = False) -> Study:
+def run(
+    system: SwitchedSystem,
+    kappas: Iterable[int],
+    metzler_step: float | None = None,
+    steps: int | None = None,
+    m: int = 0,
+    solver: str | None = None,
+    progress: bool = False,
+) -> Study:
     """The whole study: one :class:`KappaRow` per kappa and, if asked, a :class:`MetzlerRow`.
 
     Ctrl-C returns the periods finished so far, marked ``partial``; before the first is
     finished it propagates."""
-    steps = default_steps(system) if steps is None else validation.integer_at_least("steps", steps, 1)
+    steps = (
+        default_steps(system) if steps is None else validation.integer_at_least("steps", steps, 1)
+    )
     kappas = [validation.integer_at_least("kappa", k, 1) for k in kappas]
     solver = None if solver is None else lmi.solver_name(solver)
-    enumerable(system.N, kappas)                  # every period checked before the first
+    enumerable(system.N, kappas)  # every period checked before the first
     if metzler_step is not None:
         metzler.grid_size(system.N, metzler_step)
     m = validation.integer_at_least("m", m, 0)
@@ -133,6 +164,7 @@ def run(system: SwitchedSystem, kappas: Iterable[int], metzler_step: float | Non
         raise InputError("m", f"a subsystem index in 0..{system.N - 1}", repr(m))
     if progress:
         from tqdm.auto import tqdm
+
         kappas = tqdm(kappas, desc="kappa")
     rows, met = [], None
     try:

@@ -7,6 +7,7 @@ with ``m = sigma[-1]``. The thesis leaves ``m`` free ("for a given m"); here it
 is the argument ``m`` (0-based) of every cost, defaulting to the first
 subsystem. In the chapter-2 example all ``H_i`` are equal, so it does not matter.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -72,17 +73,26 @@ class SwitchedSystem:
             if not all(hasattr(sys_, a) for a in ("A", "B", "C", "D")):
                 raise InputError(where, "a control.StateSpace", type(sys_).__name__)
             if np.any(np.asarray(sys_.D) != 0):
-                raise InputError(f"{where}.D", "zeros (the switched cost z = C_i x has no feedthrough)")
+                raise InputError(
+                    f"{where}.D", "zeros (the switched cost z = C_i x has no feedthrough)"
+                )
             dt = getattr(sys_, "dt", 0)
             dts.append(0.0 if dt in (None, 0) else (1.0 if dt is True else float(dt)))
         if len(set(dts)) > 1:
             raise InputError("systems[].dt", "one time base for every subsystem", repr(dts))
         if dts[0] > 0 and h is not None:
-            raise InputError("h", "no h for discrete-time subsystems (their dt is the period)", repr(h))
+            raise InputError(
+                "h", "no h for discrete-time subsystems (their dt is the period)", repr(h)
+            )
         if dts[0] == 0 and h is None:
             raise InputError("h", "a sampling period h > 0 for continuous-time subsystems")
-        return switched_system([s.A for s in systems], [s.C for s in systems], [s.B for s in systems],
-                               h=h, per_subsystem_H=True)
+        return switched_system(
+            [s.A for s in systems],
+            [s.C for s in systems],
+            [s.B for s in systems],
+            h=h,
+            per_subsystem_H=True,
+        )
 
     def x0(self, m: int = 0) -> np.ndarray:
         """Initial states ``x[0] = H_m`` (one column per impulse direction)."""
@@ -92,8 +102,14 @@ class SwitchedSystem:
         return self.H[m]
 
 
-def switched_system(A: Sequence[Any], C: Sequence[Any], H: Any, h: Any = None,
-                    names: str = "subsystems", per_subsystem_H: bool | None = None) -> SwitchedSystem:
+def switched_system(
+    A: Sequence[Any],
+    C: Sequence[Any],
+    H: Any,
+    h: Any = None,
+    names: str = "subsystems",
+    per_subsystem_H: bool | None = None,
+) -> SwitchedSystem:
     """Build and validate a :class:`SwitchedSystem`.
 
     Parameters
@@ -121,15 +137,21 @@ def switched_system(A: Sequence[Any], C: Sequence[Any], H: Any, h: Any = None,
     n = As[0].shape[0]
     for i, a in enumerate(As):
         if a.shape != (n, n):
-            raise InputError(f"{names}[{i}].A", f"shape ({n}, {n}) like {names}[0].A", f"shape {a.shape}")
+            raise InputError(
+                f"{names}[{i}].A", f"shape ({n}, {n}) like {names}[0].A", f"shape {a.shape}"
+            )
     Cs = [validation.matrix(f"{names}[{i}].C", c, cols=n) for i, c in enumerate(C)]
     for i, c in enumerate(Cs):
         if c.shape[0] != Cs[0].shape[0]:
-            raise InputError(f"{names}[{i}].C", f"{Cs[0].shape[0]} rows like {names}[0].C",
-                             f"shape {c.shape}")
+            raise InputError(
+                f"{names}[{i}].C", f"{Cs[0].shape[0]} rows like {names}[0].C", f"shape {c.shape}"
+            )
     if per_subsystem_H is None:
-        per_subsystem_H = (isinstance(H, (list, tuple)) and len(H) == len(As) > 1
-                           and all(np.ndim(hh) == 2 for hh in H))
+        per_subsystem_H = (
+            isinstance(H, (list, tuple))
+            and len(H) == len(As) > 1
+            and all(np.ndim(hh) == 2 for hh in H)
+        )
     if per_subsystem_H:
         if not isinstance(H, (list, tuple)) or len(H) != len(As):
             raise InputError(f"{names}[*].H", f"one input matrix per subsystem ({len(As)})")

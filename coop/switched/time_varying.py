@@ -24,6 +24,7 @@ of the optimum, was tried and dropped: Clarabel returns ``optimal_inaccurate``
 or fails on it for kappa >= 4 on the chapter-2 example, because that set is
 very elongated.)
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -91,8 +92,13 @@ def _rebuilt_lmis(system: SwitchedSystem, sequence, P) -> dict:
     return out
 
 
-def corollary_2_1(system: SwitchedSystem, sequence: Sequence[int], m: int = 0,
-                  solver: str | None = None, selection: str = "solver") -> PeriodicDesign:
+def corollary_2_1(
+    system: SwitchedSystem,
+    sequence: Sequence[int],
+    m: int = 0,
+    solver: str | None = None,
+    selection: str = "solver",
+) -> PeriodicDesign:
     """Solve Corollary 2.1 (eqs. 2.41-2.42) for one sequence.
 
     Parameters

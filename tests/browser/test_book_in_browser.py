@@ -5,6 +5,7 @@ image, a console error, a broken internal link. Saves a screenshot of every page
 ``book/_build/screenshots/``. Without Chromium or Playwright the tests are skipped with the
 reason, except under CI (``CI=true``), where they must run.
 """
+
 from __future__ import annotations
 
 import os
@@ -39,22 +40,43 @@ if missing and IN_CI:
     raise RuntimeError(f"browser tests must run in CI: {missing}")
 pytestmark = pytest.mark.skipif(bool(missing), reason=missing or "ok")
 
+
 def _is_redirect(path: Path) -> bool:
     return 'http-equiv="refresh"' in path.read_text(errors="replace")[:2000].lower()
 
 
-PAGES = sorted(p.relative_to(HTML).as_posix() for p in HTML.rglob("*.html")
-               if p.name not in ("genindex.html", "search.html") and "_static" not in p.parts
-               and "_sources" not in p.parts and not _is_redirect(p)) if HTML.is_dir() else []
+PAGES = (
+    sorted(
+        p.relative_to(HTML).as_posix()
+        for p in HTML.rglob("*.html")
+        if p.name not in ("genindex.html", "search.html")
+        and "_static" not in p.parts
+        and "_sources" not in p.parts
+        and not _is_redirect(p)
+    )
+    if HTML.is_dir()
+    else []
+)
 
 
 @pytest.fixture(scope="module")
 def browser():
     from playwright.sync_api import sync_playwright
+
     with sync_playwright() as pw:
-        b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=[
-            "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-            "--disable-background-networking", "--disable-component-update", "--disable-sync"])
+        b = pw.chromium.launch(
+            executable_path=CHROMIUM,
+            headless=True,
+            args=[
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+            ],
+        )
         yield b
         b.close()
 
@@ -74,22 +96,30 @@ def test_page(browser, page_name):
     if page.evaluate("() => document.querySelector('span.math, div.math') !== null"):
         # (math in the navigation of a page without math of its own is not typeset: keep
         # titles free of math)
-        assert page.evaluate("() => Array.from(document.scripts).some(s => /mathjax/i.test(s.src))"), \
-            f"{page_name}: math on the page but MathJax is not loaded (raw TeX)"
-        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise",
-                               timeout=20000)
+        assert page.evaluate(
+            "() => Array.from(document.scripts).some(s => /mathjax/i.test(s.src))"
+        ), f"{page_name}: math on the page but MathJax is not loaded (raw TeX)"
+        page.wait_for_function(
+            "() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=20000
+        )
         page.evaluate("() => MathJax.startup.promise.then(() => true)")
     raw = page.evaluate("""() => Array.from(document.querySelectorAll('span.math, div.math'))
         .filter(e => !e.querySelector('mjx-container')).map(e => e.textContent.slice(0, 60))""")
     assert not raw, f"{page_name}: unrendered TeX: {raw[:3]}"
-    text = page.evaluate("() => document.querySelector('main') ? document.querySelector('main').innerText : ''")
+    text = page.evaluate(
+        "() => document.querySelector('main') ? document.querySelector('main').innerText : ''"
+    )
     assert not re.search(r"\\\(|\\\[|\$\$", text), f"{page_name}: raw TeX delimiters in the text"
     broken = page.evaluate("""() => Array.from(document.images)
         .filter(i => !i.complete || i.naturalWidth === 0).map(i => i.getAttribute('src'))""")
     assert not broken, f"{page_name}: missing images {broken}"
     SHOTS.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SHOTS / (page_name.replace("/", "_").replace(".html", ".png"))), full_page=False)
-    hrefs = page.evaluate("() => Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href'))")
+    page.screenshot(
+        path=str(SHOTS / (page_name.replace("/", "_").replace(".html", ".png"))), full_page=False
+    )
+    hrefs = page.evaluate(
+        "() => Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href'))"
+    )
     page.close()
     assert not errors, f"{page_name}: console errors {errors[:3]}"
     here = (HTML / page_name).parent
@@ -104,25 +134,46 @@ def test_page(browser, page_name):
 
 
 def test_every_chapter_page_exists():
-    for name in ("intro.html", "teaching.html", "chapters/01_lyapunov_h2.html", "chapters/02_switched_systems.html",
-                 "chapters/03_identification.html", "chapters/04_cooperative_control.html",
-                 "chapters/05_experiment.html", "chapters/06_scaling.html", "performance.html",
-                 "chapters/90_reproduced.html", "chapters/91_status.html", "references.html"):
+    for name in (
+        "intro.html",
+        "teaching.html",
+        "chapters/01_lyapunov_h2.html",
+        "chapters/02_switched_systems.html",
+        "chapters/03_identification.html",
+        "chapters/04_cooperative_control.html",
+        "chapters/05_experiment.html",
+        "chapters/06_scaling.html",
+        "performance.html",
+        "chapters/90_reproduced.html",
+        "chapters/91_status.html",
+        "references.html",
+    ):
         assert (HTML / name).is_file(), name
 
 
-@pytest.mark.parametrize("page_name, tags", [
-    ("chapters/02_switched_systems.html", ["(2.24)", "(2.30)", "(2.31)", "(2.36)", "(2.41)", "(2.42)"]),
-    ("chapters/04_cooperative_control.html", ["(4.7)", "(4.8)", "(4.14)", "(4.21)", "(4.28)", "(4.29)",
-                                             "(4.30)", "(4.31)"]),
-])
+@pytest.mark.parametrize(
+    "page_name, tags",
+    [
+        (
+            "chapters/02_switched_systems.html",
+            ["(2.24)", "(2.30)", "(2.31)", "(2.36)", "(2.41)", "(2.42)"],
+        ),
+        (
+            "chapters/04_cooperative_control.html",
+            ["(4.7)", "(4.8)", "(4.14)", "(4.21)", "(4.28)", "(4.29)", "(4.30)", "(4.31)"],
+        ),
+    ],
+)
 def test_equations_carry_the_thesis_numbers(browser, page_name, tags):
     """Display equations are numbered as in the thesis (MathJax renders each \\tag)."""
     page = browser.new_page()
     page.goto((HTML / page_name).as_uri(), wait_until="load")
-    page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=30000)
+    page.wait_for_function(
+        "() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=30000
+    )
     page.evaluate("() => MathJax.startup.promise")
-    shown = page.evaluate("""() => Array.from(document.querySelectorAll('mjx-container[display="true"]'))
+    shown = page.evaluate("""() =>
+    Array.from(document.querySelectorAll('mjx-container[display="true"]'))
                                   .map(e => e.textContent)""")
     page.close()
     for tag in tags:
@@ -130,8 +181,13 @@ def test_equations_carry_the_thesis_numbers(browser, page_name, tags):
 
 
 STUDENT = ROOT / "book" / "_build" / "student" / "_build" / "html"
-CHAPTERS = ["chapters/01_lyapunov_h2.html", "chapters/02_switched_systems.html", "chapters/03_identification.html",
-            "chapters/04_cooperative_control.html", "chapters/05_experiment.html"]
+CHAPTERS = [
+    "chapters/01_lyapunov_h2.html",
+    "chapters/02_switched_systems.html",
+    "chapters/03_identification.html",
+    "chapters/04_cooperative_control.html",
+    "chapters/05_experiment.html",
+]
 
 
 @pytest.mark.parametrize("page_name", PAGES)
@@ -139,21 +195,26 @@ def test_nothing_is_clipped(browser, page_name):
     """At a 1280-px window no element is wider than the article without a scroll box around it."""
     page = browser.new_page(viewport={"width": 1280, "height": 900})
     page.goto((HTML / page_name).as_uri(), wait_until="load")
-    if page.evaluate("() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"):
+    if page.evaluate(
+        "() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"
+    ):
         page.evaluate("() => MathJax.startup.promise")
     clipped = page.evaluate("""() => {
         const main = document.querySelector('main article') || document.querySelector('main');
         if (!main) return [];
         const width = main.getBoundingClientRect().right + 1;
         const scrolls = el => { for (let e = el; e && e !== main; e = e.parentElement) {
-            const o = getComputedStyle(e).overflowX; if (o === 'auto' || o === 'scroll' || o === 'hidden') return true; }
+            const o = getComputedStyle(e).overflowX; if (o === 'auto' || o === 'scroll' || o ===
+            'hidden') return true; }
             return false; };
         return Array.from(main.querySelectorAll('table, mjx-container, pre, img, .math'))
             .filter(e => e.getBoundingClientRect().right > width && !scrolls(e))
             .map(e => e.tagName + ' ' + (e.textContent || '').slice(0, 40));
     }""")
     page.close()
-    assert not clipped, f"{page_name}: content wider than the column without a scroll box: {clipped[:3]}"
+    assert not clipped, (
+        f"{page_name}: content wider than the column without a scroll box: {clipped[:3]}"
+    )
 
 
 def test_library_reference_lists_every_public_name():
@@ -164,6 +225,7 @@ def test_library_reference_lists_every_public_name():
     import pkgutil
 
     import coop
+
     html = (HTML / "reference.html").read_text()
     for name in coop.__all__:
         assert f'id="coop.{name}"' in html, f"coop.{name} has no entry in the library reference"
@@ -175,7 +237,7 @@ def test_library_reference_lists_every_public_name():
         for name in getattr(module, "__all__", ()):
             obj = getattr(module, name)
             if not (inspect.isfunction(obj) or inspect.isclass(obj)):
-                continue   # constants are documented where their docstring comment is
+                continue  # constants are documented where their docstring comment is
             where = f"{obj.__module__}.{name}"
             if getattr(coop, name, None) is obj:
                 where = f"coop.{name}"
@@ -184,13 +246,17 @@ def test_library_reference_lists_every_public_name():
     assert not missing, f"no entry in the library reference: {missing}"
 
 
-@pytest.mark.skipif(not (STUDENT / "intro.html").is_file(), reason="student edition not built "
-                    "(make html EDITION=student)")
+@pytest.mark.skipif(
+    not (STUDENT / "intro.html").is_file(),
+    reason="student edition not built (make html EDITION=student)",
+)
 def test_student_edition_has_no_solutions(browser):
     for name in CHAPTERS:
         full = (HTML / name).read_text()
         student = (STUDENT / name).read_text()
-        assert 'class="solution' in full, f"{name}: the full edition shows no solution (the check would be empty)"
+        assert 'class="solution' in full, (
+            f"{name}: the full edition shows no solution (the check would be empty)"
+        )
         page = browser.new_page()
         page.goto((STUDENT / name).as_uri(), wait_until="load")
         n = page.evaluate("() => document.querySelectorAll('.solution').length")
@@ -209,11 +275,17 @@ def test_every_figure_has_a_numbered_caption_and_alt_text(page_name):
     assert plots, f"{page_name}: no figures (the check would be empty)"
     figures = re.findall(r"<figure[^>]*>(.*?)</figure>", html, re.S)
     in_figures = sum(len(re.findall(r"<img ", f)) for f in figures)
-    assert in_figures == len(plots), f"{page_name}: {len(plots) - in_figures} plots outside a figure"
+    assert in_figures == len(plots), (
+        f"{page_name}: {len(plots) - in_figures} plots outside a figure"
+    )
     for f in figures:
-        assert re.search(r'<span class="caption-number">Fig\. \d+\.\d+ </span>', f), f"{page_name}: unnumbered figure"
+        assert re.search(r'<span class="caption-number">Fig\. \d+\.\d+ </span>', f), (
+            f"{page_name}: unnumbered figure"
+        )
         alt = re.search(r'alt="([^"]*)"', f).group(1)
-        assert len(alt.split()) >= 5 and not re.search(r"\.(png|svg|jpg)$", alt), f"{page_name}: alt text {alt!r}"
+        assert len(alt.split()) >= 5 and not re.search(r"\.(png|svg|jpg)$", alt), (
+            f"{page_name}: alt text {alt!r}"
+        )
 
 
 @pytest.mark.parametrize("page_name", PAGES)
@@ -223,7 +295,9 @@ def test_every_display_equation_fits_its_column(browser, page_name):
     equations are broken with ``aligned``/``split`` instead."""
     page = browser.new_page(viewport={"width": 1280, "height": 900})
     page.goto((HTML / page_name).as_uri(), wait_until="load")
-    if not page.evaluate("() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"):
+    if not page.evaluate(
+        "() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"
+    ):
         page.close()
         return
     page.evaluate("() => MathJax.startup.promise")
@@ -237,10 +311,12 @@ def test_every_display_equation_fits_its_column(browser, page_name):
             const math = item.typesetRoot.querySelector('mjx-math') || item.typesetRoot;
             if (!math.getClientRects().length) continue;            // folded (a closed dropdown)
             let column = item.typesetRoot.parentElement;
-            while (column && column !== main && getComputedStyle(column).display !== 'block') column = column.parentElement;
+            while (column && column !== main && getComputedStyle(column).display !== 'block')
+            column = column.parentElement;
             const c = (column || main).getBoundingClientRect(), r = math.getBoundingClientRect();
             if (r.left < c.left - 1 || r.right > c.right + 1)
-                out.push(`${Math.round(r.width)} px in ${Math.round(c.width)} px: ${item.math.slice(0, 60)}`);
+                const size = `${Math.round(r.width)} px in ${Math.round(c.width)} px`;
+                out.push(`${size}: ${item.math.slice(0, 60)}`);
         }
         return out;
     }""")

@@ -2,6 +2,7 @@
 bookmark for every page of the table of contents in reading order, and each chapter's title is
 in its text. Expected values come from ``book/_toc.yml`` and the chapters' own first headings
 in the built HTML, not from the printing script."""
+
 from __future__ import annotations
 
 import re
@@ -45,12 +46,16 @@ def test_one_bookmark_per_page_in_reading_order(reader):
 
 
 def test_every_chapter_is_printed(reader):
-    starts = [reader.get_destination_page_number(item) for item in reader.outline] + [len(reader.pages)]
+    starts = [reader.get_destination_page_number(item) for item in reader.outline] + [
+        len(reader.pages)
+    ]
     for k, page in enumerate(_toc_pages()):
         if not page.startswith("chapters/0"):
             continue
         # NFKC undoes the font's ligatures (the "fi" of "identification" is one glyph)
-        first = " ".join(unicodedata.normalize("NFKC", reader.pages[starts[k]].extract_text()).split())
+        first = " ".join(
+            unicodedata.normalize("NFKC", reader.pages[starts[k]].extract_text()).split()
+        )
         words = _first_heading(page).split()[:3]
         assert " ".join(words) in first, f"{page}: its title is not on its first printed page"
         assert starts[k + 1] - starts[k] >= 3, f"{page}: fewer than 3 printed pages"

@@ -1,4 +1,5 @@
 """The command-line contract: ``python -m coop switched`` and ``reproduce table-2.1``."""
+
 import json
 import subprocess
 import sys
@@ -13,21 +14,36 @@ SPEC = ROOT / "data" / "specs" / "chapter2_example.yaml"
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "coop", *args], capture_output=True, text=True,
-                          cwd=ROOT, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "coop", *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
 
 
 def test_switched_json_contract(thesis):
     res = run("switched", str(SPEC), "--kappa", "2-3", "--metzler-step", "0.5", "--json")
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
-    assert set(out) == {"results", "metzler", "partial"} and out["partial"] is False   # keys are only added
+    assert (
+        set(out) == {"results", "metzler", "partial"} and out["partial"] is False
+    )  # keys are only added
     assert [r["kappa"] for r in out["results"]] == [2, 3]
     for r in out["results"]:
-        assert {"kappa", "guaranteed_cost", "sequence", "periodic_cost", "state_dependent_cost"} <= set(r)
+        assert {
+            "kappa",
+            "guaranteed_cost",
+            "sequence",
+            "periodic_cost",
+            "state_dependent_cost",
+        } <= set(r)
         assert all(isinstance(i, int) and i >= 1 for i in r["sequence"])  # 1-based
     table = thesis["chapter2_example"]["table_2_1"]
-    assert out["results"][0]["guaranteed_cost"] == pytest.approx(table["guaranteed_cost_cor_2_1"][0], rel=1e-3)
+    assert out["results"][0]["guaranteed_cost"] == pytest.approx(
+        table["guaranteed_cost_cor_2_1"][0], rel=1e-3
+    )
     assert {"guaranteed_cost", "Pi"} <= set(out["metzler"])
 
 
@@ -44,11 +60,17 @@ def test_reproduce_table_2_1_json(thesis):
     table = thesis["chapter2_example"]["table_2_1"]
     assert [r["kappa"] for r in out["rows"]] == table["kappa"]
     for r, pub in zip(out["rows"], table["guaranteed_cost_cor_2_1"]):
-        assert {"kappa", "guaranteed_cost", "periodic_cost", "state_dependent_cost", "sequence",
-                "published"} <= set(r)
+        assert {
+            "kappa",
+            "guaranteed_cost",
+            "periodic_cost",
+            "state_dependent_cost",
+            "sequence",
+            "published",
+        } <= set(r)
         assert r["guaranteed_cost"] == pytest.approx(pub, rel=1e-3)
         assert r["published"]["guaranteed_cost"] == pub
-    assert out["metzler_cost"] == pytest.approx(129.91, rel=1e-3)   # printed, Theorem 2.2 (2.46)
+    assert out["metzler_cost"] == pytest.approx(129.91, rel=1e-3)  # printed, Theorem 2.2 (2.46)
 
 
 def _bad(tmp_path, data, name="spec.yaml"):
@@ -60,18 +82,21 @@ def _bad(tmp_path, data, name="spec.yaml"):
 GOOD = yaml.safe_load(SPEC.read_text())
 
 
-@pytest.mark.parametrize("mutate, field", [
-    (lambda d: d.pop("subsystems"), "subsystems"),
-    (lambda d: d["subsystems"][1].pop("C"), "subsystems[1].C"),
-    (lambda d: d.pop("H"), "H"),
-    (lambda d: d["subsystems"][1].__setitem__("A", [[0, 1], [1, 0]]), "subsystems[1].A"),
-    (lambda d: d["subsystems"][0].__setitem__("A", [[0, 1, 0], [1, 0, 0]]), "subsystems[0].A"),
-    (lambda d: d["subsystems"][1].__setitem__("C", [[1, "x", 2]]), "subsystems[1].C"),
-    (lambda d: d["subsystems"][1].__setitem__("C", [[1, 0]]), "subsystems[1].C"),
-    (lambda d: d.__setitem__("h", -0.1), "h"),
-    (lambda d: d.__setitem__("h", 0), "h"),
-    (lambda d: d.__setitem__("H", [[1], [float("nan")], [1]]), "H"),
-])
+@pytest.mark.parametrize(
+    "mutate, field",
+    [
+        (lambda d: d.pop("subsystems"), "subsystems"),
+        (lambda d: d["subsystems"][1].pop("C"), "subsystems[1].C"),
+        (lambda d: d.pop("H"), "H"),
+        (lambda d: d["subsystems"][1].__setitem__("A", [[0, 1], [1, 0]]), "subsystems[1].A"),
+        (lambda d: d["subsystems"][0].__setitem__("A", [[0, 1, 0], [1, 0, 0]]), "subsystems[0].A"),
+        (lambda d: d["subsystems"][1].__setitem__("C", [[1, "x", 2]]), "subsystems[1].C"),
+        (lambda d: d["subsystems"][1].__setitem__("C", [[1, 0]]), "subsystems[1].C"),
+        (lambda d: d.__setitem__("h", -0.1), "h"),
+        (lambda d: d.__setitem__("h", 0), "h"),
+        (lambda d: d.__setitem__("H", [[1], [float("nan")], [1]]), "H"),
+    ],
+)
 def test_bad_spec_exits_2_naming_field(tmp_path, mutate, field):
     data = json.loads(json.dumps(GOOD))
     mutate(data)
@@ -99,8 +124,12 @@ def test_bad_kappa_option():
 
 
 def test_per_subsystem_H_and_discrete_spec(tmp_path):
-    data = {"subsystems": [{"A": [[0.5]], "C": [[1.0]], "H": [[1.0]]},
-                           {"A": [[0.8]], "C": [[1.0]], "H": [[2.0]]}]}
+    data = {
+        "subsystems": [
+            {"A": [[0.5]], "C": [[1.0]], "H": [[1.0]]},
+            {"A": [[0.8]], "C": [[1.0]], "H": [[2.0]]},
+        ]
+    }
     res = _bad(tmp_path, data)
     assert res.returncode == 0, res.stderr
     r = json.loads(res.stdout)["results"][0]
@@ -113,7 +142,17 @@ DATA = ROOT / "data" / "ip02"
 def test_identify_car_json(thesis):
     wo = [str(DATA / f"car_{a:.1f}V.csv") for a in (2.5, 3.0, 3.5, 4.0)]
     wi = [str(DATA / f"car_{a:.1f}V_mass.csv") for a in (2.5, 3.0, 3.5, 4.0)]
-    res = run("identify", "car", "--without-mass", *wo, "--with-mass", *wi, "--added-mass", "0.369", "--json")
+    res = run(
+        "identify",
+        "car",
+        "--without-mass",
+        *wo,
+        "--with-mass",
+        *wi,
+        "--added-mass",
+        "0.369",
+        "--json",
+    )
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     pub = thesis["chapter3_ip02"]["table_3_2_identified_car"]
@@ -161,7 +200,9 @@ def test_reproduce_table_3_2_and_3_3_round_trip(thesis):
         assert car[key] == pytest.approx(pub["table_3_2_identified_car"][pkey], rel=2e-3)
     assert car["method"] == "coulomb" and len(car["runs"]) >= 4
     pend = _reproduce("table-3.3")
-    assert pend["omega_n"] == pytest.approx(pub["table_3_3_identified_pendulum"]["omega_n_rad_per_s"], rel=2e-3)
+    assert pend["omega_n"] == pytest.approx(
+        pub["table_3_3_identified_pendulum"]["omega_n_rad_per_s"], rel=2e-3
+    )
 
 
 def test_reproduce_table_3_4_carries_the_printed_columns(thesis):
@@ -171,7 +212,9 @@ def test_reproduce_table_3_4_carries_the_printed_columns(thesis):
     for key, row in t34.items():
         assert row["quanser"] == printed[key]["quanser"]
         assert row["published"]["variation_percent"] == printed[key]["variation_percent"]
-        assert row["variation_percent"] == pytest.approx(100 * (row["identified"] / row["quanser"] - 1))
+        assert row["variation_percent"] == pytest.approx(
+            100 * (row["identified"] / row["quanser"] - 1)
+        )
 
 
 def test_reproduce_eq_3_30_and_3_33(thesis):
@@ -183,8 +226,12 @@ def test_reproduce_eq_3_30_and_3_33(thesis):
     mask = A_pub != 0
     assert np.all(np.abs(A[mask] - A_pub[mask]) <= np.maximum(5e-3 * np.abs(A_pub[mask]), 5e-5))
     e333 = _reproduce("eq-3.33")
-    assert np.all(np.abs(np.array(e333["A"]) - np.array(thesis["chapter3_suspension"]["eq_3_33_A"])) <= 5e-3)
-    assert np.all(np.abs(np.array(e333["B"]) - np.array(thesis["chapter3_suspension"]["eq_3_33_B"])) <= 5e-5)
+    assert np.all(
+        np.abs(np.array(e333["A"]) - np.array(thesis["chapter3_suspension"]["eq_3_33_A"])) <= 5e-3
+    )
+    assert np.all(
+        np.abs(np.array(e333["B"]) - np.array(thesis["chapter3_suspension"]["eq_3_33_B"])) <= 5e-5
+    )
 
 
 NET_SPEC = ROOT / "data" / "specs" / "chapter4_academic.yaml"
@@ -194,23 +241,40 @@ def test_design_json_contract(thesis, tmp_path):
     res = run("design", str(NET_SPEC), "--kappa", "2-4", "--json")
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
-    keys = {"kappa", "guaranteed_cost", "sequence", "plants", "sequences_solved", "sequences_feasible",
-            "certificate", "periodic_cost", "coordinator_cost", "periodic_lqr_cost"}
+    keys = {
+        "kappa",
+        "guaranteed_cost",
+        "sequence",
+        "plants",
+        "sequences_solved",
+        "sequences_feasible",
+        "certificate",
+        "periodic_cost",
+        "coordinator_cost",
+        "periodic_lqr_cost",
+    }
     assert keys <= set(out)
-    assert out["kappa"] == 2 and out["sequence"] == [1, 2]      # ties go to the smaller kappa
+    assert out["kappa"] == 2 and out["sequence"] == [1, 2]  # ties go to the smaller kappa
     assert out["sequences_solved"] == 4 + 8 + 16
     assert out["certificate"]["verified"] is True
     assert out["guaranteed_cost"] <= thesis["chapter4_academic_example"]["guaranteed_cost"]
     assert [p["name"] for p in out["plants"]] == ["pendulum 1", "pendulum 2"]
     search = out["search"]
-    assert search["sequences_pruned"] + search["sequences_bounded_out"] + search["sequences_evaluated"] \
-        + search["sequences_failed"] == 4 + 8 + 16
-    assert search["sequences_pruned"] == 2 + 2 + 2      # (1 1), (2 2), ...: a plant never served
+    assert (
+        search["sequences_pruned"]
+        + search["sequences_bounded_out"]
+        + search["sequences_evaluated"]
+        + search["sequences_failed"]
+        == 4 + 8 + 16
+    )
+    assert search["sequences_pruned"] == 2 + 2 + 2  # (1 1), (2 2), ...: a plant never served
     gains = tmp_path / "gains.json"
     gains.write_text(json.dumps(out))
     res = run("analyze", str(NET_SPEC), "--sequence", "1,2", "--gains", str(gains), "--json")
     assert res.returncode == 0, res.stderr
-    assert json.loads(res.stdout)["guaranteed_cost"] == pytest.approx(out["guaranteed_cost"], rel=1e-9)
+    assert json.loads(res.stdout)["guaranteed_cost"] == pytest.approx(
+        out["guaranteed_cost"], rel=1e-9
+    )
 
 
 def test_reproduce_example_4():
@@ -221,14 +285,20 @@ def test_reproduce_example_4():
     assert max(out["gain_relative_difference"]) < 0.05
 
 
-@pytest.mark.parametrize("mutate, field", [
-    (lambda d: d.pop("plants"), "plants"),
-    (lambda d: d.pop("h"), "h"),
-    (lambda d: d["plants"][1].pop("B"), "plants[1].B"),
-    (lambda d: d["plants"][0].__setitem__("D", [[0], [0]]), "plants[0].D"),
-    # an unstabilisable plant: the cart position cannot be moved
-    (lambda d: d["plants"][1].__setitem__("B", [[0], [0], [0], [0]]), "plants[1] (pendulum 2).(A, B)"),
-])
+@pytest.mark.parametrize(
+    "mutate, field",
+    [
+        (lambda d: d.pop("plants"), "plants"),
+        (lambda d: d.pop("h"), "h"),
+        (lambda d: d["plants"][1].pop("B"), "plants[1].B"),
+        (lambda d: d["plants"][0].__setitem__("D", [[0], [0]]), "plants[0].D"),
+        # an unstabilisable plant: the cart position cannot be moved
+        (
+            lambda d: d["plants"][1].__setitem__("B", [[0], [0], [0], [0]]),
+            "plants[1] (pendulum 2).(A, B)",
+        ),
+    ],
+)
 def test_bad_network_spec_exits_2(tmp_path, mutate, field):
     data = yaml.safe_load(NET_SPEC.read_text())
     mutate(data)
@@ -236,42 +306,72 @@ def test_bad_network_spec_exits_2(tmp_path, mutate, field):
     path.write_text(json.dumps(data))
     res = run("design", str(path), "--kappa", "2", "--json")
     assert res.returncode == 2, (res.stdout, res.stderr)
-    assert len(res.stderr.strip().splitlines()) == 1 and f"error: {field}" in res.stderr, res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1 and f"error: {field}" in res.stderr, (
+        res.stderr
+    )
 
 
 def test_analyze_bad_sequence(tmp_path):
     gains = tmp_path / "g.json"
     gains.write_text(json.dumps({"plants": [{"L": [[0, 0, 0, 0]]}, {"L": [[0, 0, 0, 0]]}]}))
     res = run("analyze", str(NET_SPEC), "--sequence", "1,3", "--gains", str(gains))
-    assert res.returncode == 2 and "--sequence: expected plant indices in 1..2, got 3" in res.stderr
+    assert (
+        res.returncode == 2 and "--sequence: expected plant indices in 1..2, got 3" in res.stderr
+    )
     res = run("analyze", str(NET_SPEC), "--sequence", "1,1", "--gains", str(gains))
     assert res.returncode == 2 and "plant(s) [2] never served" in res.stderr
     res = run("analyze", str(NET_SPEC), "--sequence", "1,2", "--gains", str(gains))
-    assert res.returncode == 1 and "not stable" in res.stderr   # zero gains do not stabilise
+    assert res.returncode == 1 and "not stable" in res.stderr  # zero gains do not stabilise
     res = run("design", str(NET_SPEC), "--kappa", "1")
     assert res.returncode == 2 and "kappa: expected kappa >= N = 2" in res.stderr
 
 
-@pytest.mark.parametrize("content", [b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", b"h: 0.1\nname: caf\xe9\n"],
-                         ids=["binary", "latin-1"])
+@pytest.mark.parametrize(
+    "content",
+    [b"\x89PNG\r\n\x1a\n\x00\x00\xff\xfe", b"h: 0.1\nname: caf\xe9\n"],
+    ids=["binary", "latin-1"],
+)
 def test_design_on_undecodable_spec_exits_2_with_one_line(tmp_path, content):
     bad = tmp_path / "bad.yaml"
     bad.write_bytes(content)
     res = run("design", str(bad), "--kappa", "2")
     assert res.returncode == 2
-    assert res.stderr.strip().count("\n") == 0 and "SPEC" in res.stderr and "Traceback" not in res.stderr
+    assert (
+        res.stderr.strip().count("\n") == 0
+        and "SPEC" in res.stderr
+        and "Traceback" not in res.stderr
+    )
 
 
 def test_text_output_warns_on_partial_and_uncertified(capsys):
     """The text rendering must say what --json says under "partial" and "certified_optimum"."""
     from coop import cli
-    out = {"kappa": 2, "sequence": [1, 2], "sequences_feasible": 2, "sequences_solved": 4,
-           "search": {"engine": "fast", "partial": True, "certified_optimum": False, "sequences_pruned": 2,
-                      "sequences_bounded_out": 0, "sequences_evaluated": 2, "sequences_failed": 0,
-                      "sdps_solved": 2, "periodic_lqrs": 2},
-           "guaranteed_cost": 1.0, "sdp_cost": 1.0, "periodic_lqr_cost": 1.0, "periodic_cost": 1.0,
-           "coordinator_cost": 1.0, "plants": [], "certificate": {"verified": False, "min_margin": 0.0},
-           "unresolved_sequences": []}
+
+    out = {
+        "kappa": 2,
+        "sequence": [1, 2],
+        "sequences_feasible": 2,
+        "sequences_solved": 4,
+        "search": {
+            "engine": "fast",
+            "partial": True,
+            "certified_optimum": False,
+            "sequences_pruned": 2,
+            "sequences_bounded_out": 0,
+            "sequences_evaluated": 2,
+            "sequences_failed": 0,
+            "sdps_solved": 2,
+            "periodic_lqrs": 2,
+        },
+        "guaranteed_cost": 1.0,
+        "sdp_cost": 1.0,
+        "periodic_lqr_cost": 1.0,
+        "periodic_cost": 1.0,
+        "coordinator_cost": 1.0,
+        "plants": [],
+        "certificate": {"verified": False, "min_margin": 0.0},
+        "unresolved_sequences": [],
+    }
     cli.report.design(out)
     text = capsys.readouterr().out
     assert "WARNING: partial result" in text
@@ -284,33 +384,68 @@ def test_text_output_warns_on_partial_and_uncertified(capsys):
 
 
 def test_compare_json_names_and_loss_block():
-    res = run("compare", "data/specs/chapter4_experiment.yaml", "--kappa", "2", "--loss", "0.2",
-              "--trials", "300", "--json")
+    res = run(
+        "compare",
+        "data/specs/chapter4_experiment.yaml",
+        "--kappa",
+        "2",
+        "--loss",
+        "0.2",
+        "--trials",
+        "300",
+        "--json",
+    )
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
-    assert [s["name"] for s in out["schedulers"]] == ["periodic", "coordinator", "round-robin", "tod",
-                                                      "periodic-lqr", "unconstrained"]
+    assert [s["name"] for s in out["schedulers"]] == [
+        "periodic",
+        "coordinator",
+        "round-robin",
+        "tod",
+        "periodic-lqr",
+        "unconstrained",
+    ]
     per = out["schedulers"][0]
-    assert per["sequence"] == [1, 2] and per["cost"] == pytest.approx(per["guaranteed_cost"], rel=1e-6)
+    assert per["sequence"] == [1, 2] and per["cost"] == pytest.approx(
+        per["guaranteed_cost"], rel=1e-6
+    )
     loss = out["loss"]
     assert loss["probability"] == 0.2 and loss["trials"] == 300
     rows = {r["name"]: r for r in loss["schedulers"]}
-    assert rows["coordinator"]["expected_cost"] is None and rows["coordinator"]["ms_stability_limit"] is None
+    assert (
+        rows["coordinator"]["expected_cost"] is None
+        and rows["coordinator"]["ms_stability_limit"] is None
+    )
     lo, hi = rows["periodic"]["ci95"]
     assert lo <= rows["periodic"]["expected_cost"] <= hi
 
 
-@pytest.mark.parametrize("args, field", [
-    (["--loss", "1.0"], "loss probability"), (["--loss", "-0.2"], "loss probability"),
-    (["--loss", "0.1", "--trials", "0"], "--trials"), (["--robust"], "robust")])
+@pytest.mark.parametrize(
+    "args, field",
+    [
+        (["--loss", "1.0"], "loss probability"),
+        (["--loss", "-0.2"], "loss probability"),
+        (["--loss", "0.1", "--trials", "0"], "--trials"),
+        (["--robust"], "robust"),
+    ],
+)
 def test_compare_bad_input_exits_2_with_one_line(args, field):
     res = run("compare", "data/specs/chapter4_academic.yaml", "--kappa", "2", *args)
-    assert res.returncode == 2 and field in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    assert (
+        res.returncode == 2 and field in res.stderr and len(res.stderr.strip().splitlines()) == 1
+    )
 
 
 def test_design_robust_and_average_json(tmp_path):
-    res = run("design", "data/specs/chapter7_robust_experiment.yaml", "--kappa", "2", "--robust",
-              "--json", "--quiet")
+    res = run(
+        "design",
+        "data/specs/chapter7_robust_experiment.yaml",
+        "--kappa",
+        "2",
+        "--robust",
+        "--json",
+        "--quiet",
+    )
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     rb = out["robust"]
@@ -323,8 +458,16 @@ def test_design_robust_and_average_json(tmp_path):
     bad.write_text(yaml.safe_dump(spec))
     res = run("design", str(bad), "--kappa", "2", "--robust", "--json")
     assert res.returncode == 2 and "plants[0].vertices[1].A" in res.stderr
-    res = run("design", "data/specs/chapter4_academic.yaml", "--kappa", "4", "--cost", "average",
-              "--json", "--quiet")
+    res = run(
+        "design",
+        "data/specs/chapter4_academic.yaml",
+        "--kappa",
+        "4",
+        "--cost",
+        "average",
+        "--json",
+        "--quiet",
+    )
     assert res.returncode == 0 and json.loads(res.stdout)["cost"] == "average"
 
 
@@ -344,14 +487,21 @@ def test_cli_and_library_defaults_agree():
 
     car = build_parser().parse_args(["identify", "car"])
     assert car.fit == default(ip02.fit_step, "method") == default(ip02.fit_step_log, "method")
-    assert car.method is None     # the library's default applies: see cmd_identify
+    assert car.method is None  # the library's default applies: see cmd_identify
     assert default(ip02.identify_car, "method") == "coulomb"
-    assert default(ip02.identify_pendulum, "method") == default(ip02.identify_pendulum_log, "method") == "corrected"
+    assert (
+        default(ip02.identify_pendulum, "method")
+        == default(ip02.identify_pendulum_log, "method")
+        == "corrected"
+    )
     assert car.g == default(ip02.identify_pendulum, "g")
     assert car.Ms == default(suspension.identify_suspension, "Ms")
     design = build_parser().parse_args(["design", "spec.yaml"])
-    assert (design.engine, design.cost, design.robust) == (default(coop.design, "engine"), default(coop.design, "cost"),
-                                                           default(coop.design, "robust"))
+    assert (design.engine, design.cost, design.robust) == (
+        default(coop.design, "engine"),
+        default(coop.design, "cost"),
+        default(coop.design, "robust"),
+    )
     compare = build_parser().parse_args(["compare", "spec.yaml", "--kappa", "4"])
     assert compare.seed == default(packet_loss.loss_study, "seed")
     assert compare.cost == default(coop.compare, "cost")

@@ -6,9 +6,11 @@ and ``notebooks`` (so their relative paths work), holds the teaching page's ``my
 and links the IP02 logs under the bare names the teaching page uses. Optional ``[--flag]``
 groups are dropped. Notebook runs get the smoke test's small parameters (``conftest.SMALL``)
 for the settings a command does not give; where a documented setting would take minutes
-(``LONG``), the small value replaces it. ``make book``, ``make test`` and ``make html EDITION=student`` are
+(``LONG``), the small value replaces it. ``make book``, ``make test`` and ``make html
+EDITION=student`` are
 not run here: ``.ci/run`` runs them on a fresh clone.
 """
+
 import os
 import re
 import shlex
@@ -21,8 +23,12 @@ from conftest import SMALL
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = [ROOT / "README.md", ROOT / "book" / "teaching.md", ROOT / "book" / "intro.md"]
 #: Documented notebook settings replaced by the small ones (notebook, parameter).
-LONG = {("02_switched_systems.ipynb", "kappa_max"), ("02_switched_systems.ipynb", "metzler_step"),
-        ("05_experiment.ipynb", "trials"), ("05_experiment.ipynb", "horizon_s")}
+LONG = {
+    ("02_switched_systems.ipynb", "kappa_max"),
+    ("02_switched_systems.ipynb", "metzler_step"),
+    ("05_experiment.ipynb", "trials"),
+    ("05_experiment.ipynb", "horizon_s"),
+}
 SKIP = ("make book", "make test", "make html")
 
 
@@ -52,7 +58,7 @@ def _small_notebook_args(line: str, ledger_dir: Path) -> str:
             given.add(words[i + 1].split(":")[0].strip())
     for key, value in small.items():
         if key not in given:
-            words += ["-y", f"{key}: {value!r}".replace("\'", '"')]
+            words += ["-y", f"{key}: {value!r}".replace("'", '"')]
     words += ["-p", "ledger_dir", str(ledger_dir)]
     return shlex.join(words)
 
@@ -75,7 +81,7 @@ def workspace(tmp_path_factory):
 
 def test_the_docs_show_commands():
     assert sum(1 for doc in DOCS for _ in documented_commands(doc)) >= 15
-    assert any("63%" in c for c in documented_commands(DOCS[1]))   # chapter 3, the thesis's methods
+    assert any("63%" in c for c in documented_commands(DOCS[1]))  # chapter 3, the thesis's methods
 
 
 @pytest.mark.slow
@@ -86,8 +92,16 @@ def test_documented_commands_run(doc, workspace):
         command = line
         if "papermill " in line:
             command = _small_notebook_args(line, workspace / "ledgers")
-        res = subprocess.run(["bash", "-c", command], cwd=workspace, capture_output=True, text=True,
-                             timeout=900, stdin=subprocess.DEVNULL)
+        res = subprocess.run(
+            ["bash", "-c", command],
+            cwd=workspace,
+            capture_output=True,
+            text=True,
+            timeout=900,
+            stdin=subprocess.DEVNULL,
+        )
         if res.returncode != 0:
-            failures.append(f"{line}\n  exit {res.returncode}: {res.stderr.strip().splitlines()[-1:]}")
+            failures.append(
+                f"{line}\n  exit {res.returncode}: {res.stderr.strip().splitlines()[-1:]}"
+            )
     assert not failures, "documented commands that fail:\n" + "\n".join(failures)

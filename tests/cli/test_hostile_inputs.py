@@ -5,6 +5,7 @@ Expected outcomes are the issue's contract (written before the fixes): 2 for wha
 1 for a numerical or solver failure or an implausible result. Each case is one of the issue's
 examples of a class; the limits they hit are the documented ones (README, "Limits").
 """
+
 import json
 import resource
 import subprocess
@@ -30,8 +31,13 @@ plants: [{name: p, A: *g, B: [[1]], C: [[1]], D: [[0]], H: [[1]]}]
 
 
 def run(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "coop", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "coop", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=timeout,
+    )
 
 
 def one_line(res) -> str:
@@ -49,20 +55,47 @@ def academic_with(tmp_path, old, new, name="spec.yaml"):
 
 CASES = {
     "kappa range of a billion": (["design", ACADEMIC, "--kappa", "2-1000000000"], 2, "--kappa"),
-    "exhaustive at kappa 40": (["design", ACADEMIC, "--kappa", "40", "--engine", "exhaustive"], 2,
-                               "sequences to enumerate"),
-    "fast engine past its cap, checked first": (["design", ACADEMIC, "--kappa", "2-20", "--quiet"], 2,
-                                                "kappa <= 14"),
-    "switched at kappa 40": (["switched", CH2, "--kappa", "40", "--quiet"], 2, "sequences to enumerate"),
-    "Metzler step 1e-9": (["switched", CH2, "--kappa", "2", "--metzler-step", "1e-9", "--quiet"], 2,
-                          "metzler_step"),
-    "a trillion trials": (["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--trials", "1000000000000"], 2,
-                          "--trials"),
-    "a thousand workers": (["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--workers", "1000"], 2,
-                           "--workers"),
-    "unknown solver": (["design", ACADEMIC, "--kappa", "2", "--solver", "NOPE", "--quiet"], 2, "solver"),
+    "exhaustive at kappa 40": (
+        ["design", ACADEMIC, "--kappa", "40", "--engine", "exhaustive"],
+        2,
+        "sequences to enumerate",
+    ),
+    "fast engine past its cap, checked first": (
+        ["design", ACADEMIC, "--kappa", "2-20", "--quiet"],
+        2,
+        "kappa <= 14",
+    ),
+    "switched at kappa 40": (
+        ["switched", CH2, "--kappa", "40", "--quiet"],
+        2,
+        "sequences to enumerate",
+    ),
+    "Metzler step 1e-9": (
+        ["switched", CH2, "--kappa", "2", "--metzler-step", "1e-9", "--quiet"],
+        2,
+        "metzler_step",
+    ),
+    "a trillion trials": (
+        ["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--trials", "1000000000000"],
+        2,
+        "--trials",
+    ),
+    "a thousand workers": (
+        ["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--workers", "1000"],
+        2,
+        "--workers",
+    ),
+    "unknown solver": (
+        ["design", ACADEMIC, "--kappa", "2", "--solver", "NOPE", "--quiet"],
+        2,
+        "solver",
+    ),
     "subsystem 0 (1-based)": (["switched", CH2, "--kappa", "2", "--m", "0", "--quiet"], 2, "--m"),
-    "negative seed": (["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--seed", "-1"], 2, "--seed"),
+    "negative seed": (
+        ["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--seed", "-1"],
+        2,
+        "--seed",
+    ),
 }
 
 
@@ -74,12 +107,18 @@ def test_bounds_and_words(name):
     assert words in one_line(res)
 
 
-@pytest.mark.parametrize("change, words", [
-    (("  - name: pendulum 1\n", "  - name: pendulum 1\n    vertice: []\n"), "plants[0].vertice"),
-    (("h: 0.2", "h: 0.2\nh: 0.3"), "a key given once"),
-    (("name: pendulum 2", "name: pendulum 1"), "a name no other plant has"),
-    (("name: pendulum 2", "name: null"), "plants[1].name"),
-])
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        (
+            ("  - name: pendulum 1\n", "  - name: pendulum 1\n    vertice: []\n"),
+            "plants[0].vertice",
+        ),
+        (("h: 0.2", "h: 0.2\nh: 0.3"), "a key given once"),
+        (("name: pendulum 2", "name: pendulum 1"), "a name no other plant has"),
+        (("name: pendulum 2", "name: null"), "plants[1].name"),
+    ],
+)
 def test_strict_specs(tmp_path, change, words):
     res = run("design", academic_with(tmp_path, *change), "--kappa", "2", "--quiet")
     assert res.returncode == 2 and words in one_line(res)
@@ -98,6 +137,7 @@ def test_a_period_too_long_is_a_numerical_failure_naming_the_plant(tmp_path, h):
 
 def _academic_plant_1(tmp_path, **changes):
     import yaml
+
     spec = yaml.safe_load(ACADEMIC.read_text())
     spec["plants"][0].update(changes)
     path = tmp_path / "plant1.yaml"
@@ -117,11 +157,18 @@ def test_a_cost_that_weighs_no_input_is_bad_input_naming_the_plant(tmp_path, eng
     assert "plants[0] (pendulum 1).D" in line and "weighs every input" in line
 
 
-@pytest.mark.parametrize("scale, engine, words", [
-    ("1e160", "fast", "plants[0] (pendulum 1).H: the cost scales as |H|^2, which overflows"),
-    ("1e160", "exhaustive", "plants[0] (pendulum 1).H: the cost scales as |H|^2, which overflows"),
-    ("1e152", "fast", "pendulum 1: the cost Tr(H' P H): overflows"),
-])
+@pytest.mark.parametrize(
+    "scale, engine, words",
+    [
+        ("1e160", "fast", "plants[0] (pendulum 1).H: the cost scales as |H|^2, which overflows"),
+        (
+            "1e160",
+            "exhaustive",
+            "plants[0] (pendulum 1).H: the cost scales as |H|^2, which overflows",
+        ),
+        ("1e152", "fast", "pendulum 1: the cost Tr(H' P H): overflows"),
+    ],
+)
 def test_an_overflowing_cost_is_a_numerical_failure_not_infeasible(tmp_path, scale, engine, words):
     _, p = _academic_plant_1(tmp_path)
     path, _ = _academic_plant_1(tmp_path, H=[[float(scale)] for _ in p["H"]])
@@ -137,10 +184,26 @@ def test_ctrl_c_during_a_switched_study_returns_the_periods_finished():
     printed, marked partial (exit 0), or one line if none was (exit 130); never a traceback."""
     import signal
     import time
+
     for delay in (0.5, 3.0, 6.0):
-        proc = subprocess.Popen([sys.executable, "-m", "coop", "switched", str(CH2), "--kappa", "2-6",
-                                 "--metzler-step", "0.05", "--json"],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+        proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "coop",
+                "switched",
+                str(CH2),
+                "--kappa",
+                "2-6",
+                "--metzler-step",
+                "0.05",
+                "--json",
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=ROOT,
+        )
         time.sleep(delay)
         sent = time.monotonic()
         proc.send_signal(signal.SIGINT)
@@ -163,10 +226,28 @@ def test_ctrl_c_during_a_loss_study_keeps_the_trials_done():
     are printed, marked partial, with the count done (exit 0)."""
     import signal
     import time
+
     spec = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
-    proc = subprocess.Popen([sys.executable, "-m", "coop", "compare", str(spec), "--kappa", "4", "--loss", "0.2",
-                             "--trials", "200000", "--json"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "coop",
+            "compare",
+            str(spec),
+            "--kappa",
+            "4",
+            "--loss",
+            "0.2",
+            "--trials",
+            "200000",
+            "--json",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
     time.sleep(5.0)
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)
@@ -174,7 +255,7 @@ def test_ctrl_c_during_a_loss_study_keeps_the_trials_done():
     assert "Traceback" not in err and proc.returncode == 0, err
     assert time.monotonic() - sent < 2.0
     d = json.loads(out)
-    assert d["schedulers"]   # the comparison itself
+    assert d["schedulers"]  # the comparison itself
     if d["loss"] is None:
         assert d["loss_interrupted"] is True
     else:
@@ -213,7 +294,9 @@ def test_diverged_monte_carlo_is_strict_json_with_a_reason():
 
     out = json.loads(res.stdout, parse_constant=refuse)
     rows = out["loss"]["schedulers"]
-    assert rows and all(r["mean_cost"] is None and r["diverged"] and r["diverged_trials"] > 0 for r in rows)
+    assert rows and all(
+        r["mean_cost"] is None and r["diverged"] and r["diverged_trials"] > 0 for r in rows
+    )
     assert all(r["unstable_fraction"] >= r["diverged_trials"] / 20 for r in rows)
     text = run("compare", ACADEMIC, "--kappa", "4", "--loss", "0.5", "--trials", "20")
     assert text.returncode == 0 and "diverged in" in text.stdout
@@ -222,23 +305,30 @@ def test_diverged_monte_carlo_is_strict_json_with_a_reason():
 def test_sidecars_are_validated_like_specs(tmp_path):
     log = tmp_path / "p.csv"
     log.write_text((ROOT / "data" / "ip02" / "pendulum_free.csv").read_text())
-    for content, words in (("[1, 2]", "a JSON object"), ('{"columns": ["a"]}', "columns"),
-                           (b"\xff\xfe", "UTF-8")):
+    for content, words in (
+        ("[1, 2]", "a JSON object"),
+        ('{"columns": ["a"]}', "columns"),
+        (b"\xff\xfe", "UTF-8"),
+    ):
         side = tmp_path / "p.json"
         side.write_bytes(content if isinstance(content, bytes) else content.encode())
         res = run("identify", "pendulum", log)
         assert res.returncode == 2 and words in one_line(res)
 
 
-@pytest.mark.parametrize("scale, column, args, code, words", [
-    (1000.0, "pendulum_angle_rad", ["identify", "pendulum"], 2, "within +-pi rad"),
-    (None, None, ["identify", "pendulum", "--g", "-9.81"], 2, "g:"),
-    (1000.0, "cart_position_m", ["identify", "car"], 1, "came out"),
-])
+@pytest.mark.parametrize(
+    "scale, column, args, code, words",
+    [
+        (1000.0, "pendulum_angle_rad", ["identify", "pendulum"], 2, "within +-pi rad"),
+        (None, None, ["identify", "pendulum", "--g", "-9.81"], 2, "g:"),
+        (1000.0, "cart_position_m", ["identify", "car"], 1, "came out"),
+    ],
+)
 def test_impossible_parameters_are_never_printed(tmp_path, scale, column, args, code, words):
     """A log in milliradians or millimetres, or g < 0: refused with the parameter named, never an
     identification with exit 0."""
     import pandas as pd
+
     data = ROOT / "data" / "ip02"
     if args[1] == "pendulum":
         df = pd.read_csv(data / "pendulum_free.csv")
@@ -253,8 +343,15 @@ def test_impossible_parameters_are_never_printed(tmp_path, scale, column, args, 
             df[column] *= scale
             df.to_csv(tmp_path / f"{name}.csv", index=False)
             paths[name] = tmp_path / f"{name}.csv"
-        res = run(*args, "--without-mass", paths["car_2.5V"], paths["car_3.0V"],
-                  "--with-mass", paths["car_2.5V_mass"], paths["car_3.0V_mass"])
+        res = run(
+            *args,
+            "--without-mass",
+            paths["car_2.5V"],
+            paths["car_3.0V"],
+            "--with-mass",
+            paths["car_2.5V_mass"],
+            paths["car_3.0V_mass"],
+        )
     assert res.returncode == code, res.stderr
     assert words in one_line(res) and res.stdout == ""
 
@@ -265,16 +362,23 @@ def test_the_api_names_wrong_argument_types():
     import numpy as np
 
     import coop
-    cases = [(lambda: coop.network([1, 2], h=0.1), "plants[0]"),
-             (lambda: coop.network(None, h=0.1), "plants"),
-             (lambda: coop.design(None, kappa=2), "network"),
-             (lambda: coop.plant(None, [[1]], [[1]], [[0]], [[1]]), "expected a numeric matrix, got None"),
-             (lambda: coop.plant(np.array([[1 + 2j]]), [[1]], [[1]], [[0]], [[1]]), "real entries")]
+
+    cases = [
+        (lambda: coop.network([1, 2], h=0.1), "plants[0]"),
+        (lambda: coop.network(None, h=0.1), "plants"),
+        (lambda: coop.design(None, kappa=2), "network"),
+        (
+            lambda: coop.plant(None, [[1]], [[1]], [[0]], [[1]]),
+            "expected a numeric matrix, got None",
+        ),
+        (lambda: coop.plant(np.array([[1 + 2j]]), [[1]], [[1]], [[0]], [[1]]), "real entries"),
+    ]
     for call, words in cases:
         with pytest.raises(coop.InputError, match=words.replace("[", r"\[").replace("]", r"\]")):
             call()
 
 
+@pytest.mark.slow
 @pytest.mark.slow
 def test_ctrl_c_at_ten_moments_of_a_design():
     """``design data/specs/chapter4_experiment.yaml --kappa 2-9`` interrupted at ten evenly spread
@@ -284,12 +388,20 @@ def test_ctrl_c_at_ten_moments_of_a_design():
     Never a traceback."""
     import signal
     import time
+
     spec = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
     for i in range(10):
         delay = 0.3 + 0.4 * i
-        extra = (["--json"] if i % 2 == 0 else ["--quiet"]) + (["--workers", "2"] if i % 3 == 0 else [])
-        proc = subprocess.Popen([sys.executable, "-m", "coop", "design", str(spec), "--kappa", "2-9", *extra],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+        extra = (["--json"] if i % 2 == 0 else ["--quiet"]) + (
+            ["--workers", "2"] if i % 3 == 0 else []
+        )
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "coop", "design", str(spec), "--kappa", "2-9", *extra],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=ROOT,
+        )
         time.sleep(delay)
         sent = time.monotonic()
         proc.send_signal(signal.SIGINT)

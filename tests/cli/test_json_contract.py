@@ -1,9 +1,11 @@
-"""Every CLI ``--json`` key that users' scripts read is still there (add keys freely; never drop one).
+"""Every CLI ``--json`` key that users' scripts read is still there (add keys freely; never drop
+one).
 
 The contract, ``tests/cli/json_contract.json``, lists each command's argv and the key paths of its
 output (``a.b`` for nesting, ``a[].b`` for the first element of a list of objects). It was
 recorded from the CLI before the library was reshaped, so it is a source outside the code.
 """
+
 import json
 import subprocess
 import sys
@@ -32,11 +34,22 @@ def test_key_paths_can_fail():
     assert "a.x" not in key_paths({"a": {"y": 1}})
 
 
-@pytest.mark.parametrize("name", sorted(CONTRACT))
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(n, marks=pytest.mark.slow) if n.startswith("identify-suspension") else n
+        for n in sorted(CONTRACT)
+    ],
+)
 def test_json_keys_survive(name):
     c = CONTRACT[name]
-    res = subprocess.run([sys.executable, "-m", "coop", *c["argv"]], capture_output=True, text=True,
-                         cwd=ROOT, timeout=600)
+    res = subprocess.run(
+        [sys.executable, "-m", "coop", *c["argv"]],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
     assert res.returncode == 0, res.stderr
     missing = sorted(set(c["keys"]) - key_paths(json.loads(res.stdout)))
     assert not missing, f"{name}: --json keys gone: {missing}"

@@ -1,6 +1,7 @@
 """Corollary 4.1 per plant: plant_cost is what corollary_4_1 sums, and the robust certificate's
 vertex costs equal Corollary 4.1 on whole networks with one plant moved to a vertex (the way
 the certificate computed them before; the other plants do not enter a plant's cost)."""
+
 import pytest
 
 import coop
@@ -50,16 +51,19 @@ def test_a_misspelt_objective_is_refused_everywhere():
     import coop
     from coop import examples
     from coop.cooperative import packet_loss, schedulers
+
     net = examples.chapter4_academic_example()
     c = coop.compare(net, 2)
     laws = c.row("periodic").laws
-    calls = [lambda: schedulers.exact_cost(net, laws, "impluse"),
-             lambda: schedulers.simulated_cost(net, laws, 10, "impluse"),
-             lambda: packet_loss.expected_cost(net, laws, 0.1, "impluse"),
-             lambda: packet_loss.monte_carlo_laws(net, laws, 0.1, 2, steps=5, kind="impluse"),
-             lambda: c.analysis.total("impluse"),
-             lambda: coop.design(net, 2, cost="impluse"),
-             lambda: coop.compare(net, 2, cost="impluse")]
+    calls = [
+        lambda: schedulers.exact_cost(net, laws, "impluse"),
+        lambda: schedulers.simulated_cost(net, laws, 10, "impluse"),
+        lambda: packet_loss.expected_cost(net, laws, 0.1, "impluse"),
+        lambda: packet_loss.monte_carlo_laws(net, laws, 0.1, 2, steps=5, kind="impluse"),
+        lambda: c.analysis.total("impluse"),
+        lambda: coop.design(net, 2, cost="impluse"),
+        lambda: coop.compare(net, 2, cost="impluse"),
+    ]
     for call in calls:
         with pytest.raises(coop.InputError, match="'impulse' or 'average'"):
             call()

@@ -1,4 +1,5 @@
 """The average cost (``cost="average"``): the mean over the kappa phases of the phase-n cost."""
+
 import numpy as np
 import pytest
 
@@ -8,8 +9,10 @@ from coop.examples import chapter4_academic_example
 
 
 def _sequence_value(net, seq, cost):
-    return sum(codesign.theorem_4_2(sp, net.pattern(seq, i), cost=cost).sdp_cost
-               for i, sp in enumerate(net.plants))
+    return sum(
+        codesign.theorem_4_2(sp, net.pattern(seq, i), cost=cost).sdp_cost
+        for i, sp in enumerate(net.plants)
+    )
 
 
 def test_average_cost_does_not_depend_on_rotation_but_impulse_cost_does():
@@ -20,7 +23,7 @@ def test_average_cost_does_not_depend_on_rotation_but_impulse_cost_does():
     assert _sequence_value(net, (0, 1, 0, 1), "impulse") == pytest.approx(15198.59, abs=0.01)
     assert _sequence_value(net, (1, 0, 1, 0), "impulse") == pytest.approx(17429.41, abs=0.01)
     a, b = (_sequence_value(net, s, "average") for s in [(0, 1, 0, 1), (1, 0, 1, 0)])
-    assert a == pytest.approx(b, rel=1e-6)          # identity: rotation-invariant
+    assert a == pytest.approx(b, rel=1e-6)  # identity: rotation-invariant
     # identity: the mean over phases lies between the two rotations' impulse costs
     assert 15198.59 < a < 17429.41
 
@@ -37,7 +40,7 @@ def test_average_cost_equals_the_white_noise_covariance_computation():
         modes = [sp.closed_loop(L, K, served=(j == i)) for j in d.sequence]
         H = sp.H_aug
         S = np.zeros((sp.n + sp.m,) * 2)
-        for _ in range(400):          # periods; the loop contracts by ~1e-1 per period
+        for _ in range(400):  # periods; the loop contracts by ~1e-1 per period
             acc = 0.0
             for A, C in modes:
                 acc += float(np.trace(C @ S @ C.T))
@@ -62,8 +65,11 @@ def test_bad_cost_is_refused():
 
 def test_library_white_noise_average_equals_the_designs_average_cost():
     from coop.cooperative import analysis
+
     net = chapter4_academic_example()
     d = coop.design(net, 4, cost="average")
-    assert analysis.white_noise_average(net, d.gains, d.sequence) == pytest.approx(d.guaranteed_cost, rel=1e-9)
+    assert analysis.white_noise_average(net, d.gains, d.sequence) == pytest.approx(
+        d.guaranteed_cost, rel=1e-9
+    )
     with pytest.raises(coop.NotStableError, match="covariance"):
         analysis.white_noise_average(net, [(np.zeros((1, 4)), None)] * 2, (0, 1, 0, 1))

@@ -6,6 +6,7 @@ whose certificate fails is not returned as a design.
 Kind of evidence: the expected outcomes come from the issue (pendulum networks up to N = 6 and
 kappa = 10 must verify; a residual of -5e-4 against terms of 8e6 is round-off), not from the code.
 """
+
 import json
 
 import numpy as np
@@ -23,8 +24,12 @@ ACADEMIC = "data/specs/chapter4_academic.yaml"
 def test_an_equality_residual_is_judged_against_its_terms():
     big = 8e6
     residual = np.diag([-4.8e-4, 1e-5])
-    cert = lmi.certificate([np.eye(2)], {"(4.26) plant 1, n=0": residual}, {"(4.26) plant 1, n=0": 3 * big})
-    assert cert.verified and cert.margins["(4.26) plant 1, n=0"] == pytest.approx(-4.8e-4 / (3 * big))
+    cert = lmi.certificate(
+        [np.eye(2)], {"(4.26) plant 1, n=0": residual}, {"(4.26) plant 1, n=0": 3 * big}
+    )
+    assert cert.verified and cert.margins["(4.26) plant 1, n=0"] == pytest.approx(
+        -4.8e-4 / (3 * big)
+    )
     assert "of a scale 2.4e+07" in cert.describe_worst()
     # the same matrix as an LMI of its own size fails, as it must
     assert not lmi.certificate([np.eye(2)], {"M": residual - np.eye(2) * 1e-3}).verified
@@ -41,7 +46,7 @@ def test_pendulum_networks_verify_at_scale(N, kappa):
 
 
 def test_a_failing_certificate_is_not_returned(monkeypatch, capsys):
-    monkeypatch.setattr(search, "RELATIVE_TOLERANCE", -1.0)   # every margin must now exceed 1
+    monkeypatch.setattr(search, "RELATIVE_TOLERANCE", -1.0)  # every margin must now exceed 1
     net = examples.chapter4_academic_example()
     with pytest.raises(coop.UnverifiedDesign) as info:
         coop.design(net, 2)
@@ -54,4 +59,7 @@ def test_a_failing_certificate_is_not_returned(monkeypatch, capsys):
     out, err = capsys.readouterr()
     assert code == 1 and len(err.strip().splitlines()) == 1 and "did not verify" in err
     parsed = json.loads(out)
-    assert "unverified_design" in parsed and parsed["unverified_design"]["certificate"]["verified"] is False
+    assert (
+        "unverified_design" in parsed
+        and parsed["unverified_design"]["certificate"]["verified"] is False
+    )

@@ -1,4 +1,5 @@
 """The fast search (bounded DP over service patterns) against the exhaustive search."""
+
 import concurrent.futures as cf
 
 import numpy as np
@@ -17,7 +18,8 @@ def _random_net(rng, N):
 
 @pytest.mark.parametrize("seed, N, kappa", [(0, 2, 3), (1, 2, 4), (2, 3, 3), (3, 3, 4)])
 def test_fast_equals_exhaustive(seed, N, kappa):
-    """The decomposed optimum equals the sequence-by-sequence optimum, and the same sequence wins."""
+    """The decomposed optimum equals the sequence-by-sequence optimum, and the same sequence
+    wins."""
     net = _random_net(np.random.default_rng(seed), N)
     fast = sequence_search.search(net, kappa)
     full = design_search.exhaustive(net, kappa)
@@ -25,11 +27,16 @@ def test_fast_equals_exhaustive(seed, N, kappa):
     assert fast.sequence == full.sequence
     assert fast.sequences_feasible == full.sequences_feasible
     assert fast.certified and not fast.partial
-    assert fast.stats.sdps_solved <= N * (2 ** kappa - 1)
+    assert fast.stats.sdps_solved <= N * (2**kappa - 1)
     st = fast.stats
     assert st.sequences_pruned == st.sequences - full.sequences_feasible
-    assert st.sequences_pruned + st.sequences_bounded_out + st.sequences_evaluated + st.sequences_failed \
+    assert (
+        st.sequences_pruned
+        + st.sequences_bounded_out
+        + st.sequences_evaluated
+        + st.sequences_failed
         == st.sequences
+    )
     assert st.sequences_evaluated >= 1
 
 
@@ -37,6 +44,7 @@ def test_fast_equals_exhaustive(seed, N, kappa):
 def test_subset_dp_and_count_against_enumeration(N, kappa):
     """The vectorised DP's minimum and count equal a plain enumeration of all N^kappa sequences."""
     import itertools
+
     rng = np.random.default_rng(N * 10 + kappa)
     v = rng.uniform(1, 10, (N, 1 << kappa))
     v[rng.random(v.shape) < 0.2] = np.inf
@@ -58,20 +66,23 @@ def test_academic_example_and_counts():
     net = chapter4_academic_example()
     r = sequence_search.search(net, 4)
     assert [i + 1 for i in r.sequence] == [1, 2, 1, 2]
-    # 15198.59: our own earlier output, not a printed number: the infimum of the reduced Theorem 4.2 SDP for
+    # 15198.59: our own earlier output, not a printed number: the infimum of the reduced
+    # Theorem 4.2 SDP for
     # [1 2 1 2] (section 4.1.3), which the solver-free exact cost of its gains (Corollary 4.1)
     # confirms in chapter 4's certificate; the thesis prints 1.5212e4, LMI Lab's stopping
     # point above it
     assert r.cost == pytest.approx(15198.59, rel=1e-5)
     assert r.stats.sequences == 16 and r.stats.never_serving == 2
-    assert r.stats.sdps_solved < 2 * 15          # the bound spares most SDPs
+    assert r.stats.sdps_solved < 2 * 15  # the bound spares most SDPs
     cert = design_search.certify(net, r.sequence, r.plants)
     assert cert.verified
 
 
 def test_same_result_whatever_the_worker_count():
-    plants = [cart_pendulum(m, 1.0, 10.0, 9.8, 0.5, [[0], [0], [a], [0]], f"p{i}")
-              for i, (m, a) in enumerate([(2, 1.0), (4, -0.8), (3, 0.5)])]
+    plants = [
+        cart_pendulum(m, 1.0, 10.0, 9.8, 0.5, [[0], [0], [a], [0]], f"p{i}")
+        for i, (m, a) in enumerate([(2, 1.0), (4, -0.8), (3, 0.5)])
+    ]
     net = network.network(plants, 0.2)
     serial = sequence_search.search(net, 5)
     with cf.ProcessPoolExecutor(2) as ex:
@@ -98,7 +109,7 @@ def test_interrupt_returns_best_so_far_marked_partial():
     r = sequence_search.search(net, 5, executor=_InterruptAfter(rounds=3))
     assert r.partial and not r.certified
     full = sequence_search.search(net, 5)
-    assert r.cost >= full.cost * (1 - 1e-9)      # a real design, never below the optimum
+    assert r.cost >= full.cost * (1 - 1e-9)  # a real design, never below the optimum
 
 
 def test_kappa_below_N():
@@ -112,8 +123,12 @@ def test_dask_distributed_executor():
     distributed = pytest.importorskip("distributed")
     net = chapter4_academic_example()
     serial = sequence_search.search(net, 4)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         r = sequence_search.search(net, 4, executor=client.get_executor())
     assert r.sequence == serial.sequence and r.cost == pytest.approx(serial.cost, rel=1e-9)
 
@@ -122,11 +137,15 @@ def test_dask_distributed_executor():
 def test_repeated_pattern_has_its_base_value(base):
     """The premise of solving a repeated pattern on its shortest period."""
     from coop.cooperative import codesign, periodic_lqr
+
     sp = chapter4_academic_example().plants[0]
     assert network.base_pattern(base * 2) == base
     assert codesign.theorem_4_2(sp, base * 2).sdp_cost == pytest.approx(
-        codesign.theorem_4_2(sp, base).sdp_cost, rel=1e-5)
-    assert periodic_lqr.solve(sp, base * 2).cost == pytest.approx(periodic_lqr.solve(sp, base).cost, rel=1e-9)
+        codesign.theorem_4_2(sp, base).sdp_cost, rel=1e-5
+    )
+    assert periodic_lqr.solve(sp, base * 2).cost == pytest.approx(
+        periodic_lqr.solve(sp, base).cost, rel=1e-9
+    )
 
 
 class _Counting(cf.Executor):
@@ -142,6 +161,7 @@ def test_interrupt_between_periods_keeps_the_earlier_periods():
     """Ctrl-C as the second period starts (issue 20): coop.design returns the first period's
     design, marked partial and not certified, instead of an 'infeasible' for the second."""
     import coop
+
     net = chapter4_academic_example()
     counter = _Counting()
     first = coop.design(net, 2, executor=counter)

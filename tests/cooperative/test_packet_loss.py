@@ -1,4 +1,5 @@
 """Packet loss: exact expected cost of periodic laws, stability limit, Monte Carlo."""
+
 import concurrent.futures as cf
 
 import numpy as np
@@ -10,9 +11,11 @@ from coop.examples import chapter4_academic_example
 
 
 def _scalar(a):
-    net = coop.network([coop.plant([[a]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "s",
-                                   discrete=True)], 1.0)
-    return net, [schedulers.PeriodicLaw((np.array([[-a]]),))]     # deadbeat gain, served every step
+    net = coop.network(
+        [coop.plant([[a]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "s", discrete=True)],
+        1.0,
+    )
+    return net, [schedulers.PeriodicLaw((np.array([[-a]]),))]  # deadbeat gain, served every step
 
 
 @pytest.mark.parametrize("a", [1.5, 2.0, 3.0])
@@ -22,7 +25,9 @@ def test_stability_limit_of_a_scalar_deadbeat_loop_with_held_input(a):
     v' = (1 - p) a^2 m + p v, and det(I - T(p)) = (1 - p)(1 - p a (2 a + 1)), so the loop is
     mean-square stable exactly for p < 1 / (a (2 a + 1))."""
     net, laws = _scalar(a)
-    assert packet_loss.ms_stability_limit(net, laws) == pytest.approx(1 / (a * (2 * a + 1)), abs=2e-6)
+    assert packet_loss.ms_stability_limit(net, laws) == pytest.approx(
+        1 / (a * (2 * a + 1)), abs=2e-6
+    )
 
 
 def test_expected_cost_equals_enumeration_over_loss_patterns():
@@ -51,13 +56,16 @@ def test_lossless_expected_cost_is_the_guaranteed_cost():
     net = chapter4_academic_example()
     c = schedulers.compare(net, 4)
     row = c.row("periodic")
-    assert packet_loss.expected_cost(net, row.laws, 0.0) == pytest.approx(row.guaranteed_cost, rel=1e-9)
+    assert packet_loss.expected_cost(net, row.laws, 0.0) == pytest.approx(
+        row.guaranteed_cost, rel=1e-9
+    )
 
 
 def test_monte_carlo_agrees_with_the_exact_expected_cost_and_not_with_the_executor():
     # section 4.2's network at p = 0.2, well inside its limit (0.647), where the cost's variance
     # is finite (fourth moments decay), so that the 95 % interval is meaningful
     from coop.reproduce import chapter7
+
     net = chapter7.experiment_network()
     c = schedulers.compare(net, 4)
     laws = c.row("periodic").laws
@@ -75,7 +83,7 @@ def test_fourth_moment_radius_matches_the_dense_kronecker_operator():
     net, laws = _scalar(1.2)
     sp, law, p = net.plants[0], laws[0], 0.05
     As, Ah = sp.closed_loop(law.L[0], None)[0], sp.held()[0]
-    k4 = lambda A: np.kron(np.kron(A, A), np.kron(A, A))     # noqa: E731
+    k4 = lambda A: np.kron(np.kron(A, A), np.kron(A, A))  # noqa: E731
     dense = float(np.max(np.abs(np.linalg.eigvals((1 - p) * k4(As) + p * k4(Ah)))))
     assert packet_loss.fourth_moment_radius(sp, law, p) == pytest.approx(dense, rel=1e-8)
 
@@ -93,11 +101,20 @@ def test_bad_probability_and_trials_are_refused():
 
 def test_an_infeasible_scheduler_is_stated_in_the_loss_study_not_simulated():
     import dataclasses
+
     net = chapter4_academic_example()
     c = schedulers.compare(net, 4)
-    rows = tuple(dataclasses.replace(r, cost=None, laws=None, note="infeasible: test")
-                 if r.name == "round-robin" else r for r in c.rows)
+    rows = tuple(
+        dataclasses.replace(r, cost=None, laws=None, note="infeasible: test")
+        if r.name == "round-robin"
+        else r
+        for r in c.rows
+    )
     study = packet_loss.loss_study(dataclasses.replace(c, rows=rows), 0.001, 20, steps=c.steps)
     rr = study.row("round-robin").to_dict()
-    assert rr["mean_cost"] is None and rr["expected_cost"] is None and rr["note"] == "infeasible: test"
+    assert (
+        rr["mean_cost"] is None
+        and rr["expected_cost"] is None
+        and rr["note"] == "infeasible: test"
+    )
     assert study.row("periodic").monte_carlo is not None

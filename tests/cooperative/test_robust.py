@@ -1,4 +1,5 @@
 """Robust Theorem 4.2 over a polytope of plants (common G, Y; one X per vertex)."""
+
 import dataclasses
 
 import numpy as np
@@ -16,15 +17,20 @@ H = np.array([[1.0], [0.5]])
 
 
 def _net(vertices):
-    return coop.network([coop.plant(A, B, C, D, H, "p", vertices=vertices),
-                         coop.plant(0.5 * A, B, C, D, H, "q")], h=0.1)
+    return coop.network(
+        [coop.plant(A, B, C, D, H, "p", vertices=vertices), coop.plant(0.5 * A, B, C, D, H, "q")],
+        h=0.1,
+    )
 
 
 def test_a_single_vertex_equal_to_the_nominal_plant_gives_the_nominal_design():
     net = chapter4_academic_example()
-    plants = [dataclasses.replace(sp.plant, vertices=((sp.plant.A, sp.plant.B),)) for sp in net.plants]
+    plants = [
+        dataclasses.replace(sp.plant, vertices=((sp.plant.A, sp.plant.B),)) for sp in net.plants
+    ]
     robust = coop.design(coop.network(plants, net.h), 4, robust=True)
-    # 15198.6, within 0.1 %: our own earlier output, not a printed number: the infimum of the reduced Theorem 4.2 SDP for
+    # 15198.6, within 0.1 %: our own earlier output, not a printed number: the infimum of the
+    # reduced Theorem 4.2 SDP for
     # [1 2 1 2] (section 4.1.3), which the solver-free exact cost of its gains (Corollary 4.1)
     # confirms in chapter 4's certificate; the thesis prints 1.5212e4, LMI Lab's stopping
     # point above it
@@ -38,8 +44,9 @@ def test_robust_cost_is_never_below_any_vertex_design():
     rb = robust.certificate.robust
     assert rb["vertices"] == [2, 1]
     for Av, Bv in vertices:
-        at_vertex = coop.network([coop.plant(Av, Bv, C, D, H, "p"), coop.plant(0.5 * A, B, C, D, H, "q")],
-                                 h=0.1)
+        at_vertex = coop.network(
+            [coop.plant(Av, Bv, C, D, H, "p"), coop.plant(0.5 * A, B, C, D, H, "q")], h=0.1
+        )
         assert robust.sdp_cost >= coop.design(at_vertex, 3).sdp_cost * (1 - 1e-7)
     # the certificate: every vertex's exact cost with the common gains at most its SDP value
     assert robust.certificate.checks["every vertex's exact cost <= its plant's SDP value"]

@@ -1,5 +1,6 @@
 """Six schedulers side by side (periodic, coordinator, round-robin, tod, periodic-lqr,
 unconstrained) on the academic example of section 4.1.3."""
+
 import numpy as np
 import pytest
 from scipy import linalg
@@ -15,30 +16,40 @@ def comparison():
 
 def test_names_and_order(comparison):
     assert tuple(r.name for r in comparison.rows) == schedulers.NAMES
-    assert schedulers.NAMES == ("periodic", "coordinator", "round-robin", "tod", "periodic-lqr",
-                                "unconstrained")
+    assert schedulers.NAMES == (
+        "periodic",
+        "coordinator",
+        "round-robin",
+        "tod",
+        "periodic-lqr",
+        "unconstrained",
+    )
     from coop.errors import InputError
+
     with pytest.raises(InputError, match="scheduler.*periodic or coordinator or round-robin"):
         comparison.row("fifo")
 
 
 def test_periodic_row_is_the_thesis_optimum(comparison):
     row = comparison.row("periodic")
-    # 15198.6: our own earlier output, not a printed number: the infimum of the reduced Theorem 4.2 SDP for
+    # 15198.6: our own earlier output, not a printed number: the infimum of the reduced
+    # Theorem 4.2 SDP for
     # [1 2 1 2] (section 4.1.3), which the solver-free exact cost of its gains (Corollary 4.1)
     # confirms in chapter 4's certificate; the thesis prints 1.5212e4, LMI Lab's stopping
     # point above it
     assert row.cost == pytest.approx(15198.6, abs=0.05)
     assert row.sequence == (0, 1, 0, 1)
-    assert row.cost == pytest.approx(row.guaranteed_cost, rel=1e-6)   # simulated = exact
+    assert row.cost == pytest.approx(row.guaranteed_cost, rel=1e-6)  # simulated = exact
 
 
 def test_orderings_the_theory_demands(comparison):
-    per, coord, rr, lqr, free = (comparison.row(n) for n in
-                                 ("periodic", "coordinator", "round-robin", "periodic-lqr", "unconstrained"))
+    per, coord, rr, lqr, free = (
+        comparison.row(n)
+        for n in ("periodic", "coordinator", "round-robin", "periodic-lqr", "unconstrained")
+    )
     assert coord.cost <= coord.guaranteed_cost * (1 + 1e-9)
-    assert rr.guaranteed_cost >= per.guaranteed_cost * (1 - 1e-6)     # N = 2 divides kappa = 4
-    assert lqr.guaranteed_cost <= per.guaranteed_cost * (1 + 1e-9)   # phase-dependent gains
+    assert rr.guaranteed_cost >= per.guaranteed_cost * (1 - 1e-6)  # N = 2 divides kappa = 4
+    assert lqr.guaranteed_cost <= per.guaranteed_cost * (1 + 1e-9)  # phase-dependent gains
     assert free.guaranteed_cost <= lqr.guaranteed_cost
     assert lqr.cost == pytest.approx(lqr.guaranteed_cost, rel=1e-6)
     assert comparison.row("tod").guaranteed_cost is None
@@ -62,8 +73,16 @@ def test_round_robin_outside_c_kappa_is_said():
 def test_vectorised_state_dependent_rules_match_the_scalar_simulation(comparison):
     d = comparison.design
     for name in ("coordinator", "tod"):
-        mc = packet_loss.monte_carlo(comparison.network, d.gains, name, 0.0, 3, steps=comparison.steps,
-                                     kappa=4, P_blocks=d.certificate.analysis.P)
+        mc = packet_loss.monte_carlo(
+            comparison.network,
+            d.gains,
+            name,
+            0.0,
+            3,
+            steps=comparison.steps,
+            kappa=4,
+            P_blocks=d.certificate.analysis.P,
+        )
         assert mc.mean_cost == pytest.approx(comparison.row(name).cost, rel=1e-9)
 
 
@@ -81,5 +100,6 @@ def test_average_cost_comparison_uses_the_average_everywhere():
     assert c.to_dict()["cost"] == "average"
     assert per.cost == pytest.approx(per.guaranteed_cost, rel=1e-6)
     # identity: the unconstrained loop is time-invariant, so its average equals its impulse cost
-    assert c.row("unconstrained").cost == pytest.approx(schedulers.compare(net, 4).row("unconstrained").cost,
-                                                        rel=1e-9)
+    assert c.row("unconstrained").cost == pytest.approx(
+        schedulers.compare(net, 4).row("unconstrained").cost, rel=1e-9
+    )

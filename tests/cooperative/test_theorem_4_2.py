@@ -26,11 +26,17 @@ def test_augmented_matrices_eq_4_14(net):
     sp = net.plants[0]
     A, B, C, D = sp.served()
     n, m = sp.n, sp.m
-    assert np.allclose(A[:n, :n], sp.model.A) and np.allclose(A[:, n:], 0) and np.allclose(A[n:], 0)
+    assert (
+        np.allclose(A[:n, :n], sp.model.A) and np.allclose(A[:, n:], 0) and np.allclose(A[n:], 0)
+    )
     assert np.allclose(B, np.vstack([sp.model.B, np.eye(m)]))
     Ah, Bh, Ch, Dh = sp.held()
     assert np.allclose(Ah, np.block([[sp.model.A, sp.model.B], [np.zeros((m, n)), np.eye(m)]]))
-    assert np.allclose(Bh, 0) and np.allclose(Dh, 0) and np.allclose(Ch, np.hstack([sp.model.C, sp.model.D]))
+    assert (
+        np.allclose(Bh, 0)
+        and np.allclose(Dh, 0)
+        and np.allclose(Ch, np.hstack([sp.model.C, sp.model.D]))
+    )
     # (4.15): served closed loop with K = [L K]
     L = np.ones((1, 4))
     Acl, _ = sp.closed_loop(L, np.array([[0.5]]))
@@ -54,10 +60,11 @@ def test_academic_example_kappa_4(net, thesis):
     design = design_search.exhaustive(net, 4)
     cert = design_search.certify(net, design.sequence, design.plants)
     assert [i + 1 for i in design.sequence] == pub["optimal_sequence"]
-    assert design.cost <= pub["guaranteed_cost"]                  # at most the printed 1.5212e4
+    assert design.cost <= pub["guaranteed_cost"]  # at most the printed 1.5212e4
     # Optimality against an independent point: the printed gains' exact cost (Cor. 4.1).
-    printed_gains = cooperative_analysis.corollary_4_1(net, [(pub["L1"], None), (pub["L2"], None)],
-                                                       design.sequence)
+    printed_gains = cooperative_analysis.corollary_4_1(
+        net, [(pub["L1"], None), (pub["L2"], None)], design.sequence
+    )
     assert design.cost <= printed_gains.cost * (1 + 1e-7)
     for (L, K), key in zip(design.gains, ("L1", "L2")):
         Lp = np.array(pub[key])
@@ -74,12 +81,15 @@ def test_academic_example_kappa_4(net, thesis):
 
 def test_published_gains_cost(net, thesis):
     pub = thesis["chapter4_academic_example"]
-    res = cooperative_analysis.corollary_4_1(net, [(pub["L1"], None), (pub["L2"], None)], (0, 1, 0, 1))
+    res = cooperative_analysis.corollary_4_1(
+        net, [(pub["L1"], None), (pub["L2"], None)], (0, 1, 0, 1)
+    )
     # Theorem 4.2's conclusion for the printed gains: their exact cost is below the printed bound.
     assert res.cost <= pub["guaranteed_cost"]
     # Independently of coop.cooperative.analysis: simulate the periodic closed loop from x0 = H.
-    assert _simulated_cost(net, [np.atleast_2d(pub["L1"]), np.atleast_2d(pub["L2"])], (0, 1, 0, 1)) \
-        == pytest.approx(res.cost, rel=1e-6)
+    assert _simulated_cost(
+        net, [np.atleast_2d(pub["L1"]), np.atleast_2d(pub["L2"])], (0, 1, 0, 1)
+    ) == pytest.approx(res.cost, rel=1e-6)
 
 
 def test_periodic_lqr_lower_bound_and_phase_dependent(net):
@@ -87,12 +97,16 @@ def test_periodic_lqr_lower_bound_and_phase_dependent(net):
     phase-dependent variant (an SDP) reaches the periodic LQR (a Riccati recursion): two
     independent methods for the same optimum."""
     seq = (0, 1, 1)
-    thm = sum(codesign.theorem_4_2(sp, net.pattern(seq, i)).sdp_cost for i, sp in enumerate(net.plants))
-    pd = sum(codesign.theorem_4_2(sp, net.pattern(seq, i), phase_dependent=True).sdp_cost
-             for i, sp in enumerate(net.plants))
+    thm = sum(
+        codesign.theorem_4_2(sp, net.pattern(seq, i)).sdp_cost for i, sp in enumerate(net.plants)
+    )
+    pd = sum(
+        codesign.theorem_4_2(sp, net.pattern(seq, i), phase_dependent=True).sdp_cost
+        for i, sp in enumerate(net.plants)
+    )
     lqr = sum(periodic_lqr.solve(sp, net.pattern(seq, i)).cost for i, sp in enumerate(net.plants))
     assert lqr <= thm * (1 + 1e-7)
-    assert thm > lqr * 1.01          # one gain per plant is strictly worse here
+    assert thm > lqr * 1.01  # one gain per plant is strictly worse here
     assert pd == pytest.approx(lqr, rel=1e-5)
 
 
@@ -101,12 +115,17 @@ def test_never_served_and_unstabilisable():
     with pytest.raises(Infeasible, match="never served"):
         periodic_lqr.solve(sp, (False, False))
     from coop import lyapunov
+
     with pytest.raises(InputError, match="stabilisable"):
-        lyapunov.require_stabilisable("plant", np.diag([1.0, -1.0]), np.array([[0.0], [1.0]]), discrete=False)
+        lyapunov.require_stabilisable(
+            "plant", np.diag([1.0, -1.0]), np.array([[0.0], [1.0]]), discrete=False
+        )
 
 
-@pytest.mark.parametrize("seed, pattern", [(1, (True,)), (1, (True, False)), (2, (True, False, False)),
-                                           (2, (False, True, True))])
+@pytest.mark.parametrize(
+    "seed, pattern",
+    [(1, (True,)), (1, (True, False)), (2, (True, False, False)), (2, (False, True, True))],
+)
 def test_reduced_form_equals_literal_oracle(seed, pattern):
     """The eliminated, preconditioned SDP equals eqs. (4.29)-(4.31) as printed."""
     rng = np.random.default_rng(seed)
@@ -154,6 +173,7 @@ def test_shipped_academic_spec_is_the_library_example():
     from pathlib import Path
 
     from coop import spec
+
     path = Path(__file__).resolve().parents[2] / "data" / "specs" / "chapter4_academic.yaml"
     shipped = spec.network_spec(spec.load(path))
     lib = chapter4_academic_example()

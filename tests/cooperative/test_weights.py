@@ -1,4 +1,5 @@
 """Recovering unpublished weights (coop.cooperative.weights) and the experiment's spec file."""
+
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,8 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_held_lqr_gain_is_the_periodic_lqr_of_pattern_served_held():
-    """The premise of the recovery: for [1 2] (served, held) the constant gain is the 2h-LQR gain."""
+    """The premise of the recovery: for [1 2] (served, held) the constant gain is the 2h-LQR
+    gain."""
     A, B = ip02.linearised(ip02.parameter_set("identified"))
     C, D = weights.output_matrices([100.0, 1.0, 10.0, 0.1])
     sp = network.network([network.plant(A, B, C, D, np.ones((4, 1)), "p")], 0.01).plants[0]
@@ -37,6 +39,7 @@ def test_fit_scales_exact():
 
 
 @pytest.mark.slow
+@pytest.mark.slow
 def test_experiment_spec_matches_fresh_recovery():
     """data/specs/chapter4_experiment.yaml does what experiment_weights() recovers (no drift).
 
@@ -47,6 +50,7 @@ def test_experiment_spec_matches_fresh_recovery():
     gains and the same Theorem 4.2 values at the fitted kappas."""
     from coop.cooperative import codesign
     from coop.reproduce import chapter4
+
     ew = chapter4.experiment_weights()
     fresh = chapter4.experiment_spec(ew)
     shipped = yaml.safe_load((ROOT / "data" / "specs" / "chapter4_experiment.yaml").read_text())
@@ -54,12 +58,25 @@ def test_experiment_spec_matches_fresh_recovery():
     for a, b in zip(shipped["plants"], fresh["plants"]):
         for key in ("A", "B", "H"):
             assert np.allclose(a[key], b[key], rtol=1e-12, atol=0), (a["name"], key)
-        La, Lb = (weights.held_lqr_gain(*(np.array(p[k]) for k in "ABCD"), 2 * shipped["h"]) for p in (a, b))
+        La, Lb = (
+            weights.held_lqr_gain(*(np.array(p[k]) for k in "ABCD"), 2 * shipped["h"])
+            for p in (a, b)
+        )
         # the fit's own accuracy is 6e-5 of the published gains; agreement between fits, 1e-6
         assert np.allclose(La, Lb, rtol=1e-6, atol=1e-8), a["name"]
-    nets = [network.network([network.plant(*(np.array(p[k]) for k in "ABCDH"), p["name"])
-                             for p in spec["plants"]], spec["h"]) for spec in (shipped, fresh)]
+    nets = [
+        network.network(
+            [network.plant(*(np.array(p[k]) for k in "ABCDH"), p["name"]) for p in spec["plants"]],
+            spec["h"],
+        )
+        for spec in (shipped, fresh)
+    ]
     for _, seq, _ in ew.scale_rows:
-        va, vb = (sum(codesign.theorem_4_2(sp, net.pattern(seq, i)).sdp_cost
-                      for i, sp in enumerate(net.plants)) for net in nets)
+        va, vb = (
+            sum(
+                codesign.theorem_4_2(sp, net.pattern(seq, i)).sdp_cost
+                for i, sp in enumerate(net.plants)
+            )
+            for net in nets
+        )
         assert va == pytest.approx(vb, rel=1e-6), seq

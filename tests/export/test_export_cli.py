@@ -1,5 +1,6 @@
 """``coop export``, ``coop analyze --log`` and ``coop lab`` from the command line (issue 22): the
 documented commands work end to end, and bad input gets one line naming the field."""
+
 import json
 import shutil
 import subprocess
@@ -20,8 +21,13 @@ SPEC = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
 
 
 def run(*args):
-    return subprocess.run([sys.executable, "-m", "coop", *map(str, args)], capture_output=True,
-                          text=True, cwd=ROOT, timeout=600)
+    return subprocess.run(
+        [sys.executable, "-m", "coop", *map(str, args)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
 
 
 def one_line_error(res, *words):
@@ -52,20 +58,32 @@ def test_design_json_carries_what_the_controller_needs(design_json):
 
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler (cc)")
 def test_export_c_and_python_from_the_command_line(design_json, tmp_path):
-    res = run("export", SPEC, "--design", design_json, "--target", "c", "--out", tmp_path / "c", "--json")
+    res = run(
+        "export", SPEC, "--design", design_json, "--target", "c", "--out", tmp_path / "c", "--json"
+    )
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert out["sequence"] == [1, 2, 1, 2] and out["operations"]["flops"] > 0
     header = (tmp_path / "c" / "coop_controller.h").read_text()
     assert "chapter4_experiment.yaml" in header and "SHA-256" in header
     build.compile_c(tmp_path / "c")
-    res = run("export", SPEC, "--design", design_json, "--target", "python", "--out", tmp_path / "py",
-              "--scheduler", "periodic")
+    res = run(
+        "export",
+        SPEC,
+        "--design",
+        design_json,
+        "--target",
+        "python",
+        "--out",
+        tmp_path / "py",
+        "--scheduler",
+        "periodic",
+    )
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "py" / "coop_controller.py").is_file()
     ctrl = build.PythonController(tmp_path / "py")
     u = ctrl.step(np.zeros(5))
-    assert u.shape == (2,) and ctrl.sigma == 0   # the periodic sequence starts with plant 1
+    assert u.shape == (2,) and ctrl.sigma == 0  # the periodic sequence starts with plant 1
 
 
 def test_export_refuses_a_design_of_another_spec(design_json, tmp_path):
@@ -73,39 +91,63 @@ def test_export_refuses_a_design_of_another_spec(design_json, tmp_path):
     d["controller"]["plants"][1]["S"][2][0][0] *= 1.001
     edited = tmp_path / "edited.json"
     edited.write_text(json.dumps(d))
-    one_line_error(run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
-                   "controller.plants[1].S[2]")
+    one_line_error(
+        run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
+        "controller.plants[1].S[2]",
+    )
     del d["controller"]
     edited.write_text(json.dumps(d))
-    one_line_error(run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
-                   "design file: controller", "re-run")
+    one_line_error(
+        run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
+        "design file: controller",
+        "re-run",
+    )
     d = json.loads(design_json.read_text())
     d["certificate"]["verified"] = False
     edited.write_text(json.dumps(d))
-    one_line_error(run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
-                   "certificate.verified")
+    one_line_error(
+        run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
+        "certificate.verified",
+    )
     d = json.loads(design_json.read_text())
     d["plants"][0]["name"] = "cart"
     edited.write_text(json.dumps(d))
-    one_line_error(run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
-                   "plants[0].name")
-    one_line_error(run("export", SPEC, "--design", design_json, "--target", "c", "--out", tmp_path / "x",
-                       "--velocity-filter-hz", "-3"), "--velocity-filter-hz")
+    one_line_error(
+        run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
+        "plants[0].name",
+    )
+    one_line_error(
+        run(
+            "export",
+            SPEC,
+            "--design",
+            design_json,
+            "--target",
+            "c",
+            "--out",
+            tmp_path / "x",
+            "--velocity-filter-hz",
+            "-3",
+        ),
+        "--velocity-filter-hz",
+    )
 
 
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler (cc)")
 def test_names_cannot_break_out_of_the_generated_comments(design_json, tmp_path):
     spec = yaml.safe_load(SPEC.read_text())
-    spec["plants"][0]["measure"]["signals"][0] = "x */ int evil; /* \"\"\" \\"
+    spec["plants"][0]["measure"]["signals"][0] = 'x */ int evil; /* """ \\'
     path = tmp_path / "spec.yaml"
     path.write_text(yaml.safe_dump(spec))
     res = run("export", path, "--design", design_json, "--target", "c", "--out", tmp_path / "c")
     assert res.returncode == 0, res.stderr
-    assert "x * / int evil; / *" in (tmp_path / "c" / "coop_controller.h").read_text()   # cleaned
-    build.compile_c(tmp_path / "c")   # -Werror: a broken comment would not compile
-    res = run("export", path, "--design", design_json, "--target", "python", "--out", tmp_path / "py")
+    assert "x * / int evil; / *" in (tmp_path / "c" / "coop_controller.h").read_text()  # cleaned
+    build.compile_c(tmp_path / "c")  # -Werror: a broken comment would not compile
+    res = run(
+        "export", path, "--design", design_json, "--target", "python", "--out", tmp_path / "py"
+    )
     assert res.returncode == 0, res.stderr
-    build.PythonController(tmp_path / "py")   # a broken docstring would not import
+    build.PythonController(tmp_path / "py")  # a broken docstring would not import
 
 
 def test_spec_rig_keys_are_checked(tmp_path):
@@ -117,7 +159,7 @@ def test_spec_rig_keys_are_checked(tmp_path):
     with pytest.raises(Exception, match=r"plants\[1\]\.u_max"):
         spec_io.rig(spec, net)
     spec["plants"][1]["u_max"] = 15
-    spec["plants"][1]["measure"]["velocity"] = [[0, 0, 0]] * 4   # no velocities: rank 2 of 4
+    spec["plants"][1]["measure"]["velocity"] = [[0, 0, 0]] * 4  # no velocities: rank 2 of 4
     with pytest.raises(Exception, match=r"plants\[1\]\.measure"):
         spec_io.rig(spec, net)
 
@@ -127,6 +169,7 @@ def test_a_lab_2_log_gives_its_measured_cost_through_the_command(design_json, tm
     measured cost is the library's (the same sum, read back from the CSV)."""
     ex = controller.load(SPEC, design_json)
     from coop.export import render
+
     render.write(ex, "python", tmp_path)
     ctrl = build.PythonController(tmp_path)
     _, log = closed_loop.run(ctrl, 3.0, 0.01, theta0=-0.05, road_amplitude=0.0)
@@ -138,19 +181,24 @@ def test_a_lab_2_log_gives_its_measured_cost_through_the_command(design_json, tm
     assert out["measured_cost"] == pytest.approx(expected.total, rel=1e-12)
     assert out["steps"] == 300 and out["bound_from_start"] > 0
     assert sum(out["served_fraction"]) == pytest.approx(1.0)
-    res = run("analyze", SPEC, "--log", path)   # the text rendering, without --design
+    res = run("analyze", SPEC, "--log", path)  # the text rendering, without --design
     assert res.returncode == 0 and "Measured cost" in res.stdout
     # a log without a column, or sampled at another period, is refused naming it
     text = path.read_text().splitlines()
     cols = text[0].split(",")
     k = cols.index("u2_1")
-    (tmp_path / "missing.csv").write_text("\n".join(",".join(c for j, c in enumerate(r.split(",")) if j != k)
-                                                    for r in text) + "\n")
-    one_line_error(run("analyze", SPEC, "--log", tmp_path / "missing.csv"), "column u2_1", "missing")
+    (tmp_path / "missing.csv").write_text(
+        "\n".join(",".join(c for j, c in enumerate(r.split(",")) if j != k) for r in text) + "\n"
+    )
+    one_line_error(
+        run("analyze", SPEC, "--log", tmp_path / "missing.csv"), "column u2_1", "missing"
+    )
     rows = [r.split(",") for r in text[1:]]
     for r in rows:
         r[0] = repr(2 * float(r[0]))
-    (tmp_path / "slow.csv").write_text(text[0] + "\n" + "\n".join(",".join(r) for r in rows) + "\n")
+    (tmp_path / "slow.csv").write_text(
+        text[0] + "\n" + "\n".join(",".join(r) for r in rows) + "\n"
+    )
     one_line_error(run("analyze", SPEC, "--log", tmp_path / "slow.csv"), "time_s", "h = 0.01")
     one_line_error(run("analyze", SPEC, "--log", path, "--sequence", "1,2"), "--log")
 
@@ -164,7 +212,7 @@ def test_lab_commands(design_json):
     res = run("lab", "start", SPEC, "--design", design_json, "--json")
     assert res.returncode == 0, res.stderr
     start = json.loads(res.stdout)["start"]
-    assert 0 < start[0]["scale_max"] < 1   # the thesis's start (scale 1) asks for more than 10 V
+    assert 0 < start[0]["scale_max"] < 1  # the thesis's start (scale 1) asks for more than 10 V
     assert start[0]["safe_start"][1] == pytest.approx(0.8 * start[0]["scale_max"] * -np.pi / 18)
     one_line_error(run("lab", "start", SPEC), "--design")
     one_line_error(run("lab", "step-test", "--voltages", "2.5,x"), "--voltages")

@@ -15,6 +15,7 @@ Two settings:
   possible there, since a round-off difference of 1e-16 in a state can move a reading across an
   encoder count.
 """
+
 import shutil
 from pathlib import Path
 
@@ -42,7 +43,7 @@ def exported(tmp_path_factory):
     data = spec_io.load(SPEC)
     net = spec_io.network_spec(data)
     rigs = spec_io.rig(data, net)
-    assert net.h == 0.01   # the spec says h = 10 ms
+    assert net.h == 0.01  # the spec says h = 10 ms
     d = design(net, 4)
     out = {}
     for scheduler in ("coordinator", "periodic"):
@@ -52,8 +53,14 @@ def exported(tmp_path_factory):
             where = tmp_path_factory.mktemp(f"{scheduler}_{limited}")
             render.write(ex, "c", where)
             render.write(ex, "python", where)
-            out[scheduler, limited] = (ex, {"c": build.CController(where, [sp.n for sp in net.plants]),
-                                            "python": build.PythonController(where)}, where)
+            out[scheduler, limited] = (
+                ex,
+                {
+                    "c": build.CController(where, [sp.n for sp in net.plants]),
+                    "python": build.PythonController(where),
+                },
+                where,
+            )
     return out
 
 
@@ -70,14 +77,18 @@ def _assert_same_inputs(ref, got):
 @pytest.mark.parametrize("scheduler", ["coordinator", "periodic"])
 def test_closed_loop_with_exact_sensors_matches_the_library(exported, scheduler, limited, target):
     ex, ctrls, _ = exported[scheduler, limited]
-    kw = dict(horizon_s=HORIZON_S, h=ex.network.h, sensors=experiment.Sensors.ideal(),
-              actuators=experiment.Actuators.none())
+    kw = dict(
+        horizon_s=HORIZON_S,
+        h=ex.network.h,
+        sensors=experiment.Sensors.ideal(),
+        actuators=experiment.Actuators.none(),
+    )
     _, ref = closed_loop.run(ex.library_law(), **kw)
     _, got = closed_loop.run(ctrls[target], **kw)
     assert np.array_equal(ref.sigma, got.sigma)
     _assert_same_inputs(ref.u, got.u)
     peak = np.max(np.abs(ref.u[0]))
-    if limited:   # the +-10 V limit is reached from theta0 = -pi/18 (the design asks ~19 V)
+    if limited:  # the +-10 V limit is reached from theta0 = -pi/18 (the design asks ~19 V)
         assert peak == pytest.approx(10.0)
     else:
         assert peak > 15.0
@@ -87,7 +98,7 @@ def test_closed_loop_with_exact_sensors_matches_the_library(exported, scheduler,
 @pytest.mark.parametrize("scheduler", ["coordinator", "periodic"])
 def test_full_virtual_rig_replayed_through_the_library(exported, scheduler, target):
     ex, ctrls, _ = exported[scheduler, True]
-    _, got = closed_loop.run(ctrls[target], HORIZON_S, ex.network.h)   # every non-ideality on
+    _, got = closed_loop.run(ctrls[target], HORIZON_S, ex.network.h)  # every non-ideality on
     law = ex.library_law()
     law.reset()
     ref_u, ref_sigma = [], []
@@ -97,7 +108,7 @@ def test_full_virtual_rig_replayed_through_the_library(exported, scheduler, targ
     ref_u = np.array(ref_u)
     assert np.array_equal(np.array(ref_sigma), got.sigma)
     _assert_same_inputs((ref_u[:, :1], ref_u[:, 1:]), got.u)
-    assert np.max(np.abs(got.u[0])) == pytest.approx(10.0)   # the +-10 V limit is reached
+    assert np.max(np.abs(got.u[0])) == pytest.approx(10.0)  # the +-10 V limit is reached
 
 
 def test_stack_and_operation_count_are_stated_and_bounded(exported, tmp_path):

@@ -11,6 +11,7 @@ derandomised, under a minute) and ``long`` (random seeds, many more examples):
 
     COOP_FUZZ_PROFILE=long .venv/bin/python -m pytest tests/fuzz -q
 """
+
 import contextlib
 import io
 import json
@@ -34,10 +35,19 @@ ROOT = Path(__file__).resolve().parents[2]
 ACADEMIC = ROOT / "data" / "specs" / "chapter4_academic.yaml"
 CH2 = ROOT / "data" / "specs" / "chapter2_example.yaml"
 
-settings.register_profile("ci", max_examples=60, derandomize=True, deadline=None,
-                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-settings.register_profile("long", max_examples=400, deadline=None,
-                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+settings.register_profile(
+    "ci",
+    max_examples=60,
+    derandomize=True,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
+settings.register_profile(
+    "long",
+    max_examples=400,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
 settings.load_profile(os.environ.get("COOP_FUZZ_PROFILE", "ci"))
 #: The slower properties' example counts grow with the profile.
 SCALE = 10 if os.environ.get("COOP_FUZZ_PROFILE") == "long" else 1
@@ -54,7 +64,7 @@ def cli(*argv) -> tuple[int, str, str]:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             try:
                 code = main([str(a) for a in argv])
-            except SystemExit as exc:   # argparse's usage errors and --help
+            except SystemExit as exc:  # argparse's usage errors and --help
                 code = exc.code if isinstance(exc.code, int) else 2
     finally:
         signal.signal(signal.SIGINT, handler)
@@ -75,11 +85,32 @@ def promised(code, out, err, argv):
 
 # --- Specs -------------------------------------------------------------------------------------
 
-numbers = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64),
-                    st.integers(-10**6, 10**6), st.sampled_from([0.0, 1e-300, 1e300, -1e160, 1e160]))
-values = st.one_of(numbers, st.text(max_size=5), st.none(), st.booleans(),
-                   st.lists(st.lists(numbers, max_size=4), max_size=4))
-KEYS = ["A", "B", "C", "D", "H", "name", "discrete", "vertices", "u_max", "measure", "vertice", "h"]
+numbers = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True, width=64),
+    st.integers(-(10**6), 10**6),
+    st.sampled_from([0.0, 1e-300, 1e300, -1e160, 1e160]),
+)
+values = st.one_of(
+    numbers,
+    st.text(max_size=5),
+    st.none(),
+    st.booleans(),
+    st.lists(st.lists(numbers, max_size=4), max_size=4),
+)
+KEYS = [
+    "A",
+    "B",
+    "C",
+    "D",
+    "H",
+    "name",
+    "discrete",
+    "vertices",
+    "u_max",
+    "measure",
+    "vertice",
+    "h",
+]
 
 
 @st.composite
@@ -88,7 +119,9 @@ def mutated_specs(draw):
     data = yaml.safe_load(ACADEMIC.read_text())
     for _ in range(draw(st.integers(1, 3))):
         plants = data.get("plants")
-        has_plants = isinstance(plants, list) and plants and all(isinstance(q, dict) for q in plants)
+        has_plants = (
+            isinstance(plants, list) and plants and all(isinstance(q, dict) for q in plants)
+        )
         target = draw(st.sampled_from(["top", "plant"])) if has_plants else "top"
         where = data if target == "top" else plants[draw(st.integers(0, len(plants) - 1))]
         key = draw(st.sampled_from(KEYS if target == "plant" else ["h", "plants", "H", "extra"]))
@@ -97,7 +130,9 @@ def mutated_specs(draw):
             where.pop(key, None)
         elif action == "scale" and key in where and isinstance(where[key], list):
             factor = draw(st.sampled_from([0.0, -1.0, 1e-12, 1e12, 1e200, float("nan")]))
-            where[key] = [[v * factor for v in row] if isinstance(row, list) else row for row in where[key]]
+            where[key] = [
+                [v * factor for v in row] if isinstance(row, list) else row for row in where[key]
+            ]
         else:
             where[key] = draw(values)
     return data
@@ -113,13 +148,21 @@ def test_any_spec_builds_or_is_refused_naming_a_field(tmp_path_factory, data):
     except coop.CoopError as exc:
         assert str(exc).strip() and "\n" not in str(exc)
         return
-    except Exception as exc:   # noqa: BLE001 (the property: nothing else escapes)
+    except Exception as exc:  # noqa: BLE001 (the property: nothing else escapes)
         pytest.fail(f"{type(exc).__name__}: {exc} for {data}")
 
 
 @settings(max_examples=15 * SCALE)
-@given(mutated_specs(), st.sampled_from([["--kappa", "2"], ["--kappa", "2-3", "--cost", "average"],
-                                         ["--kappa", "2", "--engine", "exhaustive"]]))
+@given(
+    mutated_specs(),
+    st.sampled_from(
+        [
+            ["--kappa", "2"],
+            ["--kappa", "2-3", "--cost", "average"],
+            ["--kappa", "2", "--engine", "exhaustive"],
+        ]
+    ),
+)
 def test_design_on_a_mutated_spec_keeps_its_promises(tmp_path_factory, data, extra):
     path = tmp_path_factory.mktemp("spec") / "spec.json"
     path.write_text(json.dumps(data, allow_nan=True))
@@ -129,26 +172,77 @@ def test_design_on_a_mutated_spec_keeps_its_promises(tmp_path_factory, data, ext
 
 # --- Command lines -----------------------------------------------------------------------------
 
-WORDS = ["--kappa", "-1", "0", "2", "2-3", "3-2", "1e9", "x", "--cost", "impluse", "--json", "--quiet",
-         "--engine", "nope", "--workers", "0", "--solver", "NOPE", "--m", "--metzler-step", "1e-12",
-         "--loss", "1.5", "0.1", "--trials", "-5", "--seed", "--steps", "--sequence", "1,2,9", "--gains",
-         "--log", "--design", "--target", "--out", "--voltages", "nan", "--start", "--sheet", "quanser-sheet"]
+WORDS = [
+    "--kappa",
+    "-1",
+    "0",
+    "2",
+    "2-3",
+    "3-2",
+    "1e9",
+    "x",
+    "--cost",
+    "impluse",
+    "--json",
+    "--quiet",
+    "--engine",
+    "nope",
+    "--workers",
+    "0",
+    "--solver",
+    "NOPE",
+    "--m",
+    "--metzler-step",
+    "1e-12",
+    "--loss",
+    "1.5",
+    "0.1",
+    "--trials",
+    "-5",
+    "--seed",
+    "--steps",
+    "--sequence",
+    "1,2,9",
+    "--gains",
+    "--log",
+    "--design",
+    "--target",
+    "--out",
+    "--voltages",
+    "nan",
+    "--start",
+    "--sheet",
+    "quanser-sheet",
+]
 
 
 @settings(max_examples=120 * SCALE)
-@given(st.sampled_from([["design", ACADEMIC], ["switched", CH2], ["compare", ACADEMIC], ["analyze", ACADEMIC],
-                        ["lab", "step-test"], ["lab", "start", ACADEMIC], ["export", ACADEMIC],
-                        ["reproduce"], ["identify", "car"]]),
-       st.lists(st.sampled_from(WORDS), max_size=5))
+@given(
+    st.sampled_from(
+        [
+            ["design", ACADEMIC],
+            ["switched", CH2],
+            ["compare", ACADEMIC],
+            ["analyze", ACADEMIC],
+            ["lab", "step-test"],
+            ["lab", "start", ACADEMIC],
+            ["export", ACADEMIC],
+            ["reproduce"],
+            ["identify", "car"],
+        ]
+    ),
+    st.lists(st.sampled_from(WORDS), max_size=5),
+)
 def test_any_command_line_keeps_its_promises(command, words):
     argv = [*command, *words]
     if "--kappa" not in words and command[0] in ("design", "compare", "switched"):
-        argv += ["--kappa", "2"]   # keep the solvable draws small
+        argv += ["--kappa", "2"]  # keep the solvable draws small
     argv += ["--quiet"] if command[0] in ("design", "switched") else []
     promised(*cli(*argv), argv)
 
 
 # --- Logs --------------------------------------------------------------------------------------
+
 
 @st.composite
 def car_logs(draw):
@@ -166,22 +260,40 @@ def car_logs(draw):
     return cols
 
 
-@given(st.lists(car_logs(), min_size=1, max_size=2), st.lists(car_logs(), min_size=1, max_size=2),
-       st.sampled_from(["0.369", "0", "-1", "nan"]))
-def test_any_car_log_is_identified_physically_or_refused(tmp_path_factory, without, with_mass, mass):
+@given(
+    st.lists(car_logs(), min_size=1, max_size=2),
+    st.lists(car_logs(), min_size=1, max_size=2),
+    st.sampled_from(["0.369", "0", "-1", "nan"]),
+)
+def test_any_car_log_is_identified_physically_or_refused(
+    tmp_path_factory, without, with_mass, mass
+):
     where = tmp_path_factory.mktemp("logs")
     paths = []
     for k, cols in enumerate(without + with_mass):
         path = where / f"log{k}.csv"
         names = list(cols)
         rows = zip(*(cols[c] for c in names))
-        path.write_text(",".join(names) + "\n" + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in rows))
+        path.write_text(
+            ",".join(names)
+            + "\n"
+            + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in rows)
+        )
         paths.append(path)
-    argv = ["identify", "car", "--without-mass", *paths[:len(without)], "--with-mass", *paths[len(without):],
-            "--added-mass", mass, "--json"]
+    argv = [
+        "identify",
+        "car",
+        "--without-mass",
+        *paths[: len(without)],
+        "--with-mass",
+        *paths[len(without) :],
+        "--added-mass",
+        mass,
+        "--json",
+    ]
     code, out, err = cli(*argv)
     promised(code, out, err, argv)
-    if code == 0:   # printed as a model: every parameter physical
+    if code == 0:  # printed as a model: every parameter physical
         d = json.loads(out)
         for key in ("Meq", "Beq", "Aeq"):
             value = d[key] if not isinstance(d[key], dict) else d[key].get("value")
@@ -190,17 +302,44 @@ def test_any_car_log_is_identified_physically_or_refused(tmp_path_factory, witho
 
 # --- The API -----------------------------------------------------------------------------------
 
-junk = st.one_of(st.none(), st.integers(), st.floats(allow_nan=True), st.text(max_size=3),
-                 st.lists(st.integers(), max_size=3), st.just(object()), st.just(np.array([[1 + 1j]])))
+junk = st.one_of(
+    st.none(),
+    st.integers(),
+    st.floats(allow_nan=True),
+    st.text(max_size=3),
+    st.lists(st.integers(), max_size=3),
+    st.just(object()),
+    st.just(np.array([[1 + 1j]])),
+)
 
 
-@given(st.sampled_from(["network", "design", "plant", "one_based", "compare", "h2_norm", "loss_study",
-                        "switched_system"]), junk, junk)
+@given(
+    st.sampled_from(
+        [
+            "network",
+            "design",
+            "plant",
+            "one_based",
+            "compare",
+            "h2_norm",
+            "loss_study",
+            "switched_system",
+        ]
+    ),
+    junk,
+    junk,
+)
 def test_any_api_call_raises_only_coop_errors(name, a, b):
-    calls = {"network": lambda: coop.network(a, h=b), "design": lambda: coop.design(a, kappa=b),
-             "plant": lambda: coop.plant(a, b, [[1]], [[0]], [[1]]), "one_based": lambda: coop.one_based(a),
-             "compare": lambda: coop.compare(a, b), "h2_norm": lambda: coop.h2_norm(a),
-             "loss_study": lambda: coop.loss_study(a, b, 10), "switched_system": lambda: coop.switched_system(a, b, [[1]])}
+    calls = {
+        "network": lambda: coop.network(a, h=b),
+        "design": lambda: coop.design(a, kappa=b),
+        "plant": lambda: coop.plant(a, b, [[1]], [[0]], [[1]]),
+        "one_based": lambda: coop.one_based(a),
+        "compare": lambda: coop.compare(a, b),
+        "h2_norm": lambda: coop.h2_norm(a),
+        "loss_study": lambda: coop.loss_study(a, b, 10),
+        "switched_system": lambda: coop.switched_system(a, b, [[1]]),
+    }
     try:
         calls[name]()
     except coop.CoopError as exc:
@@ -208,6 +347,7 @@ def test_any_api_call_raises_only_coop_errors(name, a, b):
 
 
 def test_memory_stayed_bounded():
-    """Runs last in this module: the peak resident size of the process that ran every draw above."""
+    """Runs last in this module: the peak resident size of the process that ran every draw
+    above."""
     peak_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    assert peak_kib < MEMORY_BOUND_KIB + 1024 * 1024, peak_kib   # + the test process's own ~1 GiB
+    assert peak_kib < MEMORY_BOUND_KIB + 1024 * 1024, peak_kib  # + the test process's own ~1 GiB

@@ -9,8 +9,11 @@ intervals are not set by the sensor noise alone (quantisation adds a floor, and 
 the long fit carries model error), so "to first order" overstates the widening. The bounds
 below (at least 2, at most the first-order factor) were set from that reasoning, not fitted.
 """
+
 import dataclasses
 from pathlib import Path
+
+import pytest
 
 from coop import exercises
 from coop.identification import logs
@@ -20,13 +23,16 @@ from coop.lab.suspension import EXPERIMENTS, SuspensionLabConfig, VirtualSuspens
 DATA = Path(__file__).resolve().parents[2] / "data" / "suspension"
 
 
+@pytest.mark.slow
 def test_noisier_shorter_log_widens_intervals_by_less_than_first_order(tmp_path):
-    chapter = suspension_id.identify_suspension([DATA / "road_chirp.csv", DATA / "force_chirp.csv"],
-                                                friction=True)
+    chapter = suspension_id.identify_suspension(
+        [DATA / "road_chirp.csv", DATA / "force_chirp.csv"], friction=True
+    )
     lab = VirtualSuspension(config=SuspensionLabConfig(noise_counts=5.0), seed=3)
     columns = lab.experiment(dataclasses.replace(EXPERIMENTS[0], duration=10.0))
-    short = suspension_id.identify_suspension([logs.write(tmp_path / "short.csv", columns,
-                                                          "suspension", {})], friction=True)
+    short = suspension_id.identify_suspension(
+        [logs.write(tmp_path / "short.csv", columns, "suspension", {})], friction=True
+    )
     first_order = exercises.expected("3.1")
     ratios = {k: short.confidence95[k] / v for k, v in chapter.confidence95.items() if v}
     assert set(ratios) >= {"Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"}

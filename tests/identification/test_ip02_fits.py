@@ -1,5 +1,6 @@
 """Identification recovers known parameters from virtual-lab logs generated with parameters
 other than the thesis's (eqs. 3.13-3.29)."""
+
 import numpy as np
 import pytest
 
@@ -8,8 +9,9 @@ from coop.identification import ip02 as identification
 from coop.lab.ip02 import LabConfig, VirtualIP02
 from coop.plants import ip02
 
-OTHER = ip02.IP02Parameters(Mp=0.127, lp=0.1778, Jp=1.2e-3, Bp=5e-4, Meq=0.9, Beq=5.0, Aeq=1.2,
-                            name="other")
+OTHER = ip02.IP02Parameters(
+    Mp=0.127, lp=0.1778, Jp=1.2e-3, Bp=5e-4, Meq=0.9, Beq=5.0, Aeq=1.2, name="other"
+)
 
 
 def _car_runs(lab, amps, mass, fit):
@@ -26,8 +28,9 @@ def _car_runs(lab, amps, mass, fit):
 def test_car_recovers_other_parameters(fit, tol):
     lab = VirtualIP02(OTHER, LabConfig(cart_coulomb_N=0.2), seed=7)
     amps = (1.5, 2.0, 2.5)
-    res = identification.identify_car(_car_runs(lab, amps, 0.0, fit), _car_runs(lab, amps, 0.5, fit),
-                                      0.5, "coulomb")
+    res = identification.identify_car(
+        _car_runs(lab, amps, 0.0, fit), _car_runs(lab, amps, 0.5, fit), 0.5, "coulomb"
+    )
     assert res.Aeq == pytest.approx(OTHER.Aeq, rel=tol)
     assert res.Meq == pytest.approx(OTHER.Meq, rel=tol)
     assert res.Beq == pytest.approx(OTHER.Beq, rel=tol)
@@ -37,8 +40,12 @@ def test_car_recovers_other_parameters(fit, tol):
 def test_thesis_combination_exact_without_coulomb():
     lab = VirtualIP02(OTHER, LabConfig(cart_coulomb_N=0.0, noise_counts=0.0), seed=1)
     amps = (2.0, 3.0)
-    res = identification.identify_car(_car_runs(lab, amps, 0.0, "least-squares"),
-                                      _car_runs(lab, amps, 0.5, "least-squares"), 0.5, "thesis")
+    res = identification.identify_car(
+        _car_runs(lab, amps, 0.0, "least-squares"),
+        _car_runs(lab, amps, 0.5, "least-squares"),
+        0.5,
+        "thesis",
+    )
     assert res.Aeq == pytest.approx(OTHER.Aeq, rel=2e-3)
     assert res.Beq == pytest.approx(OTHER.Beq, rel=2e-3)
 
@@ -49,7 +56,7 @@ def test_coulomb_biases_the_thesis_combination():
     wo, wi = _car_runs(lab, amps, 0.0, "least-squares"), _car_runs(lab, amps, 0.5, "least-squares")
     thesis = identification.identify_car(wo, wi, 0.5, "thesis")
     coulomb = identification.identify_car(wo, wi, 0.5, "coulomb")
-    assert thesis.Aeq < OTHER.Aeq * 0.97           # biased low by Fc / (Aeq V)
+    assert thesis.Aeq < OTHER.Aeq * 0.97  # biased low by Fc / (Aeq V)
     assert coulomb.Aeq == pytest.approx(OTHER.Aeq, rel=0.01)
 
 
@@ -57,24 +64,28 @@ def test_pendulum_recovers_other_parameters():
     lab = VirtualIP02(OTHER, LabConfig(pendulum_coulomb_Nm=2e-5), seed=3)
     d = lab.pendulum_free(0.5, 60.0)
     wn, xi = ip02.pendulum_frequency(OTHER)
-    res = identification.identify_pendulum(d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp,
-                                           OTHER.g, method="corrected")
+    res = identification.identify_pendulum(
+        d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp, OTHER.g, method="corrected"
+    )
     assert res.omega_n == pytest.approx(wn, rel=2e-3)
     assert res.Jp == pytest.approx(OTHER.Jp, rel=0.02)
     assert res.xi == pytest.approx(xi, rel=0.15)
     # the thesis's formulas read the large-amplitude period as a lower omega_n
-    plain = identification.identify_pendulum(d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp,
-                                             OTHER.g, method="thesis")
+    plain = identification.identify_pendulum(
+        d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp, OTHER.g, method="thesis"
+    )
     assert plain.omega_n < res.omega_n
 
 
 def test_pendulum_small_amplitude_thesis_formulas_exact():
-    lab = VirtualIP02(OTHER, LabConfig(pendulum_coulomb_Nm=0.0, noise_counts=0.0,
-                                       pendulum_count_rad=0.0), seed=0)
+    lab = VirtualIP02(
+        OTHER, LabConfig(pendulum_coulomb_Nm=0.0, noise_counts=0.0, pendulum_count_rad=0.0), seed=0
+    )
     d = lab.pendulum_free(0.02, 40.0)
     wn, xi = ip02.pendulum_frequency(OTHER)
-    res = identification.identify_pendulum(d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp,
-                                           OTHER.g, method="thesis")
+    res = identification.identify_pendulum(
+        d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp, OTHER.g, method="thesis"
+    )
     assert res.omega_n == pytest.approx(wn, rel=1e-4)
     assert res.xi == pytest.approx(xi, rel=1e-2)
 

@@ -1,4 +1,5 @@
 """The committed virtual-lab logs can never drift from their generator unnoticed."""
+
 from pathlib import Path
 
 from conftest import regenerated_logs_match

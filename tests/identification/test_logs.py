@@ -1,4 +1,5 @@
 """The log loader's error paths: every message names the file and the column."""
+
 import json
 import shutil
 from pathlib import Path
@@ -37,8 +38,10 @@ def _rewrite(path, fn):
 
 def test_missing_column(tmp_path):
     p = _copy(tmp_path)
-    _rewrite(p, lambda ls: [",".join(l.split(",")[:2]) for l in ls])
-    with pytest.raises(InputError, match=r"car_2.5V.csv: column cart_position_m: expected present"):
+    _rewrite(p, lambda ls: [",".join(line.split(",")[:2]) for line in ls])
+    with pytest.raises(
+        InputError, match=r"car_2.5V.csv: column cart_position_m: expected present"
+    ):
         logs.read(p, "car")
 
 
@@ -54,8 +57,11 @@ def test_nan_and_inf(tmp_path, value):
     """``inf`` is refused like ``NaN`` (issue 20: it was accepted), naming the row."""
     p = _copy(tmp_path)
     _rewrite(p, lambda ls: ls[:5] + [ls[5].rsplit(",", 1)[0] + "," + value] + ls[6:])
-    with pytest.raises(InputError, match=r"column cart_position_m: expected finite numeric values \(no NaN or "
-                                         r"inf\), got .* at data row 5"):
+    with pytest.raises(
+        InputError,
+        match=r"column cart_position_m: expected finite numeric values \(no NaN or "
+        r"inf\), got .* at data row 5",
+    ):
         logs.read(p, "car")
 
 

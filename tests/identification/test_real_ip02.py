@@ -7,6 +7,7 @@ Kinds of evidence, as the book labels them:
   demand (``Aeq V - Beq_emf xdot = F`` for the map the source used);
 - the virtual lab's square wave is a round trip through our own synthetic data.
 """
+
 import json
 import math
 import subprocess
@@ -29,6 +30,7 @@ RUNS = ("167332dirtran.csv", "167332rtcdist.csv")
 
 def _convert_module():
     import importlib.util
+
     spec = importlib.util.spec_from_file_location("ip02_dfki_convert", REAL / "convert.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -39,14 +41,18 @@ def _convert_module():
 def fits():
     """Each shipped run fitted alone, scored on the other: {training run: fit}."""
     runs = {name: cp.read_run(REAL / "converted" / name) for name in RUNS}
-    return {name: cp.identify_cart_pendulum([runs[name]], [runs[other]])
-            for name, other in zip(RUNS, RUNS[::-1])}
+    return {
+        name: cp.identify_cart_pendulum([runs[name]], [runs[other]])
+        for name, other in zip(RUNS, RUNS[::-1])
+    }
 
 
 def test_shipped_raw_files_are_the_published_ones_with_their_licence():
     side = json.loads((REAL / "converted" / "167332dirtran.json").read_text())
     for name in RUNS:
-        recorded = json.loads((REAL / "converted" / name.replace(".csv", ".json")).read_text())["source"]["sha256"]
+        recorded = json.loads((REAL / "converted" / name.replace(".csv", ".json")).read_text())[
+            "source"
+        ]["sha256"]
         assert logs.sha256(REAL / name) == recorded
     assert "BSD 3-Clause" in (REAL / "LICENSE").read_text()
     assert side["source"]["commit"] == "fb4dbdd855ae4b8ba6c3f0a596ff40b3d6d51935"
@@ -64,11 +70,21 @@ def test_voltage_map_is_the_identity_that_eqs_3_4_and_3_5_demand():
     """Identity: with eta = 1, Aeq V - (Beq - Bc) xdot = F for the source's map (eqs. 3.4-3.5)."""
     convert = _convert_module()
     m = convert.MAP
-    lumped = ip02.lumped_constants(0.94, 3.9e-7, m["Kg"], m["r_mp_m"], m["Kt_N_m_per_A"],
-                                   m["Km_V_s_per_rad"], m["Rm_ohm"], 1.0, 1.0)
+    lumped = ip02.lumped_constants(
+        0.94,
+        3.9e-7,
+        m["Kg"],
+        m["r_mp_m"],
+        m["Kt_N_m_per_A"],
+        m["Km_V_s_per_rad"],
+        m["Rm_ohm"],
+        1.0,
+        1.0,
+    )
     F, v = np.array([-6.0, 0.0, 2.5, 6.0]), np.array([0.3, -0.7, 0.0, 1.1])
-    np.testing.assert_allclose(lumped.Aeq * convert.voltage(F, v) - lumped.Beq_motor * v, F, rtol=1e-12,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        lumped.Aeq * convert.voltage(F, v) - lumped.Beq_motor * v, F, rtol=1e-12, atol=1e-12
+    )
     assert ip02.parameter_set("sheet-medium").Aeq == pytest.approx(lumped.Aeq, rel=1e-12)
 
 
@@ -78,14 +94,34 @@ def test_converter_takes_any_run_in_the_published_format_and_refuses_others(tmp_
     raw = pd.read_csv(REAL / "167332rtcdist.csv").iloc[50:400].copy()
     raw["time"] -= raw["time"].iloc[0]
     raw.to_csv(tmp_path / "other_run.csv", index=False)
-    res = subprocess.run([sys.executable, str(REAL / "convert.py"), str(tmp_path / "other_run.csv"),
-                          "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [
+            sys.executable,
+            str(REAL / "convert.py"),
+            str(tmp_path / "other_run.csv"),
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 0, res.stderr
     run = cp.read_run(tmp_path / "out" / "other_run.csv")
     assert run.sheet == "sheet-medium" and run.t.size == 350
     raw.drop(columns=["force"]).to_csv(tmp_path / "no_force.csv", index=False)
-    res = subprocess.run([sys.executable, str(REAL / "convert.py"), str(tmp_path / "no_force.csv"),
-                          "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    res = subprocess.run(
+        [
+            sys.executable,
+            str(REAL / "convert.py"),
+            str(tmp_path / "no_force.csv"),
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 2
     assert res.stderr.strip().count("\n") == 0 and "column force" in res.stderr
 
@@ -118,7 +154,12 @@ def test_held_out_real_run_meets_the_issue_targets(fits, train):
     assert row["theta_ahead_percent"] >= 97.0 and row["x_ahead_percent"] >= 90.0, row
     for baseline in ("sheet", "extrapolation"):
         other = next(r for r in fit.baselines[baseline] if r["log"] == row["log"])
-        for key in ("x_sim_percent", "theta_sim_percent", "x_ahead_percent", "theta_ahead_percent"):
+        for key in (
+            "x_sim_percent",
+            "theta_sim_percent",
+            "x_ahead_percent",
+            "theta_ahead_percent",
+        ):
             assert row[key] > other[key], (baseline, key, row[key], other[key])
 
 
@@ -126,7 +167,7 @@ def test_natural_frequency_agrees_with_the_held_out_run_to_2_percent(fits):
     """Real data: the frequency from one run against the frequency the other run shows alone."""
     a, b = (fits[name].natural_frequency_rad_s for name in RUNS)
     assert a == pytest.approx(b, rel=0.02)
-    assert 6.4 < a < 7.2     # the sheet's 6.52 rad/s, the issue's measured 6.8
+    assert 6.4 < a < 7.2  # the sheet's 6.52 rad/s, the issue's measured 6.8
 
 
 def test_what_the_real_logs_say_about_the_sheet():
@@ -151,11 +192,13 @@ def test_holding_the_sheets_mass_is_refused_as_impossible():
         cp.identify_cart_pendulum([REAL / "converted" / RUNS[0]], hold="Mp")
 
 
+@pytest.mark.slow
 def test_round_trip_through_the_virtual_labs_square_wave():
     """Round trip: the virtual lab's truth is the thesis's identified set (with Coulomb friction on
     cart and pivot, quantised sensors); with Aeq held at its truth the combinations come back."""
-    fit = cp.identify_cart_pendulum([ROOT / "data" / "ip02" / "validation_square_1.5Hz_4V.csv"],
-                                    sheet="identified")
+    fit = cp.identify_cart_pendulum(
+        [ROOT / "data" / "ip02" / "validation_square_1.5Hz_4V.csv"], sheet="identified"
+    )
     truth = cp.Combinations.of(ip02.parameter_set("identified"))
     c = fit.combinations
     assert c.M == pytest.approx(truth.M, rel=0.02)
@@ -164,8 +207,14 @@ def test_round_trip_through_the_virtual_labs_square_wave():
     assert fit.natural_frequency_rad_s == pytest.approx(truth.natural_frequency(9.81), rel=0.005)
 
 
-@pytest.mark.parametrize("change, code, words", [
-    ("mm", 1, "came out"), ("angle_sign", 1, "came out"), ("degrees", 2, "unwrapped angle in radians")])
+@pytest.mark.parametrize(
+    "change, code, words",
+    [
+        ("mm", 1, "came out"),
+        ("angle_sign", 1, "came out"),
+        ("degrees", 2, "unwrapped angle in radians"),
+    ],
+)
 def test_wrong_units_and_signs_give_one_line_and_no_model(tmp_path, change, code, words):
     df = pd.read_csv(REAL / "converted" / "167332dirtran.csv")
     if change == "mm":
@@ -175,8 +224,22 @@ def test_wrong_units_and_signs_give_one_line_and_no_model(tmp_path, change, code
     else:
         df["pendulum_angle_rad"] = np.degrees(df["pendulum_angle_rad"])
     df.to_csv(tmp_path / "log.csv", index=False)
-    res = subprocess.run([sys.executable, "-m", "coop", "identify", "ip02", str(tmp_path / "log.csv"),
-                          "--sheet", "sheet-medium", "--json"], capture_output=True, text=True, cwd=ROOT,
-                         timeout=300)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "coop",
+            "identify",
+            "ip02",
+            str(tmp_path / "log.csv"),
+            "--sheet",
+            "sheet-medium",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
     assert res.returncode == code, res.stderr
     assert res.stdout == "" and res.stderr.count("\n") == 1 and words in res.stderr

@@ -5,6 +5,7 @@ data/thesis-values.json (not read by the identification, which sees only the CSV
 parameters drawn here. Tolerances: 3 % on every ratio the data determine, > 90 % deflection
 fit on validation logs (the issue's requirements).
 """
+
 import json
 import subprocess
 import sys
@@ -13,6 +14,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+#: whole-log suspension fits, tens of seconds each: run by `make test-slow` (CI), not `make test`
+pytestmark = pytest.mark.slow
 
 from coop.errors import InputError
 from coop.identification import logs
@@ -53,10 +57,17 @@ def test_amplitude_dependence_is_the_friction(shipped_fit, tmp_path):
     chirp worse than the large training runs; the same experiments on a frictionless rig fit
     alike."""
     by = {f["log"]: f["linear_deflection_percent"] for f in shipped_fit.fits}
-    assert by["validation_chirp_small.csv"] < min(by["road_chirp.csv"], by["force_chirp.csv"]) - 1.0
+    assert (
+        by["validation_chirp_small.csv"] < min(by["road_chirp.csv"], by["force_chirp.csv"]) - 1.0
+    )
     lab = VirtualSuspension(config=replace(SuspensionLabConfig(), friction_N=0.0), seed=5)
-    small = Experiment("small", "validate", 10.0, road=dict(amplitude=0.75e-3, f0=1.5, f1=9.0),
-                       force=dict(amplitude=0.5, f0=3.0, f1=8.0))
+    small = Experiment(
+        "small",
+        "validate",
+        10.0,
+        road=dict(amplitude=0.75e-3, f0=1.5, f1=9.0),
+        force=dict(amplitude=0.5, f0=3.0, f1=8.0),
+    )
     path = logs.write(tmp_path / "small.csv", lab.experiment(small), "suspension", {})
     t, zr, zs, zus, F = ident.read_log(path)
     zs_hat, zus_hat = ident.simulate(SuspensionParameters(), 1.0, t, zr, F)
@@ -72,18 +83,39 @@ def test_other_parameters_and_a_reversed_actuator(tmp_path):
     rig's 0.03 N; and the linear model alone (friction=False) is further off on the damping,
     which is the bias the friction term removes."""
     rng = np.random.default_rng(7)
-    truth = SuspensionParameters(Ms=2.45, Mus=1.0 * rng.uniform(0.8, 1.2), Ks=900 * rng.uniform(0.7, 1.3),
-                                 Kus=2300 * rng.uniform(0.7, 1.3), Bs=7.5 * rng.uniform(0.7, 1.3),
-                                 Bus=5.0 * rng.uniform(0.7, 1.3))
+    truth = SuspensionParameters(
+        Ms=2.45,
+        Mus=1.0 * rng.uniform(0.8, 1.2),
+        Ks=900 * rng.uniform(0.7, 1.3),
+        Kus=2300 * rng.uniform(0.7, 1.3),
+        Bs=7.5 * rng.uniform(0.7, 1.3),
+        Bus=5.0 * rng.uniform(0.7, 1.3),
+    )
     gain = -1.25
     config = replace(SuspensionLabConfig(), force_gain=gain)
     assert config.friction_N == 0.03
     lab = VirtualSuspension(truth, config, seed=11)
-    runs = [Experiment("a", "train", 20.0, road=dict(amplitude=5e-3, f0=1.0, f1=10.0), force=dict(amplitude=1.5, f0=0.7, f1=12.0)),
-            Experiment("b", "train", 20.0, road=dict(amplitude=1e-3, f0=2.0, f1=6.0), force=dict(amplitude=5.0, f0=1.0, f1=15.0))]
-    paths = [logs.write(tmp_path / f"{e.name}.csv", lab.experiment(e), "suspension", {}) for e in runs]
+    runs = [
+        Experiment(
+            "a",
+            "train",
+            20.0,
+            road=dict(amplitude=5e-3, f0=1.0, f1=10.0),
+            force=dict(amplitude=1.5, f0=0.7, f1=12.0),
+        ),
+        Experiment(
+            "b",
+            "train",
+            20.0,
+            road=dict(amplitude=1e-3, f0=2.0, f1=6.0),
+            force=dict(amplitude=5.0, f0=1.0, f1=15.0),
+        ),
+    ]
+    paths = [
+        logs.write(tmp_path / f"{e.name}.csv", lab.experiment(e), "suspension", {}) for e in runs
+    ]
     fit = ident.identify_suspension(paths)
-    assert fit.model == "friction", fit.selection      # chosen on held-out blocks
+    assert fit.model == "friction", fit.selection  # chosen on held-out blocks
     err = ratios(fit.parameters, fit.force_gain) / ratios(truth, gain) - 1
     assert np.all(np.abs(err) <= 0.03), err
     assert fit.friction_N == pytest.approx(0.03, rel=0.1)
@@ -123,7 +155,11 @@ def test_bad_logs_are_refused_naming_the_file(tmp_path):
     with pytest.raises(InputError, match="uniform"):
         ident.read_log(_write(tmp_path, "b.csv", head + uneven))
     with pytest.raises(InputError, match="c.csv"):
-        ident.read_log(_write(tmp_path, "c.csv", head + rows.replace("0.002000,0,0,0,0", "0.002000,nan,0,0,0")))
+        ident.read_log(
+            _write(
+                tmp_path, "c.csv", head + rows.replace("0.002000,0,0,0,0", "0.002000,nan,0,0,0")
+            )
+        )
     short = _write(tmp_path, "d.csv", head + "\n".join(f"{x:.6f},0,0,0,0" for x in t[:200]))
     with pytest.raises(InputError, match="three periods"):
         ident.identify_suspension([short])
@@ -132,22 +168,47 @@ def test_bad_logs_are_refused_naming_the_file(tmp_path):
 
 
 def test_cli_json_and_one_line_errors(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "coop", "identify", "suspension", *map(str, TRAIN),
-                          "--validate", str(VALIDATE[0]), "--json"], capture_output=True, text=True,
-                         cwd=ROOT, timeout=600)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "coop",
+            "identify",
+            "suspension",
+            *map(str, TRAIN),
+            "--validate",
+            str(VALIDATE[0]),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert set(out["parameters"]) == {"Ms", "Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"}
-    assert 0.0 < out["friction_N"] < 0.1      # the rig's 0.03 N, fitted beside the linear model
+    assert 0.0 < out["friction_N"] < 0.1  # the rig's 0.03 N, fitted beside the linear model
     freqs = [m["frequency_hz"] for m in out["modes"]]
     assert freqs == sorted(freqs) and {"frequency_hz", "damping"} == set(out["modes"][0])
     assert [f["role"] for f in out["fit"]] == ["train", "train", "validate"]
-    assert {"log", "role", "deflection_percent", "tyre_percent", "linear_deflection_percent",
-            "linear_tyre_percent"} <= set(out["fit"][0])
+    assert {
+        "log",
+        "role",
+        "deflection_percent",
+        "tyre_percent",
+        "linear_deflection_percent",
+        "linear_tyre_percent",
+    } <= set(out["fit"][0])
     assert out["model"] in ("friction", "linear") and "held_out_percent" in out["selection"]
     bad = _write(tmp_path, "bad.csv", "time_s,road_m\n0,0\n")
-    res = subprocess.run([sys.executable, "-m", "coop", "identify", "suspension", str(bad)],
-                         capture_output=True, text=True, cwd=ROOT, timeout=600)
+    res = subprocess.run(
+        [sys.executable, "-m", "coop", "identify", "suspension", str(bad)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=600,
+    )
     assert res.returncode == 2 and res.stderr.strip().count("\n") == 0 and "bad.csv" in res.stderr
 
 
@@ -156,6 +217,7 @@ def test_deflection_response_against_the_thesis_form_and_statics():
     thesis's eq. (3.31) form (coop.plants.suspension.matrices, deflection state x1). At DC,
     the sprung mass's statics give Ks (zs - zus) = gain F, so the magnitude is |gain| / Ks."""
     from coop.plants.suspension import matrices
+
     p = SuspensionParameters()
     f = np.array([0.5, 1.7, 3.0, 9.0])
     A, B, _ = matrices(p)

@@ -8,11 +8,15 @@ Expected, written before the run: every ratio the data determine within 1 %, the
 and the friction within 5 %, the first mode within 1 %, every held-out fit at least 95 % (the
 issue's real-rig target is 75 %); and each imperfection, left unmodelled, costs the fit.
 """
+
 import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
+
+#: whole-log suspension fits, tens of seconds each: run by `make test-slow` (CI), not `make test`
+pytestmark = pytest.mark.slow
 
 from coop.identification import logs
 from coop.identification import suspension as ident
@@ -25,7 +29,9 @@ VALIDATE = [WORN / "validation_road_square.csv", WORN / "validation_chirp_small.
 
 
 def _generator():
-    spec = importlib.util.spec_from_file_location("rig", ROOT / "data" / "generate_suspension_rig_logs.py")
+    spec = importlib.util.spec_from_file_location(
+        "rig", ROOT / "data" / "generate_suspension_rig_logs.py"
+    )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
@@ -45,10 +51,16 @@ def test_worn_rig_round_trip(worn):
     err = _ratios(worn.parameters, worn.force_gain) / _ratios(rig.TRUTH, rig.RIG.force_gain) - 1
     assert np.all(np.abs(err) < 0.01), err
     assert worn.actuator_tau_s == pytest.approx(rig.RIG.actuator_tau_s, rel=0.05)
-    assert worn.model == "friction" and worn.friction_N == pytest.approx(rig.RIG.friction_N, rel=0.05)
-    assert worn.modes[0]["frequency_hz"] == pytest.approx(ident.modes(rig.TRUTH)[0]["frequency_hz"], rel=0.01)
+    assert worn.model == "friction" and worn.friction_N == pytest.approx(
+        rig.RIG.friction_N, rel=0.05
+    )
+    assert worn.modes[0]["frequency_hz"] == pytest.approx(
+        ident.modes(rig.TRUTH)[0]["frequency_hz"], rel=0.01
+    )
     # the sheet's first mode is 2.5 Hz; the measured peak puts the start near the rig's 3.5 Hz
-    assert worn.response_peak_hz["measured"] == pytest.approx(worn.response_peak_hz["model"], rel=0.05)
+    assert worn.response_peak_hz["measured"] == pytest.approx(
+        worn.response_peak_hz["model"], rel=0.05
+    )
 
 
 def test_worn_rig_held_out_fits_and_the_model_reported_is_the_model_estimated(worn):
@@ -80,12 +92,24 @@ def test_held_out_choice_keeps_the_linear_model_on_a_frictionless_rig(tmp_path):
     can only fit noise, so the held-out blocks do not prefer it by the margin, and the linear
     model is kept."""
     rig = _generator()
-    config = SuspensionLabConfig(friction_N=0.0, count_m=1e-5, noise_counts=0.3, force_gain=-0.8,
-                                 actuator_tau_s=0.015, offset_m=(0.6e-3, -1.5e-3, 0.9e-3),
-                                 drift_m_per_s=(0.0, 3e-5, -2e-5), preroll_s=1.5)
+    config = SuspensionLabConfig(
+        friction_N=0.0,
+        count_m=1e-5,
+        noise_counts=0.3,
+        force_gain=-0.8,
+        actuator_tau_s=0.015,
+        offset_m=(0.6e-3, -1.5e-3, 0.9e-3),
+        drift_m_per_s=(0.0, 3e-5, -2e-5),
+        preroll_s=1.5,
+    )
     lab = VirtualSuspension(rig.TRUTH, config, seed=3)
-    e = Experiment("run", "train", 12.0, road=dict(amplitude=3e-3, f0=1.0, f1=10.0),
-                   force=dict(amplitude=3.0, f0=0.7, f1=14.0))
+    e = Experiment(
+        "run",
+        "train",
+        12.0,
+        road=dict(amplitude=3e-3, f0=1.0, f1=10.0),
+        force=dict(amplitude=3.0, f0=0.7, f1=14.0),
+    )
     path = logs.write(tmp_path / "run.csv", lab.experiment(e), "suspension", {})
     fit = ident.identify_suspension([path], starts=2)
     assert fit.model == "linear", fit.selection

@@ -12,6 +12,7 @@
   ``[H; 0]`` under the periodic rule is Corollary 4.1's cost (the sum of z'z with eq. 4.12's
   weights is the H2 cost); under the coordinator it does not exceed the bound of its start.
 """
+
 import math
 import shutil
 from pathlib import Path
@@ -25,7 +26,7 @@ from coop.cooperative import measured_cost, start_limits
 from coop.cooperative.search import design
 from coop.export import build, controller, render
 from coop.identification import ip02 as identify
-from coop.lab import closed_loop, experiment, step_test
+from coop.lab import closed_loop, step_test
 from coop.lab.ip02 import VirtualIP02
 from coop.plants import ip02
 from coop.switched import rules, simulate
@@ -54,13 +55,15 @@ def test_step_durations_keep_the_virtual_cart_on_the_track(start):
     lab = VirtualIP02(p, seed=3)
     offset = -step_test.TRAVEL_LIMIT_M if start == "end" else 0.0
     for r in rows:
-        assert r.duration_s > 0.3   # long enough to see the steady velocity
+        assert r.duration_s > 0.3  # long enough to see the steady velocity
         for mass in (0.0, 0.369):
-            log = lab.car_step(r.voltage_V, mass, pulse_s=r.duration_s, duration=r.duration_s + 3.0)
+            log = lab.car_step(
+                r.voltage_V, mass, pulse_s=r.duration_s, duration=r.duration_s + 3.0
+            )
             x = offset + log["cart_position_m"]
             assert np.max(x) < step_test.TRAVEL_LIMIT_M, (start, r.voltage_V, mass)
-            assert np.min(x) > -step_test.TRAVEL_LIMIT_M - 1e-3   # (from -0.35 m at the end)
-            assert abs(x[-1] - x[-200]) < 1e-4   # it has stopped
+            assert np.min(x) > -step_test.TRAVEL_LIMIT_M - 1e-3  # (from -0.35 m at the end)
+            assert abs(x[-1] - x[-200]) < 1e-4  # it has stopped
             fit = identify.fit_step(log["time_s"], log["cart_position_m"], log["voltage_V"])
             assert fit.tau == pytest.approx((p.Meq + mass) / p.Beq, rel=0.05)
 
@@ -85,14 +88,18 @@ def rig():
 @pytest.mark.parametrize("scheduler", ["coordinator", "periodic"])
 def test_start_window_needs_no_saturation_on_the_virtual_rig(rig, scheduler, tmp_path):
     net, rigs, d = rig
-    window = start_limits.start_limit(net, d.gains, d.sequence, 0, rigs[0].u_max, scheduler=scheduler)
+    window = start_limits.start_limit(
+        net, d.gains, d.sequence, 0, rigs[0].u_max, scheduler=scheduler
+    )
     ex = controller.from_design(net, rigs, d.sequence, d.gains, scheduler=scheduler)
     render.write(ex, "c", tmp_path)
     c = build.CController(tmp_path, [sp.n for sp in net.plants])
     theta_safe = window.safe_scale * net.plants[0].plant.H[1, 0]
     for theta0 in (theta_safe, -theta_safe):
         for seed in (0, 1):
-            trial, log = closed_loop.run(c, 10.0, net.h, theta0=theta0, seed=seed)   # full rig, road on
+            trial, log = closed_loop.run(
+                c, 10.0, net.h, theta0=theta0, seed=seed
+            )  # full rig, road on
             assert np.max(np.abs(log.u[0])) < 10.0, (theta0, seed)
             assert np.max(np.abs(trial.trajectory.x[0][:, 0])) < step_test.TRAVEL_LIMIT_M
             assert abs(trial.trajectory.x[0][-1, 1]) < np.deg2rad(2)
@@ -120,8 +127,8 @@ def _linear_run(net, d, rule_of, x0, steps=3000):
     an = ca.corollary_4_1(net, d.gains, d.sequence)
     tr = simulate.switched(system, rule_of(system, an), x0, steps)
     sizes = np.cumsum([0] + [sp.n + sp.m for sp in net.plants])
-    x = [tr.x[:-1, a:a + sp.n] for a, sp in zip(sizes, net.plants)]
-    u = [tr.x[1:, a + sp.n:b] for a, b, sp in zip(sizes[:-1], sizes[1:], net.plants)]
+    x = [tr.x[:-1, a : a + sp.n] for a, sp in zip(sizes, net.plants)]
+    u = [tr.x[1:, a + sp.n : b] for a, b, sp in zip(sizes[:-1], sizes[1:], net.plants)]
     return an, x, u
 
 
@@ -132,7 +139,9 @@ def test_measured_cost_of_the_periodic_impulse_run_is_the_guaranteed_cost(rig):
     got = measured_cost.measured_cost(net, x, u)
     assert got.total == pytest.approx(an.cost, rel=1e-9)
     assert got.plant_costs == pytest.approx(an.costs, rel=1e-9)
-    assert measured_cost.bound_from_start(an, [sp.plant.H[:, 0] for sp in net.plants]) == pytest.approx(an.cost, rel=1e-12)
+    assert measured_cost.bound_from_start(
+        an, [sp.plant.H[:, 0] for sp in net.plants]
+    ) == pytest.approx(an.cost, rel=1e-12)
 
 
 def test_coordinator_never_exceeds_the_bound_of_its_start(rig):
@@ -140,7 +149,9 @@ def test_coordinator_never_exceeds_the_bound_of_its_start(rig):
     rng = np.random.default_rng(7)
     for _ in range(5):
         starts = [rng.standard_normal(sp.n) * np.abs(sp.plant.H[:, 0]).max() for sp in net.plants]
-        x0 = np.concatenate([np.concatenate([s, np.zeros(sp.m)]) for s, sp in zip(starts, net.plants)])
+        x0 = np.concatenate(
+            [np.concatenate([s, np.zeros(sp.m)]) for s, sp in zip(starts, net.plants)]
+        )
         an, x, u = _linear_run(net, d, ca.coordinator, x0)
         got = measured_cost.measured_cost(net, x, u).total
         assert got <= measured_cost.bound_from_start(an, starts) * (1 + 1e-9)

@@ -1,4 +1,5 @@
 """The models typed in coop.plants against the independent transcription in data/."""
+
 import numpy as np
 from scipy import linalg
 
@@ -31,6 +32,7 @@ def test_shipped_chapter2_spec_is_the_library_example():
     from pathlib import Path
 
     from coop import spec
+
     path = Path(__file__).resolve().parents[2] / "data" / "specs" / "chapter2_example.yaml"
     shipped = spec.switched(spec.load(path))
     lib = examples.chapter2_example()

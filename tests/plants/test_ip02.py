@@ -1,4 +1,5 @@
 """IP02 models, eqs. (3.1)-(3.10) and (3.30): known-limit checks and the published matrices."""
+
 import math
 
 import numpy as np
@@ -18,7 +19,7 @@ def test_eq_3_30_reproduced(p, thesis):
     A, B = ip02.linearised(p)
     A_pub = np.array(thesis["chapter3_ip02"]["eq_3_30_A"])
     B_pub = np.array(thesis["chapter3_ip02"]["eq_3_30_B"])
-    for (M, P) in ((A, A_pub), (B, B_pub)):
+    for M, P in ((A, A_pub), (B, B_pub)):
         for i, j in zip(*np.nonzero(P)):
             rel = abs(M[i, j] / P[i, j] - 1)
             if (M is A) and (i, j) == (2, 3):
@@ -60,15 +61,19 @@ def test_pendulum_frequency_roundtrip(p):
     assert Jp == pytest.approx(p.Jp, rel=1e-12) and Bp == pytest.approx(p.Bp, rel=1e-12)
 
 
-
 def test_jp_from_printed_omega_n_rounds_to_printed_jp(thesis):
     """Eq. (3.29) from Table 3.3's printed omega_n = 4.7201 and xi = 0.0028 (with the inferred
     Mp, lp) gives a Jp that rounds to the printed 0.0084 (half a unit: 5e-5). Source of both
     numbers: Table 3.3; the parameter file's Jp is *derived* from omega_n, so it is not used."""
     t33 = thesis["chapter3_ip02"]["table_3_3_identified_pendulum"]
     common = ip02.parameter_file()["common"]
-    Jp, _ = ip02.pendulum_from_frequency(t33["omega_n_rad_per_s"], t33["xi"], common["Mp"]["value"],
-                                         common["lp"]["value"], common["g"]["value"])
+    Jp, _ = ip02.pendulum_from_frequency(
+        t33["omega_n_rad_per_s"],
+        t33["xi"],
+        common["Mp"]["value"],
+        common["lp"]["value"],
+        common["g"]["value"],
+    )
     assert abs(Jp - t33["Jp_kg_m2"]) <= 5e-5
 
 
@@ -76,7 +81,8 @@ def test_quanser_aeq_from_motor_data(thesis):
     """Eq. (3.5) with the Quanser constants gives Table 3.4's Aeq to 0.2 % (the sheet's constants
     are printed to 2-3 digits, so no closer agreement can be asked for)."""
     assert ip02.quanser_lumped_constants().Aeq == pytest.approx(
-        thesis["chapter3_ip02"]["table_3_4_quanser_vs_identified"]["Aeq"]["quanser"], rel=2e-3)
+        thesis["chapter3_ip02"]["table_3_4_quanser_vs_identified"]["Aeq"]["quanser"], rel=2e-3
+    )
 
 
 def test_parameter_validation():
@@ -94,8 +100,8 @@ def test_quanser_sheet_set_departs_from_the_thesis_column():
     Expected values worked by hand from the sheet's constants in ip02_parameters.json."""
     sheet = ip02.parameter_set("quanser-sheet")
     Kg, Jm, r, Kt, Rm = 3.71, 3.9e-7, 0.00635, 0.00767, 2.6
-    assert sheet.Meq == pytest.approx(0.94 + 0.9 * Kg ** 2 * Jm / r ** 2, rel=1e-12)
-    assert sheet.Beq == pytest.approx(5.4 + 0.69 * 0.9 * Kg ** 2 * Kt * Kt / (r ** 2 * Rm), rel=1e-12)
+    assert sheet.Meq == pytest.approx(0.94 + 0.9 * Kg**2 * Jm / r**2, rel=1e-12)
+    assert sheet.Beq == pytest.approx(5.4 + 0.69 * 0.9 * Kg**2 * Kt * Kt / (r**2 * Rm), rel=1e-12)
     assert 1.05 < sheet.Meq < 1.07 and 10.1 < sheet.Beq < 10.3
     with pytest.raises(InputError, match="parameter_set"):
         ip02.parameter_set("sheet")

@@ -1,9 +1,12 @@
-"""Chapter 3's artefacts as result objects (the CLI's JSON is their to_dict(); tests/cli/test_cli.py
+"""Chapter 3's artefacts as result objects (the CLI's JSON is their to_dict();
+tests/cli/test_cli.py
 checks its values against the thesis).
 
 Expected values: identities the tables demand. Table 3.4's identified column is Tables 3.2 and
 3.3's values, and its variation is 100 (identified - Quanser) / Quanser with Quanser's sheet
-values (coop.plants.ip02's "quanser" set); eq. (3.30)'s printed matrices are the transcription's."""
+values (coop.plants.ip02's "quanser" set); eq. (3.30)'s printed matrices are the
+transcription's."""
+
 import numpy as np
 import pytest
 
@@ -24,7 +27,9 @@ def test_table_3_4_is_built_from_tables_3_2_and_3_3(tables):
     for key, row in rows.items():
         assert row.identified == getattr(car if key in ("Aeq", "Beq", "Meq") else pend, key)
         assert row.quanser == getattr(quanser, key)
-        assert row.variation_percent == pytest.approx(100 * (row.identified / row.quanser - 1), rel=1e-12)
+        assert row.variation_percent == pytest.approx(
+            100 * (row.identified / row.quanser - 1), rel=1e-12
+        )
         assert row.to_dict()["identified"] == row.identified
 
 

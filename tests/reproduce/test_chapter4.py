@@ -3,14 +3,24 @@
 Expected values: the thesis's printed Table 4.1 (data/thesis-values.json: kappa = 2 prints the
 sequence [1 2], kappa = 3 prints [1 2 2]) and the JSON keys that `reproduce table-4.1 --json`
 has always had (users' scripts read them)."""
+
 from pathlib import Path
 
 from coop import spec
 from coop.reproduce import chapter4
 
 ROOT = Path(__file__).resolve().parents[2]
-ROW_KEYS = {"kappa", "guaranteed_cost", "sequence", "sequences_solved", "sequences_feasible", "sdps_solved",
-            "certified", "periodic_lqr_cost", "published"}
+ROW_KEYS = {
+    "kappa",
+    "guaranteed_cost",
+    "sequence",
+    "sequences_solved",
+    "sequences_feasible",
+    "sdps_solved",
+    "certified",
+    "periodic_lqr_cost",
+    "published",
+}
 
 
 def test_table_4_1_rows_are_zero_based_and_render_the_json_row():

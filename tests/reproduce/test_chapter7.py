@@ -1,4 +1,5 @@
 """Chapter 7's inputs: the shipped robust spec, and the published periodic-scheduling study."""
+
 import pytest
 import yaml
 
@@ -8,7 +9,9 @@ from coop.reproduce.published import data_dir
 
 
 def test_shipped_robust_spec_is_what_the_script_writes():
-    shipped = yaml.safe_load((data_dir() / "specs" / "chapter7_robust_experiment.yaml").read_text())
+    shipped = yaml.safe_load(
+        (data_dir() / "specs" / "chapter7_robust_experiment.yaml").read_text()
+    )
     assert shipped == chapter7.robust_experiment_spec()
     assert len(shipped["plants"][0]["vertices"]) == len(chapter7.ROBUST_SETS) == 3
 

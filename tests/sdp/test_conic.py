@@ -1,4 +1,5 @@
 """Direct assembly of SDPs for Clarabel (coop.sdp.conic) against closed forms and against cvxpy."""
+
 import numpy as np
 import pytest
 
@@ -40,7 +41,7 @@ def test_closed_form_min_trace_above_a_matrix():
     sdp.psd(X)
     sdp.minimize(conic.trace(X))
     sol = sdp.solve()
-    assert sol.value == pytest.approx(4.5, rel=1e-7)   # worked by hand: 3.0 + 1.5
+    assert sol.value == pytest.approx(4.5, rel=1e-7)  # worked by hand: 3.0 + 1.5
     assert sol.solve_time > 0
 
 
@@ -55,8 +56,10 @@ def test_infeasible_is_reported_as_such():
 
 
 def _pendulums():
-    plants = [cart_pendulum(m, 1.0, 10.0, 9.8, 0.5, [[0], [0], [a], [0]], f"p{i}")
-              for i, (m, a) in enumerate([(2, 1.0), (4, -0.8)])]
+    plants = [
+        cart_pendulum(m, 1.0, 10.0, 9.8, 0.5, [[0], [0], [a], [0]], f"p{i}")
+        for i, (m, a) in enumerate([(2, 1.0), (4, -0.8)])
+    ]
     return network.network(plants, 0.2)
 
 
@@ -68,9 +71,11 @@ def test_theorem_4_2_direct_equals_cvxpy(pattern):
         direct = codesign.theorem_4_2(sp, pattern)
         via_cvxpy = codesign.theorem_4_2(sp, pattern, assembly="cvxpy")
         assert direct.sdp_cost == pytest.approx(via_cvxpy.sdp_cost, rel=1e-6)
-        assert np.allclose(direct.gain, via_cvxpy.gain, rtol=1e-3, atol=1e-6 * np.abs(via_cvxpy.gain).max())
+        assert np.allclose(
+            direct.gain, via_cvxpy.gain, rtol=1e-3, atol=1e-6 * np.abs(via_cvxpy.gain).max()
+        )
         assert min(direct.margins.values()) > -1e-6
-        assert direct.lqr_cost <= direct.sdp_cost * (1 + 1e-7)   # equal for "S", up to tolerance
+        assert direct.lqr_cost <= direct.sdp_cost * (1 + 1e-7)  # equal for "S", up to tolerance
 
 
 def test_round_off_is_dropped_so_a_hard_pattern_solves():
@@ -101,6 +106,7 @@ def test_dpp_literal_equals_boolean_literal():
     """The DPP-parametrised literal LMIs (sigma_k parameters, used by the benchmark's "build
     once, solve many" row) give the printed LMIs' value once sigma is set to the pattern."""
     import cvxpy as cp
+
     sp = network.network([random_plant(np.random.default_rng(2))], 0.1).plants[0]
     sigma = [cp.Parameter(nonneg=True) for _ in range(3)]
     W, _, _, cons = literal.lmis(sp, tuple(sigma))

@@ -9,8 +9,8 @@ from coop.switched.system import switched_system
 def test_enumeration_order_and_thesis_index():
     seqs = list(sequences.sequences(2, 4))
     assert len(seqs) == 16 and seqs[0] == (0, 0, 0, 0)
-    assert sequences.thesis_index((0, 1, 0, 1), 2) == 6          # C_6(4) = [1 2 1 2], section 4.1.3
-    assert sequences.thesis_index((1, 1, 0, 1, 0, 0), 2) == 53   # C_53(6), section 2.4.3
+    assert sequences.thesis_index((0, 1, 0, 1), 2) == 6  # C_6(4) = [1 2 1 2], section 4.1.3
+    assert sequences.thesis_index((1, 1, 0, 1, 0, 0), 2) == 53  # C_53(6), section 2.4.3
     assert [sequences.thesis_index(s, 3) for s in sequences.sequences(3, 2)] == list(range(1, 10))
 
 

@@ -9,10 +9,10 @@ from coop.switched import metzler
 def test_grid_is_metzler_and_counts():
     grid = list(metzler.metzler_grid(2, 0.1))
     assert len(grid) == 121
-    assert np.allclose(grid[0], [[0, 1], [1, 0]])          # appendix order: p, q from 0
+    assert np.allclose(grid[0], [[0, 1], [1, 0]])  # appendix order: p, q from 0
     for Pi in grid:
         assert (Pi >= 0).all() and np.allclose(Pi.sum(axis=0), 1)
-    assert len(list(metzler.metzler_grid(3, 0.5))) == 6 ** 3
+    assert len(list(metzler.metzler_grid(3, 0.5))) == 6**3
 
 
 def test_bad_step():

@@ -8,6 +8,7 @@ Sources and tolerances. Every expected value is Table 2.1 or eq. (2.46) as print
 - the state-dependent rule's cost is solver-dependent (P[1..kappa-1] are not unique), so only
   what Corollary 2.1 guarantees, (2.37), is asserted: it is at most the guaranteed cost.
 """
+
 import numpy as np
 import pytest
 
@@ -35,7 +36,7 @@ def test_table_2_1_guaranteed_cost(system, table, kappa):
     j = table["kappa"].index(kappa)
     best = result.best
     pub = printed("chapter2_example", "table_2_1", "guaranteed_cost_cor_2_1")[j]
-    assert best.cost <= pub.value + pub.half_unit                # a bound cannot be beaten
+    assert best.cost <= pub.value + pub.half_unit  # a bound cannot be beaten
     assert best.cost == pytest.approx(pub.value, rel=1e-4)
     assert best.certificate.verified
     # Verified independently of the solver: the exact periodic Lyapunov cost.
@@ -60,7 +61,7 @@ def test_theorem_2_2_grid(system, thesis):
     pub = thesis["chapter2_example"]["theorem_2_2"]
     result = metzler.theorem_2_2_grid(system, pub["metzler_grid_step"])
     best = result.best
-    bound = printed("chapter2_example", "theorem_2_2", "guaranteed_cost")     # 129.91
+    bound = printed("chapter2_example", "theorem_2_2", "guaranteed_cost")  # 129.91
     assert best.cost <= bound.value + bound.half_unit
     assert best.cost == pytest.approx(bound.value, rel=1e-4)
     assert np.allclose(best.Pi, pub["Pi"])
