@@ -1,10 +1,13 @@
-"""Count the library's code lines: not docstrings, comments or blank lines (issue 24).
+"""Count the library's code: statements, not docstrings, comments or blank lines (issue 24).
 
-Usage: python benchmarks/code_lines.py [--baseline FILE] [--json]
+Usage: python benchmarks/code_lines.py [--at REV] [--since REV]
 
-Counts per package of ``coop/`` (a top-level module is its own package). With ``--baseline``
-(a JSON list of module paths, such as ``benchmarks/code_lines_baseline.json``), modules are split
-into those that existed then ("today's modules") and those added since.
+Counts, per package of ``coop/`` (a top-level module is its own package), the *logical* lines
+of code: Python statements (``NEWLINE`` tokens) outside docstrings. Unlike physical lines, the
+count does not change when a formatter splits a long call over several lines, so it measures
+what the code does, not how it is laid out. ``--at REV`` counts a git revision's tree instead of
+the working tree. ``--since REV`` splits the modules into those that existed at ``REV``
+("today's", when the issue was written) and those added since.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ from __future__ import annotations
 import argparse
 import ast
 import io
-import json
+import subprocess
 import tokenize
 from collections import defaultdict
 from pathlib import Path
@@ -20,10 +23,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def code_lines(source: str) -> int:
-    """Lines that carry code: not blank, not only a comment, not part of a docstring."""
+def logical_lines(source: str) -> int:
+    """Statements outside docstrings."""
     tree = ast.parse(source)
-    doc_lines: set[int] = set()
+    doc_ends = set()
     for node in ast.walk(tree):
         if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
             body = node.body
@@ -33,47 +36,55 @@ def code_lines(source: str) -> int:
                 and isinstance(body[0].value, ast.Constant)
                 and isinstance(body[0].value.value, str)
             ):
-                doc_lines.update(range(body[0].lineno, body[0].end_lineno + 1))
-    lines: set[int] = set()
-    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
-        if tok.type in (
-            tokenize.COMMENT,
-            tokenize.NL,
-            tokenize.NEWLINE,
-            tokenize.INDENT,
-            tokenize.DEDENT,
-            tokenize.ENDMARKER,
-            tokenize.ENCODING,
-        ):
-            continue
-        lines.update(range(tok.start[0], tok.end[0] + 1))
-    return len(lines - doc_lines)
+                doc_ends.add(body[0].end_lineno)
+    return sum(
+        1
+        for tok in tokenize.generate_tokens(io.StringIO(source).readline)
+        if tok.type == tokenize.NEWLINE and tok.start[0] not in doc_ends
+    )
 
 
-def package(path: Path) -> str:
-    rel = path.relative_to(ROOT / "coop")
-    return rel.parts[0] if len(rel.parts) > 1 else rel.stem
+def _files(rev: str | None) -> dict[str, str]:
+    if rev is None:
+        return {
+            p.relative_to(ROOT).as_posix(): p.read_text() for p in (ROOT / "coop").rglob("*.py")
+        }
+    names = subprocess.run(
+        ["git", "ls-tree", "-r", "--name-only", rev, "coop"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
+    return {
+        n: subprocess.run(
+            ["git", "show", f"{rev}:{n}"], cwd=ROOT, capture_output=True, text=True, check=True
+        ).stdout
+        for n in names
+        if n.endswith(".py")
+    }
+
+
+def package(rel: str) -> str:
+    parts = Path(rel).relative_to("coop").parts
+    return parts[0] if len(parts) > 1 else Path(parts[0]).stem
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--baseline", type=Path)
-    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--at", help="count this git revision instead of the working tree")
+    ap.add_argument("--since", help="split the modules into those at this revision and new ones")
     args = ap.parse_args()
-    base = set(json.loads(args.baseline.read_text())) if args.baseline else None
-    counts: dict[str, dict[str, int]] = defaultdict(lambda: {"today": 0, "new": 0})
-    for path in sorted((ROOT / "coop").rglob("*.py")):
-        rel = path.relative_to(ROOT).as_posix()
-        which = "today" if base is None or rel in base else "new"
-        counts[package(path)][which] += code_lines(path.read_text())
-    total = {k: sum(c[k] for c in counts.values()) for k in ("today", "new")}
-    if args.json:
-        print(json.dumps({"packages": counts, "total": total}, indent=1))
-        return
-    print(f"{'package':<16} {'today':>7} {'new':>7}")
+    files = _files(args.at)
+    base = set(_files(args.since)) if args.since else set(files)
+    counts: dict[str, dict[str, int]] = defaultdict(lambda: {"existing": 0, "new": 0})
+    for rel, text in sorted(files.items()):
+        counts[package(rel)]["existing" if rel in base else "new"] += logical_lines(text)
+    print(f"{'package':<16} {'existing':>9} {'new':>7}")
     for name, c in sorted(counts.items()):
-        print(f"{name:<16} {c['today']:>7} {c['new']:>7}")
-    print(f"{'total':<16} {total['today']:>7} {total['new']:>7}")
+        print(f"{name:<16} {c['existing']:>9} {c['new']:>7}")
+    total = {k: sum(c[k] for c in counts.values()) for k in ("existing", "new")}
+    print(f"{'total':<16} {total['existing']:>9} {total['new']:>7}")
 
 
 if __name__ == "__main__":

@@ -70,6 +70,16 @@ _LAZY = {
     "theorem_2_2_grid": ("coop.switched.metzler", "theorem_2_2_grid"),
     "corollary_2_1_search": ("coop.switched.search", "corollary_2_1_search"),
     "switched_system": ("coop.switched.system", "switched_system"),
+    # the types a user receives, and the readers of the command line's spec files
+    "Comparison": ("coop.cooperative.schedulers", "Comparison"),
+    "LossStudy": ("coop.cooperative.packet_loss", "LossStudy"),
+    "NetworkAnalysis": ("coop.cooperative.analysis", "NetworkAnalysis"),
+    "SampledPlant": ("coop.cooperative.model", "SampledPlant"),
+    "SwitchedSearchResult": ("coop.switched.search", "SwitchedSearchResult"),
+    "SwitchedSystem": ("coop.switched.system", "SwitchedSystem"),
+    "corollary_4_1": ("coop.cooperative.analysis", "corollary_4_1"),
+    "load_network": ("coop.spec", "load_network"),
+    "load_switched": ("coop.spec", "load_switched"),
 }
 
 
@@ -116,4 +126,13 @@ __all__ = [
     "switched_system",
     "theorem_2_2_grid",
     "UnverifiedDesign",
+    "Comparison",
+    "LossStudy",
+    "NetworkAnalysis",
+    "SampledPlant",
+    "SwitchedSearchResult",
+    "SwitchedSystem",
+    "corollary_4_1",
+    "load_network",
+    "load_switched",
 ]

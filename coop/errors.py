@@ -20,7 +20,17 @@ __all__ = [
 
 
 class CoopError(Exception):
-    """Base class of every error raised deliberately by ``coop``."""
+    """Base class of every error raised deliberately by ``coop``.
+
+    Examples
+    --------
+    >>> import coop
+    >>> try:
+    ...     coop.network([], h=0.1)
+    ... except coop.CoopError as exc:
+    ...     print(type(exc).__name__, exc.field)
+    InputError plants
+    """
 
 
 class InputError(CoopError, ValueError):
@@ -35,6 +45,12 @@ class InputError(CoopError, ValueError):
         What was expected, in words.
     got : str, optional
         What was received, if it helps.
+
+    Examples
+    --------
+    >>> import coop
+    >>> str(coop.InputError("h", "a number > 0", "-1"))
+    'h: expected a number > 0, got -1'
     """
 
     def __init__(self, field: str, expected: str, got: str | None = None):
@@ -48,7 +64,17 @@ class InputError(CoopError, ValueError):
 
 
 class NotStableError(InputError):
-    """A system that must be asymptotically stable is not."""
+    """A system that must be asymptotically stable is not.
+
+    Examples
+    --------
+    >>> import coop
+    >>> try:
+    ...     coop.h2_norm([[1.0]], [[1.0]], [[1.0]])
+    ... except coop.NotStableError as exc:
+    ...     print(exc.field)
+    A
+    """
 
 
 class SolverFailure(CoopError, RuntimeError):
@@ -56,6 +82,12 @@ class SolverFailure(CoopError, RuntimeError):
 
     Raised for solver exceptions, numerical errors and *inaccurate* statuses,
     which are never accepted as results.
+
+    Examples
+    --------
+    >>> import coop
+    >>> str(coop.SolverFailure("Theorem 4.2, plant 1", "solved_inaccurate"))
+    "Theorem 4.2, plant 1: solver returned status 'solved_inaccurate'"
     """
 
     def __init__(self, problem: str, status: str, detail: str = ""):
@@ -69,7 +101,19 @@ class SolverFailure(CoopError, RuntimeError):
 
 class Infeasible(CoopError):
     """An LMI problem is infeasible (certified by the solver or by an exact
-    argument, which is stated in ``reason``)."""
+    argument, which is stated in ``reason``).
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.switched.time_varying import corollary_2_1
+    >>> s = coop.switched_system([[[1.2]]], [[[0.1]]], [[1.0]])   # one unstable subsystem
+    >>> try:
+    ...     corollary_2_1(s, [0])
+    ... except coop.Infeasible as exc:
+    ...     print(exc.problem)
+    Corollary 2.1, sequence (1)
+    """
 
     def __init__(self, problem: str, reason: str):
         self.problem = problem
@@ -105,7 +149,14 @@ class NumericalError(CoopError):
 class UnverifiedDesign(CoopError):
     """A design whose certificate did not verify (:class:`coop.Certification`): it is not
     returned as a design. ``design`` holds it for inspection; the message names the failing
-    checks and the worst item."""
+    checks and the worst item.
+
+    Examples
+    --------
+    >>> import coop
+    >>> issubclass(coop.UnverifiedDesign, coop.CoopError)   # caught like every coop error
+    True
+    """
 
     def __init__(self, design, failing: str, worst: str):
         self.design = design

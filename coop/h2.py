@@ -90,6 +90,20 @@ def h2_squared_gramian(
     discrete time, ``A' Po A - Po + C' C = 0`` and the feedthrough adds
     ``Tr(E' E)``.
 
+    Parameters
+    ----------
+    A : array_like or control.StateSpace
+        The state matrix, or a whole system.
+    H, C, E : array_like, optional
+        The input, output and feedthrough matrices of eq. (2.1).
+    discrete : bool, optional
+        Discrete time (detected from a ``control.StateSpace``).
+
+    Returns
+    -------
+    float
+        ``Tr(H' Po H)`` (plus ``Tr(E'E)`` in discrete time).
+
     Raises
     ------
     InputError
@@ -97,6 +111,12 @@ def h2_squared_gramian(
         H2 norm is infinite, eq. (2.16)-(2.17).
     NotStableError
         If ``A`` is not stable.
+
+    Examples
+    --------
+    >>> import coop
+    >>> coop.h2_squared_gramian([[-1.0]], [[1.0]], [[1.0]])   # Po = 1/2 solves -2 Po + 1 = 0
+    0.5
     """
     sys = as_system(A, H, C, E, discrete)
     if not sys.discrete and np.any(sys.E != 0):
@@ -115,7 +135,32 @@ def h2_squared_gramian(
 def h2_norm(
     A: Any, H: Any = None, C: Any = None, E: Any = None, discrete: bool | None = None
 ) -> float:
-    """The H2 norm itself (square root of :func:`coop.h2_squared_gramian`), eq. (2.14)."""
+    """The H2 norm itself, eq. (2.14): the square root of :func:`h2_squared_gramian`.
+
+    Parameters
+    ----------
+    A : array_like or control.StateSpace
+        The state matrix, or a whole system (then ``H, C, E`` are taken from it).
+    H, C, E : array_like, optional
+        The input, output and feedthrough matrices of eq. (2.1).
+    discrete : bool, optional
+        Discrete time (detected from a ``control.StateSpace``).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    InputError, NotStableError
+        As :func:`h2_squared_gramian`.
+
+    Examples
+    --------
+    >>> import coop
+    >>> round(coop.h2_norm([[-1.0]], [[1.0]], [[1.0]]), 6)   # 1/(s + 1): sqrt(1/2)
+    0.707107
+    """
     return float(np.sqrt(h2_squared_gramian(A, H, C, E, discrete)))
 
 

@@ -91,7 +91,28 @@ def _indices(sequence, field: str) -> list[int]:
 
 
 def one_based(sequence: Sequence[int]) -> list[int]:
-    """A 0-based sequence as the thesis writes it (plants and subsystems numbered from 1)."""
+    """A 0-based sequence as the thesis writes it (plants and subsystems numbered from 1).
+
+    Parameters
+    ----------
+    sequence : sequence of int
+        0-based indices, as the library uses them.
+
+    Returns
+    -------
+    list of int
+
+    Raises
+    ------
+    InputError
+        If an entry is not a non-negative integer.
+
+    Examples
+    --------
+    >>> import coop
+    >>> coop.one_based((0, 1, 0, 1))
+    [1, 2, 1, 2]
+    """
     return [i + 1 for i in _indices(sequence, "sequence")]
 
 

@@ -54,6 +54,8 @@ from coop.lab.rig_controller import RigPlant
 from coop.switched.system import SwitchedSystem, switched_system
 
 __all__ = [
+    "load_network",
+    "load_switched",
     "load",
     "load_design",
     "switched",
@@ -286,6 +288,64 @@ def network_spec(data: dict) -> Network:
         )
         plants.append(dataclasses.replace(p, name=name))
     return network(plants, h)  # checks that each plant is stabilisable, naming it
+
+
+def load_network(path: str | Path) -> Network:
+    """Read a network spec file (YAML or JSON, the command line's ``SPEC``) and sample it.
+
+    Parameters
+    ----------
+    path : str or Path
+        The spec file: ``h`` and a list of ``plants`` with ``name, A, B, C, D, H`` (teaching
+        page of the book; ``data/specs/`` has the thesis's).
+
+    Returns
+    -------
+    Network
+        As :func:`coop.network` builds it.
+
+    Raises
+    ------
+    InputError
+        A missing file, a malformed or oversized spec, or a bad plant, naming the field.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.reproduce.published import data_dir
+    >>> net = coop.load_network(data_dir() / "specs" / "chapter4_academic.yaml")
+    >>> net.N, net.h
+    (2, 0.2)
+    """
+    return network_spec(load(path))
+
+
+def load_switched(path: str | Path) -> SwitchedSystem:
+    """Read a switched-system spec file (``subsystems`` with ``A, C``, and ``H``) and build it.
+
+    Parameters
+    ----------
+    path : str or Path
+        The spec file (``data/specs/chapter2_example.yaml`` is the thesis's example).
+
+    Returns
+    -------
+    SwitchedSystem
+
+    Raises
+    ------
+    InputError
+        A missing file or a malformed spec, naming the field.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.reproduce.published import data_dir
+    >>> s = coop.load_switched(data_dir() / "specs" / "chapter2_example.yaml")
+    >>> s.N, s.n, s.h
+    (2, 3, 0.1)
+    """
+    return switched(load(path))
 
 
 def rig(data: dict, net: Network) -> tuple:

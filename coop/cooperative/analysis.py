@@ -75,7 +75,18 @@ def _gain(field: str, g, sp) -> Gains:
 
 @dataclass(frozen=True)
 class NetworkAnalysis:
-    """Corollary 4.1 for given gains and sequence.
+    """Corollary 4.1 for given gains and sequence (what :func:`corollary_4_1` returns).
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> d = coop.design(net, 2)
+    >>> a = coop.corollary_4_1(net, d.gains, d.sequence)
+    >>> len(a.costs), round(a.total("average"), 4) >= 0
+    (2, True)
 
     Attributes
     ----------
@@ -129,6 +140,36 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     Infeasible
         If some plant is never served, or its periodic closed loop is not stable under the
         sequence (then (4.26) has no solution), naming the plant.
+
+    Parameters
+    ----------
+    net : Network
+    gains : sequence of (L, K)
+        Each plant's gains of eq. (4.17) (a :class:`coop.Design`'s ``gains``).
+    sequence : sequence of int
+        0-based.
+
+    Returns
+    -------
+    NetworkAnalysis
+        The exact cost per plant (the periodic Lyapunov solution of (4.26), which is also the
+        infimum of (4.25) for this sequence), the ``P_i[n]`` of the coordinator (4.21), and a
+        certificate of the rebuilt inequalities.
+
+    References
+    ----------
+    Thesis Corollary 4.1, eqs. (4.25)-(4.26).
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> d = coop.design(net, 2)
+    >>> a = coop.corollary_4_1(net, d.gains, d.sequence)
+    >>> round(a.cost, 4), a.certificate.verified
+    (2.7246, True)
     """
     seq = validation.sequence("sequence", sequence, net.N)
     gains = as_gains(net, gains)

@@ -131,6 +131,25 @@ class SearchStats:
     sequences_evaluated: int = 0  # every pattern solved: their exact value is known
     sequences_failed: int = 0  # some pattern's SDP failed (see SearchResult.certified)
 
+    #: The CLI's ``search`` keys (users' scripts read them: never renamed) and the field each sums.
+    JSON_KEYS = {
+        "sdps_solved": "sdps_solved",
+        "sdps_failed": "sdps_failed",
+        "patterns": "patterns",
+        "never_serving_pruned": "never_serving",
+        "periodic_lqrs": "lqr_solved",
+        "sequences_pruned": "sequences_pruned",
+        "sequences_bounded_out": "sequences_bounded_out",
+        "sequences_evaluated": "sequences_evaluated",
+        "sequences_failed": "sequences_failed",
+    }
+
+    @classmethod
+    def summed(cls, stats) -> dict:
+        """The counts of several searches (one per period) added up, under the JSON keys."""
+        stats = list(stats)
+        return {key: sum(getattr(s, f) for s in stats) for key, f in cls.JSON_KEYS.items()}
+
 
 @dataclass(frozen=True)
 class SequenceValue:

@@ -28,7 +28,16 @@ __all__ = ["Plant", "plant", "SampledPlant", "Network", "network", "base_pattern
 
 @dataclass(frozen=True)
 class Plant:
-    """A continuous-time plant of eq. (4.1)."""
+    """A plant of eq. (4.1), ``x' = A x + B u + H w``, ``z = C x + D u``: build it with
+    :func:`plant` (which validates) or :meth:`Plant.from_statespace`.
+
+    Examples
+    --------
+    >>> import coop
+    >>> p = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p")
+    >>> isinstance(p, coop.Plant), p.discrete
+    (True, False)
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -97,12 +106,41 @@ def plant(
     vertices: Sequence = (),
     dt: float | None = None,
 ) -> Plant:
-    """Validate the matrices of eq. (4.1); errors name the plant and the matrix.
+    """Validate the matrices of eq. (4.1) and make a :class:`Plant`.
 
-    ``discrete=True``: ``A, B`` are already sampled at the network's ``h`` and ``C, D`` weigh
-    ``z[n]`` directly. ``vertices``: ``[(A_v, B_v), ...]`` (or ``{A:, B:}`` mappings), the corners
-    of a polytope of plants sharing ``C, D, H`` (robust design, beyond the thesis); they are in
-    the same time domain as ``A, B``.
+    ``x' = A x + B u + H w``, ``z = C x + D u`` (eq. 4.1). Errors name the plant and the matrix.
+
+    Parameters
+    ----------
+    A, B, C, D, H : array_like
+        The matrices of eq. (4.1): ``A`` is ``n x n``, ``B`` is ``n x m``, ``C`` is ``p x n``,
+        ``D`` is ``p x m``, ``H`` is ``n x q`` (one column per disturbance).
+    name : str
+        The plant's name, used in every message and table.
+    discrete : bool
+        ``True``: ``A, B`` are already sampled at the network's ``h`` and ``C, D`` weigh ``z[n]``
+        directly (beyond the thesis).
+    vertices : sequence of (A_v, B_v), optional
+        The corners of a polytope of plants sharing ``C, D, H`` (robust design, beyond the
+        thesis), in the same time domain as ``A, B``; ``{A:, B:}`` mappings are accepted too.
+    dt : float, optional
+        A discrete plant's sampling period, checked against the network's ``h``.
+
+    Returns
+    -------
+    Plant
+
+    Raises
+    ------
+    InputError
+        A matrix of the wrong shape or with non-finite entries, naming the plant and the matrix.
+
+    Examples
+    --------
+    >>> import coop
+    >>> p = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "integrator")
+    >>> p.name, p.A.shape
+    ('integrator', (1, 1))
     """
     A = validation.matrix(f"{name}.A", A, square=True)
     n = A.shape[0]
@@ -143,7 +181,17 @@ def plant(
 
 @dataclass(frozen=True)
 class SampledPlant:
-    """A plant after the cost-preserving discretisation, with the matrices of eq. (4.14)."""
+    """A plant after the cost-preserving discretisation, with the matrices of eq. (4.14): what
+    a :class:`Network` holds.
+
+    Examples
+    --------
+    >>> import coop
+    >>> p = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p")
+    >>> sp = coop.network([p], h=0.1).plants[0]
+    >>> isinstance(sp, coop.SampledPlant), round(float(sp.model.B[0, 0]), 6)   # h for x' = u
+    (True, 0.1)
+    """
 
     plant: Plant
     model: sampling.SampledModel
@@ -328,9 +376,22 @@ def _sampling_keeps_controllability(A, h: float) -> bool:
 
 
 def network(plants: Sequence[Plant], h: Any) -> Network:
-    """Sample every plant with period ``h`` (eqs. 4.8-4.12); a discrete plant is used as given.
+    """Sample every plant with period ``h``: the cost-preserving hold of eqs. (4.8)-(4.12).
 
-    A plant's polytope vertices, if any, are sampled the same way (``SampledPlant.vertex_models``).
+    A discrete plant is used as given. A plant's polytope vertices, if any, are sampled the same
+    way (``SampledPlant.vertex_models``).
+
+    Parameters
+    ----------
+    plants : sequence of Plant
+        The plants sharing the channel (:func:`plant`), two or more for a schedule to matter.
+    h : float
+        The sampling period [s], ``h > 0``.
+
+    Returns
+    -------
+    Network
+        The sampled plants with the matrices of eq. (4.14).
 
     Raises
     ------
@@ -339,6 +400,17 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
         stabilisable: continuous ``(A, B)``, or the pair sampled with ``h`` (PBH test,
         :func:`coop.lyapunov.require_stabilisable`). No schedule or gain could control it, and
         the error names the plant instead of an infeasible search.
+    NumericalError
+        If the matrix exponential over ``h`` overflows or does not converge, naming the plant.
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> net.N, net.h, net.plants[0].n + net.plants[0].m   # eta = [x; u[n-1]], eq. (4.13)
+    (2, 0.1, 2)
     """
     h = validation.positive("h", h)
     if isinstance(plants, (str, bytes)) or not hasattr(plants, "__iter__"):

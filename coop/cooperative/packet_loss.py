@@ -556,7 +556,20 @@ class LossRow:
 
 @dataclass(frozen=True)
 class LossStudy:
-    """Every scheduler of a :class:`coop.cooperative.schedulers.Comparison` under loss ``p``."""
+    """Every scheduler of a :class:`coop.cooperative.schedulers.Comparison` under loss ``p``
+    (what :func:`loss_study` returns).
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> study = coop.loss_study(coop.compare(net, 2), p=0.0, trials=4, seed=0)
+    >>> row = study.row("periodic")   # at p = 0, the lossless exact cost
+    >>> study.probability, round(row.expected_cost, 4)
+    (0.0, 2.7246)
+    """
 
     probability: float
     trials: int
@@ -615,6 +628,50 @@ def loss_study(
     Ctrl-C keeps what is done: the interrupted scheduler's Monte Carlo over the trials finished
     (marked partial, with their count), the schedulers not reached listed as not run, and the
     study marked ``partial``; before any trial is finished the interrupt propagates.
+
+    Parameters
+    ----------
+    comparison : Comparison
+        The schedulers to study (:func:`coop.compare`).
+    p : float
+        The probability that an update is lost, in ``[0, 1)``.
+    trials : int
+        Monte Carlo trials per scheduler (at least 1).
+    seed : int
+        The Monte Carlo's seed (the result is reproducible).
+    steps : int, optional
+        The horizon.
+    executor : concurrent.futures.Executor, optional
+        Runs the trials in chunks.
+    limits : dict, optional
+        Stability limits already computed.
+
+    Returns
+    -------
+    LossStudy
+        One row per scheduler: ``expected_cost`` (exact, periodic schedulers only),
+        ``ms_stability_limit`` and ``monte_carlo``.
+
+    Raises
+    ------
+    InputError
+        A bad ``p``, ``trials`` or ``comparison``.
+
+    References
+    ----------
+    Beyond the thesis: the proposition "Expected cost under packet loss" of the book's
+    Statements and derivations.
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> study = coop.loss_study(coop.compare(net, 2), p=0.1, trials=20, seed=0)
+    >>> row = study.row("periodic")
+    >>> round(row.expected_cost, 3), round(row.ms_stability_limit, 3)
+    (2.825, 0.675)
     """
     if not isinstance(comparison, Comparison):
         raise InputError("comparison", "the result of coop.compare", type(comparison).__name__)

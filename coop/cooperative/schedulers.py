@@ -113,7 +113,18 @@ def named_row(rows, name: str):
 
 @dataclass(frozen=True)
 class Comparison:
-    """Every scheduler on one network and period."""
+    """Every scheduler on one network and period (what :func:`compare` returns).
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> c = coop.compare(net, 2)
+    >>> c.row("coordinator").cost <= c.row("periodic").guaranteed_cost * (1 + 1e-9)
+    True
+    """
 
     network: Network
     kappa: int
@@ -212,12 +223,34 @@ def compare(
         ``coordinator`` and ``tod``; costs are still simulated at the nominal plants, and the
         periodic row's guarantee is the worst vertex's. The other rows stay nominal designs.
 
+    Returns
+    -------
+    Comparison
+        One row per scheduler (:data:`NAMES`), each with its simulated cost, its sequence
+        where periodic, and its certified bound where one exists.
+
     Raises
     ------
     InputError
         A bad kappa or cost.
     Infeasible
         If Theorem 4.2 has no feasible sequence (then no scheduler here has gains).
+
+    References
+    ----------
+    The coordinator is rule (4.21); the periodic design Theorem 4.2 with Corollary 4.1's exact
+    cost; the others are beyond the thesis (chapter 7 of the book).
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> c = coop.compare(net, 2)
+    >>> [(r.name, round(r.cost, 3)) for r in c.rows]  # doctest: +NORMALIZE_WHITESPACE
+    [('periodic', 2.725), ('coordinator', 2.725), ('round-robin', 2.9), ('tod', 3.196),
+     ('periodic-lqr', 2.725), ('unconstrained', 2.62)]
     """
     kappa = validation.integer_at_least("kappa", kappa, 1)
     objective.check(cost)

@@ -178,6 +178,16 @@ class Certification:
         Smallest relative margin of the rebuilt LMIs (4.29)-(4.31) and (4.26).
     verified : bool
     analysis : cooperative_analysis.NetworkAnalysis
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> d = coop.design(coop.network([p1, p2], h=0.1), 2)
+    >>> c = d.certificate
+    >>> c.verified, c.guaranteed_cost <= c.sdp_cost * (1 + 1e-6), sorted(c.checks)[0]
+    (True, True, 'LMI margins >= -tolerance')
     """
 
     guaranteed_cost: float
@@ -214,6 +224,50 @@ def certify(
     evaluated at every vertex of every plant with the common gains; each must be at most its
     plant's SDP value, and the simulations run on the network of the worst vertices, whose exact
     cost is the robust guaranteed cost.
+
+    Parameters
+    ----------
+    net : Network
+    sequence : sequence of int
+        0-based, one element of ``C(kappa)``.
+    plants : sequence of PlantDesign
+        One Theorem 4.2 design per plant, for its service pattern under ``sequence``
+        (:func:`coop.cooperative.codesign.theorem_4_2`).
+    cost : ``"impulse"`` or ``"average"``
+        The objective (:mod:`coop.objective`).
+    robust : bool
+        Check every vertex of every plant's polytope.
+    steps : int, optional
+        The simulations' horizon (by default long enough for the closed loop to decay).
+
+    Returns
+    -------
+    Certification
+        ``verified`` is True when every check in ``checks`` passes.
+
+    Raises
+    ------
+    InputError
+        A bad sequence, or not one design per plant.
+    Infeasible
+        For phase-dependent designs (they are certified by their periodic LQR).
+
+    References
+    ----------
+    Corollary 4.1, eqs. (4.25)-(4.26); the coordinator (4.21); eqs. (4.29)-(4.31) rebuilt.
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.cooperative import codesign
+    >>> seq = (1, 0)
+    >>> parts = [codesign.theorem_4_2(sp, net.pattern(seq, i)) for i, sp in enumerate(net.plants)]
+    >>> c = coop.certify(net, seq, parts)
+    >>> c.verified, round(c.guaranteed_cost, 4), round(c.periodic_cost, 4)
+    (True, 2.7246, 2.7246)
     """
     sequence, kind = validation.sequence("sequence", sequence, net.N), objective.check(cost)
     if len(plants) != net.N:
@@ -362,6 +416,15 @@ class Design:
         optimum, since it never lists the sequences).
     cost_kind : str
         The objective: ``"impulse"`` (the thesis's) or ``"average"``; ``cost`` in the JSON.
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> d = coop.design(coop.network([p1, p2], h=0.1), 2)
+    >>> d.kappa, coop.one_based(d.sequence), sorted(d.to_dict())[:3]
+    (2, [2, 1], ['certificate', 'controller', 'coordinator_cost'])
     """
 
     network: Network
@@ -531,6 +594,21 @@ def design(
     UnverifiedDesign
         If the design's certificate does not verify (the exception holds the design, and names
         the failing checks and the worst item).
+
+    References
+    ----------
+    Thesis Theorem 4.2, eqs. (4.28)-(4.31), solved per plant in the eliminated form of
+    :mod:`coop.cooperative.codesign`; the gains' exact cost is Corollary 4.1, eq. (4.25).
+
+    Examples
+    --------
+    >>> import coop
+    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
+    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
+    >>> net = coop.network([p1, p2], h=0.1)
+    >>> d = coop.design(net, 2)
+    >>> coop.one_based(d.sequence), round(d.guaranteed_cost, 4), d.certificate.verified
+    ([2, 1], 2.7246, True)
     """
     if not isinstance(network, Network):
         raise InputError(
@@ -589,20 +667,11 @@ def design(
     certified = not partial and all(r.certified for r in results)
     stats = {"engine": "exhaustive"}
     if engine == "fast":
-        total = lambda field: sum(getattr(r.stats, field) for r in results)  # noqa: E731
         stats = {
             "engine": "fast",
             "partial": partial,
             "certified_optimum": certified,
-            "sdps_solved": total("sdps_solved"),
-            "sdps_failed": total("sdps_failed"),
-            "patterns": total("patterns"),
-            "never_serving_pruned": total("never_serving"),
-            "periodic_lqrs": total("lqr_solved"),
-            "sequences_pruned": total("sequences_pruned"),
-            "sequences_bounded_out": total("sequences_bounded_out"),
-            "sequences_evaluated": total("sequences_evaluated"),
-            "sequences_failed": total("sequences_failed"),
+            **SearchStats.summed(r.stats for r in results),
         }
     cert = certify(network, best.sequence, best.plants, cost=cost, robust=robust)
     result = Design(

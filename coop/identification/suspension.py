@@ -347,6 +347,12 @@ def _jacobian(residuals, x) -> np.ndarray:
     and Levenberg-Marquardt stalls short of the optimum. MINPACK's own steps are also relative
     to ``|x_j|``, which vanishes for a log-mass near 0 (1 kg) or a friction near 0 N; this step
     never falls below ``DIFF_STEP``.
+
+    Why not ``scipy.optimize.least_squares(diff_step=...)``: with ``method="lm"`` scipy hands
+    the differencing to MINPACK's ``lmdif`` (``diff_step**2`` as its ``epsfcn``), whose step is
+    ``diff_step * |x_j|`` and has the flaw above; only the trust-region methods step by
+    ``diff_step * max(1, |x_j|)``, and changing the method would change every fitted number of
+    chapter 3 and the tests that hold them.
     """
     r0 = residuals(x)
     jac = np.empty((r0.size, x.size))

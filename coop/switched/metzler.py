@@ -231,6 +231,37 @@ def theorem_2_2_grid(
     Grid points that fail the necessary condition (2.32) are pruned without
     solving; the others are solved (one SDP per objective index ``i``).
     Ties are kept at the first grid point in the appendix's order.
+
+    Parameters
+    ----------
+    system : SwitchedSystem
+    step : float
+        The grid step of each column of ``Pi`` (``1/step`` an integer).
+    m : int
+        ``sigma[-1]`` (0-based).
+    solver : str, optional
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    MetzlerSearch
+        ``best`` (the :class:`MetzlerDesign` of least bound (2.31)) and the grid's counts.
+
+    Raises
+    ------
+    InputError
+        A bad step, or a grid larger than :data:`MAX_GRID_POINTS`.
+    Infeasible
+        If no grid point is feasible.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.examples import chapter2_example
+    >>> g = coop.theorem_2_2_grid(chapter2_example(), 0.5)
+    >>> round(g.best.cost, 1), g.best.Pi.tolist()
+    (129.9, [[0.0, 1.0], [1.0, 0.0]])
     """
     grid = list(metzler_grid(system.N, step))
     problems = _Problems(system, m)

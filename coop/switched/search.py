@@ -29,8 +29,17 @@ class Outcome:
 
 
 @dataclass(frozen=True)
-class SearchResult:
-    """The minimum of Corollary 2.1 over ``C(kappa)``.
+class SwitchedSearchResult:
+    """The minimum of Corollary 2.1 over ``C(kappa)`` (what :func:`corollary_2_1_search`
+    returns; ``coop.switched.search.SearchResult`` is the same class, under its old name).
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.examples import chapter2_example
+    >>> r = coop.corollary_2_1_search(chapter2_example(), 2)
+    >>> r.kappa, r.n_feasible, len(r.outcomes)
+    (2, 2, 4)
 
     Attributes
     ----------
@@ -50,6 +59,11 @@ class SearchResult:
         return sum(o.feasible for o in self.outcomes)
 
 
+#: The old name of :class:`SwitchedSearchResult` (the design search's is
+#: :class:`coop.cooperative.dp.SearchResult`).
+SearchResult = SwitchedSearchResult
+
+
 def pick_best(designs: Iterable, N: int):
     """The design of least cost; ties within :data:`coop.sequences.TIE_TOLERANCE` go to the lowest
     thesis index."""
@@ -63,16 +77,43 @@ def corollary_2_1_search(
     solver: str | None = None,
     selection: str = "solver",
     progress: bool = False,
-) -> SearchResult:
+) -> SwitchedSearchResult:
     """Solve Corollary 2.1 for every sequence of ``C(kappa)`` and keep the best (eq. 2.41).
 
     Non-stabilising sequences are pruned exactly (see
     :func:`coop.switched.time_varying.corollary_2_1`) and reported with their reason.
 
+    Parameters
+    ----------
+    system : SwitchedSystem
+    kappa : int
+        The period; ``N^kappa`` sequences are solved (bounded by ``coop.sequences.MAX_SEQUENCES``).
+    m : int
+        ``sigma[-1]`` (0-based): the impulse enters through ``H_m``.
+    solver : str, optional
+    selection : ``"solver"`` or ``"minimal"``
+        Which optimal ``P[n]`` to keep (:func:`coop.switched.time_varying.corollary_2_1`).
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    SwitchedSearchResult
+        ``best`` (the :class:`~coop.switched.time_varying.PeriodicDesign` of least cost; ties
+        go to the lowest thesis index) and every sequence's outcome.
+
     Raises
     ------
     Infeasible
         If no sequence of length ``kappa`` is feasible.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.examples import chapter2_example
+    >>> r = coop.corollary_2_1_search(chapter2_example(), 2)
+    >>> coop.one_based(r.best.sequence), round(r.best.cost, 1)   # Table 2.1, kappa = 2
+    ([2, 1], 129.9)
     """
     kappa = validation.integer_at_least("kappa", kappa, 1)
     enumerable(system.N, [kappa])
@@ -90,7 +131,13 @@ def corollary_2_1_search(
     feasible = [o.design for o in outcomes if o.feasible]
     if not feasible:
         raise Infeasible(f"Corollary 2.1, kappa={kappa}", "no sequence of C(kappa) is feasible")
-    return SearchResult(kappa, pick_best(feasible, system.N), tuple(outcomes))
+    return SwitchedSearchResult(kappa, pick_best(feasible, system.N), tuple(outcomes))
 
 
-__all__ = ["corollary_2_1_search", "SearchResult", "Outcome", "pick_best"]
+__all__ = [
+    "corollary_2_1_search",
+    "SwitchedSearchResult",
+    "SearchResult",
+    "Outcome",
+    "pick_best",
+]

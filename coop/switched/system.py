@@ -23,7 +23,14 @@ __all__ = ["SwitchedSystem", "switched_system"]
 
 @dataclass(frozen=True)
 class SwitchedSystem:
-    """Validated data of eq. (2.23), in discrete time.
+    """Validated data of eq. (2.23), in discrete time (build it with :func:`switched_system`).
+
+    Examples
+    --------
+    >>> import coop
+    >>> s = coop.switched_system([[[0.5]], [[2.0]]], [[[1.0]], [[1.0]]], [[1.0]])
+    >>> isinstance(s, coop.SwitchedSystem), s.N
+    (True, 2)
 
     Attributes
     ----------
@@ -128,6 +135,24 @@ def switched_system(
     per_subsystem_H : bool, optional
         Whether ``H`` is a list with one matrix per subsystem. Detected when
         omitted (a list of 2-D matrices, one per subsystem).
+
+    Returns
+    -------
+    SwitchedSystem
+        The discrete-time system (2.23), ``x[n+1] = A_sigma x[n]``, ``z = C_sigma x``.
+
+    Raises
+    ------
+    InputError
+        A missing, non-finite or misshapen matrix, named as ``subsystems[i].A`` and so on.
+
+    Examples
+    --------
+    >>> import coop
+    >>> s = coop.switched_system([[[0.0, 1.0], [-2.0, 0.1]], [[0.1, 1.0], [-0.5, 0.0]]],
+    ...                          [[[1.0, 0.0]], [[1.0, 0.0]]], [[1.0], [0.0]], h=0.1)
+    >>> s.N, s.n
+    (2, 2)
     """
     if not isinstance(A, (list, tuple)) or len(A) == 0:
         raise InputError(names, "a non-empty list of subsystems")

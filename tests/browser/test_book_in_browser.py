@@ -322,3 +322,21 @@ def test_every_display_equation_fits_its_column(browser, page_name):
     }""")
     page.close()
     assert not outside, f"{page_name}: display equations outside their column: {outside}"
+
+
+def test_every_figure_of_the_built_book_is_drawn_at_print_width():
+    """The book's own figures (the full runs, not the smoke run's): at most the print width, so
+    their 9-pt text prints at 9 pt (coop.reproduce.figure_style; issue 23)."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_notebooks import figure_widths_in
+
+    from coop.reproduce.figure_style import PRINT_WIDTH_IN
+
+    wide = {}
+    for path in sorted((ROOT / "book" / "chapters").glob("*.ipynb")):
+        cells = [(n, round(w, 2)) for n, w in figure_widths_in(path) if w > PRINT_WIDTH_IN + 0.25]
+        if cells:
+            wide[path.name] = cells
+    assert not wide, f"figures wider than {PRINT_WIDTH_IN} in (cell, inches): {wide}"
