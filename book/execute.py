@@ -1,12 +1,11 @@
 """Execute every notebook in ``notebooks/`` with papermill into ``book/chapters/``.
 
 Used by ``make book``. The notebooks run with ``notebooks/`` as working
-directory (as in a plain Jupyter session). The chapters run side by side
-(two at a time on two cores); the summary notebooks ("9x") run after them,
-so that the "reproduced" page reads the ledgers the chapters wrote. Timings
-and versions go to ``book/_generated/status.json``.
+directory (as in a plain Jupyter session), in file-name order, so that the
+"reproduced" summary notebook runs last and reads the ledgers the chapters
+wrote. Timings and versions go to ``book/_generated/status.json``.
 
-Usage: python book/execute.py [--timeout SECONDS] [--workers N] [-p NAME VALUE ...]
+Usage: python book/execute.py [--timeout SECONDS] [-p NAME VALUE ...]
 Parameters given with ``-p`` are passed to every notebook that declares them.
 """
 
@@ -14,13 +13,11 @@ from __future__ import annotations
 
 import argparse
 import ast
-import concurrent.futures
 import json
 import os
 import platform
 import shutil
 import sys
-import threading
 import time
 from importlib import metadata
 from pathlib import Path
@@ -32,8 +29,6 @@ ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
 OUT = ROOT / "book" / "chapters"
 GENERATED = ROOT / "book" / "_generated"
-#: The chapters that take longest (measured in book/_generated/status.json), started first.
-LONGEST_FIRST = ("03_identification", "05_experiment", "07_beyond", "04_cooperative_control")
 PACKAGES = [
     "numpy",
     "scipy",
@@ -108,12 +103,6 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--timeout", type=int, default=1800, help="per-cell timeout [s]")
     parser.add_argument(
-        "--workers",
-        type=int,
-        default=int(os.environ.get("COOP_BOOK_WORKERS", min(2, os.cpu_count() or 1))),
-        help="chapters executed side by side (default: 2, or $COOP_BOOK_WORKERS)",
-    )
-    parser.add_argument(
         "-p",
         nargs=2,
         action="append",
@@ -147,7 +136,6 @@ def main() -> int:
         "notebooks": [],
     }
     (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
-    lock = threading.Lock()
 
     def run(path: Path) -> None:
         params = {k: v for k, v in extra.items() if k in declared_parameters(path)}
@@ -170,28 +158,14 @@ def main() -> int:
         elapsed = time.perf_counter() - start
         tidy(OUT / path.name, summary=path.name.startswith("9"))
         print(f"  {path.name} done in {elapsed:.1f} s", flush=True)
-        with lock:
-            status["notebooks"].append({"notebook": path.name, "seconds": round(elapsed, 2)})
-            status["notebooks"].sort(key=lambda n: n["notebook"])
-            # written after every notebook, so that the status page (run last) sees the others
-            (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
-
-    paths = sorted(NOTEBOOKS.glob("*.ipynb"))
-    chapters = [p for p in paths if not p.name.startswith("9")]
-    summaries = [p for p in paths if p.name.startswith("9")]
-    # The chapters are independent (each writes its own ledger), so they run side by side, the
-    # longest first; the summary pages read every ledger and run after them, in order.
-    first = {name: k for k, name in enumerate(LONGEST_FIRST)}
-    chapters.sort(key=lambda p: (first.get(p.stem, len(first)), p.name))
-    start = time.perf_counter()
-    with concurrent.futures.ThreadPoolExecutor(max_workers=args.workers) as pool:
-        for future in [pool.submit(run, p) for p in chapters]:
-            future.result()
-    with lock:
-        status["chapters_wall_seconds"] = round(time.perf_counter() - start, 2)
-        status["workers"] = args.workers
+        status["notebooks"].append({"notebook": path.name, "seconds": round(elapsed, 2)})
+        # written after every notebook, so that the status page (run last) sees the others
         (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
-    for path in summaries:
+
+    # In file-name order: the summary pages ("9x") read every chapter's ledger, so they run last.
+    # (Two chapters side by side were tried on this 2-core machine and were slower: chapter 3
+    # took 230 s instead of 85 s, chapter 5 311 s instead of 56 s, their BLAS threads competing.)
+    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
         run(path)
     return 0
 

@@ -11,29 +11,27 @@ Commands
 ``identify ip02 LOG [LOG ...] [--validate LOG ...] [--sheet NAME] [--hold lp|Mp] [--json]``
     Identify the whole IP02 (eqs. 3.1-3.2 with Coulomb friction) from runs of any kind, open- or
     closed-loop, by short-window output error; fits beside the sheet's and extrapolation's.
-``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms 2.45] [--friction|--no-friction]
-[--json]``
+``identify suspension LOG [LOG ...] [--validate LOG ...] [--Ms M] [--[no-]friction] [--json]``
     Identify the active suspension (Mus, Ks, Kus, Bs, Bus, actuator gain, plate friction if
     held-out data prefer it; Ms held) from logs, with each log's initial state and sensor offsets.
 ``design SPEC --kappa 4 [--cost impulse|average] [--robust] [--json]``
     Theorem 4.2 co-design for N plants (chapter 4), certified.
-``compare SPEC --kappa K [--cost impulse|average] [--loss P] [--trials T] [--seed S] [--workers W]
-[--robust] [--json]``
-    Six schedulers side by side, optionally under packet loss (chapter 7, beyond the thesis).
+``compare SPEC --kappa K [--cost C] [--loss P] [--trials T] [--seed S] [--workers W] [--json]``
+    Six schedulers side by side, optionally under packet loss (chapter 7, beyond the thesis);
+    ``--cost impulse|average``, and ``--robust`` for a polytope of plants.
 ``analyze SPEC --sequence 1,2,1,2 --gains GAINS.json [--json]``
     Corollary 4.1: the guaranteed cost of given gains and sequence.
 ``analyze SPEC --log LAB2.csv [--design DESIGN.json] [--json]``
     The measured cost of a Lab 2 log (sum of z'z at the sampling instants, eq. 4.12's weights)
     beside the bound the design guarantees for the log's start.
-``export SPEC --design DESIGN.json --target c|python --out DIR [--scheduler coordinator|periodic]
-[--velocity-filter-hz F] [--json]``
-    The design as a self-contained real-time controller (C99 or Python with numpy).
+``export SPEC --design DESIGN.json --target c|python --out DIR [--scheduler S] [--json]``
+    The design as a self-contained real-time controller (C99 or Python with numpy);
+    ``--scheduler coordinator|periodic``, ``--velocity-filter-hz F`` for the estimator.
 ``lab step-test [--sheet NAME] [--voltages 2.5,3,3.5,4] [--start centre|end] [--json]``
     Safe durations of Lab 1's car steps (the cart stops before +-0.35 m).
 ``lab start SPEC --design DESIGN.json [--scheduler coordinator|periodic] [--json]``
     How far from rest each plant may start without asking for more than its limits.
-``reproduce table-2.1 | table-3.2 | table-3.3 | table-3.4 | eq-3.30 | eq-3.33 | example-4
-[--json]``
+``reproduce table-2.1|table-3.2|table-3.3|table-3.4|eq-3.30|eq-3.33|example-4 [--json]``
     A thesis artefact beside its published values.
 
 Exit status: 0 on success; 2 for bad input (a bad spec, option or file),

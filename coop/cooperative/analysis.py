@@ -75,7 +75,7 @@ def _gain(field: str, g, sp) -> Gains:
 
 @dataclass(frozen=True)
 class NetworkAnalysis:
-    """Corollary 4.1 for given gains and sequence (what :func:`corollary_4_1` returns).
+    """Corollary 4.1 for given gains and sequence (what :func:`coop.corollary_4_1` returns).
 
     Examples
     --------
@@ -217,7 +217,7 @@ def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
 def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: str = "") -> float:
     """Corollary 4.1 (4.25)-(4.26) for one plant alone: its exact cost with gains ``(L, K)`` when
     it is served at the phases where ``pattern`` is True (the other plants do not enter; this is
-    what :func:`corollary_4_1` sums). ``kind``: the impulse at phase 0, or the mean over phases.
+    what :func:`coop.corollary_4_1` sums). ``kind``: the impulse at phase 0, or the mean over phases.
 
     Raises
     ------
