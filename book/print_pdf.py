@@ -35,12 +35,13 @@ BROWSER_ARGS = [
 #: The print preparation: unfold proofs and solutions, and wait for MathJax if the page has it.
 PREPARE = """async () => {
     const style = document.createElement('style');
-    style.textContent = '* { transition: none !important; } button.toggle-button { display: none
-    !important; }';
+    style.textContent = '* { transition: none !important; } '
+        + 'button.toggle-button { display: none !important; }';
     document.head.appendChild(style);
     document.querySelectorAll('.toggle-hidden').forEach(e => e.classList.remove('toggle-hidden'));
-    if (window.MathJax && MathJax.startup && MathJax.startup.promise) { await
-    MathJax.startup.promise; }
+    if (window.MathJax && MathJax.startup && MathJax.startup.promise) {
+        await MathJax.startup.promise;
+    }
     const h = document.querySelector('main h1');
     return h ? h.textContent.replace(/[#¶]\\s*$/, '').trim() : document.title;
 }"""

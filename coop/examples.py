@@ -13,6 +13,7 @@ from coop.errors import InputError
 from coop.switched.system import SwitchedSystem, switched_system
 
 __all__ = [
+    "two_integrators",
     "CHAPTER2_AC",
     "CHAPTER2_C",
     "CHAPTER2_H",
@@ -81,6 +82,24 @@ def chapter4_academic_example(h: float | None = None) -> Network:
         for i in range(2)
     ]
     return network(plants, a["h"] if h is None else h)
+
+
+def two_integrators(h: float = 0.1) -> Network:
+    """The library's smallest example network, used by the docstrings' examples: an integrator
+    ``x' = u`` and an unstable first-order plant ``x' = 0.5 x + u``, each weighing its state and
+    its input (``z = [x; u]``) and disturbed through ``H = 1``, sampled with ``h``.
+
+    Examples
+    --------
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> [sp.name for sp in net.plants], net.h
+    (['p1', 'p2'], 0.1)
+    """
+    C, D, H = [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]]
+    return network(
+        [plant([[0.0]], [[1.0]], C, D, H, "p1"), plant([[0.5]], [[1.0]], C, D, H, "p2")], h
+    )
 
 
 def random_plant(rng: np.random.Generator, n: int = 2, name: str = "p") -> Plant:

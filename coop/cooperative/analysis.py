@@ -80,9 +80,8 @@ class NetworkAnalysis:
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
     >>> d = coop.design(net, 2)
     >>> a = coop.corollary_4_1(net, d.gains, d.sequence)
     >>> len(a.costs), round(a.total("average"), 4) >= 0
@@ -163,9 +162,8 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
     >>> d = coop.design(net, 2)
     >>> a = coop.corollary_4_1(net, d.gains, d.sequence)
     >>> round(a.cost, 4), a.certificate.verified
@@ -217,7 +215,8 @@ def _plant_periodic(sp, g: Gains, pattern: Sequence[bool], name: str):
 def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: str = "") -> float:
     """Corollary 4.1 (4.25)-(4.26) for one plant alone: its exact cost with gains ``(L, K)`` when
     it is served at the phases where ``pattern`` is True (the other plants do not enter; this is
-    what :func:`coop.corollary_4_1` sums). ``kind``: the impulse at phase 0, or the mean over phases.
+    what :func:`coop.corollary_4_1` sums). ``kind``: the impulse at phase 0, or the mean over
+    phases.
 
     Raises
     ------

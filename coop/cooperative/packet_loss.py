@@ -562,9 +562,8 @@ class LossStudy:
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
     >>> study = coop.loss_study(coop.compare(net, 2), p=0.0, trials=4, seed=0)
     >>> row = study.row("periodic")   # at p = 0, the lossless exact cost
     >>> study.probability, round(row.expected_cost, 4)
@@ -665,9 +664,8 @@ def loss_study(
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
     >>> study = coop.loss_study(coop.compare(net, 2), p=0.1, trials=20, seed=0)
     >>> row = study.row("periodic")
     >>> round(row.expected_cost, 3), round(row.ms_stability_limit, 3)

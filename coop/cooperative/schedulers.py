@@ -118,9 +118,8 @@ class Comparison:
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
     >>> c = coop.compare(net, 2)
     >>> c.row("coordinator").cost <= c.row("periodic").guaranteed_cost * (1 + 1e-9)
     True
@@ -244,9 +243,8 @@ def compare(
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
     >>> c = coop.compare(net, 2)
     >>> [(r.name, round(r.cost, 3)) for r in c.rows]  # doctest: +NORMALIZE_WHITESPACE
     [('periodic', 2.725), ('coordinator', 2.725), ('round-robin', 2.9), ('tod', 3.196),

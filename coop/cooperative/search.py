@@ -182,9 +182,8 @@ class Certification:
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> d = coop.design(coop.network([p1, p2], h=0.1), 2)
+    >>> from coop.examples import two_integrators
+    >>> d = coop.design(two_integrators(), 2)
     >>> c = d.certificate
     >>> c.verified, c.guaranteed_cost <= c.sdp_cost * (1 + 1e-6), sorted(c.checks)[0]
     (True, True, 'LMI margins >= -tolerance')
@@ -259,9 +258,8 @@ def certify(
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
     >>> from coop.cooperative import codesign
     >>> seq = (1, 0)
     >>> parts = [codesign.theorem_4_2(sp, net.pattern(seq, i)) for i, sp in enumerate(net.plants)]
@@ -420,9 +418,8 @@ class Design:
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> d = coop.design(coop.network([p1, p2], h=0.1), 2)
+    >>> from coop.examples import two_integrators
+    >>> d = coop.design(two_integrators(), 2)
     >>> d.kappa, coop.one_based(d.sequence), sorted(d.to_dict())[:3]
     (2, [2, 1], ['certificate', 'controller', 'coordinator_cost'])
     """
@@ -603,9 +600,8 @@ def design(
     Examples
     --------
     >>> import coop
-    >>> p1 = coop.plant([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p1")
-    >>> p2 = coop.plant([[0.5]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]], "p2")
-    >>> net = coop.network([p1, p2], h=0.1)
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
     >>> d = coop.design(net, 2)
     >>> coop.one_based(d.sequence), round(d.guaranteed_cost, 4), d.certificate.verified
     ([2, 1], 2.7246, True)

@@ -312,11 +312,12 @@ def test_every_display_equation_fits_its_column(browser, page_name):
             if (!math.getClientRects().length) continue;            // folded (a closed dropdown)
             let column = item.typesetRoot.parentElement;
             while (column && column !== main && getComputedStyle(column).display !== 'block')
-            column = column.parentElement;
+                column = column.parentElement;
             const c = (column || main).getBoundingClientRect(), r = math.getBoundingClientRect();
-            if (r.left < c.left - 1 || r.right > c.right + 1)
+            if (r.left < c.left - 1 || r.right > c.right + 1) {
                 const size = `${Math.round(r.width)} px in ${Math.round(c.width)} px`;
                 out.push(`${size}: ${item.math.slice(0, 60)}`);
+            }
         }
         return out;
     }""")
