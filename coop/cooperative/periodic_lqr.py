@@ -215,7 +215,12 @@ def solve(
         P, L = _sweep(steps, P0)
         if np.abs(P[0] - P0).max() <= 1e-8 * max(1.0, float(np.abs(P0).max())):
             return PeriodicLQR(pattern, tuple(P), tuple(L), _cost(sp, H0, P[0]), 1)
-    P_next = np.zeros((steps[0].F.shape[1],) * 2)  # value at phase 0 of the next period
+    # The recursion starts from the lifted DARE's P[0] when there is one: it failed the
+    # one-sweep check only by the sweep's rounding (seen at 6e-8 on a pattern served once in 12
+    # steps, whose recursion contracts by 0.9997 per period: 95,000 sweeps from zero, 19,000
+    # from there). Newton's method (Kleinman's policy iteration) was tried and is not robust
+    # here: the lifted periodic Lyapunov equation of such a pattern has rcond 1e-24.
+    P_next = P0 if P0 is not None else np.zeros((steps[0].F.shape[1],) * 2)
     P0_prev = None
     for it in range(1, max_periods + 1):
         P, L = _sweep(steps, P_next)
