@@ -15,6 +15,7 @@ import cvxpy as cp
 import numpy as np
 
 from coop.cooperative.model import SampledPlant
+from coop.errors import CoopError, SolverFailure
 from coop.sdp import lmi
 from coop.sequences import require_served
 
@@ -90,7 +91,30 @@ def theorem_4_2(
     value = lmi.solve_robust(
         cp.Problem(cp.Minimize(objective), cons), "Theorem 4.2 (literal)", solver
     )
-    return value, np.linalg.solve(G.value.T, Y.value.T).T
+    K = np.linalg.solve(G.value.T, Y.value.T).T
+    _check_bound(sp, pattern, K, value, robust)
+    return value, K
+
+
+def _check_bound(sp: SampledPlant, pattern, K: np.ndarray, value: float, robust: bool) -> None:
+    """Theorem 4.2 guarantees that the gain's exact cost (Corollary 4.1, solver-free) is at most
+    the value; a solver point outside the LMIs can claim less. On the academic example's
+    [1 2 1 2] it claimed Tr(W) = 10,172 for a gain whose exact cost is 32,677 (the certified
+    optimum is 15,198.6), so the oracle's answer is checked here, not trusted."""
+    from coop.cooperative import analysis
+
+    gains = (K[:, : sp.n], K[:, sp.n :])
+    corners = [sp.at_vertex(v) for v in range(sp.n_vertices)] if robust else [sp]
+    try:
+        exact = max(analysis.plant_cost(c, gains, pattern) for c in corners)
+    except CoopError as exc:
+        raise SolverFailure("Theorem 4.2 (literal)", "inaccurate", f"its gain: {exc}") from None
+    if exact > value * (1 + 1e-6):
+        raise SolverFailure(
+            "Theorem 4.2 (literal)",
+            "inaccurate",
+            f"the gain's exact cost {exact:.6g} exceeds the claimed value {value:.6g}",
+        )
 
 
 def theorem_4_2_joint(

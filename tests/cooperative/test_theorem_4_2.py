@@ -198,3 +198,15 @@ def _simulated_cost(net, Ls, sequence, periods=400):
             total += float(z @ z)
             x = m.A @ x + m.B @ u
     return total
+
+
+def test_the_literal_oracle_refuses_a_point_outside_its_lmis():
+    """On the academic example the literal LMIs' solver point claims less than its own gain's
+    exact cost (found in issue 24's session: Tr(W) = 3,402 for plant 1 against an exact 5,463).
+    Theorem 4.2 demands exact <= value, so the oracle reports a solver failure instead of a
+    value (an identity the theorem demands, checked solver-free by Corollary 4.1)."""
+    from coop.errors import SolverFailure
+
+    net = chapter4_academic_example()
+    with pytest.raises(SolverFailure, match="exact cost .* exceeds the claimed value"):
+        literal.theorem_4_2(net.plants[0], net.pattern((0, 1, 0, 1), 0))
