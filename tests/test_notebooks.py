@@ -2,9 +2,7 @@
 parameters (a smoke test; the full runs happen in ``make book``), drawing every figure at print
 width."""
 
-import base64
 import json
-import struct
 from pathlib import Path
 
 import nbformat
@@ -47,23 +45,6 @@ def test_has_parameters_cell(path):
         assert "ledger_dir" in tagged[0].source
 
 
-def figure_widths_in(path: Path) -> list[tuple[int, float]]:
-    """(cell index, width in inches) of every PNG figure in an executed notebook, from the PNG's
-    own header: the notebooks draw at ``figure_style.DPI`` and show twice the pixels (retina)."""
-    from coop.reproduce.figure_style import DPI
-
-    widths = []
-    for n, cell in enumerate(json.loads(path.read_text())["cells"]):
-        for out in cell.get("outputs", []):
-            png = out.get("data", {}).get("image/png")
-            if png:
-                raw = base64.b64decode(png)
-                assert raw[:8] == b"\x89PNG\r\n\x1a\n"
-                width_px = struct.unpack(">I", raw[16:20])[0]
-                widths.append((n, width_px / (2 * DPI)))
-    return widths
-
-
 @pytest.mark.notebooks
 def test_notebooks_run_with_small_parameters(tmp_path):
     papermill = pytest.importorskip("papermill")
@@ -92,7 +73,7 @@ def test_notebooks_run_with_small_parameters(tmp_path):
         )
         # Print width (issue 23): a figure wider than the text column is shrunk when printed,
         # and its 9-pt text with it. 0.25 in allows the tight bounding box's padding.
-        from coop.reproduce.figure_style import PRINT_WIDTH_IN
+        from coop.reproduce.figure_style import PRINT_WIDTH_IN, figure_widths_in
 
         wide = [
             (n, w) for n, w in figure_widths_in(tmp_path / path.name) if w > PRINT_WIDTH_IN + 0.25

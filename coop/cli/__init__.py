@@ -143,7 +143,7 @@ def _emit(args, out: dict, render) -> int:
 
 
 def cmd_switched(args) -> int:
-    system = spec_io.switched(spec_io.load(args.spec))
+    system = spec_io.load_switched(args.spec)
     kappas = parse_kappa(args.kappa)
     validation.integer_at_least("--m", args.m, 1)
     if args.m > system.N:  # checked here, 1-based, as the user wrote it
@@ -245,7 +245,7 @@ ARTEFACTS = (
 
 
 def cmd_design(args) -> int:
-    net = spec_io.network_spec(spec_io.load(args.spec))  # validated before the solver loads
+    net = spec_io.load_network(args.spec)  # validated before the solver loads
     from coop.cooperative.search import design
 
     kappas = parse_kappa(args.kappa)
@@ -268,7 +268,7 @@ def cmd_design(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    net = spec_io.network_spec(spec_io.load(args.spec))  # validated before the solver loads
+    net = spec_io.load_network(args.spec)  # validated before the solver loads
     from coop.cooperative import packet_loss, schedulers
 
     try:
@@ -318,7 +318,7 @@ def cmd_analyze_log(args) -> int:
     from coop.lab import closed_loop
     import numpy as np
 
-    net = spec_io.network_spec(spec_io.load(args.spec))
+    net = spec_io.load_network(args.spec)
     log = closed_loop.read_log(args.log, [(sp.n, sp.m) for sp in net.plants])
     steps = np.diff(log.t)
     if np.max(np.abs(steps - net.h)) > 1e-6 * net.h + 1e-9:
@@ -360,7 +360,7 @@ def cmd_analyze(args) -> int:
             "a value (or --log LOG for a Lab 2 log)",
             "missing",
         )
-    net = spec_io.network_spec(spec_io.load(args.spec))
+    net = spec_io.load_network(args.spec)
     try:
         printed = [int(v) for v in args.sequence.split(",")]
     except ValueError:

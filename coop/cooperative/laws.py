@@ -17,7 +17,14 @@ import numpy as np
 from coop import lyapunov, objective
 from coop.cooperative.model import Network, SampledPlant
 
-__all__ = ["PeriodicLaw", "periodic_laws", "law_modes", "exact_cost", "simulated_cost"]
+__all__ = [
+    "PeriodicLaw",
+    "periodic_laws",
+    "law_modes",
+    "exact_cost",
+    "simulated_cost",
+    "rule_cost",
+]
 
 
 @dataclass(frozen=True)
@@ -86,3 +93,13 @@ def simulated_cost(
                 eta = As[k] @ eta
             total += acc / len(shifts)
     return total
+
+
+def rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
+    """The simulated cost of a switching rule on the network's stacked system: from the impulse
+    at phase 0, or the mean over every start phase (``"average"``). ``make_rule(r)`` is the rule
+    for a start at phase ``r`` (the coordinator (4.21) with its tables rotated by ``r``, say)."""
+    from coop.switched import simulate
+
+    phases = objective.start_phases(kind, kappa)
+    return sum(simulate.h2_cost(system, make_rule(r), steps) for r in phases) / len(phases)

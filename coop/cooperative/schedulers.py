@@ -38,7 +38,14 @@ import numpy as np
 from coop import objective
 from coop import validation
 from coop.cooperative import analysis, codesign, dp, periodic_lqr
-from coop.cooperative.laws import PeriodicLaw, exact_cost, law_modes, periodic_laws, simulated_cost
+from coop.cooperative.laws import (
+    PeriodicLaw,
+    exact_cost,
+    law_modes,
+    periodic_laws,
+    rule_cost,
+    simulated_cost,
+)
 from coop.cooperative.dp import gains_of
 from coop.cooperative.model import Network
 from coop.cooperative.search import Design, certify, design, horizon
@@ -190,11 +197,6 @@ def tod_rule(P_blocks: Sequence[Sequence[np.ndarray]], sizes: Sequence[int]) -> 
     return rule
 
 
-def _rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
-    shifts = objective.start_phases(kind, kappa)
-    return sum(simulate.h2_cost(system, make_rule(r), steps) for r in shifts) / len(shifts)
-
-
 def compare(
     net: Network,
     kappa: int,
@@ -284,7 +286,7 @@ def compare(
     )
     system = analysis.closed_loop_system(net, d.gains)
     P = analysis.stacked_P(nominal)
-    coord = _rule_cost(
+    coord = rule_cost(
         system, lambda r: rules.state_dependent(system, P[r:] + P[:r]), kappa, steps, cost
     )
     rows.append(
@@ -306,7 +308,7 @@ def compare(
     rows.append(
         SchedulerResult(
             "tod",
-            _rule_cost(system, tod, kappa, steps, cost),
+            rule_cost(system, tod, kappa, steps, cost),
             None,
             None,
             "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)",

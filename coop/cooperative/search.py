@@ -39,7 +39,6 @@ from coop.sequences import (
     unserved,
 )
 from coop.switched import rules as switching
-from coop.switched import simulate
 
 
 class _Cache:
@@ -309,14 +308,12 @@ def certify(
     kappa = len(sequence)
     if steps is None:
         steps = horizon(net, sequence, gains)
-    shifts = objective.start_phases(kind, kappa)
     P = cooperative_analysis.stacked_P(analysis)
     # the periodic schedule simulated plant by plant (coop.cooperative.laws, as compare does)
     periodic_cost = laws.simulated_cost(net, laws.periodic_laws(net, sequence, gains), steps, kind)
-    coord_cost = 0.0
-    for r in shifts:
-        rule = switching.state_dependent(system, P[r:] + P[:r])
-        coord_cost += simulate.h2_cost(system, rule, steps) / len(shifts)
+    coord_cost = laws.rule_cost(
+        system, lambda r: switching.state_dependent(system, P[r:] + P[:r]), kappa, steps, kind
+    )
     items = {
         f"{sp.name or f'plant {i + 1}'}, Theorem 4.2 {name}": m
         for i, (sp, p) in enumerate(zip(net.plants, plants))

@@ -8,7 +8,7 @@ its text keeps that size; a figure drawn 13 in wide and shrunk to the column wou
 
 from __future__ import annotations
 
-__all__ = ["PRINT_WIDTH_IN", "MIN_FONT_PT", "DPI", "apply"]
+__all__ = ["PRINT_WIDTH_IN", "MIN_FONT_PT", "DPI", "apply", "figure_widths_in"]
 
 #: The printed text column of the book and its PDF [in].
 PRINT_WIDTH_IN = 6.5
@@ -52,3 +52,23 @@ def apply() -> None:
     except ImportError:  # outside Jupyter
         return
     set_matplotlib_formats("retina")  # twice the pixels at the same size
+
+
+def figure_widths_in(notebook) -> list[tuple[int, float]]:
+    """``(cell index, width in inches)`` of every PNG figure in an executed notebook, read from
+    the PNG's own header: figures are drawn at :data:`DPI` and shown at twice the pixels."""
+    import base64
+    import json
+    import struct
+    from pathlib import Path
+
+    widths = []
+    for n, cell in enumerate(json.loads(Path(notebook).read_text())["cells"]):
+        for out in cell.get("outputs", []):
+            png = out.get("data", {}).get("image/png")
+            if png:
+                raw = base64.b64decode(png)
+                if raw[:8] != b"\x89PNG\r\n\x1a\n":
+                    raise ValueError(f"{notebook}, cell {n}: an image/png output that is no PNG")
+                widths.append((n, struct.unpack(">I", raw[16:20])[0] / (2 * DPI)))
+    return widths

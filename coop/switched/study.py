@@ -32,7 +32,7 @@ class KappaRow:
     search: SearchResult
     periodic_cost: float
     state_dependent_cost: float
-    N: int = 2  # the number of subsystems (for the thesis index)
+    N: int  # the number of subsystems (for the thesis index)
 
     @property
     def guaranteed_cost(self) -> float:

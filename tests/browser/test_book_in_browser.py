@@ -328,12 +328,7 @@ def test_every_display_equation_fits_its_column(browser, page_name):
 def test_every_figure_of_the_built_book_is_drawn_at_print_width():
     """The book's own figures (the full runs, not the smoke run's): at most the print width, so
     their 9-pt text prints at 9 pt (coop.reproduce.figure_style; issue 23)."""
-    import sys
-
-    sys.path.insert(0, str(ROOT / "tests"))
-    from test_notebooks import figure_widths_in
-
-    from coop.reproduce.figure_style import PRINT_WIDTH_IN
+    from coop.reproduce.figure_style import PRINT_WIDTH_IN, figure_widths_in
 
     wide = {}
     for path in sorted((ROOT / "book" / "chapters").glob("*.ipynb")):
