@@ -219,42 +219,59 @@ def _submask_pairs(kappa: int):
     return t, s, starts
 
 
-def _step(best: np.ndarray, v: np.ndarray, kappa: int, with_arg: bool = False):
-    """One plant more: ``new[t] = min over non-empty s subset of t of best[t - s] + v[s]``
-    (and the minimising ``s`` of each ``t`` if ``with_arg``)."""
+def _step(best: np.ndarray, v: np.ndarray, kappa: int) -> np.ndarray:
+    """One plant more: ``new[t] = min over non-empty s subset of t of best[t - s] + v[s]``."""
     T, S, starts = _submask_pairs(kappa)
-    cand = best[T ^ S] + v[S]
-    low = np.minimum.reduceat(cand, starts)
-    new = np.concatenate([[INF], low])
-    if not with_arg:
-        return new
-    # the first s reaching the minimum of each t's run
-    hit = np.flatnonzero(cand == np.repeat(low, np.diff(np.append(starts, len(cand)))))
-    arg = np.zeros(1 << kappa, dtype=np.int64)
-    arg[1:] = S[hit[np.searchsorted(hit, starts)]]
-    return new, arg
+    return np.concatenate([[INF], np.minimum.reduceat(best[T ^ S] + v[S], starts)])
+
+
+class _Partitions:
+    """``min over partitions of sum_i values[i, S_i]``: ``(value, masks)`` (``masks[i] = S_i``).
+
+    ``best_i[t] = min over non-empty s subset of t of best_{i-1}[t - s] + values[i, s]``,
+    vectorised over the submask pairs of :func:`_submask_pairs`. Only the tables of the first
+    ``N - 1`` plants are built whole; the last plant needs ``t = full`` only, and the minimiser
+    is recovered backwards from the tables (the first minimising ``s`` of each run, as a
+    whole-table argmin would give). A round of :func:`search` changes the values of a few
+    plants, so the tables of the plants before the first changed row are kept between calls.
+    """
+
+    def __init__(self, N: int, kappa: int):
+        self.N, self.kappa = N, kappa
+        self.rows: list[np.ndarray] = []  # the values of the last call
+        self.tables: list[np.ndarray] = []  # tables[i] = best_i, for i < N - 1
+
+    def __call__(self, values: np.ndarray):
+        N, kappa = self.N, self.kappa
+        full = (1 << kappa) - 1
+        T, S, starts = _submask_pairs(kappa)
+        keep = 0
+        while keep < min(len(self.rows), N - 1) and np.array_equal(self.rows[keep], values[keep]):
+            keep += 1
+        del self.tables[keep:]
+        empty = np.full(full + 1, INF)
+        empty[0] = 0.0
+        for i in range(keep, N - 1):
+            self.tables.append(_step(self.tables[-1] if self.tables else empty, values[i], kappa))
+        self.rows = [np.array(values[i], dtype=float) for i in range(N)]
+        before = [empty] + self.tables  # before[i]: best over the plants ahead of plant i
+        masks, t, value = [0] * N, full, INF
+        for i in range(N - 1, -1, -1):
+            run = S[starts[t - 1] : starts[t] if t < full else len(S)]
+            cand = before[i][t ^ run] + values[i][run]
+            j = int(np.argmin(cand))
+            if i == N - 1:
+                value = float(cand[j])
+                if not np.isfinite(value):
+                    return INF, None
+            masks[i] = int(run[j])
+            t ^= masks[i]
+        return value, masks
 
 
 def _dp(values: np.ndarray, N: int, kappa: int):
-    """min over partitions of sum_i values[i, S_i]; returns (value, masks) (masks[i] = S_i).
-
-    ``best_i[t] = min over non-empty s subset of t of best_{i-1}[t - s] + values[i, s]``,
-    vectorised over the submask pairs of :func:`_submask_pairs`.
-    """
-    full = (1 << kappa) - 1
-    best = np.full(full + 1, INF)
-    best[0] = 0.0
-    choice = []
-    for i in range(N):
-        best, arg = _step(best, values[i], kappa, with_arg=True)
-        choice.append(arg)
-    if not np.isfinite(best[full]):
-        return INF, None
-    masks, t = [0] * N, full
-    for i in range(N - 1, -1, -1):
-        masks[i] = int(choice[i][t])
-        t &= ~masks[i]
-    return float(best[full]), masks
+    """:class:`_Partitions` for one call."""
+    return _Partitions(N, kappa)(values)
 
 
 def _count(ok: np.ndarray, N: int, kappa: int) -> int:
@@ -437,13 +454,14 @@ def search(
         from tqdm.auto import tqdm
 
         bar = tqdm(desc=f"kappa={kappa}: SDP rounds", unit="round")
+    partitions = _Partitions(N, kappa)  # keeps its tables from round to round
     try:
         for _ in range(max_rounds):
             stats.rounds += 1
             h = np.where(np.isnan(exact), lower, exact)
             for i, m in failures:
                 h[i, m] = INF  # a failed SDP cannot be certified; excluded and reported
-            value, masks = _dp(h, N, kappa)
+            value, masks = partitions(h)
             if masks is None:
                 break
             todo = [(i, m) for i, m in enumerate(masks) if np.isnan(exact[i, m])]

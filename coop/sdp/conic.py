@@ -20,7 +20,8 @@ Theorem 4.2 need is supported: sums, products with constants, transposes and blo
 
 The acceptance rules are those of :mod:`coop.sdp.lmi`: only ``Solved`` is accepted;
 ``PrimalInfeasible`` raises :class:`~coop.errors.Infeasible`; anything else is retried with the
-next setting of :data:`coop.sdp.lmi.CLARABEL_LADDER` and finally raises
+next setting of :data:`LADDER` (no iterative refinement first, then
+:data:`coop.sdp.lmi.CLARABEL_LADDER`) and finally raises
 :class:`~coop.errors.SolverFailure`.
 """
 
@@ -34,7 +35,16 @@ from scipy import sparse
 from coop.errors import Infeasible, SolverFailure
 from coop.sdp.lmi import CLARABEL_LADDER, climb
 
-__all__ = ["DROP", "Affine", "bmat", "trace", "Solution", "SDP"]
+#: The settings :meth:`SDP.solve` tries in order. The first turns Clarabel's iterative
+#: refinement off: on the pendulum networks' Theorem 4.2 SDPs it returns the same optimum (to
+#: about 1e-9 relative) with 15 % less solver time (``benchmarks/sequence_search.py``), and the
+#: "Solved" status still means the same residual tolerances. A failure climbs on to Clarabel's
+#: defaults and the rest of :data:`coop.sdp.lmi.CLARABEL_LADDER`. (Turning
+#: ``chordal_decomposition_compact`` off was faster still but stopped up to 2e-6 away from the
+#: optimum, so it is not used.)
+LADDER = ({"iterative_refinement_enable": False},) + tuple(CLARABEL_LADDER)
+
+__all__ = ["DROP", "LADDER", "Affine", "bmat", "trace", "Solution", "SDP"]
 
 #: Coefficients smaller than this, relative to their LMI's largest one, are taken as zero.
 DROP = 1e-12
@@ -209,7 +219,7 @@ class SDP:
         )
 
     def solve(self) -> Solution:
-        """Solve with Clarabel, climbing :data:`coop.sdp.lmi.CLARABEL_LADDER` until ``Solved``."""
+        """Solve with Clarabel, climbing :data:`LADDER` until ``Solved``."""
         import clarabel
 
         q, A, b, cones, q0 = self.data()
@@ -236,4 +246,4 @@ class SDP:
                 raise SolverFailure(self.name, status, f"non-finite optimal value {value}")
             return Solution(x, value, seconds[0], dict(rung))
 
-        return climb(self.name, CLARABEL_LADDER, attempt)
+        return climb(self.name, LADDER, attempt)

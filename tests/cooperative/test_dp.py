@@ -62,6 +62,31 @@ def test_subset_dp_and_count_against_enumeration(N, kappa):
     assert sequence_search._count(np.isfinite(v), N, kappa) == count
 
 
+def test_the_dp_kept_between_rounds_equals_a_fresh_one():
+    """Round trip: the search keeps the DP's tables of the plants whose values did not change
+    (issue 24's speed-up); after any change of any rows it must return what a fresh DP returns,
+    and what a plain enumeration finds. Integer values give many ties."""
+    import itertools
+
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        N = int(rng.integers(1, 4))
+        kappa = int(rng.integers(N, 6))
+        v = rng.integers(0, 4, (N, 1 << kappa)).astype(float)
+        kept = sequence_search._Partitions(N, kappa)
+        for _ in range(4):
+            rows = rng.random(N) < 0.5
+            v[rows] += rng.integers(0, 2, (int(rows.sum()), 1 << kappa))
+            got = kept(v)
+            assert got == sequence_search._dp(v, N, kappa)
+            best = min(
+                sum(v[i, sum(1 << k for k in range(kappa) if s[k] == i)] for i in range(N))
+                for s in itertools.product(range(N), repeat=kappa)
+                if len(set(s)) == N
+            )
+            assert got[0] == best
+
+
 def test_academic_example_and_counts():
     net = chapter4_academic_example()
     r = sequence_search.search(net, 4)
