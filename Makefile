@@ -37,11 +37,16 @@ book: notebooks html
 # `make test`: every check but the slow ones (whole-log fits, the notebooks' smoke run, the
 # documented commands, Ctrl-C at ten moments), in a few minutes. `make test-slow` runs those; CI
 # (.ci/run) runs both, so every check runs there.
+# `make test` runs on TEST_WORKERS processes (pytest-xdist; 2 = the CI machine's cores, 0 = in
+# this process). `make test-slow` runs in one process, in order: the notebooks chain through
+# their ledgers, and its long tests leave a second worker little to share (measured: 8.5 min
+# on two workers against 9 on one).
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest -m "not slow and not notebooks"
+	$(BIN)/python -m pytest -m "not slow and not notebooks" -n $(TEST_WORKERS)
 
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -m "slow or notebooks"
+	$(BIN)/python -m pytest -m "slow or notebooks" -p no:xdist
 
 # The whole book as one printable PDF, book/_build/html/coop-book.pdf (linked from the intro):
 # headless Chromium prints every page of the toc and pypdf joins them. Run after `make book`.

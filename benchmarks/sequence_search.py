@@ -183,6 +183,8 @@ def main() -> int:
         ("pendulums", pendulum_network(3), [4] if args.quick else [6], True),
         ("pendulums", pendulum_network(4), [5] if args.quick else [8], False),
     ]
+    if not args.quick:  # issue 24's target case: under 30 s serial, within 1.5x the floor
+        cases.append(("pendulums", pendulum_network(6), [12], False))
     for label, net, kappas, with_baseline in cases:
         kap = f"{kappas[0]}" if len(kappas) == 1 else f"{kappas[0]}..{kappas[-1]}"
         name = f"{label}, N = {net.N}, kappa = {kap}"
@@ -259,6 +261,27 @@ def main() -> int:
     return 0
 
 
+def _targets(rows) -> list[str]:
+    """The page's sentences on issue 24's targets, from the measured rows."""
+    ratios = {r["case"]: r["engine_s"] / r["floor_s"] for r in rows if r.get("floor_s")}
+    out = [
+        f"Serial wall / floor is at most {max(ratios.values()):.2f} over these cases "
+        f"({max(ratios, key=ratios.get)}).",
+    ]
+    big = next((r for r in rows if r["case"] == "pendulums, N = 6, kappa = 12"), None)
+    if big:
+        verdict = "within" if big["engine_s"] < 30 else "above"
+        out += [
+            f"Pendulums N = 6, kappa = 12 take {big['engine_s']:.1f} s serial, {verdict} the",
+            f"30 s target, of which Clarabel's own time is {big['floor_s']:.1f} s for "
+            f"{big['sdps']} SDPs",
+            f"(wall / floor {ratios[big['case']]:.2f}, target 1.5): the floor is what the SDPs "
+            "cost, so",
+            "going lower needs fewer or cheaper SDPs, not less overhead.",
+        ]
+    return out
+
+
 def write_page(rows, assembly_rows, quick, machine, date):
     lines = [
         "# Performance",
@@ -324,7 +347,8 @@ def write_page(rows, assembly_rows, quick, machine, date):
         "starting the processes costs more than the SDPs. The search runs in rounds, each",
         "needing the previous one's values, and a round solves one to three SDPs of 10 to 60 ms",
         "(up to N on larger networks); the periodic LQRs, the only wide parallel step, take a",
-        "fraction of a second. The serial engine is already within the target of twice the floor.",
+        "fraction of a second.",
+        *_targets(rows),
         "Filling rounds with speculative SDPs (the unsolved patterns of lowest bound) was tried",
         "and did not reduce the number of rounds.",
         "",

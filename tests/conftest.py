@@ -1,5 +1,7 @@
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +21,12 @@ SMALL = {
         "metzler_step": 0.5,
         "spread_solvers": ["CLARABEL"],
     },
-    "03_identification.ipynb": {"suspension_ablations": False},
+    # the thesis's own methods (the book runs the defaults), as the teaching page shows them
+    "03_identification.ipynb": {
+        "suspension_ablations": False,
+        "fit_method": "63%",
+        "car_method": "thesis",
+    },
     "04_cooperative_control.ipynb": {"kappa": 2, "kappa_sweep": [2, 3], "sim_steps": 40},
     "05_experiment.ipynb": {
         "kappas": [2, 3, 4],
@@ -80,3 +87,24 @@ def regenerated_logs_match(generator: str, committed: Path, out: Path) -> list:
         assert logs.sha256(path) == side["sha256"] == logs.sha256(committed / path.name), path.name
         sides.append(side)
     return sides
+
+
+@pytest.fixture(scope="session")
+def coop_command():
+    """``run(argv)``: ``python -m coop *argv`` from the repository, run once per session and
+    argv (issue 24: the JSON contract and the suspension test read the same fit's output)."""
+    done = {}
+
+    def run(argv):
+        key = tuple(argv)
+        if key not in done:
+            done[key] = subprocess.run(
+                [sys.executable, "-m", "coop", *argv],
+                capture_output=True,
+                text=True,
+                cwd=ROOT,
+                timeout=600,
+            )
+        return done[key]
+
+    return run

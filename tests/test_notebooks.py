@@ -3,6 +3,7 @@ parameters (a smoke test; the full runs happen in ``make book``), drawing every 
 width."""
 
 import json
+import os
 from pathlib import Path
 
 import nbformat
@@ -45,51 +46,69 @@ def test_has_parameters_cell(path):
         assert "ledger_dir" in tagged[0].source
 
 
-@pytest.mark.notebooks
-def test_notebooks_run_with_small_parameters(tmp_path):
-    papermill = pytest.importorskip("papermill")
-    ledgers = tmp_path / "ledgers"
-    for path in NOTEBOOKS:  # in order: the summary notebook reads the chapters' ledgers
-        params = dict(SMALL.get(path.name, {}))
-        if path.name == "91_status.ipynb":
-            params["status_file"] = str(tmp_path / "status.json")  # absent: the page says so
-        else:
-            params["ledger_dir"] = str(ledgers)
-        tagged = [
-            c.source
-            for c in nbformat.read(path, as_version=4).cells
-            if "parameters" in c.metadata.get("tags", [])
-        ]
-        if "handout_dir" in tagged[0]:  # the lab handout's tables: not into the tree
-            params["handout_dir"] = str(tmp_path / "lab")
-        papermill.execute_notebook(
-            str(path),
-            str(tmp_path / path.name),
-            parameters=params,
-            kernel_name="python3",
-            cwd=str(path.parent),
-            execution_timeout=600,
-            progress_bar=False,
-        )
-        # Print width (issue 23): a figure wider than the text column is shrunk when printed,
-        # and its 9-pt text with it. 0.25 in allows the tight bounding box's padding.
-        from coop.reproduce.figure_style import PRINT_WIDTH_IN, figure_widths_in
+@pytest.fixture(scope="session")
+def smoke_dir(tmp_path_factory):
+    """One folder for the smoke runs: the summary notebook reads the chapters' ledgers."""
+    return tmp_path_factory.mktemp("smoke")
 
-        wide = [
-            (n, w) for n, w in figure_widths_in(tmp_path / path.name) if w > PRINT_WIDTH_IN + 0.25
-        ]
-        assert not wide, f"{path.name}: figures wider than the print width (cell, inches): {wide}"
-    assert {p.stem for p in ledgers.glob("*.json")} >= {
-        "01_lyapunov_h2",
-        "02_switched_systems",
-        "03_identification",
-        "04_cooperative_control",
-        "05_experiment",
-        "06_scaling",
-        "07_beyond",
-    }
-    # Chapter 4 ran with kappa = 2, not the thesis's 4: its comparisons with the printed values are
-    # still recorded (a student sees them), each marked not binding, and none stopped the run.
-    ch4 = json.loads((ledgers / "04_cooperative_control.json").read_text())
-    assert ch4["binding"] is False and ch4["entries"]
-    assert not any(e["binding"] for e in ch4["entries"])
+
+# One test per notebook (issue 24: a failure names its notebook, and the time of each shows in
+# --durations), run in this order in one process (`make test-slow`): the summary notebook (90)
+# needs the chapters' ledgers.
+@pytest.mark.notebooks
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebook_runs_with_small_parameters(path, smoke_dir):
+    papermill = pytest.importorskip("papermill")
+    ledgers = smoke_dir / "ledgers"
+    params = dict(SMALL.get(path.name, {}))
+    if path.name == "91_status.ipynb":
+        params["status_file"] = str(smoke_dir / "status.json")  # absent: the page says so
+    else:
+        params["ledger_dir"] = str(ledgers)
+    tagged = [
+        c.source
+        for c in nbformat.read(path, as_version=4).cells
+        if "parameters" in c.metadata.get("tags", [])
+    ]
+    if "handout_dir" in tagged[0]:  # the lab handout's tables: not into the tree
+        params["handout_dir"] = str(smoke_dir / "lab")
+    if path.name == "90_reproduced.ipynb":
+        if os.environ.get("PYTEST_XDIST_WORKER") and not ledgers.exists():
+            pytest.skip("needs the chapters' smoke runs in this process: run `make test-slow`")
+        assert {p.stem for p in ledgers.glob("*.json")} >= CHAPTERS, "run the chapters first"
+    papermill.execute_notebook(
+        str(path),
+        str(smoke_dir / path.name),
+        parameters=params,
+        kernel_name="python3",
+        cwd=str(path.parent),
+        execution_timeout=600,
+        progress_bar=False,
+    )
+    # Print width (issue 23): a figure wider than the text column is shrunk when printed,
+    # and its 9-pt text with it. 0.25 in allows the tight bounding box's padding.
+    from coop.reproduce.figure_style import PRINT_WIDTH_IN, figure_widths_in
+
+    wide = [
+        (n, w) for n, w in figure_widths_in(smoke_dir / path.name) if w > PRINT_WIDTH_IN + 0.25
+    ]
+    assert not wide, f"{path.name}: figures wider than the print width (cell, inches): {wide}"
+    if path.name == "04_cooperative_control.ipynb":
+        # Chapter 4 ran with kappa = 2, not the thesis's 4: its comparisons with the printed
+        # values are still recorded (a student sees them), each marked not binding, and none
+        # stopped the run.
+        ch4 = json.loads((ledgers / "04_cooperative_control.json").read_text())
+        assert ch4["binding"] is False and ch4["entries"]
+        assert not any(e["binding"] for e in ch4["entries"])
+
+
+#: The chapters whose ledgers the summary notebook reads.
+CHAPTERS = {
+    "01_lyapunov_h2",
+    "02_switched_systems",
+    "03_identification",
+    "04_cooperative_control",
+    "05_experiment",
+    "06_scaling",
+    "07_beyond",
+}

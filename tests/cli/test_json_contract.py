@@ -7,8 +7,6 @@ recorded from the CLI before the library was reshaped, so it is a source outside
 """
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -41,15 +39,9 @@ def test_key_paths_can_fail():
         for n in sorted(CONTRACT)
     ],
 )
-def test_json_keys_survive(name):
+def test_json_keys_survive(name, coop_command):
     c = CONTRACT[name]
-    res = subprocess.run(
-        [sys.executable, "-m", "coop", *c["argv"]],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=600,
-    )
+    res = coop_command(c["argv"])
     assert res.returncode == 0, res.stderr
     missing = sorted(set(c["keys"]) - key_paths(json.loads(res.stdout)))
     assert not missing, f"{name}: --json keys gone: {missing}"

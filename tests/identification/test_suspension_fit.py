@@ -167,31 +167,17 @@ def test_bad_logs_are_refused_naming_the_file(tmp_path):
         ident.identify_suspension(TRAIN, Ms=0.0)
 
 
-def test_cli_json_and_one_line_errors(tmp_path):
-    res = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "coop",
-            "identify",
-            "suspension",
-            *map(str, TRAIN),
-            "--validate",
-            str(VALIDATE[0]),
-            "--json",
-        ],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=600,
-    )
+def test_cli_json_and_one_line_errors(tmp_path, coop_command):
+    # the JSON contract's command (both validation logs), run once for both tests
+    contract = json.loads((ROOT / "tests" / "cli" / "json_contract.json").read_text())
+    res = coop_command(contract["identify-suspension"]["argv"])
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert set(out["parameters"]) == {"Ms", "Mus", "Ks", "Kus", "Bs", "Bus", "force_gain"}
     assert 0.0 < out["friction_N"] < 0.1  # the rig's 0.03 N, fitted beside the linear model
     freqs = [m["frequency_hz"] for m in out["modes"]]
     assert freqs == sorted(freqs) and {"frequency_hz", "damping"} == set(out["modes"][0])
-    assert [f["role"] for f in out["fit"]] == ["train", "train", "validate"]
+    assert [f["role"] for f in out["fit"]] == ["train", "train", "validate", "validate"]
     assert {
         "log",
         "role",
