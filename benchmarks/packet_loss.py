@@ -5,7 +5,7 @@ experiment network over the book's horizon in under 30 s on 2 cores).
     20]
 
 Times, on section 4.2's network at kappa = 4 and loss probability p, over the horizon the book
-uses at that p (``coop.cooperative.packet_loss.horizon``):
+uses at that p (``coop.cooperative.laws.horizon`` at the loss rate):
 
 1. the vectorised Monte Carlo of each scheduler (periodic laws, coordinator, tod), serial;
 2. the same with a process pool of ``--workers`` (results identical: fixed chunks and seeds);
@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from coop.cooperative import packet_loss, schedulers
+from coop.cooperative.laws import horizon
 from coop.reproduce import chapter7
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -80,7 +81,13 @@ def main() -> None:
     c = schedulers.compare(net, 4)
     d = c.design
     laws = c.row("periodic").laws
-    steps = packet_loss.horizon(net, laws, args.p, c.steps)
+    steps = horizon(
+        net,
+        laws,
+        c.steps,
+        rate=packet_loss.energy_rate(net, laws, args.p),
+        cap=packet_loss.MAX_STEPS,
+    )
     P = d.certificate.analysis.P
     rows = []
 

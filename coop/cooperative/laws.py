@@ -15,6 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from coop import lyapunov, objective
+from coop.errors import NotStableError
 from coop.cooperative.model import Network, SampledPlant
 
 __all__ = [
@@ -24,7 +25,13 @@ __all__ = [
     "exact_cost",
     "simulated_cost",
     "rule_cost",
+    "DECAY",
+    "horizon",
 ]
+
+#: A simulation's horizon lasts until the closed loop keeps at most this fraction of its
+#: initial energy (:func:`horizon`).
+DECAY = 1e-9
 
 
 @dataclass(frozen=True)
@@ -103,3 +110,71 @@ def rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
 
     phases = objective.start_phases(kind, kappa)
     return sum(simulate.h2_cost(system, make_rule(r), steps) for r in phases) / len(phases)
+
+
+def horizon(
+    net: Network,
+    laws: Sequence[PeriodicLaw],
+    floor: int = 10,
+    rate: float | None = None,
+    cap: int | None = None,
+) -> int:
+    """Steps for periodic laws' closed loop to lose all but :data:`DECAY` of its energy.
+
+    The one horizon of the simulations (``certify``, ``compare``, ``loss_study``): whole periods
+    ``q`` with ``rate^q <= DECAY``, at least ``floor`` steps, at most ``cap``.
+
+    Parameters
+    ----------
+    net : Network
+    laws : sequence of PeriodicLaw
+        One per plant, all of one period ``kappa``.
+    floor : int
+        The fewest steps returned.
+    rate : float, optional
+        The factor by which the energy (the second moment of ``eta``) shrinks per period. By
+        default the lossless one, ``max_i rho(Phi_i)^2`` over the plants' monodromy matrices
+        (eqs. 4.15-4.17 over a period); for a lossy loop pass
+        :func:`coop.cooperative.packet_loss.energy_rate`.
+    cap : int, optional
+        The most steps returned, and the answer when ``rate >= 1`` (the loop does not decay).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    NotStableError
+        If ``rate >= 1`` and no ``cap`` is given.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> law = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> laws.horizon(net, law, rate=0.1)  # 9 periods of 2 steps take 0.1 to 1e-9
+    18
+    >>> laws.horizon(net, law, rate=1.5, cap=500)  # not decaying: the cap
+    500
+    """
+    kappa = laws[0].kappa
+    if rate is None:
+        rate = (
+            max(
+                lyapunov.monodromy_radius(law_modes(sp, lw)[0]) for sp, lw in zip(net.plants, laws)
+            )
+            ** 2
+        )
+    if rate >= 1.0:
+        if cap is None:
+            raise NotStableError(
+                "horizon", "a closed loop whose energy decays", f"rate {rate:.6g} per period"
+            )
+        return cap
+    periods = int(np.ceil(np.log(DECAY) / np.log(max(rate, 1e-300)))) if rate > 0 else 1
+    steps = max(floor, kappa * max(1, periods))
+    return int(steps if cap is None else min(cap, steps))

@@ -33,6 +33,7 @@ import numpy as np
 
 from coop import objective
 from coop import validation
+from coop.cooperative.laws import horizon
 from coop.cooperative.model import Network, SampledPlant
 from coop.cooperative.schedulers import Comparison, PeriodicLaw, law_modes, named_row
 from coop.errors import InputError, NotStableError
@@ -53,7 +54,7 @@ __all__ = [
     "MAX_STEPS",
     "MAX_TRIALS",
     "check_trials",
-    "horizon",
+    "energy_rate",
     "LossRow",
     "LossStudy",
     "loss_study",
@@ -205,7 +206,11 @@ def variance_finite(net: Network, laws: Sequence[PeriodicLaw], p: float) -> bool
     return all(fourth_moment_radius(sp, law, p) < 1.0 for sp, law in zip(net.plants, laws))
 
 
-def _radius(net: Network, laws, p: float) -> float:
+def energy_rate(net: Network, laws: Sequence[PeriodicLaw], p: float) -> float:
+    """The factor by which periodic laws' second moment ``E[eta eta']`` grows per period at
+    loss probability ``p``: the largest spectral radius of the plants'
+    :func:`second_moment_operator` (the loop is mean-square stable iff it is below 1). It is
+    the ``rate`` of :func:`coop.cooperative.laws.horizon` under loss."""
     return max(
         float(np.max(np.abs(np.linalg.eigvals(second_moment_operator(sp, law, p)))))
         for sp, law in zip(net.plants, laws)
@@ -222,14 +227,14 @@ def ms_stability_limit(
     mean-square stable for every ``p < 1`` on the grid). Raises :class:`NotStableError` if the
     lossless loop is not stable.
     """
-    if _radius(net, laws, 0.0) >= 1.0:
+    if energy_rate(net, laws, 0.0) >= 1.0:
         raise NotStableError(
             "ms_stability_limit", "a stable lossless closed loop", "rho >= 1 at p = 0"
         )
     ps = np.linspace(0.0, 1.0, grid + 1)[1:-1]
     lo, hi = 0.0, None
     for p in ps:
-        if _radius(net, laws, float(p)) >= 1.0:
+        if energy_rate(net, laws, float(p)) >= 1.0:
             hi = float(p)
             break
         lo = float(p)
@@ -237,7 +242,7 @@ def ms_stability_limit(
         return 1.0
     while hi - lo > tol:
         mid = (lo + hi) / 2
-        if _radius(net, laws, mid) >= 1.0:
+        if energy_rate(net, laws, mid) >= 1.0:
             hi = mid
         else:
             lo = mid
@@ -594,17 +599,6 @@ class LossStudy:
 MAX_STEPS = 5000
 
 
-def horizon(net: Network, laws: Sequence[PeriodicLaw], p: float, floor: int) -> int:
-    """Steps for the periodic laws' second moment to fall below 1e-9 of its start at loss ``p``
-    (at least ``floor``, at most :data:`MAX_STEPS`; ``MAX_STEPS`` if not mean-square stable)."""
-    rho = _radius(net, laws, p)
-    kappa = laws[0].kappa
-    if rho >= 1.0:
-        return MAX_STEPS
-    periods = int(np.ceil(np.log(1e-9) / np.log(max(rho, 1e-300)))) if rho > 0 else 1
-    return int(min(MAX_STEPS, max(floor, kappa * periods)))
-
-
 def loss_study(
     comparison,
     p: float,
@@ -620,7 +614,7 @@ def loss_study(
     Periodic schedulers (``periodic``, ``round-robin``, ``periodic-lqr``, ``unconstrained``)
     get the exact expected cost (``None`` if not mean-square stable at ``p``), their stability
     limit, and a Monte Carlo run as a check; the coordinator and ``tod`` get Monte Carlo only.
-    The horizon is the periodic design's (:func:`coop.cooperative.packet_loss.horizon`) unless
+    The horizon is the periodic design's (:func:`coop.cooperative.laws.horizon` at ``p``) unless
     ``steps`` is given.
     ``limits`` (scheduler name to stability limit) saves recomputing them over a grid of ``p``.
 
@@ -679,7 +673,9 @@ def loss_study(
     d = comparison.design
     per = comparison.row("periodic")
     if steps is None:
-        steps = horizon(net, per.laws, p, comparison.steps)
+        steps = horizon(
+            net, per.laws, comparison.steps, rate=energy_rate(net, per.laws, p), cap=MAX_STEPS
+        )
     steps = validation.integer_at_least("steps", steps, 1)
     rows = []
     # the state-dependent rules use the P_i[n] that coop.compare used (Corollary 4.1 at the

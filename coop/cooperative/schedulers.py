@@ -41,6 +41,7 @@ from coop.cooperative import analysis, codesign, dp, periodic_lqr
 from coop.cooperative.laws import (
     PeriodicLaw,
     exact_cost,
+    horizon,
     law_modes,
     periodic_laws,
     rule_cost,
@@ -48,7 +49,7 @@ from coop.cooperative.laws import (
 )
 from coop.cooperative.dp import gains_of
 from coop.cooperative.model import Network
-from coop.cooperative.search import Design, certify, design, horizon
+from coop.cooperative.search import Design, certify, design
 from coop.errors import CoopError, InputError
 from coop.sequences import one_based
 from coop.switched import rules, simulate
@@ -266,10 +267,10 @@ def compare(
     # Corollary 4.1 at the nominal plants (for a robust design the certificate's own analysis
     # is at the worst vertices); the coordinator and tod use these P_i[n]
     nominal = d.nominal_analysis()
-    if steps is None:
-        steps = max(10 * kappa, horizon(net, d.sequence, d.gains))
-    rows = []
     laws = periodic_laws(net, d.sequence, d.gains)
+    if steps is None:
+        steps = horizon(net, laws, floor=10 * kappa)
+    rows = []
     periodic_sim = simulated_cost(net, laws, steps, cost)
     rows.append(
         SchedulerResult(

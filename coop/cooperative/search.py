@@ -25,7 +25,6 @@ from coop.cooperative import dp as sequence_search
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
-from coop.lyapunov import monodromy_radius
 from coop.sdp import lmi
 from coop.sdp.lmi import RELATIVE_TOLERANCE
 from coop.sequences import (
@@ -306,11 +305,12 @@ def certify(
     exact = analysis.total(kind)
     system = cooperative_analysis.closed_loop_system(net, gains)
     kappa = len(sequence)
+    periodic = laws.periodic_laws(net, sequence, gains)
     if steps is None:
-        steps = horizon(net, sequence, gains)
+        steps = laws.horizon(net, periodic)
     P = cooperative_analysis.stacked_P(analysis)
     # the periodic schedule simulated plant by plant (coop.cooperative.laws, as compare does)
-    periodic_cost = laws.simulated_cost(net, laws.periodic_laws(net, sequence, gains), steps, kind)
+    periodic_cost = laws.simulated_cost(net, periodic, steps, kind)
     coord_cost = laws.rule_cost(
         system, lambda r: switching.state_dependent(system, P[r:] + P[:r]), kappa, steps, kind
     )
@@ -354,17 +354,6 @@ def certify(
     )
 
 
-def horizon(net: Network, sequence, gains) -> int:
-    """Enough steps for the periodic closed loop of ``gains`` under ``sequence`` to lose all but
-    1e-9 of its energy, and at least 10."""
-    rho = 0.0
-    for i, (sp, (L, K)) in enumerate(zip(net.plants, gains)):
-        As = [sp.closed_loop(L, K, served=(j == i))[0] for j in sequence]
-        rho = max(rho, monodromy_radius(As))
-    periods = int(np.ceil(np.log(1e-9) / (2 * np.log(max(rho, 1e-12))))) if rho > 0 else 1
-    return max(10, len(sequence) * max(1, periods))
-
-
 __all__ = [
     "Certification",
     "Design",
@@ -372,7 +361,6 @@ __all__ = [
     "certify",
     "design",
     "exhaustive",
-    "horizon",
 ]
 
 
