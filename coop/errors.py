@@ -124,7 +124,14 @@ class Infeasible(CoopError):
 class ImplausibleModel(CoopError):
     """An identification returned a physically impossible parameter, or a model that does not
     explain its logs. The message names the parameter (or the log) and the likely cause (units,
-    the sign of ``g``, a wrong column), so the result is never printed as if it were a model."""
+    the sign of ``g``, a wrong column), so the result is never printed as if it were a model.
+
+    Examples
+    --------
+    >>> from coop.errors import ImplausibleModel
+    >>> str(ImplausibleModel("Jp", "-2.1e-3 kg m^2", "check the sign of g"))
+    'Jp came out -2.1e-3 kg m^2: check the sign of g'
+    """
 
     def __init__(self, what: str, value: str, cause: str):
         self.what = what
@@ -135,7 +142,16 @@ class ImplausibleModel(CoopError):
 
 class NumericalError(CoopError):
     """A computation overflowed, met a singular matrix or did not converge (the input was valid,
-    but the numbers it leads to are not representable or not computable)."""
+    but the numbers it leads to are not representable or not computable).
+
+    Examples
+    --------
+    >>> import pickle
+    >>> from coop.errors import NumericalError
+    >>> e = NumericalError("periodic LQR", "the cost overflowed")
+    >>> str(pickle.loads(pickle.dumps(e)))  # it crosses a process pool intact
+    'periodic LQR: the cost overflowed'
+    """
 
     def __init__(self, what: str, detail: str):
         self.what = what

@@ -39,7 +39,15 @@ CHAPTER2_H_PERIOD = 0.1  # h [s]
 
 
 def chapter2_example(h: float = CHAPTER2_H_PERIOD) -> SwitchedSystem:
-    """The switched system of section 2.4.3 with ``A_i = expm(A_ci h)`` (eqs. 2.43-2.44)."""
+    """The switched system of section 2.4.3 with ``A_i = expm(A_ci h)`` (eqs. 2.43-2.44).
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> s = chapter2_example()
+    >>> s.N, s.n  # two subsystems of three states
+    (2, 3)
+    """
     return switched_system(list(CHAPTER2_AC), list(CHAPTER2_C), CHAPTER2_H, h=h)
 
 
@@ -49,6 +57,16 @@ def cart_pendulum(m: float, l: float, M: float, g: float, d: float, H, name: str
     ``(M + m) r'' - m l theta'' = f`` and ``r'' - l theta'' + g theta = 0``, so
     ``r'' = f/M + (m g/M) theta`` and ``theta'' = (r'' + g theta)/l``. State
     ``x = [r, r_dot, theta, theta_dot]``, input ``u = f``, output ``z = [r, theta, d u]``.
+
+    Examples
+    --------
+    The upright pendulum is unstable: ``theta'' = (g/l)(1 + m/M) theta`` without force.
+
+    >>> import numpy as np
+    >>> from coop.examples import cart_pendulum
+    >>> p = cart_pendulum(0.1, 0.5, 1.0, 9.8, 0.5, [[0], [0], [0.1], [0]], "p")
+    >>> round(float(max(np.linalg.eigvals(p.A).real)) ** 2, 6)  # (9.8 / 0.5) * 1.1
+    21.56
     """
     A = np.zeros((4, 4))
     A[0, 1] = A[2, 3] = 1.0
@@ -73,7 +91,15 @@ ACADEMIC = {
 
 
 def chapter4_academic_example(h: float | None = None) -> Network:
-    """The two decoupled cart-pendulums of section 4.1.3 (eq. 4.35), sampled with h (0.2 s)."""
+    """The two decoupled cart-pendulums of section 4.1.3 (eq. 4.35), sampled with h (0.2 s).
+
+    Examples
+    --------
+    >>> from coop.examples import chapter4_academic_example
+    >>> net = chapter4_academic_example()
+    >>> net.N, net.h, [p.name for p in net.plants]
+    (2, 0.2, ['pendulum 1', 'pendulum 2'])
+    """
     a = ACADEMIC
     plants = [
         cart_pendulum(
@@ -108,6 +134,13 @@ def random_plant(rng: np.random.Generator, n: int = 2, name: str = "p") -> Plant
     Beyond the thesis: small, well-scaled cases on which even the literal LMIs (4.29)-(4.31)
     solve, used by the tests and the benchmarks. ``A``, ``B`` and ``H`` are drawn from ``rng``
     in that order, each standard normal.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.examples import random_plant
+    >>> random_plant(np.random.default_rng(0), n=3).A.shape
+    (3, 3)
     """
     A = rng.normal(size=(n, n))
     B = rng.normal(size=(n, 1))
@@ -132,7 +165,19 @@ PENDULUM_ANGLES = (
 
 
 def pendulum_network(N: int, h: float = 0.2) -> Network:
-    """``N`` cart-pendulums of eq. (4.35) with the masses and angles above, sampled with ``h``."""
+    """``N`` cart-pendulums of eq. (4.35) with the masses and angles above, sampled with ``h``.
+
+    Raises
+    ------
+    InputError
+        If ``N`` is not between 1 and the number of masses listed (8).
+
+    Examples
+    --------
+    >>> from coop.examples import pendulum_network
+    >>> pendulum_network(3).N
+    3
+    """
     if not 1 <= N <= len(PENDULUM_MASSES):
         raise InputError("N", f"between 1 and {len(PENDULUM_MASSES)}", repr(N))
     return network(

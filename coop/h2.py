@@ -41,7 +41,20 @@ __all__ = [
 
 @dataclass(frozen=True)
 class LTISystem:
-    """A validated system ``(A, H, C, E)`` of eq. (2.1)."""
+    """A validated system ``(A, H, C, E)`` of eq. (2.1), as :func:`as_system` returns it.
+
+    Attributes
+    ----------
+    A, H, C, E : ndarray
+        State, input, output and feedthrough matrices (``E`` zeros when not given).
+    discrete : bool
+
+    Examples
+    --------
+    >>> from coop.h2 import as_system
+    >>> as_system([[-1.0]], [[1.0]], [[1.0]]).E
+    array([[0.]])
+    """
 
     A: np.ndarray
     H: np.ndarray
@@ -57,6 +70,37 @@ def as_system(
 
     A ``control.StateSpace`` passed as ``A`` supplies ``H = B`` and ``E = D``;
     its ``dt`` decides ``discrete`` unless that is given.
+
+    Parameters
+    ----------
+    A : array_like or control.StateSpace
+        The state matrix ``(n, n)``, or a whole system.
+    H, C, E : array_like, optional
+        ``(n, nw)``, ``(nz, n)`` and ``(nz, nw)`` of eq. (2.1); ``H`` and ``C`` are required
+        with matrices, ``E`` defaults to zeros.
+    discrete : bool, optional
+        Discrete time; ``False`` for matrices unless given.
+
+    Returns
+    -------
+    LTISystem
+
+    Raises
+    ------
+    InputError
+        Naming the matrix whose shape or entries (non-finite) are wrong, or the missing ones.
+
+    Examples
+    --------
+    >>> import control
+    >>> from coop.h2 import as_system
+    >>> sys = as_system(control.ss([[-1.0]], [[1.0]], [[2.0]], [[0.0]], 0.1))
+    >>> sys.discrete, float(sys.C[0, 0])
+    (True, 2.0)
+    >>> as_system([[-1.0]], [[1.0]], [[1.0, 0.0]])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: C: expected ...
     """
     if all(hasattr(A, attr) for attr in ("A", "B", "C", "D")):
         sys = A
@@ -166,7 +210,24 @@ def h2_norm(
 
 @dataclass(frozen=True)
 class LMIResult:
-    """Result of the LMI (2.20): value, minimiser and rebuilt certificate."""
+    """Result of the LMI (2.20): value, minimiser and rebuilt certificate.
+
+    Attributes
+    ----------
+    value : float
+        The optimal ``Tr(H' P H)`` (plus ``Tr(E'E)`` in discrete time).
+    P : ndarray
+        The minimiser, symmetrised.
+    certificate : coop.sdp.lmi.Certificate
+        The LMI (2.20) and ``P > 0`` rebuilt from ``P`` with their eigenvalue margins.
+
+    Examples
+    --------
+    >>> from coop.h2 import h2_squared_lmi
+    >>> r = h2_squared_lmi([[-1.0]], [[1.0]], [[1.0]])
+    >>> r.certificate.verified
+    True
+    """
 
     value: float
     P: np.ndarray
@@ -191,12 +252,41 @@ def h2_squared_lmi(
     ``margin > 0`` every returned ``P`` is a strict certificate and the value
     lies above the norm, approaching it as ``margin -> 0``.
 
+    Parameters
+    ----------
+    A : array_like or control.StateSpace
+        The state matrix, or a whole system.
+    H, C, E : array_like, optional
+        As :func:`as_system`.
+    discrete : bool, optional
+    margin : float
+        ``>= 0``; the strictness of the Lyapunov inequality.
+    solver : str, optional
+        A cvxpy solver name; Clarabel by default.
+
+    Returns
+    -------
+    LMIResult
+
     Raises
     ------
+    InputError
+        If a continuous-time system has ``E != 0`` (infinite norm, eq. 2.17), or ``margin`` is
+        negative or not finite.
     Infeasible
         If the LMI is infeasible (``A`` not stable).
     SolverFailure
         If the solver fails or is inaccurate.
+
+    References
+    ----------
+    Thesis eqs. (2.20)-(2.22).
+
+    Examples
+    --------
+    >>> from coop.h2 import h2_squared_lmi
+    >>> round(h2_squared_lmi([[-1.0]], [[1.0]], [[1.0]]).value, 6)  # the Gramian's 1/2
+    0.5
     """
     sys = as_system(A, H, C, E, discrete)
     if not sys.discrete and np.any(sys.E != 0):
@@ -240,6 +330,28 @@ def impulse_energy(
     ``(len(t), nz, nw)``) and ``int_0^T Tr(h' h) dt`` by the trapezoidal
     rule. For a stable system and ``T`` long enough this approaches the
     squared H2 norm.
+
+    Parameters
+    ----------
+    A, H, C : array_like
+        A continuous-time system of eq. (2.1) (``E = 0``), or a ``control.StateSpace`` as ``A``.
+    t_final : float
+        ``T > 0`` [s].
+    n_points : int
+        ``>= 3`` sample times on ``[0, T]``.
+
+    Returns
+    -------
+    t : ndarray, (n_points,)
+    response : ndarray, (n_points, nz, nw)
+    energy : float
+
+    Examples
+    --------
+    >>> from coop.h2 import impulse_energy
+    >>> t, h, energy = impulse_energy([[-1.0]], [[1.0]], [[1.0]])  # h(t) = exp(-t)
+    >>> round(energy, 6)
+    0.5
     """
     sys = as_system(A, H, C, None, False)
     t_final = validation.positive("t_final", t_final)
@@ -263,6 +375,30 @@ def frequency_energy(
     ``(1/pi) int_0^inf Tr(H(jw)^~ H(jw)) dw`` with ``H(s) = C (sI - A)^-1 H``,
     integrated on a logarithmic grid up to ``omega_max``; the tail beyond it
     is added analytically from the ``1/w^2`` decay of a strictly proper system.
+
+    Parameters
+    ----------
+    A, H, C : array_like
+        A stable continuous-time system of eq. (2.1) (``E = 0``).
+    omega_max : float
+        ``> 0`` [rad/s], the end of the grid.
+    n_points : int
+        Grid points on ``[1e-4, omega_max]`` (plus ``w = 0``).
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    NotStableError
+        If ``A`` is not Hurwitz.
+
+    Examples
+    --------
+    >>> from coop.h2 import frequency_energy
+    >>> round(frequency_energy([[-1.0]], [[1.0]], [[1.0]]), 4)  # (1/pi) int 1/(1 + w^2) dw
+    0.5
     """
     sys = as_system(A, H, C, None, False)
     require_stable("A", sys.A, False)
@@ -277,4 +413,4 @@ def frequency_energy(
         vals[start : start + wk.size] = np.sum(np.abs(G) ** 2, axis=(1, 2))
     integral = float(np.trapezoid(vals, w))
     tail = vals[-1] * w[-1]  # int_W^inf c/w^2 dw with c = vals[-1] W^2
-    return (integral + tail) / np.pi
+    return float((integral + tail) / np.pi)

@@ -40,17 +40,75 @@ __all__ = [
 
 
 def spectral_abscissa(A: np.ndarray) -> float:
-    """``max Re(lambda(A))``."""
+    """The spectral abscissa ``max Re(lambda(A))``; ``A`` is Hurwitz iff it is negative.
+
+    Parameters
+    ----------
+    A : ndarray, (n, n)
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import spectral_abscissa
+    >>> spectral_abscissa(np.array([[0.0, 1.0], [-2.0, -3.0]]))  # eigenvalues -1, -2
+    -1.0
+    """
     return float(np.max(np.linalg.eigvals(A).real))
 
 
 def spectral_radius(A: np.ndarray) -> float:
-    """``max |lambda(A)|``."""
+    """The spectral radius ``max |lambda(A)|``; ``A`` is Schur iff it is below 1.
+
+    Parameters
+    ----------
+    A : ndarray, (n, n)
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import spectral_radius
+    >>> spectral_radius(np.array([[0.5, 1.0], [0.0, -0.8]]))
+    0.8
+    """
     return float(np.max(np.abs(np.linalg.eigvals(A))))
 
 
 def require_stable(name: str, A: np.ndarray, discrete: bool) -> None:
-    """Raise :class:`NotStableError` unless ``A`` is Hurwitz (or Schur if ``discrete``)."""
+    """Raise :class:`NotStableError` unless ``A`` is Hurwitz (or Schur if ``discrete``).
+
+    The hypothesis of Lemma 2.1: the integral (2.7) (or its sum) exists only for a stable ``A``.
+
+    Parameters
+    ----------
+    name : str
+        The input's name in the error message.
+    A : ndarray, (n, n)
+    discrete : bool
+        Schur (``True``) or Hurwitz (``False``).
+
+    Raises
+    ------
+    NotStableError
+        Naming ``name``, the stability expected and the spectral radius or abscissa found.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import require_stable
+    >>> require_stable("A", -np.eye(2), discrete=False)  # Hurwitz: nothing happens
+    >>> require_stable("A", np.eye(2), discrete=True)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.NotStableError: A: expected a Schur-stable matrix ..., got spectral radius 1
+    """
     if discrete:
         rho = spectral_radius(A)
         if rho >= 1:
@@ -71,7 +129,34 @@ def require_stabilisable(name: str, A: np.ndarray, B: np.ndarray, discrete: bool
     """Raise :class:`InputError` unless ``(A, B)`` is stabilisable (PBH test).
 
     Every eigenvalue ``lambda`` of ``A`` outside the stability region must satisfy
-    ``rank [lambda I - A, B] = n``.
+    ``rank [lambda I - A, B] = n`` (the rank is decided by the smallest singular value, relative
+    to the largest, against 1e-9).
+
+    Parameters
+    ----------
+    name : str
+        The plant's name in the error message.
+    A : ndarray, (n, n)
+    B : ndarray, (n, m)
+    discrete : bool
+        Stability region ``|lambda| < 1`` (``True``) or ``Re lambda < 0``.
+
+    Raises
+    ------
+    InputError
+        Naming ``name`` and the eigenvalue that ``B`` cannot move.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import require_stabilisable
+    >>> A = np.diag([2.0, 0.5])
+    >>> require_stabilisable("plant", A, np.array([[1.0], [0.0]]), discrete=True)
+    >>> require_stabilisable("plant", A, np.array([[0.0], [1.0]]), discrete=True)
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: plant: expected a stabilisable pair (A, B), got ... 2+0j ...
     """
     n = A.shape[0]
     for lam in np.linalg.eigvals(A):
@@ -113,6 +198,22 @@ def lyapunov(A: Any, Q: Any, discrete: bool = False) -> np.ndarray:
     NotStableError
         If ``A`` is not stable; the equation's solution is then not the
         integral (2.7) and Lemma 2.1 does not apply.
+    InputError
+        If ``A`` is not square or has non-finite entries, or ``Q`` is not symmetric of the
+        same size.
+
+    References
+    ----------
+    Thesis Lemma 2.1, eq. (2.7).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import lyapunov
+    >>> lyapunov([[-1.0]], [[2.0]])  # -2 P + 2 = 0
+    array([[1.]])
+    >>> lyapunov([[0.5]], [[0.75]], discrete=True)  # 0.25 P - P + 0.75 = 0
+    array([[1.]])
     """
     A = validation.matrix("A", A, square=True)
     n = A.shape[0]
@@ -128,7 +229,26 @@ def lyapunov(A: Any, Q: Any, discrete: bool = False) -> np.ndarray:
 
 
 def monodromy(As: Sequence[np.ndarray]) -> np.ndarray:
-    """``A_{kappa-1} ... A_1 A_0``: the map from ``x[0]`` to ``x[kappa]``."""
+    """The monodromy matrix ``A_{kappa-1} ... A_1 A_0``: the map from ``x[0]`` to ``x[kappa]``.
+
+    Parameters
+    ----------
+    As : sequence of ndarray
+        ``A_0, ..., A_{kappa-1}``, square and of one size.
+
+    Returns
+    -------
+    ndarray
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import monodromy
+    >>> A0, A1 = np.array([[1.0, 1.0], [0.0, 1.0]]), np.array([[0.0, 0.0], [0.0, 2.0]])
+    >>> monodromy([A0, A1])  # A1 @ A0
+    array([[0., 0.],
+           [0., 2.]])
+    """
     Phi = np.eye(As[0].shape[0])
     for A in As:
         Phi = A @ Phi
@@ -136,7 +256,25 @@ def monodromy(As: Sequence[np.ndarray]) -> np.ndarray:
 
 
 def monodromy_radius(As: Sequence[np.ndarray]) -> float:
-    """Spectral radius of the monodromy matrix; the periodic system is stable iff < 1."""
+    """Spectral radius of the monodromy matrix; the periodic system is stable iff < 1.
+
+    Parameters
+    ----------
+    As : sequence of ndarray
+        ``A_0, ..., A_{kappa-1}`` of the periodic system ``x[n+1] = A_{n mod kappa} x[n]``.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import monodromy_radius
+    >>> A1, A2 = np.diag([2.0, 0.0]), np.diag([0.0, 2.0])  # each unstable alone
+    >>> monodromy_radius([A1, A2])  # A2 A1 = 0: switching stabilises
+    0.0
+    """
     return float(np.max(np.abs(np.linalg.eigvals(monodromy(As)))))
 
 
@@ -160,6 +298,18 @@ def periodic_lyapunov(As: Sequence[np.ndarray], Qs: Sequence[np.ndarray]) -> lis
     NotStableError
         If the monodromy matrix is not Schur stable: then no bounded periodic
         solution exists and the corresponding LMIs are infeasible.
+
+    References
+    ----------
+    Corollary 2.1's (2.42) and Corollary 4.1's (4.26) with equality (module docstring).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import periodic_lyapunov
+    >>> P = periodic_lyapunov([np.array([[0.5]]), np.array([[0.0]])], [np.eye(1), np.eye(1)])
+    >>> [float(p[0, 0]) for p in P]  # P[0] = 1 + 0.25 P[1], P[1] = 1
+    [1.25, 1.0]
     """
     kappa = len(As)
     rho = monodromy_radius(As)

@@ -29,7 +29,17 @@ COSTS = ("impulse", "average")
 
 
 def check(value, field: str = "cost") -> str:
-    """``value`` if it is one of :data:`COSTS`, else an :class:`InputError` naming ``field``."""
+    """``value`` if it is one of :data:`COSTS`, else an :class:`InputError` naming ``field``.
+
+    Examples
+    --------
+    >>> check("average")
+    'average'
+    >>> check("impluse")
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: cost: expected 'impulse' or 'average', got 'impluse'
+    """
     if not isinstance(value, str) or value not in COSTS:
         raise InputError(field, " or ".join(map(repr, COSTS)), repr(value))
     return value

@@ -39,7 +39,30 @@ __all__ = [
 
 def transition(A: Any, h: Any) -> np.ndarray:
     """``expm(A h)``: the state transition over one sampling period (chapter 2, ``A_i = e^{A_ci
-    h}``)."""
+    h}``).
+
+    Parameters
+    ----------
+    A : array_like, (n, n)
+    h : float
+        ``h > 0``.
+
+    Returns
+    -------
+    ndarray, (n, n)
+
+    Raises
+    ------
+    InputError
+        If ``A`` is not square or finite, or ``h <= 0``.
+
+    Examples
+    --------
+    >>> from coop.sampling import transition
+    >>> transition([[0.0, 1.0], [0.0, 0.0]], 0.5)  # a double integrator
+    array([[1. , 0.5],
+           [0. , 1. ]])
+    """
     A = validation.matrix("A", A, square=True)
     h = validation.positive("h", h)
     return linalg.expm(A * h)
@@ -58,6 +81,13 @@ class SampledModel:
         The ``(n+m) x (n+m)`` integral of eq. (4.12), ``[C D]' [C D]``.
     h : float
         The sampling period.
+
+    Examples
+    --------
+    >>> from coop.sampling import zoh_cost_preserving
+    >>> m = zoh_cost_preserving([[-1.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], 0.1)
+    >>> m.Q.shape, m.C.shape  # [C_h D_h] is a square root of Q
+    ((2, 2), (2, 1))
     """
 
     A: np.ndarray
@@ -69,7 +99,27 @@ class SampledModel:
 
 
 def output_gramian(F: np.ndarray, G: np.ndarray, h: float) -> np.ndarray:
-    """``int_0^h expm(F' t) G' G expm(F t) dt`` by Van Loan's method (eq. 4.12)."""
+    """``int_0^h expm(F' t) G' G expm(F t) dt`` by Van Loan's method (eq. 4.12).
+
+    Parameters
+    ----------
+    F : ndarray, (k, k)
+    G : ndarray, (p, k)
+    h : float
+
+    Returns
+    -------
+    ndarray, (k, k)
+        Symmetric.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sampling import output_gramian
+    >>> Q = output_gramian(np.array([[-1.0]]), np.array([[1.0]]), 2.0)
+    >>> bool(np.isclose(Q[0, 0], (1 - np.exp(-4.0)) / 2))  # int_0^2 exp(-2 t) dt
+    True
+    """
     k = F.shape[0]
     M = np.zeros((2 * k, 2 * k))
     M[:k, :k] = -F.T
@@ -97,6 +147,30 @@ def zoh_cost_preserving(A: Any, B: Any, C: Any, D: Any, h: Any) -> SampledModel:
     Returns
     -------
     SampledModel
+
+    Raises
+    ------
+    InputError
+        Naming the matrix of wrong shape or with non-finite entries, or ``h <= 0``.
+
+    References
+    ----------
+    Thesis eqs. (4.8)-(4.12); Van Loan (1978).
+
+    Examples
+    --------
+    The cost of ``x' = -x`` from ``x(0) = 1`` with ``u = 0`` is ``int exp(-2t) dt = 1/2``; the
+    sampled model's sum ``sum_n |C_h x[n]|^2`` is the same (eq. 4.9):
+
+    >>> import numpy as np
+    >>> from coop.sampling import zoh_cost_preserving
+    >>> m = zoh_cost_preserving([[-1.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]], 0.1)
+    >>> x, total = 1.0, 0.0
+    >>> for _ in range(2000):
+    ...     total += float(np.sum((m.C * x) ** 2))
+    ...     x = float(m.A[0, 0]) * x
+    >>> round(total, 9)
+    0.5
     """
     if B is None and C is None and D is None:
         A, B, C, D = validation.state_space("sys", A)
@@ -123,6 +197,30 @@ def already_sampled(A: Any, B: Any, C: Any, D: Any, h: Any) -> SampledModel:
     no continuous-time cost to preserve, so the weight of eq. (4.12) is simply
     ``Q = [C D]' [C D]``. A discrete plant with a negative real eigenvalue (for example) has no
     real continuous-time equivalent, so it can only be given this way.
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        The discrete-time matrices (``n x n``, ``n x m``, ``p x n``, ``p x m``).
+    h : float
+        The network's period, ``h > 0``.
+
+    Returns
+    -------
+    SampledModel
+
+    Raises
+    ------
+    InputError
+        Naming the matrix of wrong shape or with non-finite entries, or ``h <= 0``.
+
+    Examples
+    --------
+    >>> from coop.sampling import already_sampled
+    >>> m = already_sampled([[-0.5]], [[1.0]], [[1.0]], [[0.0]], 0.1)
+    >>> m.Q
+    array([[1., 0.],
+           [0., 0.]])
     """
     A, B, C, D = validation.state_space("plant", (A, B, C, D))
     h = validation.positive("h", h)

@@ -46,7 +46,18 @@ MAX_SEQUENCES = 1_000_000
 
 def enumerable(N: int, kappas, field: str = "kappa") -> int:
     """The number of sequences in ``C(kappa)`` over all ``kappas``, or :class:`InputError`
-    naming ``field`` when it exceeds :data:`MAX_SEQUENCES`."""
+    naming ``field`` when it exceeds :data:`MAX_SEQUENCES`.
+
+    Examples
+    --------
+    >>> from coop.sequences import enumerable
+    >>> enumerable(2, range(2, 8))  # Table 4.1's sweep: 4 + 8 + ... + 128
+    252
+    >>> enumerable(6, [12])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: kappa: expected at most 1000000 sequences ...
+    """
     total = 0
     for kappa in kappas:
         total += N**kappa
@@ -61,14 +72,28 @@ def enumerable(N: int, kappas, field: str = "kappa") -> int:
 
 
 def sequences(N: int, kappa: int) -> Iterator[tuple[int, ...]]:
-    """All of ``C(kappa)``, ``N**kappa`` sequences of 0-based indices, in thesis order."""
+    """All of ``C(kappa)``, ``N**kappa`` sequences of 0-based indices, in thesis order.
+
+    Examples
+    --------
+    >>> from coop.sequences import sequences
+    >>> list(sequences(2, 2))
+    [(0, 0), (0, 1), (1, 0), (1, 1)]
+    """
     N = validation.integer_at_least("N", N, 1)
     kappa = validation.integer_at_least("kappa", kappa, 1)
     return itertools.product(range(N), repeat=kappa)
 
 
 def thesis_index(sequence: Sequence[int], N: int) -> int:
-    """The 1-based index ``l`` of ``sequence`` in ``C(kappa)`` (thesis notation ``C_l(kappa)``)."""
+    """The 1-based index ``l`` of ``sequence`` in ``C(kappa)`` (thesis notation ``C_l(kappa)``).
+
+    Examples
+    --------
+    >>> from coop.sequences import thesis_index, zero_based
+    >>> thesis_index(zero_based((2, 2, 1, 2, 1, 1)), 2)  # the module docstring's C_53(6)
+    53
+    """
     index = 0
     for i in sequence:
         index = index * N + int(i)
@@ -117,22 +142,50 @@ def one_based(sequence: Sequence[int]) -> list[int]:
 
 
 def zero_based(sequence: Sequence[int]) -> tuple[int, ...]:
-    """A sequence as the thesis prints it (numbered from 1), as the library holds it: 0-based."""
+    """A sequence as the thesis prints it (numbered from 1), as the library holds it: 0-based.
+
+    Examples
+    --------
+    >>> from coop.sequences import zero_based
+    >>> zero_based([1, 2, 2])
+    (0, 1, 1)
+    """
     return tuple(i - 1 for i in _indices(sequence, "sequence"))
 
 
 def format_sequence(sequence: Sequence[int]) -> str:
-    """The thesis's 1-based notation, e.g. ``(2 2 1 2 1 1)``."""
+    """The thesis's 1-based notation, e.g. ``(2 2 1 2 1 1)``.
+
+    Examples
+    --------
+    >>> from coop.sequences import format_sequence
+    >>> format_sequence((1, 1, 0, 1, 0, 0))
+    '(2 2 1 2 1 1)'
+    """
     return "(" + " ".join(map(str, one_based(sequence))) + ")"
 
 
 def within_tie(cost: float, low: float) -> bool:
-    """Whether ``cost`` ties the minimum ``low``: within :data:`TIE_TOLERANCE` of it."""
+    """Whether ``cost`` ties the minimum ``low``: within :data:`TIE_TOLERANCE` of it.
+
+    Examples
+    --------
+    >>> from coop.sequences import within_tie
+    >>> within_tie(1.0 + 1e-7, 1.0), within_tie(1.0 + 1e-5, 1.0)
+    (True, False)
+    """
     return cost <= low * (1 + TIE_TOLERANCE)
 
 
 def ties(items, cost):
-    """The items whose ``cost(item)`` ties the least (:func:`within_tie`), in their order."""
+    """The items whose ``cost(item)`` ties the least (:func:`within_tie`), in their order.
+
+    Examples
+    --------
+    >>> from coop.sequences import ties
+    >>> ties([3.0, 1.0, 1.0 + 1e-9, 2.0], float)
+    [1.0, 1.000000001]
+    """
     items = list(items)
     low = min(cost(x) for x in items)
     return [x for x in items if within_tie(cost(x), low)]
@@ -170,7 +223,17 @@ def unserved(sequence: Sequence[int], N: int) -> tuple[int, ...]:
 
 def require_served(pattern: Sequence[bool], what: str, plant: str = "the plant") -> None:
     """Raise :class:`~coop.errors.Infeasible` naming ``plant`` if its service ``pattern`` has no
-    served step (see :func:`unserved`)."""
+    served step (see :func:`unserved`).
+
+    Examples
+    --------
+    >>> from coop.sequences import require_served
+    >>> require_served([True, False], "Theorem 4.2")  # served once: nothing happens
+    >>> require_served([False, False], "Theorem 4.2", "plant 2")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.Infeasible: Theorem 4.2: ...plant 2 is never served...
+    """
     if not any(bool(s) for s in pattern):
         raise Infeasible(
             what, f"{plant} is never served, so its held input never decays (no finite cost)"
@@ -179,7 +242,18 @@ def require_served(pattern: Sequence[bool], what: str, plant: str = "the plant")
 
 def require_period_serves_all(N: int, kappa: int, field: str = "kappa") -> int:
     """``kappa`` if a sequence of that length can serve each of ``N`` plants (``kappa >= N``), else
-    an :class:`~coop.errors.InputError` naming ``field``."""
+    an :class:`~coop.errors.InputError` naming ``field``.
+
+    Examples
+    --------
+    >>> from coop.sequences import require_period_serves_all
+    >>> require_period_serves_all(2, 4)
+    4
+    >>> require_period_serves_all(3, 2)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: kappa: expected kappa >= N = 3, ...
+    """
     if kappa < N:
         raise InputError(
             field, f"kappa >= N = {N}, so that a sequence can serve every plant", f"{kappa}"

@@ -167,7 +167,29 @@ def load(
     max_values: int = MAX_SPEC_VALUES,
 ) -> dict:
     """Read a YAML or JSON spec file into a dict; errors name ``field`` (the file's role).
-    A design file is read with :data:`MAX_DESIGN_BYTES` and :data:`MAX_DESIGN_VALUES`."""
+    A design file is read with :data:`MAX_DESIGN_BYTES` and :data:`MAX_DESIGN_VALUES`.
+
+    Raises
+    ------
+    InputError
+        Naming ``field``: a missing, unreadable, oversized, binary or unparsable file, a
+        duplicate key, a spec that is not a mapping, or more than ``max_values`` values.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from coop.spec import load
+    >>> path = Path(tempfile.mkdtemp()) / "spec.json"
+    >>> _ = path.write_text('{"h": 0.2, "plants": []}')
+    >>> load(path)
+    {'h': 0.2, 'plants': []}
+    >>> _ = path.write_text('{"h": 0.1, "h": 0.2}')
+    >>> load(path)
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: SPEC: h: expected a key given once, got a second 'h'
+    """
     path = Path(path)
     if not path.is_file():
         raise InputError(field, "an existing YAML or JSON file", str(path))
@@ -211,7 +233,16 @@ def load(
 
 def load_design(path: str | Path, field: str = "design") -> dict:
     """A design file (``design --json``, or a gains file in its layout): :func:`load` with
-    :data:`MAX_DESIGN_BYTES` and :data:`MAX_DESIGN_VALUES`."""
+    :data:`MAX_DESIGN_BYTES` and :data:`MAX_DESIGN_VALUES`.
+
+    Examples
+    --------
+    >>> from coop.spec import load_design
+    >>> load_design("no/such/design.json")
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: design: expected an existing YAML or JSON file, got no/such/design.json
+    """
     return load(path, field, max_bytes=MAX_DESIGN_BYTES, max_values=MAX_DESIGN_VALUES)
 
 
@@ -224,7 +255,16 @@ def _require(mapping: dict, key: str, where: str) -> Any:
 
 
 def switched(data: dict) -> SwitchedSystem:
-    """Build the :class:`SwitchedSystem` described by a switched-system spec."""
+    """Build the :class:`SwitchedSystem` described by a switched-system spec.
+
+    Examples
+    --------
+    >>> from coop.spec import switched
+    >>> s = switched({"h": 0.5, "H": [[1.0]], "subsystems": [
+    ...     {"A": [[-1.0]], "C": [[1.0]]}, {"A": [[1.0]], "C": [[1.0]]}]})
+    >>> s.N
+    2
+    """
     _only(data, "switched", "")
     subs = _require(data, "subsystems", "")
     if not isinstance(subs, list) or not subs:
@@ -248,7 +288,21 @@ def switched(data: dict) -> SwitchedSystem:
 
 def network_spec(data: dict) -> Network:
     """Build the :class:`Network` described by a network spec; each plant must be stabilisable
-    (:func:`coop.network` checks it)."""
+    (:func:`coop.network` checks it).
+
+    Examples
+    --------
+    >>> from coop.spec import network_spec
+    >>> cart = {"name": "cart", "A": [[0.0]], "B": [[1.0]], "H": [[1.0]],
+    ...         "C": [[1.0], [0.0]], "D": [[0.0], [1.0]]}
+    >>> net = network_spec({"h": 0.1, "plants": [cart]})
+    >>> net.N, net.plants[0].name
+    (1, 'cart')
+    >>> network_spec({"h": 0.1, "plants": [{**cart, "B": [[0.0]]}]})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: ...cart...: expected a stabilisable pair (A, B), ...
+    """
     _only(data, "network", "")
     h = _require(data, "h", "")
     items = _require(data, "plants", "")
@@ -350,7 +404,17 @@ def load_switched(path: str | Path) -> SwitchedSystem:
 
 def rig(data: dict, net: Network) -> tuple:
     """Each plant's :class:`~coop.lab.rig_controller.RigPlant` (its ``u_max`` and ``measure``
-    keys) for the network ``network_spec(data)`` built; errors name the plant and the key."""
+    keys) for the network ``network_spec(data)`` built; errors name the plant and the key.
+
+    Examples
+    --------
+    >>> from coop.spec import network_spec, rig
+    >>> cart = {"name": "cart", "A": [[0.0]], "B": [[1.0]], "H": [[1.0]],
+    ...         "C": [[1.0], [0.0]], "D": [[0.0], [1.0]]}
+    >>> data = {"h": 0.1, "plants": [{**cart, "u_max": 5}]}
+    >>> rig(data, network_spec(data))[0].u_max
+    (5.0,)
+    """
     out = []
     for i, (item, sp) in enumerate(zip(data["plants"], net.plants)):
         where = f"plants[{i}]"
@@ -389,7 +453,17 @@ def rig(data: dict, net: Network) -> tuple:
 
 
 def gains(data: dict, net: Network) -> list:
-    """``[(L_i, K_i), ...]`` from a gains file with the design output's ``plants`` layout."""
+    """``[(L_i, K_i), ...]`` from a gains file with the design output's ``plants`` layout.
+
+    Examples
+    --------
+    >>> from coop.spec import gains, network_spec
+    >>> cart = {"name": "cart", "A": [[0.0]], "B": [[1.0]], "H": [[1.0]],
+    ...         "C": [[1.0], [0.0]], "D": [[0.0], [1.0]]}
+    >>> net = network_spec({"h": 0.1, "plants": [cart]})
+    >>> gains({"plants": [{"L": [[-2.0]]}]}, net)
+    [([[-2.0]], None)]
+    """
     items = _require(data, "plants", "")
     if not isinstance(items, list) or len(items) != net.N:
         raise InputError("plants", f"one entry with L (and optionally K) per plant ({net.N})")
@@ -403,7 +477,21 @@ def gains(data: dict, net: Network) -> list:
 
 def design_law(data: dict, net: Network) -> tuple:
     """``(sequence, gains)`` of a design file (``design --json``) for ``net``: the 0-based
-    sequence and one ``(L_i, K_i)`` per plant, the plants' names checked against the spec's."""
+    sequence and one ``(L_i, K_i)`` per plant, the plants' names checked against the spec's.
+
+    Examples
+    --------
+    >>> from coop.spec import design_law, network_spec
+    >>> cart = {"name": "cart", "A": [[0.0]], "B": [[1.0]], "H": [[1.0]],
+    ...         "C": [[1.0], [0.0]], "D": [[0.0], [1.0]]}
+    >>> net = network_spec({"h": 0.1, "plants": [cart]})
+    >>> design_law({"sequence": [1, 1], "plants": [{"name": "cart", "L": [[-2.0]]}]}, net)
+    ((0, 0), [([[-2.0]], None)])
+    >>> design_law({"sequence": [2], "plants": [{"L": [[-2.0]]}]}, net)
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: sequence: expected 1-based plant numbers in 1..1, got [2]
+    """
     seq = _require(data, "sequence", "")
     if not (
         isinstance(seq, list)

@@ -41,6 +41,27 @@ def matrix(
         Required dimensions.
     square : bool
         Require a square matrix.
+
+    Returns
+    -------
+    ndarray
+        2-D, float.
+
+    Raises
+    ------
+    InputError
+        Naming ``name``: not numeric, complex, not 2-D, empty, non-finite, or the wrong shape.
+
+    Examples
+    --------
+    >>> from coop.validation import matrix
+    >>> matrix("B", [1.0, 2.0], rows=2)  # a 1-D input of the required length: a column
+    array([[1.],
+           [2.]])
+    >>> matrix("A", [[1.0, float("nan")]])
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: A: expected finite entries, got NaN or infinite entries
     """
     if value is None:
         raise InputError(name, "a numeric matrix", "None")
@@ -74,7 +95,18 @@ def matrix(
 
 
 def positive(name: str, value: Any) -> float:
-    """Return ``value`` as a finite float > 0 (a sampling period, a step)."""
+    """Return ``value`` as a finite float > 0 (a sampling period, a step).
+
+    Examples
+    --------
+    >>> from coop.validation import positive
+    >>> positive("h", 1)
+    1.0
+    >>> positive("h", 0.0)
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: h: expected a finite number > 0, got 0.0
+    """
     if isinstance(value, bool) or not isinstance(value, Real):
         raise InputError(name, "a positive number", _describe(value))
     value = float(value)
@@ -84,7 +116,18 @@ def positive(name: str, value: Any) -> float:
 
 
 def integer_at_least(name: str, value: Any, minimum: int) -> int:
-    """Return ``value`` as an int >= ``minimum`` (kappa >= 1, horizons)."""
+    """Return ``value`` as an int >= ``minimum`` (kappa >= 1, horizons).
+
+    Examples
+    --------
+    >>> from coop.validation import integer_at_least
+    >>> integer_at_least("kappa", 4, 1)
+    4
+    >>> integer_at_least("kappa", True, 1)  # a bool is not a count
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: kappa: expected an integer >= 1, got True
+    """
     if isinstance(value, bool) or not isinstance(value, Integral):
         raise InputError(name, f"an integer >= {minimum}", _describe(value))
     if value < minimum:
@@ -94,7 +137,14 @@ def integer_at_least(name: str, value: Any, minimum: int) -> int:
 
 def periods(name: str, value: Any) -> list[int]:
     """One period or several: an int ``kappa >= 1``, or an iterable of them (``range(2, 7)``),
-    as a non-empty list."""
+    as a non-empty list.
+
+    Examples
+    --------
+    >>> from coop.validation import periods
+    >>> periods("kappa", 4), periods("kappa", range(2, 5))
+    ([4], [2, 3, 4])
+    """
     if isinstance(value, Integral) and not isinstance(value, bool):
         values = [value]
     else:
@@ -114,6 +164,16 @@ def sequence(name: str, value: Any, n_modes: int) -> tuple[int, ...]:
 
     ``value`` holds 0-based indices in ``range(n_modes)``; it must be
     non-empty. (The command line converts the thesis's 1-based indices.)
+
+    Examples
+    --------
+    >>> from coop.validation import sequence
+    >>> sequence("sequence", [0, 1, 1], 2)
+    (0, 1, 1)
+    >>> sequence("sequence", [1, 2], 2)
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: sequence: expected indices in 0..1, got 2
     """
     try:
         seq = tuple(int(v) for v in value)
@@ -128,7 +188,21 @@ def sequence(name: str, value: Any, n_modes: int) -> tuple[int, ...]:
 
 
 def state_space(name: str, value: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Unpack a ``control.StateSpace`` (or a 4-tuple) into finite arrays."""
+    """Unpack a ``control.StateSpace`` (or a 4-tuple) into finite arrays.
+
+    Each matrix is checked by :func:`matrix` against the others' sizes, and named
+    ``name.A`` ... ``name.D`` in an error.
+
+    Examples
+    --------
+    >>> from coop.validation import state_space
+    >>> [M.shape for M in state_space("plant", ([[0.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]]))]
+    [(1, 1), (1, 1), (2, 1), (2, 1)]
+    >>> state_space("plant", ([[0.0]], [[1.0]], [[1.0]], [[0.0, 1.0]]))
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: plant.D: expected 1 columns, got shape (1, 2)
+    """
     if all(hasattr(value, attr) for attr in ("A", "B", "C", "D")):
         A, B, C, D = value.A, value.B, value.C, value.D
     elif isinstance(value, (tuple, list)) and len(value) == 4:
