@@ -72,7 +72,22 @@ def _padded(*coeffs):
 
 
 class Affine:
-    """A matrix-valued affine function of the variables of one :class:`SDP`."""
+    """A matrix-valued affine function of the variables of one :class:`SDP`.
+
+    ``coeff`` has shape ``(1 + nv, rows, cols)``: the constant, then one coefficient matrix
+    per variable. Sums, products with constant matrices and scalars, and transposes stay
+    affine; the product of two affine expressions is refused.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.conic import SDP
+    >>> X = SDP("example").variable(2, symmetric=True)  # 3 variables: the upper triangle
+    >>> Y = np.diag([1.0, 2.0]) @ X + np.eye(2)
+    >>> Y.value(np.array([1.0, 0.0, 0.0]))  # X = [[1, 0], [0, 0]]
+    array([[2., 0.],
+           [0., 1.]])
+    """
 
     __array_ufunc__ = None  # numpy defers ``ndarray @ Affine`` to ``__rmatmul__``
 
@@ -125,7 +140,16 @@ class Affine:
 
 
 def bmat(blocks) -> Affine:
-    """Block matrix of :class:`Affine` expressions and constant arrays (like ``numpy.block``)."""
+    """Block matrix of :class:`Affine` expressions and constant arrays (like ``numpy.block``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.conic import SDP, bmat
+    >>> t = SDP("example").variable(1, symmetric=True)
+    >>> bmat([[t, np.ones((1, 1))], [np.ones((1, 1)), np.eye(1)]]).shape
+    (2, 2)
+    """
     rows = [[_coeff(b) for b in row] for row in blocks]
     flat = _padded(*[c for row in rows for c in row])
     it = iter(flat)
@@ -134,13 +158,35 @@ def bmat(blocks) -> Affine:
 
 
 def trace(M: Affine) -> Affine:
-    """The trace of an affine matrix expression (a scalar expression)."""
+    """The trace of an affine matrix expression (a scalar expression).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.conic import SDP, trace
+    >>> X = SDP("example").variable(2, symmetric=True)
+    >>> trace(X).value(np.array([1.0, 5.0, 2.0]))  # X = [[1, 5], [5, 2]]
+    array([[3.]])
+    """
     return Affine(np.trace(M.coeff, axis1=1, axis2=2)[:, None, None])
 
 
 @dataclass(frozen=True)
 class Solution:
-    """What Clarabel returned for an SDP solved with status ``Solved``."""
+    """What Clarabel returned for an SDP solved with status ``Solved``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.conic import SDP
+    >>> sdp = SDP("smallest t >= 2")
+    >>> t = sdp.variable(1, symmetric=True)
+    >>> sdp.psd(t - 2 * np.eye(1))
+    >>> sdp.minimize(t)
+    >>> sol = sdp.solve()
+    >>> round(sol.value, 6), sol.x.shape, sol.solve_time >= 0
+    (2.0, (1,), True)
+    """
 
     x: np.ndarray
     value: float  # optimal objective value, constant term included
@@ -149,7 +195,22 @@ class Solution:
 
 
 class SDP:
-    """Variables, LMIs ``M >= 0`` and a linear objective, assembled for Clarabel."""
+    """Variables, LMIs ``M >= 0`` and a linear objective, assembled for Clarabel.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.conic import SDP, bmat
+    >>> sdp = SDP("smallest t with [[t, 1], [1, 1]] >= 0")
+    >>> t = sdp.variable(1, symmetric=True)
+    >>> sdp.psd(bmat([[t, np.ones((1, 1))], [np.ones((1, 1)), np.eye(1)]]))
+    >>> sdp.minimize(t)
+    >>> sol = sdp.solve()
+    >>> round(sol.value, 6), sol.settings  # the first rung of LADDER sufficed
+    (1.0, {'iterative_refinement_enable': False})
+    >>> round(float(t.value(sol.x)[0, 0]), 6)
+    1.0
+    """
 
     def __init__(self, name: str):
         self.name = name

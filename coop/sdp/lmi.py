@@ -52,17 +52,44 @@ RELATIVE_TOLERANCE = 1e-6
 
 
 def sym(expr):
-    """Symmetric part of a cvxpy expression, so that ``>> 0`` is well posed."""
+    """Symmetric part of a cvxpy expression, so that ``>> 0`` is well posed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.lmi import sym
+    >>> sym(np.array([[0.0, 2.0], [0.0, 0.0]]))
+    array([[0., 1.],
+           [1., 0.]])
+    """
     return (expr + expr.T) / 2
 
 
 def psd(expr):
-    """The constraint ``expr >= 0`` (positive semidefinite) on the symmetric part."""
+    """The constraint ``expr >= 0`` (positive semidefinite) on the symmetric part.
+
+    Examples
+    --------
+    >>> import cvxpy as cp
+    >>> import numpy as np
+    >>> from coop.sdp.lmi import psd, solve
+    >>> P = cp.Variable((1, 1), symmetric=True)
+    >>> round(solve(cp.Problem(cp.Minimize(cp.trace(P)), [psd(P - np.eye(1))]), "P >= I"), 6)
+    1.0
+    """
     return sym(expr) >> 0
 
 
 def min_eig(M: np.ndarray) -> float:
-    """Smallest eigenvalue of the symmetric part of ``M``."""
+    """Smallest eigenvalue of the symmetric part of ``M``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.lmi import min_eig
+    >>> min_eig(np.array([[2.0, 1.0], [1.0, 2.0]]))
+    1.0
+    """
     M = np.asarray(M, dtype=float)
     return float(np.linalg.eigvalsh((M + M.T) / 2).min())
 
@@ -84,6 +111,14 @@ class Certificate:
         feasible set; see :data:`RELATIVE_TOLERANCE`.
     scales : dict
         The scale each margin was divided by.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.lmi import certificate
+    >>> c = certificate([np.eye(1)], {"P > 0": np.eye(1)})
+    >>> c.verified, c.describe_worst()  # doctest: +ELLIPSIS
+    (True, 'P > 0: margin 1...')
     """
 
     P: tuple
@@ -116,7 +151,15 @@ class Certificate:
 
 
 def relative_margin(M: np.ndarray) -> float:
-    """``lambda_min(M) / max(1, ||M||_2)`` for a matrix that should be PSD."""
+    """``lambda_min(M) / max(1, ||M||_2)`` for a matrix that should be PSD.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.lmi import relative_margin
+    >>> relative_margin(np.diag([4.0, -0.5]))  # -0.5 against a norm of 4
+    -0.125
+    """
     M = np.asarray(M, dtype=float)
     Ms = (M + M.T) / 2
     scale = max(1.0, float(np.linalg.norm(Ms, 2)))
@@ -143,6 +186,20 @@ def certificate(
         round-off of the terms it is the difference of, so its own norm (which may be far below
         1 for a ``P`` of norm 1e7) is no scale for it: divided by ``max(1, ||M||)``, a residual of
         -5e-4 against terms of 8e6 would fail a 1e-6 tolerance that it meets by five orders.
+
+    Returns
+    -------
+    Certificate
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.sdp.lmi import certificate
+    >>> c = certificate([np.eye(2)], {"P > 0": np.eye(2), "(2.20)": np.diag([1.0, -1e-3])})
+    >>> c.verified, c.worst(), c.min_margin
+    (False, '(2.20)', -0.001)
+    >>> certificate([], {"residual": np.diag([-5e-4])}, {"residual": 8e6}).verified
+    True
     """
     scales = dict(scales or {})
     margins, used = {}, {}
@@ -161,7 +218,18 @@ def certificate(
 
 def solver_name(solver: str | None, field: str = "solver") -> str:
     """``solver`` as cvxpy names it (upper case), :data:`DEFAULT_SOLVER` for ``None``; an unknown
-    or uninstalled solver is bad input, named as ``field``, not a solver failure."""
+    or uninstalled solver is bad input, named as ``field``, not a solver failure.
+
+    Examples
+    --------
+    >>> from coop.sdp.lmi import solver_name
+    >>> solver_name("clarabel"), solver_name(None)
+    ('CLARABEL', 'CLARABEL')
+    >>> solver_name("gurobix")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: solver: expected ...
+    """
     if solver is None:
         return DEFAULT_SOLVER
     installed = cp.installed_solvers()
@@ -197,6 +265,18 @@ def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) 
         The solver certified infeasibility.
     SolverFailure
         The solver raised, hit a limit, or returned an inaccurate status.
+
+    Examples
+    --------
+    >>> import cvxpy as cp
+    >>> import numpy as np
+    >>> from coop.sdp.lmi import psd, solve
+    >>> P = cp.Variable((1, 1), symmetric=True)
+    >>> problem = cp.Problem(cp.Minimize(cp.trace(P)), [psd(P), psd(-P - np.eye(1))])
+    >>> solve(problem, "P >= 0, P <= -I")
+    Traceback (most recent call last):
+        ...
+    coop.errors.Infeasible: P >= 0, P <= -I: infeasible (certified by CLARABEL)
     """
     solver = solver_name(solver)
     try:
@@ -233,6 +313,17 @@ def climb(name: str, ladder, attempt):
     (:class:`~coop.errors.Infeasible` in particular) propagates. If every setting fails, raises
     the last failure, listing every status seen. Shared by :func:`solve_robust` and
     ``coop.sdp.conic.SDP.solve``.
+
+    Examples
+    --------
+    >>> from coop.errors import SolverFailure
+    >>> from coop.sdp.lmi import climb
+    >>> def attempt(settings):
+    ...     if not settings:
+    ...         raise SolverFailure("example", "AlmostSolved", "inaccurate")
+    ...     return settings
+    >>> climb("example", [{}, {"equilibrate_enable": False}], attempt)
+    {'equilibrate_enable': False}
     """
     statuses = []
     for settings in ladder:
@@ -248,6 +339,16 @@ def solve_robust(problem: cp.Problem, name: str, solver: str | None = None) -> f
 
     Every attempt must still end with status ``optimal``; nothing inaccurate is
     accepted. Raises the last failure, listing every status seen.
+
+    Examples
+    --------
+    >>> import cvxpy as cp
+    >>> import numpy as np
+    >>> from coop.sdp.lmi import psd, solve_robust
+    >>> P = cp.Variable((1, 1), symmetric=True)
+    >>> problem = cp.Problem(cp.Minimize(cp.trace(P)), [psd(P - 2 * np.eye(1))])
+    >>> round(solve_robust(problem, "P >= 2 I"), 6)
+    2.0
     """
     solver = solver or DEFAULT_SOLVER
     ladder = CLARABEL_LADDER if solver.upper() == "CLARABEL" else ({},)

@@ -54,7 +54,18 @@ MAX_GRID_POINTS = 100_000
 def grid_size(N: int, step: float) -> tuple[int, int]:
     """``(points, 1 / step)`` of the Metzler grid of :func:`metzler_grid`, or :class:`InputError`:
     a step that does not divide 1, or a grid of more than :data:`MAX_GRID_POINTS` points (it is
-    counted, never built)."""
+    counted, never built).
+
+    Examples
+    --------
+    >>> from coop.switched.metzler import grid_size
+    >>> grid_size(2, 0.1)  # section 2.4.3: 11 points per column, two columns
+    (121, 10)
+    >>> grid_size(2, 0.3)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: metzler_step: expected a step that divides 1 ...
+    """
     step = validation.positive("metzler_step", step)
     if step > 1:
         raise InputError("metzler_step", "a grid step in (0, 1]", repr(step))
@@ -76,6 +87,13 @@ def metzler_grid(N: int, step: float) -> Iterator[np.ndarray]:
 
     For ``N = 2`` the order is the appendix's: ``Pi = [[p, 1-q], [1-p, q]]``
     with ``p`` outer and ``q`` inner, both over ``0:step:1``.
+
+    Examples
+    --------
+    >>> from coop.switched.metzler import metzler_grid
+    >>> grid = list(metzler_grid(2, 0.5))
+    >>> len(grid), grid[-1].tolist()
+    (9, [[1.0, 0.0], [0.0, 1.0]])
     """
     N = validation.integer_at_least("N", N, 1)
     k = grid_size(N, step)[1]
@@ -105,6 +123,15 @@ class MetzlerDesign:
         ``P_1..P_N`` from the SDP that minimised ``Tr(H_m' P_i H_m)`` for that ``i``.
         Only ``P_i`` is pinned by that objective.
     certificate : lmi.Certificate
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.metzler import theorem_2_2
+    >>> d = theorem_2_2(chapter2_example(), np.array([[0.0, 1.0], [1.0, 0.0]]))
+    >>> d.certificate.verified, len(d.P)
+    (True, 2)
     """
 
     Pi: np.ndarray
@@ -116,7 +143,25 @@ class MetzlerDesign:
 
 @dataclass(frozen=True)
 class MetzlerSearch:
-    """The grid search over ``Pi``."""
+    """The grid search over ``Pi``: its best design and how the grid's points went.
+
+    Attributes
+    ----------
+    best : MetzlerDesign
+    step : float
+    n_grid, n_feasible, n_pruned : int
+        Grid points; those solved feasibly; those refused by (2.32) without an SDP.
+    costs : tuple
+        ``(Pi, cost or None, reason)`` of every grid point, in the appendix's order.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.metzler import theorem_2_2_grid
+    >>> s = theorem_2_2_grid(chapter2_example(), 0.5)
+    >>> s.n_grid, s.n_feasible + s.n_pruned <= s.n_grid, len(s.costs)
+    (9, True, 9)
+    """
 
     best: MetzlerDesign
     step: float
@@ -207,6 +252,26 @@ def theorem_2_2(
         If ``Pi`` is not of class (2.29).
     Infeasible
         If the necessary condition (2.32) fails or the solver certifies infeasibility.
+    SolverFailure
+        If the solver fails or is inaccurate.
+
+    Returns
+    -------
+    MetzlerDesign
+
+    References
+    ----------
+    Thesis Theorem 2.2, eqs. (2.28)-(2.32), with columns of ``Pi`` summing to one (the book's
+    remark on the printed row sums).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.metzler import theorem_2_2
+    >>> d = theorem_2_2(chapter2_example(), np.array([[0.0, 1.0], [1.0, 0.0]]))
+    >>> round(d.cost, 2), d.objective_index  # the bound (2.31), attained at P_2
+    (129.9, 1)
     """
     Pi = validation.matrix("Pi", Pi, rows=system.N, cols=system.N)
     if np.any(Pi < 0) or not np.allclose(Pi.sum(axis=0), 1.0):

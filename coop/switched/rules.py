@@ -21,7 +21,27 @@ Rule = Callable[[int, np.ndarray], int]
 
 
 def periodic(sequence: Sequence[int], n_modes: int | None = None) -> Rule:
-    """The periodic rule ``sigma_P[n] = i[k(n)]`` with ``k(n) = n mod kappa``."""
+    """The periodic rule ``sigma_P[n] = i[k(n)]`` with ``k(n) = n mod kappa``.
+
+    Parameters
+    ----------
+    sequence : sequence of int
+        0-based indices ``i[0], ..., i[kappa-1]``.
+    n_modes : int, optional
+        The number of subsystems (default: the largest index + 1).
+
+    Returns
+    -------
+    callable
+        ``rule(n, x) -> i``.
+
+    Examples
+    --------
+    >>> from coop.switched.rules import periodic
+    >>> rule = periodic((1, 0, 0))
+    >>> [rule(n, None) for n in range(5)]
+    [1, 0, 0, 1, 0]
+    """
     seq = validation.sequence("sequence", sequence, n_modes or (max(sequence) + 1))
     kappa = len(seq)
 
@@ -37,6 +57,34 @@ def state_dependent(system: SwitchedSystem, P: Sequence[np.ndarray]) -> Rule:
 
     ``sigma(x[n]) = argmin_i x[n]' (A_i' P[k(n)+1] A_i + C_i' C_i) x[n]``,
     with ``P[kappa] = P[0]``. ``P`` is a Corollary 2.1 certificate.
+
+    Parameters
+    ----------
+    system : SwitchedSystem
+    P : sequence of ndarray
+        ``P[0], ..., P[kappa-1]``.
+
+    Returns
+    -------
+    callable
+        ``rule(n, x) -> i``.
+
+    Raises
+    ------
+    InputError
+        If ``P`` is empty.
+
+    Examples
+    --------
+    By Theorem 2.3 the rule does no worse than the periodic one it is built from:
+
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched import rules, simulate, time_varying
+    >>> system = chapter2_example()
+    >>> d = time_varying.corollary_2_1(system, (1, 0))
+    >>> rule = rules.state_dependent(system, d.P)
+    >>> simulate.h2_cost(system, rule, 200) <= d.exact_cost * (1 + 1e-9)
+    True
     """
     kappa = len(P)
     if kappa == 0:
@@ -54,7 +102,30 @@ def state_dependent(system: SwitchedSystem, P: Sequence[np.ndarray]) -> Rule:
 
 
 def min_type(P: Sequence[np.ndarray]) -> Rule:
-    """The min-type rule of Theorem 2.2, eq. (2.28): ``sigma(x) = argmin_i x' P_i x``."""
+    """The min-type rule of Theorem 2.2, eq. (2.28): ``sigma(x) = argmin_i x' P_i x``.
+
+    Parameters
+    ----------
+    P : sequence of ndarray
+        ``P_1, ..., P_N``.
+
+    Returns
+    -------
+    callable
+        ``rule(n, x) -> i`` (0-based; ties to the first).
+
+    Raises
+    ------
+    InputError
+        If ``P`` is empty.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.switched.rules import min_type
+    >>> min_type([np.diag([1.0, 3.0]), np.diag([2.0, 1.0])])(0, np.array([0.0, 1.0]))
+    1
+    """
     if len(P) == 0:
         raise InputError("P", "one Lyapunov matrix per subsystem")
 

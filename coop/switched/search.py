@@ -17,7 +17,16 @@ from coop.switched.time_varying import PeriodicDesign, corollary_2_1
 
 @dataclass(frozen=True)
 class Outcome:
-    """One sequence of the search: a design, or the reason it has none."""
+    """One sequence of the search: a design, or the reason it has none.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.search import corollary_2_1_search
+    >>> outcomes = corollary_2_1_search(chapter2_example(), 2).outcomes
+    >>> [(o.sequence, o.feasible) for o in outcomes][:2]
+    [((0, 0), False), ((0, 1), True)]
+    """
 
     sequence: tuple
     design: PeriodicDesign | None
@@ -66,7 +75,18 @@ SearchResult = SwitchedSearchResult
 
 def pick_best(designs: Iterable, N: int):
     """The design of least cost; ties within :data:`coop.sequences.TIE_TOLERANCE` go to the lowest
-    thesis index."""
+    thesis index.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.search import pick_best
+    >>> from coop.switched.time_varying import corollary_2_1
+    >>> system = chapter2_example()
+    >>> designs = [corollary_2_1(system, s) for s in [(0, 1), (1, 0)]]
+    >>> pick_best(designs, 2).sequence  # 129.9 against 179.0
+    (1, 0)
+    """
     return best_of(designs, lambda d: d.cost, lambda d: thesis_index(d.sequence, N))
 
 

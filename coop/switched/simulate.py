@@ -32,6 +32,13 @@ class Trajectory:
         The active subsystem at each step (0-based).
     z : ndarray, (steps, p)
         Outputs ``z[n] = C_sigma[n] x[n]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.switched.simulate import Trajectory
+    >>> Trajectory(np.zeros((3, 1)), np.zeros(2, int), np.array([[1.0], [2.0]])).cost
+    5.0
     """
 
     x: np.ndarray
@@ -56,6 +63,23 @@ def switched(system: SwitchedSystem, rule: Rule, x0, steps: int) -> Trajectory:
         Initial state.
     steps : int
         Number of steps; the cost sums ``z[0..steps-1]``.
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    InputError
+        If ``x0`` is not a finite vector of ``n`` entries or ``steps < 1``.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched import rules, simulate
+    >>> tr = simulate.switched(chapter2_example(), rules.periodic((0, 1)), [1.0, 0.0, 0.0], 3)
+    >>> tr.sigma.tolist(), tr.x.shape
+    ([0, 1, 0], (4, 3))
     """
     x0 = validation.matrix("x0", x0, rows=system.n, cols=1)[:, 0]
     steps = validation.integer_at_least("steps", steps, 1)
@@ -76,6 +100,32 @@ def h2_cost(system: SwitchedSystem, rule: Rule, steps: int, m: int = 0) -> float
 
     ``J2(sigma) = sum_r ||z_r||^2`` with ``z_r`` the response from
     ``x[0] = H_m e_r`` (eq. 2.24), for every column ``r`` of ``H_m``.
+
+    Parameters
+    ----------
+    system : SwitchedSystem
+    rule : callable
+        ``rule(n, x) -> i``.
+    steps : int
+        The horizon (the sum is truncated there).
+    m : int
+        ``sigma[-1]``, which picks ``H_m`` (0-based).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    A periodic rule's simulated cost is its exact cost, Corollary 2.1's infimum (eq. 2.42 with
+    equality), once the horizon is long:
+
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched import rules, simulate, time_varying
+    >>> system = chapter2_example()
+    >>> exact = time_varying.corollary_2_1(system, (0, 1)).exact_cost
+    >>> abs(simulate.h2_cost(system, rules.periodic((0, 1)), 200) / exact - 1) < 1e-9
+    True
     """
     H = system.x0(m)
     return sum(switched(system, rule, H[:, r], steps).cost for r in range(H.shape[1]))
@@ -95,6 +145,13 @@ class SampledDataTrajectory:
         Each plant's input applied on ``[t_n, t_n+1)``, ``(steps, m_i)``.
     sigma : ndarray of int, (steps,)
         The plant served at each step (0-based).
+
+    Examples
+    --------
+    >>> from coop.switched.simulate import sampled_data
+    >>> run = sampled_data([lambda t, x, u: u], [[1.0]], lambda n, t, xs: (0, [-xs[0]]), 0.1, 2)
+    >>> run.t.tolist(), run.sigma.tolist()
+    ([0.0, 0.1, 0.2], [0, 0])
     """
 
     t: np.ndarray
@@ -104,7 +161,16 @@ class SampledDataTrajectory:
 
 
 def rk4_step(f, t, x, dt):
-    """One classical Runge-Kutta step of ``x' = f(t, x)`` (numpy arrays)."""
+    """One classical Runge-Kutta step of ``x' = f(t, x)`` (numpy arrays).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.switched.simulate import rk4_step
+    >>> x = rk4_step(lambda t, x: -x, 0.0, np.array([1.0]), 0.1)
+    >>> bool(abs(x[0] - np.exp(-0.1)) < 1e-6)  # fourth order: error ~ dt^5 / 120
+    True
+    """
     k1 = f(t, x)
     k2 = f(t + dt / 2, x + dt / 2 * k1)
     k3 = f(t + dt / 2, x + dt / 2 * k2)
@@ -132,6 +198,21 @@ def sampled_data(
         Number of sampling periods.
     substeps : int
         RK4 steps per sampling period.
+
+    Returns
+    -------
+    SampledDataTrajectory
+
+    Examples
+    --------
+    An integrator ``x' = u`` with ``u = -x`` held over ``h = 0.1``: ``x`` shrinks by ``0.9`` a
+    period, exactly as its sampled model says.
+
+    >>> from coop.switched.simulate import sampled_data
+    >>> run = sampled_data([lambda t, x, u: u], [[1.0]],
+    ...                    lambda n, t, xs: (0, [-xs[0]]), 0.1, 3)
+    >>> [round(float(x), 6) for x in run.x[0][:, 0]]
+    [1.0, 0.9, 0.81, 0.729]
     """
     h = validation.positive("h", h)
     steps = validation.integer_at_least("steps", steps, 1)

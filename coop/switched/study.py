@@ -26,7 +26,27 @@ __all__ = ["KappaRow", "MetzlerRow", "Study", "default_steps", "kappa_row", "met
 
 @dataclass(frozen=True)
 class KappaRow:
-    """One row of the study (one kappa)."""
+    """One row of the study (one kappa): what :func:`kappa_row` returns.
+
+    Attributes
+    ----------
+    kappa : int
+    search : SwitchedSearchResult
+        Corollary 2.1 over ``C(kappa)``.
+    periodic_cost, state_dependent_cost : float
+        The simulated costs (2.26) of the best sequence's periodic rule and of the
+        state-dependent rule (2.36).
+    N : int
+        The number of subsystems (for the thesis index).
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.study import kappa_row
+    >>> row = kappa_row(chapter2_example(), 2, 100)
+    >>> row.state_dependent_cost <= row.periodic_cost * (1 + 1e-9)  # Theorem 2.3
+    True
+    """
 
     kappa: int
     search: SearchResult
@@ -64,7 +84,16 @@ class KappaRow:
 
 @dataclass(frozen=True)
 class MetzlerRow:
-    """Theorem 2.2 on the grid, and its min-type rule's actual cost."""
+    """Theorem 2.2 on the grid, and its min-type rule's actual cost (:func:`metzler_row`).
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.study import metzler_row
+    >>> row = metzler_row(chapter2_example(), 0.5, 100)
+    >>> row.min_type_cost <= row.search.best.cost * (1 + 1e-6)  # (2.31) bounds the rule
+    True
+    """
 
     search: metzler.MetzlerSearch
     min_type_cost: float
@@ -86,7 +115,15 @@ class MetzlerRow:
 
 
 def default_steps(system: SwitchedSystem, horizon_s: float = 10.0) -> int:
-    """Simulation steps: ``horizon_s / h`` (10 s as in Table 2.1), or 100 for a discrete spec."""
+    """Simulation steps: ``horizon_s / h`` (10 s as in Table 2.1), or 100 for a discrete spec.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.study import default_steps
+    >>> default_steps(chapter2_example())  # 10 s at h = 0.1 s
+    100
+    """
     if system.h is None:
         return 100
     return max(1, int(round(validation.positive("horizon", horizon_s) / system.h)))
@@ -100,7 +137,24 @@ def kappa_row(
     solver: str | None = None,
     progress: bool = False,
 ) -> KappaRow:
-    """Corollary 2.1 for one kappa, with both rules simulated over ``steps`` steps."""
+    """Corollary 2.1 for one kappa, with both rules simulated over ``steps`` steps.
+
+    Returns
+    -------
+    KappaRow
+        The search over ``C(kappa)`` and the simulated costs of its best sequence's periodic
+        rule and of the state-dependent rule (2.36) built from its certificate.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.study import kappa_row
+    >>> row = kappa_row(chapter2_example(), 2, 100)
+    >>> row.search.best.sequence, round(row.guaranteed_cost, 2)  # Table 2.1: (2 1), 129.91
+    ((1, 0), 129.9)
+    >>> row.to_dict()["sequence"]
+    [2, 1]
+    """
     search = corollary_2_1_search(system, kappa, m, solver, progress=progress)
     best = search.best
     periodic_cost = simulate.h2_cost(system, switching.periodic(best.sequence, system.N), steps, m)
@@ -116,7 +170,20 @@ def metzler_row(
     solver: str | None = None,
     progress: bool = False,
 ) -> MetzlerRow:
-    """Theorem 2.2 on a grid of step ``step``, with the min-type rule simulated."""
+    """Theorem 2.2 on a grid of step ``step``, with the min-type rule simulated.
+
+    Returns
+    -------
+    MetzlerRow
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.study import metzler_row
+    >>> row = metzler_row(chapter2_example(), 0.5, 100)
+    >>> row.search.best.Pi.tolist(), row.search.n_grid
+    ([[0.0, 1.0], [1.0, 0.0]], 9)
+    """
     search = metzler.theorem_2_2_grid(system, step, m, solver, progress)
     cost = simulate.h2_cost(system, switching.min_type(search.best.P), steps, m)
     return MetzlerRow(search, cost)
@@ -128,6 +195,15 @@ class Study:
 
     ``partial`` is True when Ctrl-C stopped it: ``rows`` are the periods finished before, and
     the Metzler row is missing unless it was finished too.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.study import run
+    >>> study = run(chapter2_example(), [2])
+    >>> rows, metzler = study
+    >>> len(rows), metzler, study.partial
+    (1, None, False)
     """
 
     rows: list
@@ -150,7 +226,22 @@ def run(
     """The whole study: one :class:`KappaRow` per kappa and, if asked, a :class:`MetzlerRow`.
 
     Ctrl-C returns the periods finished so far, marked ``partial``; before the first is
-    finished it propagates."""
+    finished it propagates.
+
+    Raises
+    ------
+    InputError
+        A bad ``kappa``, ``steps``, ``m``, solver name or grid step, or more sequences than
+        :data:`coop.sequences.MAX_SEQUENCES`; all checked before any SDP.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.study import run
+    >>> rows, met = run(chapter2_example(), [2, 3], metzler_step=0.5)
+    >>> [r.kappa for r in rows], met is not None
+    ([2, 3], True)
+    """
     steps = (
         default_steps(system) if steps is None else validation.integer_at_least("steps", steps, 1)
     )

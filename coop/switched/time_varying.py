@@ -63,6 +63,14 @@ class PeriodicDesign:
         Which of the optimal ``P`` was kept.
     certificate : lmi.Certificate
         Margins of every inequality (2.42) and of ``P[n] > 0`` rebuilt from ``P``.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.time_varying import corollary_2_1
+    >>> d = corollary_2_1(chapter2_example(), (1, 0))
+    >>> d.kappa, d.certificate.verified, abs(d.relative_gap) < 1e-6
+    (2, True, True)
     """
 
     sequence: tuple
@@ -122,6 +130,27 @@ def corollary_2_1(
         This is checked exactly before any SDP is built.
     SolverFailure
         If the SDP solver fails or is inaccurate.
+    InputError
+        If ``sequence`` has an index outside ``0..N-1`` or ``selection`` is unknown.
+
+    Returns
+    -------
+    PeriodicDesign
+
+    References
+    ----------
+    Thesis Corollary 2.1, eqs. (2.37)-(2.42); section 2.4.3 for the example.
+
+    Examples
+    --------
+    Table 2.1's kappa = 2 optimum, (2 1) in the thesis's numbering; the solver's value
+    equals the exact cost of the periodic Lyapunov equation, computed without a solver:
+
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched.time_varying import corollary_2_1
+    >>> d = corollary_2_1(chapter2_example(), (1, 0))
+    >>> round(d.exact_cost, 2)
+    129.9
     """
     seq = validation.sequence("sequence", sequence, system.N)
     if selection not in SELECTIONS:
