@@ -48,14 +48,36 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Gains:
-    """``u_i = L_i x_i + K_i u_i[n-1]`` at served steps (eq. 4.3)."""
+    """``u_i = L_i x_i + K_i u_i[n-1]`` at served steps (eq. 4.3).
+
+    Examples
+    --------
+    >>> from coop.cooperative.analysis import as_gains
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> g = as_gains(net, d.gains)[0]
+    >>> g.L.shape, g.K
+    ((1, 1), array([[0.]]))
+    """
 
     L: np.ndarray
     K: np.ndarray
 
 
 def as_gains(net: Network, gains: Sequence) -> tuple[Gains, ...]:
-    """Validate one ``(L_i, K_i)`` (or :class:`Gains`) per plant."""
+    """Validate one ``(L_i, K_i)`` (or :class:`Gains`) per plant.
+
+    Examples
+    --------
+    >>> from coop.cooperative.analysis import as_gains
+    >>> from coop.examples import two_integrators
+    >>> as_gains(two_integrators(), [([[-1.0]], None)])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: gains: expected one (L, K) per plant (2), ...
+    """
     if len(gains) != net.N:
         raise InputError("gains", f"one (L, K) per plant ({net.N})", f"{len(gains)}")
     return tuple(_gain(f"plants[{i}]", g, sp) for i, (g, sp) in enumerate(zip(gains, net.plants)))
@@ -222,6 +244,20 @@ def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: 
     ------
     Infeasible
         If the plant's periodic closed loop is not stable under the pattern.
+
+    Examples
+    --------
+    The network's cost is the sum of its plants' (the problem splits by plant):
+
+    >>> from coop.cooperative.analysis import plant_cost
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> costs = [plant_cost(sp, g, [j == i for j in d.sequence])
+    ...          for i, (sp, g) in enumerate(zip(net.plants, d.gains))]
+    >>> abs(sum(costs) / d.guaranteed_cost - 1) < 1e-9
+    True
     """
     g = _gain("gains", gains, sp)
     P, _, _ = _plant_periodic(sp, g, tuple(bool(s) for s in pattern), name or sp.name or "plant")
@@ -229,7 +265,19 @@ def plant_cost(sp, gains, pattern: Sequence[bool], kind: str = "impulse", name: 
 
 
 def closed_loop_system(net: Network, gains: Sequence) -> SwitchedSystem:
-    """The network under gains as a switched system on the stacked state (one mode per plant)."""
+    """The network under gains as a switched system on the stacked state (one mode per plant).
+
+    Examples
+    --------
+    >>> from coop.cooperative.analysis import closed_loop_system
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> s = closed_loop_system(net, d.gains)
+    >>> s.N, s.n  # one mode per plant served; eta_1 and eta_2 stacked
+    (2, 4)
+    """
     gains = as_gains(net, gains)
     nw = max(sp.plant.H.shape[1] for sp in net.plants)
     A_modes, C_modes = [], []
@@ -251,14 +299,39 @@ def closed_loop_system(net: Network, gains: Sequence) -> SwitchedSystem:
 
 
 def stacked_P(analysis: NetworkAnalysis) -> list[np.ndarray]:
-    """``P[n] = blkdiag_i(P_i[n])`` for the coordinator (4.21)."""
+    """``P[n] = blkdiag_i(P_i[n])`` for the coordinator (4.21).
+
+    Examples
+    --------
+    >>> from coop.cooperative.analysis import stacked_P
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> [P.shape for P in stacked_P(d.certificate.analysis)]
+    [(4, 4), (4, 4)]
+    """
     kappa = len(analysis.sequence)
     return [linalg.block_diag(*[P[k] for P in analysis.P]) for k in range(kappa)]
 
 
 def coordinator(system: SwitchedSystem, analysis: NetworkAnalysis) -> switching.Rule:
     """The coordinator of eq. (4.21): ``sigma = argmin_j sum_i eta_i'(A~_ij' P_i[k(n)+1] A~_ij +
-    C~_ij' C~_ij) eta_i``."""
+    C~_ij' C~_ij) eta_i``.
+
+    Examples
+    --------
+    >>> from coop.cooperative import analysis
+    >>> from coop.switched import simulate
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> system = analysis.closed_loop_system(net, d.gains)
+    >>> rule = analysis.coordinator(system, d.certificate.analysis)
+    >>> simulate.h2_cost(system, rule, 200) <= d.guaranteed_cost * (1 + 1e-9)  # Theorem 4.1
+    True
+    """
     return switching.state_dependent(system, stacked_P(analysis))
 
 
@@ -272,6 +345,17 @@ def coordinator_tables(net: Network, gains: Sequence, analysis: NetworkAnalysis)
     The score of rule (4.21) for serving plant ``j`` at phase ``k`` is
     ``sum_{i != j} eta_i' R_i[k] eta_i + eta_j' S_j[k] eta_j``: what a real-time coordinator stores
     (:func:`coordinator` computes the same score on the stacked state).
+
+    Examples
+    --------
+    >>> from coop.cooperative.analysis import coordinator_tables
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> (S1, R1), (S2, R2) = coordinator_tables(net, d.gains, d.certificate.analysis)
+    >>> len(S1), S1[0].shape
+    (2, (2, 2))
     """
     gains = as_gains(net, gains)
     kappa = len(analysis.sequence)
@@ -304,6 +388,20 @@ def white_noise_average(
     ------
     NotStableError
         If the covariance does not converge (the periodic closed loop is not stable).
+
+    Examples
+    --------
+    The covariance recursion and the mean of the phase costs agree (duality):
+
+    >>> from coop.cooperative.analysis import corollary_4_1, white_noise_average
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> noise = white_noise_average(net, d.gains, d.sequence)
+    >>> average = corollary_4_1(net, d.gains, d.sequence).total("average")
+    >>> abs(noise / average - 1) < 1e-9
+    True
     """
     seq = validation.sequence("sequence", sequence, net.N)
     gains = as_gains(net, gains)

@@ -74,6 +74,15 @@ class PlantDesign:
     phase_dependent : bool
     margins : dict
         Relative eigenvalue margins of the rebuilt LMIs (4.29)-(4.31).
+
+    Examples
+    --------
+    >>> from coop.cooperative.codesign import theorem_4_2
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = theorem_4_2(net.plants[0], (True, False))  # served at phase 0 of 2
+    >>> d.pattern, d.lqr_cost <= d.sdp_cost * (1 + 1e-6)
+    ((True, False), True)
     """
 
     pattern: tuple
@@ -307,6 +316,30 @@ def theorem_4_2(
         (from the periodic LQR, before any SDP), or if the solver certifies it.
     SolverFailure
         If the solver fails or is inaccurate.
+
+    Returns
+    -------
+    PlantDesign
+
+    References
+    ----------
+    Thesis Theorem 4.2, eqs. (4.28)-(4.31).
+
+    Examples
+    --------
+    A plant served every other step: with one state the constant gain loses nothing against the
+    periodic LQR's phase-dependent one (the SDP value equals the LQR's):
+
+    >>> from coop.cooperative.codesign import theorem_4_2
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = theorem_4_2(net.plants[0], (True, False))
+    >>> round(d.sdp_cost, 4), round(d.lqr_cost, 4)
+    (1.0017, 1.0017)
+    >>> theorem_4_2(net.plants[0], (False, False))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.Infeasible: ...never served...
     """
     pattern = tuple(bool(s) for s in pattern)
     if assembly not in ("direct", "cvxpy"):
@@ -330,6 +363,15 @@ def theorem_4_2_joint(
 
     Equal to the sum of the per-plant values (block separability); kept as the baseline of
     ``benchmarks/sequence_search.py``.
+
+    Examples
+    --------
+    >>> from coop.cooperative.codesign import theorem_4_2_joint
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> value, seconds = theorem_4_2_joint(net.plants, (1, 0))
+    >>> round(value, 3)  # the sum of the per-plant SDPs (block separability)
+    2.725
     """
     seq = tuple(int(j) for j in sequence)
     built = [

@@ -111,7 +111,19 @@ def _sdp_task(args):
 
 @dataclass
 class SearchStats:
-    """What the search did."""
+    """What the search did.
+
+    Examples
+    --------
+    >>> from coop.cooperative.dp import search
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> st = search(net, 3).stats
+    >>> st.sequences, st.never_serving, st.sdps_solved  # 2^3 sequences, 2 serve one plant only
+    (8, 2, 2)
+    >>> st.sequences_pruned + st.sequences_bounded_out + st.sequences_evaluated
+    8
+    """
 
     sequences: int = 0  # N ** kappa
     never_serving: int = 0  # sequences pruned because some plant is never served
@@ -154,7 +166,17 @@ class SearchStats:
 @dataclass(frozen=True)
 class SequenceValue:
     """One sequence of a search: its Theorem 4.2 value and periodic-LQR bound, or why it has
-    none."""
+    none.
+
+    Examples
+    --------
+    >>> from coop.cooperative.search import exhaustive
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> v = exhaustive(net, 2).values[0]  # (1 1): plant 2 is never served
+    >>> v.sequence, v.cost, v.reason
+    ((0, 0), None, 'plant(s) [2] never served: pruned')
+    """
 
     sequence: tuple
     cost: float | None
@@ -171,7 +193,17 @@ class SearchResult:
     """The optimum of Theorem 4.2 (eq. 4.28) found by either engine: this module's bounded DP
     (one kappa) or :func:`coop.cooperative.search.exhaustive` (every sequence, as the thesis).
 
-    :func:`coop.design` certifies it and returns a :class:`coop.Design`."""
+    :func:`coop.design` certifies it and returns a :class:`coop.Design`.
+
+    Examples
+    --------
+    >>> from coop.cooperative.dp import search
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> r = search(net, 3)
+    >>> r.sequence, r.certified, r.lower_bound <= r.cost
+    ((1, 0, 1), True, True)
+    """
 
     kappa: int
     sequence: tuple  # 0-based
@@ -198,7 +230,17 @@ class SearchResult:
 
 
 def gains_of(plants) -> tuple:
-    """``(L_i, 0)`` for each plant's Theorem 4.2 design (eq. 4.17 with ``K_i = 0``)."""
+    """``(L_i, 0)`` for each plant's Theorem 4.2 design (eq. 4.17 with ``K_i = 0``).
+
+    Examples
+    --------
+    >>> from coop.cooperative.dp import gains_of, search
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> L, K = gains_of(search(net, 2).plants)[0]
+    >>> L.shape, K
+    ((1, 1), array([[0.]]))
+    """
     return tuple((p.gain, np.zeros((p.gain.shape[0],) * 2)) for p in plants)
 
 
@@ -340,7 +382,17 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
 
 @dataclass(frozen=True)
 class LQROptimum:
-    """The best periodic schedule of ``C(kappa)`` with phase-dependent gains (periodic LQR)."""
+    """The best periodic schedule of ``C(kappa)`` with phase-dependent gains (periodic LQR).
+
+    Examples
+    --------
+    >>> from coop.cooperative.dp import periodic_lqr_optimum
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> o = periodic_lqr_optimum(net, 3)
+    >>> o.sequence, len(o.plants)
+    ((1, 0, 1), 2)
+    """
 
     kappa: int
     sequence: tuple  # 0-based
@@ -358,6 +410,17 @@ def periodic_lqr_optimum(net: Network, kappa: int, cost: str = "impulse") -> LQR
     ------
     Infeasible
         If no sequence can stabilise every plant.
+
+    Examples
+    --------
+    The phase-dependent gains bound the constant-gain design of the same period from below:
+
+    >>> import coop
+    >>> from coop.cooperative.dp import periodic_lqr_optimum
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> periodic_lqr_optimum(net, 3).cost <= coop.design(net, 3).sdp_cost
+    True
     """
     kappa = require_period_serves_all(net.N, validation.integer_at_least("kappa", kappa, 1))
     bounds = _bounds(net, kappa, lambda fn, items: [fn(x) for x in items], cost)
@@ -382,7 +445,18 @@ MAX_KAPPA = 14
 
 def check_kappa(N: int, kappa) -> int:
     """``kappa`` as an int, or :class:`InputError`: below ``N`` no sequence serves every plant, and
-    above :data:`MAX_KAPPA` the DP's tables outgrow the memory."""
+    above :data:`MAX_KAPPA` the DP's tables outgrow the memory.
+
+    Examples
+    --------
+    >>> from coop.cooperative.dp import check_kappa
+    >>> check_kappa(2, 3)
+    3
+    >>> check_kappa(3, 2)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: kappa: expected kappa >= N = 3, ...
+    """
     kappa = require_period_serves_all(N, validation.integer_at_least("kappa", kappa, 1))
     if kappa > MAX_KAPPA:
         raise InputError(
@@ -427,6 +501,22 @@ def search(
     ------
     Infeasible
         If no sequence is feasible.
+
+    Examples
+    --------
+    The bounded DP solves 2 SDPs where the thesis's exhaustive search would solve one per sequence;
+    it agrees with that search:
+
+    >>> from coop.cooperative.dp import search
+    >>> from coop.cooperative.search import exhaustive
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> r = search(net, 3)
+    >>> r.sequence, r.stats.sdps_solved
+    ((1, 0, 1), 2)
+    >>> e = exhaustive(net, 3)
+    >>> e.sequence == r.sequence and abs(e.cost / r.cost - 1) < 1e-6
+    True
     """
     N = net.N
     kappa = check_kappa(N, kappa)

@@ -37,7 +37,19 @@ DECAY = 1e-9
 @dataclass(frozen=True)
 class PeriodicLaw:
     """One plant's control law over a period: at phase ``k`` it is served with gain ``L[k]``
-    (``u = L[k] x``) or holds (``L[k] is None``). Phase-dependent gains allowed."""
+    (``u = L[k] x``) or holds (``L[k] is None``). Phase-dependent gains allowed.
+
+    Examples
+    --------
+    >>> from coop.cooperative import laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> law = laws.periodic_laws(net, d.sequence, d.gains)[0]  # plant 1 under (2 1)
+    >>> law.kappa, [L is None for L in law.L]
+    (2, [True, False])
+    """
 
     L: tuple
 
@@ -47,7 +59,18 @@ class PeriodicLaw:
 
 
 def periodic_laws(net: Network, sequence: Sequence[int], gains: Sequence) -> tuple:
-    """Constant gains under a sequence, as per-plant :class:`PeriodicLaw`."""
+    """Constant gains under a sequence, as per-plant :class:`PeriodicLaw`.
+
+    Examples
+    --------
+    >>> from coop.cooperative import laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> [lw.kappa for lw in laws.periodic_laws(net, d.sequence, d.gains)]
+    [2, 2]
+    """
     seq = tuple(int(j) for j in sequence)
     return tuple(
         PeriodicLaw(tuple(np.asarray(g[0]) if j == i else None for j in seq))
@@ -56,7 +79,20 @@ def periodic_laws(net: Network, sequence: Sequence[int], gains: Sequence) -> tup
 
 
 def law_modes(sp: SampledPlant, law: PeriodicLaw) -> tuple[list, list]:
-    """``(A~[k], C~[k])`` of eqs. (4.15)-(4.17) over the law's period, on ``eta = [x; u[n-1]]``."""
+    """``(A~[k], C~[k])`` of eqs. (4.15)-(4.17) over the law's period, on ``eta = [x; u[n-1]]``.
+
+    Examples
+    --------
+    >>> from coop.cooperative import laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> law = laws.periodic_laws(net, d.sequence, d.gains)[0]
+    >>> As, Cs = laws.law_modes(net.plants[0], law)
+    >>> [A.shape for A in As], [C.shape for C in Cs]  # eta = [x; u[n-1]], z = [x; u]
+    ([(2, 2), (2, 2)], [(2, 2), (2, 2)])
+    """
     As, Cs = [], []
     for L in law.L:
         A, C = (
@@ -70,7 +106,21 @@ def law_modes(sp: SampledPlant, law: PeriodicLaw) -> tuple[list, list]:
 
 
 def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse") -> float:
-    """The exact cost of periodic laws (periodic Lyapunov equation, as Corollary 4.1)."""
+    """The exact cost of periodic laws (periodic Lyapunov equation, as Corollary 4.1).
+
+    Examples
+    --------
+    A design's laws cost exactly its guaranteed cost (Corollary 4.1):
+
+    >>> from coop.cooperative import laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> exact = laws.exact_cost(net, laws.periodic_laws(net, d.sequence, d.gains))
+    >>> abs(exact / d.guaranteed_cost - 1) < 1e-9
+    True
+    """
     objective.check(kind, "kind")
     total = 0.0
     for sp, law in zip(net.plants, laws):
@@ -84,7 +134,22 @@ def simulated_cost(
     net: Network, laws: Sequence[PeriodicLaw], steps: int, kind: str = "impulse"
 ) -> float:
     """The cost of periodic laws by simulation: each plant on its own (plants share nothing
-    under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase."""
+    under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase.
+
+    Examples
+    --------
+    Simulated long enough, the periodic laws cost what Corollary 4.1 says:
+
+    >>> from coop.cooperative import laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> steps = laws.horizon(net, periodic)
+    >>> abs(laws.simulated_cost(net, periodic, steps) / laws.exact_cost(net, periodic) - 1) < 1e-8
+    True
+    """
     objective.check(kind, "kind")
     total = 0.0
     for sp, law in zip(net.plants, laws):
@@ -105,7 +170,23 @@ def simulated_cost(
 def rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
     """The simulated cost of a switching rule on the network's stacked system: from the impulse
     at phase 0, or the mean over every start phase (``"average"``). ``make_rule(r)`` is the rule
-    for a start at phase ``r`` (the coordinator (4.21) with its tables rotated by ``r``, say)."""
+    for a start at phase ``r`` (the coordinator (4.21) with its tables rotated by ``r``, say).
+
+    Examples
+    --------
+    The coordinator (4.21) costs no more than the periodic schedule it is built from:
+
+    >>> from coop.cooperative import analysis, laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> system = analysis.closed_loop_system(net, d.gains)
+    >>> rule = analysis.coordinator(system, d.certificate.analysis)
+    >>> cost = laws.rule_cost(system, lambda r: rule, 2, 200, "impulse")
+    >>> cost <= d.guaranteed_cost * (1 + 1e-9)
+    True
+    """
     from coop.switched import simulate
 
     phases = objective.start_phases(kind, kappa)

@@ -315,6 +315,12 @@ def base_pattern(pattern: tuple) -> tuple:
     repeated problem is the base problem run several times per period), so it is solved on the
     base, which is smaller and better conditioned (a pattern served once every four steps,
     written over eight, was seen to defeat Clarabel while its four-step base solves).
+
+    Examples
+    --------
+    >>> from coop.cooperative.model import base_pattern
+    >>> base_pattern((True, False, True, False)), base_pattern((True, True, False))
+    ((True, False), (True, True, False))
     """
     kappa = len(pattern)
     for p in range(1, kappa + 1):

@@ -40,6 +40,14 @@ class Step:
     """One step of the reduced periodic system: ``x+ = F x + G u``, ``z = C x + D u``.
 
     ``G`` and ``D`` have zero columns at held steps.
+
+    Examples
+    --------
+    >>> from coop.cooperative.periodic_lqr import reduced_steps
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> [s.served for s in reduced_steps(net.plants[0], (True, False))]
+    [True, False]
     """
 
     served: bool
@@ -50,7 +58,19 @@ class Step:
 
 
 def reduced_steps(sp: SampledPlant, pattern: Sequence[bool]) -> list[Step]:
-    """The reduced transitions of plant ``sp`` over one period of ``pattern``."""
+    """The reduced transitions of plant ``sp`` over one period of ``pattern``.
+
+    Examples
+    --------
+    At a served step the held input is eliminated (``x`` only); at a held step the state is
+    ``eta = [x; u[n-1]]``:
+
+    >>> from coop.cooperative.periodic_lqr import reduced_steps
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> [s.F.shape for s in reduced_steps(net.plants[0], (True, False))]
+    [(2, 1), (1, 2)]
+    """
     pattern = tuple(bool(s) for s in pattern)
     if not pattern:
         raise InputError("pattern", "a non-empty service pattern")
@@ -79,7 +99,17 @@ def reduced_steps(sp: SampledPlant, pattern: Sequence[bool]) -> list[Step]:
 
 
 def reduced_initial(sp: SampledPlant, pattern: Sequence[bool]) -> np.ndarray:
-    """``eta[0] = [H; 0]`` in the coordinates of step 0 (``H`` itself if it is served)."""
+    """``eta[0] = [H; 0]`` in the coordinates of step 0 (``H`` itself if it is served).
+
+    Examples
+    --------
+    >>> from coop.cooperative.periodic_lqr import reduced_initial
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> sp = net.plants[0]
+    >>> reduced_initial(sp, (True, False)).shape, reduced_initial(sp, (False, True)).shape
+    ((1, 1), (2, 1))
+    """
     return sp.plant.H if pattern[0] else sp.H_aug
 
 
@@ -97,6 +127,15 @@ class PeriodicLQR:
         ``Tr(eta0' P[0] eta0)``: the exact optimal cost for this pattern.
     iterations : int
         Riccati sweeps over the period until convergence.
+
+    Examples
+    --------
+    >>> from coop.cooperative import periodic_lqr
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> q = periodic_lqr.solve(net.plants[0], (True, False))
+    >>> q.pattern, len(q.P), len(q.L)
+    ((True, False), 2, 2)
     """
 
     pattern: tuple
@@ -112,6 +151,15 @@ def rotate(sp: SampledPlant, lqr: PeriodicLQR, r: int) -> PeriodicLQR:
     read off the same Riccati solution: its ``P[k]`` is ``lqr.P[(k + r) % kappa]``, and only
     the initial condition changes (``H`` if phase ``r`` is served, ``[H; 0]`` if not). One
     solve thus gives every rotation's cost, which :mod:`coop.cooperative.dp` uses.
+
+    Examples
+    --------
+    >>> from coop.cooperative import periodic_lqr
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> q = periodic_lqr.solve(net.plants[0], (True, False))
+    >>> periodic_lqr.rotate(net.plants[0], q, 1).pattern
+    (False, True)
     """
     kappa = len(lqr.pattern)
     r %= kappa
@@ -129,7 +177,19 @@ def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
     (``lqr.cost``), or ``"average"``, the mean over the phases ``n`` of the cost of an impulse
     at phase ``n``, ``Tr(H_n' P[n] H_n)`` (``H_n = H`` at a served phase, ``[H; 0]`` at a held
     one). The Riccati solution is optimal from every phase at once, so both are lower bounds
-    of Theorem 4.2 with the same objective."""
+    of Theorem 4.2 with the same objective.
+
+    Examples
+    --------
+    >>> from coop.cooperative import periodic_lqr
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> q = periodic_lqr.solve(net.plants[0], (True, False))
+    >>> impulse = periodic_lqr.cost_of(net.plants[0], q)
+    >>> average = periodic_lqr.cost_of(net.plants[0], q, "average")
+    >>> round(impulse, 4), round(average, 4)
+    (1.0017, 1.0517)
+    """
     if objective.check(cost) == "impulse":
         return lqr.cost
     return objective.reduce(
@@ -205,6 +265,14 @@ def solve(
         If the plant is never served (its held input is an undamped mode), or
         the recursion diverges or does not converge (the pattern cannot
         stabilise the plant).
+
+    Examples
+    --------
+    >>> from coop.cooperative import periodic_lqr
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> round(periodic_lqr.solve(net.plants[0], (True, False)).cost, 4)
+    1.0017
     """
     pattern = tuple(bool(s) for s in pattern)
     require_served(pattern, f"periodic LQR of {sp.name}", sp.name)

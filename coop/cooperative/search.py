@@ -95,6 +95,15 @@ def exhaustive(
     ------
     Infeasible
         If no sequence is feasible.
+
+    Examples
+    --------
+    >>> from coop.cooperative.search import exhaustive
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> e = exhaustive(net, 2)
+    >>> e.sequence, len(e.values)  # every sequence of C(2), with its value or reason
+    ((1, 0), 4)
     """
     kappas = validation.periods("kappa", kappas)
     require_period_serves_all(net.N, max(kappas))
