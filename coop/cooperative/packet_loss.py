@@ -68,7 +68,18 @@ MAX_TRIALS = 10_000_000
 
 
 def probability(p) -> float:
-    """A loss probability in ``[0, 1)``, or :class:`InputError` naming the loss probability."""
+    """A loss probability in ``[0, 1)``, or :class:`InputError` naming the loss probability.
+
+    Examples
+    --------
+    >>> from coop.cooperative.packet_loss import probability
+    >>> probability("0.2")
+    0.2
+    >>> probability(1.0)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: loss probability p: expected a number in [0, 1), got 1.0
+    """
     try:
         p = float(p)
     except (TypeError, ValueError):
@@ -106,7 +117,19 @@ def _expected_steps(sp: SampledPlant, law: PeriodicLaw, p: float) -> tuple[list,
 
 
 def second_moment_operator(sp: SampledPlant, law: PeriodicLaw, p: float) -> np.ndarray:
-    """``T(p)``: the linear part of the expected Lyapunov map over one period, on ``vec P[0]``."""
+    """``T(p)``: the linear part of the expected Lyapunov map over one period, on ``vec P[0]``.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> packet_loss.second_moment_operator(net.plants[0], periodic[0], 0.1).shape  # on vec P[0]
+    (4, 4)
+    """
     T = np.eye(sp.H_aug.shape[0] ** 2)
     for M in _expected_steps(sp, law, p)[0]:  # P[0] = M_0 M_1 ... M_{kappa-1} P[kappa] + ...
         T = T @ M
@@ -149,6 +172,21 @@ def expected_cost(
     ------
     NotStableError
         If some plant is not mean-square stable at ``p`` (the expected cost is infinite).
+
+    Examples
+    --------
+    At ``p = 0`` it is the guaranteed cost; losses raise it:
+
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> abs(packet_loss.expected_cost(net, periodic, 0.0) / d.guaranteed_cost - 1) < 1e-9
+    True
+    >>> packet_loss.expected_cost(net, periodic, 0.1) > d.guaranteed_cost
+    True
     """
     p = probability(p)
     objective.check(kind, "kind")
@@ -180,7 +218,19 @@ def fourth_moment_radius(sp: SampledPlant, law: PeriodicLaw, p: float) -> float:
 
     The fourth moment is a symmetric tensor, and the operator maps symmetric tensors to
     symmetric tensors, so it is restricted to that subspace (dimension ``C(d + 3, 4)``, 70 for
-    ``d = 5`` instead of 625) and its eigenvalues are computed densely."""
+    ``d = 5`` instead of 625) and its eigenvalues are computed densely.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> packet_loss.fourth_moment_radius(net.plants[0], periodic[0], 0.1) < 1
+    True
+    """
     As, _, Ah, _ = _modes(sp, law)
     d = Ah.shape[0]
     S = _symmetric_basis(d)
@@ -202,7 +252,19 @@ def fourth_moment_radius(sp: SampledPlant, law: PeriodicLaw, p: float) -> float:
 
 
 def variance_finite(net: Network, laws: Sequence[PeriodicLaw], p: float) -> bool:
-    """Whether the cost of periodic laws has a finite variance at ``p`` (fourth moments decay)."""
+    """Whether the cost of periodic laws has a finite variance at ``p`` (fourth moments decay).
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> packet_loss.variance_finite(net, periodic, 0.1)
+    True
+    """
     return all(fourth_moment_radius(sp, law, p) < 1.0 for sp, law in zip(net.plants, laws))
 
 
@@ -210,7 +272,25 @@ def energy_rate(net: Network, laws: Sequence[PeriodicLaw], p: float) -> float:
     """The factor by which periodic laws' second moment ``E[eta eta']`` grows per period at
     loss probability ``p``: the largest spectral radius of the plants'
     :func:`second_moment_operator` (the loop is mean-square stable iff it is below 1). It is
-    the ``rate`` of :func:`coop.cooperative.laws.horizon` under loss."""
+    the ``rate`` of :func:`coop.cooperative.laws.horizon` under loss.
+
+    Examples
+    --------
+    Without loss it is the square of the monodromy's spectral radius, the lossless rate:
+
+    >>> from coop.lyapunov import monodromy_radius
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> rho = max(
+    ...     monodromy_radius(laws.law_modes(sp, lw)[0]) for sp, lw in zip(net.plants, periodic)
+    ... )
+    >>> abs(packet_loss.energy_rate(net, periodic, 0.0) / rho**2 - 1) < 1e-9
+    True
+    """
     return max(
         float(np.max(np.abs(np.linalg.eigvals(second_moment_operator(sp, law, p)))))
         for sp, law in zip(net.plants, laws)
@@ -226,6 +306,19 @@ def ms_stability_limit(
     refined by bisection to ``tol``. Returns 1.0 if no crossing is found below 1 (the loop is
     mean-square stable for every ``p < 1`` on the grid). Raises :class:`NotStableError` if the
     lossless loop is not stable.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> p_max = packet_loss.ms_stability_limit(net, periodic)
+    >>> rate = [packet_loss.energy_rate(net, periodic, q) for q in (0.99 * p_max, 1.01 * p_max)]
+    >>> rate[0] < 1 < rate[1]
+    True
     """
     if energy_rate(net, laws, 0.0) >= 1.0:
         raise NotStableError(
@@ -252,7 +345,19 @@ def ms_stability_limit(
 @dataclass(frozen=True)
 class StackedModes:
     """The network on the stacked state, one mode per served plant plus ``N`` = nobody served
-    (every plant holds: the update was lost)."""
+    (every plant holds: the update was lost).
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> packet_loss.stacked_modes(net, d.gains).A.shape  # plant 1, plant 2, nobody (lost)
+    (3, 4, 4)
+    """
 
     A: np.ndarray  # (N + 1, d, d)
     Q: np.ndarray  # (N + 1, d, d): C_j' C_j
@@ -261,7 +366,20 @@ class StackedModes:
 
 
 def stacked_modes(net: Network, gains: Sequence) -> StackedModes:
-    """:class:`StackedModes` for constant gains ``(L_i, K_i)``."""
+    """:class:`StackedModes` for constant gains ``(L_i, K_i)``.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> modes = packet_loss.stacked_modes(net, d.gains)
+    >>> modes.Q.shape, modes.H.shape  # one disturbance per plant, stacked: H = [H_1; H_2]
+    ((3, 4, 4), (4, 1))
+    """
     from coop.cooperative import analysis
 
     system = analysis.closed_loop_system(net, gains)
@@ -280,7 +398,23 @@ def stacked_modes(net: Network, gains: Sequence) -> StackedModes:
 
 @dataclass(frozen=True)
 class MonteCarlo:
-    """A Monte Carlo estimate of the expected cost."""
+    """A Monte Carlo estimate of the expected cost.
+
+    Examples
+    --------
+    The estimate brackets the exact expected cost:
+
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> mc = packet_loss.monte_carlo_laws(net, periodic, 0.1, 2000, seed=0, steps=60)
+    >>> exact = packet_loss.expected_cost(net, periodic, 0.1)
+    >>> mc.trials, mc.diverged, mc.ci95[0] < exact < mc.ci95[1]
+    (2000, 0, True)
+    """
 
     name: str
     probability: float
@@ -379,7 +513,20 @@ def monte_carlo_laws(
 ) -> MonteCarlo:
     """Monte Carlo expected cost of periodic laws under loss ``p`` (the check of
     :func:`expected_cost`; also for phase-dependent gains and for every plant served each step).
-    Each plant's scheduled updates are lost independently with probability ``p``."""
+    Each plant's scheduled updates are lost independently with probability ``p``.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> mc = packet_loss.monte_carlo_laws(net, periodic, 0.1, 500, seed=1, steps=60)
+    >>> mc.name, mc.probability, mc.costs.shape
+    ('periodic', 0.1, (500,))
+    """
     p = probability(p)
     trials = check_trials(trials)
     steps = validation.integer_at_least("steps", steps, 1)
@@ -407,7 +554,18 @@ def monte_carlo_laws(
 
 
 def check_trials(trials) -> int:
-    """``trials`` as an int in ``1..MAX_TRIALS``, or :class:`InputError`."""
+    """``trials`` as an int in ``1..MAX_TRIALS``, or :class:`InputError`.
+
+    Examples
+    --------
+    >>> from coop.cooperative.packet_loss import check_trials
+    >>> check_trials(500)
+    500
+    >>> check_trials(0)
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: trials: expected an integer >= 1, got 0
+    """
     trials = validation.integer_at_least("trials", trials, 1)
     if trials > MAX_TRIALS:
         raise InputError("trials", f"at most {MAX_TRIALS} Monte Carlo trials", repr(trials))
@@ -449,7 +607,7 @@ def _summarise(name, p, trials, steps, outcome) -> MonteCarlo:
             name, p, trials, None, None, float(unstable.mean()), steps, costs, diverged, partial
         )
     mean = float(costs.mean())
-    half = 1.96 * float(costs.std(ddof=1)) / np.sqrt(trials) if trials > 1 else 0.0
+    half = 1.96 * float(costs.std(ddof=1)) / float(np.sqrt(trials)) if trials > 1 else 0.0
     return MonteCarlo(
         name,
         p,
@@ -494,6 +652,19 @@ def monte_carlo(
     steps : int
         The horizon; a trial whose ``eta' eta`` at the end exceeds its initial value counts as
         unstable.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative import laws, packet_loss
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> periodic = laws.periodic_laws(net, d.sequence, d.gains)
+    >>> mc = packet_loss.monte_carlo(net, d.gains, "periodic", 0.1, 2000, seed=0, steps=60,
+    ...                             kappa=2, sequence=d.sequence)
+    >>> mc.ci95[0] < packet_loss.expected_cost(net, periodic, 0.1) < mc.ci95[1]
+    True
     """
     p = probability(p)
     trials = check_trials(trials)
