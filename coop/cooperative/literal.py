@@ -31,6 +31,17 @@ def lmis(sp: SampledPlant, pattern: tuple, margin: float = 0.0, robust: bool = F
 
     ``robust=True`` writes them at every vertex with its own ``X_v[n]`` and ``W_v`` and one
     ``G, Y``; the returned ``W`` is then a list, one per vertex.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.cooperative import literal
+    >>> from coop.cooperative.model import network
+    >>> from coop.examples import random_plant
+    >>> sp = network([random_plant(np.random.default_rng(2))], 0.1).plants[0]
+    >>> W, G, Y, constraints = literal.lmis(sp, (True, False))
+    >>> G.shape, Y.shape, len(constraints) >= 3  # G, Y on eta = [x; u[n-1]]
+    ((3, 3), (1, 3), True)
     """
     kappa, n, m = len(pattern), sp.n, sp.m
     d = n + m
@@ -78,6 +89,19 @@ def theorem_4_2(
     Returns ``(Tr(W), K)`` with ``K = Y G^-1 = [L K_u]``; with ``robust=True`` the value is the
     worst vertex's ``Tr(W_v)``. Numerically fragile on badly scaled plants (see the module
     docstring); use small, well-scaled cases.
+
+    Examples
+    --------
+    On a small well-scaled plant the literal LMIs reach the eliminated form's value:
+
+    >>> import numpy as np
+    >>> from coop.cooperative import codesign, literal
+    >>> from coop.cooperative.model import network
+    >>> from coop.examples import random_plant
+    >>> sp = network([random_plant(np.random.default_rng(2))], 0.1).plants[0]
+    >>> value, K = literal.theorem_4_2(sp, (True, False))
+    >>> abs(value / codesign.theorem_4_2(sp, (True, False)).sdp_cost - 1) < 1e-4, K.shape
+    (True, (1, 3))
     """
     pattern = tuple(bool(s) for s in pattern)
     require_served(pattern, "Theorem 4.2 (literal)")
@@ -122,7 +146,22 @@ def theorem_4_2_joint(
 ) -> float:
     """The thesis's joint problem for one sequence: every plant's literal LMIs in one SDP,
     minimising ``sum_i Tr(W_i)`` (eq. 4.28), as the appendix's ``lmi_condition`` does.
-    A test oracle for the per-plant decomposition; small, well-scaled cases only."""
+    A test oracle for the per-plant decomposition; small, well-scaled cases only.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.cooperative import codesign, literal
+    >>> from coop.cooperative.model import network
+    >>> from coop.examples import random_plant
+    >>> rng = np.random.default_rng(2)
+    >>> net = network([random_plant(rng, name="a"), random_plant(rng, name="b")], 0.1)
+    >>> joint = literal.theorem_4_2_joint(net.plants, (0, 1))
+    >>> split = sum(codesign.theorem_4_2(sp, p).sdp_cost
+    ...             for sp, p in zip(net.plants, [(True, False), (False, True)]))
+    >>> abs(joint / split - 1) < 1e-4  # the joint problem splits by plant
+    True
+    """
     seq = tuple(int(j) for j in sequence)
     Ws, cons = [], []
     for i, sp in enumerate(plants):

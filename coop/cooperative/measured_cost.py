@@ -45,6 +45,17 @@ class MeasuredCost:
         ``h sum_n ||C x_i + D u_i||^2`` with the continuous weights (``None`` for a discrete
         plant).
     steps : int
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.cooperative.measured_cost import measured_cost
+    >>> from coop.examples import two_integrators
+    >>> x = [np.ones((3, 1)), np.zeros((3, 1))]
+    >>> u = [np.zeros((3, 1)), np.zeros((3, 1))]
+    >>> c = measured_cost(two_integrators(), x, u)
+    >>> c.steps, round(c.plant_costs[0], 9)  # x = 1 for 3 steps of 0.1 s
+    (3, 0.3)
     """
 
     plant_costs: tuple
@@ -68,7 +79,12 @@ class MeasuredCost:
 
 def measured_cost(net: Network, x: Sequence, u: Sequence) -> MeasuredCost:
     """The measured cost of the module docstring from per-plant arrays ``x[i]`` of shape
-    ``(steps, n_i)`` and ``u[i]`` of shape ``(steps, m_i)``."""
+    ``(steps, n_i)`` and ``u[i]`` of shape ``(steps, m_i)``.
+
+    Examples
+    --------
+    See :class:`MeasuredCost`.
+    """
     if len(x) != net.N or len(u) != net.N:
         raise InputError("log", f"states and inputs of {net.N} plants", f"{len(x)} and {len(u)}")
     costs, riemann, steps = [], [], None
@@ -92,7 +108,19 @@ def measured_cost(net: Network, x: Sequence, u: Sequence) -> MeasuredCost:
 
 def bound_from_start(analysis: NetworkAnalysis, x0: Sequence) -> float:
     """``sum_i [x_i0; 0]' P_i[0] [x_i0; 0]``: what the periodic rule and the coordinator
-    guarantee for a run without disturbances that starts at ``x_i[0] = x0[i]`` at phase 0."""
+    guarantee for a run without disturbances that starts at ``x_i[0] = x0[i]`` at phase 0.
+
+    Examples
+    --------
+    >>> from coop.cooperative.measured_cost import bound_from_start
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> a = d.certificate.analysis
+    >>> bound_from_start(a, [[1.0], [0.0]]) > 0
+    True
+    """
     total = 0.0
     for i, P in enumerate(analysis.P):
         d = P[0].shape[0]

@@ -28,7 +28,17 @@ __all__ = ["PolytopeCosts", "draw", "costs_over_polytope"]
 
 def draw(net: Network, rng: np.random.Generator, samples: int) -> list[list]:
     """``samples`` draws of every plant's ``(A, B)``: uniform in its polytope (Dirichlet(1, ..., 1)
-    weights on the vertices); a plant without vertices stays nominal."""
+    weights on the vertices); a plant without vertices stays nominal.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.cooperative.robustness import draw
+    >>> from coop.examples import two_integrators
+    >>> draws = draw(two_integrators(), np.random.default_rng(0), 3)  # no vertices: nominal
+    >>> len(draws), len(draws[0])
+    (3, 2)
+    """
     out = []
     for _ in range(samples):
         row = []
@@ -59,6 +69,18 @@ class PolytopeCosts:
     unstable : int
         Draws on which the periodic closed loop is unstable.
     samples : int
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.cooperative.robustness import costs_over_polytope, draw
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> pc = costs_over_polytope(net, d.gains, d.sequence, draw(net, np.random.default_rng(0), 2))
+    >>> pc.samples, pc.unstable
+    (2, 0)
     """
 
     costs: np.ndarray
@@ -78,7 +100,22 @@ def costs_over_polytope(
     kind: str = "impulse",
 ) -> PolytopeCosts:
     """The exact cost (Corollary 4.1; ``kind`` is ``"impulse"`` or ``"average"``) of ``gains``
-    under ``sequence`` for each draw of :func:`draw`."""
+    under ``sequence`` for each draw of :func:`draw`.
+
+    Examples
+    --------
+    Without vertices every draw is the nominal plant, so every cost is the guaranteed one:
+
+    >>> import numpy as np
+    >>> from coop.cooperative.robustness import costs_over_polytope, draw
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> pc = costs_over_polytope(net, d.gains, d.sequence, draw(net, np.random.default_rng(0), 2))
+    >>> bool(np.allclose(pc.costs, d.guaranteed_cost))
+    True
+    """
     if not draws:
         raise InputError("draws", "at least one draw of the plants")
     costs, unstable = [], 0

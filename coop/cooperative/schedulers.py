@@ -91,6 +91,14 @@ class SchedulerResult:
         Ties, infeasibility, or the relation to ``C(kappa)``.
     laws : tuple of PeriodicLaw or None
         The periodic schedulers' per-plant laws (for packet loss and trajectories).
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> row = coop.compare(two_integrators(), 2).row("coordinator")
+    >>> row.name, row.cost <= row.guaranteed_cost * (1 + 1e-9)  # Theorem 4.1
+    ('coordinator', True)
     """
 
     name: str
@@ -112,7 +120,21 @@ class SchedulerResult:
 
 def named_row(rows, name: str):
     """The row called ``name`` of a table of schedulers (a :class:`Comparison`'s, or a packet-loss
-    study's); an unknown name is an :class:`InputError` listing the rows' names."""
+    study's); an unknown name is an :class:`InputError` listing the rows' names.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative.schedulers import named_row
+    >>> from coop.examples import two_integrators
+    >>> rows = coop.compare(two_integrators(), 2).rows
+    >>> named_row(rows, "tod").name
+    'tod'
+    >>> named_row(rows, "greedy")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: scheduler: expected periodic or coordinator or ..., got 'greedy'
+    """
     for r in rows:
         if r.name == name:
             return r
@@ -183,6 +205,14 @@ def tod_rule(P_blocks: Sequence[Sequence[np.ndarray]], sizes: Sequence[int]) -> 
 
     ``P_blocks[i][k]`` is plant ``i``'s ``P_i[k]`` on ``eta_i``; ``sizes[i]`` the size of
     ``eta_i`` in the stacked state. Ties go to the lowest plant index.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.cooperative.schedulers import tod_rule
+    >>> rule = tod_rule([[np.eye(2)], [2 * np.eye(2)]], [2, 2])  # kappa = 1, two plants
+    >>> rule(0, np.array([1.0, 0.0, 0.1, 0.0]))  # eta_1'P_1 eta_1 = 1 > 0.02
+    0
     """
     offsets = np.concatenate([[0], np.cumsum(sizes)])
     kappa = len(P_blocks[0])
@@ -382,6 +412,15 @@ def trajectory(
     """One plant's state and applied input under a scheduler, from the impulse at phase 0.
 
     Returns ``{"t": seconds, "x": (steps + 1, n), "u": (steps, m), "served": (steps,) bool}``.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.cooperative.schedulers import trajectory
+    >>> from coop.examples import two_integrators
+    >>> tr = trajectory(coop.compare(two_integrators(), 2), "periodic", plant=0, steps=10)
+    >>> tr["x"].shape, tr["served"][:4].tolist()  # (2 1): plant 1 served at odd steps
+    ((11, 1), [False, True, False, True])
     """
     net = comparison.network
     sp = net.plants[plant]

@@ -43,6 +43,17 @@ class StartLimit:
     scale_max : float
         The largest ``s`` with every ``|u_k| <= u_max,k`` (``inf`` if nothing is limited).
     steps : int
+
+    Examples
+    --------
+    >>> from coop.cooperative.start_limits import start_limit
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> s = start_limit(net, d.gains, d.sequence, 0, [1.0])  # |u| <= 1 on plant 1
+    >>> s.plant, round(s.scale_max, 4)  # the largest start along H_1 keeping |u| <= 1
+    ('p1', 1.1017)
     """
 
     plant: str
@@ -118,7 +129,22 @@ def start_limit(
     steps: int = 2000,
 ) -> StartLimit:
     """:class:`StartLimit` of plant ``plant`` (0-based) with input limits ``u_max`` (one per
-    input, ``None`` for unlimited) under ``scheduler`` (``"coordinator"`` or ``"periodic"``)."""
+    input, ``None`` for unlimited) under ``scheduler`` (``"coordinator"`` or ``"periodic"``).
+
+    Examples
+    --------
+    The limit scales inversely with the start: a peak input of 0.9077 per unit start allows
+    1 / 0.9077 = 1.1017 units:
+
+    >>> from coop.cooperative.start_limits import start_limit
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> s = start_limit(net, d.gains, d.sequence, 0, [1.0], scheduler="periodic")
+    >>> round(float(s.peaks[0]) * s.scale_max, 6)
+    1.0
+    """
     system, rule = _loop(net, gains, sequence, scheduler)
     return _start(net, system, rule, plant, u_max, direction, steps)
 
@@ -133,7 +159,18 @@ def start_limits(
     steps: int = 2000,
 ) -> tuple:
     """:func:`start_limit` of every plant along its ``H_i`` (``u_max[i]``: plant ``i``'s limits),
-    with the closed loop and Corollary 4.1 built once."""
+    with the closed loop and Corollary 4.1 built once.
+
+    Examples
+    --------
+    >>> from coop.cooperative.start_limits import start_limits
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> [s.plant for s in start_limits(net, d.gains, d.sequence, [[1.0], [None]])]
+    ['p1', 'p2']
+    """
     if len(u_max) != net.N:
         raise InputError("u_max", f"one entry per plant ({net.N})", f"{len(u_max)}")
     system, rule = _loop(net, gains, sequence, scheduler)

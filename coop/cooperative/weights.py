@@ -32,7 +32,15 @@ __all__ = ["output_matrices", "held_lqr_gain", "WeightFit", "recover", "fit_scal
 def output_matrices(
     q, qa: float = 0.0, extra_row: tuple | None = None, n_inputs: int = 1
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(C, D)`` of the parametrisation above (state weights ``q``, optional extra row)."""
+    """``(C, D)`` of the parametrisation above (state weights ``q``, optional extra row).
+
+    Examples
+    --------
+    >>> from coop.cooperative.weights import output_matrices
+    >>> C, D = output_matrices([1.0, 4.0])  # z = [sqrt(q) x; u]
+    >>> C.tolist(), D.tolist()
+    ([[1.0, 0.0], [0.0, 2.0], [0.0, 0.0]], [[0.0], [0.0], [1.0]])
+    """
     q = np.asarray(q, dtype=float)
     n = q.size
     rows_C = [np.diag(np.sqrt(q))]
@@ -47,7 +55,15 @@ def output_matrices(
 
 
 def held_lqr_gain(A, B, C, D, period: float) -> np.ndarray:
-    """Gain ``L`` (``u = L x``) of the discrete LQR of the plant sampled with ``period``."""
+    """Gain ``L`` (``u = L x``) of the discrete LQR of the plant sampled with ``period``.
+
+    Examples
+    --------
+    >>> from coop.cooperative.weights import held_lqr_gain, output_matrices
+    >>> C, D = output_matrices([1.0, 0.5])
+    >>> held_lqr_gain([[0, 1], [0, 0]], [[0], [1]], C, D, 0.1).shape  # a double integrator
+    (1, 2)
+    """
     m = sampling.zoh_cost_preserving(A, B, C, D, period)
     X = linalg.solve_discrete_are(m.A, m.B, m.C.T @ m.C, m.D.T @ m.D, s=m.C.T @ m.D)
     R = m.B.T @ X @ m.B + m.D.T @ m.D
@@ -57,7 +73,12 @@ def held_lqr_gain(A, B, C, D, period: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class WeightFit:
-    """Weights whose held-LQR gain reproduces a target gain."""
+    """Weights whose held-LQR gain reproduces a target gain.
+
+    Examples
+    --------
+    See :func:`recover`.
+    """
 
     q: np.ndarray
     qa: float
@@ -83,6 +104,17 @@ def recover(
 
     Multi-start in ``log q`` (seeded, so the result is reproducible); the entries
     are compared relative to ``max(|L_target|, floor)``.
+
+    Examples
+    --------
+    Round trip: the weights that made a gain are found again from the gain alone:
+
+    >>> from coop.cooperative.weights import held_lqr_gain, output_matrices, recover
+    >>> A, B = [[0, 1], [0, 0]], [[0], [1]]
+    >>> target = held_lqr_gain(A, B, *output_matrices([1.0, 0.5]), 0.1)
+    >>> fit = recover(A, B, target, 0.1, starts=3)
+    >>> fit.q.round(6).tolist(), fit.relative_residual < 1e-9
+    ([1.0, 0.5], True)
     """
     A = validation.matrix("A", A, square=True)
     B = validation.matrix("B", B, rows=A.shape[0])
@@ -130,6 +162,15 @@ def fit_scales(costs: np.ndarray, published: np.ndarray) -> tuple[np.ndarray, np
 
     ``costs[k, i]`` is plant ``i``'s cost at unit scale in row ``k`` (one
     published configuration per row). Returns ``(c, residuals)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.cooperative.weights import fit_scales
+    >>> costs = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    >>> c, residual = fit_scales(costs, np.array([2.0, 3.0, 5.0]))
+    >>> c.round(9).tolist()
+    [2.0, 3.0]
     """
     costs = validation.matrix("costs", costs)
     published = np.asarray(published, dtype=float)
