@@ -54,7 +54,15 @@ def parameter_file() -> dict:
 
 @dataclass(frozen=True)
 class IP02Parameters:
-    """Parameters of eqs. (3.1)-(3.2). Units: kg, m, N/V, kg/s, N m s/rad, kg m^2, m/s^2."""
+    """Parameters of eqs. (3.1)-(3.2). Units: kg, m, N/V, kg/s, N m s/rad, kg m^2, m/s^2.
+
+    Examples
+    --------
+    >>> from coop.plants import ip02
+    >>> p = ip02.parameter_set("identified")  # Tables 3.2-3.3
+    >>> p.Mp, p.lp, p.name
+    (0.23, 0.3302, 'identified')
+    """
 
     Mp: float
     lp: float
@@ -96,6 +104,17 @@ def parameter_set(name: str) -> IP02Parameters:
     ``"sheet-medium"`` is the same sheet for another rig: the medium pendulum on the weighted
     cart, with ``eta_g = eta_m = 1`` (:func:`medium_sheet_parameters`; the real logs of
     ``data/real/ip02_dfki``).
+
+    Examples
+    --------
+    >>> from coop.plants import ip02
+    >>> p = ip02.parameter_set("identified")  # Tables 3.2-3.3
+    >>> p.Meq, p.Aeq
+    (1.157, 1.0274)
+    >>> ip02.parameter_set("ip03")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: parameter_set: expected one of 'quanser', 'identified', ...
     """
     data = parameter_file()
     if name not in PARAMETER_SETS:
@@ -113,7 +132,14 @@ def parameter_set(name: str) -> IP02Parameters:
 
 @dataclass(frozen=True)
 class LumpedConstants:
-    """``Meq``, ``Beq - Bc`` and ``Aeq`` of eqs. (3.3)-(3.5)."""
+    """``Meq``, ``Beq - Bc`` and ``Aeq`` of eqs. (3.3)-(3.5).
+
+    Examples
+    --------
+    >>> from coop.plants import ip02
+    >>> round(ip02.quanser_lumped_constants().Meq, 4)
+    1.0598
+    """
 
     Meq: float
     Beq_motor: float
@@ -137,6 +163,14 @@ def lumped_constants(
     ``Meq = Mc + eta_g Kg^2 Jm / r_mp^2`` (3.3),
     ``Beq = Bc + eta_m eta_g Kg^2 Kt Km / (r_mp^2 Rm)`` (3.4),
     ``Aeq = eta_m eta_g Kg Kt / (r_mp Rm)`` (3.5).
+
+    Examples
+    --------
+    Without gearing (``Kg = 0``) the cart alone remains, and no force reaches it:
+
+    >>> from coop.plants.ip02 import lumped_constants
+    >>> lumped_constants(0.94, 3.9e-7, 0.0, 6.35e-3, 7.68e-3, 7.68e-3, 2.6, 0.9, 0.69, Bc=0.1)
+    LumpedConstants(Meq=0.94, Beq_motor=0.1, Aeq=0.0)
     """
     Meq = Mc + eta_g * Kg**2 * Jm / r_mp**2
     Beq = Bc + eta_m * eta_g * Kg**2 * Kt * Km / (r_mp**2 * Rm)
@@ -145,7 +179,15 @@ def lumped_constants(
 
 
 def quanser_lumped_constants() -> LumpedConstants:
-    """Eqs. (3.3)-(3.5) evaluated with the Quanser motor and gear data."""
+    """Eqs. (3.3)-(3.5) evaluated with the Quanser motor and gear data.
+
+    Examples
+    --------
+    >>> from coop.plants import ip02
+    >>> c = ip02.quanser_lumped_constants()
+    >>> round(c.Meq, 4), round(c.Aeq, 4)
+    (1.0598, 1.0703)
+    """
     mg = {k: v["value"] for k, v in parameter_file()["motor_gear"].items()}
     return lumped_constants(
         mg["Mc"],
@@ -163,7 +205,14 @@ def quanser_lumped_constants() -> LumpedConstants:
 def quanser_sheet_parameters() -> IP02Parameters:
     """The IP02 from the manufacturer's constants alone: eqs. (3.3)-(3.5) with the motor and gear
     data, the cart's viscous friction ``Bc`` added to the back-EMF damping of (3.4), and
-    ``Jp = Mp Lp^2 / 12``. Compare with the thesis's Quanser column (:func:`parameter_set`)."""
+    ``Jp = Mp Lp^2 / 12``. Compare with the thesis's Quanser column (:func:`parameter_set`).
+
+    Examples
+    --------
+    >>> from coop.plants import ip02
+    >>> ip02.quanser_sheet_parameters().name
+    'quanser-sheet'
+    """
     data = parameter_file()
     common = {k: v["value"] for k, v in data["common"].items()}
     sheet = {k: v["value"] for k, v in data["quanser_sheet"].items()}
@@ -172,7 +221,14 @@ def quanser_sheet_parameters() -> IP02Parameters:
 
 def medium_sheet_parameters() -> IP02Parameters:
     """The sheet's IP02 with the medium (12-inch) pendulum on the weighted cart and
-    ``eta_g = eta_m = 1``, through eqs. (3.3)-(3.5) as :func:`quanser_sheet_parameters`."""
+    ``eta_g = eta_m = 1``, through eqs. (3.3)-(3.5) as :func:`quanser_sheet_parameters`.
+
+    Examples
+    --------
+    >>> from coop.plants import ip02
+    >>> ip02.medium_sheet_parameters().name
+    'sheet-medium'
+    """
     sheet = {k: v["value"] for k, v in parameter_file()["medium_weighted_sheet"].items()}
     return _from_sheet(sheet, "sheet-medium")
 
@@ -222,6 +278,18 @@ def accelerations(
     ``pendulum_torque`` scalars or length-``n`` arrays): the accelerations are then arrays, as
     the batched simulation of :mod:`coop.identification.cart_pendulum` needs. A scalar state
     takes the ``math`` functions, so the virtual lab's logs stay bit-for-bit reproducible.
+
+    Examples
+    --------
+    At rest upright nothing moves; tilted, the pendulum falls and pushes the cart:
+
+    >>> import numpy as np
+    >>> from coop.plants import ip02
+    >>> p = ip02.parameter_set("identified")  # Tables 3.2-3.3
+    >>> [float(a) for a in ip02.accelerations(p, np.zeros(4), 0.0)]
+    [0.0, 0.0]
+    >>> [round(float(a), 4) for a in ip02.accelerations(p, np.array([0.0, 0.1, 0.0, 0.0]), 0.0)]
+    [0.1382, 2.5365]
     """
     _, theta, v, omega = x
     if isinstance(theta, float):
@@ -238,7 +306,16 @@ def accelerations(
 
 
 def nonlinear_rhs(p: IP02Parameters, x, Vm: float) -> np.ndarray:
-    """State derivative of eqs. (3.1)-(3.2) for ``x = [xc, theta, xc_dot, theta_dot]``."""
+    """State derivative of eqs. (3.1)-(3.2) for ``x = [xc, theta, xc_dot, theta_dot]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.plants import ip02
+    >>> p = ip02.parameter_set("identified")  # Tables 3.2-3.3
+    >>> ip02.nonlinear_rhs(p, np.array([0.0, 0.1, 0.0, 0.0]), 0.0).round(4)
+    array([0.    , 0.    , 0.1382, 2.5365])
+    """
     a, alpha = accelerations(p, x, p.Aeq * Vm)
     return np.array([x[2], x[3], a, alpha])
 
@@ -248,6 +325,16 @@ def linearised(p: IP02Parameters) -> tuple[np.ndarray, np.ndarray]:
 
     ``JT = Meq (Mp lp^2 + Jp) + Jp Mp``; with the identified parameters this
     gives eq. (3.30).
+
+    Examples
+    --------
+    Eq. (3.30) from the identified parameters (printed: ``A[3, 1] = 25.4435``, ``B[3] = 1.9212``):
+
+    >>> from coop.plants import ip02
+    >>> p = ip02.parameter_set("identified")  # Tables 3.2-3.3
+    >>> A, B = ip02.linearised(p)
+    >>> round(float(A[3, 1]), 2), round(float(B[3, 0]), 4)
+    (25.44, 1.9212)
     """
     JT = p.Meq * (p.Mp * p.lp**2 + p.Jp) + p.Jp * p.Mp
     A = np.zeros((4, 4))
@@ -263,7 +350,16 @@ def linearised(p: IP02Parameters) -> tuple[np.ndarray, np.ndarray]:
 
 
 def pendulum_frequency(p: IP02Parameters) -> tuple[float, float]:
-    """``(omega_n, xi)`` of the locked-cart pendulum, eq. (3.20)."""
+    """``(omega_n, xi)`` of the locked-cart pendulum, eq. (3.20).
+
+    Examples
+    --------
+    >>> from coop.plants import ip02
+    >>> p = ip02.parameter_set("identified")  # Tables 3.2-3.3
+    >>> wn, xi = ip02.pendulum_frequency(p)
+    >>> round(wn, 3), round(xi, 5)
+    (4.72, 0.00276)
+    """
     J = p.Mp * p.lp**2 + p.Jp
     wn = math.sqrt(p.Mp * p.lp * p.g / J)
     return wn, p.Bp / (2 * wn * J)
@@ -272,7 +368,18 @@ def pendulum_frequency(p: IP02Parameters) -> tuple[float, float]:
 def pendulum_from_frequency(
     omega_n: float, xi: float, Mp: float, lp: float, g: float = 9.81
 ) -> tuple[float, float]:
-    """``(Jp, Bp)`` from ``omega_n`` and ``xi``, eq. (3.29)."""
+    """``(Jp, Bp)`` from ``omega_n`` and ``xi``, eq. (3.29).
+
+    Examples
+    --------
+    The inverse of :func:`pendulum_frequency` (a round trip):
+
+    >>> from coop.plants import ip02
+    >>> p = ip02.parameter_set("identified")  # Tables 3.2-3.3
+    >>> Jp, Bp = ip02.pendulum_from_frequency(*ip02.pendulum_frequency(p), p.Mp, p.lp, p.g)
+    >>> round(Jp, 6), round(Bp, 6)
+    (0.008363, 0.00087)
+    """
     omega_n = validation.positive("omega_n", omega_n)
     Jp = Mp * lp * g / omega_n**2 - Mp * lp**2
     Bp = 2 * xi * omega_n * (Mp * lp**2 + Jp)

@@ -18,7 +18,14 @@ STATE = ("zs - zus [m]", "zs_dot [m/s]", "zus - zr [m]", "zus_dot [m/s]")
 @dataclass(frozen=True)
 class SuspensionParameters:
     """Parameters of Table 3.5, values from the Quanser manual (QUANSER, 2012a), as printed
-    before eq. (3.33)."""
+    before eq. (3.33).
+
+    Examples
+    --------
+    >>> from coop.plants.suspension import SuspensionParameters
+    >>> SuspensionParameters().Ks  # N/m
+    900.0
+    """
 
     Ms: float = 2.45  # sprung mass [kg]
     Mus: float = 1.0  # unsprung mass [kg]
@@ -31,7 +38,17 @@ class SuspensionParameters:
 def matrices(
     p: SuspensionParameters = SuspensionParameters(),
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(A, B, H)`` of eq. (3.32); with the default parameters, eq. (3.33)."""
+    """``(A, B, H)`` of eq. (3.32); with the default parameters, eq. (3.33).
+
+    Examples
+    --------
+    Eq. (3.33) (printed row 2: ``-367.35, -3.06, 0, 3.06``):
+
+    >>> from coop.plants.suspension import matrices
+    >>> A, B, H = matrices()
+    >>> A[1].round(2).tolist(), A.shape, B.shape, H.shape
+    ([-367.35, -3.06, 0.0, 3.06], (4, 4), (4, 1), (4, 1))
+    """
     A = np.array(
         [
             [0.0, 1.0, 0.0, -1.0],
