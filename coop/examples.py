@@ -14,6 +14,7 @@ from coop.switched.system import SwitchedSystem, switched_system
 
 __all__ = [
     "two_integrators",
+    "two_integrators_spec",
     "CHAPTER2_AC",
     "CHAPTER2_C",
     "CHAPTER2_H",
@@ -126,6 +127,29 @@ def two_integrators(h: float = 0.1) -> Network:
     return network(
         [plant([[0.0]], [[1.0]], C, D, H, "p1"), plant([[0.5]], [[1.0]], C, D, H, "p2")], h
     )
+
+
+def two_integrators_spec(h: float = 0.1) -> dict:
+    """:func:`two_integrators` as a spec mapping (what a YAML spec file holds), for the examples
+    that go through :mod:`coop.spec` (the rig limits of the controller export, say).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.examples import two_integrators, two_integrators_spec
+    >>> from coop.spec import network_spec
+    >>> a, b = network_spec(two_integrators_spec()), two_integrators()
+    >>> all(np.array_equal(x.plant.A, y.plant.A) for x, y in zip(a.plants, b.plants))
+    True
+    """
+    C, D, H = [[1.0], [0.0]], [[0.0], [1.0]], [[1.0]]
+    return {
+        "h": h,
+        "plants": [
+            {"name": name, "A": [[a]], "B": [[1.0]], "C": C, "D": D, "H": H}
+            for name, a in (("p1", 0.0), ("p2", 0.5))
+        ],
+    }
 
 
 def random_plant(rng: np.random.Generator, n: int = 2, name: str = "p") -> Plant:

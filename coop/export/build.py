@@ -32,7 +32,14 @@ __all__ = [
 
 
 def compiler() -> str:
-    """The C compiler: ``$CC`` or ``cc``; an :class:`InputError` if there is none."""
+    """The C compiler: ``$CC`` or ``cc``; an :class:`InputError` if there is none.
+
+    Examples
+    --------
+    >>> from coop.export.build import compiler
+    >>> bool(compiler())  # the machine's cc (the export tests need one)
+    True
+    """
     cc = os.environ.get("CC", "cc")
     path = shutil.which(cc)
     if path is None:
@@ -42,7 +49,25 @@ def compiler() -> str:
 
 def compile_c(out_dir, *, optimise: str = "-O2") -> Path:
     """Compile ``out_dir/coop_controller.c`` into ``out_dir/libcoop_controller.so`` with
-    ``-std=c99 -Wall -Wextra -Werror -pedantic`` and ``-fstack-usage``; the library's path."""
+    ``-std=c99 -Wall -Wextra -Werror -pedantic`` and ``-fstack-usage``; the library's path.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> import tempfile
+    >>> from coop.export import build, render
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = render.write(export, "c", folder)
+    >>> build.compile_c(folder).name
+    'libcoop_controller.so'
+    """
     out = Path(out_dir)
     src = out / "coop_controller.c"
     if not src.is_file():
@@ -73,7 +98,28 @@ def compile_c(out_dir, *, optimise: str = "-O2") -> Path:
 
 
 def stack_usage(out_dir) -> int:
-    """``coop_step``'s stack in bytes, as the compiler's ``-fstack-usage`` report gives it."""
+    """``coop_step``'s stack in bytes, as the compiler's ``-fstack-usage`` report gives it.
+
+    Examples
+    --------
+    The compiler's measure stays within the bound the header states:
+
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> import tempfile
+    >>> from coop.export import build, render
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = render.write(export, "c", folder)
+    >>> _ = build.compile_c(folder)
+    >>> 0 < build.stack_usage(folder) <= render.stack(export)["bound"]
+    True
+    """
     for su in Path(out_dir).glob("*.su"):
         for line in su.read_text().splitlines():
             if re.search(r":coop_step\t", line):
@@ -111,7 +157,25 @@ int main(int argc, char **argv)
 
 def time_c_step(out_dir, steps: int = 200_000, *, optimise: str = "-O2") -> float:
     """Microseconds per ``coop_step`` of the exported C, compiled with ``optimise`` and timed over
-    ``steps`` calls with changing measurements by a small C program (no Python in the loop)."""
+    ``steps`` calls with changing measurements by a small C program (no Python in the loop).
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> import tempfile
+    >>> from coop.export import build, render
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = render.write(export, "c", folder)
+    >>> build.time_c_step(folder, steps=2000) > 0  # microseconds per step
+    True
+    """
     out = Path(out_dir)
     main = out / "coop_timing_main.c"
     main.write_text(_TIMING_MAIN)
@@ -166,7 +230,32 @@ def _header_sizes(header: str) -> dict:
 
 class CController:
     """An exported C controller, compiled and loaded: ``reset()`` is ``coop_init``, ``step(y)``
-    is ``coop_step``. ``x_sizes`` splits the state estimates per plant."""
+    is ``coop_step``. ``x_sizes`` splits the state estimates per plant.
+
+    Examples
+    --------
+    The C and Python exports decide alike (software in the loop, in miniature):
+
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> import tempfile
+    >>> from coop.export import build, render
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = render.write(export, "c", folder)
+    >>> _ = render.write(export, "python", folder)
+    >>> c, py = build.CController(folder, [1, 1]), build.PythonController(folder)
+    >>> c.reset(); py.reset()
+    >>> for y in ([1.0, 0.5], [0.8, 0.6], [0.5, 0.7]):
+    ...     uc, up = c.step(y), py.step(y)
+    >>> c.sigma == py.sigma
+    True
+    """
 
     def __init__(self, out_dir, x_sizes, *, optimise: str = "-O2"):
         out = Path(out_dir)
@@ -215,7 +304,27 @@ class CController:
 
 
 class PythonController:
-    """An exported Python controller, imported from ``out_dir/coop_controller.py``."""
+    """An exported Python controller, imported from ``out_dir/coop_controller.py``.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> import tempfile
+    >>> from coop.export import build, render
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = render.write(export, "python", folder)
+    >>> py = build.PythonController(folder)
+    >>> py.reset()
+    >>> py.step([1.0, 0.5]) is not None
+    True
+    """
 
     def __init__(self, out_dir):
         path = Path(out_dir) / "coop_controller.py"

@@ -62,6 +62,19 @@ class ExportData:
         The velocity estimator's corner (``None``: plain backward differences).
     provenance : dict
         ``spec``, ``spec_sha256``, ``design_sha256`` and ``coop`` version.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> export.sequence, export.scheduler
+    ((1, 0), 'coordinator')
     """
 
     network: Network
@@ -112,7 +125,21 @@ def from_design(
     cutoff_hz: float | None = DEFAULT_CUTOFF_HZ,
     provenance: dict | None = None,
 ) -> ExportData:
-    """The controller of a design given in memory (the tables computed here)."""
+    """The controller of a design given in memory (the tables computed here).
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> len(export.tables), len(export.gains)  # the coordinator's tables and gains per plant
+    (2, 2)
+    """
     if scheduler not in SCHEDULERS:
         raise InputError("scheduler", " or ".join(SCHEDULERS), repr(scheduler))
     if len(rigs) != net.N:
@@ -160,6 +187,22 @@ def load(
         A spec or design that is malformed, a design of another spec (plants, sizes, period or
         tables that differ), a design without the ``controller`` data, or one whose certificate
         is not verified, naming the field.
+
+    Examples
+    --------
+    From files, as ``python -m coop export`` reads them:
+
+    >>> import json, tempfile
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> _ = (folder / "spec.json").write_text(json.dumps(two_integrators_spec()))
+    >>> d = coop.design(coop.load_network(folder / "spec.json"), 2)
+    >>> _ = (folder / "design.json").write_text(json.dumps(d.to_dict()))
+    >>> controller.load(folder / "spec.json", folder / "design.json").sequence
+    (1, 0)
     """
     spec_path, design_path = Path(spec_path), Path(design_path)
     data = spec_io.load(spec_path)

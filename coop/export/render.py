@@ -52,7 +52,22 @@ def _clean(text) -> str:
 def operations(data: ExportData) -> dict:
     """Worst-case counts of one ``coop_step`` of the C template (the Python target does the same
     arithmetic): ``flops`` (additions, multiplications and divisions), ``multiplies``,
-    ``divisions`` and ``comparisons``."""
+    ``divisions`` and ``comparisons``.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> from coop.export import render
+    >>> sorted(render.operations(export))
+    ['comparisons', 'divisions', 'flops', 'multiplies']
+    """
     plants = data.network.plants
     ny = sum(r.measurement.p for r in data.rigs)
     mult = div = add = cmp = 0
@@ -81,7 +96,23 @@ def operations(data: ExportData) -> dict:
 
 
 def stack(data: ExportData) -> dict:
-    """``coop_step``'s stack: ``locals`` [bytes] and the ``bound`` the header states."""
+    """``coop_step``'s stack: ``locals`` [bytes] and the ``bound`` the header states.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> from coop.export import render
+    >>> s = render.stack(export)
+    >>> s["locals"] <= s["bound"]
+    True
+    """
     return {"locals": _LOCALS, "bound": _LOCALS + _ALLOWANCE}
 
 
@@ -199,7 +230,22 @@ def _context(data: ExportData) -> dict:
 
 
 def render(data: ExportData, target: str) -> dict:
-    """``{file name: source}`` of the ``target`` (one of :data:`TARGETS`)."""
+    """``{file name: source}`` of the ``target`` (one of :data:`TARGETS`).
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> from coop.export import render
+    >>> sorted(render.render(export, "c")), sorted(render.render(export, "python"))
+    (['coop_controller.c', 'coop_controller.h'], ['coop_controller.py'])
+    """
     if target not in TARGETS:
         raise InputError("target", " or ".join(TARGETS), repr(target))
     import jinja2
@@ -219,7 +265,23 @@ def render(data: ExportData, target: str) -> dict:
 
 
 def write(data: ExportData, target: str, out_dir) -> list[Path]:
-    """Render ``target`` into ``out_dir`` (created if needed); the paths written."""
+    """Render ``target`` into ``out_dir`` (created if needed); the paths written.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.examples import two_integrators_spec
+    >>> from coop.export import controller
+    >>> data = two_integrators_spec()
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 2)
+    >>> export = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains)
+    >>> import tempfile
+    >>> from coop.export import render
+    >>> [p.name for p in render.write(export, "python", tempfile.mkdtemp())]
+    ['coop_controller.py']
+    """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("out_dir", "a directory", f"{out} is a file")
