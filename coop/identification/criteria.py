@@ -26,6 +26,13 @@ def fit_percent(y, y_hat) -> float:
     ------
     InputError
         If ``y`` does not vary (the fit is undefined then), or the two differ in shape.
+
+    Examples
+    --------
+    >>> from coop.identification.criteria import fit_percent
+    >>> y = [0.0, 1.0, 2.0]
+    >>> fit_percent(y, y), fit_percent(y, [1.0, 1.0, 1.0])  # perfect; no better than the mean
+    (100.0, 0.0)
     """
     y, y_hat = np.asarray(y, float), np.asarray(y_hat, float)
     if y.shape != y_hat.shape:
@@ -46,6 +53,15 @@ def near_sheet(
     ------
     ImplausibleModel
         Naming the parameter, its value and its ratio to the manufacturer's sheet.
+
+    Examples
+    --------
+    >>> from coop.identification.criteria import near_sheet
+    >>> near_sheet("Meq", 1.2, 1.0, 3.0, "check the units", "kg")  # within a factor 3: accepted
+    >>> near_sheet("Meq", 10.0, 1.0, 3.0, "check the units", "kg")
+    Traceback (most recent call last):
+        ...
+    coop.errors.ImplausibleModel: Meq came out 10 kg, 10 times the sheet's 1: check the units
     """
     if not sheet / factor <= value <= sheet * factor:
         raise ImplausibleModel(

@@ -60,18 +60,49 @@ _FORMATS = {
 
 
 def sha256(path: str | Path) -> str:
-    """The hex SHA-256 of a log file, as its sidecar records it."""
+    """The hex SHA-256 of a log file, as its sidecar records it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from coop.identification import logs
+    >>> columns = {"time_s": [0.0, 0.1, 0.2], "voltage_V": [1.0, 1.0, 1.0],
+    ...            "cart_position_m": [0.0, 0.01, 0.03]}
+    >>> path = logs.write(Path(tempfile.mkdtemp()) / "car.csv", columns, "car", {"rig": "virtual"})
+    >>> len(logs.sha256(path))  # hex digits
+    64
+    """
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def sidecar_path(path: str | Path) -> Path:
-    """The JSON sidecar (provenance, rig parameters, hash) beside a CSV log."""
+    """The JSON sidecar (provenance, rig parameters, hash) beside a CSV log.
+
+    Examples
+    --------
+    >>> from coop.identification.logs import sidecar_path
+    >>> sidecar_path("data/ip02/car_2.5V.csv").name
+    'car_2.5V.json'
+    """
     return Path(path).with_suffix(".json")
 
 
 def write(path: str | Path, columns: dict, kind: str, metadata: dict) -> Path:
     """Write a log as CSV plus sidecar. Values are printed with fixed formats
-    (so that a regenerated log is byte-identical)."""
+    (so that a regenerated log is byte-identical).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from coop.identification import logs
+    >>> columns = {"time_s": [0.0, 0.1, 0.2], "voltage_V": [1.0, 1.0, 1.0],
+    ...            "cart_position_m": [0.0, 0.01, 0.03]}
+    >>> path = logs.write(Path(tempfile.mkdtemp()) / "car.csv", columns, "car", {"rig": "virtual"})
+    >>> path.name, logs.sidecar_path(path).exists()
+    ('car.csv', True)
+    """
     path = Path(path)
     units = KINDS[kind]
     names = list(units)
@@ -102,6 +133,21 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
     ------
     InputError
         Naming the file (and column) for every defect listed in the module docstring.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from coop.identification import logs
+    >>> columns = {"time_s": [0.0, 0.1, 0.2], "voltage_V": [1.0, 1.0, 1.0],
+    ...            "cart_position_m": [0.0, 0.01, 0.03]}
+    >>> path = logs.write(Path(tempfile.mkdtemp()) / "car.csv", columns, "car", {"rig": "virtual"})
+    >>> list(logs.read(path, "car").columns)
+    ['time_s', 'voltage_V', 'cart_position_m']
+    >>> logs.read(path, "pendulum")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: car.csv: column pendulum_angle_rad: expected present, got missing ...
     """
     if kind not in KINDS:
         raise InputError("kind", f"one of {sorted(KINDS)}", repr(kind))
@@ -110,7 +156,19 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
 
 def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
-    :func:`read` does for the fixed kinds; the columns come back in that order."""
+    :func:`read` does for the fixed kinds; the columns come back in that order.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from coop.identification import logs
+    >>> columns = {"time_s": [0.0, 0.1, 0.2], "voltage_V": [1.0, 1.0, 1.0],
+    ...            "cart_position_m": [0.0, 0.01, 0.03]}
+    >>> path = logs.write(Path(tempfile.mkdtemp()) / "car.csv", columns, "car", {"rig": "virtual"})
+    >>> list(logs.read_columns(path, {"cart_position_m": "m", "time_s": "s"}).columns)
+    ['cart_position_m', 'time_s']
+    """
     path = Path(path)
     if not path.is_file():
         raise InputError(str(path), "an existing CSV file", "no such file")

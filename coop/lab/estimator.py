@@ -41,6 +41,16 @@ class Measurement:
         ``M_p`` and ``M_v`` of the module's equation.
     signals : tuple of str
         The names of the ``p`` measured signals, in order (for logs and generated code).
+
+    Examples
+    --------
+    A cart whose position is measured: ``x_hat = [y; v]``:
+
+    >>> import numpy as np
+    >>> from coop.lab.estimator import Measurement
+    >>> m = Measurement(np.array([[1.0], [0.0]]), np.array([[0.0], [1.0]]), ("cart_position_m",))
+    >>> m.n, m.p
+    (2, 1)
     """
 
     position: np.ndarray
@@ -87,7 +97,14 @@ class Measurement:
 
 
 def pole(cutoff_hz: float | None, h: float) -> float:
-    """``a = exp(-2 pi f_c h)`` of the filtered derivative; ``None`` or ``inf``: 0 (no filter)."""
+    """``a = exp(-2 pi f_c h)`` of the filtered derivative; ``None`` or ``inf``: 0 (no filter).
+
+    Examples
+    --------
+    >>> from coop.lab.estimator import pole
+    >>> pole(None, 0.1), round(pole(10.0, 0.01), 6)  # exp(-2 pi 10 0.01)
+    (0.0, 0.533488)
+    """
     h = validation.positive("h", h)
     if cutoff_hz is None or cutoff_hz == math.inf:
         return 0.0
@@ -100,6 +117,17 @@ class FilteredDerivative:
 
     ``FilteredDerivative(measurement, h, cutoff_hz)``; :meth:`reset` before the first sample,
     then ``x_hat = est.step(y)`` once per period.
+
+    Examples
+    --------
+    Unfiltered, the velocity is the backward difference ``(y[n] - y[n-1]) / h``:
+
+    >>> import numpy as np
+    >>> from coop.lab.estimator import FilteredDerivative, Measurement
+    >>> m = Measurement(np.array([[1.0], [0.0]]), np.array([[0.0], [1.0]]))
+    >>> est = FilteredDerivative(m, 0.1, None)
+    >>> est.step([0.0]).tolist(), est.step([0.1]).round(9).tolist()
+    ([0.0, 0.0], [0.1, 1.0])
     """
 
     def __init__(self, measurement: Measurement, h: float, cutoff_hz: float | None):

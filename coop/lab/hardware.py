@@ -17,14 +17,29 @@ SMOOTHING = 1e-3
 
 
 def coulomb(velocity: float, level: float, smoothing: float = SMOOTHING) -> float:
-    """Coulomb friction ``level * sign(v)``, smoothed as ``level * tanh(v / smoothing)``."""
+    """Coulomb friction ``level * sign(v)``, smoothed as ``level * tanh(v / smoothing)``.
+
+    Examples
+    --------
+    >>> from coop.lab.hardware import coulomb
+    >>> coulomb(1.0, 0.5), coulomb(-1.0, 0.5), coulomb(0.0, 0.5)
+    (0.5, -0.5, 0.0)
+    """
     return level * math.tanh(velocity / smoothing)
 
 
 def quantise(values, count: float, noise_counts: float, rng):
     """An encoder reading: ``round(values / count + noise) * count`` with Gaussian noise of
     ``noise_counts`` counts (``count = 0``: an ideal sensor, the values themselves).
-    Arrays and scalars alike; one normal draw per value, in order."""
+    Arrays and scalars alike; one normal draw per value, in order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lab.hardware import quantise
+    >>> quantise(np.array([0.0012, -0.0049]), 0.001, 0.0, np.random.default_rng(0))  # 1 mm counts
+    array([ 0.001, -0.005])
+    """
     if count == 0:
         return np.array(values, copy=True) if np.ndim(values) else values
     if np.ndim(values) == 0:
@@ -34,7 +49,14 @@ def quantise(values, count: float, noise_counts: float, rng):
 
 
 def saturate(values, limit: float | None):
-    """An amplifier's output: ``values`` clipped to ``[-limit, limit]`` (``None``: no limit)."""
+    """An amplifier's output: ``values`` clipped to ``[-limit, limit]`` (``None``: no limit).
+
+    Examples
+    --------
+    >>> from coop.lab.hardware import saturate
+    >>> saturate([3.0, -3.0, 1.0], 2.0), saturate([3.0], None)
+    (array([ 2., -2.,  1.]), array([3.]))
+    """
     if limit is None:
         return np.array(values, dtype=float, copy=True)
     return np.clip(values, -limit, limit)

@@ -47,6 +47,14 @@ class StepDuration:
         Where the cart stops after the safe step (the model's), from its start.
     time_constants : dict
         ``M / Beq`` [s] without and with the added mass.
+
+    Examples
+    --------
+    >>> from coop.lab.step_test import step_durations
+    >>> from coop.plants.ip02 import parameter_set
+    >>> s = step_durations(parameter_set("identified"), [2.5])[0]
+    >>> s.voltage_V, s.duration_s <= s.max_s
+    (2.5, True)
     """
 
     voltage_V: float
@@ -80,6 +88,16 @@ def step_durations(
     ``start="centre"``: the cart starts at the centre and may travel ``travel_limit_m``;
     ``start="end"``: it starts at ``-travel_limit_m`` (against the steps' direction) and may
     travel twice that.
+
+    Examples
+    --------
+    Higher voltages need shorter steps to stay on the track:
+
+    >>> from coop.lab.step_test import step_durations
+    >>> from coop.plants.ip02 import parameter_set
+    >>> low, high = step_durations(parameter_set("identified"), [2.5, 4.0])
+    >>> low.duration_s > high.duration_s
+    True
     """
     travel_limit_m = validation.positive("travel_limit_m", travel_limit_m)
     if not 0 < margin <= 1:
