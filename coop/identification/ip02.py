@@ -60,7 +60,19 @@ PENDULUM_METHODS = ("thesis", "corrected")
 
 
 def velocity(t: np.ndarray, x: np.ndarray, window_s: float = 0.01) -> np.ndarray:
-    """Velocity from an encoder position by a central difference over ``window_s``."""
+    """Velocity from an encoder position by a central difference over ``window_s``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 3.0, 0.001)
+    >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
+    >>> s = np.clip(t - 0.5, 0.0, None)
+    >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
+    >>> round(float(ip02.velocity(t, x)[-1]), 4)  # the steady state, 0.2 m/s
+    0.2
+    """
     dt = float(np.median(np.diff(t)))
     k = max(1, int(round(window_s / dt / 2)))
     v = np.empty_like(x)
@@ -71,7 +83,19 @@ def velocity(t: np.ndarray, x: np.ndarray, window_s: float = 0.01) -> np.ndarray
 
 
 def detect_step(t: np.ndarray, V: np.ndarray, name: str = "log") -> tuple[float, float]:
-    """Step instant and amplitude from the ``voltage_V`` column (where it changes)."""
+    """Step instant and amplitude from the ``voltage_V`` column (where it changes).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 3.0, 0.001)
+    >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
+    >>> s = np.clip(t - 0.5, 0.0, None)
+    >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
+    >>> ip02.detect_step(t, V)
+    (0.5, 2.0)
+    """
     dev = np.abs(V - V[0])
     if dev.max() <= 0:
         raise InputError(f"{name}: column voltage_V", "a voltage step", "a constant voltage")
@@ -87,6 +111,18 @@ class StepFit:
     """First-order fit (3.14) of one step log.
 
     ``gain`` is ``v_ss / amplitude`` (kappa_0 of eq. 3.15), ``tau`` the time constant.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 3.0, 0.001)
+    >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
+    >>> s = np.clip(t - 0.5, 0.0, None)
+    >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
+    >>> fit = ip02.fit_step(t, x, V)
+    >>> fit.amplitude, round(fit.gain, 6)  # kappa_0 = v_ss / amplitude
+    (2.0, 0.1)
     """
 
     file: str
@@ -109,6 +145,20 @@ def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepF
     ``method="least-squares"`` (the default, as on the command line): the position after the
     step is fitted by ``x0 + v_ss (s - tau (1 - exp(-s/tau)))``, ``s = t - t_step``, which uses
     the whole record and needs no differentiation.
+
+    Examples
+    --------
+    Round trip through a noise-free step of known ``v_ss`` and ``tau``:
+
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 3.0, 0.001)
+    >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
+    >>> s = np.clip(t - 0.5, 0.0, None)
+    >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
+    >>> fit = ip02.fit_step(t, x, V)
+    >>> round(fit.v_ss, 6), round(fit.tau, 6)
+    (0.2, 0.2)
     """
     t, x, V = (np.asarray(a, dtype=float) for a in (t, x, V))
     t_step, amp = detect_step(t, V, name)
@@ -155,7 +205,24 @@ def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepF
 def fit_step_log(path, method: str = "least-squares", name: str | None = None) -> StepFit:
     """:func:`fit_step` on a car log file (columns checked by
     :func:`coop.identification.logs.read`);
-    the fit is named ``name``, or the path as given."""
+    the fit is named ``name``, or the path as given.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 3.0, 0.001)
+    >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
+    >>> s = np.clip(t - 0.5, 0.0, None)
+    >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from coop.identification import logs
+    >>> columns = {"time_s": t, "voltage_V": V, "cart_position_m": x}
+    >>> path = logs.write(Path(tempfile.mkdtemp()) / "car.csv", columns, "car", {})
+    >>> round(ip02.fit_step_log(path).tau, 4)  # the file's fixed formats round the log
+    0.2
+    """
     df = logs.read(path, "car")
     return fit_step(
         df.time_s.to_numpy(),
@@ -168,7 +235,12 @@ def fit_step_log(path, method: str = "least-squares", name: str | None = None) -
 
 @dataclass(frozen=True)
 class CarIdentification:
-    """``Aeq, Meq, Beq`` from eq. (3.18), with the runs they came from."""
+    """``Aeq, Meq, Beq`` from eq. (3.18), with the runs they came from.
+
+    Examples
+    --------
+    See :func:`identify_car`.
+    """
 
     Aeq: float
     Meq: float
@@ -240,6 +312,23 @@ def identify_car(
     ``kappa_0`` the slope of ``v_ss`` against amplitude over all runs (a
     Coulomb force shifts the line, not its slope); the intercept gives the
     Coulomb force ``Fc = -intercept * Beq``.
+
+    Examples
+    --------
+    Eq. (3.18) by hand: ``Beq = Mk / (tau' - tau)``, ``Meq = Beq tau``, ``Aeq = Beq kappa_0``, with
+    ``tau = 0.2`` s, ``tau' = 0.3`` s and ``Mk = 0.369`` kg: ``Beq = 3.69``, ``Meq = 0.738``:
+
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 3.0, 0.001)
+    >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
+    >>> s = np.clip(t - 0.5, 0.0, None)
+    >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
+    >>> light = ip02.fit_step(t, x, V)
+    >>> heavy = ip02.fit_step(t, 0.2 * (s - 0.3 * (1 - np.exp(-s / 0.3))), V)
+    >>> car = ip02.identify_car([light], [heavy], 0.369, method="thesis")
+    >>> round(car.Beq, 6), round(car.Meq, 6), round(car.Aeq, 6)
+    (3.69, 0.738, 0.369)
     """
     Mk = validation.positive("added_mass", added_mass)
     runs_without, runs_with = tuple(runs_without), tuple(runs_with)
@@ -308,6 +397,16 @@ def extrema(t, a, name: str = "log") -> tuple[np.ndarray, np.ndarray]:
     The quantised signal is smoothed over a tenth of the estimated period to
     find candidates; each extremum is then refined by a parabola fitted to the
     raw samples around it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 20.0, 0.001)
+    >>> a = 0.2 * np.exp(-0.05 * t) * np.cos(5.0 * np.sqrt(1 - 1e-4) * t)  # omega_n = 5, xi = 0.01
+    >>> times, values = ip02.extrema(t, a)
+    >>> round(float(times[2] - times[0]), 3)  # one period, 2 pi / omega_d
+    1.257
     """
     t, a = np.asarray(t, dtype=float), np.asarray(a, dtype=float)
     dt = float(np.median(np.diff(t)))
@@ -342,7 +441,12 @@ def extrema(t, a, name: str = "log") -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass(frozen=True)
 class PendulumIdentification:
-    """``xi, omega_n`` (eqs. 3.25, 3.28, 3.23) and ``Jp, Bp`` (eq. 3.29)."""
+    """``xi, omega_n`` (eqs. 3.25, 3.28, 3.23) and ``Jp, Bp`` (eq. 3.29).
+
+    Examples
+    --------
+    See :func:`identify_pendulum`.
+    """
 
     xi: float
     omega_n: float
@@ -387,6 +491,22 @@ def identify_pendulum(
         See the module docstring; ``"corrected"`` is the default, as on the command line.
     t_max : float, optional
         Use only extrema before ``t_max`` (e.g. to avoid the Coulomb-dominated tail).
+
+    Examples
+    --------
+    A synthetic free oscillation of known ``omega_n`` and ``xi`` (round trip):
+
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 20.0, 0.001)
+    >>> a = 0.2 * np.exp(-0.05 * t) * np.cos(5.0 * np.sqrt(1 - 1e-4) * t)  # omega_n = 5, xi = 0.01
+    >>> p = ip02.identify_pendulum(t, a, Mp=0.230, lp=0.3302)
+    >>> abs(p.omega_n / 5.0 - 1) < 2e-3, abs(p.xi / 0.01 - 1) < 1e-3
+    (True, True)
+    >>> ip02.identify_pendulum(t, a, Mp=0.230, lp=0.5)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.ImplausibleModel: Jp came out ...: ... is above sqrt(g / lp) = 4.429, ...
     """
     Mp = validation.positive("Mp", Mp)
     lp = validation.positive("lp", lp)
@@ -456,7 +576,22 @@ def identify_pendulum_log(
     t_max: float | None = None,
 ) -> PendulumIdentification:
     """:func:`identify_pendulum` on a free-oscillation log file (columns checked by
-    :func:`coop.identification.logs.read`)."""
+    :func:`coop.identification.logs.read`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification import ip02
+    >>> t = np.arange(0.0, 20.0, 0.001)
+    >>> a = 0.2 * np.exp(-0.05 * t) * np.cos(5.0 * np.sqrt(1 - 1e-4) * t)  # omega_n = 5, xi = 0.01
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from coop.identification import logs
+    >>> path = logs.write(Path(tempfile.mkdtemp()) / "p.csv",
+    ...                   {"time_s": t, "pendulum_angle_rad": a}, "pendulum", {})
+    >>> abs(ip02.identify_pendulum_log(path, 0.230, 0.3302).omega_n / 5.0 - 1) < 2e-3
+    True
+    """
     df = logs.read(path, "pendulum")
     return identify_pendulum(
         df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(), Mp, lp, g, method, t_max, str(path)
