@@ -117,7 +117,17 @@ _WRAP_JUMP = 3.0
 
 def filtered_derivative(h: float, y, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ):
     """``(y_f, dy_f/dt)``: ``y`` low-passed without phase lag (second-order Butterworth at
-    ``cutoff_hz``, forwards and backwards) and its central-difference derivative."""
+    ``cutoff_hz``, forwards and backwards) and its central-difference derivative.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification.cart_pendulum import filtered_derivative
+    >>> t = np.arange(0.0, 2.0, 0.01)
+    >>> y_f, dy = filtered_derivative(0.01, np.sin(2 * np.pi * t))  # 1 Hz, well below 10 Hz
+    >>> round(float(dy[100]), 2), round(2 * np.pi, 2)  # the slope at t = 1 s
+    (6.28, 6.28)
+    """
     h = validation.positive("h", h)
     cutoff_hz = validation.positive("cutoff_hz", cutoff_hz)
     y = np.asarray(y, dtype=float)
@@ -130,7 +140,19 @@ def filtered_derivative(h: float, y, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ):
 
 @dataclass(frozen=True)
 class Run:
-    """One logged run, ready for fitting: positions as logged, velocities filtered."""
+    """One logged run, ready for fitting: positions as logged, velocities filtered.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import cart_pendulum
+    >>> root = Path(coop.__file__).resolve().parents[1]
+    >>> real = root / "data" / "real" / "ip02_dfki" / "converted"
+    >>> run = cart_pendulum.read_run(real / "167332dirtran.csv")  # a real rig's closed-loop run
+    >>> round(run.h, 9), run.state.shape
+    (0.01, (4, 518))
+    """
 
     name: str
     h: float
@@ -158,6 +180,17 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
         Naming the file: the log's own defects, sampling that is not uniform (within 10 %), a
         wrapped angle (a jump of more than 3 rad between samples), or fewer samples than the
         free simulation and one prediction window need.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import cart_pendulum
+    >>> root = Path(coop.__file__).resolve().parents[1]
+    >>> real = root / "data" / "real" / "ip02_dfki" / "converted"
+    >>> run = cart_pendulum.read_run(real / "167332dirtran.csv")  # a real rig's closed-loop run
+    >>> run.name, run.t.size
+    ('167332dirtran.csv', 518)
     """
     path = Path(path)
     df = logs.read(path, "ip02")
@@ -208,7 +241,16 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
 
 @dataclass(frozen=True)
 class Combinations:
-    """The six quantities the logs determine (with ``Aeq`` held), in SI units."""
+    """The six quantities the logs determine (with ``Aeq`` held), in SI units.
+
+    Examples
+    --------
+    >>> from coop.identification.cart_pendulum import Combinations
+    >>> from coop.plants.ip02 import parameter_set
+    >>> c = Combinations.of(parameter_set("identified"))
+    >>> round(c.M, 3), round(c.Mp_lp, 6)  # Mp + Meq, Mp lp
+    (1.387, 0.075946)
+    """
 
     M: float  # Mp + Meq [kg]
     Beq: float  # [kg/s], back-EMF included (the model is driven by voltage)
@@ -307,7 +349,20 @@ def simulate(c: Combinations, Aeq: float, g: float, s0, V, h: float) -> np.ndarr
     voltages ``V`` (``(k, n)``) held over each period ``h``. Returns ``(k + 1, 4, n)``, the
     initial state first (fourth-order Runge-Kutta, steps of at most :data:`MAX_STEP_S`); all
     ``NaN`` for
-    combinations that no rigid body has."""
+    combinations that no rigid body has.
+
+    Examples
+    --------
+    The hanging pendulum at rest (``alpha = 0``) stays at rest without voltage:
+
+    >>> import numpy as np
+    >>> from coop.identification.cart_pendulum import Combinations, simulate
+    >>> from coop.plants.ip02 import parameter_set
+    >>> c = Combinations.of(parameter_set("identified"))
+    >>> s = simulate(c, 1.0274, 9.81, np.zeros((4, 1)), np.zeros((5, 1)), 0.01)
+    >>> s.shape, bool(np.abs(s).max() < 1e-12)
+    ((6, 4, 1), True)
+    """
     s = np.array(s0, dtype=float)
     V = np.asarray(V, dtype=float)
     out = np.full((V.shape[0] + 1,) + s.shape, np.nan)
@@ -362,7 +417,20 @@ def scores(c: Combinations, Aeq: float, g: float, run: Run, role: str = "validat
     """The fits of a model on one run: a :data:`SIMULATION_S` free simulation from the first
     sample (``x_sim_percent``, ``theta_sim_percent``) and the change predicted :data:`AHEAD_S`
     ahead from every sample (``x_ahead_percent``, ``theta_ahead_percent``), each by
-    :func:`~coop.identification.criteria.fit_percent` (``None`` where the model diverged)."""
+    :func:`~coop.identification.criteria.fit_percent` (``None`` where the model diverged).
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import cart_pendulum
+    >>> root = Path(coop.__file__).resolve().parents[1]
+    >>> real = root / "data" / "real" / "ip02_dfki" / "converted"
+    >>> run = cart_pendulum.read_run(real / "167332dirtran.csv")  # a real rig's closed-loop run
+    >>> c = cart_pendulum.Combinations.of(coop.plants.ip02.parameter_set("identified"))
+    >>> sorted(cart_pendulum.scores(c, 1.0274, 9.81, run))  # another rig's parameters: a poor fit
+    ['log', 'role', 'theta_ahead_percent', 'theta_sim_percent', 'x_ahead_percent', 'x_sim_percent']
+    """
     n = _steps(SIMULATION_S, run.h)
     horizon_steps = _steps(AHEAD_S, run.h)
     free = simulate(c, Aeq, g, run.state[:, :1], run.V[:n, None], run.h)[:, :, 0]
@@ -380,7 +448,19 @@ def scores(c: Combinations, Aeq: float, g: float, run: Run, role: str = "validat
 
 def extrapolation_scores(run: Run, role: str = "validate") -> dict:
     """The same scores as :func:`scores` for the naive baseline: each position moves on at its
-    current (filtered) velocity."""
+    current (filtered) velocity.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import cart_pendulum
+    >>> root = Path(coop.__file__).resolve().parents[1]
+    >>> real = root / "data" / "real" / "ip02_dfki" / "converted"
+    >>> run = cart_pendulum.read_run(real / "167332dirtran.csv")  # a real rig's closed-loop run
+    >>> round(cart_pendulum.extrapolation_scores(run)["theta_ahead_percent"], 1)
+    72.5
+    """
     n = _steps(SIMULATION_S, run.h)
     tau = np.arange(n + 1) * run.h
     k = _steps(AHEAD_S, run.h)
@@ -406,7 +486,12 @@ def _fit(y, y_hat) -> float | None:
 
 @dataclass(frozen=True)
 class CartPendulumFit:
-    """The IP02 identified from logged runs, with its scores and the baselines'."""
+    """The IP02 identified from logged runs, with its scores and the baselines'.
+
+    Examples
+    --------
+    See :func:`identify_cart_pendulum`.
+    """
 
     parameters: IP02Parameters
     coulomb_N: float
@@ -524,6 +609,24 @@ def identify_cart_pendulum(
     ImplausibleModel
         A derived parameter is impossible, or the model does not explain a training log (its
         predicted change fits below 50 %: units, sign convention or columns are likely wrong).
+
+    Examples
+    --------
+    The thesis's method on a real rig's logs (DFKI's IP02, BSD-licensed, shipped in ``data/real``):
+    fitted on one run, judged on another:
+
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import cart_pendulum
+    >>> root = Path(coop.__file__).resolve().parents[1]
+    >>> real = root / "data" / "real" / "ip02_dfki" / "converted"
+    >>> run = cart_pendulum.read_run(real / "167332dirtran.csv")  # a real rig's closed-loop run
+    >>> fit = cart_pendulum.identify_cart_pendulum([real / "167332dirtran.csv"],
+    ...                                             [real / "167332rtcdist.csv"])
+    >>> [f["role"] for f in fit.fits]
+    ['train', 'validate']
+    >>> fit.parameters.Meq > 0 and fit.parameters.Jp > 0
+    True
     """
     fit_horizon_s = validation.positive("fit_horizon_s", fit_horizon_s)
     cutoff_hz = validation.positive("cutoff_hz", cutoff_hz)
@@ -653,7 +756,12 @@ class EquationError:
     """Eqs. (3.1) and (3.2) fitted one at a time, by linear least squares on filtered
     accelerations (:func:`equation_error`): a diagnostic of *which* term of the model a
     parameter absorbs, not an identification (the accelerations are twice-differentiated
-    positions, and the fit does not simulate)."""
+    positions, and the fit does not simulate).
+
+    Examples
+    --------
+    See :func:`equation_error`.
+    """
 
     omega_n: float  # sqrt(Mp lp g / J) from eq. (3.2)'s gravity term [rad/s]
     coupling_ratio: (
@@ -677,6 +785,18 @@ def equation_error(run: Run, Aeq: float, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ
     alpha'^2 = Aeq Vm``, gives ``c1`` (tangential) and ``c2`` (centripetal), each ``Mp lp`` for the
     rigid pendulum. Accelerations come from positions low-passed at ``cutoff_hz`` without phase
     lag; ten samples at each end are dropped.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import cart_pendulum
+    >>> root = Path(coop.__file__).resolve().parents[1]
+    >>> real = root / "data" / "real" / "ip02_dfki" / "converted"
+    >>> run = cart_pendulum.read_run(real / "167332dirtran.csv")  # a real rig's closed-loop run
+    >>> e = cart_pendulum.equation_error(run, 1.7235)
+    >>> e.omega_n > 0
+    True
     """
     Aeq = validation.positive("Aeq", Aeq)
     _, v = filtered_derivative(run.h, run.x, cutoff_hz)

@@ -79,6 +79,7 @@ class IP02Parameters:
             value = getattr(self, field)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
                 raise InputError(field, "a finite number", repr(value))
+            object.__setattr__(self, field, float(value))  # a numpy scalar becomes a float
         for field in ("lp", "Meq", "Aeq", "g"):
             if getattr(self, field) <= 0:
                 raise InputError(field, "a value > 0", repr(getattr(self, field)))
