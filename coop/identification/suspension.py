@@ -122,6 +122,16 @@ def read_log(path: str | Path):
     InputError
         Naming the file: missing columns, non-finite values, time not increasing or not
         uniform, or a log too short to contain one period of the lowest mode.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import suspension
+    >>> logs = Path(coop.__file__).resolve().parents[1] / "data" / "suspension"  # virtual rig
+    >>> t, zr, zs, zus, F = suspension.read_log(logs / "road_chirp.csv")
+    >>> t.size, round(float(t[1] - t[0]), 6)  # 30 s at 500 Hz
+    (15001, 0.002)
     """
     df = logs.read(path, "suspension")
     t = df.time_s.to_numpy()
@@ -180,7 +190,20 @@ def _discrete(p: SuspensionParameters, gain: float, h: float, tau: float = 0.0):
 
 def simulate(p: SuspensionParameters, gain: float, t, zr, F, tau: float = 0.0, direct=None):
     """Plate positions ``(zs, zus)`` of the linear model from rest, for logged ``zr`` and ``F``
-    (with an actuator lag ``tau`` [s], and ``direct``, a force between the plates, if given)."""
+    (with an actuator lag ``tau`` [s], and ``direct``, a force between the plates, if given).
+
+    Examples
+    --------
+    At rest, without road or force, nothing moves:
+
+    >>> import numpy as np
+    >>> from coop.identification.suspension import simulate
+    >>> from coop.plants.suspension import SuspensionParameters
+    >>> t = np.arange(0.0, 1.0, 0.002)
+    >>> zs, zus = simulate(SuspensionParameters(), 1.0, t, np.zeros(t.size), np.zeros(t.size))
+    >>> float(np.abs(zs).max()), float(np.abs(zus).max())
+    (0.0, 0.0)
+    """
     Ad, Bd, Cd, Dd = _discrete(p, gain, float(t[1] - t[0]), tau)
     extra = np.zeros(len(t)) if direct is None else np.asarray(direct, float)
     ys = _dlsim(Ad, Bd, Cd, Dd, np.column_stack([zr, F, extra]), None)
@@ -206,6 +229,13 @@ def deflection_response(p: SuspensionParameters, gain: float, frequencies_hz) ->
     This is the Bode magnitude from the actuator force to the suspension deflection of
     eqs. (3.31)-(3.32) with the actuator column scaled by ``gain``, the curve that an empirical
     estimate from a log (``csd(F, zs - zus) / welch(F)``) is compared with.
+
+    Examples
+    --------
+    >>> from coop.identification.suspension import deflection_response
+    >>> from coop.plants.suspension import SuspensionParameters
+    >>> deflection_response(SuspensionParameters(), 1.0, [1.0, 5.0]).round(6)  # m/N
+    array([0.001249, 0.000263])
     """
     A, B = _continuous(p, gain)
     c = np.array([1.0, 0.0, -1.0, 0.0])
@@ -230,7 +260,17 @@ def _dlsim(Ad, Bd, Cd, Dd, u, x0=None):
 
 
 def modes(p: SuspensionParameters) -> list[dict]:
-    """Open-loop modes of eq. (3.32): ``[{frequency_hz, damping}]``, ascending in frequency."""
+    """Open-loop modes of eq. (3.32): ``[{frequency_hz, damping}]``, ascending in frequency.
+
+    Examples
+    --------
+    Eq. (3.33)'s two modes, the sprung (body) and unsprung (wheel-hop) ones:
+
+    >>> from coop.identification.suspension import modes
+    >>> from coop.plants.suspension import SuspensionParameters
+    >>> [round(m["frequency_hz"], 2) for m in modes(SuspensionParameters())]
+    [2.54, 9.15]
+    """
     A, _, _ = matrices(p)
     out = {}
     for lam in np.linalg.eigvals(A):
@@ -242,7 +282,12 @@ def modes(p: SuspensionParameters) -> list[dict]:
 
 @dataclass(frozen=True)
 class SuspensionFit:
-    """The identified suspension."""
+    """The identified suspension.
+
+    Examples
+    --------
+    See :func:`identify_suspension`.
+    """
 
     parameters: SuspensionParameters
     force_gain: float
@@ -332,6 +377,17 @@ def friction_direction(
     differentiated, so that encoder steps do not flip the sign; ``v0`` softens the sign where
     the plates nearly stop. The friction force is then ``friction_N * direction``, an input in the
     actuator's channel with one unknown amplitude, so the model stays linear in its states.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import suspension
+    >>> logs = Path(coop.__file__).resolve().parents[1] / "data" / "suspension"  # virtual rig
+    >>> t, zr, zs, zus, F = suspension.read_log(logs / "road_chirp.csv")
+    >>> d = suspension.friction_direction(t, zs, zus)
+    >>> d.shape == t.shape, bool(abs(d).max() <= 1.0)
+    (True, True)
     """
     h = float(t[1] - t[0])
     b, a = signal.butter(4, min(cutoff_hz * 2 * h, 0.99))
@@ -536,7 +592,15 @@ def response_peak_hz(logs_data, p: SuspensionParameters | None = None, gain: flo
     of the logs (``[(t, zr, zs, zus, F), ...]``, the Welch estimate ``|P_Fy| / P_FF`` with linear
     detrending, averaged over those whose force varies, at frequencies where the force's power is
     at least 1 % of its peak) or, with ``p``, of the model (:func:`deflection_response`).
-    ``nan`` when no log drives the actuator."""
+    ``nan`` when no log drives the actuator.
+
+    Examples
+    --------
+    >>> from coop.identification.suspension import response_peak_hz
+    >>> from coop.plants.suspension import SuspensionParameters
+    >>> round(response_peak_hz([], SuspensionParameters()), 2)  # the model's: by the body mode
+    2.53
+    """
     if p is not None:
         grid = np.linspace(0.5, 15.0, 2901)
         return float(grid[np.argmax(deflection_response(p, gain, grid))])
@@ -650,6 +714,19 @@ def identify_suspension(
     ------
     InputError
         Bad logs (naming the file and the column), ``Ms <= 0``, no training log.
+
+    Examples
+    --------
+    A round trip through the virtual rig (Table 3.5's values, 0.03 N of friction), one start on
+    one log:
+
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import suspension
+    >>> logs = Path(coop.__file__).resolve().parents[1] / "data" / "suspension"  # virtual rig
+    >>> fit = suspension.identify_suspension([logs / "force_chirp.csv"], starts=1)
+    >>> round(fit.parameters.Ks), round(fit.parameters.Kus), fit.model
+    (900, 2299, 'friction')
     """
     Ms = validation.positive("Ms", Ms)
     starts = validation.integer_at_least("starts", starts, 1)

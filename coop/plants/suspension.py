@@ -34,6 +34,12 @@ class SuspensionParameters:
     Bs: float = 7.5  # suspension damping [N s/m]
     Bus: float = 5.0  # tyre damping [N s/m]
 
+    def __post_init__(self):
+        for name in self.__dataclass_fields__:  # a numpy scalar (a fit's) becomes a float
+            value = getattr(self, name)
+            if isinstance(value, (int, float, np.floating)) and not isinstance(value, bool):
+                object.__setattr__(self, name, float(value))
+
 
 def matrices(
     p: SuspensionParameters = SuspensionParameters(),
