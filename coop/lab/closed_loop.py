@@ -53,6 +53,22 @@ class RigLog:
         0-based.
     y, x, u : tuple of ndarray
         Per plant, ``(steps, p_i)``, ``(steps, n_i)`` and ``(steps, m_i)``.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop import spec
+    >>> specs = Path(coop.__file__).resolve().parents[1] / "data" / "specs"
+    >>> data = spec.load(specs / "chapter4_experiment.yaml")  # section 4.2: pendulum, suspension
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 4)
+    >>> from coop.export import controller
+    >>> from coop.lab import closed_loop
+    >>> law = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains).library_law()
+    >>> trial, log = closed_loop.run(law, 1.0)  # one second of Lab 2
+    >>> log.t.shape, [y.shape for y in log.y]  # 100 periods; the rigs measure 2 and 3 signals
+    ((100,), [(100, 2), (100, 3)])
     """
 
     t: np.ndarray
@@ -64,7 +80,16 @@ class RigLog:
 
 def measure(states, sensors: experiment.Sensors, rng) -> np.ndarray:
     """The rigs' measurements ``[x_c, theta, z_r, z_s, z_us]`` from the true states (pendulum
-    ``[x_c, theta, .., ..]``; suspension ``[z_s - z_us, .., z_us - z_r, .., xf_1, xf_2]``)."""
+    ``[x_c, theta, .., ..]``; suspension ``[z_s - z_us, .., z_us - z_r, .., xf_1, xf_2]``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lab import closed_loop, experiment
+    >>> states = (np.zeros(4), np.zeros(6))  # both rigs at rest
+    >>> closed_loop.measure(states, experiment.Sensors.ideal(), np.random.default_rng(0))
+    array([0., 0., 0., 0., 0.])
+    """
     xp, xs = states
     zr = float(experiment.filtered_road(xs)[0])
     zus = xs[2] + zr
@@ -108,6 +133,22 @@ def run(
     of
     ``road_amplitude`` (0: flat). The amplifiers clip what the controller sends
     (``actuators``), as the rigs' do.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop import spec
+    >>> specs = Path(coop.__file__).resolve().parents[1] / "data" / "specs"
+    >>> data = spec.load(specs / "chapter4_experiment.yaml")  # section 4.2: pendulum, suspension
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 4)
+    >>> from coop.export import controller
+    >>> from coop.lab import closed_loop
+    >>> law = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains).library_law()
+    >>> trial, log = closed_loop.run(law, 1.0)  # one second of Lab 2
+    >>> trial.trajectory.x[0].shape  # the pendulum's true state at the 101 instants
+    (101, 4)
     """
     horizon_s = validation.positive("horizon_s", horizon_s)
     h = validation.positive("h", h)
@@ -158,7 +199,14 @@ def run(
 
 
 def log_columns(sizes) -> list[str]:
-    """The Lab 2 log's columns for plants of ``(p_i, n_i, m_i)`` (``p_i = 0``: no ``y``)."""
+    """The Lab 2 log's columns for plants of ``(p_i, n_i, m_i)`` (``p_i = 0``: no ``y``).
+
+    Examples
+    --------
+    >>> from coop.lab.closed_loop import log_columns
+    >>> log_columns([(1, 2, 1)])  # one plant: 1 measured signal, 2 states, 1 input
+    ['time_s', 'sigma', 'y1_1', 'x1_1', 'x1_2', 'u1_1']
+    """
     cols = ["time_s", "sigma"]
     for i, (p, n, m) in enumerate(sizes, start=1):
         cols += [f"y{i}_{k}" for k in range(1, p + 1)]
@@ -168,7 +216,26 @@ def log_columns(sizes) -> list[str]:
 
 
 def write_log(path, log: RigLog) -> Path:
-    """Write a Lab 2 log (CSV, every value to full double precision)."""
+    """Write a Lab 2 log (CSV, every value to full double precision).
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop import spec
+    >>> specs = Path(coop.__file__).resolve().parents[1] / "data" / "specs"
+    >>> data = spec.load(specs / "chapter4_experiment.yaml")  # section 4.2: pendulum, suspension
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 4)
+    >>> from coop.export import controller
+    >>> from coop.lab import closed_loop
+    >>> law = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains).library_law()
+    >>> trial, log = closed_loop.run(law, 1.0)  # one second of Lab 2
+    >>> import tempfile
+    >>> path = closed_loop.write_log(Path(tempfile.mkdtemp()) / "lab2.csv", log)
+    >>> path.read_text().splitlines()[0].split(",")[:3]
+    ['time_s', 'sigma', 'y1_1']
+    """
     path = Path(path)
     sizes = [(y.shape[1], x.shape[1], u.shape[1]) for y, x, u in zip(log.y, log.x, log.u)]
     buf = io.StringIO()
@@ -184,7 +251,30 @@ def write_log(path, log: RigLog) -> Path:
 
 def read_log(path, sizes) -> RigLog:
     """Read a Lab 2 log for plants of ``(n_i, m_i)``; a missing column, a ``sigma`` outside
-    ``1..N`` or a non-finite value is an :class:`InputError` naming it."""
+    ``1..N`` or a non-finite value is an :class:`InputError` naming it.
+
+    Examples
+    --------
+    A log read back is the log written (full double precision):
+
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop import spec
+    >>> specs = Path(coop.__file__).resolve().parents[1] / "data" / "specs"
+    >>> data = spec.load(specs / "chapter4_experiment.yaml")  # section 4.2: pendulum, suspension
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 4)
+    >>> from coop.export import controller
+    >>> from coop.lab import closed_loop
+    >>> law = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains).library_law()
+    >>> trial, log = closed_loop.run(law, 1.0)  # one second of Lab 2
+    >>> import tempfile
+    >>> import numpy as np
+    >>> path = closed_loop.write_log(Path(tempfile.mkdtemp()) / "lab2.csv", log)
+    >>> back = closed_loop.read_log(path, [(4, 1), (4, 1)])
+    >>> bool(np.array_equal(back.sigma, log.sigma) and np.array_equal(back.u[1], log.u[1]))
+    True
+    """
     sizes = [tuple(s) for s in sizes]
     need = {"time_s": "s", "sigma": ""}
     for i, (n, m) in enumerate(sizes, start=1):

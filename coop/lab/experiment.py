@@ -58,24 +58,55 @@ ROAD_FILTER_GAIN = 2.5e5
 def road_height(
     t: float, amplitude: float = ROAD_AMPLITUDE_M, period: float = ROAD_PERIOD_S
 ) -> float:
-    """The square-wave road profile ``zr(t)``: ``amplitude`` for the first half of each period."""
+    """The square-wave road profile ``zr(t)``: ``amplitude`` for the first half of each period.
+
+    Examples
+    --------
+    >>> from coop.lab.experiment import road_height
+    >>> road_height(0.1), road_height(2.9)  # 2 cm for the first half of each 4 s period
+    (0.02, 0.0)
+    """
     return amplitude if (t % period) < period / 2 else 0.0
 
 
 def road_filter_rhs(xf: np.ndarray, zr: float) -> np.ndarray:
-    """``F(s) = 2.5e5 s / (s^2 + 1e3 s + 2.5e5)`` in controllable form; ``w = 2.5e5 xf[1]``."""
+    """``F(s) = 2.5e5 s / (s^2 + 1e3 s + 2.5e5)`` in controllable form; ``w = 2.5e5 xf[1]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lab.experiment import road_filter_rhs
+    >>> road_filter_rhs(np.zeros(2), 0.01)
+    array([0.  , 0.01])
+    """
     return np.array([xf[1], -1e3 * xf[1] - ROAD_FILTER_GAIN * xf[0] + zr])
 
 
 def road_velocity(xf: np.ndarray) -> float:
-    """The disturbance ``w``: the filtered road's velocity."""
+    """The disturbance ``w``: the filtered road's velocity.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lab.experiment import road_velocity
+    >>> float(road_velocity(np.array([0.0, 1e-6])))  # 2.5e5 xf_2
+    0.25
+    """
     return ROAD_FILTER_GAIN * xf[1]
 
 
 def filtered_road(x: np.ndarray) -> np.ndarray:
     """The road height the suspension sees, ``z_r = 2.5e5 xf_1`` (its derivative is ``w``), from
     rows of suspension states ``[..., xf_1, xf_2]`` (the plant state of eq. 3.31, then the
-    filter)."""
+    filter).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lab.experiment import filtered_road
+    >>> filtered_road(np.array([[0.0, 0.0, 0.0, 0.0, 8e-8, 0.0]]))  # 2.5e5 xf_1
+    array([0.02])
+    """
     return ROAD_FILTER_GAIN * np.atleast_2d(x)[:, 4]
 
 
@@ -85,6 +116,15 @@ def chassis_position(x: np.ndarray) -> np.ndarray:
     ``x`` holds rows ``[z_s - z_us, zs_dot, z_us - z_r, zus_dot, xf_1, xf_2]`` (the plant state of
     eq. 3.31 and the road filter), so ``z_s = (z_s - z_us) + (z_us - z_r) + z_r``, where the road
     the plant sees is the filtered one, ``z_r = 2.5e5 xf_1`` (its derivative is ``w``).
+
+    Examples
+    --------
+    ``z_s = (z_s - z_us) + (z_us - z_r) + z_r``:
+
+    >>> import numpy as np
+    >>> from coop.lab.experiment import chassis_position
+    >>> chassis_position(np.array([[0.01, 0.0, 0.002, 0.0, 8e-8, 0.0]])).round(9)
+    array([0.032])
     """
     x = np.atleast_2d(x)
     return x[:, 0] + x[:, 2] + filtered_road(x)
@@ -92,7 +132,14 @@ def chassis_position(x: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Sensors:
-    """Sensor model of the virtual lab (positions quantised, noise in counts)."""
+    """Sensor model of the virtual lab (positions quantised, noise in counts).
+
+    Examples
+    --------
+    >>> from coop.lab.experiment import Sensors
+    >>> Sensors().cart_count_m, Sensors.ideal().noise_counts  # 22.7 um counts; ideal: no noise
+    (2.27485e-05, 0.0)
+    """
 
     cart_count_m: float = 22.7485e-6
     pendulum_count_rad: float = 2 * math.pi / 4096
@@ -107,7 +154,14 @@ class Sensors:
 
 @dataclass(frozen=True)
 class Friction:
-    """Coulomb friction of the virtual lab (smoothed with tanh(v / 1e-3))."""
+    """Coulomb friction of the virtual lab (smoothed with tanh(v / 1e-3)).
+
+    Examples
+    --------
+    >>> from coop.lab.experiment import Friction
+    >>> Friction().cart_N, Friction.none().cart_N
+    (0.15, 0.0)
+    """
 
     cart_N: float = 0.15
     pendulum_Nm: float = 2.0e-4
@@ -126,6 +180,12 @@ class Actuators:
     no limit for the active suspension's actuator; 15 N is this project's assumption, the one
     its virtual suspension rig has (:class:`coop.lab.suspension.SuspensionLabConfig`) and the lab
     handout states.
+
+    Examples
+    --------
+    >>> from coop.lab.experiment import Actuators
+    >>> Actuators().limits, Actuators.none().limits
+    ((10.0, 15.0), (None, None))
     """
 
     voltage_limit_V: float | None = 10.0
@@ -141,7 +201,18 @@ class Actuators:
 
 
 def pendulum_rhs(p: ip02.IP02Parameters, friction: Friction):
-    """Nonlinear IP02 (eqs. 3.1-3.2) with Coulomb friction; input ``Vm`` [V]."""
+    """Nonlinear IP02 (eqs. 3.1-3.2) with Coulomb friction; input ``Vm`` [V].
+
+    Examples
+    --------
+    Upright and at rest, without voltage, the pendulum stays (an equilibrium):
+
+    >>> import numpy as np
+    >>> from coop.lab.experiment import Friction, pendulum_rhs
+    >>> from coop.plants.ip02 import parameter_set
+    >>> pendulum_rhs(parameter_set("identified"), Friction.none())(0.0, np.zeros(4), [0.0])
+    array([0., 0., 0., 0.])
+    """
 
     def f(t, x, u):
         force = p.Aeq * float(u[0]) - coulomb(x[2], friction.cart_N)
@@ -161,6 +232,16 @@ def suspension_rhs(
 
     State ``[x_1..x_4, xf_1, xf_2]``: the plant state of eq. (3.31) and the road filter; the road
     is :func:`road_height` with ``road_amplitude`` (0: a flat road).
+
+    Examples
+    --------
+    At rest when the road steps up by 2 cm, only the road filter moves at first:
+
+    >>> import numpy as np
+    >>> from coop.lab.experiment import Friction, suspension_rhs
+    >>> from coop.plants.suspension import SuspensionParameters
+    >>> suspension_rhs(SuspensionParameters(), Friction.none())(0.0, np.zeros(6), [0.0])
+    array([0.  , 0.  , 0.  , 0.  , 0.  , 0.02])
     """
     A, B, H = suspension.matrices(p)
 
@@ -189,6 +270,23 @@ class NetworkController:
     rng : numpy Generator (sensor noise)
     actuators : Actuators
         Saturation of each plant's amplifier; the held input is the saturated one.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop import spec
+    >>> specs = Path(coop.__file__).resolve().parents[1] / "data" / "specs"
+    >>> data = spec.load(specs / "chapter4_experiment.yaml")  # section 4.2: pendulum, suspension
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 4)
+    >>> import numpy as np
+    >>> from coop.lab import experiment
+    >>> rule = experiment.periodic_rule_factory(d.sequence)()
+    >>> sensors = experiment.Sensors.ideal()
+    >>> c = experiment.NetworkController(d.gains, rule, sensors, net.h, np.random.default_rng(0))
+    >>> [x.shape for x in c.measure([np.zeros(4), np.zeros(6)])]  # each plant's measured x_i
+    [(4,), (4,)]
     """
 
     def __init__(
@@ -251,7 +349,22 @@ class NetworkController:
 
 @dataclass(frozen=True)
 class Trial:
-    """One run of the experiment: the sampled-data trajectory and what it was run with."""
+    """One run of the experiment: the sampled-data trajectory and what it was run with.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop import spec
+    >>> specs = Path(coop.__file__).resolve().parents[1] / "data" / "specs"
+    >>> data = spec.load(specs / "chapter4_experiment.yaml")  # section 4.2: pendulum, suspension
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 4)
+    >>> from coop.lab import experiment
+    >>> trial = experiment.run(d.gains, experiment.periodic_rule_factory(d.sequence), 1.0)
+    >>> trial.pendulum.name, round(trial.theta0, 4)  # the nominal rig from -10 degrees
+    ('identified', -0.1745)
+    """
 
     trajectory: simulate.SampledDataTrajectory
     pendulum: ip02.IP02Parameters
@@ -277,6 +390,20 @@ def run(
 
     ``rule_factory()`` returns a fresh switching rule (``rule(n, eta) -> i``). ``actuators``
     saturates the inputs (the IP02 at +-10 V by default; ``Actuators.none()`` for the linear law).
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop import spec
+    >>> specs = Path(coop.__file__).resolve().parents[1] / "data" / "specs"
+    >>> data = spec.load(specs / "chapter4_experiment.yaml")  # section 4.2: pendulum, suspension
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 4)
+    >>> from coop.lab import experiment
+    >>> trial = experiment.run(d.gains, experiment.periodic_rule_factory(d.sequence), 1.0)
+    >>> trial.trajectory.sigma[:6].tolist()  # the sequence (1 2 1 2), 0-based
+    [0, 1, 0, 1, 0, 1]
     """
     horizon_s = validation.positive("horizon_s", horizon_s)
     p = pendulum or ip02.parameter_set("identified")
@@ -295,7 +422,15 @@ def run(
 
 
 def spread(seed: int, relative: float = 0.02, theta_relative: float = 0.05):
-    """A random spread of the parameters and the initial angle (one virtual-lab trial)."""
+    """A random spread of the parameters and the initial angle (one virtual-lab trial).
+
+    Examples
+    --------
+    >>> from coop.lab.experiment import spread
+    >>> pendulum, suspension, theta0 = spread(1)  # one trial's rig, 2 % about the nominal
+    >>> pendulum.name, abs(suspension.Ks / 900.0 - 1) < 0.1
+    ('trial', True)
+    """
     rng = np.random.default_rng(seed)
     base = ip02.parameter_set("identified")
     factors = 1 + relative * rng.standard_normal(5)
@@ -317,5 +452,13 @@ def spread(seed: int, relative: float = 0.02, theta_relative: float = 0.05):
 
 def periodic_rule_factory(sequence, N: int = 2):
     """A fresh periodic rule (eq. 4.4) for each trial of :func:`run`: the schedule without the
-    coordinator."""
+    coordinator.
+
+    Examples
+    --------
+    >>> from coop.lab.experiment import periodic_rule_factory
+    >>> rule = periodic_rule_factory((0, 1, 1))()
+    >>> [rule(n, None) for n in range(4)]
+    [0, 1, 1, 0]
+    """
     return lambda: switching.periodic(sequence, N)

@@ -34,7 +34,15 @@ __all__ = ["LabConfig", "VirtualIP02"]
 
 @dataclass(frozen=True)
 class LabConfig:
-    """Non-idealities of the virtual rig (SI units)."""
+    """Non-idealities of the virtual rig (SI units).
+
+    Examples
+    --------
+    >>> from coop.lab.ip02 import LabConfig
+    >>> c = LabConfig()
+    >>> c.cart_coulomb_N, c.amplifier_limit_V, c.car_rate_Hz
+    (0.15, 10.0, 1000.0)
+    """
 
     cart_coulomb_N: float = 0.15  # dry friction force on the cart
     pendulum_coulomb_Nm: float = 2.0e-4  # dry friction torque at the pivot
@@ -71,6 +79,23 @@ class VirtualIP02:
     seed : int
         Seed of the sensor noise; each experiment draws from one generator
         in call order, so the same sequence of calls gives the same logs.
+
+    Examples
+    --------
+    A car step and a free pendulum, as Lab 1 logs them (the same seed gives the same logs):
+
+    >>> from coop.lab.ip02 import VirtualIP02
+    >>> from coop.plants.ip02 import parameter_set
+    >>> rig = VirtualIP02(parameter_set("identified"), seed=0)
+    >>> car = rig.car_step(2.5, duration=1.0)
+    >>> sorted(car), len(car["time_s"]), float(max(car["voltage_V"]))
+    (['cart_position_m', 'time_s', 'voltage_V'], 1001, 2.5)
+    >>> sorted(rig.pendulum_free(duration=5.0))
+    ['pendulum_angle_rad', 'time_s']
+    >>> import numpy as np
+    >>> again = VirtualIP02(parameter_set("identified"), seed=0).car_step(2.5, duration=1.0)
+    >>> all(np.array_equal(again[k], car[k]) for k in car)
+    True
     """
 
     def __init__(self, params: IP02Parameters, config: LabConfig = LabConfig(), seed: int = 0):

@@ -40,6 +40,15 @@ class RigPlant:
         The map from measured positions to the state (:mod:`coop.lab.estimator`).
     u_max : tuple of (float or None), or None
         Per input, the symmetric limit ``|u| <= u_max`` (``None``: unlimited).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lab.estimator import Measurement
+    >>> from coop.lab.rig_controller import RigPlant
+    >>> m = Measurement(np.array([[1.0], [0.0]]), np.array([[0.0], [1.0]]))
+    >>> RigPlant(m, (10.0,)).limit, RigPlant(m).limit
+    (array([10.]), None)
     """
 
     measurement: Measurement
@@ -66,6 +75,24 @@ class RigController:
         One per plant.
     limits : sequence of (float or None)
         Per plant, the symmetric limit of every input (``None``: unlimited).
+
+    Examples
+    --------
+    The law a rig runs (what the exported C and Python controllers are tested against):
+
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop import spec
+    >>> from coop.export import controller
+    >>> specs = Path(coop.__file__).resolve().parents[1] / "data" / "specs"
+    >>> data = spec.load(specs / "chapter4_experiment.yaml")
+    >>> net = spec.network_spec(data)
+    >>> d = coop.design(net, 4)
+    >>> law = controller.from_design(net, spec.rig(data, net), d.sequence, d.gains).library_law()
+    >>> law.reset()
+    >>> u = law.step([0.0, -0.17, 0.0, 0.0, 0.0])  # cart, angle; road, chassis, wheel
+    >>> u.shape, law.sigma, bool(abs(u[0]) <= 10.0)  # both inputs; plant 1 served, within 10 V
+    ((2,), 0, True)
     """
 
     def __init__(

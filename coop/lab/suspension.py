@@ -37,7 +37,15 @@ __all__ = ["SuspensionLabConfig", "VirtualSuspension", "chirp", "square_wave", "
 
 @dataclass(frozen=True)
 class SuspensionLabConfig:
-    """What the rig adds to the linear model (assumed values, stated in every sidecar)."""
+    """What the rig adds to the linear model (assumed values, stated in every sidecar).
+
+    Examples
+    --------
+    >>> from coop.lab.suspension import SuspensionLabConfig
+    >>> c = SuspensionLabConfig()
+    >>> c.friction_N, c.rate_hz, c.force_limit_N
+    (0.03, 500.0, 15.0)
+    """
 
     friction_N: float = 0.03  # Coulomb friction between the plates [N]
     count_m: float = 2.0e-6  # encoder resolution of each plate position [m/count]
@@ -66,7 +74,15 @@ class SuspensionLabConfig:
 
 def chirp(amplitude: float, f0: float, f1: float, duration: float, fade: float = 1.0):
     """A linear chirp from ``f0`` to ``f1`` Hz over ``duration`` s, faded in and out over ``fade``
-    s (so it starts from rest): returns ``signal(t) -> (value, derivative)``."""
+    s (so it starts from rest): returns ``signal(t) -> (value, derivative)``.
+
+    Examples
+    --------
+    >>> from coop.lab.suspension import chirp
+    >>> signal = chirp(0.01, 0.5, 5.0, 10.0)
+    >>> signal(0.0)  # faded in: it starts from rest
+    (0.0, 0.0)
+    """
     k = (f1 - f0) / duration
 
     def signal(t: float):
@@ -95,7 +111,15 @@ def chirp(amplitude: float, f0: float, f1: float, duration: float, fade: float =
 
 def square_wave(amplitude: float, period: float, rise: float = 0.02, start: float = 0.5):
     """A road square wave of ``amplitude`` m and ``period`` s, with raised-cosine edges of
-    ``rise`` s (a real road plate cannot jump): ``signal(t) -> (value, derivative)``."""
+    ``rise`` s (a real road plate cannot jump): ``signal(t) -> (value, derivative)``.
+
+    Examples
+    --------
+    >>> from coop.lab.suspension import square_wave
+    >>> road = square_wave(0.01, 2.0)  # 1 cm, 2 s, rising at 0.5 s
+    >>> road(0.0), road(0.7)
+    ((0.0, 0.0), (0.01, 0.0))
+    """
 
     def edge(s):
         if s <= 0:
@@ -126,7 +150,15 @@ def _zero(t: float):
 
 @dataclass(frozen=True)
 class Experiment:
-    """One logged run: the road and force signals and the duration."""
+    """One logged run: the road and force signals and the duration.
+
+    Examples
+    --------
+    >>> from coop.lab.suspension import Experiment, VirtualSuspension
+    >>> log = VirtualSuspension().experiment(Experiment("quiet", "train", 0.5))
+    >>> sorted(log), len(log["time_s"])  # half a second at 500 Hz
+    (['force_N', 'road_m', 'sprung_m', 'time_s', 'unsprung_m'], 251)
+    """
 
     name: str
     role: str  # "train" or "validate"
@@ -172,7 +204,18 @@ EXPERIMENTS = (
 
 
 class VirtualSuspension:
-    """A seeded virtual Quanser active suspension (see the module docstring)."""
+    """A seeded virtual Quanser active suspension (see the module docstring).
+
+    Examples
+    --------
+    With neither road nor force the plates stay at rest, up to the encoders' noise:
+
+    >>> import numpy as np
+    >>> from coop.lab.suspension import VirtualSuspension
+    >>> log = VirtualSuspension(seed=0).run(duration=0.5)
+    >>> bool(np.abs(log["sprung_m"]).max() < 1e-5)  # a few 2-um counts
+    True
+    """
 
     def __init__(
         self,
