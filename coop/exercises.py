@@ -25,7 +25,15 @@ RTOL = 1e-4
 @dataclass(frozen=True)
 class Exercise:
     """One checkable exercise: what to compute, where the answer comes from, and how close is
-    right."""
+    right.
+
+    Examples
+    --------
+    >>> from coop.exercises import EXERCISES
+    >>> ex = EXERCISES["6.1"]
+    >>> ex.label, ex.rtol  # a count: exact
+    ('6.1', 0.0)
+    """
 
     label: str
     question: str
@@ -36,7 +44,14 @@ class Exercise:
 
 @dataclass(frozen=True)
 class Verdict:
-    """The outcome of :func:`check`."""
+    """The outcome of :func:`check`.
+
+    Examples
+    --------
+    >>> from coop.exercises import check
+    >>> bool(check("6.1", 150)), bool(check("6.1", 243))  # 3^5 - 3 2^5 + 3; not every plant served
+    (True, False)
+    """
 
     label: str
     correct: bool
@@ -260,7 +275,14 @@ EXERCISES = {
 
 
 def expected(label: str) -> float:
-    """The expected answer of an exercise (for teachers; students use :func:`check`)."""
+    """The expected answer of an exercise (for teachers; students use :func:`check`).
+
+    Examples
+    --------
+    >>> from coop.exercises import expected
+    >>> expected("6.1")
+    150.0
+    """
     return float(_entry(label).answer())
 
 
@@ -280,6 +302,14 @@ def check(label: str, answer) -> Verdict:
     ------
     InputError
         If the label is unknown or the answer is not a finite number.
+
+    Examples
+    --------
+    >>> from coop.exercises import check
+    >>> check("6.1", 150).message
+    'exercise 6.1: correct (within 0 relative)'
+    >>> check("6.1", 140).message  # how far off, not the answer
+    'exercise 6.1: not yet: 0.067 relative too low (tolerance 0)'
     """
     ex = _entry(label)
     try:

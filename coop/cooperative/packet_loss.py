@@ -705,7 +705,17 @@ def monte_carlo(
 
 @dataclass(frozen=True)
 class LossRow:
-    """One scheduler under loss: the exact expected cost where it exists, and Monte Carlo."""
+    """One scheduler under loss: the exact expected cost where it exists, and Monte Carlo.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> study = coop.loss_study(coop.compare(two_integrators(), 2), 0.1, 200)
+    >>> row = study.row("periodic")
+    >>> row.name, row.expected_cost is not None, row.ms_stability_limit > 0.1
+    ('periodic', True, True)
+    """
 
     name: str
     expected_cost: float | None  # exact (periodic schedulers, mean-square stable), else None

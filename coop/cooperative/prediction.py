@@ -55,7 +55,15 @@ __all__ = [
 @dataclass(frozen=True)
 class LQGPlant:
     """A discrete plant with its LQG weights and noise covariances (``V = None``: perfect
-    state measurement, ``C = I``)."""
+    state measurement, ``C = I``).
+
+    Examples
+    --------
+    >>> from coop.cooperative import prediction
+    >>> plants = prediction.random_plants(n=2, m=1, p=1, N=2)  # the published example's generator
+    >>> plants[0].A.shape, plants[0].name
+    ((2, 2), 'plant 1')
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -68,7 +76,20 @@ class LQGPlant:
 
 
 def lqg_plant(A, B, C, Q, R, W, V, name: str = "plant") -> LQGPlant:
-    """Validate an :class:`LQGPlant`; errors name the matrix."""
+    """Validate an :class:`LQGPlant`; errors name the matrix.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.cooperative.prediction import lqg_plant
+    >>> I = np.eye(1)
+    >>> lqg_plant(I, I, I, I, I, I, I, "cart").name
+    'cart'
+    >>> lqg_plant(np.eye(2), I, I, I, I, I, I, "cart")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: cart.B: expected 2 rows, got shape (1, 1)
+    """
     A = validation.matrix(f"{name}.A", A, square=True)
     n = A.shape[0]
     B = validation.matrix(f"{name}.B", B, rows=n)
@@ -82,7 +103,16 @@ def lqg_plant(A, B, C, Q, R, W, V, name: str = "plant") -> LQGPlant:
 
 
 def perfect_measurement(p: LQGPlant) -> LQGPlant:
-    """The same plant with ``C = I`` and ``V = 0`` (the state is measured exactly)."""
+    """The same plant with ``C = I`` and ``V = 0`` (the state is measured exactly).
+
+    Examples
+    --------
+    >>> from coop.cooperative import prediction
+    >>> plants = prediction.random_plants(n=2, m=1, p=1, N=2)  # the published example's generator
+    >>> exact = prediction.perfect_measurement(plants[0])
+    >>> exact.V is None, exact.C.tolist()
+    (True, [[1.0, 0.0], [0.0, 1.0]])
+    """
     return LQGPlant(p.A, p.B, np.eye(p.A.shape[0]), p.Q, p.R, p.W, None, p.name)
 
 
@@ -90,7 +120,16 @@ def random_plants(n: int, m: int, p: int, N: int, seed: int = 20) -> list[LQGPla
     """The random plants of the published example (``systems(n, m, p, N, M, seed)``), drawn in
     the same order from numpy's legacy generator seeded with ``seed``: per plant, ``A`` uniform
     on [0, 1) redrawn until its largest eigenvalue is at least 1 (unstable), then ``B``, ``C``
-    uniform, then ``Q, R, W, V`` each ``(M + M')/2 + k I`` with ``M`` uniform ``k x k``."""
+    uniform, then ``Q, R, W, V`` each ``(M + M')/2 + k I`` with ``M`` uniform ``k x k``.
+
+    Examples
+    --------
+    >>> from coop.cooperative import prediction
+    >>> plants = prediction.random_plants(n=2, m=1, p=1, N=2)  # the published example's generator
+    >>> import numpy as np
+    >>> len(plants), bool(max(abs(np.linalg.eigvals(plants[0].A))) >= 1)  # unstable
+    (2, True)
+    """
     rng = np.random.RandomState(seed)
 
     def spd(k):
@@ -111,7 +150,14 @@ def random_plants(n: int, m: int, p: int, N: int, seed: int = 20) -> list[LQGPla
 
 def elapsed(sequence: Sequence[int], i: int) -> list[int]:
     """``tau_i(n)``: steps since plant ``i`` (0-based) was last updated, at each phase of the
-    periodic sequence (0 at its own updates)."""
+    periodic sequence (0 at its own updates).
+
+    Examples
+    --------
+    >>> from coop.cooperative.prediction import elapsed
+    >>> elapsed((0, 1, 1), 0), elapsed((0, 1, 1), 1)
+    ([0, 1, 2], [1, 0, 0])
+    """
     seq = list(sequence)
     if i not in seq:
         raise InputError("sequence", f"a sequence that updates plant {i + 1}", str(seq))
@@ -147,7 +193,17 @@ def _loop_cost(p: LQGPlant, terms, taus) -> float:
 
 def schedule_cost(plants: Sequence[LQGPlant], sequence: Sequence[int] | None) -> float:
     """The per-step average LQG cost of a periodic sequence (0-based; ``None``: every plant
-    updated at every step), summed over the plants (module docstring)."""
+    updated at every step), summed over the plants (module docstring).
+
+    Examples
+    --------
+    Updating every plant at every step (``None``) is the lower bound of any schedule:
+
+    >>> from coop.cooperative import prediction
+    >>> plants = prediction.random_plants(n=2, m=1, p=1, N=2)  # the published example's generator
+    >>> prediction.schedule_cost(plants, None) < prediction.schedule_cost(plants, (0, 1))
+    True
+    """
     return sum(
         _loop_cost(p, _plant_terms(p), [0] if sequence is None else elapsed(sequence, i))
         for i, p in enumerate(plants)
@@ -157,7 +213,15 @@ def schedule_cost(plants: Sequence[LQGPlant], sequence: Sequence[int] | None) ->
 def to_plants(plants: Sequence[LQGPlant]) -> list[Plant]:
     """The same plants in this library's formulation: discrete, state feedback, ``z = [Q^1/2 x;
     R^1/2 u]``, disturbance input ``H = W^1/2`` (its columns' costs add up to the white-noise
-    average)."""
+    average).
+
+    Examples
+    --------
+    >>> from coop.cooperative import prediction
+    >>> plants = prediction.random_plants(n=2, m=1, p=1, N=2)  # the published example's generator
+    >>> [p.name for p in prediction.to_plants(plants)]
+    ['plant 1', 'plant 2']
+    """
     out = []
     for p in plants:
         n, m = p.B.shape
@@ -170,7 +234,16 @@ def to_plants(plants: Sequence[LQGPlant]) -> list[Plant]:
 
 def best_schedule(plants: Sequence[LQGPlant], kappa: int) -> tuple[tuple, float]:
     """The cheapest sequence of ``C(kappa)`` for :func:`schedule_cost`, by exhaustive search
-    (``N^kappa`` sequences; ties go to the lowest thesis index). Returns ``(sequence, cost)``."""
+    (``N^kappa`` sequences; ties go to the lowest thesis index). Returns ``(sequence, cost)``.
+
+    Examples
+    --------
+    >>> from coop.cooperative import prediction
+    >>> plants = prediction.random_plants(n=2, m=1, p=1, N=2)  # the published example's generator
+    >>> sequence, cost = prediction.best_schedule(plants, 3)
+    >>> sequence, round(cost, 2)
+    ((0, 0, 1), 288.07)
+    """
     from coop.sequences import (
         best_of,
         require_period_serves_all,
