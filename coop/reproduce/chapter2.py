@@ -19,6 +19,10 @@ class Table21:
     ``to_dict()`` is the ``python -m coop reproduce table-2.1 --json`` object:
     ``{"rows": [{kappa, guaranteed_cost, periodic_cost, state_dependent_cost, sequence (1-based),
     ..., published: {...}}], "steps": .., "metzler_cost": .., "metzler": {...}}``.
+
+    Examples
+    --------
+    See :func:`table_2_1`.
     """
 
     rows: tuple  # study.KappaRow
@@ -50,7 +54,18 @@ def table_2_1(
     solver: str | None = None,
     progress: bool = False,
 ) -> Table21:
-    """Recompute Table 2.1 (and Theorem 2.2's 129.91) for the example of eqs. (2.43)-(2.44)."""
+    """Recompute Table 2.1 (and Theorem 2.2's 129.91) for the example of eqs. (2.43)-(2.44).
+
+    Examples
+    --------
+    Table 2.1's first row, kappa = 2 (printed: (2 1) and 129.9):
+
+    >>> from coop.reproduce.chapter2 import table_2_1
+    >>> t = table_2_1(kappas=[2], metzler_step=None)
+    >>> row = t.rows[0]
+    >>> row.search.best.sequence, round(row.guaranteed_cost, 1)
+    ((1, 0), 129.9)
+    """
     pub = values()["chapter2_example"]
     table = pub["table_2_1"]
     kappas = list(table["kappa"]) if kappas is None else list(kappas)

@@ -39,12 +39,27 @@ AMPLITUDES = (2.5, 3.0, 3.5, 4.0)
 
 
 def default_log_dir() -> Path:
-    """``data/ip02``: the virtual-lab logs behind Tables 3.2 and 3.3."""
+    """``data/ip02``: the virtual-lab logs behind Tables 3.2 and 3.3.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter3 import default_log_dir
+    >>> default_log_dir().name
+    'ip02'
+    """
     return data_dir() / "ip02"
 
 
 def car_fits(log_dir: str | Path | None = None, fit_method: str = "least-squares"):
-    """Step fits of the eight car logs: (without mass, with mass)."""
+    """Step fits of the eight car logs: (without mass, with mass).
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter3 import car_fits
+    >>> without, with_mass = car_fits()
+    >>> [f.file for f in without][:2]
+    ['car_2.5V.csv', 'car_3.0V.csv']
+    """
     log_dir = Path(log_dir) if log_dir else default_log_dir()
     fit = []
     for suffix in ("", "_mass"):
@@ -59,7 +74,12 @@ def car_fits(log_dir: str | Path | None = None, fit_method: str = "least-squares
 @dataclass(frozen=True)
 class Table32:
     """Table 3.2 identified from the car logs: ``Aeq`` [N/V], ``Meq`` [kg], ``Beq`` [kg/s], the
-    Coulomb force where the method estimates it, the step fits behind them, and the printed row."""
+    Coulomb force where the method estimates it, the step fits behind them, and the printed row.
+
+    Examples
+    --------
+    See :func:`table_3_2`.
+    """
 
     Aeq: float
     Meq: float
@@ -91,7 +111,12 @@ class Table32:
 class Table33:
     """Table 3.3 identified from the free oscillation: ``xi``, ``omega_n`` [rad/s], ``Jp``
     [kg m^2], ``Bp`` [N m s/rad], the Coulomb torque where the method estimates it, and the
-    printed row."""
+    printed row.
+
+    Examples
+    --------
+    See :func:`table_3_3`.
+    """
 
     xi: float
     omega_n: float
@@ -119,7 +144,12 @@ class Table33:
 @dataclass(frozen=True)
 class LinearModel:
     """Eq. (3.30): the linearised ``A``, ``B`` (arrays), the printed matrices, and the relative
-    difference of each entry that is printed non-zero (0 elsewhere)."""
+    difference of each entry that is printed non-zero (0 elsewhere).
+
+    Examples
+    --------
+    See :func:`eq_3_30`.
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -144,7 +174,17 @@ def table_3_2(
     method: str = "coulomb",
     added_mass: float | None = None,
 ) -> Table32:
-    """Table 3.2 (Aeq, Meq, Beq) identified from the car logs, with the published row."""
+    """Table 3.2 (Aeq, Meq, Beq) identified from the car logs, with the published row.
+
+    Examples
+    --------
+    Table 3.2 from the shipped virtual-lab logs (printed: Aeq 1.0274, Meq 1.1570):
+
+    >>> from coop.reproduce.chapter3 import table_3_2
+    >>> t = table_3_2()
+    >>> round(t.Aeq, 3), round(t.Meq, 3)
+    (1.027, 1.157)
+    """
     pub = values()["chapter3_ip02"]["table_3_2_identified_car"]
     without, with_ = car_fits(log_dir, fit_method)
     mk = pub["added_mass_kg"] if added_mass is None else added_mass
@@ -162,7 +202,16 @@ def table_3_2(
 
 
 def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = None) -> Table33:
-    """Table 3.3 (xi, omega_n, Bp, Jp) identified from the free-oscillation log."""
+    """Table 3.3 (xi, omega_n, Bp, Jp) identified from the free-oscillation log.
+
+    Examples
+    --------
+    Table 3.3 from the shipped free-pendulum log (printed: omega_n 4.72 rad/s):
+
+    >>> from coop.reproduce.chapter3 import table_3_3
+    >>> round(table_3_3().omega_n, 2)
+    4.72
+    """
     pub = values()["chapter3_ip02"]
     log_dir = Path(log_dir) if log_dir else default_log_dir()
     df = logs.read(log_dir / "pendulum_free.csv", "pendulum")
@@ -191,7 +240,12 @@ def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = Non
 @dataclass(frozen=True)
 class Table34Row:
     """One parameter of Table 3.4: Quanser's value, the identified one, the variation between
-    them in %, and the printed row (``quanser``, ``identified``, ``variation_percent``)."""
+    them in %, and the printed row (``quanser``, ``identified``, ``variation_percent``).
+
+    Examples
+    --------
+    See :func:`table_3_4`.
+    """
 
     quanser: float
     identified: float
@@ -209,7 +263,15 @@ class Table34Row:
 
 def table_3_4(car: Table32 | None = None, pend: Table33 | None = None) -> dict[str, Table34Row]:
     """Table 3.4: Quanser values beside the identified ones, with the variation in %, one
-    :class:`Table34Row` per parameter (``Aeq``, ``Beq``, ``Meq``, ``Bp``, ``Jp``)."""
+    :class:`Table34Row` per parameter (``Aeq``, ``Beq``, ``Meq``, ``Bp``, ``Jp``).
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter3 import table_3_4
+    >>> row = table_3_4()["Aeq"]
+    >>> row.quanser, row.published["identified"]  # Table 3.4's Aeq row as printed
+    (1.0717, 1.0274)
+    """
     car = car or table_3_2()
     pend = pend or table_3_3()
     quanser = ip02.parameter_set("quanser")
@@ -224,7 +286,15 @@ def table_3_4(car: Table32 | None = None, pend: Table33 | None = None) -> dict[s
 
 def eq_3_30(params: ip02.IP02Parameters | None = None) -> LinearModel:
     """Eq. (3.30): the linearised A, B from a parameter set (default: identified), with the
-    published matrices and the relative difference of each non-zero entry."""
+    published matrices and the relative difference of each non-zero entry.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter3 import eq_3_30
+    >>> m = eq_3_30()
+    >>> round(float(m.A[3, 1]), 2), round(float(m.B[2, 0]), 4)  # printed: 25.4435, 0.8459
+    (25.44, 0.8459)
+    """
     params = params or ip02.parameter_set("identified")
     A, B = ip02.linearised(params)
     pub = values()["chapter3_ip02"]
@@ -234,7 +304,12 @@ def eq_3_30(params: ip02.IP02Parameters | None = None) -> LinearModel:
 
 @dataclass(frozen=True)
 class SuspensionModel:
-    """Eq. (3.33): the suspension's ``A``, ``B``, ``H`` (arrays) and the printed matrices."""
+    """Eq. (3.33): the suspension's ``A``, ``B``, ``H`` (arrays) and the printed matrices.
+
+    Examples
+    --------
+    See :func:`eq_3_33`.
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -252,7 +327,14 @@ class SuspensionModel:
 
 
 def eq_3_33() -> SuspensionModel:
-    """Eq. (3.33): the suspension's A, B, H from the parameters printed before it."""
+    """Eq. (3.33): the suspension's A, B, H from the parameters printed before it.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter3 import eq_3_33
+    >>> eq_3_33().A[3].round(2).tolist()  # printed: 900, 7.50, -2300, -12.50
+    [900.0, 7.5, -2300.0, -12.5]
+    """
     A, B, H = suspension.matrices()
     pub = values()["chapter3_suspension"]
     return SuspensionModel(

@@ -35,7 +35,12 @@ __all__ = [
 class Example4:
     """Theorem 4.2 on the academic example of section 4.1.3, beside the published cost,
     sequence and gains: the certified design (exhaustive engine), each plant's relative gain
-    difference ``|L - L_pub| / |L_pub|``, and the printed values."""
+    difference ``|L - L_pub| / |L_pub|``, and the printed values.
+
+    Examples
+    --------
+    See :func:`example_4`.
+    """
 
     design: design_search.Design
     gain_relative_difference: tuple
@@ -51,7 +56,15 @@ class Example4:
 
 
 def example_4(kappa: int = 4, solver: str | None = None) -> Example4:
-    """Theorem 4.2 on the academic example, beside the published cost, sequence and gains."""
+    """Theorem 4.2 on the academic example, beside the published cost, sequence and gains.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter4 import example_4
+    >>> ex = example_4(2)
+    >>> ex.design.sequence
+    (0, 1)
+    """
     pub = values()["chapter4_academic_example"]
     net = chapter4_academic_example()
     d = design_search.design(net, kappa, engine="exhaustive", solver=solver)
@@ -78,7 +91,12 @@ def example_4(kappa: int = 4, solver: str | None = None) -> Example4:
 
 @dataclass(frozen=True)
 class ExperimentWeights:
-    """The recovered output weights of section 4.2 and how they were found."""
+    """The recovered output weights of section 4.2 and how they were found.
+
+    Examples
+    --------
+    See :func:`experiment_weights`.
+    """
 
     pendulum: weights.WeightFit
     suspension: weights.WeightFit
@@ -98,7 +116,15 @@ DISTINCT_COST_KAPPAS = (2, 3, 5, 7)
 
 
 def experiment_plants_unit():
-    """Design matrices of section 4.2: eq. (3.30) from the identified set, and eq. (3.33)."""
+    """Design matrices of section 4.2: eq. (3.30) from the identified set, and eq. (3.33).
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter4 import experiment_plants_unit
+    >>> pendulum, suspension = experiment_plants_unit()
+    >>> pendulum[0].shape, suspension[0].shape  # (A, ...) of each plant
+    ((4, 4), (4, 4))
+    """
     A1, B1 = ip02.linearised(ip02.parameter_set("identified"))
     A2, B2, H2 = suspension.matrices()
     return (A1, B1), (A2, B2, H2)
@@ -119,6 +145,16 @@ def experiment_weights(
 
     ``h`` defaults to the published 0.01 s; with another ``h`` the weights are still fitted to
     the published gains and costs (which were computed for 0.01 s), so treat it as a what-if.
+
+    Examples
+    --------
+    The unpublished weights of section 4.2, recovered from the printed gains (a fit to printed
+    numbers, so it is no evidence of reproduction):
+
+    >>> from coop.reproduce.chapter4 import experiment_weights
+    >>> ew = experiment_weights(starts=1)
+    >>> ew.network.N, ew.pendulum.relative_residual < 1e-3
+    (2, True)
     """
     pub = values()["chapter4_experiment"]
     h = pub["h"] if h is None else h
@@ -170,7 +206,12 @@ class ShareScan:
 
     For each pendulum share ``s`` of the kappa = 2 cost, the two scales are set so that the
     kappa = 2 optimum costs exactly the printed 4.1164 with that split; then every sequence's
-    cost follows (each plant's cost is linear in its scale)."""
+    cost follows (each plant's cost is linear in its scale).
+
+    Examples
+    --------
+    See :func:`share_scan`.
+    """
 
     shares: np.ndarray
     kappas: tuple
@@ -185,7 +226,15 @@ def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> Sh
 
     Every sequence of every kappa is evaluated at unit scale (one Theorem 4.2 SDP per plant and
     base pattern), so the scan itself needs no further SDPs. kappa = 6 is left out by default:
-    its printed sequence is a misprint (see :func:`experiment_weights`)."""
+    its printed sequence is a misprint (see :func:`experiment_weights`).
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter4 import experiment_weights, share_scan
+    >>> scan = share_scan(experiment_weights(starts=1), shares=[0.5], kappas=(2,))
+    >>> scan.kappas, scan.failed_patterns
+    ((2,), 0)
+    """
     from itertools import product
 
     from coop.errors import CoopError
@@ -241,6 +290,10 @@ class Table41Row:
 
     Sequences are 0-based tuples (plant ``i`` is served as ``i``); ``to_dict()`` gives the
     1-based JSON row of ``python -m coop reproduce table-4.1 --json``.
+
+    Examples
+    --------
+    See :func:`table_4_1`.
     """
 
     kappa: int
@@ -283,7 +336,15 @@ def table_4_1(
     """Table 4.1 recomputed: the best Theorem 4.2 value and sequence for each kappa.
 
     Uses the fast, exact search (:mod:`coop.cooperative.dp`); ``tests/cooperative/test_dp.py``
-    checks it against the exhaustive one."""
+    checks it against the exhaustive one.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter4 import experiment_weights, table_4_1
+    >>> rows = table_4_1(experiment_weights(starts=1).network, kappas=(2, 3))
+    >>> [(r.kappa, r.sequence) for r in rows]  # printed: (1 2) and (1 2 2)
+    [(2, (0, 1)), (3, (0, 1, 1))]
+    """
     table = values()["chapter4_experiment"]["table_4_1"]
     out = []
     for k in kappas:
@@ -339,7 +400,15 @@ RIGS = {
 
 def experiment_spec(ew: ExperimentWeights) -> dict:
     """The network spec (``python -m coop design``) of the experiment with the recovered weights,
-    and each rig's measurements and limits (:data:`RIGS`)."""
+    and each rig's measurements and limits (:data:`RIGS`).
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter4 import experiment_spec, experiment_weights
+    >>> spec = experiment_spec(experiment_weights(starts=1))
+    >>> sorted(spec), len(spec["plants"])
+    (['h', 'plants'], 2)
+    """
     plants = []
     for sp in ew.network.plants:
         p = sp.plant

@@ -42,12 +42,26 @@ ROBUST_SETS = ("identified", "quanser", "quanser-sheet")
 
 
 def experiment_network() -> Network:
-    """Section 4.2's network (IP02 + active suspension, h = 0.01 s, recovered weights)."""
+    """Section 4.2's network (IP02 + active suspension, h = 0.01 s, recovered weights).
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter7 import experiment_network
+    >>> experiment_network().N
+    2
+    """
     return spec.network_spec(spec.load(data_dir() / "specs" / "chapter4_experiment.yaml"))
 
 
 def robust_experiment_spec(sets=ROBUST_SETS) -> dict:
-    """The experiment's spec with ``vertices`` on the pendulum: eq. (3.30) for each set."""
+    """The experiment's spec with ``vertices`` on the pendulum: eq. (3.30) for each set.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter7 import robust_experiment_spec
+    >>> sorted(robust_experiment_spec())
+    ['h', 'plants']
+    """
     data = spec.load(data_dir() / "specs" / "chapter4_experiment.yaml")
     vertices = []
     for name in sets:
@@ -58,7 +72,14 @@ def robust_experiment_spec(sets=ROBUST_SETS) -> dict:
 
 
 def robust_experiment_network() -> Network:
-    """The shipped ``data/specs/chapter7_robust_experiment.yaml`` as a network."""
+    """The shipped ``data/specs/chapter7_robust_experiment.yaml`` as a network.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter7 import robust_experiment_network
+    >>> [sp.n_vertices for sp in robust_experiment_network().plants]  # three IP02 parameter sets
+    [3, 1]
+    """
     return spec.network_spec(spec.load(data_dir() / "specs" / "chapter7_robust_experiment.yaml"))
 
 
@@ -70,7 +91,14 @@ def demirel_published() -> dict:
 
 
 def demirel_plants() -> list:
-    """The study's three plants, drawn by :func:`coop.cooperative.prediction.random_plants`."""
+    """The study's three plants, drawn by :func:`coop.cooperative.prediction.random_plants`.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter7 import demirel_plants
+    >>> len(demirel_plants())
+    3
+    """
     g = demirel_published()["generator"]
     return prediction.random_plants(g["n"], g["m"], g["p"], g["N"], g["seed"])
 
@@ -94,6 +122,10 @@ class DemirelRow:
         This library's formulation on the same plants with perfect measurement (held inputs,
         Theorem 4.2 gains co-designed with the sequence, average cost); ``None`` above
         ``max_search_period``.
+
+    Examples
+    --------
+    See :func:`demirel_table`.
     """
 
     period: int
@@ -108,7 +140,17 @@ class DemirelRow:
 
 
 def demirel_table(max_search_period: int = 7, progress: bool = False) -> list[DemirelRow]:
-    """Every printed row of the study, recomputed, with both formulations beside it."""
+    """Every printed row of the study, recomputed, with both formulations beside it.
+
+    Examples
+    --------
+    The published period-3 loss, recomputed:
+
+    >>> from coop.reproduce.chapter7 import demirel_table
+    >>> row = demirel_table(3)[0]
+    >>> row.printed_loss.text, round(row.recomputed_loss, 4)
+    ('576.2013', 576.2013)
+    """
     plants = demirel_plants()
     perfect = [prediction.perfect_measurement(p) for p in plants]
     net = network(prediction.to_plants(perfect), 1.0)
@@ -144,7 +186,15 @@ def demirel_table(max_search_period: int = 7, progress: bool = False) -> list[De
 
 def meeting_point() -> tuple[float, float]:
     """Every plant updated at every step with perfect measurement: the study's ``Tr(S W)`` and
-    this library's ``unconstrained`` average cost of the same plants, which must be equal."""
+    this library's ``unconstrained`` average cost of the same plants, which must be equal.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter7 import meeting_point
+    >>> a, b = meeting_point()
+    >>> abs(a - b) < 1e-9 * a
+    True
+    """
     from coop.cooperative import periodic_lqr
 
     plants = [prediction.perfect_measurement(p) for p in demirel_plants()]
@@ -161,7 +211,17 @@ def loss_curves(
 ):
     """Every scheduler's cost against the loss probability: one
     :func:`coop.loss_study` per ``p`` (the stability limits computed once).
-    Returns a pandas DataFrame with one row per ``(p, scheduler)``."""
+    Returns a pandas DataFrame with one row per ``(p, scheduler)``.
+
+    Examples
+    --------
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> from coop.reproduce.chapter7 import loss_curves
+    >>> curves = loss_curves(coop.compare(two_integrators(), 2), [0.1], 50)
+    >>> sorted(set(curves["scheduler"]))[:3]
+    ['coordinator', 'periodic', 'periodic-lqr']
+    """
     import pandas as pd
 
     from coop.cooperative import packet_loss
@@ -206,7 +266,12 @@ def loss_curves(
 @dataclass(frozen=True)
 class PolytopeStudy:
     """Nominal and robust designs on plants drawn inside the polytope
-    (:mod:`coop.cooperative.robustness`)."""
+    (:mod:`coop.cooperative.robustness`).
+
+    Examples
+    --------
+    See :func:`polytope_study`.
+    """
 
     nominal: object  # coop.Design on the nominal plants
     robust: object  # coop.Design with robust=True
@@ -223,7 +288,15 @@ class PolytopeStudy:
 
 def polytope_study(net: Network, kappa: int, samples: int = 200, seed: int = 0) -> PolytopeStudy:
     """Design nominally and robustly on ``net`` (plants with vertices), then evaluate both on the
-    same ``samples`` plants drawn uniformly inside the continuous-time polytopes."""
+    same ``samples`` plants drawn uniformly inside the continuous-time polytopes.
+
+    Examples
+    --------
+    >>> from coop.reproduce.chapter7 import polytope_study, robust_experiment_network
+    >>> study = polytope_study(robust_experiment_network(), 2, samples=5)
+    >>> study.price_of_robustness >= 0  # the robust design costs more at the nominal plants
+    True
+    """
     import numpy as np
 
     from coop.cooperative import analysis, robustness

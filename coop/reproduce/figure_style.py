@@ -56,7 +56,19 @@ def apply() -> None:
 
 def figure_widths_in(notebook) -> list[tuple[int, float]]:
     """``(cell index, width in inches)`` of every PNG figure in an executed notebook, read from
-    the PNG's own header: figures are drawn at :data:`DPI` and shown at twice the pixels."""
+    the PNG's own header: figures are drawn at :data:`DPI` and shown at twice the pixels.
+
+    Examples
+    --------
+    >>> import json, tempfile
+    >>> from pathlib import Path
+    >>> from coop.reproduce.figure_style import figure_widths_in
+    >>> nb = {"cells": [{"cell_type": "markdown", "source": "no figure"}]}
+    >>> path = Path(tempfile.mkdtemp()) / "empty.ipynb"
+    >>> _ = path.write_text(json.dumps(nb))
+    >>> figure_widths_in(path)
+    []
+    """
     import base64
     import json
     import struct

@@ -110,7 +110,19 @@ _RELATION_MARK = {"equal": "±", "at most": "≤ ", "at least": "≥ "}
 
 @dataclass
 class Entry:
-    """One compared number."""
+    """One compared number.
+
+    Examples
+    --------
+    A printed 1.25 carries half a unit of its last digit, 0.004 relative, as its tolerance:
+
+    >>> from coop.reproduce.ledger import Ledger
+    >>> from coop.reproduce.published import Printed
+    >>> ledger = Ledger("chapter 9", "09_example")
+    >>> e = ledger.check("Table 9.9", "a value", Printed("1.25"), 1.2504, kind="published")
+    >>> e.tolerance, e.expected
+    (0.004, 'matches')
+    """
 
     artefact: str  # e.g. "Table 2.1"
     quantity: str  # e.g. "guaranteed cost, kappa = 2"
@@ -172,7 +184,14 @@ def _printed_half_unit(text: str) -> float:
 
 @dataclass(frozen=True)
 class Fit:
-    """A fit of unpublished quantities to published numbers."""
+    """A fit of unpublished quantities to published numbers.
+
+    Examples
+    --------
+    >>> from coop.reproduce.ledger import Fit
+    >>> Fit("weights", 6, 8, "the section 4.2 weights").parameters
+    6
+    """
 
     name: str
     parameters: int  # free parameters fitted
@@ -185,7 +204,21 @@ class Ledger:
     """The entries of one chapter.
 
     ``binding`` is True when the notebook runs with the published configuration; see the module
-    docstring."""
+    docstring.
+
+    Examples
+    --------
+    A comparison that fails where it was expected to match stops the notebook:
+
+    >>> from coop.reproduce.ledger import Ledger
+    >>> from coop.reproduce.published import Printed
+    >>> ledger = Ledger("chapter 9", "09_example")
+    >>> ledger.check("Table 9.9", "a value", Printed("1.25"), 1.3, kind="published")
+    ... # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    AssertionError: Table 9.9, a value: computed 1.3 vs published 1.25 (relative difference ...
+    """
 
     chapter: str
     page: str
@@ -365,7 +398,21 @@ class Ledger:
 
 
 def load_all(folder: str | Path) -> list[dict]:
-    """Every saved ledger in ``folder``, sorted by chapter name."""
+    """Every saved ledger in ``folder``, sorted by chapter name.
+
+    Examples
+    --------
+    >>> from coop.reproduce.ledger import Ledger
+    >>> from coop.reproduce.published import Printed
+    >>> ledger = Ledger("chapter 9", "09_example")
+    >>> import tempfile
+    >>> from coop.reproduce.ledger import load_all
+    >>> _ = ledger.check("Table 9.9", "a value", Printed("1.25"), 1.2504, kind="published")
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = ledger.save(folder)
+    >>> [(c["chapter"], len(c["entries"])) for c in load_all(folder)]
+    [('chapter 9', 1)]
+    """
     folder = Path(folder)
     return [json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))]
 
@@ -377,6 +424,19 @@ def headline(entries) -> dict:
     ``entries`` are the dicts of :meth:`Ledger.save` (``load_all``). The first group,
     ``"thesis"``, is the headline: published thesis numbers, relation "equal", at a tolerance no
     wider than half a unit in the last printed digit, not undetermined.
+
+    Examples
+    --------
+    >>> from coop.reproduce.ledger import Ledger
+    >>> from coop.reproduce.published import Printed
+    >>> ledger = Ledger("chapter 9", "09_example")
+    >>> import tempfile
+    >>> from coop.reproduce.ledger import headline, load_all
+    >>> e = ledger.check("Table 9.9", "a value", Printed("1.25"), 1.2504, kind="published")
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = ledger.save(folder)
+    >>> headline(load_all(folder)[0]["entries"])["thesis"]
+    {'rows': 1, 'match': 1, 'expected_differ': 0, 'unexpected': 0}
     """
     counts = {
         g: {"rows": 0, "match": 0, "expected_differ": 0, "unexpected": 0}

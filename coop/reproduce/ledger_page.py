@@ -90,6 +90,21 @@ def group_table(rows: pd.DataFrame) -> str:
     reason and a link to the section that explains it.
 
     ``rows`` holds the saved entries' fields (one row per entry).
+
+    Examples
+    --------
+    >>> from coop.reproduce.ledger import Ledger
+    >>> from coop.reproduce.published import Printed
+    >>> ledger = Ledger("chapter 9", "09_example")
+    >>> import tempfile
+    >>> import pandas as pd
+    >>> from coop.reproduce.ledger import load_all
+    >>> from coop.reproduce.ledger_page import group_table
+    >>> _ = ledger.check("Table 9.9", "a value", Printed("1.25"), 1.2504, kind="published")
+    >>> folder = tempfile.mkdtemp()
+    >>> _ = ledger.save(folder)
+    >>> "<table" in group_table(pd.DataFrame(load_all(folder)[0]["entries"]))
+    True
     """
     shown = []
     for _, r in rows.iterrows():

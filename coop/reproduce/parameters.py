@@ -50,49 +50,124 @@ def _is_int(v) -> bool:
 
 
 def count(v):
-    """An integer >= 1."""
+    """An integer >= 1.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"x": 3}, x=P.count)["x"]
+    3
+    >>> P.check({"x": 0}, x=P.count)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter x: expected ...
+    """
     if not _is_int(v) or v < 1:
         raise _Bad("an integer >= 1")
     return v
 
 
 def non_negative_int(v):
-    """An integer >= 0 (a seed)."""
+    """An integer >= 0 (a seed).
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"x": 0}, x=P.non_negative_int)["x"]
+    0
+    >>> P.check({"x": -1}, x=P.non_negative_int)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter x: expected ...
+    """
     if not _is_int(v) or v < 0:
         raise _Bad("an integer >= 0")
     return v
 
 
 def positive(v):
-    """A finite number > 0."""
+    """A finite number > 0.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"x": 0.5}, x=P.positive)["x"]
+    0.5
+    >>> P.check({"x": 0}, x=P.positive)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter x: expected ...
+    """
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
         raise _Bad("a finite number > 0")
     return float(v)
 
 
 def non_negative(v):
-    """A finite number >= 0."""
+    """A finite number >= 0.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"x": 0.0}, x=P.non_negative)["x"]
+    0.0
+    >>> P.check({"x": -0.5}, x=P.non_negative)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter x: expected ...
+    """
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
         raise _Bad("a finite number >= 0")
     return float(v)
 
 
 def boolean(v):
-    """True or False."""
+    """True or False.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"x": True}, x=P.boolean)["x"]
+    True
+    >>> P.check({"x": 'yes'}, x=P.boolean)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter x: expected ...
+    """
     if not isinstance(v, bool):
         raise _Bad("True or False")
     return v
 
 
 def text(v):
-    """A non-empty string."""
+    """A non-empty string.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"x": '63%'}, x=P.text)["x"]
+    '63%'
+    >>> P.check({"x": 3}, x=P.text)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter x: expected ...
+    """
     if not isinstance(v, str) or not v.strip():
         raise _Bad("a non-empty string")
     return v
 
 
 def choice(*options):
-    """One of ``options``."""
+    """One of ``options``.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"cost": "impluse"}, cost=P.choice("impulse", "average"))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter cost: expected one of 'impulse', 'average', ...
+    """
 
     def validate(v):
         if v not in options:
@@ -104,7 +179,14 @@ def choice(*options):
 
 
 def list_of(item):
-    """A non-empty list whose every entry passes ``item``."""
+    """A non-empty list whose every entry passes ``item``.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"kappas": [2, 3]}, kappas=P.list_of(P.count))["kappas"]
+    [2, 3]
+    """
 
     def validate(v):
         if not isinstance(v, (list, tuple)) or not v:
@@ -126,7 +208,14 @@ def _entry_message(item) -> str:
 
 
 def optional(item):
-    """``None`` or a value that passes ``item``."""
+    """``None`` or a value that passes ``item``.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"t_max": None}, t_max=P.optional(P.positive))["t_max"] is None
+    True
+    """
 
     def validate(v):
         if v is None:
@@ -150,12 +239,28 @@ def _resolve(v) -> Path:
 
 
 def folder(v):
-    """A folder path; a relative one is resolved against the project's ``notebooks/``."""
+    """A folder path; a relative one is resolved against the project's ``notebooks/``.
+
+    Examples
+    --------
+    A relative folder is read from the project's ``notebooks/``, wherever papermill runs:
+
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"d": "../data"}, d=P.folder)["d"].endswith("data")
+    True
+    """
     return str(_resolve(v))
 
 
 def file(v):
-    """A file path, resolved like :func:`folder`."""
+    """A file path, resolved like :func:`folder`.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"f": "../data/thesis-values.json"}, f=P.file)["f"].endswith("thesis-values.json")
+    True
+    """
     return str(_resolve(v))
 
 
@@ -168,6 +273,12 @@ def check(namespace: dict, **schema) -> dict:
     ------
     InputError
         ``notebook parameter NAME``, what was expected, and the value given.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"kappa": 4, "trials": 50}, kappa=P.count, trials=P.count)
+    {'kappa': 4, 'trials': 50}
     """
     out = {}
     for name, validate in schema.items():

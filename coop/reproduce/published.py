@@ -23,7 +23,14 @@ __all__ = ["data_dir", "values", "Printed", "printed"]
 
 
 def data_dir() -> Path:
-    """The repository's ``data/`` folder (or ``$COOP_DATA``)."""
+    """The repository's ``data/`` folder (or ``$COOP_DATA``).
+
+    Examples
+    --------
+    >>> from coop.reproduce.published import data_dir
+    >>> (data_dir() / "thesis-values.json").is_file()
+    True
+    """
     env = os.environ.get("COOP_DATA")
     path = Path(env) if env else Path(__file__).resolve().parents[2] / "data"
     if not path.is_dir():
@@ -55,6 +62,13 @@ class Printed:
     """A number as the thesis prints it: its value and its printed digits.
 
     ``Printed("127.691").half_unit == 0.0005``; ``Printed("1.5212e4").half_unit == 0.5``.
+
+    Examples
+    --------
+    >>> from coop.reproduce.published import Printed
+    >>> p = Printed("129.91")
+    >>> p.value, p.half_unit  # half a unit of the last printed digit
+    (129.91, 0.005)
     """
 
     text: str
@@ -104,6 +118,16 @@ def printed(*keys):
 
     ``printed("chapter4_experiment", "table_4_1", "guaranteed_cost")[0]`` is ``Printed("4.1164")``.
     An index may be given as an int for a list.
+
+    Examples
+    --------
+    >>> from coop.reproduce.published import printed
+    >>> [p.text for p in printed("chapter2_example", "table_2_1", "guaranteed_cost_cor_2_1")][:2]
+    ['129.9', '137.21']
+    >>> printed("chapter9")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: data/thesis-values.json: expected an entry at ['chapter9'], got missing
     """
     node = _printed_tree()
     for depth, key in enumerate(keys):
