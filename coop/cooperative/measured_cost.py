@@ -83,7 +83,15 @@ def measured_cost(net: Network, x: Sequence, u: Sequence) -> MeasuredCost:
 
     Examples
     --------
-    See :class:`MeasuredCost`.
+    For the integrator (plant 1, ``z = [x; u]``), a state held at ``x = 1`` with ``u = 0`` for 3
+    steps of 0.1 s costs ``3 x 0.1 = 0.3``:
+
+    >>> import numpy as np
+    >>> from coop.cooperative.measured_cost import measured_cost
+    >>> from coop.examples import two_integrators
+    >>> c = measured_cost(two_integrators(), [np.ones((3, 1))] * 2, [np.zeros((3, 1))] * 2)
+    >>> round(c.plant_costs[0], 9)
+    0.3
     """
     if len(x) != net.N or len(u) != net.N:
         raise InputError("log", f"states and inputs of {net.N} plants", f"{len(x)} and {len(u)}")
