@@ -1,6 +1,6 @@
 """Count the library's code: statements, not docstrings, comments or blank lines (issue 24).
 
-Usage: python benchmarks/code_lines.py [--at REV] [--since REV]
+Usage: python benchmarks/code_lines.py [--at REV] [--since REV] [--physical]
 
 Counts, per package of ``coop/`` (a top-level module is its own package), the *logical* lines
 of code: Python statements (``NEWLINE`` tokens) outside docstrings. Unlike physical lines, the
@@ -8,6 +8,11 @@ count does not change when a formatter splits a long call over several lines, so
 what the code does, not how it is laid out. ``--at REV`` counts a git revision's tree instead of
 the working tree. ``--since REV`` splits the modules into those that existed at ``REV``
 ("today's", when the issue was written) and those added since.
+
+``--physical`` counts instead as the issue did: physical lines that are not blank, not only a
+comment and not in a docstring, each file first formatted by ruff (``pyproject.toml``), so
+that a tree formatted since and one formatted never are laid out alike. (Issue 24's 5,342 is
+this count of the modules at 1bd03ac without the formatting.)
 """
 
 from __future__ import annotations
@@ -44,6 +49,39 @@ def logical_lines(source: str) -> int:
     )
 
 
+def physical_lines(source: str) -> int:
+    """Non-blank lines that are neither only a comment nor part of a docstring."""
+    tree = ast.parse(source)
+    doc = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if (
+                body
+                and isinstance(body[0], ast.Expr)
+                and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)
+            ):
+                doc.update(range(body[0].lineno, body[0].end_lineno + 1))
+    return sum(
+        1
+        for i, line in enumerate(source.splitlines(), 1)
+        if line.strip() and not line.strip().startswith("#") and i not in doc
+    )
+
+
+def formatted(source: str) -> str:
+    """``source`` as ``ruff format`` lays it out with the project's settings."""
+    return subprocess.run(
+        ["ruff", "format", "--stdin-filename", "x.py", "-"],
+        input=source,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+
+
 def _files(rev: str | None) -> dict[str, str]:
     if rev is None:
         return {
@@ -74,12 +112,16 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--at", help="count this git revision instead of the working tree")
     ap.add_argument("--since", help="split the modules into those at this revision and new ones")
+    ap.add_argument(
+        "--physical", action="store_true", help="physical lines after ruff format (the issue's)"
+    )
     args = ap.parse_args()
     files = _files(args.at)
     base = set(_files(args.since)) if args.since else set(files)
     counts: dict[str, dict[str, int]] = defaultdict(lambda: {"existing": 0, "new": 0})
     for rel, text in sorted(files.items()):
-        counts[package(rel)]["existing" if rel in base else "new"] += logical_lines(text)
+        n = physical_lines(formatted(text)) if args.physical else logical_lines(text)
+        counts[package(rel)]["existing" if rel in base else "new"] += n
     print(f"{'package':<16} {'existing':>9} {'new':>7}")
     for name, c in sorted(counts.items()):
         print(f"{name:<16} {c['existing']:>9} {c['new']:>7}")
