@@ -21,6 +21,7 @@ import argparse
 import ast
 import io
 import subprocess
+import sys
 import tokenize
 from collections import defaultdict
 from pathlib import Path
@@ -73,7 +74,7 @@ def physical_lines(source: str) -> int:
 def formatted(source: str) -> str:
     """``source`` as ``ruff format`` lays it out with the project's settings."""
     return subprocess.run(
-        ["ruff", "format", "--stdin-filename", "x.py", "-"],
+        [sys.executable, "-m", "ruff", "format", "--stdin-filename", "x.py", "-"],
         input=source,
         cwd=ROOT,
         capture_output=True,
