@@ -29,11 +29,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def logical_lines(source: str) -> int:
-    """Statements outside docstrings."""
-    tree = ast.parse(source)
-    doc_ends = set()
-    for node in ast.walk(tree):
+def _docstrings(source: str) -> list[tuple[int, int]]:
+    """``(first, last)`` line of every module, class and function docstring."""
+    spans = []
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
             body = node.body
             if (
@@ -42,7 +41,13 @@ def logical_lines(source: str) -> int:
                 and isinstance(body[0].value, ast.Constant)
                 and isinstance(body[0].value.value, str)
             ):
-                doc_ends.add(body[0].end_lineno)
+                spans.append((body[0].lineno, body[0].end_lineno))
+    return spans
+
+
+def logical_lines(source: str) -> int:
+    """Statements outside docstrings."""
+    doc_ends = {last for _, last in _docstrings(source)}
     return sum(
         1
         for tok in tokenize.generate_tokens(io.StringIO(source).readline)
@@ -52,18 +57,7 @@ def logical_lines(source: str) -> int:
 
 def physical_lines(source: str) -> int:
     """Non-blank lines that are neither only a comment nor part of a docstring."""
-    tree = ast.parse(source)
-    doc = set()
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
-            body = node.body
-            if (
-                body
-                and isinstance(body[0], ast.Expr)
-                and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)
-            ):
-                doc.update(range(body[0].lineno, body[0].end_lineno + 1))
+    doc = {i for first, last in _docstrings(source) for i in range(first, last + 1)}
     return sum(
         1
         for i, line in enumerate(source.splitlines(), 1)
