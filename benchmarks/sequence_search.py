@@ -1,6 +1,6 @@
 """Side-by-side timing of the sequence search (issue "Design at scale"), in one run.
 
-    .venv/bin/python benchmarks/sequence_search.py [--quick] [--no-dask]
+    .venv/bin/python benchmarks/dp.py [--quick] [--no-dask]
 
 1. Baseline: one fresh cvxpy problem per sequence, joint over all plants, as the thesis's
    appendix does (coop.cooperative.codesign.theorem_4_2_joint), for the Table 4.1 sweep (N = 2,
@@ -32,8 +32,8 @@ import cvxpy as cp
 import numpy as np
 
 from coop.cooperative import codesign, literal
-from coop.cooperative import dp as sequence_search
-from coop.cooperative import model as network
+from coop.cooperative import dp
+from coop.cooperative import model
 from coop.errors import CoopError
 from coop.examples import pendulum_network, random_plant
 from coop.reproduce import chapter4
@@ -44,7 +44,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def assembly(kappa: int = 6):
     """Wall and solver time of one plant's SDP over all 2^kappa - 1 patterns, three ways."""
-    sp = network.network([random_plant(np.random.default_rng(2))], 0.1).plants[0]
+    sp = model.network([random_plant(np.random.default_rng(2))], 0.1).plants[0]
     patterns = [tuple(bool(m >> k & 1) for k in range(kappa)) for m in range(1, 1 << kappa)]
     rows = []
     for label, how in [
@@ -129,7 +129,7 @@ def baseline(net, kappas):
 
 def engine(net, kappas, executor=None):
     start = time.perf_counter()
-    results = [sequence_search.search(net, k, executor=executor) for k in kappas]
+    results = [dp.search(net, k, executor=executor) for k in kappas]
     elapsed = time.perf_counter() - start
     low = min(r.cost for r in results)
     best = min((r for r in results if r.cost <= low * (1 + 1e-6)), key=lambda r: r.kappa)
@@ -286,7 +286,7 @@ def write_page(rows, assembly_rows, quick, machine, date):
     lines = [
         "# Performance",
         "",
-        "Measured by `benchmarks/sequence_search.py` on "
+        "Measured by `benchmarks/dp.py` on "
         + machine
         + ", "
         + date

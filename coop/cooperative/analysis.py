@@ -29,7 +29,7 @@ from coop.cooperative.model import Network
 from coop.errors import Infeasible, InputError, NotStableError
 from coop.sdp import lmi
 from coop.sequences import one_based, require_served
-from coop.switched import rules as switching
+from coop.switched import rules
 from coop.switched.system import SwitchedSystem
 
 __all__ = [
@@ -315,7 +315,7 @@ def stacked_P(analysis: NetworkAnalysis) -> list[np.ndarray]:
     return [linalg.block_diag(*[P[k] for P in analysis.P]) for k in range(kappa)]
 
 
-def coordinator(system: SwitchedSystem, analysis: NetworkAnalysis) -> switching.Rule:
+def coordinator(system: SwitchedSystem, analysis: NetworkAnalysis) -> rules.Rule:
     """The coordinator of eq. (4.21): ``sigma = argmin_j sum_i eta_i'(A~_ij' P_i[k(n)+1] A~_ij +
     C~_ij' C~_ij) eta_i``.
 
@@ -332,7 +332,7 @@ def coordinator(system: SwitchedSystem, analysis: NetworkAnalysis) -> switching.
     >>> simulate.h2_cost(system, rule, 200) <= d.guaranteed_cost * (1 + 1e-9)  # Theorem 4.1
     True
     """
-    return switching.state_dependent(system, stacked_P(analysis))
+    return rules.state_dependent(system, stacked_P(analysis))
 
 
 def coordinator_tables(net: Network, gains: Sequence, analysis: NetworkAnalysis) -> tuple:

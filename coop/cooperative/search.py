@@ -21,7 +21,7 @@ from coop import objective
 from coop import validation
 from coop.cooperative import analysis as cooperative_analysis
 from coop.cooperative import codesign, laws, periodic_lqr
-from coop.cooperative import dp as sequence_search
+from coop.cooperative import dp
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
@@ -37,7 +37,7 @@ from coop.sequences import (
     require_period_serves_all,
     unserved,
 )
-from coop.switched import rules as switching
+from coop.switched import rules
 
 
 class _Cache:
@@ -321,7 +321,7 @@ def certify(
     # the periodic schedule simulated plant by plant (coop.cooperative.laws, as compare does)
     periodic_cost = laws.simulated_cost(net, periodic, steps, kind)
     coord_cost = laws.rule_cost(
-        system, lambda r: switching.state_dependent(system, P[r:] + P[:r]), kappa, steps, kind
+        system, lambda r: rules.state_dependent(system, P[r:] + P[:r]), kappa, steps, kind
     )
     items = {
         f"{sp.name or f'plant {i + 1}'}, Theorem 4.2 {name}": m
@@ -611,7 +611,7 @@ def design(
     # every period is checked before the first is solved
     if engine == "fast":
         for k in kappas:
-            sequence_search.check_kappa(network.N, k)
+            dp.check_kappa(network.N, k)
     else:
         enumerable(network.N, kappas)
     if executor is not None and not callable(getattr(executor, "map", None)):
@@ -637,7 +637,7 @@ def design(
         try:
             for k in kappas:
                 results.append(
-                    sequence_search.search(
+                    dp.search(
                         network, k, solver, executor, progress=progress, cost=cost, robust=robust
                     )
                 )

@@ -25,7 +25,7 @@ import numpy as np
 from coop import validation
 from coop.lab.hardware import coulomb, quantise, saturate
 from coop.plants import ip02, suspension
-from coop.switched import rules as switching
+from coop.switched import rules
 from coop.switched import simulate
 
 __all__ = [
@@ -461,4 +461,4 @@ def periodic_rule_factory(sequence, N: int = 2):
     >>> [rule(n, None) for n in range(4)]
     [0, 1, 1, 0]
     """
-    return lambda: switching.periodic(sequence, N)
+    return lambda: rules.periodic(sequence, N)

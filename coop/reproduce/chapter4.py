@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from coop.cooperative import codesign, weights
-from coop.cooperative import dp as sequence_search
-from coop.cooperative import model as network_mod
+from coop.cooperative import dp
+from coop.cooperative import model
 from coop.cooperative import search as design_search
 from coop.examples import chapter4_academic_example
 from coop.plants import ip02, suspension
@@ -104,8 +104,8 @@ class ExperimentWeights:
     scales: np.ndarray  # c_1, c_2 multiplying each plant's unit-scale weights
     scale_rows: tuple  # (kappa, sequence, published cost) used for the scales
     scale_residuals: np.ndarray
-    network: network_mod.Network
-    unit_network: network_mod.Network  # the same plants with unit-scale weights
+    network: model.Network
+    unit_network: model.Network  # the same plants with unit-scale weights
     unit_costs: np.ndarray  # unit_costs[k, i]: plant i's Theorem 4.2 value in scale row k
 
 
@@ -167,10 +167,10 @@ def experiment_weights(
     C1, D1 = f1.matrices()
     C2, D2 = f2.matrices(row)
     H1 = np.array(pub["H1"], dtype=float)
-    unit = network_mod.network(
+    unit = model.network(
         [
-            network_mod.plant(A1, B1, C1, D1, H1, "pendulum"),
-            network_mod.plant(A2, B2, C2, D2, H2, "suspension"),
+            model.plant(A1, B1, C1, D1, H1, "pendulum"),
+            model.plant(A2, B2, C2, D2, H2, "suspension"),
         ],
         h,
     )
@@ -190,10 +190,10 @@ def experiment_weights(
         ]
     )
     c, res = weights.fit_scales(M, [cost for _, _, cost in rows])
-    scaled = network_mod.network(
+    scaled = model.network(
         [
-            network_mod.plant(A1, B1, np.sqrt(c[0]) * C1, np.sqrt(c[0]) * D1, H1, "pendulum"),
-            network_mod.plant(A2, B2, np.sqrt(c[1]) * C2, np.sqrt(c[1]) * D2, H2, "suspension"),
+            model.plant(A1, B1, np.sqrt(c[0]) * C1, np.sqrt(c[0]) * D1, H1, "pendulum"),
+            model.plant(A2, B2, np.sqrt(c[1]) * C2, np.sqrt(c[1]) * D2, H2, "suspension"),
         ],
         h,
     )
@@ -246,7 +246,7 @@ def share_scan(ew: ExperimentWeights, shares=None, kappas=(2, 3, 4, 5, 7)) -> Sh
     failed = set()
 
     def value(i, pattern):
-        key = (i, network_mod.base_pattern(pattern))
+        key = (i, model.base_pattern(pattern))
         if key not in cache:
             try:
                 cache[key] = codesign.theorem_4_2(unit.plants[i], key[1]).sdp_cost
@@ -304,7 +304,7 @@ class Table41Row:
     sdps_solved: int
     certified: bool  # the search proved this sequence optimal
     periodic_lqr_cost: float  # the periodic LQR of that sequence (a lower bound)
-    result: sequence_search.SearchResult  # the fast search's, with each plant's design
+    result: dp.SearchResult  # the fast search's, with each plant's design
     published_cost: float | None = None  # the thesis's value, where it prints this kappa
     published_sequence: tuple | None = None  # the thesis's sequence, 0-based
 
@@ -328,7 +328,7 @@ class Table41Row:
 
 
 def table_4_1(
-    net: network_mod.Network,
+    net: model.Network,
     kappas=(2, 3, 4, 5, 6, 7),
     solver: str | None = None,
     progress: bool = False,
@@ -348,7 +348,7 @@ def table_4_1(
     table = values()["chapter4_experiment"]["table_4_1"]
     out = []
     for k in kappas:
-        r = sequence_search.search(net, k, solver=solver, progress=progress)
+        r = dp.search(net, k, solver=solver, progress=progress)
         published = {}
         if k in table["kappa"]:
             j = table["kappa"].index(k)

@@ -17,7 +17,7 @@ from coop.errors import InputError
 from coop.sdp import lmi
 from coop.sequences import enumerable, one_based, thesis_index
 from coop.switched import metzler, simulate
-from coop.switched import rules as switching
+from coop.switched import rules
 from coop.switched.search import SearchResult, corollary_2_1_search
 from coop.switched.system import SwitchedSystem
 
@@ -157,8 +157,8 @@ def kappa_row(
     """
     search = corollary_2_1_search(system, kappa, m, solver, progress=progress)
     best = search.best
-    periodic_cost = simulate.h2_cost(system, switching.periodic(best.sequence, system.N), steps, m)
-    sd_cost = simulate.h2_cost(system, switching.state_dependent(system, best.P), steps, m)
+    periodic_cost = simulate.h2_cost(system, rules.periodic(best.sequence, system.N), steps, m)
+    sd_cost = simulate.h2_cost(system, rules.state_dependent(system, best.P), steps, m)
     return KappaRow(kappa, search, periodic_cost, sd_cost, system.N)
 
 
@@ -185,7 +185,7 @@ def metzler_row(
     ([[0.0, 1.0], [1.0, 0.0]], 9)
     """
     search = metzler.theorem_2_2_grid(system, step, m, solver, progress)
-    cost = simulate.h2_cost(system, switching.min_type(search.best.P), steps, m)
+    cost = simulate.h2_cost(system, rules.min_type(search.best.P), steps, m)
     return MetzlerRow(search, cost)
 
 

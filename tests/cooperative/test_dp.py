@@ -5,15 +5,15 @@ import concurrent.futures as cf
 import numpy as np
 import pytest
 
-from coop.cooperative import dp as sequence_search
-from coop.cooperative import model as network
+from coop.cooperative import dp
+from coop.cooperative import model
 from coop.cooperative import search as design_search
 from coop.errors import InputError
 from coop.examples import cart_pendulum, chapter4_academic_example, random_plant
 
 
 def _random_net(rng, N):
-    return network.network([random_plant(rng, name=f"p{i + 1}") for i in range(N)], 0.1)
+    return model.network([random_plant(rng, name=f"p{i + 1}") for i in range(N)], 0.1)
 
 
 @pytest.mark.parametrize("seed, N, kappa", [(0, 2, 3), (1, 2, 4), (2, 3, 3), (3, 3, 4)])
@@ -21,7 +21,7 @@ def test_fast_equals_exhaustive(seed, N, kappa):
     """The decomposed optimum equals the sequence-by-sequence optimum, and the same sequence
     wins."""
     net = _random_net(np.random.default_rng(seed), N)
-    fast = sequence_search.search(net, kappa)
+    fast = dp.search(net, kappa)
     full = design_search.exhaustive(net, kappa)
     assert fast.cost == pytest.approx(full.cost, rel=1e-6)
     assert fast.sequence == full.sequence
@@ -56,10 +56,10 @@ def test_subset_dp_and_count_against_enumeration(N, kappa):
         val = sum(v[i, m] for i, m in enumerate(masks))
         count += bool(np.isfinite(val))
         best = min(best, val)
-    value, masks = sequence_search._dp(v, N, kappa)
+    value, masks = dp._dp(v, N, kappa)
     assert value == pytest.approx(best)
     assert sum(v[i, m] for i, m in enumerate(masks)) == pytest.approx(best)
-    assert sequence_search._count(np.isfinite(v), N, kappa) == count
+    assert dp._count(np.isfinite(v), N, kappa) == count
 
 
 def test_the_dp_kept_between_rounds_equals_a_fresh_one():
@@ -73,12 +73,12 @@ def test_the_dp_kept_between_rounds_equals_a_fresh_one():
         N = int(rng.integers(1, 4))
         kappa = int(rng.integers(N, 6))
         v = rng.integers(0, 4, (N, 1 << kappa)).astype(float)
-        kept = sequence_search._Partitions(N, kappa)
+        kept = dp._Partitions(N, kappa)
         for _ in range(4):
             rows = rng.random(N) < 0.5
             v[rows] += rng.integers(0, 2, (int(rows.sum()), 1 << kappa))
             got = kept(v)
-            assert got == sequence_search._dp(v, N, kappa)
+            assert got == dp._dp(v, N, kappa)
             best = min(
                 sum(v[i, sum(1 << k for k in range(kappa) if s[k] == i)] for i in range(N))
                 for s in itertools.product(range(N), repeat=kappa)
@@ -89,7 +89,7 @@ def test_the_dp_kept_between_rounds_equals_a_fresh_one():
 
 def test_academic_example_and_counts():
     net = chapter4_academic_example()
-    r = sequence_search.search(net, 4)
+    r = dp.search(net, 4)
     assert [i + 1 for i in r.sequence] == [1, 2, 1, 2]
     # 15198.59: our own earlier output, not a printed number: the infimum of the reduced
     # Theorem 4.2 SDP for
@@ -108,10 +108,10 @@ def test_same_result_whatever_the_worker_count():
         cart_pendulum(m, 1.0, 10.0, 9.8, 0.5, [[0], [0], [a], [0]], f"p{i}")
         for i, (m, a) in enumerate([(2, 1.0), (4, -0.8), (3, 0.5)])
     ]
-    net = network.network(plants, 0.2)
-    serial = sequence_search.search(net, 5)
+    net = model.network(plants, 0.2)
+    serial = dp.search(net, 5)
     with cf.ProcessPoolExecutor(2) as ex:
-        parallel = sequence_search.search(net, 5, executor=ex)
+        parallel = dp.search(net, 5, executor=ex)
     assert parallel.sequence == serial.sequence
     assert parallel.cost == serial.cost
 
@@ -131,30 +131,30 @@ class _InterruptAfter(cf.Executor):
 
 def test_interrupt_returns_best_so_far_marked_partial():
     net = chapter4_academic_example()
-    r = sequence_search.search(net, 5, executor=_InterruptAfter(rounds=3))
+    r = dp.search(net, 5, executor=_InterruptAfter(rounds=3))
     assert r.partial and not r.certified
-    full = sequence_search.search(net, 5)
+    full = dp.search(net, 5)
     assert r.cost >= full.cost * (1 - 1e-9)  # a real design, never below the optimum
 
 
 def test_kappa_below_N():
     net = chapter4_academic_example()
     with pytest.raises(InputError, match="kappa >= N = 2"):
-        sequence_search.search(net, 1)
+        dp.search(net, 1)
 
 
 def test_dask_distributed_executor():
     """dask.distributed works unchanged: pass Client(LocalCluster(...)).get_executor()."""
     distributed = pytest.importorskip("distributed")
     net = chapter4_academic_example()
-    serial = sequence_search.search(net, 4)
+    serial = dp.search(net, 4)
     with (
         distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
-        r = sequence_search.search(net, 4, executor=client.get_executor())
+        r = dp.search(net, 4, executor=client.get_executor())
     assert r.sequence == serial.sequence and r.cost == pytest.approx(serial.cost, rel=1e-9)
 
 
@@ -164,7 +164,7 @@ def test_repeated_pattern_has_its_base_value(base):
     from coop.cooperative import codesign, periodic_lqr
 
     sp = chapter4_academic_example().plants[0]
-    assert network.base_pattern(base * 2) == base
+    assert model.base_pattern(base * 2) == base
     assert codesign.theorem_4_2(sp, base * 2).sdp_cost == pytest.approx(
         codesign.theorem_4_2(sp, base).sdp_cost, rel=1e-5
     )

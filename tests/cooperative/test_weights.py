@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import yaml
 
-from coop.cooperative import model as network
+from coop.cooperative import model
 from coop.cooperative import periodic_lqr, weights
 from coop.plants import ip02
 
@@ -18,7 +18,7 @@ def test_held_lqr_gain_is_the_periodic_lqr_of_pattern_served_held():
     gain."""
     A, B = ip02.linearised(ip02.parameter_set("identified"))
     C, D = weights.output_matrices([100.0, 1.0, 10.0, 0.1])
-    sp = network.network([network.plant(A, B, C, D, np.ones((4, 1)), "p")], 0.01).plants[0]
+    sp = model.network([model.plant(A, B, C, D, np.ones((4, 1)), "p")], 0.01).plants[0]
     L_periodic = periodic_lqr.solve(sp, (True, False)).L[0]
     assert np.allclose(L_periodic, weights.held_lqr_gain(A, B, C, D, 0.02), rtol=1e-6, atol=1e-8)
 
@@ -65,8 +65,8 @@ def test_experiment_spec_matches_fresh_recovery():
         # the fit's own accuracy is 6e-5 of the published gains; agreement between fits, 1e-6
         assert np.allclose(La, Lb, rtol=1e-6, atol=1e-8), a["name"]
     nets = [
-        network.network(
-            [network.plant(*(np.array(p[k]) for k in "ABCDH"), p["name"]) for p in spec["plants"]],
+        model.network(
+            [model.plant(*(np.array(p[k]) for k in "ABCDH"), p["name"]) for p in spec["plants"]],
             spec["h"],
         )
         for spec in (shipped, fresh)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from coop.lab import experiment
-from coop.switched import rules as switching
+from coop.switched import rules
 from coop.switched import simulate
 
 
@@ -44,7 +44,7 @@ def test_controller_holds_unserved_inputs():
         (np.array([[1.0, -2.0, 0.5, -0.3]]), np.zeros((1, 1))),
         (np.array([[10.0, -1.0, 2.0, 0.0]]), np.zeros((1, 1))),
     ]
-    tr = experiment.run(gains, lambda: switching.periodic((0, 1, 1), 2), 0.5, seed=3).trajectory
+    tr = experiment.run(gains, lambda: rules.periodic((0, 1, 1), 2), 0.5, seed=3).trajectory
     du = [np.diff(u[:, 0]) != 0 for u in tr.u]
     served = tr.sigma[1:]
     assert not np.any(du[0] & (served != 0)) and not np.any(du[1] & (served != 1))
@@ -57,7 +57,7 @@ def test_zero_gain_pendulum_falls():
     zero = [(np.zeros((1, 4)), np.zeros((1, 1)))] * 2
     tr = experiment.run(
         zero,
-        lambda: switching.periodic((0, 1), 2),
+        lambda: rules.periodic((0, 1), 2),
         1.0,
         sensors=experiment.Sensors.ideal(),
         friction=experiment.Friction.none(),
@@ -72,7 +72,7 @@ def test_amplifier_saturates_the_pendulum_input():
         (np.array([[0.0, 1000.0, 0.0, 0.0]]), np.zeros((1, 1))),
         (np.zeros((1, 4)), np.zeros((1, 1))),
     ]
-    rule = lambda: switching.periodic((0, 1), 2)  # noqa: E731
+    rule = lambda: rules.periodic((0, 1), 2)  # noqa: E731
     kw = dict(sensors=experiment.Sensors.ideal(), friction=experiment.Friction.none())
     saturated = experiment.run(big, rule, 0.1, **kw).trajectory
     linear = experiment.run(big, rule, 0.1, actuators=experiment.Actuators.none(), **kw).trajectory
@@ -96,7 +96,7 @@ def test_chassis_position_follows_the_filtered_road_at_rest():
     zero = [(np.zeros((1, 4)), np.zeros((1, 1)))] * 2
     tr = experiment.run(
         zero,
-        lambda: switching.periodic((0, 1), 2),
+        lambda: rules.periodic((0, 1), 2),
         1.9,
         sensors=experiment.Sensors.ideal(),
         friction=experiment.Friction.none(),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from coop.cooperative import codesign, literal, periodic_lqr
-from coop.cooperative import model as network
+from coop.cooperative import model
 from coop.errors import Infeasible
 from coop.examples import cart_pendulum, random_plant
 from coop.sdp import conic
@@ -60,7 +60,7 @@ def _pendulums():
         cart_pendulum(m, 1.0, 10.0, 9.8, 0.5, [[0], [0], [a], [0]], f"p{i}")
         for i, (m, a) in enumerate([(2, 1.0), (4, -0.8)])
     ]
-    return network.network(plants, 0.2)
+    return model.network(plants, 0.2)
 
 
 @pytest.mark.parametrize("pattern", ["S", "Sh", "hSh", "ShhS", "hShhS"])
@@ -107,7 +107,7 @@ def test_dpp_literal_equals_boolean_literal():
     once, solve many" row) give the printed LMIs' value once sigma is set to the pattern."""
     import cvxpy as cp
 
-    sp = network.network([random_plant(np.random.default_rng(2))], 0.1).plants[0]
+    sp = model.network([random_plant(np.random.default_rng(2))], 0.1).plants[0]
     sigma = [cp.Parameter(nonneg=True) for _ in range(3)]
     W, _, _, cons = literal.lmis(sp, tuple(sigma))
     problem = cp.Problem(cp.Minimize(cp.trace(W)), cons)

@@ -14,7 +14,7 @@ import pytest
 
 from coop.errors import Infeasible, InputError
 from coop.switched import metzler, simulate
-from coop.switched import rules as switching
+from coop.switched import rules
 from coop.switched.system import switched_system
 from coop.switched.time_varying import corollary_2_1
 
@@ -34,7 +34,7 @@ def test_rows_summing_to_one_make_theorem_2_2_false():
         mix = sum(Pi[j, i] * P[j] for j in range(2))
         assert _max_eig(A[i].T @ mix @ A[i] - P[i]) < 0  # (2.30) holds with pi_ji
     system = switched_system(A, [np.zeros((1, 2))] * 2, np.eye(2))
-    x = simulate.switched(system, switching.min_type(P), [1.0, 0.0], 10).x
+    x = simulate.switched(system, rules.min_type(P), [1.0, 0.0], 10).x
     assert np.allclose(np.linalg.norm(x, axis=1), 2.0 ** np.arange(11))  # grows as 2^n
     # The library's class (2.29) is the column one, so this Pi is refused.
     with pytest.raises(InputError, match="columns summing to 1"):

@@ -16,7 +16,7 @@ from coop.examples import chapter2_example
 from coop.reproduce.published import printed
 from coop.sequences import thesis_index
 from coop.switched import metzler, simulate, study
-from coop.switched import rules as switching
+from coop.switched import rules
 from coop.switched.search import corollary_2_1_search
 
 
@@ -43,11 +43,11 @@ def test_table_2_1_guaranteed_cost(system, table, kappa):
     assert best.cost == pytest.approx(best.exact_cost, rel=1e-5)
     # The periodic rule's actual cost equals the guaranteed cost (thesis, Table 2.1 column 3).
     steps = study.default_steps(system, table["simulation_horizon_s"])
-    periodic_cost = simulate.h2_cost(system, switching.periodic(best.sequence, 2), steps)
+    periodic_cost = simulate.h2_cost(system, rules.periodic(best.sequence, 2), steps)
     pub_periodic = printed("chapter2_example", "table_2_1", "periodic_switching_cost")[j]
     assert abs(periodic_cost - pub_periodic.value) <= pub_periodic.half_unit
     # Corollary 2.1, (2.37): the state-dependent rule never does worse than the guarantee.
-    sd = simulate.h2_cost(system, switching.state_dependent(system, best.P), steps)
+    sd = simulate.h2_cost(system, rules.state_dependent(system, best.P), steps)
     assert sd <= best.cost
 
 
