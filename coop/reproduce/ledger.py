@@ -84,21 +84,59 @@ KINDS = ("published", "peer", "identity", "round-trip", "real data", "fitted")
 EVIDENCE = ("published", "identity")
 RELATIONS = ("equal", "at most", "at least")
 EXPECTATIONS = ("matches", "differs", "undetermined")
-#: The groups of :func:`headline`, in the order the Reproduced page shows them.
+#: The groups of :func:`headline`, in the order the Reproduced page shows them: ``(group, what
+#: the headline calls its rows, the page's section title)``, one place for both wordings.
 HEADLINE_GROUPS = (
-    ("thesis", "thesis numbers recomputed independently, at printed precision"),
-    ("thesis, wider tolerance", "thesis numbers recomputed at a stated wider tolerance"),
-    ("thesis, bound", "thesis numbers used as bounds (computed ≤ or ≥ printed)"),
+    (
+        "thesis",
+        "thesis numbers recomputed independently, at printed precision",
+        "Thesis numbers, recomputed independently at printed precision",
+    ),
+    (
+        "thesis, wider tolerance",
+        "thesis numbers recomputed at a stated wider tolerance",
+        "Thesis numbers at a stated wider tolerance",
+    ),
+    (
+        "thesis, bound",
+        "thesis numbers used as bounds (computed ≤ or ≥ printed)",
+        "Thesis numbers as bounds",
+    ),
     (
         "thesis, given a fit",
         "thesis numbers checked given a fit (consistent with it, not independent)",
+        "Thesis numbers checked given a fit (consistent with it, not independent)",
     ),
-    ("undetermined", "thesis numbers the problem does not determine (shown, not counted)"),
-    ("peer", "a peer's printed numbers (Demirel et al.), recomputed"),
-    ("identity", "identities and inequalities the thesis's equations demand"),
-    ("round-trip", "round trips through our own synthetic data"),
-    ("real data", "the method on another lab's real logs"),
-    ("fitted", "fitted to printed numbers (never evidence)"),
+    (
+        "undetermined",
+        "thesis numbers the problem does not determine (shown, not counted)",
+        "Thesis numbers the problem does not determine (shown, not counted)",
+    ),
+    (
+        "peer",
+        "a peer's printed numbers (Demirel et al.), recomputed",
+        "A peer's numbers (Demirel et al.), not the thesis's",
+    ),
+    (
+        "identity",
+        "identities and inequalities the thesis's equations demand",
+        "Identities and inequalities the thesis's equations demand",
+    ),
+    (
+        "round-trip",
+        "round trips through our own synthetic data",
+        "Round trips through our own synthetic data (not reproduction)",
+    ),
+    (
+        "real data",
+        "the method on another lab's real logs",
+        "Real logs from another lab's rig (the method on hardware, not reproduction)",
+    ),
+    (
+        "fitted",
+        "fitted to printed numbers (never evidence)",
+        "Fitted to printed numbers (never evidence)",
+    ),
 )
 #: Relative differences up to this count as "close" rather than "differs".
 CLOSE = 0.05
@@ -440,7 +478,7 @@ def headline(entries) -> dict:
     """
     counts = {
         g: {"rows": 0, "match": 0, "expected_differ": 0, "unexpected": 0}
-        for g, _ in HEADLINE_GROUPS
+        for g, *_ in HEADLINE_GROUPS
     }
     for e in entries:
         c = counts[e["group"]]

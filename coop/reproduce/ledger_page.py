@@ -16,20 +16,8 @@ from coop.reproduce.ledger import HEADLINE_GROUPS, headline
 
 __all__ = ["headline_text", "group_table", "TITLES"]
 
-#: Section titles of the page, one per group of :data:`coop.reproduce.ledger.HEADLINE_GROUPS`.
-TITLES = {
-    "thesis": "Thesis numbers, recomputed independently at printed precision",
-    "thesis, wider tolerance": "Thesis numbers at a stated wider tolerance",
-    "thesis, bound": "Thesis numbers as bounds",
-    "thesis, given a fit": "Thesis numbers checked given a fit (consistent with it, not "
-    "independent)",
-    "undetermined": "Thesis numbers the problem does not determine (shown, not counted)",
-    "peer": "A peer's numbers (Demirel et al.), not the thesis's",
-    "identity": "Identities and inequalities the thesis's equations demand",
-    "round-trip": "Round trips through our own synthetic data (not reproduction)",
-    "real data": "Real logs from another lab's rig (the method on hardware, not reproduction)",
-    "fitted": "Fitted to printed numbers (never evidence)",
-}
+#: Section titles of the page, by group (from :data:`coop.reproduce.ledger.HEADLINE_GROUPS`).
+TITLES = {group: title for group, _, title in HEADLINE_GROUPS}
 
 
 def headline_text(entries) -> str:
@@ -56,7 +44,7 @@ def headline_text(entries) -> str:
         )
     ]
     beside = []
-    for group, label in HEADLINE_GROUPS[1:]:
+    for group, label, _ in HEADLINE_GROUPS[1:]:
         c = counts[group]
         if not c["rows"]:
             continue
