@@ -59,6 +59,16 @@ PAGES = (
 )
 
 
+def _browser_args() -> list[str]:
+    """The offline Chromium flags of the PDF printer (``book/print_pdf.py``), one list for both."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("print_pdf", ROOT / "book" / "print_pdf.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return list(module.BROWSER_ARGS)
+
+
 @pytest.fixture(scope="module")
 def browser():
     from playwright.sync_api import sync_playwright
@@ -67,15 +77,7 @@ def browser():
         b = pw.chromium.launch(
             executable_path=CHROMIUM,
             headless=True,
-            args=[
-                "--no-sandbox",
-                "--disable-gpu",
-                "--disable-quic",
-                "--no-first-run",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-            ],
+            args=_browser_args(),
         )
         yield b
         b.close()
