@@ -41,9 +41,12 @@ book: notebooks html
 # this process). `make test-slow` runs in one process, in order: the notebooks chain through
 # their ledgers, and its long tests leave a second worker little to share (measured: 8.5 min
 # on two workers against 9 on one).
+# Each worker's BLAS keeps to one thread: two workers with OpenBLAS's default two threads each
+# oversubscribe the two cores (measured: 2 min 20 -> 1 min 35; a suspension fit takes 4.4 s on
+# one thread and 4.7 s on two).
 TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest -m "not slow and not notebooks" -n $(TEST_WORKERS)
+	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -m "not slow and not notebooks" -n $(TEST_WORKERS)
 
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -m "slow or notebooks" -p no:xdist
