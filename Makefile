@@ -5,6 +5,11 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed-stamp
+# BLAS keeps to one thread: OpenBLAS's default two threads per process oversubscribe two cores as
+# soon as two processes compute (make test's workers: 2 min 20 -> 1 min 38; the slow checks and
+# the notebooks side by side: no slower than each alone), and a lone suspension fit is no faster
+# on two threads (4.7 s against 4.4 s).
+ONE_THREAD := OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1
 
 .PHONY: install book notebooks html pdf test test-slow browser-test clean
 
@@ -17,7 +22,7 @@ $(STAMP): environment.txt pyproject.toml
 	touch $(STAMP)
 
 notebooks: $(STAMP)
-	$(BIN)/python book/execute.py
+	$(ONE_THREAD) $(BIN)/python book/execute.py
 
 # EDITION=student builds the same book without the exercise solutions (sphinx-exercise's
 # hide_solutions) into book/_build/student/_build/html; run after `make notebooks` or `make book`.
@@ -41,15 +46,12 @@ book: notebooks html
 # this process). `make test-slow` runs in one process, in order: the notebooks chain through
 # their ledgers, and its long tests leave a second worker little to share (measured: 8.5 min
 # on two workers against 9 on one).
-# Each worker's BLAS keeps to one thread: two workers with OpenBLAS's default two threads each
-# oversubscribe the two cores (measured: 2 min 20 -> 1 min 35; a suspension fit takes 4.4 s on
-# one thread and 4.7 s on two).
 TEST_WORKERS ?= 2
 test: $(STAMP)
-	OPENBLAS_NUM_THREADS=1 OMP_NUM_THREADS=1 $(BIN)/python -m pytest -m "not slow and not notebooks" -n $(TEST_WORKERS)
+	$(ONE_THREAD) $(BIN)/python -m pytest -m "not slow and not notebooks" -n $(TEST_WORKERS)
 
 test-slow: $(STAMP)
-	$(BIN)/python -m pytest -m "slow or notebooks" -p no:xdist
+	$(ONE_THREAD) $(BIN)/python -m pytest -m "slow or notebooks" -p no:xdist
 
 # The whole book as one printable PDF, book/_build/html/coop-book.pdf (linked from the intro):
 # headless Chromium prints every page of the toc and pypdf joins them. Run after `make book`.
