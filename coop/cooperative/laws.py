@@ -16,6 +16,7 @@ import numpy as np
 
 from coop import lyapunov, objective
 from coop.errors import NotStableError
+from coop.cooperative.analysis import as_gains
 from coop.cooperative.model import Network, SampledPlant
 
 __all__ = [
@@ -36,8 +37,9 @@ DECAY = 1e-9
 
 @dataclass(frozen=True)
 class PeriodicLaw:
-    """One plant's control law over a period: at phase ``k`` it is served with gain ``L[k]``
-    (``u = L[k] x``) or holds (``L[k] is None``). Phase-dependent gains allowed.
+    """One plant's control law over a period: at phase ``k`` it is served with gain
+    ``[L[k] K[k]]`` (``u[n] = L[k] x[n] + K[k] u[n-1]``, eq. 4.13) or holds (``L[k] is None``).
+    Phase-dependent gains allowed; ``K = None`` is zero at every phase.
 
     Examples
     --------
@@ -52,6 +54,7 @@ class PeriodicLaw:
     """
 
     L: tuple
+    K: tuple | None = None
 
     @property
     def kappa(self) -> int:
@@ -73,8 +76,11 @@ def periodic_laws(net: Network, sequence: Sequence[int], gains: Sequence) -> tup
     """
     seq = tuple(int(j) for j in sequence)
     return tuple(
-        PeriodicLaw(tuple(np.asarray(g[0]) if j == i else None for j in seq))
-        for i, g in enumerate(gains)
+        PeriodicLaw(
+            tuple(g.L if j == i else None for j in seq),
+            tuple(g.K if j == i else None for j in seq),
+        )
+        for i, g in enumerate(as_gains(net, gains))
     )
 
 
@@ -94,9 +100,9 @@ def law_modes(sp: SampledPlant, law: PeriodicLaw) -> tuple[list, list]:
     ([(2, 2), (2, 2)], [(2, 2), (2, 2)])
     """
     As, Cs = [], []
-    for L in law.L:
+    for L, K in zip(law.L, law.K or (None,) * law.kappa):
         A, C = (
-            sp.closed_loop(L, None, served=True)
+            sp.closed_loop(L, K, served=True)
             if L is not None
             else sp.closed_loop(np.zeros((sp.m, sp.n)), None, served=False)
         )

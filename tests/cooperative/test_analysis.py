@@ -67,3 +67,23 @@ def test_a_misspelt_objective_is_refused_everywhere():
     for call in calls:
         with pytest.raises(coop.InputError, match="'impulse' or 'average'"):
             call()
+
+
+def test_periodic_laws_keep_the_gain_on_the_held_input():
+    """A law ``u[n] = L x[n] + K u[n-1]`` (eq. 4.13) with K != 0 is costed with its K by both the
+    periodic Lyapunov equation and the simulation. Expected: both equal Corollary 4.1 of the same
+    (L, K) (analysis.py, a separate implementation of eqs. 4.15-4.26), and differ from the K = 0
+    cost; before the law held K, they returned the K = 0 cost and ``certify`` failed its check."""
+    import numpy as np
+
+    from coop.cooperative import laws
+
+    net = chapter4_academic_example()
+    d = coop.design(net, 3)
+    gains = [(g[0], -0.05 * np.eye(sp.m)) for g, sp in zip(d.gains, net.plants)]
+    want = analysis.corollary_4_1(net, gains, d.sequence).total("impulse")
+    periodic = laws.periodic_laws(net, d.sequence, gains)
+    assert laws.exact_cost(net, periodic) == pytest.approx(want, rel=1e-9)
+    steps = laws.horizon(net, periodic)
+    assert laws.simulated_cost(net, periodic, steps, "impulse") == pytest.approx(want, rel=1e-6)
+    assert abs(want / d.guaranteed_cost - 1) > 1e-3
