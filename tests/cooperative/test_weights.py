@@ -39,7 +39,6 @@ def test_fit_scales_exact():
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_experiment_spec_matches_fresh_recovery():
     """data/specs/chapter4_experiment.yaml does what experiment_weights() recovers (no drift).
 
@@ -47,7 +46,11 @@ def test_experiment_spec_matches_fresh_recovery():
     weights are poorly identified (many values give the same gain), and a multi-start fit
     lands on different ones on different CPUs (seen: 0.0027 against 0.0074, with gains equal
     to 4e-8). So the plants must be equal entry-wise, and the weights must give the same 2h-LQR
-    gains and the same Theorem 4.2 values at the fitted kappas."""
+    gains and the same Theorem 4.2 values at the fitted kappas. The values agree to the fit's
+    reproducibility across CPUs, not to the solver's: the shipped file was written on one CPU,
+    and on an AVX-512 EPYC the fresh fit's Theorem 4.2 costs differ from it by up to 4.3e-6
+    relative (Clarabel's own settings change them by 3e-9 only), so 2e-5 is asked; a real drift
+    of the recovery moves them by far more (Table 4.1's costs are printed to 1e-4)."""
     from coop.cooperative import codesign
     from coop.reproduce import chapter4
 
@@ -79,4 +82,4 @@ def test_experiment_spec_matches_fresh_recovery():
             )
             for net in nets
         )
-        assert va == pytest.approx(vb, rel=1e-6), seq
+        assert va == pytest.approx(vb, rel=2e-5), seq
