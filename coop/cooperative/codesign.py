@@ -25,6 +25,15 @@ input), so :func:`theorem_4_2` solves an exactly equivalent, well-conditioned fo
    ``R R' = P_lqr[n]^-1``, each LMI is multiplied by the matching congruence,
    and the objective is divided by the periodic-LQR cost. The feasible set is
    unchanged; the SDP's data become O(1).
+3. **Composition of held runs.** A held step has nothing to design, so a run
+   of held steps between two phases the SDP needs (the served ones and those
+   the objective reads) is composed into one LMI of the same form (see
+   ``_Run``): exactly, since the intermediate ``P[n]`` can be taken equal to
+   their Lyapunov right-hand sides. A pattern served twice in 12 steps keeps at
+   most 3 LMIs of 12; on the six pendulums' patterns Clarabel's time fell 4.2 times,
+   and the values moved by at most 7e-6 relative, downwards (the composed SDP
+   reaches the exact cost of its own gain to 1e-9; the uncomposed one stopped
+   up to 7e-6 above it on patterns served once in 12 steps).
 
 Only solver status ``optimal`` is accepted. Every design carries a verified
 certificate (:mod:`coop.cooperative.analysis`): the gains are rebuilt, their
@@ -68,7 +77,8 @@ class PlantDesign:
     L : tuple of ndarray
         The gain ``L_i`` at each served step (all equal unless ``phase_dependent``).
     X : tuple of ndarray
-        ``X[n]`` in reduced coordinates (``n x n`` at served steps).
+        ``X[n]`` in reduced coordinates (``n x n`` at served steps); ``None`` at the held
+        phases composed away (module docstring, step 3), whose ``P[n]`` is implied.
     lqr_cost : float
         The periodic LQR's optimal cost for the pattern (a lower bound).
     phase_dependent : bool
@@ -162,11 +172,11 @@ class _Built:
         sdp_value = float(np.asarray(value(self.objective)).reshape(-1)[0]) * self.J
         margins, Xs_all = {}, []
         robust = len(self.vertices) > 1
-        for v, (steps, R, Xs, H0s) in enumerate(self.vertices):
-            Xv = [R[k] @ ((value(Xs[k]) + value(Xs[k]).T) / 2) @ R[k].T for k in range(kappa)]
-            Xs_all.append(tuple(Xv))
+        for v, (runs, steps, R, Xs, H0s) in enumerate(self.vertices):
+            Xv = {k: R[k] @ ((value(Xs[k]) + value(Xs[k]).T) / 2) @ R[k].T for k in runs}
+            Xs_all.append(tuple(Xv.get(k) for k in range(kappa)))
             suffix = f" vertex {v + 1}" if robust else ""
-            for label, m in _margins(steps, Xv, Gv, Yv, H0s, sdp_value, self.cost).items():
+            for label, m in _margins(runs, steps, Xv, Gv, Yv, H0s, sdp_value, self.cost).items():
                 margins[label + suffix] = m
         return PlantDesign(
             self.pattern,
@@ -188,6 +198,67 @@ def _phase_initials(sp: SampledPlant, pattern: tuple, cost: str) -> dict:
     kappa = len(pattern)
     phases = [0] if cost == "impulse" else range(kappa)
     return {k: (sp.plant.H if pattern[k] else sp.H_aug) for k in phases}
+
+
+def _step_blocks(st, X, G, Y) -> tuple:
+    """The first column of (4.29) (served: ``G' + G - X``, ``F G + G_u Y``, ``C G + D Y``) or
+    of (4.30) (held: ``X``, ``F X``, ``C X``) for one step."""
+    if st.served:
+        return G.T + G - X, st.F @ G + st.G @ Y, st.C @ G + st.D @ Y
+    return X, st.F @ X, st.C @ X
+
+
+@dataclass(frozen=True)
+class _Run:
+    """The held steps eliminated after a kept phase ``k`` up to the next kept phase ``end``.
+
+    Over held steps ``j`` the Lyapunov inequality is ``P[j] >= F_j' P[j+1] F_j + C_j' C_j``
+    with nothing to design, so a run of them composes exactly into one:
+    ``P[k+1] >= Phi' P[end] Phi + Q' Q`` with ``Phi`` the product of the ``F_j`` and
+    ``Q' Q = sum_j (F_{j-1} ... F_{k+1})' C_j' C_j (F_{j-1} ... F_{k+1})`` (the intermediate
+    ``P[j]`` can always be taken equal to their right-hand sides, and the inequality is
+    monotone in ``P``). The step at ``k`` then reaches ``X[end]`` through ``Phi`` and its
+    output gains the rows ``Q`` (a Schur complement), so its LMI keeps the form of (4.29)
+    or (4.30)."""
+
+    end: int
+    skipped: tuple  # the eliminated phases, in order
+    Phi: np.ndarray | None  # None: nothing eliminated
+    Q: np.ndarray | None
+
+    def through(self, mid, out, bmat=np.block) -> tuple:
+        """``(end, Phi mid, [out; Q mid])``: the step's blocks carried through the run
+        (``bmat`` stacks them: ``numpy.block`` or the backend's)."""
+        if self.Phi is None:
+            return self.end, mid, out
+        return self.end, self.Phi @ mid, bmat([[out], [self.Q @ mid]])
+
+    def label(self, k: int) -> str:
+        return f"{k}" if not self.skipped else f"{k}..{self.skipped[-1]}"
+
+
+def _runs(steps, kept: set) -> dict:
+    """For every kept phase, the run of held steps after it that are eliminated (:class:`_Run`).
+
+    Kept are the served phases and the phases the objective reads (``X[0]`` for the impulse
+    cost, every phase for the average); the held phases between are composed away."""
+    kappa = len(steps)
+    out = {}
+    for k in sorted(kept):
+        j, skipped = (k + 1) % kappa, []
+        Phi, rows = None, []
+        while j not in kept:
+            st = steps[j]
+            rows.append(st.C if Phi is None else st.C @ Phi)
+            Phi = st.F if Phi is None else st.F @ Phi
+            skipped.append(j)
+            j = (j + 1) % kappa
+        Q = None
+        if rows:
+            # compress the stacked outputs to a square factor: Q'Q = sum of the rows' squares
+            Q = np.linalg.qr(np.vstack(rows), mode="r")
+        out[k] = _Run(j, tuple(skipped), Phi, Q)
+    return out
 
 
 def _build(
@@ -236,20 +307,16 @@ def _build(
     objectives, vertices = [], []
     for corner, q in zip(corners, lqrs):
         steps = periodic_lqr.reduced_steps(corner, pattern)
-        R = [_inv_sqrt_factor(P) for P in q.P]
-        Rinv = [np.linalg.inv(r) for r in R]
-        Xs = [bk.variable(r.shape[0], symmetric=True) for r in R]
-        X = [R[k] @ Xs[k] @ R[k].T for k in range(kappa)]
-        nz = steps[0].C.shape[0]
-        for k, st in enumerate(steps):
-            k1 = (k + 1) % kappa
-            if st.served:
-                first = G[k].T + G[k] - X[k]
-                mid = st.F @ G[k] + st.G @ Y[k]
-                out = st.C @ G[k] + st.D @ Y[k]
-            else:
-                first, mid, out = X[k], st.F @ X[k], st.C @ X[k]
-            d0, d1 = first.shape[0], X[k1].shape[0]
+        H0s = _phase_initials(corner, pattern, cost)
+        runs = _runs(steps, set(served) | set(H0s))
+        R = {k: _inv_sqrt_factor(q.P[k]) for k in runs}
+        Rinv = {k: np.linalg.inv(r) for k, r in R.items()}
+        Xs = {k: bk.variable(r.shape[0], symmetric=True) for k, r in R.items()}
+        X = {k: R[k] @ Xs[k] @ R[k].T for k in runs}
+        for k, run in runs.items():
+            first, mid, out = _step_blocks(steps[k], X[k], G.get(k), Y.get(k))
+            k1, mid, out = run.through(mid, out, bk.bmat)
+            d0, d1, nz = first.shape[0], X[k1].shape[0], out.shape[0]
             M = bk.bmat(
                 [
                     [first, mid.T, out.T],
@@ -262,7 +329,6 @@ def _build(
             S[d0 : d0 + d1, d0 : d0 + d1] = Rinv[k1]
             S[d0 + d1 :, d0 + d1 :] = np.eye(nz)
             bk.psd(S @ M @ S.T)
-        H0s = _phase_initials(corner, pattern, cost)
         terms = []
         for k, H0 in H0s.items():
             Ws = bk.variable(H0.shape[1], symmetric=True)
@@ -273,7 +339,7 @@ def _build(
         for t in terms[1:]:
             objective = objective + t
         objectives.append(objective / len(terms) if len(terms) > 1 else objective)
-        vertices.append((steps, R, Xs, H0s))
+        vertices.append((runs, steps, R, Xs, H0s))
     if len(objectives) == 1:
         objective = objectives[0]
     else:
@@ -384,22 +450,14 @@ def theorem_4_2_joint(
     return value * scale, _solve_time(problem)
 
 
-def _margins(steps, X, G, Y, H0s, value, cost) -> dict:
-    """Relative margins of (4.29)-(4.31) rebuilt in numpy from the returned matrices."""
-    kappa = len(steps)
+def _margins(runs, steps, X, G, Y, H0s, value, cost) -> dict:
+    """Relative margins of (4.29)-(4.31) rebuilt in numpy from the returned matrices (a run of
+    eliminated held steps is checked as the one LMI it was solved as, labelled by its phases)."""
     out = {}
-    for k, st in enumerate(steps):
-        k1 = (k + 1) % kappa
-        if st.served:
-            first, mid, outp = (
-                G[k].T + G[k] - X[k],
-                st.F @ G[k] + st.G @ Y[k],
-                st.C @ G[k] + st.D @ Y[k],
-            )
-            label = f"(4.29) n={k}"
-        else:
-            first, mid, outp = X[k], st.F @ X[k], st.C @ X[k]
-            label = f"(4.30) n={k}"
+    for k, run in runs.items():
+        first, mid, outp = _step_blocks(steps[k], X[k], G.get(k), Y.get(k))
+        k1, mid, outp = run.through(mid, outp)
+        label = f"({'4.29' if steps[k].served else '4.30'}) n={run.label(k)}"
         nz, d1 = outp.shape[0], X[k1].shape[0]
         M = np.block(
             [
