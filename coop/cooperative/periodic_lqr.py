@@ -202,6 +202,16 @@ def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
     )
 
 
+#: How far one Riccati sweep from the lifted DARE's ``P[0]`` may land from it, relative, for the
+#: DARE to be taken. A wrong DARE solution misses by far more; a right one misses by the sweep's
+#: own rounding, which grows with the conditioning of ``P``: on the six pendulums' patterns
+#: served once in 12 steps (cond(P[0]) up to 1.2e14) the sweep missed by up to 1.7e-7 while
+#: the DARE's ``P[0]`` was within 6.5e-8 of the converged recursion's. (A check of 1e-8 sent
+#: those six patterns to the recursion: 56,000 sweeps, a quarter of the N = 6, kappa = 12
+#: search's time, to move the cost by at most 6.5e-8.)
+SWEEP_CHECK = 1e-6
+
+
 def _sweep(steps, P_next):
     """One backward Riccati sweep over the period from the value ``P_next`` at the next phase 0."""
     kappa = len(steps)
@@ -281,13 +291,13 @@ def solve(
     P0 = _lifted_P0(steps)
     if P0 is not None:
         P, L = _sweep(steps, P0)
-        if np.abs(P[0] - P0).max() <= 1e-8 * max(1.0, float(np.abs(P0).max())):
+        if np.abs(P[0] - P0).max() <= SWEEP_CHECK * max(1.0, float(np.abs(P0).max())):
             return PeriodicLQR(pattern, tuple(P), tuple(L), _cost(sp, H0, P[0]), 1)
-    # The recursion starts from the lifted DARE's P[0] when there is one: it failed the
-    # one-sweep check only by the sweep's rounding (seen at 6e-8 on a pattern served once in 12
-    # steps, whose recursion contracts by 0.9997 per period: 95,000 sweeps from zero, 19,000
-    # from there). Newton's method (Kleinman's policy iteration) was tried and is not robust
-    # here: the lifted periodic Lyapunov equation of such a pattern has rcond 1e-24.
+    # The recursion starts from the lifted DARE's P[0] when there is one (19,000 sweeps from
+    # there on a pattern served once in 12 steps, whose recursion contracts by 0.9997 per
+    # period, against 95,000 from zero). Newton's method (Kleinman's policy iteration) was
+    # tried and is not robust here: the lifted periodic Lyapunov equation of such a pattern
+    # has rcond 1e-24.
     P_next = P0 if P0 is not None else np.zeros((steps[0].F.shape[1],) * 2)
     P0_prev = None
     for it in range(1, max_periods + 1):
