@@ -56,8 +56,8 @@ def test_counting_answers_agree_with_the_search_that_they_describe():
     assert exercises.check("6.1", r.stats.sequences - r.stats.never_serving)
     r8 = dp.search(pendulum_network(2, 0.2), 8)
     assert exercises.check("6.2", r8.stats.lqr_solved // 2)  # per plant
-    T, S, _ = dp._submask_pairs(10)
-    assert exercises.check("6.3", len(T))
+    _, S, _ = dp._submask_pairs(10)
+    assert exercises.check("6.3", len(S))
     assert not exercises.check("6.1", 151)
 
 

@@ -247,7 +247,10 @@ def gains_of(plants) -> tuple:
 @lru_cache(maxsize=4)
 def _submask_pairs(kappa: int):
     """Every pair ``(t, s)`` with ``s`` a non-empty subset of ``t`` (``3^kappa - 2^kappa`` of
-    them), sorted by ``t``, with the start of each ``t``'s run; built one bit at a time."""
+    them), sorted by ``t``, as ``(t - s, s, starts)`` with the start of each ``t``'s run; built
+    one bit at a time. The indices are returned as ``intp``: numpy gathers with them 2.6 times
+    as fast as with ``int32`` (7.3 ms against 2.8 ms for a table at kappa = 12), for twice the
+    memory (76 MB at kappa = 14)."""
     t = np.zeros(1, dtype=np.int32)
     s = np.zeros(1, dtype=np.int32)
     for b in range(kappa):
@@ -258,13 +261,13 @@ def _submask_pairs(kappa: int):
     order = np.argsort(t, kind="stable")
     t, s = t[order], s[order]
     starts = np.searchsorted(t, np.arange(1, 1 << kappa))
-    return t, s, starts
+    return (t ^ s).astype(np.intp), s.astype(np.intp), starts
 
 
 def _step(best: np.ndarray, v: np.ndarray, kappa: int) -> np.ndarray:
     """One plant more: ``new[t] = min over non-empty s subset of t of best[t - s] + v[s]``."""
-    T, S, starts = _submask_pairs(kappa)
-    return np.concatenate([[INF], np.minimum.reduceat(best[T ^ S] + v[S], starts)])
+    TS, S, starts = _submask_pairs(kappa)
+    return np.concatenate([[INF], np.minimum.reduceat(best[TS] + v[S], starts)])
 
 
 class _Partitions:
@@ -286,7 +289,7 @@ class _Partitions:
     def __call__(self, values: np.ndarray):
         N, kappa = self.N, self.kappa
         full = (1 << kappa) - 1
-        T, S, starts = _submask_pairs(kappa)
+        _, S, starts = _submask_pairs(kappa)
         keep = 0
         while keep < min(len(self.rows), N - 1) and np.array_equal(self.rows[keep], values[keep]):
             keep += 1
@@ -319,13 +322,13 @@ def _dp(values: np.ndarray, N: int, kappa: int):
 def _count(ok: np.ndarray, N: int, kappa: int) -> int:
     """Number of assignments (sequences) whose every pattern ``S_i`` has ``ok[i, S_i]``."""
     full = (1 << kappa) - 1
-    T, S, starts = _submask_pairs(kappa)
+    TS, S, starts = _submask_pairs(kappa)
     # exact integers: int64 while N^kappa fits, Python integers beyond
     dtype = np.int64 if N**kappa < 2**62 else object
     count = np.zeros(full + 1, dtype=dtype)
     count[0] = 1
     for i in range(N):
-        terms = count[T ^ S] * ok[i, S].astype(dtype)
+        terms = count[TS] * ok[i, S].astype(dtype)
         count = np.concatenate([np.zeros(1, dtype=dtype), np.add.reduceat(terms, starts)])
     return int(count[full])
 
