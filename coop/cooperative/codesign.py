@@ -26,14 +26,17 @@ input), so :func:`theorem_4_2` solves an exactly equivalent, well-conditioned fo
    and the objective is divided by the periodic-LQR cost. The feasible set is
    unchanged; the SDP's data become O(1).
 3. **Composition of held runs.** A held step has nothing to design, so a run
-   of held steps between two phases the SDP needs (the served ones and those
-   the objective reads) is composed into one LMI of the same form (see
-   ``_Run``): exactly, since the intermediate ``P[n]`` can be taken equal to
-   their Lyapunov right-hand sides. A pattern served twice in 12 steps keeps at
-   most 3 LMIs of 12; on the six pendulums' patterns Clarabel's time fell 4.2 times,
-   and the values moved by at most 7e-6 relative, downwards (the composed SDP
-   reaches the exact cost of its own gain to 1e-9; the uncomposed one stopped
-   up to 7e-6 above it on patterns served once in 12 steps).
+   of held steps between two kept phases (the served ones, and phase 0 for
+   the impulse cost) is composed into one LMI of the same form (``_Run``, and
+   the proposition "Runs of held steps compose into one LMI" of the book's
+   theory page): exactly, since the intermediate ``P[n]`` can be taken equal
+   to their Lyapunov right-hand sides. The average cost reads a composed
+   phase through its run (``_reads``). A pattern served twice in 12 steps
+   keeps at most 3 of its 12 LMIs; on 30 patterns of the six pendulums
+   Clarabel's time fell 4.2 times, and the values moved by at most 7e-6
+   relative, downwards (the composed SDP reaches the exact cost of its own
+   gain to 1e-9 on patterns served once in 12 steps, where the uncomposed
+   one stopped up to 7e-6 above it).
 
 Only solver status ``optimal`` is accepted. Every design carries a verified
 certificate (:mod:`coop.cooperative.analysis`): the gains are rebuilt, their
@@ -172,11 +175,11 @@ class _Built:
         sdp_value = float(np.asarray(value(self.objective)).reshape(-1)[0]) * self.J
         margins, Xs_all = {}, []
         robust = len(self.vertices) > 1
-        for v, (runs, steps, R, Xs, H0s) in enumerate(self.vertices):
+        for v, (runs, steps, R, Xs, reads) in enumerate(self.vertices):
             Xv = {k: R[k] @ ((value(Xs[k]) + value(Xs[k]).T) / 2) @ R[k].T for k in runs}
             Xs_all.append(tuple(Xv.get(k) for k in range(kappa)))
             suffix = f" vertex {v + 1}" if robust else ""
-            for label, m in _margins(runs, steps, Xv, Gv, Yv, H0s, sdp_value, self.cost).items():
+            for label, m in _margins(runs, steps, Xv, Gv, Yv, reads, sdp_value, self.cost).items():
                 margins[label + suffix] = m
         return PlantDesign(
             self.pattern,
@@ -237,27 +240,38 @@ class _Run:
         return f"{k}" if not self.skipped else f"{k}..{self.skipped[-1]}"
 
 
+def _compose(steps, start: int, kept: set) -> tuple:
+    """``(end, skipped, Phi, Q)`` of the held steps from phase ``start`` up to the next kept
+    phase ``end``: ``Phi`` maps the state at ``start`` to the state at ``end``, and ``Q' Q``
+    sums their outputs' squares (``Phi = Q = None`` when ``start`` is kept)."""
+    kappa = len(steps)
+    j, skipped, Phi, rows = start % kappa, [], None, []
+    while j not in kept:
+        st = steps[j]
+        rows.append(st.C if Phi is None else st.C @ Phi)
+        Phi = st.F if Phi is None else st.F @ Phi
+        skipped.append(j)
+        j = (j + 1) % kappa
+    # the stacked outputs compressed to a square factor: Q'Q = the sum of the rows' squares
+    return j, tuple(skipped), Phi, np.linalg.qr(np.vstack(rows), mode="r") if rows else None
+
+
 def _runs(steps, kept: set) -> dict:
     """For every kept phase, the run of held steps after it that are eliminated (:class:`_Run`).
 
-    Kept are the served phases and the phases the objective reads (``X[0]`` for the impulse
-    cost, every phase for the average); the held phases between are composed away."""
-    kappa = len(steps)
+    Kept are the served phases and phase 0 for the impulse cost (the phase (4.31) reads); the
+    held phases between are composed away."""
+    return {k: _Run(*_compose(steps, k + 1, kept)) for k in sorted(kept)}
+
+
+def _reads(steps, kept: set, H0s: dict) -> dict:
+    """Where the objective reads each phase ``k``'s ``Tr(H_k' P[k] H_k)``: ``(e, Phi H_k, c)``
+    with ``Tr(H_k' P[k] H_k) = Tr((Phi H_k)' P[e] (Phi H_k)) + c`` (``e = k`` at a kept
+    phase; at a composed one, ``P[k]`` is its run's right-hand side, :class:`_Run`)."""
     out = {}
-    for k in sorted(kept):
-        j, skipped = (k + 1) % kappa, []
-        Phi, rows = None, []
-        while j not in kept:
-            st = steps[j]
-            rows.append(st.C if Phi is None else st.C @ Phi)
-            Phi = st.F if Phi is None else st.F @ Phi
-            skipped.append(j)
-            j = (j + 1) % kappa
-        Q = None
-        if rows:
-            # compress the stacked outputs to a square factor: Q'Q = sum of the rows' squares
-            Q = np.linalg.qr(np.vstack(rows), mode="r")
-        out[k] = _Run(j, tuple(skipped), Phi, Q)
+    for k, H0 in H0s.items():
+        e, _, Phi, Q = _compose(steps, k, kept)
+        out[k] = (e, H0, 0.0) if Phi is None else (e, Phi @ H0, float(np.sum((Q @ H0) ** 2)))
     return out
 
 
@@ -307,8 +321,9 @@ def _build(
     objectives, vertices = [], []
     for corner, q in zip(corners, lqrs):
         steps = periodic_lqr.reduced_steps(corner, pattern)
-        H0s = _phase_initials(corner, pattern, cost)
-        runs = _runs(steps, set(served) | set(H0s))
+        kept = set(served) | ({0} if cost == "impulse" else set())
+        runs = _runs(steps, kept)
+        reads = _reads(steps, kept, _phase_initials(corner, pattern, cost))
         R = {k: _inv_sqrt_factor(q.P[k]) for k in runs}
         Rinv = {k: np.linalg.inv(r) for k, r in R.items()}
         Xs = {k: bk.variable(r.shape[0], symmetric=True) for k, r in R.items()}
@@ -330,16 +345,16 @@ def _build(
             S[d0 + d1 :, d0 + d1 :] = np.eye(nz)
             bk.psd(S @ M @ S.T)
         terms = []
-        for k, H0 in H0s.items():
-            Ws = bk.variable(H0.shape[1], symmetric=True)
-            a = Rinv[k] @ H0 / np.sqrt(J)
-            bk.psd(bk.bmat([[Ws, a.T], [a, Xs[k]]]))
-            terms.append(bk.trace(Ws))
+        for e, a, c in reads.values():
+            Ws = bk.variable(a.shape[1], symmetric=True)
+            a = Rinv[e] @ a / np.sqrt(J)
+            bk.psd(bk.bmat([[Ws, a.T], [a, Xs[e]]]))
+            terms.append(bk.trace(Ws) + c / J if c else bk.trace(Ws))
         objective = terms[0]
         for t in terms[1:]:
             objective = objective + t
         objectives.append(objective / len(terms) if len(terms) > 1 else objective)
-        vertices.append((runs, steps, R, Xs, H0s))
+        vertices.append((runs, steps, R, Xs, reads))
     if len(objectives) == 1:
         objective = objectives[0]
     else:
@@ -450,7 +465,7 @@ def theorem_4_2_joint(
     return value * scale, _solve_time(problem)
 
 
-def _margins(runs, steps, X, G, Y, H0s, value, cost) -> dict:
+def _margins(runs, steps, X, G, Y, reads, value, cost) -> dict:
     """Relative margins of (4.29)-(4.31) rebuilt in numpy from the returned matrices (a run of
     eliminated held steps is checked as the one LMI it was solved as, labelled by its phases)."""
     out = {}
@@ -470,7 +485,7 @@ def _margins(runs, steps, X, G, Y, H0s, value, cost) -> dict:
         d = np.sqrt(np.clip(np.abs(np.diag(M)), 1e-300, None))
         out[label] = lmi.relative_margin(M / np.outer(d, d))
     # (4.31) in Schur form: W - H0' X[0]^-1 H0 >= 0 is equivalent; check the objective's bound
-    bounds = [float(np.trace(H0.T @ np.linalg.solve(X[k], H0))) for k, H0 in H0s.items()]
+    bounds = [float(np.trace(a.T @ np.linalg.solve(X[e], a))) + c for e, a, c in reads.values()]
     bound = float(np.mean(bounds))
     out["(4.31)" if cost == "impulse" else "(4.31) averaged over phases"] = (value - bound) / max(
         1.0, abs(value)

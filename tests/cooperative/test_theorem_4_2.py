@@ -210,3 +210,36 @@ def test_the_literal_oracle_refuses_a_point_outside_its_lmis():
     net = chapter4_academic_example()
     with pytest.raises(SolverFailure, match="exact cost .* exceeds the claimed value"):
         literal.theorem_4_2(net.plants[0], net.pattern((0, 1, 0, 1), 0))
+
+
+@pytest.mark.parametrize(
+    "pattern",
+    [
+        (True,) + (False,) * 11,  # one long held run
+        (False, False, True, False, False, False, True, False),  # phase 0 kept, held
+        (True, False, True, False, False, True),
+    ],
+)
+@pytest.mark.parametrize("cost", ["impulse", "average"])
+def test_composed_held_runs_equal_the_uncomposed_sdp(monkeypatch, pattern, cost):
+    """Proposition "Runs of held steps compose into one LMI" (book/theory.md). Expected, before
+    it was run: the composed SDP has the value of the one with every phase's LMI (to the
+    solver's accuracy, 1e-5 relative, the uncomposed form's error on long held runs), its
+    rebuilt margins are non-negative to 1e-7, and its value bounds its own gain's exact cost
+    (Corollary 4.1, a separate Lyapunov solve) from above. The last failed at first for the
+    average cost, which was then not composed: the uncomposed SDP stopped 3.5e-5 below its
+    gain's exact cost on the long held run (cost 3.2e10), so the average's phases are now read
+    through the runs too (``codesign._reads``)."""
+    from coop.examples import pendulum_network
+
+    sp = pendulum_network(2).plants[1]
+    composed = codesign.theorem_4_2(sp, pattern, cost=cost)
+    runs = codesign._runs
+    monkeypatch.setattr(codesign, "_runs", lambda steps, kept: runs(steps, set(range(len(steps)))))
+    whole = codesign.theorem_4_2(sp, pattern, cost=cost)
+    assert len(whole.margins) == len(pattern) + 1  # one LMI a phase, and (4.31)
+    assert len(composed.margins) < len(whole.margins)
+    assert composed.sdp_cost == pytest.approx(whole.sdp_cost, rel=1e-5)
+    assert min(composed.margins.values()) >= -1e-7
+    exact = cooperative_analysis.plant_cost(sp, (composed.gain, None), pattern, cost)
+    assert exact <= composed.sdp_cost * (1 + 1e-7)
