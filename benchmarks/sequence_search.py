@@ -1,6 +1,6 @@
 """Side-by-side timing of the sequence search (issue "Design at scale"), in one run.
 
-    .venv/bin/python benchmarks/dp.py [--quick] [--no-dask]
+    .venv/bin/python benchmarks/sequence_search.py [--quick] [--no-dask]
 
 1. Baseline: one fresh cvxpy problem per sequence, joint over all plants, as the thesis's
    appendix does (coop.cooperative.codesign.theorem_4_2_joint), for the Table 4.1 sweep (N = 2,
@@ -261,6 +261,12 @@ def main() -> int:
     return 0
 
 
+def _mean_sdp_ms(rows) -> float:
+    """Clarabel's mean time per SDP over the cases, in milliseconds."""
+    sdps = sum(r["sdps"] for r in rows if r.get("floor_s"))
+    return 1e3 * sum(r["floor_s"] for r in rows if r.get("floor_s")) / max(1, sdps)
+
+
 def _targets(rows) -> list[str]:
     """The page's sentences on issue 24's targets, from the measured rows."""
     ratios = {r["case"]: r["engine_s"] / r["floor_s"] for r in rows if r.get("floor_s")}
@@ -271,14 +277,29 @@ def _targets(rows) -> list[str]:
     big = next((r for r in rows if r["case"] == "pendulums, N = 6, kappa = 12"), None)
     if big:
         verdict = "within" if big["engine_s"] < 30 else "above"
+        ratio = ratios[big["case"]]
         out += [
             f"Pendulums N = 6, kappa = 12 take {big['engine_s']:.1f} s serial, {verdict} the",
             f"30 s target, of which Clarabel's own time is {big['floor_s']:.1f} s for "
             f"{big['sdps']} SDPs",
-            f"(wall / floor {ratios[big['case']]:.2f}, target 1.5): the floor is what the SDPs "
-            "cost, so",
-            "going lower needs fewer or cheaper SDPs, not less overhead.",
+            f"(wall / floor {ratio:.2f}, target 1.5).",
         ]
+        out += (
+            [
+                "The floor is what the SDPs cost, so going lower needs fewer or cheaper SDPs,",
+                "not less overhead.",
+            ]
+            if ratio <= 1.5
+            else [
+                "The rest is the engine's own work, which the SDPs no longer hide since",
+                "Theorem 4.2's held runs are composed (`coop.cooperative.codesign`, step 3):",
+                "the periodic LQR of every plant and necklace (one DARE each, "
+                f"{big.get('counts', {}).get('lqr', 'n/a')} of them),",
+                "the partition DP's tables (3^kappa subset pairs each, a few per round), "
+                "Clarabel's setup",
+                "(not in its reported time) and the SDPs' assembly.",
+            ]
+        )
     return out
 
 
@@ -286,7 +307,7 @@ def write_page(rows, assembly_rows, quick, machine, date):
     lines = [
         "# Performance",
         "",
-        "Measured by `benchmarks/dp.py` on "
+        "Measured by `benchmarks/sequence_search.py` on "
         + machine
         + ", "
         + date
@@ -345,9 +366,10 @@ def write_page(rows, assembly_rows, quick, machine, date):
         "",
         "Two workers gain little on this 2-core machine, and lose on the smallest cases, where",
         "starting the processes costs more than the SDPs. The search runs in rounds, each",
-        "needing the previous one's values, and a round solves one to three SDPs of 10 to 60 ms",
-        "(up to N on larger networks); the periodic LQRs, the only wide parallel step, take a",
-        "fraction of a second.",
+        "needing the previous one's values, and a round solves a few SDPs (up to N on larger",
+        f"networks; {_mean_sdp_ms(rows):.0f} ms each on average over these cases); the periodic "
+        "LQRs are the only",
+        "wide parallel step.",
         *_targets(rows),
         "Filling rounds with speculative SDPs (the unsolved patterns of lowest bound) was tried",
         "and did not reduce the number of rounds.",
