@@ -24,6 +24,7 @@ __all__ = [
     "periodic_laws",
     "law_modes",
     "exact_cost",
+    "law_trajectory",
     "simulated_cost",
     "rule_cost",
     "DECAY",
@@ -136,11 +137,43 @@ def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse")
     return total
 
 
+def law_trajectory(sp: SampledPlant, law: PeriodicLaw, steps: int, start: int = 0) -> tuple:
+    """``(eta, z)`` of one plant under its law from the impulse ``eta[0] = [H; 0]`` at phase
+    ``start``: ``eta`` is ``(steps + 1, n + m, q)`` and ``z`` is ``(steps, p, q)``, one column per
+    impulse direction (eqs. 4.15-4.17 at each phase). The one simulation of a periodic schedule:
+    :func:`simulated_cost` sums its ``z``, and :func:`coop.cooperative.schedulers.trajectory`
+    plots its ``eta``.
+
+    Examples
+    --------
+    >>> from coop.cooperative import laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> law = laws.periodic_laws(net, d.sequence, d.gains)[0]
+    >>> eta, z = laws.law_trajectory(net.plants[0], law, 10)
+    >>> eta.shape, z.shape
+    ((11, 2, 1), (10, 2, 1))
+    """
+    As, Cs = law_modes(sp, law)
+    kappa = law.kappa
+    eta = np.empty((steps + 1,) + sp.H_aug.shape)
+    z = np.empty((steps, Cs[0].shape[0], sp.H_aug.shape[1]))
+    eta[0] = sp.H_aug
+    for n in range(steps):
+        k = (n + start) % kappa
+        z[n] = Cs[k] @ eta[n]
+        eta[n + 1] = As[k] @ eta[n]
+    return eta, z
+
+
 def simulated_cost(
     net: Network, laws: Sequence[PeriodicLaw], steps: int, kind: str = "impulse"
 ) -> float:
     """The cost of periodic laws by simulation: each plant on its own (plants share nothing
-    under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase.
+    under a fixed schedule), from an impulse at phase 0 or, for ``"average"``, at each phase
+    (:func:`law_trajectory`).
 
     Examples
     --------
@@ -159,17 +192,9 @@ def simulated_cost(
     objective.check(kind, "kind")
     total = 0.0
     for sp, law in zip(net.plants, laws):
-        As, Cs = law_modes(sp, law)
-        kappa = law.kappa
-        shifts = objective.start_phases(kind, kappa)
+        shifts = objective.start_phases(kind, law.kappa)
         for r in shifts:
-            eta = sp.H_aug.copy()
-            acc = 0.0
-            for n in range(steps):
-                k = (n + r) % kappa
-                acc += float(np.sum((Cs[k] @ eta) ** 2))
-                eta = As[k] @ eta
-            total += acc / len(shifts)
+            total += float(np.sum(law_trajectory(sp, law, steps, r)[1] ** 2)) / len(shifts)
     return total
 
 

@@ -43,6 +43,7 @@ from coop.cooperative.laws import (
     exact_cost,
     horizon,
     law_modes,
+    law_trajectory,
     periodic_laws,
     rule_cost,
     simulated_cost,
@@ -51,7 +52,7 @@ from coop.cooperative.dp import gains_of
 from coop.cooperative.model import Network
 from coop.cooperative.search import Design, certify, design
 from coop.errors import CoopError, InputError
-from coop.sequences import one_based
+from coop.sequences import one_based, within_tie
 from coop.switched import rules, simulate
 
 __all__ = [
@@ -366,7 +367,7 @@ def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) 
     if best.certificate.robust:
         note = "its own nominal Theorem 4.2 gains (the periodic row is a robust design)"
     elif member:
-        tie = abs(cert.sdp_cost / best.sdp_cost - 1) <= 1e-6
+        tie = within_tie(cert.sdp_cost, best.sdp_cost)
         note = "in C(kappa) (N divides kappa): its Theorem 4.2 value " + (
             "ties the optimum's" if tie else "cannot beat the optimum's"
         )
@@ -426,21 +427,10 @@ def trajectory(
     sp = net.plants[plant]
     steps = steps or comparison.steps
     row = comparison.row(name)
-    if row.laws is not None and name != "unconstrained":
-        As, _ = law_modes(sp, row.laws[plant])
-        kappa = len(As)
-        eta = np.empty((steps + 1, sp.n + sp.m))
-        eta[0] = sp.H_aug[:, 0]
-        served = np.array([row.laws[plant].L[k % kappa] is not None for k in range(steps)])
-        for n in range(steps):
-            eta[n + 1] = As[n % kappa] @ eta[n]
-    elif name == "unconstrained":
-        As, _ = law_modes(sp, row.laws[plant])
-        eta = np.empty((steps + 1, sp.n + sp.m))
-        eta[0] = sp.H_aug[:, 0]
-        served = np.ones(steps, dtype=bool)
-        for n in range(steps):
-            eta[n + 1] = As[0] @ eta[n]
+    if row.laws is not None:  # a periodic schedule (the unconstrained row: kappa = 1)
+        law = row.laws[plant]
+        eta = law_trajectory(sp, law, steps)[0][:, :, 0]
+        served = np.array([law.L[k % law.kappa] is not None for k in range(steps)])
     else:
         d = comparison.design
         system = analysis.closed_loop_system(net, d.gains)
