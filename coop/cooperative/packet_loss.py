@@ -33,7 +33,7 @@ import numpy as np
 
 from coop import objective
 from coop import validation
-from coop.cooperative.laws import horizon
+from coop.cooperative.laws import horizon, periodic_laws
 from coop.cooperative.model import Network, SampledPlant
 from coop.cooperative.schedulers import Comparison, PeriodicLaw, law_modes, named_row
 from coop.errors import InputError, NotStableError
@@ -459,16 +459,13 @@ def _chunk(args):
 
 
 def _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q):
-    """The steps of :func:`_chunk` (state-dependent and periodic rules)."""
+    """The steps of :func:`_chunk` (the state-dependent rules)."""
     n = x.shape[0]
     for step in range(steps):
         k = (start + step) % kappa
-        if rule == "periodic":
-            sigma = np.repeat(rule_data[k][:, None], q, axis=1)
-        else:
-            M = rule_data[k]  # (n, N, d, d)
-            vals = np.einsum("tqd,tjde,tqe->tqj", x, M, x)  # each plant's value
-            sigma = np.argmin(vals, axis=2) if rule == "coordinator" else np.argmax(vals, axis=2)
+        M = rule_data[k]  # (n, N, d, d)
+        vals = np.einsum("tqd,tjde,tqe->tqj", x, M, x)  # each plant's value
+        sigma = np.argmin(vals, axis=2) if rule == "coordinator" else np.argmax(vals, axis=2)
         lost = rng.random(n) < p
         mode = np.where(lost[:, None], N, sigma)  # (n, q)
         cost += np.einsum("tqd,tqde,tqe->t", x, Q[mode], x)
@@ -643,7 +640,9 @@ def monte_carlo(
     Parameters
     ----------
     rule : ``"periodic"``, ``"coordinator"`` or ``"tod"``
-        ``"periodic"`` needs ``sequence``; ``"coordinator"`` (4.21) and ``"tod"``
+        ``"periodic"`` needs ``sequence``, and is :func:`monte_carlo_laws` of its
+        :func:`~coop.cooperative.laws.periodic_laws` (a lost update holds the served plant's
+        input, whichever way it is simulated); ``"coordinator"`` (4.21) and ``"tod"``
         (max ``eta_i' P_i[k] eta_i``) need ``P_blocks[i][k]``, each plant's Corollary 4.1
         ``P_i[k]``. The rules decide from the state as if every update arrived (a lost update is
         not observed by the scheduler).
@@ -672,30 +671,39 @@ def monte_carlo(
     objective.check(kind, "kind")
     if rule not in ("periodic", "coordinator", "tod"):
         raise InputError("rule", "'periodic', 'coordinator' or 'tod'", repr(rule))
-    modes = stacked_modes(net, gains)
     N = net.N
     if rule == "periodic":
         if sequence is None:
             raise InputError("sequence", "the periodic sequence", "missing")
-        data = np.asarray(validation.sequence("sequence", sequence, N), dtype=int)
-        kappa = len(data)
-    else:
-        if P_blocks is None:
-            raise InputError("P_blocks", "each plant's P_i[k]", "missing")
-        from scipy import linalg
+        seq = validation.sequence("sequence", sequence, N)
+        return monte_carlo_laws(
+            net,
+            periodic_laws(net, seq, gains),
+            p,
+            trials,
+            seed=seed,
+            steps=steps,
+            kind=kind,
+            executor=executor,
+            name=name or rule,
+        )
+    if P_blocks is None:
+        raise InputError("P_blocks", "each plant's P_i[k]", "missing")
+    from scipy import linalg
 
-        offsets = np.concatenate([[0], np.cumsum(modes.sizes)])
-        d = modes.A.shape[1]
-        data = np.zeros((kappa, N, d, d))
-        for k in range(kappa):
-            if rule == "coordinator":
-                Pnext = linalg.block_diag(*[Pi[(k + 1) % kappa] for Pi in P_blocks])
-                for j in range(N):
-                    data[k, j] = modes.A[j].T @ Pnext @ modes.A[j] + modes.Q[j]
-            else:
-                for i in range(N):
-                    s = slice(offsets[i], offsets[i + 1])
-                    data[k, i][s, s] = P_blocks[i][k]
+    modes = stacked_modes(net, gains)
+    offsets = np.concatenate([[0], np.cumsum(modes.sizes)])
+    d = modes.A.shape[1]
+    data = np.zeros((kappa, N, d, d))
+    for k in range(kappa):
+        if rule == "coordinator":
+            Pnext = linalg.block_diag(*[Pi[(k + 1) % kappa] for Pi in P_blocks])
+            for j in range(N):
+                data[k, j] = modes.A[j].T @ Pnext @ modes.A[j] + modes.Q[j]
+        else:
+            for i in range(N):
+                s = slice(offsets[i], offsets[i + 1])
+                data[k, i][s, s] = P_blocks[i][k]
     tasks = [
         (modes, rule, data, kappa, p, n, steps, ss, kind == "average")
         for n, ss in _chunks(trials, seed)
