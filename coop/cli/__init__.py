@@ -540,9 +540,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--m", type=int, default=1, help="sigma[-1], 1-based: x[0] = H_m (default 1)")
     p.add_argument("--solver", default=None, help="cvxpy solver (default CLARABEL)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
-    p.set_defaults(func=cmd_switched)
 
     p = sub.add_parser("design", help="Theorem 4.2 co-design for N plants (chapter 4)")
     p.add_argument("spec", help="YAML or JSON network spec (see coop.spec)")
@@ -568,9 +566,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="one gain per plant for every vertex of its polytope ('vertices' in the spec)",
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_design)
 
     p = sub.add_parser("compare", help="six schedulers side by side, optionally under packet loss")
     p.add_argument("spec", help="YAML or JSON network spec (see coop.spec)")
@@ -596,8 +592,6 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="the periodic design is robust over the spec's vertices",
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=cmd_compare)
 
     p = sub.add_parser(
         "analyze",
@@ -614,8 +608,6 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="JSON",
         help="with --log: the design's JSON, for the bound of the log's start",
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=cmd_analyze)
 
     p = sub.add_parser("export", help="the design as a real-time controller in C99 or Python")
     p.add_argument("spec", help="YAML or JSON network spec (with the rigs' u_max and measure)")
@@ -636,8 +628,6 @@ def build_parser() -> argparse.ArgumentParser:
         help="corner of the velocity estimator's low-pass [Hz] (default 3, chosen in "
         "chapter 5; 0: none)",
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=cmd_export)
 
     p = sub.add_parser(
         "lab", help="the lab handout's procedures: step-test durations, start limits"
@@ -661,8 +651,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--added-mass", type=float, default=0.369, help="step-test: Mk [kg] (default 0.369)"
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=cmd_lab)
 
     p = sub.add_parser(
         "identify", help="identify the IP02 or the active suspension from logs (chapter 3)"
@@ -746,14 +734,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--t-max", type=float, default=None, help="pendulum: use extrema before this time [s]"
     )
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(func=cmd_identify)
 
     p = sub.add_parser("reproduce", help="a thesis artefact beside its published values")
     p.add_argument("artefact", help=", ".join(ARTEFACTS))
-    p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
-    p.set_defaults(func=cmd_reproduce)
+    for name, p in sub.choices.items():  # every command: --json, and its cmd_ function
+        p.add_argument("--json", action="store_true", help="print one JSON object")
+        p.set_defaults(func=globals()[f"cmd_{name}"])
     return parser
 
 

@@ -52,15 +52,10 @@ def _small_notebook_args(line: str, ledger_dir: Path) -> str:
     words = shlex.split(line, comments=True)
     notebook = Path(words[1]).name
     small = SMALL.get(notebook, {})
-    given = set()
+    given = _papermill_settings(line)[1]
     for i, w in enumerate(words[:-2]):
-        if w == "-p":
-            key = words[i + 1]
-            given.add(key)
-            if (notebook, key) in LONG:
-                words[i + 2] = repr(small[key])
-        elif w == "-y":
-            given.add(words[i + 1].split(":")[0].strip())
+        if w == "-p" and (notebook, words[i + 1]) in LONG:
+            words[i + 2] = repr(small[words[i + 1]])
     for key, value in small.items():
         if key not in given:
             words += ["-y", f"{key}: {value!r}".replace("'", '"')]
