@@ -54,8 +54,10 @@ def test_counting_answers_agree_with_the_search_that_they_describe():
 
     r = dp.search(pendulum_network(3, 0.2), 5)
     assert exercises.check("6.1", r.stats.sequences - r.stats.never_serving)
-    r8 = dp.search(pendulum_network(2, 0.2), 8)
-    assert exercises.check("6.2", r8.stats.lqr_solved // 2)  # per plant
+    # one plant: no pattern is left out for serving it too often (dp._bounds), so the search
+    # bounds every non-empty pattern, one periodic LQR per necklace
+    r8 = dp.search(pendulum_network(1, 0.2), 8)
+    assert exercises.check("6.2", r8.stats.lqr_solved)
     _, S, _ = dp._submask_pairs(10)
     assert exercises.check("6.3", len(S))
     assert not exercises.check("6.1", 151)

@@ -342,6 +342,20 @@ def _sequence(masks, kappa):
     return tuple(seq)
 
 
+class _Rotations(dict):
+    """``(plant, base pattern) -> PeriodicLQR`` (or ``None``), each rotated from its necklace's
+    solve when it is first asked for: the search asks for a few hundred of the N 2^kappa."""
+
+    def __init__(self, rotation: dict, plants: list):
+        super().__init__()
+        self.rotation, self.plants = rotation, plants
+
+    def __missing__(self, key):
+        sol, r = self.rotation[key]
+        self[key] = None if sol is None else periodic_lqr.rotate(self.plants[key[0]], sol, r)
+        return self[key]
+
+
 @dataclass
 class _Bounds:
     lower: np.ndarray  # (N, 2^kappa): the periodic-LQR value of each plant and pattern mask
@@ -353,10 +367,15 @@ class _Bounds:
 
 def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool = False) -> _Bounds:
     """The periodic-LQR value of every plant and pattern of length ``kappa``: one LQR per plant
-    and necklace (rotation class of base patterns), rotated to every member."""
+    and necklace (rotation class of base patterns), rotated to every member. A pattern serving
+    a plant at more than ``kappa - N + 1`` phases leaves another plant unserved, so it is in no
+    sequence the search counts, and its value is left infinite (at N = 6, kappa = 12, 794 of
+    the 4,095 patterns)."""
     N, full = net.N, (1 << kappa) - 1
     lower = np.full((N, full + 1), INF)
-    jobs = [(i, m) for i in range(N) for m in range(1, full + 1)]
+    jobs = [
+        (i, m) for i in range(N) for m in range(1, full + 1) if bin(m).count("1") <= kappa - N + 1
+    ]
     base = {(i, m): base_pattern(_pattern(m, kappa)) for i, m in jobs}
     neck = {b: _necklace(b) for b in set(base.values())}
     unique = sorted({(i, neck[base[(i, m)]][0]) for i, m in jobs})
@@ -369,17 +388,17 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
     bound_plant = [sp.at_vertex(0) if robust else sp for sp in net.plants]
     results = run(_lqr_task, [(bound_plant[i], cs) for i, cs in groups])
     solved_lqr = {(i, c): r for (i, cs), out in zip(groups, results) for c, r in zip(cs, out)}
-    lqr_of, infeasible = {}, 0
+    rotation, infeasible = {}, 0
     for i, m in jobs:
         b = base[(i, m)]
-        if (i, b) not in lqr_of:
-            c, r = neck[b]
-            sol = solved_lqr[(i, c)][0]
-            lqr_of[(i, b)] = None if sol is None else periodic_lqr.rotate(bound_plant[i], sol, r)
-        if lqr_of[(i, b)] is None:
+        c, r = neck[b]
+        sol = solved_lqr[(i, c)][0]
+        rotation[(i, b)] = (sol, r)
+        if sol is None:
             infeasible += 1
         else:
-            lower[i, m] = periodic_lqr.cost_of(bound_plant[i], lqr_of[(i, b)], cost)
+            lower[i, m] = periodic_lqr.rotation_cost(bound_plant[i], sol, r, cost)
+    lqr_of = _Rotations(rotation, bound_plant)
     return _Bounds(lower, lqr_of, base, infeasible, len(unique))
 
 
