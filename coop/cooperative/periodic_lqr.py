@@ -32,7 +32,16 @@ from coop.cooperative.model import SampledPlant
 from coop.errors import Infeasible, InputError, NumericalError
 from coop.sequences import require_served
 
-__all__ = ["Step", "reduced_steps", "reduced_initial", "PeriodicLQR", "rotate", "cost_of", "solve"]
+__all__ = [
+    "Step",
+    "reduced_steps",
+    "reduced_initial",
+    "PeriodicLQR",
+    "rotate",
+    "rotation_cost",
+    "cost_of",
+    "solve",
+]
 
 
 @dataclass(frozen=True)
@@ -77,25 +86,22 @@ def reduced_steps(sp: SampledPlant, pattern: Sequence[bool]) -> list[Step]:
     n, m = sp.n, sp.m
     Ah, Bh, Ch, Dh = sp.model.A, sp.model.B, sp.model.C, sp.model.D
     kappa = len(pattern)
-    steps = []
-    for k, s in enumerate(pattern):
-        nxt = pattern[(k + 1) % kappa]
+    kinds = {}  # (served, next served) -> Step: four kinds at most, each built once
+    for s, nxt in set(zip(pattern, pattern[1:] + pattern[:1])):
         if s:
             F = Ah if nxt else np.vstack([Ah, np.zeros((m, n))])
             G = Bh if nxt else np.vstack([Bh, np.eye(m)])
-            steps.append(Step(True, F, G, Ch, Dh))
+            kinds[s, nxt] = Step(True, F, G, Ch, Dh)
         else:
             F = np.hstack([Ah, Bh]) if nxt else np.block([[Ah, Bh], [np.zeros((m, n)), np.eye(m)]])
-            steps.append(
-                Step(
-                    False,
-                    F,
-                    np.zeros((F.shape[0], 0)),
-                    np.hstack([Ch, Dh]),
-                    np.zeros((Ch.shape[0], 0)),
-                )
+            kinds[s, nxt] = Step(
+                False,
+                F,
+                np.zeros((F.shape[0], 0)),
+                np.hstack([Ch, Dh]),
+                np.zeros((Ch.shape[0], 0)),
             )
-    return steps
+    return [kinds[pattern[k], pattern[(k + 1) % kappa]] for k in range(kappa)]
 
 
 def reduced_initial(sp: SampledPlant, pattern: Sequence[bool]) -> np.ndarray:
@@ -147,10 +153,9 @@ class PeriodicLQR:
 
 def rotate(sp: SampledPlant, lqr: PeriodicLQR, r: int) -> PeriodicLQR:
     """The periodic LQR of the pattern rotated to start at phase ``r`` (``pattern[(k + r) %
-    kappa]``),
-    read off the same Riccati solution: its ``P[k]`` is ``lqr.P[(k + r) % kappa]``, and only
-    the initial condition changes (``H`` if phase ``r`` is served, ``[H; 0]`` if not). One
-    solve thus gives every rotation's cost, which :mod:`coop.cooperative.dp` uses.
+    kappa]``), read off the same Riccati solution: its ``P[k]`` is ``lqr.P[(k + r) % kappa]``,
+    and only the initial condition changes (``H`` if phase ``r`` is served, ``[H; 0]`` if not).
+    One solve thus gives every rotation's cost, which :mod:`coop.cooperative.dp` uses.
 
     Examples
     --------
@@ -164,12 +169,32 @@ def rotate(sp: SampledPlant, lqr: PeriodicLQR, r: int) -> PeriodicLQR:
     kappa = len(lqr.pattern)
     r %= kappa
     order = [(k + r) % kappa for k in range(kappa)]
-    pattern = tuple(lqr.pattern[k] for k in order)
-    P = tuple(lqr.P[k] for k in order)
-    H0 = reduced_initial(sp, pattern)
     return PeriodicLQR(
-        pattern, P, tuple(lqr.L[k] for k in order), _cost(sp, H0, P[0]), lqr.iterations
+        tuple(lqr.pattern[k] for k in order),
+        tuple(lqr.P[k] for k in order),
+        tuple(lqr.L[k] for k in order),
+        rotation_cost(sp, lqr, r),
+        lqr.iterations,
     )
+
+
+def rotation_cost(sp: SampledPlant, lqr: PeriodicLQR, r: int, cost: str = "impulse") -> float:
+    """``cost_of(sp, rotate(sp, lqr, r), cost)`` without building the rotation: the impulse at
+    phase ``r``, ``Tr(H_r' P[r] H_r)``, or the mean over the phases, which no rotation changes.
+
+    Examples
+    --------
+    >>> from coop.cooperative import periodic_lqr
+    >>> from coop.examples import two_integrators
+    >>> sp = two_integrators().plants[0]
+    >>> q = periodic_lqr.solve(sp, (True, False))
+    >>> periodic_lqr.rotation_cost(sp, q, 1) == periodic_lqr.rotate(sp, q, 1).cost
+    True
+    """
+    if objective.check(cost) == "average":
+        return cost_of(sp, lqr, cost)
+    r %= len(lqr.pattern)
+    return _cost(sp, sp.plant.H if lqr.pattern[r] else sp.H_aug, lqr.P[r])
 
 
 def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
