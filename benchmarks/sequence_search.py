@@ -295,9 +295,9 @@ def _targets(rows) -> list[str]:
                 "Theorem 4.2's held runs are composed (`coop.cooperative.codesign`, step 3):",
                 "the periodic LQR of every plant and necklace (one DARE each, "
                 f"{big.get('counts', {}).get('lqr', 'n/a')} of them),",
-                "the partition DP's tables (3^kappa subset pairs each, a few per round), "
-                "Clarabel's setup",
-                "(not in its reported time) and the SDPs' assembly.",
+                "the partition DP's tables (3^kappa subset pairs each, a few per round) and the "
+                "SDPs'",
+                "assembly (Clarabel's reported time includes its own setup).",
             ]
         )
     return out
