@@ -127,6 +127,10 @@ def baseline(net, kappas):
     return best, time.perf_counter() - start, n
 
 
+#: Serial runs of the engine per case; the page shows the run of median wall time.
+SERIAL_RUNS = 3
+
+
 def engine(net, kappas, executor=None):
     start = time.perf_counter()
     results = [dp.search(net, k, executor=executor) for k in kappas]
@@ -192,7 +196,10 @@ def main() -> int:
         if with_baseline:
             (bcost, bseq), bsec, n = baseline(net, kappas)
             row.update(baseline_s=bsec, baseline_best=f"{bcost:.6g} {fmt_seq(bseq)}")
-        (cost, seq), sec, floor, sdps, certified, counts = engine(net, kappas)
+        # the serial engine three times, the run of median wall time kept: these machines are
+        # shared, and one run's time has been seen to double with the host's load
+        runs = sorted((engine(net, kappas) for _ in range(SERIAL_RUNS)), key=lambda r: r[1])
+        (cost, seq), sec, floor, sdps, certified, counts = runs[len(runs) // 2]
         row.update(
             engine_s=sec,
             floor_s=floor,
@@ -362,7 +369,9 @@ def write_page(rows, assembly_rows, quick, machine, date):
         "benchmark process's high-water mark so far.",
         "",
         "The floor is measured on the serial run; a ratio below 1 means the two workers",
-        "overlapped their SDPs.",
+        "overlapped their SDPs. The serial engine runs three times a case, and the run of",
+        "median wall time is shown (its floor beside it): the host is shared, and one run's",
+        "time has been seen to double with its load.",
         "",
         "Two workers gain little on this 2-core machine, and lose on the smallest cases, where",
         "starting the processes costs more than the SDPs. The search runs in rounds, each",
