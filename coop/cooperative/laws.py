@@ -14,7 +14,7 @@ from typing import Sequence
 
 import numpy as np
 
-from coop import lyapunov, objective
+from coop import lyapunov, objective, validation
 from coop.errors import NotStableError
 from coop.cooperative.analysis import as_gains
 from coop.cooperative.model import Network, SampledPlant
@@ -24,6 +24,7 @@ __all__ = [
     "periodic_laws",
     "law_modes",
     "exact_cost",
+    "law_steps",
     "law_trajectory",
     "simulated_cost",
     "rule_cost",
@@ -137,12 +138,43 @@ def exact_cost(net: Network, laws: Sequence[PeriodicLaw], kind: str = "impulse")
     return total
 
 
+def law_steps(sp: SampledPlant, law: PeriodicLaw, steps: int, start: int = 0):
+    """``(z[n], eta[n + 1])`` for ``n = 0 .. steps - 1``, one at a time, of one plant under its law
+    from the impulse ``eta[0] = [H; 0]`` at phase ``start`` (eqs. 4.15-4.17 at each phase). The
+    one simulation of a periodic schedule: :func:`simulated_cost` sums its ``z`` without
+    keeping the trajectory (memory does not grow with ``steps``), and :func:`law_trajectory`
+    stacks it for :func:`coop.cooperative.schedulers.trajectory`.
+
+    Raises
+    ------
+    InputError
+        If ``steps`` is not an integer >= 1.
+
+    Examples
+    --------
+    >>> from coop.cooperative import laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> law = laws.periodic_laws(net, (1, 0), coop.design(net, 2).gains)[0]
+    >>> [z.shape for z, _ in laws.law_steps(net.plants[0], law, 3)]
+    [(2, 1), (2, 1), (2, 1)]
+    """
+    steps = validation.integer_at_least("steps", steps, 1)
+    As, Cs = law_modes(sp, law)
+    eta = sp.H_aug
+    for n in range(steps):
+        k = (n + start) % law.kappa
+        z = Cs[k] @ eta
+        eta = As[k] @ eta
+        yield z, eta
+
+
 def law_trajectory(sp: SampledPlant, law: PeriodicLaw, steps: int, start: int = 0) -> tuple:
     """``(eta, z)`` of one plant under its law from the impulse ``eta[0] = [H; 0]`` at phase
     ``start``: ``eta`` is ``(steps + 1, n + m, q)`` and ``z`` is ``(steps, p, q)``, one column per
-    impulse direction (eqs. 4.15-4.17 at each phase). The one simulation of a periodic schedule:
-    :func:`simulated_cost` sums its ``z``, and :func:`coop.cooperative.schedulers.trajectory`
-    plots its ``eta``.
+    impulse direction (eqs. 4.15-4.17 at each phase), stacked from :func:`law_steps` (so its
+    memory grows with ``steps``; a long horizon is better walked with :func:`law_steps`).
 
     Examples
     --------
@@ -156,16 +188,8 @@ def law_trajectory(sp: SampledPlant, law: PeriodicLaw, steps: int, start: int = 
     >>> eta.shape, z.shape
     ((11, 2, 1), (10, 2, 1))
     """
-    As, Cs = law_modes(sp, law)
-    kappa = law.kappa
-    eta = np.empty((steps + 1,) + sp.H_aug.shape)
-    z = np.empty((steps, Cs[0].shape[0], sp.H_aug.shape[1]))
-    eta[0] = sp.H_aug
-    for n in range(steps):
-        k = (n + start) % kappa
-        z[n] = Cs[k] @ eta[n]
-        eta[n + 1] = As[k] @ eta[n]
-    return eta, z
+    pairs = list(law_steps(sp, law, steps, start))
+    return np.stack([sp.H_aug] + [e for _, e in pairs]), np.stack([z for z, _ in pairs])
 
 
 def simulated_cost(
@@ -194,7 +218,8 @@ def simulated_cost(
     for sp, law in zip(net.plants, laws):
         shifts = objective.start_phases(kind, law.kappa)
         for r in shifts:
-            total += float(np.sum(law_trajectory(sp, law, steps, r)[1] ** 2)) / len(shifts)
+            acc = sum(float(np.sum(z**2)) for z, _ in law_steps(sp, law, steps, r))
+            total += acc / len(shifts)
     return total
 
 
