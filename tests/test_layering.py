@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Bottom to top. A unit is a top-level module or package of ``coop``.
 LAYERS = [
-    {"errors"},
+    {"errors", "interrupts"},
     {"validation"},
     {"sdp", "lyapunov", "sampling", "sequences", "plants", "objective"},
     {"h2"},

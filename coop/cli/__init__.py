@@ -52,6 +52,7 @@ import sys
 
 from coop import spec as spec_io
 from coop import validation
+from coop import interrupts
 from coop.cli import report
 from coop.errors import CoopError, InputError, UnverifiedDesign
 from coop.sequences import one_based, unserved, zero_based
@@ -97,15 +98,19 @@ def _pool(workers: int):
     if workers <= 1:
         yield None
         return
-    executor = concurrent.futures.ProcessPoolExecutor(workers)
+    executor = None
     try:
+        with interrupts.held():  # a Ctrl-C now would orphan a forked but unrecorded worker
+            executor = concurrent.futures.ProcessPoolExecutor(
+                workers, initializer=interrupts.worker_start, initargs=(os.getpid(),)
+            )
+            executor.submit(int).result()  # every worker is forked (and recorded) here
         yield executor
     finally:
-        # an interrupt reaches the workers too: end them rather than wait for them
-        executor.shutdown(wait=False, cancel_futures=True)
-        processes = getattr(executor, "_processes", None) or {}
-        for process in list(processes.values()):
-            process.terminate()
+        if executor is not None:  # an interrupt reaches the workers too: end them, not wait
+            executor.shutdown(wait=False, cancel_futures=True)
+            for process in list((getattr(executor, "_processes", None) or {}).values()):
+                process.terminate()
 
 
 def _strict(value, path: str = ""):
@@ -749,7 +754,7 @@ def main(argv=None) -> int:
     a solver failure, an infeasible problem, a numerical failure or an implausible result (one
     line saying which); 130 when interrupted. No traceback reaches the terminal: an error that
     is none of these is a bug of ``coop``, reported in one line that asks for a report."""
-    signal.signal(signal.SIGINT, signal.default_int_handler)  # Ctrl-C is KeyboardInterrupt again
+    interrupts.install()  # Ctrl-C is KeyboardInterrupt again, also inside lazy imports
     try:  # the libraries load lazily, so an interrupt may land while the parser is built too
         args = build_parser().parse_args(argv)
     except KeyboardInterrupt:
@@ -786,15 +791,23 @@ def main(argv=None) -> int:
             file=sys.stderr,
         )
         return 1
-    except (ArithmeticError, ValueError) as exc:  # numpy's LinAlgError is a ValueError
+    except Exception as exc:  # noqa: BLE001 (the last guard: one line, never a traceback)
+        return _last_guard(exc)
+
+
+def _last_guard(exc: Exception) -> int:
+    """The one line for an error that is none of ``coop``'s own, and its exit status."""
+    if interrupts.caused_by_interrupt(exc):  # e.g. pybind11's ImportError around a Ctrl-C
+        print("coop: interrupted before any result was found", file=sys.stderr)
+        return 130
+    if isinstance(exc, (ArithmeticError, ValueError)):  # numpy's LinAlgError is a ValueError
         first = (str(exc).splitlines() or [""])[0]
         print(f"coop: error: numerical failure ({type(exc).__name__}: {first})", file=sys.stderr)
         return 1
-    except Exception as exc:  # noqa: BLE001 (the last guard: one line, never a traceback)
-        first = (str(exc).splitlines() or [""])[0]
-        print(
-            f"coop: internal error ({type(exc).__name__}: {first}); please report it with the "
-            "command line that caused it",
-            file=sys.stderr,
-        )
-        return 1
+    first = (str(exc).splitlines() or [""])[0]
+    print(
+        f"coop: internal error ({type(exc).__name__}: {first}); please report it with the "
+        "command line that caused it",
+        file=sys.stderr,
+    )
+    return 1

@@ -379,7 +379,6 @@ def test_the_api_names_wrong_argument_types():
 
 
 @pytest.mark.slow
-@pytest.mark.slow
 def test_ctrl_c_at_ten_moments_of_a_design():
     """``design data/specs/chapter4_experiment.yaml --kappa 2-9`` interrupted at ten evenly spread
     moments, with and without ``--json`` and ``--workers 2`` (issue 20): it stops within 1 s (2 s

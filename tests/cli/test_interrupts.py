@@ -1,0 +1,163 @@
+"""Ctrl-C inside the import machinery reaches the command as one ``KeyboardInterrupt``
+(``coop.interrupts``; CI once printed a traceback from an import lock's callback, 0.3 s into
+a design, and a stress run of 60 interrupts ended once in ``ImportError: initialization failed``).
+
+Evidence: each case is run twice in a fresh interpreter, once with Python's own handler (the
+control, which must show the failure, so the test can fail) and once with ``install()``. The
+expected outcomes were written before the first run."""
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+# Load matplotlib's Agg extension straight from its file, with a finder that sends SIGINT when
+# the extension's initialisation imports numpy: the interrupt lands inside pybind11's init.
+EXTENSION = """
+import importlib.machinery, importlib.util, os, signal, sys, time
+{install}
+# located without importing matplotlib, which would import numpy first
+top = importlib.util.find_spec("matplotlib").submodule_search_locations[0]
+folder = os.path.join(top, "backends")
+path = next(os.path.join(folder, "_backend_agg" + suffix)
+            for suffix in importlib.machinery.EXTENSION_SUFFIXES
+            if os.path.exists(os.path.join(folder, "_backend_agg" + suffix)))
+class Trap:
+    fired = False
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] == "numpy" and not Trap.fired:
+            Trap.fired = True
+            signal.raise_signal(signal.SIGINT)
+        return None
+sys.meta_path.insert(0, Trap())
+spec = importlib.util.spec_from_file_location("_backend_agg", path)
+try:
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    print("loaded", Trap.fired)
+    time.sleep(2)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("KeyboardInterrupt")
+except BaseException as exc:
+    print(type(exc).__name__, exc, type(exc.__cause__).__name__)
+"""
+
+# An interrupt raised inside __del__ is "ignored" by Python: printed and dropped.
+DESTRUCTOR = """
+import time
+{install}
+class Dropped:
+    def __del__(self):
+        raise KeyboardInterrupt
+try:
+    Dropped()
+    time.sleep(2)
+    print("not interrupted")
+except KeyboardInterrupt:
+    print("KeyboardInterrupt")
+"""
+
+INSTALL = "from coop import interrupts; interrupts.install()"
+
+
+def _run(script: str, install: bool) -> subprocess.CompletedProcess:
+    code = textwrap.dedent(script).format(install=INSTALL if install else "")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+
+
+def test_an_interrupt_inside_an_extension_init_waits_for_it_and_then_arrives():
+    control = _run(EXTENSION, install=False)
+    # pybind11 turns the interrupt into its own error (the failure seen in the stress run)
+    assert control.stdout.strip() == "ImportError initialization failed KeyboardInterrupt", (
+        control.stdout + control.stderr
+    )
+    fixed = _run(EXTENSION, install=True)
+    assert fixed.stdout.split("\n")[:2] == ["loaded True", "KeyboardInterrupt"], (
+        fixed.stdout + fixed.stderr
+    )
+    assert "Traceback" not in fixed.stderr
+
+
+def test_an_interrupt_swallowed_by_a_destructor_is_delivered_again():
+    control = _run(DESTRUCTOR, install=False)
+    assert "not interrupted" in control.stdout and "Exception ignored" in control.stderr
+    fixed = _run(DESTRUCTOR, install=True)
+    assert fixed.stdout.strip() == "KeyboardInterrupt", fixed.stdout + fixed.stderr
+    assert fixed.stderr == ""
+
+
+@pytest.mark.parametrize("wrapped", [True, False])
+def test_main_reports_a_wrapped_interrupt_in_one_line(monkeypatch, capsys, wrapped):
+    """A command whose error was raised because of a Ctrl-C exits 130 with the interrupt's line;
+    the same error without one is still an internal error (exit 1)."""
+    from coop import cli
+
+    def broken(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as ki:
+            raise ImportError("initialization failed") from (ki if wrapped else None)
+
+    monkeypatch.setattr(cli, "cmd_reproduce", broken)
+    import signal
+
+    before = signal.getsignal(signal.SIGINT), sys.unraisablehook
+    try:
+        code = cli.main(["reproduce", "table-3.1"])
+    finally:
+        signal.signal(signal.SIGINT, before[0])
+        sys.unraisablehook = before[1]
+    err = capsys.readouterr().err.strip()
+    if wrapped:
+        assert (code, err) == (130, "coop: interrupted before any result was found")
+    else:
+        assert code == 1 and err.startswith("coop: internal error (ImportError"), err
+
+
+# A Ctrl-C right after a worker is forked, before the pool has recorded it: the stress run's
+# hang (the command had exited, the unrecorded worker kept its output pipes open).
+FORK_WINDOW = """
+import multiprocessing.process, os, signal, time
+from coop import cli
+forked = []
+start = multiprocessing.process.BaseProcess.start
+def start_then_interrupt(self):
+    start(self)
+    forked.append(self)
+    signal.raise_signal(signal.SIGINT)
+multiprocessing.process.BaseProcess.start = start_then_interrupt
+signal.signal(signal.SIGINT, signal.default_int_handler)
+try:
+    with cli._pool(2) as pool:
+        time.sleep(2)
+    print("not interrupted")
+except KeyboardInterrupt:
+    for p in forked:
+        p.join(5)
+    print("KeyboardInterrupt", len(forked), [p.exitcode is not None for p in forked])
+"""
+
+# The command's process ends without any cleanup (os._exit, or killed): its workers follow.
+ABANDONED = """
+import os
+from coop import cli
+pool = cli._pool(2)
+executor = pool.__enter__()
+print(executor.submit(os.getpid).result() != os.getpid(), flush=True)
+os._exit(0)
+"""
+
+
+def test_a_ctrl_c_while_the_workers_fork_waits_until_all_are_recorded_and_ends_them():
+    done = _run(FORK_WINDOW, install=False)
+    # both workers were forked, then ended by the pool, none left behind
+    assert done.stdout.strip() == "KeyboardInterrupt 2 [True, True]", done.stdout + done.stderr
+    assert "Traceback" not in done.stderr, done.stderr
+
+
+def test_workers_leave_when_the_command_is_gone():
+    # communicate() returns only once every process holding the output pipes has exited
+    done = _run(ABANDONED, install=False)
+    assert done.stdout.strip() == "True", done.stdout + done.stderr
