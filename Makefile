@@ -51,7 +51,7 @@ test: $(STAMP)
 	$(ONE_THREAD) $(BIN)/python -m pytest -m "not slow and not notebooks" -n $(TEST_WORKERS)
 
 test-slow: $(STAMP)
-	$(ONE_THREAD) $(BIN)/python -m pytest -m "slow or notebooks" -p no:xdist
+	$(ONE_THREAD) $(BIN)/python -m pytest -m "slow or notebooks" -p no:xdist --durations=12
 
 # The whole book as one printable PDF, book/_build/html/coop-book.pdf (linked from the intro):
 # headless Chromium prints every page of the toc and pypdf joins them. Run after `make book`.

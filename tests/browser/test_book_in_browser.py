@@ -87,24 +87,51 @@ def _ids(path: Path) -> set[str]:
     return set(re.findall(r'\sid="([^"]+)"', path.read_text(errors="replace")))
 
 
-@pytest.mark.parametrize("page_name", PAGES)
-def test_page(browser, page_name):
-    page = browser.new_page(viewport={"width": 1280, "height": 900})
-    errors: list[str] = []
-    page.on("console", lambda msg: errors.append(msg.text) if msg.type == "error" else None)
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    page.goto((HTML / page_name).as_uri(), wait_until="load")
-    # MathJax typesets asynchronously; wait for it if the page has math
-    if page.evaluate("() => document.querySelector('span.math, div.math') !== null"):
-        # (math in the navigation of a page without math of its own is not typeset: keep
-        # titles free of math)
-        assert page.evaluate(
+@pytest.fixture(scope="module")
+def typeset(browser):
+    """``typeset(page_name)``: the page opened once at a 1280 x 900 window, loaded and typeset
+    by MathJax, with the console errors it logged and whether it has math and loads MathJax.
+    The checks of one page read the same open page (each used to load it again: three loads of
+    every page, 195 s of CI on 2026-12-20)."""
+    opened = {}
+
+    def open_page(page_name):
+        if page_name in opened:
+            return opened[page_name]
+        page = browser.new_page(viewport={"width": 1280, "height": 900})
+        errors: list[str] = []
+        page.on("console", lambda msg: errors.append(msg.text) if msg.type == "error" else None)
+        page.on("pageerror", lambda exc: errors.append(str(exc)))
+        page.goto((HTML / page_name).as_uri(), wait_until="load")
+        has_math = page.evaluate("() => document.querySelector('span.math, div.math') !== null")
+        loads_mathjax = page.evaluate(
             "() => Array.from(document.scripts).some(s => /mathjax/i.test(s.src))"
-        ), f"{page_name}: math on the page but MathJax is not loaded (raw TeX)"
-        page.wait_for_function(
-            "() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=20000
         )
-        page.evaluate("() => MathJax.startup.promise.then(() => true)")
+        if has_math and loads_mathjax:  # MathJax typesets asynchronously: wait for it
+            page.wait_for_function(
+                "() => window.MathJax && MathJax.startup && MathJax.startup.promise",
+                timeout=30000,
+            )
+        if page.evaluate(
+            "() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"
+        ):
+            page.evaluate("() => MathJax.startup.promise.then(() => true)")
+        opened[page_name] = (page, errors, has_math, loads_mathjax)
+        return opened[page_name]
+
+    yield open_page
+    for page, *_ in opened.values():
+        page.close()
+
+
+@pytest.mark.parametrize("page_name", PAGES)
+def test_page(typeset, page_name):
+    page, errors, has_math, loads_mathjax = typeset(page_name)
+    # (math in the navigation of a page without math of its own is not typeset: keep titles
+    # free of math)
+    assert loads_mathjax or not has_math, (
+        f"{page_name}: math on the page but MathJax is not loaded (raw TeX)"
+    )
     raw = page.evaluate("""() => Array.from(document.querySelectorAll('span.math, div.math'))
         .filter(e => !e.querySelector('mjx-container')).map(e => e.textContent.slice(0, 60))""")
     assert not raw, f"{page_name}: unrendered TeX: {raw[:3]}"
@@ -122,7 +149,6 @@ def test_page(browser, page_name):
     hrefs = page.evaluate(
         "() => Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href'))"
     )
-    page.close()
     assert not errors, f"{page_name}: console errors {errors[:3]}"
     here = (HTML / page_name).parent
     for href in hrefs:
@@ -166,18 +192,12 @@ def test_every_chapter_page_exists():
         ),
     ],
 )
-def test_equations_carry_the_thesis_numbers(browser, page_name, tags):
+def test_equations_carry_the_thesis_numbers(typeset, page_name, tags):
     """Display equations are numbered as in the thesis (MathJax renders each \\tag)."""
-    page = browser.new_page()
-    page.goto((HTML / page_name).as_uri(), wait_until="load")
-    page.wait_for_function(
-        "() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=30000
-    )
-    page.evaluate("() => MathJax.startup.promise")
+    page = typeset(page_name)[0]
     shown = page.evaluate("""() =>
     Array.from(document.querySelectorAll('mjx-container[display="true"]'))
                                   .map(e => e.textContent)""")
-    page.close()
     for tag in tags:
         assert any(tag in t for t in shown), f"{page_name}: no display equation tagged {tag}"
 
@@ -193,14 +213,9 @@ CHAPTERS = [
 
 
 @pytest.mark.parametrize("page_name", PAGES)
-def test_nothing_is_clipped(browser, page_name):
+def test_nothing_is_clipped(typeset, page_name):
     """At a 1280-px window no element is wider than the article without a scroll box around it."""
-    page = browser.new_page(viewport={"width": 1280, "height": 900})
-    page.goto((HTML / page_name).as_uri(), wait_until="load")
-    if page.evaluate(
-        "() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"
-    ):
-        page.evaluate("() => MathJax.startup.promise")
+    page = typeset(page_name)[0]
     clipped = page.evaluate("""() => {
         const main = document.querySelector('main article') || document.querySelector('main');
         if (!main) return [];
@@ -213,7 +228,6 @@ def test_nothing_is_clipped(browser, page_name):
             .filter(e => e.getBoundingClientRect().right > width && !scrolls(e))
             .map(e => e.tagName + ' ' + (e.textContent || '').slice(0, 40));
     }""")
-    page.close()
     assert not clipped, (
         f"{page_name}: content wider than the column without a scroll box: {clipped[:3]}"
     )
@@ -291,18 +305,15 @@ def test_every_figure_has_a_numbered_caption_and_alt_text(page_name):
 
 
 @pytest.mark.parametrize("page_name", PAGES)
-def test_every_display_equation_fits_its_column(browser, page_name):
+def test_every_display_equation_fits_its_column(typeset, page_name):
     """At a 1280-px window every display equation lies inside its column, both edges: a wide
     equation is centred and loses its *left* part, which no scroll bar reaches (issue 23). Long
     equations are broken with ``aligned``/``split`` instead."""
-    page = browser.new_page(viewport={"width": 1280, "height": 900})
-    page.goto((HTML / page_name).as_uri(), wait_until="load")
+    page = typeset(page_name)[0]
     if not page.evaluate(
         "() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"
     ):
-        page.close()
         return
-    page.evaluate("() => MathJax.startup.promise")
     outside = page.evaluate("""() => {
         const main = document.querySelector('main article') || document.querySelector('main');
         if (!main) return [];
@@ -323,7 +334,6 @@ def test_every_display_equation_fits_its_column(browser, page_name):
         }
         return out;
     }""")
-    page.close()
     assert not outside, f"{page_name}: display equations outside their column: {outside}"
 
 
