@@ -144,6 +144,9 @@ def held():
     >>> signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])
     False
     """
+    if not hasattr(signal, "pthread_sigmask"):  # not POSIX: nothing to hold with
+        yield
+        return
     before = signal.pthread_sigmask(signal.SIG_BLOCK, [signal.SIGINT])
     try:
         yield

@@ -24,6 +24,9 @@ SMALL = {
     # the thesis's own methods (the book runs the defaults), as the teaching page shows them
     "03_identification.ipynb": {
         "suspension_ablations": False,
+        # one start per suspension fit: the same model, Ks and friction on the worn rig as four
+        # starts, in 9 s against 21 s (the book runs the default; tests/identification fit both)
+        "suspension_starts": 1,
         "fit_method": "63%",
         "car_method": "thesis",
     },
