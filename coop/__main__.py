@@ -4,6 +4,7 @@ import os
 import signal
 import sys
 
+# coop.interrupts.NOTHING_FOUND, written out: it must exist before anything is imported
 MESSAGE = "coop: interrupted before any result was found"
 
 try:  # an interrupt while the libraries load is an interrupt too, not a traceback

@@ -32,8 +32,10 @@ import sys
 import threading
 import time
 
-__all__ = ["caused_by_interrupt", "held", "install", "worker_start"]
+__all__ = ["NOTHING_FOUND", "caused_by_interrupt", "held", "install", "worker_start"]
 
+#: The one line of a command interrupted before it found anything (exit status 130).
+NOTHING_FOUND = "coop: interrupted before any result was found"
 RETRY = 0.01  # s between attempts to deliver a deferred interrupt
 ORPHAN_CHECK = 0.2  # s between a worker's checks that the command's process is still there
 _IMPORT_CODE = ("<frozen importlib._bootstrap>", "<frozen importlib._bootstrap_external>")

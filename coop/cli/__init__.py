@@ -758,7 +758,7 @@ def main(argv=None) -> int:
     try:  # the libraries load lazily, so an interrupt may land while the parser is built too
         args = build_parser().parse_args(argv)
     except KeyboardInterrupt:
-        print("coop: interrupted before any result was found", file=sys.stderr)
+        print(interrupts.NOTHING_FOUND, file=sys.stderr)
         return 130
     try:
         code = args.func(args)
@@ -780,7 +780,7 @@ def main(argv=None) -> int:
         print(f"coop: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        print("coop: interrupted before any result was found", file=sys.stderr)
+        print(interrupts.NOTHING_FOUND, file=sys.stderr)
         return 130
     except BrokenPipeError:  # output piped into `head` and the like: not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
@@ -798,13 +798,12 @@ def main(argv=None) -> int:
 def _last_guard(exc: Exception) -> int:
     """The one line for an error that is none of ``coop``'s own, and its exit status."""
     if interrupts.caused_by_interrupt(exc):  # e.g. pybind11's ImportError around a Ctrl-C
-        print("coop: interrupted before any result was found", file=sys.stderr)
+        print(interrupts.NOTHING_FOUND, file=sys.stderr)
         return 130
+    first = (str(exc).splitlines() or [""])[0]
     if isinstance(exc, (ArithmeticError, ValueError)):  # numpy's LinAlgError is a ValueError
-        first = (str(exc).splitlines() or [""])[0]
         print(f"coop: error: numerical failure ({type(exc).__name__}: {first})", file=sys.stderr)
         return 1
-    first = (str(exc).splitlines() or [""])[0]
     print(
         f"coop: internal error ({type(exc).__name__}: {first}); please report it with the "
         "command line that caused it",
