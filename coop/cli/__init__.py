@@ -108,8 +108,10 @@ def _pool(workers: int):
         yield executor
     finally:
         if executor is not None:  # an interrupt reaches the workers too: end them, not wait
+            # taken before shutdown(), which drops the executor's record of its processes
+            processes = list((getattr(executor, "_processes", None) or {}).values())
             executor.shutdown(wait=False, cancel_futures=True)
-            for process in list((getattr(executor, "_processes", None) or {}).values()):
+            for process in processes:
                 process.terminate()
 
 

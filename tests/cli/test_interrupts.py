@@ -32,14 +32,16 @@ class Trap:
         return None
 sys.meta_path.insert(0, Trap())
 spec = importlib.util.spec_from_file_location("_backend_agg", path)
+# The deferred interrupt may arrive at any bytecode after the init (10 ms later, or more on a
+# loaded host: once it landed inside a print here), so nothing is printed until it has.
+loaded = dict()
 try:
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    print("loaded", Trap.fired)
+    loaded["module"] = importlib.util.module_from_spec(spec)  # the extension's init runs here
+    spec.loader.exec_module(loaded["module"])
     time.sleep(2)
     print("not interrupted")
 except KeyboardInterrupt:
-    print("KeyboardInterrupt")
+    print("KeyboardInterrupt", Trap.fired, "module" in loaded)
 except BaseException as exc:
     print(type(exc).__name__, exc, type(exc.__cause__).__name__)
 """
@@ -74,9 +76,8 @@ def test_an_interrupt_inside_an_extension_init_waits_for_it_and_then_arrives():
         control.stdout + control.stderr
     )
     fixed = _run(EXTENSION, install=True)
-    assert fixed.stdout.split("\n")[:2] == ["loaded True", "KeyboardInterrupt"], (
-        fixed.stdout + fixed.stderr
-    )
+    # the trap fired, the extension was initialised, and then the interrupt arrived
+    assert fixed.stdout.strip() == "KeyboardInterrupt True True", fixed.stdout + fixed.stderr
     assert "Traceback" not in fixed.stderr
 
 
@@ -134,9 +135,19 @@ try:
         time.sleep(2)
     print("not interrupted")
 except KeyboardInterrupt:
-    for p in forked:
-        p.join(5)
-    print("KeyboardInterrupt", len(forked), [p.exitcode is not None for p in forked])
+    # ended: gone from /proc, or a zombie (the executor's own thread may reap it first, so the
+    # Process object's exitcode is no witness)
+    def ended(pid):
+        for _ in range(300):
+            try:
+                with open("/proc/%d/stat" % pid) as f:
+                    if f.read().rsplit(")", 1)[1].split()[0] in ("Z", "X"):
+                        return True
+            except FileNotFoundError:
+                return True
+            time.sleep(0.1)
+        return False
+    print("KeyboardInterrupt", len(forked), [ended(p.pid) for p in forked])
 """
 
 # The command's process ends without any cleanup (os._exit, or killed): its workers follow.
