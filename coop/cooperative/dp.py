@@ -264,10 +264,20 @@ def _submask_pairs(kappa: int):
     return (t ^ s).astype(np.intp), s.astype(np.intp), starts
 
 
-def _step(best: np.ndarray, v: np.ndarray, kappa: int) -> np.ndarray:
-    """One plant more: ``new[t] = min over non-empty s subset of t of best[t - s] + v[s]``."""
+def _step(best: np.ndarray, v: np.ndarray, kappa: int, work: np.ndarray) -> np.ndarray:
+    """One plant more: ``new[t] = min over non-empty s subset of t of best[t - s] + v[s]``.
+
+    ``work`` is ``(2, len(pairs))`` scratch: gathering into it, not into fresh arrays, halves the
+    step's time at kappa = 12 (2.2 ms against 5.5 ms, 200 steps each), as each fresh 4 MB array
+    is new memory the kernel must map."""
     TS, S, starts = _submask_pairs(kappa)
-    return np.concatenate([[INF], np.minimum.reduceat(best[TS] + v[S], starts)])
+    np.take(best, TS, out=work[0])
+    np.take(v, S, out=work[1])
+    np.add(work[0], work[1], out=work[0])
+    new = np.empty(1 << kappa)
+    new[0] = INF
+    np.minimum.reduceat(work[0], starts, out=new[1:])
+    return new
 
 
 class _Partitions:
@@ -285,6 +295,8 @@ class _Partitions:
         self.N, self.kappa = N, kappa
         self.rows: list[np.ndarray] = []  # the values of the last call
         self.tables: list[np.ndarray] = []  # tables[i] = best_i, for i < N - 1
+        pairs = len(_submask_pairs(kappa)[1]) if N > 1 else 0
+        self.work = np.empty((2, pairs))  # scratch of :func:`_step`
 
     def __call__(self, values: np.ndarray):
         N, kappa = self.N, self.kappa
@@ -297,7 +309,8 @@ class _Partitions:
         empty = np.full(full + 1, INF)
         empty[0] = 0.0
         for i in range(keep, N - 1):
-            self.tables.append(_step(self.tables[-1] if self.tables else empty, values[i], kappa))
+            before = self.tables[-1] if self.tables else empty
+            self.tables.append(_step(before, values[i], kappa, self.work))
         self.rows = [np.array(values[i], dtype=float) for i in range(N)]
         before = [empty] + self.tables  # before[i]: best over the plants ahead of plant i
         masks, t, value = [0] * N, full, INF

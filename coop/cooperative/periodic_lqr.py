@@ -277,12 +277,39 @@ def _lifted_P0(steps) -> np.ndarray | None:
     if np.linalg.matrix_rank(R) < nu:
         return None
     try:
-        from scipy import linalg
-
-        X = linalg.solve_discrete_are(Phi, Gam, Cz.T @ Cz, R, s=Cz.T @ Dz)
+        X = _dare(Phi, Gam, Cz.T @ Cz, R, Cz.T @ Dz)
     except (np.linalg.LinAlgError, ValueError):
         return None
     return (X + X.T) / 2 if np.all(np.isfinite(X)) else None
+
+
+def _dare(A, B, Q, R, S) -> np.ndarray:
+    """The stabilising solution of the DARE of ``(A, B, Q, R, S)``: the algorithm of
+    ``scipy.linalg.solve_discrete_are`` (the stable deflating subspace of Arnold and Laub's
+    extended pencil, balanced as Benner does and deflated by ``R``'s columns) without its
+    argument checks and final symmetry test, because :func:`solve` checks every solution by one
+    Riccati sweep (and falls back to the recursion). On the 1,686 DAREs of the six pendulums'
+    kappa = 12 search: 0.19 ms against scipy's 0.42 ms, within 3e-10 (relative) of scipy's
+    solutions, and the same one failure. Without the balancing it took 0.13 ms but missed
+    scipy by up to 2e-4, and 13 patterns fell through the sweep check to the recursion (26 s)."""
+    from scipy import linalg
+
+    n, m = B.shape
+    H, J = np.zeros((2, 2 * n + m, 2 * n + m))
+    H[:n, :n], H[:n, 2 * n :] = A, B
+    H[n : 2 * n, :n], H[n : 2 * n, n : 2 * n], H[n : 2 * n, 2 * n :] = -Q, np.eye(n), -S
+    H[2 * n :, :n], H[2 * n :, 2 * n :] = S.T, R
+    J[:n, :n], J[n : 2 * n, n : 2 * n], J[2 * n :, n : 2 * n] = np.eye(n), A.T, -B.T
+    M = np.abs(H) + np.abs(J)
+    np.fill_diagonal(M, 0.0)
+    scale = np.log2(linalg.matrix_balance(M, separate=True, permute=False)[1][0])
+    half = np.round((scale[n : 2 * n] - scale[:n]) / 2)  # diag(D, D^-1) keeps the symplectic form
+    scale = 2.0 ** np.r_[half, -half, scale[2 * n :]]
+    H *= scale[:, None] / scale
+    J *= scale[:, None] / scale
+    q = np.linalg.qr(H[:, -m:], mode="complete")[0][:, m:]
+    *_, u = linalg.ordqz(q.T @ H[:, : 2 * n], q.T @ J[:, : 2 * n], sort="iuc", check_finite=False)
+    return np.linalg.solve(u[:n, :n].T, u[n:, :n].T).T * np.outer(scale[:n], scale[:n])
 
 
 def solve(

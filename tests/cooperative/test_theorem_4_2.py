@@ -55,6 +55,26 @@ def test_n1_kappa1_equals_dare_with_cross_term(net):
     assert periodic_lqr.solve(sp, (True,)).cost == pytest.approx(dare, rel=1e-9)
 
 
+@pytest.mark.parametrize("seed", range(8))
+def test_lean_dare_is_scipys_solution_and_solves_the_riccati_equation(seed):
+    """The periodic LQR's own DARE (scipy's algorithm without its checks) against scipy's
+    ``solve_discrete_are`` (an independent implementation) and the Riccati identity
+    ``X = A'XA + Q - (A'XB + S)(R + B'XB)^-1 (B'XA + S')`` on random plants with a cross term;
+    expected: both within 1e-9 relative."""
+    rng = np.random.default_rng(seed)
+    n, m = rng.integers(2, 7), rng.integers(1, 4)
+    A, B = rng.normal(size=(n, n)), rng.normal(size=(n, m))
+    C, D = rng.normal(size=(n + m, n)), rng.normal(size=(n + m, m))
+    Q, R, S = C.T @ C, D.T @ D, C.T @ D
+    X = periodic_lqr._dare(A, B, Q, R, S)
+    ref = linalg.solve_discrete_are(A, B, Q, R, s=S)
+    scale = np.abs(ref).max()
+    assert np.abs(X - ref).max() <= 1e-9 * scale
+    gain = np.linalg.solve(R + B.T @ X @ B, B.T @ X @ A + S.T)
+    residual = A.T @ X @ A + Q - (A.T @ X @ B + S) @ gain - X
+    assert np.abs(residual).max() <= 1e-9 * scale
+
+
 def test_academic_example_kappa_4(net, thesis):
     pub = thesis["chapter4_academic_example"]
     design = design_search.exhaustive(net, 4)
