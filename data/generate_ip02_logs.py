@@ -1,6 +1,6 @@
 """Write the virtual-lab IP02 logs of thesis section 3.1 into data/ip02/.
 
-These are SYNTHETIC logs from coop.lab.ip02 (the thesis's laboratory
+These are SYNTHETIC logs from coop.lab.virtual_ip02 (the thesis's laboratory
 logs are not public). Ground truth: the thesis's identified parameters
 (Tables 3.2-3.3, parameter set "identified") plus the LabConfig defaults
 (Coulomb friction, encoder quantisation, noise, amplifier limit).
@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from coop.identification import logs
-from coop.lab.ip02 import LabConfig, VirtualIP02
+from coop.lab.virtual_ip02 import LabConfig, VirtualIP02
 from coop.plants import ip02
 
 SEED = 2019
@@ -60,7 +60,7 @@ def main(out_dir: str | Path = Path(__file__).resolve().parent / "ip02") -> list
     written = []
     for name, kind, experiment, run in experiments():
         meta = {"synthetic": True,
-                "provenance": "virtual lab (coop.lab.ip02), NOT the thesis's laboratory data",
+                "provenance": "virtual lab (coop.lab.virtual_ip02), NOT the thesis's laboratory data",
                 "generator": {"script": "data/generate_ip02_logs.py", "seed": SEED,
                               "parameter_set": params.name,
                               "parameters": {k: v for k, v in dataclasses.asdict(params).items()

@@ -1,6 +1,6 @@
 """Write the virtual-lab active-suspension logs into data/suspension/.
 
-These are SYNTHETIC logs from coop.lab.suspension (the thesis identifies no suspension and
+These are SYNTHETIC logs from coop.lab.virtual_suspension (the thesis identifies no suspension and
 publishes no logs). Ground truth: the thesis's parameters of eq. (3.33) (Quanser's sheet), plus
 the rig's assumed Coulomb friction, encoder quantisation, noise and actuator model
 (SuspensionLabConfig defaults); every sidecar records both.
@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from coop.identification import logs
-from coop.lab.suspension import EXPERIMENTS, VirtualSuspension
+from coop.lab.virtual_suspension import EXPERIMENTS, VirtualSuspension
 
 SEED = 2026
 
@@ -27,7 +27,7 @@ def main(out: Path = Path(__file__).resolve().parent / "suspension") -> list[Pat
     lab = VirtualSuspension(seed=SEED)
     written = []
     for e in EXPERIMENTS:
-        meta = {"synthetic": True, "generator": "coop.lab.suspension.VirtualSuspension",
+        meta = {"synthetic": True, "generator": "coop.lab.virtual_suspension.VirtualSuspension",
                 "seed": SEED, "experiment": e.name, "role": e.role,
                 "road": dict(e.road, kind=e.road_kind) if e.road else None, "force": e.force or None,
                 **lab.provenance(),

@@ -1,7 +1,7 @@
 """Write the virtual-lab logs of a *worn* active suspension into data/suspension/imperfect/.
 
 SYNTHETIC logs, like data/generate_suspension_logs.py's, of a rig that differs from the sheet and
-shows what a real one adds (coop.lab.suspension): stiffer springs (a first mode near 3.8 Hz, where
+shows what a real one adds (coop.lab.virtual_suspension): stiffer springs (a first mode near 3.8 Hz, where
 the sheet has 2.5 Hz), an actuator mounted the other way round with 80 % of the nominal gain and a
 15 ms lag, encoders of 10 um zeroed at different plate positions and drifting, more Coulomb
 friction, and logs that start while the rig is already moving. The identification sees none of
@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from coop.identification import logs
-from coop.lab.suspension import EXPERIMENTS, SuspensionLabConfig, VirtualSuspension
+from coop.lab.virtual_suspension import EXPERIMENTS, SuspensionLabConfig, VirtualSuspension
 from coop.plants.suspension import SuspensionParameters
 
 SEED = 2027
@@ -34,7 +34,7 @@ def main(out: Path = Path(__file__).resolve().parent / "suspension" / "imperfect
     lab = VirtualSuspension(TRUTH, RIG, seed=SEED)
     written = []
     for e in EXPERIMENTS:
-        meta = {"synthetic": True, "generator": "coop.lab.suspension.VirtualSuspension",
+        meta = {"synthetic": True, "generator": "coop.lab.virtual_suspension.VirtualSuspension",
                 "seed": SEED, "experiment": e.name, "role": e.role,
                 "road": dict(e.road, kind=e.road_kind) if e.road else None, "force": e.force or None,
                 **lab.provenance(),

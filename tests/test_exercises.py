@@ -99,7 +99,8 @@ def test_chapter_1_to_5_answers_agree_with_the_library():
 
 
 def test_decrement_answer_matches_the_thesis_identification_formula():
-    # eqs. (3.23) and (3.28) as coop.identification.ip02 implements them, on a synthetic decay
+    # eqs. (3.23) and (3.28) as coop.identification.thesis_ip02 implements them, on a synthetic
+    # decay
     import math
 
     ratio = 0.9
@@ -114,11 +115,11 @@ def test_every_exercise_states_its_source_and_a_finite_answer():
 
 
 def test_natural_frequency_answer_matches_the_identification_code():
-    """Exercise 3.5 against coop.identification.ip02 on a synthetic free oscillation whose
+    """Exercise 3.5 against coop.identification.thesis_ip02 on a synthetic free oscillation whose
     extrema are 0.5 s apart and shrink by 0.9 (the thesis's method, eqs. 3.25 and 3.28)."""
     import math
 
-    from coop.identification import ip02 as ident
+    from coop.identification import thesis_ip02
 
     xi = exercises.expected("3.4")
     wn = exercises.expected("3.5")
@@ -129,7 +130,7 @@ def test_natural_frequency_answer_matches_the_identification_code():
     # the thesis's eqs. (3.25), (3.28): the signal is linear, so no large-amplitude correction
     # a 1 Hz pendulum needs lp < g / omega_n^2 = 0.25 m (Jp >= 0); the thesis's 0.3302 m would be
     # refused as implausible, and omega_n does not depend on Mp and lp
-    res = ident.identify_pendulum(t, alpha, Mp=0.230, lp=0.2, method="thesis")
+    res = thesis_ip02.identify_pendulum(t, alpha, Mp=0.230, lp=0.2, method="thesis")
     assert exercises.check("3.4", res.xi) and exercises.check("3.5", res.omega_n)
 
 

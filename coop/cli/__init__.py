@@ -175,13 +175,13 @@ def cmd_switched(args) -> int:
 
 
 def _identify_suspension(args) -> int:
-    from coop.identification import suspension
+    from coop.identification import suspension_fit
 
     if not args.logs:
         raise InputError(
             "LOG", "one or more suspension logs (time_s, road_m, sprung_m, unsprung_m, force_N)"
         )
-    fit = suspension.identify_suspension(
+    fit = suspension_fit.identify_suspension(
         args.logs,
         args.validate,
         Ms=args.Ms,
@@ -205,7 +205,7 @@ def _identify_ip02(args) -> int:
 
 
 def cmd_identify(args) -> int:
-    from coop.identification import ip02 as identification
+    from coop.identification import thesis_ip02
 
     if args.what == "suspension":
         return _identify_suspension(args)
@@ -216,9 +216,9 @@ def cmd_identify(args) -> int:
             raise InputError("--without-mass", "one or more step logs without the added mass")
         if not args.with_mass:
             raise InputError("--with-mass", "one or more step logs with the added mass")
-        res = identification.identify_car(
-            [identification.fit_step_log(p, args.fit) for p in args.without_mass],
-            [identification.fit_step_log(p, args.fit) for p in args.with_mass],
+        res = thesis_ip02.identify_car(
+            [thesis_ip02.fit_step_log(p, args.fit) for p in args.without_mass],
+            [thesis_ip02.fit_step_log(p, args.fit) for p in args.with_mass],
             args.added_mass,
             **_given(method=args.method),
         )
@@ -228,7 +228,7 @@ def cmd_identify(args) -> int:
             raise InputError(
                 "LOG.csv", "exactly one free-oscillation log", f"{len(args.logs)} files"
             )
-        res = identification.identify_pendulum_log(
+        res = thesis_ip02.identify_pendulum_log(
             args.logs[0],
             0.230 if args.Mp is None else args.Mp,
             0.3302 if args.lp is None else args.lp,

@@ -178,8 +178,8 @@ class Actuators:
 
     The IP02's power module delivers at most +-10 V (the lab handout's limit). The thesis gives
     no limit for the active suspension's actuator; 15 N is this project's assumption, the one
-    its virtual suspension rig has (:class:`coop.lab.suspension.SuspensionLabConfig`) and the lab
-    handout states.
+    its virtual suspension rig has
+    (:class:`coop.lab.virtual_suspension.SuspensionLabConfig`) and the lab handout states.
 
     Examples
     --------

@@ -1,4 +1,4 @@
-"""What real hardware adds to a model, shared by the virtual labs (:mod:`coop.lab.ip02`,
+"""What real hardware adds to a model, shared by the virtual labs (:mod:`coop.lab.virtual_ip02`,
 :mod:`coop.lab.experiment`): Coulomb friction, smoothed so that the integrator stays accurate,
 encoder quantisation with sensor noise, and actuator saturation. The integrator is the one RK4
 step of

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from coop.identification import ip02 as identification
+from coop.identification import thesis_ip02
 from coop.identification import logs
 from coop.plants import ip02, suspension
 from coop.reproduce.published import data_dir, values
@@ -66,7 +66,7 @@ def car_fits(log_dir: str | Path | None = None, fit_method: str = "least-squares
         runs = []
         for amp in AMPLITUDES:
             path = log_dir / f"car_{amp:.1f}V{suffix}.csv"
-            runs.append(identification.fit_step_log(path, fit_method, path.name))
+            runs.append(thesis_ip02.fit_step_log(path, fit_method, path.name))
         fit.append(tuple(runs))
     return fit[0], fit[1]
 
@@ -87,7 +87,7 @@ class Table32:
     coulomb_N: float | None
     fit_method: str
     method: str
-    runs: tuple  # identification.StepFit: the four runs without the mass, then with
+    runs: tuple  # thesis_ip02.StepFit: the four runs without the mass, then with
     published: dict  # Aeq_N_per_V, Meq_kg, Beq_kg_per_s
 
     def to_dict(self) -> dict:
@@ -188,7 +188,7 @@ def table_3_2(
     pub = values()["chapter3_ip02"]["table_3_2_identified_car"]
     without, with_ = car_fits(log_dir, fit_method)
     mk = pub["added_mass_kg"] if added_mass is None else added_mass
-    res = identification.identify_car(without, with_, mk, method)
+    res = thesis_ip02.identify_car(without, with_, mk, method)
     return Table32(
         res.Aeq,
         res.Meq,
@@ -215,7 +215,7 @@ def table_3_3(log_dir=None, method: str = "corrected", t_max: float | None = Non
     pub = values()["chapter3_ip02"]
     log_dir = Path(log_dir) if log_dir else default_log_dir()
     df = logs.read(log_dir / "pendulum_free.csv", "pendulum")
-    res = identification.identify_pendulum(
+    res = thesis_ip02.identify_pendulum(
         df.time_s.to_numpy(),
         df.pendulum_angle_rad.to_numpy(),
         pub["Mp_kg_inferred"],

@@ -376,8 +376,8 @@ def table_4_1(
 #: What the two rigs measure and their actuator limits (the spec's ``u_max`` and ``measure``, read
 #: by ``python -m coop export``; beyond the thesis, which gives neither). The IP02's amplifier
 #: delivers +-10 V; the suspension's force limit is the project's assumption, the one its
-#: virtual rig has (:class:`coop.lab.suspension.SuspensionLabConfig`), since the thesis and the
-#: Table 3.5 sheet give none.
+#: virtual rig has (:class:`coop.lab.virtual_suspension.SuspensionLabConfig`), since the
+#: thesis and the Table 3.5 sheet give none.
 RIGS = {
     "pendulum": {
         "u_max": 10.0,

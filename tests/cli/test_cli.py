@@ -480,22 +480,26 @@ def test_cli_and_library_defaults_agree():
     import coop
     from coop.cli import build_parser
     from coop.cooperative import packet_loss
-    from coop.identification import ip02, suspension
+    from coop.identification import suspension_fit, thesis_ip02
 
     def default(f, name):
         return inspect.signature(f).parameters[name].default
 
     car = build_parser().parse_args(["identify", "car"])
-    assert car.fit == default(ip02.fit_step, "method") == default(ip02.fit_step_log, "method")
-    assert car.method is None  # the library's default applies: see cmd_identify
-    assert default(ip02.identify_car, "method") == "coulomb"
     assert (
-        default(ip02.identify_pendulum, "method")
-        == default(ip02.identify_pendulum_log, "method")
+        car.fit
+        == default(thesis_ip02.fit_step, "method")
+        == default(thesis_ip02.fit_step_log, "method")
+    )
+    assert car.method is None  # the library's default applies: see cmd_identify
+    assert default(thesis_ip02.identify_car, "method") == "coulomb"
+    assert (
+        default(thesis_ip02.identify_pendulum, "method")
+        == default(thesis_ip02.identify_pendulum_log, "method")
         == "corrected"
     )
-    assert car.g == default(ip02.identify_pendulum, "g")
-    assert car.Ms == default(suspension.identify_suspension, "Ms")
+    assert car.g == default(thesis_ip02.identify_pendulum, "g")
+    assert car.Ms == default(suspension_fit.identify_suspension, "Ms")
     design = build_parser().parse_args(["design", "spec.yaml"])
     assert (design.engine, design.cost, design.robust) == (
         default(coop.design, "engine"),

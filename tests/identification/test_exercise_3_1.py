@@ -17,20 +17,20 @@ import pytest
 
 from coop import exercises
 from coop.identification import logs
-from coop.identification import suspension as suspension_id
-from coop.lab.suspension import EXPERIMENTS, SuspensionLabConfig, VirtualSuspension
+from coop.identification import suspension_fit
+from coop.lab.virtual_suspension import EXPERIMENTS, SuspensionLabConfig, VirtualSuspension
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "suspension"
 
 
 @pytest.mark.slow
 def test_noisier_shorter_log_widens_intervals_by_less_than_first_order(tmp_path):
-    chapter = suspension_id.identify_suspension(
+    chapter = suspension_fit.identify_suspension(
         [DATA / "road_chirp.csv", DATA / "force_chirp.csv"], friction=True
     )
     lab = VirtualSuspension(config=SuspensionLabConfig(noise_counts=5.0), seed=3)
     columns = lab.experiment(dataclasses.replace(EXPERIMENTS[0], duration=10.0))
-    short = suspension_id.identify_suspension(
+    short = suspension_fit.identify_suspension(
         [logs.write(tmp_path / "short.csv", columns, "suspension", {})], friction=True
     )
     first_order = exercises.expected("3.1")

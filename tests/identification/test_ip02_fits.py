@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from coop.errors import InputError
-from coop.identification import ip02 as identification
-from coop.lab.ip02 import LabConfig, VirtualIP02
+from coop.identification import thesis_ip02
+from coop.lab.virtual_ip02 import LabConfig, VirtualIP02
 from coop.plants import ip02
 
 OTHER = ip02.IP02Parameters(
@@ -18,7 +18,7 @@ def _car_runs(lab, amps, mass, fit):
     out = []
     for a in amps:
         d = lab.car_step(a, mass)
-        out.append(identification.fit_step(d["time_s"], d["cart_position_m"], d["voltage_V"], fit))
+        out.append(thesis_ip02.fit_step(d["time_s"], d["cart_position_m"], d["voltage_V"], fit))
     return out
 
 
@@ -28,7 +28,7 @@ def _car_runs(lab, amps, mass, fit):
 def test_car_recovers_other_parameters(fit, tol):
     lab = VirtualIP02(OTHER, LabConfig(cart_coulomb_N=0.2), seed=7)
     amps = (1.5, 2.0, 2.5)
-    res = identification.identify_car(
+    res = thesis_ip02.identify_car(
         _car_runs(lab, amps, 0.0, fit), _car_runs(lab, amps, 0.5, fit), 0.5, "coulomb"
     )
     assert res.Aeq == pytest.approx(OTHER.Aeq, rel=tol)
@@ -40,7 +40,7 @@ def test_car_recovers_other_parameters(fit, tol):
 def test_thesis_combination_exact_without_coulomb():
     lab = VirtualIP02(OTHER, LabConfig(cart_coulomb_N=0.0, noise_counts=0.0), seed=1)
     amps = (2.0, 3.0)
-    res = identification.identify_car(
+    res = thesis_ip02.identify_car(
         _car_runs(lab, amps, 0.0, "least-squares"),
         _car_runs(lab, amps, 0.5, "least-squares"),
         0.5,
@@ -54,8 +54,8 @@ def test_coulomb_biases_the_thesis_combination():
     lab = VirtualIP02(OTHER, LabConfig(cart_coulomb_N=0.3), seed=2)
     amps = (2.0, 3.0)
     wo, wi = _car_runs(lab, amps, 0.0, "least-squares"), _car_runs(lab, amps, 0.5, "least-squares")
-    thesis = identification.identify_car(wo, wi, 0.5, "thesis")
-    coulomb = identification.identify_car(wo, wi, 0.5, "coulomb")
+    thesis = thesis_ip02.identify_car(wo, wi, 0.5, "thesis")
+    coulomb = thesis_ip02.identify_car(wo, wi, 0.5, "coulomb")
     assert thesis.Aeq < OTHER.Aeq * 0.97  # biased low by Fc / (Aeq V)
     assert coulomb.Aeq == pytest.approx(OTHER.Aeq, rel=0.01)
 
@@ -64,14 +64,14 @@ def test_pendulum_recovers_other_parameters():
     lab = VirtualIP02(OTHER, LabConfig(pendulum_coulomb_Nm=2e-5), seed=3)
     d = lab.pendulum_free(0.5, 60.0)
     wn, xi = ip02.pendulum_frequency(OTHER)
-    res = identification.identify_pendulum(
+    res = thesis_ip02.identify_pendulum(
         d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp, OTHER.g, method="corrected"
     )
     assert res.omega_n == pytest.approx(wn, rel=2e-3)
     assert res.Jp == pytest.approx(OTHER.Jp, rel=0.02)
     assert res.xi == pytest.approx(xi, rel=0.15)
     # the thesis's formulas read the large-amplitude period as a lower omega_n
-    plain = identification.identify_pendulum(
+    plain = thesis_ip02.identify_pendulum(
         d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp, OTHER.g, method="thesis"
     )
     assert plain.omega_n < res.omega_n
@@ -83,7 +83,7 @@ def test_pendulum_small_amplitude_thesis_formulas_exact():
     )
     d = lab.pendulum_free(0.02, 40.0)
     wn, xi = ip02.pendulum_frequency(OTHER)
-    res = identification.identify_pendulum(
+    res = thesis_ip02.identify_pendulum(
         d["time_s"], d["pendulum_angle_rad"], OTHER.Mp, OTHER.lp, OTHER.g, method="thesis"
     )
     assert res.omega_n == pytest.approx(wn, rel=1e-4)
@@ -93,10 +93,10 @@ def test_pendulum_small_amplitude_thesis_formulas_exact():
 def test_errors():
     t = np.linspace(0, 1, 100)
     with pytest.raises(InputError, match="voltage_V: expected a voltage step"):
-        identification.fit_step(t, t, np.zeros_like(t), name="flat.csv")
+        thesis_ip02.fit_step(t, t, np.zeros_like(t), name="flat.csv")
     with pytest.raises(InputError, match="^runs_without: expected"):
-        identification.identify_car([], [], 0.369, "thesis")
+        thesis_ip02.identify_car([], [], 0.369, "thesis")
     with pytest.raises(InputError, match="an oscillation"):
-        identification.identify_pendulum(t, np.zeros_like(t), 0.2, 0.3)
+        thesis_ip02.identify_pendulum(t, np.zeros_like(t), 0.2, 0.3)
     with pytest.raises(InputError, match="^added_mass: expected"):
-        identification.identify_car([], [], -1.0)
+        thesis_ip02.identify_car([], [], -1.0)

@@ -20,8 +20,8 @@ pytestmark = pytest.mark.slow
 
 from coop.errors import InputError
 from coop.identification import logs
-from coop.identification import suspension as ident
-from coop.lab.suspension import Experiment, SuspensionLabConfig, VirtualSuspension
+from coop.identification import suspension_fit
+from coop.lab.virtual_suspension import Experiment, SuspensionLabConfig, VirtualSuspension
 from coop.plants.suspension import SuspensionParameters
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -36,7 +36,7 @@ def ratios(p: SuspensionParameters, gain: float) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def shipped_fit():
-    return ident.identify_suspension(TRAIN, VALIDATE)
+    return suspension_fit.identify_suspension(TRAIN, VALIDATE)
 
 
 def test_round_trip_on_the_shipped_logs(shipped_fit, thesis):
@@ -47,7 +47,7 @@ def test_round_trip_on_the_shipped_logs(shipped_fit, thesis):
     val = [f for f in shipped_fit.fits if f["role"] == "validate"]
     assert len(val) == 2 and all(f["deflection_percent"] > 90 for f in val), val
     # the modes come back too (the thesis's model: about 2.54 Hz and 9.15 Hz)
-    ref = ident.modes(truth)
+    ref = suspension_fit.modes(truth)
     for a, b in zip(shipped_fit.modes, ref):
         assert a["frequency_hz"] == pytest.approx(b["frequency_hz"], rel=0.01)
 
@@ -69,9 +69,9 @@ def test_amplitude_dependence_is_the_friction(shipped_fit, tmp_path):
         force=dict(amplitude=0.5, f0=3.0, f1=8.0),
     )
     path = logs.write(tmp_path / "small.csv", lab.experiment(small), "suspension", {})
-    t, zr, zs, zus, F = ident.read_log(path)
-    zs_hat, zus_hat = ident.simulate(SuspensionParameters(), 1.0, t, zr, F)
-    assert ident.fit_percent(zs - zus, zs_hat - zus_hat) > 99.0
+    t, zr, zs, zus, F = suspension_fit.read_log(path)
+    zs_hat, zus_hat = suspension_fit.simulate(SuspensionParameters(), 1.0, t, zr, F)
+    assert suspension_fit.fit_percent(zs - zus, zs_hat - zus_hat) > 99.0
 
 
 @pytest.mark.slow
@@ -114,12 +114,12 @@ def test_other_parameters_and_a_reversed_actuator(tmp_path):
     paths = [
         logs.write(tmp_path / f"{e.name}.csv", lab.experiment(e), "suspension", {}) for e in runs
     ]
-    fit = ident.identify_suspension(paths)
+    fit = suspension_fit.identify_suspension(paths)
     assert fit.model == "friction", fit.selection  # chosen on held-out blocks
     err = ratios(fit.parameters, fit.force_gain) / ratios(truth, gain) - 1
     assert np.all(np.abs(err) <= 0.03), err
     assert fit.friction_N == pytest.approx(0.03, rel=0.1)
-    linear = ident.identify_suspension(paths, friction=False)
+    linear = suspension_fit.identify_suspension(paths, friction=False)
     err_linear = ratios(linear.parameters, linear.force_gain) / ratios(truth, gain) - 1
     assert linear.friction_N == 0.0 and "friction_N" not in linear.confidence95
     assert np.max(np.abs(err_linear[2:4])) > 2 * np.max(np.abs(err[2:4])), (err_linear, err)
@@ -132,7 +132,7 @@ def test_friction_direction_follows_the_relative_velocity():
     t = np.arange(0, 4, 0.002)
     rel = 5e-3 * np.sin(2 * np.pi * 2 * t)
     zs = np.round(rel / 1e-6) * 1e-6
-    d = ident.friction_direction(t, zs, np.zeros_like(t))
+    d = suspension_fit.friction_direction(t, zs, np.zeros_like(t))
     v = np.cos(2 * np.pi * 2 * t)
     away = (np.abs(v) > 0.2) & (t > 0.1) & (t < 3.9)
     assert np.all(np.sign(d[away]) == np.sign(v[away]))
@@ -150,21 +150,23 @@ def test_bad_logs_are_refused_naming_the_file(tmp_path):
     rows = "\n".join(f"{x:.6f},0,0,0,0" for x in t)
     head = "time_s,road_m,sprung_m,unsprung_m,force_N\n"
     with pytest.raises(InputError, match="column force_N"):
-        ident.read_log(_write(tmp_path, "a.csv", "time_s,road_m,sprung_m,unsprung_m\n0,0,0,0\n"))
+        suspension_fit.read_log(
+            _write(tmp_path, "a.csv", "time_s,road_m,sprung_m,unsprung_m\n0,0,0,0\n")
+        )
     uneven = "\n".join(f"{x:.6f},0,0,0,0" for x in np.sort(np.r_[t, 0.0031]))
     with pytest.raises(InputError, match="uniform"):
-        ident.read_log(_write(tmp_path, "b.csv", head + uneven))
+        suspension_fit.read_log(_write(tmp_path, "b.csv", head + uneven))
     with pytest.raises(InputError, match="c.csv"):
-        ident.read_log(
+        suspension_fit.read_log(
             _write(
                 tmp_path, "c.csv", head + rows.replace("0.002000,0,0,0,0", "0.002000,nan,0,0,0")
             )
         )
     short = _write(tmp_path, "d.csv", head + "\n".join(f"{x:.6f},0,0,0,0" for x in t[:200]))
     with pytest.raises(InputError, match="three periods"):
-        ident.identify_suspension([short])
+        suspension_fit.identify_suspension([short])
     with pytest.raises(InputError, match="Ms"):
-        ident.identify_suspension(TRAIN, Ms=0.0)
+        suspension_fit.identify_suspension(TRAIN, Ms=0.0)
 
 
 def test_cli_json_and_one_line_errors(tmp_path, coop_command):
@@ -208,5 +210,7 @@ def test_deflection_response_against_the_thesis_form_and_statics():
     f = np.array([0.5, 1.7, 3.0, 9.0])
     A, B, _ = matrices(p)
     direct = [abs(np.linalg.solve(2j * np.pi * fi * np.eye(4) - A, -1.5 * B[:, 0])[0]) for fi in f]
-    assert np.allclose(ident.deflection_response(p, -1.5, f), direct, rtol=1e-10)
-    assert ident.deflection_response(p, -1.5, [1e-7])[0] == pytest.approx(1.5 / p.Ks, rel=1e-6)
+    assert np.allclose(suspension_fit.deflection_response(p, -1.5, f), direct, rtol=1e-10)
+    assert suspension_fit.deflection_response(p, -1.5, [1e-7])[0] == pytest.approx(
+        1.5 / p.Ks, rel=1e-6
+    )

@@ -19,8 +19,8 @@ import pytest
 pytestmark = pytest.mark.slow
 
 from coop.identification import logs
-from coop.identification import suspension as ident
-from coop.lab.suspension import Experiment, SuspensionLabConfig, VirtualSuspension
+from coop.identification import suspension_fit
+from coop.lab.virtual_suspension import Experiment, SuspensionLabConfig, VirtualSuspension
 
 ROOT = Path(__file__).resolve().parents[2]
 WORN = ROOT / "data" / "suspension" / "imperfect"
@@ -43,7 +43,7 @@ def _ratios(p, gain):
 
 @pytest.fixture(scope="module")
 def worn():
-    return ident.identify_suspension(TRAIN, VALIDATE)
+    return suspension_fit.identify_suspension(TRAIN, VALIDATE)
 
 
 def test_worn_rig_round_trip(worn):
@@ -55,7 +55,7 @@ def test_worn_rig_round_trip(worn):
         rig.RIG.friction_N, rel=0.05
     )
     assert worn.modes[0]["frequency_hz"] == pytest.approx(
-        ident.modes(rig.TRUTH)[0]["frequency_hz"], rel=0.01
+        suspension_fit.modes(rig.TRUTH)[0]["frequency_hz"], rel=0.01
     )
     # the sheet's first mode is 2.5 Hz; the measured peak puts the start near the rig's 3.5 Hz
     assert worn.response_peak_hz["measured"] == pytest.approx(
@@ -71,7 +71,7 @@ def test_worn_rig_held_out_fits_and_the_model_reported_is_the_model_estimated(wo
         # the linear part alone (the design's model) fits worse: the rig has friction
         assert row["linear_deflection_percent"] < row["deflection_percent"], row
     sel = worn.selection["held_out_percent"]
-    assert sel["friction"] > sel["linear"] + ident.SELECTION_MARGIN
+    assert sel["friction"] > sel["linear"] + suspension_fit.SELECTION_MARGIN
     out = worn.to_dict()
     assert out["model"] == "friction" and out["actuator_tau_s"] == worn.actuator_tau_s
     assert out["offsets_estimated"] is True
@@ -81,9 +81,9 @@ def test_worn_rig_held_out_fits_and_the_model_reported_is_the_model_estimated(wo
 def test_each_imperfection_unmodelled_costs_the_fit():
     """Ablations: without the initial state and offsets the held-out deflection fit falls below
     the issue's 75 %; without the actuator's lag it falls below 95 %."""
-    rest = ident.identify_suspension(TRAIN, VALIDATE, offsets=False, friction=True)
+    rest = suspension_fit.identify_suspension(TRAIN, VALIDATE, offsets=False, friction=True)
     assert min(f["deflection_percent"] for f in rest.fits if f["role"] == "validate") < 75.0
-    no_lag = ident.identify_suspension(TRAIN, VALIDATE, actuator_lag=False, friction=True)
+    no_lag = suspension_fit.identify_suspension(TRAIN, VALIDATE, actuator_lag=False, friction=True)
     assert min(f["deflection_percent"] for f in no_lag.fits if f["role"] == "validate") < 95.0
 
 
@@ -111,6 +111,6 @@ def test_held_out_choice_keeps_the_linear_model_on_a_frictionless_rig(tmp_path):
         force=dict(amplitude=3.0, f0=0.7, f1=14.0),
     )
     path = logs.write(tmp_path / "run.csv", lab.experiment(e), "suspension", {})
-    fit = ident.identify_suspension([path], starts=2)
+    fit = suspension_fit.identify_suspension([path], starts=2)
     assert fit.model == "linear", fit.selection
     assert fit.friction_N == 0.0

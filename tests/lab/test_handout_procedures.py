@@ -25,9 +25,9 @@ from coop.cooperative import analysis as ca
 from coop.cooperative import measured_cost, start_limits
 from coop.cooperative.search import design
 from coop.export import build, controller, render
-from coop.identification import ip02 as identify
+from coop.identification import thesis_ip02
 from coop.lab import closed_loop, step_test
-from coop.lab.ip02 import VirtualIP02
+from coop.lab.virtual_ip02 import VirtualIP02
 from coop.plants import ip02
 from coop.switched import rules, simulate
 
@@ -64,7 +64,7 @@ def test_step_durations_keep_the_virtual_cart_on_the_track(start):
             assert np.max(x) < step_test.TRAVEL_LIMIT_M, (start, r.voltage_V, mass)
             assert np.min(x) > -step_test.TRAVEL_LIMIT_M - 1e-3  # (from -0.35 m at the end)
             assert abs(x[-1] - x[-200]) < 1e-4  # it has stopped
-            fit = identify.fit_step(log["time_s"], log["cart_position_m"], log["voltage_V"])
+            fit = thesis_ip02.fit_step(log["time_s"], log["cart_position_m"], log["voltage_V"])
             assert fit.tau == pytest.approx((p.Meq + mass) / p.Beq, rel=0.05)
 
 

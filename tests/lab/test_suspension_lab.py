@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from conftest import regenerated_logs_match
 
-from coop.identification import suspension as ident
-from coop.lab.suspension import Experiment, SuspensionLabConfig, VirtualSuspension
+from coop.identification import suspension_fit
+from coop.lab.virtual_suspension import Experiment, SuspensionLabConfig, VirtualSuspension
 from coop.plants.suspension import SuspensionParameters
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,7 +34,7 @@ def test_ideal_rig_is_the_linear_model(tmp_path):
         force=dict(amplitude=2.0, f0=1.0, f1=8.0),
     )
     cols = lab.experiment(e)
-    zs_hat, zus_hat = ident.simulate(
+    zs_hat, zus_hat = suspension_fit.simulate(
         SuspensionParameters(), 1.0, cols["time_s"], cols["road_m"], cols["force_N"]
     )
     scale = np.abs(cols["sprung_m"]).max()
@@ -68,7 +68,7 @@ def test_rig_imperfections_are_what_the_config_says():
     e = Experiment("x", "train", 3.0, force=dict(amplitude=2.0, f0=1.0, f1=8.0))
     slow = VirtualSuspension(config=lagged, seed=0).experiment(e)
     fast = VirtualSuspension(config=SuspensionLabConfig.ideal(), seed=0).experiment(e)
-    zs_slow, _ = ident.simulate(
+    zs_slow, _ = suspension_fit.simulate(
         SuspensionParameters(), 1.0, slow["time_s"], slow["road_m"], slow["force_N"], tau=0.02
     )
     scale = np.abs(slow["sprung_m"]).max()

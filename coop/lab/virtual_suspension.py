@@ -41,7 +41,7 @@ class SuspensionLabConfig:
 
     Examples
     --------
-    >>> from coop.lab.suspension import SuspensionLabConfig
+    >>> from coop.lab.virtual_suspension import SuspensionLabConfig
     >>> c = SuspensionLabConfig()
     >>> c.friction_N, c.rate_hz, c.force_limit_N
     (0.03, 500.0, 15.0)
@@ -78,7 +78,7 @@ def chirp(amplitude: float, f0: float, f1: float, duration: float, fade: float =
 
     Examples
     --------
-    >>> from coop.lab.suspension import chirp
+    >>> from coop.lab.virtual_suspension import chirp
     >>> signal = chirp(0.01, 0.5, 5.0, 10.0)
     >>> signal(0.0)  # faded in: it starts from rest
     (0.0, 0.0)
@@ -115,7 +115,7 @@ def square_wave(amplitude: float, period: float, rise: float = 0.02, start: floa
 
     Examples
     --------
-    >>> from coop.lab.suspension import square_wave
+    >>> from coop.lab.virtual_suspension import square_wave
     >>> road = square_wave(0.01, 2.0)  # 1 cm, 2 s, rising at 0.5 s
     >>> road(0.0), road(0.7)
     ((0.0, 0.0), (0.01, 0.0))
@@ -154,7 +154,7 @@ class Experiment:
 
     Examples
     --------
-    >>> from coop.lab.suspension import Experiment, VirtualSuspension
+    >>> from coop.lab.virtual_suspension import Experiment, VirtualSuspension
     >>> log = VirtualSuspension().experiment(Experiment("quiet", "train", 0.5))
     >>> sorted(log), len(log["time_s"])  # half a second at 500 Hz
     (['force_N', 'road_m', 'sprung_m', 'time_s', 'unsprung_m'], 251)
@@ -211,7 +211,7 @@ class VirtualSuspension:
     With neither road nor force the plates stay at rest, up to the encoders' noise:
 
     >>> import numpy as np
-    >>> from coop.lab.suspension import VirtualSuspension
+    >>> from coop.lab.virtual_suspension import VirtualSuspension
     >>> log = VirtualSuspension(seed=0).run(duration=0.5)
     >>> bool(np.abs(log["sprung_m"]).max() < 1e-5)  # a few 2-um counts
     True

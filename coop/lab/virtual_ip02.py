@@ -38,7 +38,7 @@ class LabConfig:
 
     Examples
     --------
-    >>> from coop.lab.ip02 import LabConfig
+    >>> from coop.lab.virtual_ip02 import LabConfig
     >>> c = LabConfig()
     >>> c.cart_coulomb_N, c.amplifier_limit_V, c.car_rate_Hz
     (0.15, 10.0, 1000.0)
@@ -84,7 +84,7 @@ class VirtualIP02:
     --------
     A car step and a free pendulum, as Lab 1 logs them (the same seed gives the same logs):
 
-    >>> from coop.lab.ip02 import VirtualIP02
+    >>> from coop.lab.virtual_ip02 import VirtualIP02
     >>> from coop.plants.ip02 import parameter_set
     >>> rig = VirtualIP02(parameter_set("identified"), seed=0)
     >>> car = rig.car_step(2.5, duration=1.0)

@@ -65,12 +65,12 @@ def velocity(t: np.ndarray, x: np.ndarray, window_s: float = 0.01) -> np.ndarray
     Examples
     --------
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 3.0, 0.001)
     >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
     >>> s = np.clip(t - 0.5, 0.0, None)
     >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
-    >>> round(float(ip02.velocity(t, x)[-1]), 4)  # the steady state, 0.2 m/s
+    >>> round(float(thesis_ip02.velocity(t, x)[-1]), 4)  # the steady state, 0.2 m/s
     0.2
     """
     dt = float(np.median(np.diff(t)))
@@ -88,12 +88,12 @@ def detect_step(t: np.ndarray, V: np.ndarray, name: str = "log") -> tuple[float,
     Examples
     --------
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 3.0, 0.001)
     >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
     >>> s = np.clip(t - 0.5, 0.0, None)
     >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
-    >>> ip02.detect_step(t, V)
+    >>> thesis_ip02.detect_step(t, V)
     (0.5, 2.0)
     """
     dev = np.abs(V - V[0])
@@ -115,12 +115,12 @@ class StepFit:
     Examples
     --------
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 3.0, 0.001)
     >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
     >>> s = np.clip(t - 0.5, 0.0, None)
     >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
-    >>> fit = ip02.fit_step(t, x, V)
+    >>> fit = thesis_ip02.fit_step(t, x, V)
     >>> fit.amplitude, round(fit.gain, 6)  # kappa_0 = v_ss / amplitude
     (2.0, 0.1)
     """
@@ -151,12 +151,12 @@ def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepF
     Round trip through a noise-free step of known ``v_ss`` and ``tau``:
 
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 3.0, 0.001)
     >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
     >>> s = np.clip(t - 0.5, 0.0, None)
     >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
-    >>> fit = ip02.fit_step(t, x, V)
+    >>> fit = thesis_ip02.fit_step(t, x, V)
     >>> round(fit.v_ss, 6), round(fit.tau, 6)
     (0.2, 0.2)
     """
@@ -210,7 +210,7 @@ def fit_step_log(path, method: str = "least-squares", name: str | None = None) -
     Examples
     --------
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 3.0, 0.001)
     >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
     >>> s = np.clip(t - 0.5, 0.0, None)
@@ -220,7 +220,7 @@ def fit_step_log(path, method: str = "least-squares", name: str | None = None) -
     >>> from coop.identification import logs
     >>> columns = {"time_s": t, "voltage_V": V, "cart_position_m": x}
     >>> path = logs.write(Path(tempfile.mkdtemp()) / "car.csv", columns, "car", {})
-    >>> round(ip02.fit_step_log(path).tau, 4)  # the file's fixed formats round the log
+    >>> round(thesis_ip02.fit_step_log(path).tau, 4)  # the file's fixed formats round the log
     0.2
     """
     df = logs.read(path, "car")
@@ -319,14 +319,14 @@ def identify_car(
     ``tau = 0.2`` s, ``tau' = 0.3`` s and ``Mk = 0.369`` kg: ``Beq = 3.69``, ``Meq = 0.738``:
 
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 3.0, 0.001)
     >>> V = np.where(t >= 0.5, 2.0, 0.0)  # a 2 V step at 0.5 s
     >>> s = np.clip(t - 0.5, 0.0, None)
     >>> x = 0.2 * (s - 0.2 * (1 - np.exp(-s / 0.2)))  # eq. (3.16): v_ss = 0.2 m/s, tau = 0.2 s
-    >>> light = ip02.fit_step(t, x, V)
-    >>> heavy = ip02.fit_step(t, 0.2 * (s - 0.3 * (1 - np.exp(-s / 0.3))), V)
-    >>> car = ip02.identify_car([light], [heavy], 0.369, method="thesis")
+    >>> light = thesis_ip02.fit_step(t, x, V)
+    >>> heavy = thesis_ip02.fit_step(t, 0.2 * (s - 0.3 * (1 - np.exp(-s / 0.3))), V)
+    >>> car = thesis_ip02.identify_car([light], [heavy], 0.369, method="thesis")
     >>> round(car.Beq, 6), round(car.Meq, 6), round(car.Aeq, 6)
     (3.69, 0.738, 0.369)
     """
@@ -401,10 +401,10 @@ def extrema(t, a, name: str = "log") -> tuple[np.ndarray, np.ndarray]:
     Examples
     --------
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 20.0, 0.001)
     >>> a = 0.2 * np.exp(-0.05 * t) * np.cos(5.0 * np.sqrt(1 - 1e-4) * t)  # omega_n = 5, xi = 0.01
-    >>> times, values = ip02.extrema(t, a)
+    >>> times, values = thesis_ip02.extrema(t, a)
     >>> round(float(times[2] - times[0]), 3)  # one period, 2 pi / omega_d
     1.257
     """
@@ -497,13 +497,13 @@ def identify_pendulum(
     A synthetic free oscillation of known ``omega_n`` and ``xi`` (round trip):
 
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 20.0, 0.001)
     >>> a = 0.2 * np.exp(-0.05 * t) * np.cos(5.0 * np.sqrt(1 - 1e-4) * t)  # omega_n = 5, xi = 0.01
-    >>> p = ip02.identify_pendulum(t, a, Mp=0.230, lp=0.3302)
+    >>> p = thesis_ip02.identify_pendulum(t, a, Mp=0.230, lp=0.3302)
     >>> abs(p.omega_n / 5.0 - 1) < 2e-3, abs(p.xi / 0.01 - 1) < 1e-3
     (True, True)
-    >>> ip02.identify_pendulum(t, a, Mp=0.230, lp=0.5)  # doctest: +ELLIPSIS
+    >>> thesis_ip02.identify_pendulum(t, a, Mp=0.230, lp=0.5)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
     coop.errors.ImplausibleModel: Jp came out ...: ... is above sqrt(g / lp) = 4.429, ...
@@ -581,7 +581,7 @@ def identify_pendulum_log(
     Examples
     --------
     >>> import numpy as np
-    >>> from coop.identification import ip02
+    >>> from coop.identification import thesis_ip02
     >>> t = np.arange(0.0, 20.0, 0.001)
     >>> a = 0.2 * np.exp(-0.05 * t) * np.cos(5.0 * np.sqrt(1 - 1e-4) * t)  # omega_n = 5, xi = 0.01
     >>> import tempfile
@@ -589,7 +589,7 @@ def identify_pendulum_log(
     >>> from coop.identification import logs
     >>> path = logs.write(Path(tempfile.mkdtemp()) / "p.csv",
     ...                   {"time_s": t, "pendulum_angle_rad": a}, "pendulum", {})
-    >>> abs(ip02.identify_pendulum_log(path, 0.230, 0.3302).omega_n / 5.0 - 1) < 2e-3
+    >>> abs(thesis_ip02.identify_pendulum_log(path, 0.230, 0.3302).omega_n / 5.0 - 1) < 2e-3
     True
     """
     df = logs.read(path, "pendulum")

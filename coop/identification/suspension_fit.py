@@ -127,9 +127,9 @@ def read_log(path: str | Path):
     --------
     >>> from pathlib import Path
     >>> import coop
-    >>> from coop.identification import suspension
+    >>> from coop.identification import suspension_fit
     >>> logs = Path(coop.__file__).resolve().parents[1] / "data" / "suspension"  # virtual rig
-    >>> t, zr, zs, zus, F = suspension.read_log(logs / "road_chirp.csv")
+    >>> t, zr, zs, zus, F = suspension_fit.read_log(logs / "road_chirp.csv")
     >>> t.size, round(float(t[1] - t[0]), 6)  # 30 s at 500 Hz
     (15001, 0.002)
     """
@@ -197,7 +197,7 @@ def simulate(p: SuspensionParameters, gain: float, t, zr, F, tau: float = 0.0, d
     At rest, without road or force, nothing moves:
 
     >>> import numpy as np
-    >>> from coop.identification.suspension import simulate
+    >>> from coop.identification.suspension_fit import simulate
     >>> from coop.plants.suspension import SuspensionParameters
     >>> t = np.arange(0.0, 1.0, 0.002)
     >>> zs, zus = simulate(SuspensionParameters(), 1.0, t, np.zeros(t.size), np.zeros(t.size))
@@ -232,7 +232,7 @@ def deflection_response(p: SuspensionParameters, gain: float, frequencies_hz) ->
 
     Examples
     --------
-    >>> from coop.identification.suspension import deflection_response
+    >>> from coop.identification.suspension_fit import deflection_response
     >>> from coop.plants.suspension import SuspensionParameters
     >>> deflection_response(SuspensionParameters(), 1.0, [1.0, 5.0]).round(6)  # m/N
     array([0.001249, 0.000263])
@@ -266,7 +266,7 @@ def modes(p: SuspensionParameters) -> list[dict]:
     --------
     Eq. (3.33)'s two modes, the sprung (body) and unsprung (wheel-hop) ones:
 
-    >>> from coop.identification.suspension import modes
+    >>> from coop.identification.suspension_fit import modes
     >>> from coop.plants.suspension import SuspensionParameters
     >>> [round(m["frequency_hz"], 2) for m in modes(SuspensionParameters())]
     [2.54, 9.15]
@@ -382,10 +382,10 @@ def friction_direction(
     --------
     >>> from pathlib import Path
     >>> import coop
-    >>> from coop.identification import suspension
+    >>> from coop.identification import suspension_fit
     >>> logs = Path(coop.__file__).resolve().parents[1] / "data" / "suspension"  # virtual rig
-    >>> t, zr, zs, zus, F = suspension.read_log(logs / "road_chirp.csv")
-    >>> d = suspension.friction_direction(t, zs, zus)
+    >>> t, zr, zs, zus, F = suspension_fit.read_log(logs / "road_chirp.csv")
+    >>> d = suspension_fit.friction_direction(t, zs, zus)
     >>> d.shape == t.shape, bool(abs(d).max() <= 1.0)
     (True, True)
     """
@@ -596,7 +596,7 @@ def response_peak_hz(logs_data, p: SuspensionParameters | None = None, gain: flo
 
     Examples
     --------
-    >>> from coop.identification.suspension import response_peak_hz
+    >>> from coop.identification.suspension_fit import response_peak_hz
     >>> from coop.plants.suspension import SuspensionParameters
     >>> round(response_peak_hz([], SuspensionParameters()), 2)  # the model's: by the body mode
     2.53
@@ -722,9 +722,9 @@ def identify_suspension(
 
     >>> from pathlib import Path
     >>> import coop
-    >>> from coop.identification import suspension
+    >>> from coop.identification import suspension_fit
     >>> logs = Path(coop.__file__).resolve().parents[1] / "data" / "suspension"  # virtual rig
-    >>> fit = suspension.identify_suspension([logs / "force_chirp.csv"], starts=1)
+    >>> fit = suspension_fit.identify_suspension([logs / "force_chirp.csv"], starts=1)
     >>> round(fit.parameters.Ks), round(fit.parameters.Kus), fit.model
     (900, 2299, 'friction')
     """
