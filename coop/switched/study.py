@@ -18,7 +18,7 @@ from coop.sdp import lmi
 from coop.sequences import enumerable, one_based, thesis_index
 from coop.switched import metzler, simulate
 from coop.switched import rules
-from coop.switched.search import SearchResult, corollary_2_1_search
+from coop.switched.best_sequence import SearchResult, corollary_2_1_search
 from coop.switched.system import SwitchedSystem
 
 __all__ = ["KappaRow", "MetzlerRow", "Study", "default_steps", "kappa_row", "metzler_row", "run"]

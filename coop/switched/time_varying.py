@@ -6,7 +6,7 @@ For one sequence ``i[0..kappa-1]`` of ``C(kappa)`` this solves (eqs. 2.41-2.42):
     s.t.  A_{i[n]}' P[n+1] A_{i[n]} - P[n] + C_{i[n]}' C_{i[n]} < 0,  n = 0..kappa-1,
           P[kappa] = P[0].
 
-The minimum over the sequences is in :mod:`coop.switched.search`.
+The minimum over the sequences is in :mod:`coop.switched.best_sequence`.
 
 Only ``P[0]`` (and only along ``H_m``) is pinned by the objective: many
 ``P[1..kappa-1]`` are optimal, and the state-dependent rule (2.36) that uses

@@ -2,7 +2,7 @@ import pytest
 
 from coop import sequences
 from coop.errors import Infeasible, InputError
-from coop.switched import search, time_varying
+from coop.switched import best_sequence, time_varying
 from coop.switched.system import switched_system
 
 
@@ -18,7 +18,7 @@ def test_non_stabilising_sequence_marked_infeasible():
     system = switched_system([[[2.0]], [[0.3]]], [[[1.0]], [[1.0]]], [[1.0]])
     with pytest.raises(Infeasible, match="does not stabilise"):
         time_varying.corollary_2_1(system, (0, 0))
-    result = search.corollary_2_1_search(system, 2)
+    result = best_sequence.corollary_2_1_search(system, 2)
     reasons = {o.sequence: o.reason for o in result.outcomes}
     assert reasons[(0, 0)].startswith("the sequence does not stabilise")
     assert result.best.sequence == (1, 1)
@@ -28,7 +28,7 @@ def test_non_stabilising_sequence_marked_infeasible():
 def test_no_feasible_sequence_raises():
     system = switched_system([[[2.0]], [[1.5]]], [[[1.0]], [[1.0]]], [[1.0]])
     with pytest.raises(Infeasible, match="no sequence"):
-        search.corollary_2_1_search(system, 2)
+        best_sequence.corollary_2_1_search(system, 2)
 
 
 def test_scalar_case_exact():
@@ -36,16 +36,16 @@ def test_scalar_case_exact():
     a, c = 0.5, 2.0
     system = switched_system([[[a]]], [[[c]]], [[1.0]])
     for kappa in (1, 2, 3):
-        best = search.corollary_2_1_search(system, kappa).best
+        best = best_sequence.corollary_2_1_search(system, kappa).best
         assert best.cost == pytest.approx(c * c / (1 - a * a), rel=1e-6)
 
 
 def test_tie_goes_to_lowest_index():
     system = switched_system([[[0.5]], [[0.5]]], [[[1.0]], [[1.0]]], [[1.0]])
-    assert search.corollary_2_1_search(system, 2).best.sequence == (0, 0)
+    assert best_sequence.corollary_2_1_search(system, 2).best.sequence == (0, 0)
 
 
 def test_bad_kappa():
     system = switched_system([[[0.5]]], [[[1.0]]], [[1.0]])
     with pytest.raises(InputError, match="^kappa: expected an integer >= 1"):
-        search.corollary_2_1_search(system, 0)
+        best_sequence.corollary_2_1_search(system, 0)

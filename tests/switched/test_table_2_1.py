@@ -17,7 +17,7 @@ from coop.reproduce.published import printed
 from coop.sequences import thesis_index
 from coop.switched import metzler, simulate, study
 from coop.switched import rules
-from coop.switched.search import corollary_2_1_search
+from coop.switched.best_sequence import corollary_2_1_search
 
 
 @pytest.fixture(scope="module")

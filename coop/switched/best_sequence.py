@@ -22,7 +22,7 @@ class Outcome:
     Examples
     --------
     >>> from coop.examples import chapter2_example
-    >>> from coop.switched.search import corollary_2_1_search
+    >>> from coop.switched.best_sequence import corollary_2_1_search
     >>> outcomes = corollary_2_1_search(chapter2_example(), 2).outcomes
     >>> [(o.sequence, o.feasible) for o in outcomes][:2]
     [((0, 0), False), ((0, 1), True)]
@@ -40,7 +40,7 @@ class Outcome:
 @dataclass(frozen=True)
 class SwitchedSearchResult:
     """The minimum of Corollary 2.1 over ``C(kappa)`` (what :func:`corollary_2_1_search`
-    returns; ``coop.switched.search.SearchResult`` is the same class, under its old name).
+    returns; ``coop.switched.best_sequence.SearchResult`` is the same class, under its old name).
 
     Examples
     --------
@@ -80,7 +80,7 @@ def pick_best(designs: Iterable, N: int):
     Examples
     --------
     >>> from coop.examples import chapter2_example
-    >>> from coop.switched.search import pick_best
+    >>> from coop.switched.best_sequence import pick_best
     >>> from coop.switched.time_varying import corollary_2_1
     >>> system = chapter2_example()
     >>> designs = [corollary_2_1(system, s) for s in [(0, 1), (1, 0)]]
