@@ -7,7 +7,8 @@ of code: Python statements (``NEWLINE`` tokens) outside docstrings. Unlike physi
 count does not change when a formatter splits a long call over several lines, so it measures
 what the code does, not how it is laid out. ``--at REV`` counts a git revision's tree instead of
 the working tree. ``--since REV`` splits the modules into those that existed at ``REV``
-("today's", when the issue was written) and those added since.
+("today's", when the issue was written) and those added since; a module renamed since ``REV``
+counts as the one it was.
 
 ``--physical`` counts instead as the issue did: physical lines that are not blank, not only a
 comment and not in a docstring, each file first formatted by ruff (``pyproject.toml``), so
@@ -98,6 +99,26 @@ def _files(rev: str | None) -> dict[str, str]:
     }
 
 
+def renamed_since(rev: str) -> dict[str, str]:
+    """Today's path of every module renamed since ``rev`` -> its path at ``rev``, following each
+    commit's renames (a module renamed and then grown is still the module it was)."""
+    log = subprocess.run(
+        ["git", "log", "--reverse", "--name-status", "-M", "--diff-filter=R", "--format="]
+        + [f"{rev}..HEAD", "--", "coop"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    now = {}  # path at rev -> path today
+    for line in log.splitlines():
+        if line.startswith("R"):
+            _, old, new = line.split("\t")
+            origin = next((o for o, cur in now.items() if cur == old), old)
+            now[origin] = new
+    return {cur: origin for origin, cur in now.items()}
+
+
 def package(rel: str) -> str:
     parts = Path(rel).relative_to("coop").parts
     return parts[0] if len(parts) > 1 else Path(parts[0]).stem
@@ -113,10 +134,11 @@ def main() -> None:
     args = ap.parse_args()
     files = _files(args.at)
     base = set(_files(args.since)) if args.since else set(files)
+    was = renamed_since(args.since) if args.since else {}
     counts: dict[str, dict[str, int]] = defaultdict(lambda: {"existing": 0, "new": 0})
     for rel, text in sorted(files.items()):
         n = physical_lines(formatted(text)) if args.physical else logical_lines(text)
-        counts[package(rel)]["existing" if rel in base else "new"] += n
+        counts[package(rel)]["existing" if was.get(rel, rel) in base else "new"] += n
     print(f"{'package':<16} {'existing':>9} {'new':>7}")
     for name, c in sorted(counts.items()):
         print(f"{name:<16} {c['existing']:>9} {c['new']:>7}")
