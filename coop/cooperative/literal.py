@@ -133,7 +133,7 @@ def _check_bound(sp: SampledPlant, pattern, K: np.ndarray, value: float, robust:
         exact = max(analysis.plant_cost(c, gains, pattern) for c in corners)
     except CoopError as exc:
         raise SolverFailure("Theorem 4.2 (literal)", "inaccurate", f"its gain: {exc}") from None
-    if exact > value * (1 + 1e-6):
+    if exact > value * (1 + lmi.BOUND_TOLERANCE):
         raise SolverFailure(
             "Theorem 4.2 (literal)",
             "inaccurate",

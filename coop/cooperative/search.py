@@ -26,7 +26,7 @@ from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
 from coop.sdp import lmi
-from coop.sdp.lmi import RELATIVE_TOLERANCE
+from coop.sdp.lmi import BOUND_TOLERANCE, RELATIVE_TOLERANCE
 from coop.sequences import (
     best_of,
     enumerable,
@@ -338,14 +338,14 @@ def certify(
     )
     checks = {
         "LMI margins >= -tolerance": min_margin >= -RELATIVE_TOLERANCE,
-        "exact cost <= SDP value": exact <= sdp_cost * (1 + 1e-6),
+        "exact cost <= SDP value": exact <= sdp_cost * (1 + BOUND_TOLERANCE),
         "simulated periodic cost = guaranteed cost (0.1 %)": abs(periodic_cost / exact - 1)
         <= 1e-3,
         "coordinator cost <= guaranteed cost": coord_cost <= exact * (1 + 1e-9),
     }
     if robust:
         checks["every vertex's exact cost <= its plant's SDP value"] = all(
-            c <= p.sdp_cost * (1 + 1e-6)
+            c <= p.sdp_cost * (1 + BOUND_TOLERANCE)
             for row, p in zip(robust_costs["vertex_costs"], plants)
             for c in row
         )

@@ -32,6 +32,7 @@ __all__ = [
     "DEFAULT_SOLVER",
     "solver_name",
     "RELATIVE_TOLERANCE",
+    "BOUND_TOLERANCE",
     "sym",
     "psd",
     "min_eig",
@@ -49,6 +50,9 @@ DEFAULT_SOLVER = "CLARABEL"
 #: Relative tolerance on rebuilt LMI eigenvalues: an LMI ``M >= 0`` passes when
 #: ``lambda_min(M) >= -RELATIVE_TOLERANCE * max(1, ||M||_2)``.
 RELATIVE_TOLERANCE = 1e-6
+#: How far a gain's exact cost (Corollary 4.1, solver-free) may exceed the SDP value it was
+#: designed with, relative, and the value still count as its bound (the solver's accuracy).
+BOUND_TOLERANCE = 1e-6
 
 
 def sym(expr):
