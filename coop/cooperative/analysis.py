@@ -18,7 +18,7 @@ serve chapter 4 unchanged.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 from scipy import linalg
@@ -46,20 +46,24 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True)
-class Gains:
-    """``u_i = L_i x_i + K_i u_i[n-1]`` at served steps (eq. 4.3).
+class Gains(NamedTuple):
+    """``u_i = L_i x_i + K_i u_i[n-1]`` at served steps (eq. 4.3): the pair ``(L_i, K_i)``.
+
+    A design's ``gains`` are these, one per plant; being a tuple, a
+    ``Gains`` unpacks as ``L, K = g``, so every function that takes gains takes plain ``(L, K)``
+    pairs too (:func:`as_gains` checks them).
 
     Examples
     --------
-    >>> from coop.cooperative.analysis import as_gains
     >>> import coop
     >>> from coop.examples import two_integrators
-    >>> net = two_integrators()
-    >>> d = coop.design(net, 2)
-    >>> g = as_gains(net, d.gains)[0]
+    >>> d = coop.design(two_integrators(), 2)
+    >>> g = d.gains[0]
     >>> g.L.shape, g.K
     ((1, 1), array([[0.]]))
+    >>> L, K = g  # the same pair
+    >>> L is g.L
+    True
     """
 
     L: np.ndarray
@@ -85,7 +89,7 @@ def as_gains(net: Network, gains: Sequence) -> tuple[Gains, ...]:
 
 def _gain(field: str, g, sp) -> Gains:
     """One plant's ``(L, K)`` (``K = None``: zero), checked against its sizes."""
-    L, K = (g.L, g.K) if isinstance(g, Gains) else g
+    L, K = g
     L = validation.matrix(f"{field}.L", L, rows=sp.m, cols=sp.n)
     K = (
         np.zeros((sp.m, sp.m))

@@ -220,7 +220,8 @@ class SearchResult:
 
     @property
     def gains(self) -> tuple:
-        """``(L_i, K_i)`` per plant (eq. 4.17); ``K_i = 0``."""
+        """:class:`~coop.cooperative.analysis.Gains` ``(L_i, K_i)`` per plant (eq. 4.17);
+        ``K_i = 0``."""
         return gains_of(self.plants)
 
     @property
@@ -230,7 +231,8 @@ class SearchResult:
 
 
 def gains_of(plants) -> tuple:
-    """``(L_i, 0)`` for each plant's Theorem 4.2 design (eq. 4.17 with ``K_i = 0``).
+    """:class:`~coop.cooperative.analysis.Gains` ``(L_i, 0)`` for each plant's Theorem 4.2
+    design (eq. 4.17 with ``K_i = 0``).
 
     Examples
     --------
@@ -241,7 +243,9 @@ def gains_of(plants) -> tuple:
     >>> L.shape, K
     ((1, 1), array([[0.]]))
     """
-    return tuple((p.gain, np.zeros((p.gain.shape[0],) * 2)) for p in plants)
+    from coop.cooperative.analysis import Gains
+
+    return tuple(Gains(p.gain, np.zeros((p.gain.shape[0],) * 2)) for p in plants)
 
 
 @lru_cache(maxsize=4)
