@@ -273,7 +273,8 @@ def _step(best: np.ndarray, v: np.ndarray, kappa: int, work: np.ndarray) -> np.n
 
     ``work`` is ``(2, len(pairs))`` scratch: gathering into it, not into fresh arrays, halves the
     step's time at kappa = 12 (2.2 ms against 5.5 ms, 200 steps each), as each fresh 4 MB array
-    is new memory the kernel must map."""
+    is new memory the kernel must map. The scratch lives as long as the search (76 MB at
+    kappa = 14, which the fresh arrays took at every step)."""
     TS, S, starts = _submask_pairs(kappa)
     np.take(best, TS, out=work[0])
     np.take(v, S, out=work[1])
@@ -477,8 +478,9 @@ def periodic_lqr_optimum(net: Network, kappa: int, cost: str = "impulse") -> LQR
     )
 
 
-#: Longest period the subset DP takes: it visits 3^kappa subset pairs (4.8 million, about 80 MB,
-#: at 14).
+#: Longest period the subset DP takes: it visits 3^kappa subset pairs (4.8 million at 14, whose
+#: indices and the DP's scratch take about 150 MB; a search at N = 2, kappa = 14 peaked 290 MiB
+#: above one at kappa = 8, 414 MiB in all).
 MAX_KAPPA = 14
 
 
@@ -501,7 +503,7 @@ def check_kappa(N: int, kappa) -> int:
         raise InputError(
             "kappa",
             f"kappa <= {MAX_KAPPA} (the subset DP visits 3^kappa subset pairs; "
-            "at kappa = 14 that is 4.8 million, about 80 MB)",
+            "at kappa = 14 that is 4.8 million, and about 300 MB of memory)",
             f"{kappa}",
         )
     return kappa
