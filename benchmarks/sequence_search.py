@@ -3,7 +3,8 @@
     .venv/bin/python benchmarks/sequence_search.py [--quick] [--no-dask]
 
 1. Baseline: one fresh cvxpy problem per sequence, joint over all plants, as the thesis's
-   appendix does (coop.cooperative.codesign.theorem_4_2_joint), for the Table 4.1 sweep (N = 2,
+   appendix does (:func:`joint_sdp`: every plant's eliminated, preconditioned LMIs of
+   coop.cooperative.codesign in one cvxpy problem), for the Table 4.1 sweep (N = 2,
    kappa = 2..7) and for N = 3, kappa = 6.
 2. The engine (coop.cooperative.dp): serial, with 2 worker processes, and for N = 6,
    kappa = 10 on a dask LocalCluster.
@@ -37,6 +38,7 @@ from coop.cooperative import model
 from coop.errors import CoopError
 from coop.examples import pendulum_network, random_plant
 from coop.reproduce import chapter4
+from coop.sdp import lmi
 from coop.sequences import sequences
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -109,6 +111,21 @@ def assembly(kappa: int = 6):
     return out
 
 
+def joint_sdp(plants, sequence) -> float:
+    """One SDP for the whole sequence, joint over all plants, as the thesis's appendix poses it
+    (each plant's LMIs eliminated and preconditioned as coop.cooperative.codesign builds them).
+    Its value is the sum of the per-plant SDPs (block separability), which the engine uses."""
+    seq = tuple(int(j) for j in sequence)
+    built = [
+        codesign._build(sp, tuple(j == i for j in seq), False, None, codesign._Cvxpy)
+        for i, sp in enumerate(plants)
+    ]
+    scale = sum(b.J for b in built)
+    objective = sum(b.J * b.objective for b in built) / scale
+    problem = cp.Problem(cp.Minimize(objective), [c for b in built for c in b.backend.constraints])
+    return lmi.solve_robust(problem, "Theorem 4.2 (joint)", None) * scale
+
+
 def baseline(net, kappas):
     """Every sequence that serves all plants, one fresh joint SDP each; returns (best, seconds,
     n)."""
@@ -119,7 +136,7 @@ def baseline(net, kappas):
                 continue
             n += 1
             try:
-                cost, _ = codesign.theorem_4_2_joint(net.plants, seq)
+                cost = joint_sdp(net.plants, seq)
             except CoopError:
                 continue
             if best is None or cost < best[0] * (1 - 1e-6):

@@ -62,7 +62,7 @@ from coop.cooperative.model import SampledPlant
 from coop.errors import InputError
 from coop.sdp import conic, lmi
 
-__all__ = ["COSTS", "PlantDesign", "theorem_4_2", "theorem_4_2_joint"]
+__all__ = ["COSTS", "PlantDesign", "theorem_4_2"]
 
 #: The objectives: the thesis's impulse at phase 0 (eq. 4.31), or the mean over the phases.
 COSTS = cost_objective.COSTS  # (coop.objective holds the type and its check)
@@ -434,35 +434,6 @@ def theorem_4_2(
     problem = cp.Problem(cp.Minimize(cp.sum(built.objective)), built.backend.constraints)
     lmi.solve_robust(problem, built.backend.name, solver)
     return built.design(_Cvxpy.value, _solve_time(problem))
-
-
-def theorem_4_2_joint(
-    plants: Sequence[SampledPlant], sequence: Sequence[int], solver: str | None = None
-) -> tuple[float, float]:
-    """One SDP for the whole sequence, joint over all plants, as the thesis's appendix poses it
-    (eliminated and preconditioned like :func:`theorem_4_2`). Returns ``(cost, solver time)``.
-
-    Equal to the sum of the per-plant values (block separability); kept as the baseline of
-    ``benchmarks/sequence_search.py``.
-
-    Examples
-    --------
-    >>> from coop.cooperative.codesign import theorem_4_2_joint
-    >>> from coop.examples import two_integrators
-    >>> net = two_integrators()
-    >>> value, seconds = theorem_4_2_joint(net.plants, (1, 0))
-    >>> round(value, 3)  # the sum of the per-plant SDPs (block separability)
-    2.725
-    """
-    seq = tuple(int(j) for j in sequence)
-    built = [
-        _build(sp, tuple(j == i for j in seq), False, None, _Cvxpy) for i, sp in enumerate(plants)
-    ]
-    scale = sum(b.J for b in built)
-    objective = sum(b.J * b.objective for b in built) / scale
-    problem = cp.Problem(cp.Minimize(objective), [c for b in built for c in b.backend.constraints])
-    value = lmi.solve_robust(problem, "Theorem 4.2 (joint)", solver)
-    return value * scale, _solve_time(problem)
 
 
 def _margins(runs, steps, X, G, Y, reads, value, cost) -> dict:
