@@ -40,7 +40,7 @@ class Outcome:
 @dataclass(frozen=True)
 class SwitchedSearchResult:
     """The minimum of Corollary 2.1 over ``C(kappa)`` (what :func:`corollary_2_1_search`
-    returns; ``coop.switched.best_sequence.SearchResult`` is the same class, under its old name).
+    returns; the design search's is :class:`coop.cooperative.dp.SearchResult`).
 
     Examples
     --------
@@ -66,11 +66,6 @@ class SwitchedSearchResult:
     @property
     def n_feasible(self) -> int:
         return sum(o.feasible for o in self.outcomes)
-
-
-#: The old name of :class:`SwitchedSearchResult` (the design search's is
-#: :class:`coop.cooperative.dp.SearchResult`).
-SearchResult = SwitchedSearchResult
 
 
 def pick_best(designs: Iterable, N: int):
@@ -157,7 +152,6 @@ def corollary_2_1_search(
 __all__ = [
     "corollary_2_1_search",
     "SwitchedSearchResult",
-    "SearchResult",
     "Outcome",
     "pick_best",
 ]

@@ -18,7 +18,7 @@ from coop.sdp import lmi
 from coop.sequences import enumerable, one_based, thesis_index
 from coop.switched import metzler, simulate
 from coop.switched import rules
-from coop.switched.best_sequence import SearchResult, corollary_2_1_search
+from coop.switched.best_sequence import SwitchedSearchResult, corollary_2_1_search
 from coop.switched.system import SwitchedSystem
 
 __all__ = ["KappaRow", "MetzlerRow", "Study", "default_steps", "kappa_row", "metzler_row", "run"]
@@ -49,7 +49,7 @@ class KappaRow:
     """
 
     kappa: int
-    search: SearchResult
+    search: SwitchedSearchResult
     periodic_cost: float
     state_dependent_cost: float
     N: int  # the number of subsystems (for the thesis index)
