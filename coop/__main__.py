@@ -8,12 +8,16 @@ import sys
 MESSAGE = "coop: interrupted before any result was found"
 
 try:  # an interrupt while the libraries load is an interrupt too, not a traceback
+    from coop import interrupts
     from coop.cli import main
 except KeyboardInterrupt:
     print(MESSAGE, file=sys.stderr)
     sys.exit(130)
 
 try:
+    # installed here too, so that main() puts back this handler, which ignores Ctrl-C once
+    # main has called interrupts.finish(): the result is out up to the exit
+    interrupts.install()
     code = main()
 except KeyboardInterrupt:  # an interrupt that escaped main (it catches its own): still one line
     print(MESSAGE, file=sys.stderr)

@@ -32,7 +32,15 @@ import sys
 import threading
 import time
 
-__all__ = ["NOTHING_FOUND", "caused_by_interrupt", "held", "install", "worker_start"]
+__all__ = [
+    "NOTHING_FOUND",
+    "caused_by_interrupt",
+    "finish",
+    "held",
+    "install",
+    "restore",
+    "worker_start",
+]
 
 #: The one line of a command interrupted before it found anything (exit status 130).
 NOTHING_FOUND = "coop: interrupted before any result was found"
@@ -40,6 +48,7 @@ RETRY = 0.01  # s between attempts to deliver a deferred interrupt
 ORPHAN_CHECK = 0.2  # s between a worker's checks that the command's process is still there
 _IMPORT_CODE = ("<frozen importlib._bootstrap>", "<frozen importlib._bootstrap_external>")
 _EXTENSION_INIT = (_imp.create_dynamic, _imp.exec_dynamic)
+_finished = [False]  # set by :func:`finish`: the result is out, and Ctrl-C changes nothing
 
 
 def _unsafe(frame) -> bool:
@@ -67,6 +76,8 @@ def _later() -> None:
 
 
 def _handler(signum, frame):
+    if _finished[0]:
+        return
     if _unsafe(frame):
         _later()
         return
@@ -83,23 +94,64 @@ def _unraisable(previous):
     return hook
 
 
-def install() -> None:
+def install() -> tuple:
     """Make Ctrl-C a ``KeyboardInterrupt`` of the command's own code (see the module's text).
+
+    Returns what it replaced (the SIGINT handler and ``sys.unraisablehook``), for
+    :func:`restore`: a command run inside another program (a test, a notebook calling
+    :func:`coop.cli.main`) leaves that program's Ctrl-C as it found it.
 
     Examples
     --------
     >>> import signal
     >>> from coop import interrupts
-    >>> before = signal.getsignal(signal.SIGINT), sys.unraisablehook
-    >>> interrupts.install()
+    >>> before = interrupts.install()
     >>> signal.getsignal(signal.SIGINT) is interrupts._handler
     True
-    >>> _ = signal.signal(signal.SIGINT, before[0])
-    >>> sys.unraisablehook = before[1]
+    >>> interrupts.restore(before)
+    >>> signal.getsignal(signal.SIGINT) is before[0]
+    True
     """
+    previous = signal.getsignal(signal.SIGINT), sys.unraisablehook
+    _finished[0] = False
     signal.signal(signal.SIGINT, _handler)
     if getattr(sys.unraisablehook, "__qualname__", "") != "_unraisable.<locals>.hook":
         sys.unraisablehook = _unraisable(sys.unraisablehook)
+    return previous
+
+
+def finish() -> None:
+    """The command's result is out: from now on the handler of :func:`install` ignores Ctrl-C,
+    which must not turn a finished run into an interrupted one (until :func:`install` again).
+
+    Examples
+    --------
+    >>> import os, signal
+    >>> from coop import interrupts
+    >>> before = interrupts.install()
+    >>> interrupts.finish()
+    >>> os.kill(os.getpid(), signal.SIGINT)  # ignored: no KeyboardInterrupt
+    >>> interrupts.restore(before)
+    """
+    _finished[0] = True
+
+
+def restore(previous: tuple) -> None:
+    """Put back the SIGINT handler and ``sys.unraisablehook`` that :func:`install` returned.
+
+    Examples
+    --------
+    >>> import sys
+    >>> from coop import interrupts
+    >>> hook = sys.unraisablehook
+    >>> interrupts.restore(interrupts.install())
+    >>> sys.unraisablehook is hook
+    True
+    """
+    handler, hook = previous
+    if handler is not None:  # None: a handler not set from Python, which cannot be set back
+        signal.signal(signal.SIGINT, handler)
+    sys.unraisablehook = hook
 
 
 def caused_by_interrupt(exc: BaseException) -> bool:

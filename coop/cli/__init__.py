@@ -47,7 +47,6 @@ import contextlib
 import json
 import math
 import os
-import signal
 import sys
 
 from coop import spec as spec_io
@@ -755,8 +754,19 @@ def main(argv=None) -> int:
     """Run one command. The exit status is 0; 2 for bad input (one line naming the field); 1 for
     a solver failure, an infeasible problem, a numerical failure or an implausible result (one
     line saying which); 130 when interrupted. No traceback reaches the terminal: an error that
-    is none of these is a bug of ``coop``, reported in one line that asks for a report."""
-    interrupts.install()  # Ctrl-C is KeyboardInterrupt again, also inside lazy imports
+    is none of these is a bug of ``coop``, reported in one line that asks for a report.
+
+    Ctrl-C is handled as :mod:`coop.interrupts` says while the command runs; the caller's own
+    handler is put back when it returns (``python -m coop`` ignores Ctrl-C from then on)."""
+    previous = interrupts.install()  # Ctrl-C is KeyboardInterrupt again, also in lazy imports
+    try:
+        return _run(argv)
+    finally:
+        interrupts.restore(previous)
+
+
+def _run(argv) -> int:
+    """:func:`main` without the installing and restoring of the interrupt handler."""
     try:  # the libraries load lazily, so an interrupt may land while the parser is built too
         args = build_parser().parse_args(argv)
     except KeyboardInterrupt:
@@ -766,7 +776,7 @@ def main(argv=None) -> int:
         code = args.func(args)
         # the result is out: an interrupt from here to the exit changes nothing, and must not
         # turn a finished run into a killed one
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        interrupts.finish()
         return code
     except InputError as exc:
         print(f"coop: error: {exc}", file=sys.stderr)

@@ -6,6 +6,7 @@ Evidence: each case is run twice in a fresh interpreter, once with Python's own 
 control, which must show the failure, so the test can fail) and once with ``install()``. The
 expected outcomes were written before the first run."""
 
+import signal
 import subprocess
 import sys
 import textwrap
@@ -64,9 +65,23 @@ except KeyboardInterrupt:
 INSTALL = "from coop import interrupts; interrupts.install()"
 
 
+def _default_ctrl_c() -> None:
+    """In the child before it starts: SIGINT at its default and not blocked, whatever the test
+    process's own state (a child inherits an ignored or blocked SIGINT, and Python then installs
+    no handler of its own)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _run(script: str, install: bool) -> subprocess.CompletedProcess:
     code = textwrap.dedent(script).format(install=INSTALL if install else "")
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    return subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        preexec_fn=_default_ctrl_c,
+    )
 
 
 def test_an_interrupt_inside_an_extension_init_waits_for_it_and_then_arrives():
@@ -115,6 +130,42 @@ def test_main_reports_a_wrapped_interrupt_in_one_line(monkeypatch, capsys, wrapp
         assert (code, err) == (130, "coop: interrupted before any result was found")
     else:
         assert code == 1 and err.startswith("coop: internal error (ImportError"), err
+
+
+@pytest.mark.parametrize("outcome", ["finished", "bad input", "interrupted"])
+def test_main_puts_back_the_callers_ctrl_c_handler(monkeypatch, capsys, outcome):
+    """``coop.cli.main`` run inside another program (a test, a notebook) leaves that program's
+    SIGINT handler and unraisable hook as it found them. Expected: the same objects after a
+    command that finished, one refused as bad input and one interrupted. Before, a finished
+    command left SIGINT ignored in its caller, and every process the caller started afterwards
+    inherited that: in CI the extension case's control run, started later by the same pytest
+    worker, was never interrupted."""
+    import signal
+
+    from coop import cli
+    from coop.errors import InputError
+
+    def command(args):
+        if outcome == "bad input":
+            raise InputError("SPEC", "a spec", "none")
+        if outcome == "interrupted":
+            raise KeyboardInterrupt
+        return 0
+
+    monkeypatch.setattr(cli, "cmd_reproduce", command)
+
+    def mine(signum, frame):
+        return None
+
+    before = signal.signal(signal.SIGINT, mine), sys.unraisablehook
+    try:
+        code = cli.main(["reproduce", "table-3.2"])
+        after = signal.getsignal(signal.SIGINT), sys.unraisablehook
+    finally:
+        signal.signal(signal.SIGINT, before[0])
+        sys.unraisablehook = before[1]
+    assert code == {"finished": 0, "bad input": 2, "interrupted": 130}[outcome]
+    assert after[0] is mine and after[1] is before[1]
 
 
 # A Ctrl-C right after a worker is forked, before the pool has recorded it: the stress run's
