@@ -265,12 +265,12 @@ def _lifted_P0(steps) -> np.ndarray | None:
     Phi, Gam = np.eye(d0), np.zeros((d0, nu))
     Cz, Dz = [], []
     col = 0
-    for st, w in zip(steps, widths):
-        E = np.zeros((w, nu))
-        E[:, col : col + w] = np.eye(w)
+    for st, w in zip(steps, widths):  # the step's input is columns col .. col + w of the stack
         Cz.append(st.C @ Phi)
-        Dz.append(st.C @ Gam + st.D @ E)
-        Phi, Gam = st.F @ Phi, st.F @ Gam + st.G @ E
+        Dz.append(st.C @ Gam)
+        Dz[-1][:, col : col + w] += st.D
+        Phi, Gam = st.F @ Phi, st.F @ Gam
+        Gam[:, col : col + w] += st.G
         col += w
     Cz, Dz = np.vstack(Cz), np.vstack(Dz)
     R = Dz.T @ Dz
