@@ -406,6 +406,11 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
     bound_plant = [sp.at_vertex(0) if robust else sp for sp in net.plants]
     results = run(_lqr_task, [(bound_plant[i], cs) for i, cs in groups])
     solved_lqr = {(i, c): r for (i, cs), out in zip(groups, results) for c, r in zip(cs, out)}
+    costs = {  # every rotation's value, per plant and necklace
+        (i, c): periodic_lqr.rotation_costs(bound_plant[i], out[0], cost)
+        for (i, c), out in solved_lqr.items()
+        if out[0] is not None
+    }
     rotation, infeasible = {}, 0
     for i, m in jobs:
         b = base[(i, m)]
@@ -415,7 +420,7 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
         if sol is None:
             infeasible += 1
         else:
-            lower[i, m] = periodic_lqr.rotation_cost(bound_plant[i], sol, r, cost)
+            lower[i, m] = costs[(i, c)][r % kappa]
     lqr_of = _Rotations(rotation, bound_plant)
     return _Bounds(lower, lqr_of, base, infeasible, len(unique))
 
