@@ -44,6 +44,7 @@ import numpy as np
 
 from coop import validation
 from coop.cooperative import codesign, periodic_lqr
+from coop.cooperative.analysis import Gains
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError, NumericalError
 from coop.sequences import require_period_serves_all, thesis_index, within_tie
@@ -243,8 +244,6 @@ def gains_of(plants) -> tuple:
     >>> L.shape, K
     ((1, 1), array([[0.]]))
     """
-    from coop.cooperative.analysis import Gains
-
     return tuple(Gains(p.gain, np.zeros((p.gain.shape[0],) * 2)) for p in plants)
 
 
