@@ -206,19 +206,22 @@ def simulate(p: SuspensionParameters, gain: float, t, zr, F, tau: float = 0.0, d
     """
     Ad, Bd, Cd, Dd = _discrete(p, gain, float(t[1] - t[0]), tau)
     extra = np.zeros(len(t)) if direct is None else np.asarray(direct, float)
-    ys = _dlsim(Ad, Bd, Cd, Dd, np.column_stack([zr, F, extra]), None)
+    ys = _dlsim(Ad, Bd, Cd, Dd, np.column_stack([zr, F, extra]))
     return ys[:, 0], ys[:, 1]
 
 
 def _free_response(Ad, Cd, n: int) -> np.ndarray:
     """``Cd Ad^k`` for ``k < n``: the outputs' response to each unit initial state, ``(n, 2, 4)``,
-    by doubling (``Cd Ad^(k + m) = (Cd Ad^k) Ad^m`` for ``m`` = 1, 2, 4, ...)."""
+    by doubling (``Cd Ad^(k + m) = (Cd Ad^k) Ad^m`` for ``m`` = 1, 2, 4, ...), each doubling one
+    matrix product of the rows found so far (a stack of ``2 x 4`` products is five times
+    slower)."""
     out = np.empty((n,) + Cd.shape)
     out[0] = Cd
-    power, m = Ad.copy(), 1
+    rows = out.reshape(n * Cd.shape[0], Cd.shape[1])  # a view: row p k + i is (Cd Ad^k)[i]
+    p, power, m = Cd.shape[0], Ad.copy(), 1
     while m < n:
         k = min(m, n - m)
-        out[m : m + k] = out[:k] @ power
+        rows[p * m : p * (m + k)] = rows[: p * k] @ power
         power, m = power @ power, 2 * m
     return out
 
@@ -245,17 +248,39 @@ def deflection_response(p: SuspensionParameters, gain: float, frequencies_hz) ->
     )
 
 
-def _dlsim(Ad, Bd, Cd, Dd, u, x0=None):
-    """The discrete simulation from rest by one linear filter per input and output (fast, in C);
-    inputs that are zero throughout are skipped. (``x0`` is kept for callers; it must be zero.)"""
-    n = u.shape[0]
-    y = np.zeros((n, Cd.shape[0]))
-    for j in range(u.shape[1]):
-        if not np.any(u[:, j]):
-            continue
+def _transfer_functions(Ad, Bd, Cd, Dd):
+    """``(num, den)``: every input-output transfer function of ``(Ad, Bd, Cd, Dd)`` over their
+    common denominator ``den = det(zI - Ad)``, ``num[i, j]`` the numerator from input ``j`` to
+    output ``i`` (coefficients from ``z^n`` down).
+
+    By the Faddeev-LeVerrier recursion, ``adj(zI - A) = sum_k z^(n-1-k) M_k`` with ``M_0 = I``
+    and ``M_k = A M_(k-1) + a_k I`` (``a_k`` the coefficients of ``den``), so all numerators
+    come from one pass of ``n`` products. ``scipy.signal.ss2tf`` instead takes one
+    eigenvalue problem per pair, and with the model's poles near ``z = 1`` its simulation was
+    about 6e-7 (relative) off the state-space recursion, against about 2e-9 here (measured on
+    random parameters and the shipped logs when this replaced it)."""
+    n = Ad.shape[0]
+    den = np.poly(Ad)
+    num = np.empty(Cd.shape[:1] + Bd.shape[1:] + (n + 1,))
+    num[..., 0] = 0.0
+    M = np.eye(n)
+    for k in range(1, n + 1):
+        num[..., k] = Cd @ M @ Bd
+        M = Ad @ M + den[k] * np.eye(n)
+    num += Dd[..., None] * den
+    return num, den
+
+
+def _dlsim(Ad, Bd, Cd, Dd, u):
+    """The discrete simulation from rest by one linear filter per input and output (fast, in C,
+    see :func:`_transfer_functions`); inputs that are zero throughout are skipped."""
+    y = np.zeros((u.shape[0], Cd.shape[0]))
+    used = [j for j in range(u.shape[1]) if np.any(u[:, j])]
+    if used:
+        num, den = _transfer_functions(Ad, Bd, Cd, Dd)
         for i in range(Cd.shape[0]):
-            num, den = signal.ss2tf(Ad, Bd[:, j : j + 1], Cd[i : i + 1], Dd[i : i + 1, j : j + 1])
-            y[:, i] += signal.lfilter(num[0], den, u[:, j])
+            for j in used:
+                y[:, i] += signal.lfilter(num[i, j], den, u[:, j])
     return y
 
 
@@ -398,7 +423,7 @@ def friction_direction(
 def _jacobian(residuals, x) -> np.ndarray:
     """Forward differences with the step ``DIFF_STEP * max(1, |x_j|)``.
 
-    The simulation is accurate to about 1e-8 relative (transfer functions with poles near
+    The simulation is accurate to about 2e-9 relative (transfer functions with poles near
     z = 1), so the default step of about 1.5e-8 gives a Jacobian with errors of several per cent,
     and Levenberg-Marquardt stalls short of the optimum. MINPACK's own steps are also relative
     to ``|x_j|``, which vanishes for a log-mass near 0 (1 kg) or a friction near 0 N; this step
