@@ -21,8 +21,13 @@ $(STAMP): environment.txt pyproject.toml
 	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
 
+# BOOK_JOBS chapters execute side by side (each its own kernel, BLAS on one thread): on the two
+# cores of the CI machine the notebooks took 2 min 13 s, against 250 s for their times added up
+# (measured 2026-12-20, a host with another tenant). CI's book lane runs beside the slow checks
+# and sets BOOK_JOBS=1, so that the two lanes keep a core each.
+BOOK_JOBS ?= 2
 notebooks: $(STAMP)
-	$(ONE_THREAD) $(BIN)/python book/execute.py
+	$(ONE_THREAD) $(BIN)/python book/execute.py --jobs $(BOOK_JOBS)
 
 # EDITION=student builds the same book without the exercise solutions (sphinx-exercise's
 # hide_solutions) into book/_build/student/_build/html; run after `make notebooks` or `make book`.

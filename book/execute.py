@@ -5,19 +5,23 @@ directory (as in a plain Jupyter session), in file-name order, so that the
 "reproduced" summary notebook runs last and reads the ledgers the chapters
 wrote. Timings and versions go to ``book/_generated/status.json``.
 
-Usage: python book/execute.py [--timeout SECONDS] [-p NAME VALUE ...]
-Parameters given with ``-p`` are passed to every notebook that declares them.
+Usage: python book/execute.py [--timeout SECONDS] [--jobs N] [-p NAME VALUE ...]
+Parameters given with ``-p`` are passed to every notebook that declares them. ``--jobs N`` runs
+up to N chapters side by side (each notebook is its own kernel process); the summary pages
+("9x") run after all of them.
 """
 
 from __future__ import annotations
 
 import argparse
 import ast
+import concurrent.futures
 import json
 import os
 import platform
 import shutil
 import sys
+import threading
 import time
 from importlib import metadata
 from pathlib import Path
@@ -103,6 +107,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--timeout", type=int, default=1800, help="per-cell timeout [s]")
     parser.add_argument(
+        "--jobs", type=int, default=1, help="chapters executed side by side (default 1)"
+    )
+    parser.add_argument(
         "-p",
         nargs=2,
         action="append",
@@ -134,8 +141,14 @@ def main() -> int:
         "built": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
         "versions": {p: metadata.version(p) for p in PACKAGES},
         "notebooks": [],
+        "jobs": max(1, args.jobs),
     }
     (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
+    status_lock = threading.Lock()  # chapters side by side record their times one at a time
+
+    def say(line: str) -> None:  # one write a line: chapters side by side never share one
+        sys.stdout.write(line + "\n")
+        sys.stdout.flush()
 
     def run(path: Path) -> None:
         params = {k: v for k, v in extra.items() if k in declared_parameters(path)}
@@ -144,7 +157,7 @@ def main() -> int:
             params["handout_dir"] = str(GENERATED / "lab")
         if "status_file" in declared_parameters(path):
             params["status_file"] = str(GENERATED / "status.json")
-        print(f"executing {path.name} {params}", flush=True)
+        say(f"executing {path.name} {params}")
         start = time.perf_counter()
         papermill.execute_notebook(
             str(path),
@@ -157,16 +170,34 @@ def main() -> int:
         )
         elapsed = time.perf_counter() - start
         tidy(OUT / path.name, summary=path.name.startswith("9"))
-        print(f"  {path.name} done in {elapsed:.1f} s", flush=True)
-        status["notebooks"].append({"notebook": path.name, "seconds": round(elapsed, 2)})
-        # written after every notebook, so that the status page (run last) sees the others
-        (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
+        say(f"  {path.name} done in {elapsed:.1f} s")
+        with status_lock:
+            status["notebooks"].append({"notebook": path.name, "seconds": round(elapsed, 2)})
+            status["notebooks"].sort(key=lambda row: row["notebook"])
+            # written after every notebook, so that the status page (run last) sees the others
+            (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
 
-    # In file-name order: the summary pages ("9x") read every chapter's ledger, so they run last.
-    # (Two chapters side by side were tried on this 2-core machine and were slower: chapter 3
-    # took 230 s instead of 85 s, chapter 5 311 s instead of 56 s, their BLAS threads competing.)
-    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
-        run(path)
+    # The chapters in file-name order, up to --jobs at a time; the summary pages ("9x") read
+    # every chapter's ledger and the status, so they run after them, one by one. (Two chapters
+    # side by side once took far longer on this 2-core machine, chapter 3 230 s instead of 85 s,
+    # while each kernel's BLAS ran two threads; with one thread each, as the Makefile sets, they
+    # are no slower side by side than alone: chapter 3 96 s against 100 s, chapter 5 92 s
+    # against 91 s, measured on 2026-12-20.)
+    paths = sorted(NOTEBOOKS.glob("*.ipynb"))
+    chapters = [p for p in paths if not p.name.startswith("9")]
+    start = time.perf_counter()
+    with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
+        futures = [pool.submit(run, path) for path in chapters]
+        try:
+            for done in concurrent.futures.as_completed(futures):
+                done.result()  # the first failure fails the build, as in a serial run ...
+        except BaseException:
+            pool.shutdown(cancel_futures=True)  # ... and no chapter starts after it
+            raise
+    status["chapters_wall_seconds"] = round(time.perf_counter() - start, 2)
+    for path in paths:
+        if path not in chapters:
+            run(path)
     return 0
 
 
