@@ -8,6 +8,7 @@ reason, except under CI (``CI=true``), where they must run.
 
 from __future__ import annotations
 
+import functools
 import os
 import re
 import shutil
@@ -83,8 +84,11 @@ def browser():
         b.close()
 
 
-def _ids(path: Path) -> set[str]:
-    return set(re.findall(r'\sid="([^"]+)"', path.read_text(errors="replace")))
+@functools.lru_cache(maxsize=None)
+def _ids(path: Path) -> frozenset[str]:
+    """The ids of a built page, read once: the library reference alone links 2,547 times into
+    pages with anchors, and reading its 2 MB again for each link took 70 s of CI."""
+    return frozenset(re.findall(r'\sid="([^"]+)"', path.read_text(errors="replace")))
 
 
 @pytest.fixture(scope="module")
