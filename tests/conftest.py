@@ -1,5 +1,8 @@
+import contextlib
+import io
 import json
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -48,6 +51,34 @@ SMALL = {
 
 # The browser tests need the built book; `make browser-test` runs them after `make book`.
 collect_ignore = [] if os.environ.get("COOP_BROWSER_TESTS") else ["browser"]
+
+
+def coop_in_process(*args) -> subprocess.CompletedProcess:
+    """``python -m coop ARGS`` run by :func:`coop.cli.main` in this process, from the repository
+    (relative paths as in a shell there): the exit status and what it printed, as
+    ``subprocess.run`` would give them, without a new interpreter importing the solver stack
+    (about 1.5 s a command). The Ctrl-C handler is put back after. The tests of what only a
+    process shows (exit by signal, a Ctrl-C, the libraries' load) run ``python -m coop`` itself
+    (``tests/cli/test_interrupts.py``, ``test_hostile_inputs.py``, the JSON contract and the
+    documented commands)."""
+    from coop.cli import main
+
+    argv = [str(a) for a in args]
+    handler = signal.getsignal(signal.SIGINT)
+    out, err = io.StringIO(), io.StringIO()
+    try:
+        with (
+            contextlib.chdir(ROOT),
+            contextlib.redirect_stdout(out),
+            contextlib.redirect_stderr(err),
+        ):
+            try:
+                code = main(argv)
+            except SystemExit as exc:  # argparse's usage errors and --help
+                code = exc.code if isinstance(exc.code, int) else 2
+    finally:
+        signal.signal(signal.SIGINT, handler)
+    return subprocess.CompletedProcess(argv, code, out.getvalue(), err.getvalue())
 
 
 @pytest.fixture(scope="session")

@@ -1,26 +1,18 @@
 """The command-line contract: ``python -m coop switched`` and ``reproduce table-2.1``."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from conftest import coop_in_process
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEC = ROOT / "data" / "specs" / "chapter2_example.yaml"
 
 
-def run(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "coop", *args],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=600,
-    )
+run = coop_in_process  # the command line's results and errors, without a process each
 
 
 def test_switched_json_contract(thesis):

@@ -3,13 +3,12 @@ documented commands work end to end, and bad input gets one line naming the fiel
 
 import json
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
+from conftest import coop_in_process
 
 from coop import spec as spec_io
 from coop.cooperative import measured_cost
@@ -20,14 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SPEC = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
 
 
-def run(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "coop", *map(str, args)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=600,
-    )
+run = coop_in_process  # the command line's results and errors, without a process each
 
 
 def one_line_error(res, *words):

@@ -12,13 +12,10 @@ derandomised, under a minute) and ``long`` (random seeds, many more examples):
     COOP_FUZZ_PROFILE=long .venv/bin/python -m pytest tests/fuzz -q
 """
 
-import contextlib
-import io
 import json
 import math
 import os
 import resource
-import signal
 from pathlib import Path
 
 import numpy as np
@@ -26,10 +23,10 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from conftest import coop_in_process
 
 import coop
 from coop import spec as spec_io
-from coop.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 ACADEMIC = ROOT / "data" / "specs" / "chapter4_academic.yaml"
@@ -58,17 +55,8 @@ MEMORY_BOUND_KIB = 2 * 1024 * 1024
 
 def cli(*argv) -> tuple[int, str, str]:
     """``python -m coop ARGV`` in this process: ``(exit, stdout, stderr)``; SIGINT restored."""
-    handler = signal.getsignal(signal.SIGINT)
-    out, err = io.StringIO(), io.StringIO()
-    try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                code = main([str(a) for a in argv])
-            except SystemExit as exc:  # argparse's usage errors and --help
-                code = exc.code if isinstance(exc.code, int) else 2
-    finally:
-        signal.signal(signal.SIGINT, handler)
-    return code, out.getvalue(), err.getvalue()
+    res = coop_in_process(*argv)
+    return res.returncode, res.stdout, res.stderr
 
 
 def promised(code, out, err, argv):
