@@ -28,6 +28,7 @@ from pathlib import Path
 
 import nbformat
 import papermill
+import psutil
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
@@ -118,6 +119,8 @@ def main() -> int:
         help="a parameter (value parsed as a Python literal when possible)",
     )
     args = parser.parse_args()
+    if args.jobs < 1:
+        parser.error(f"--jobs: expected a whole number >= 1 (BOOK_JOBS), got {args.jobs}")
     extra = {}
     for name, value in args.p:
         try:
@@ -141,7 +144,7 @@ def main() -> int:
         "built": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
         "versions": {p: metadata.version(p) for p in PACKAGES},
         "notebooks": [],
-        "jobs": max(1, args.jobs),
+        "jobs": args.jobs,
     }
     (GENERATED / "status.json").write_text(json.dumps(status, indent=1))
     status_lock = threading.Lock()  # chapters side by side record their times one at a time
@@ -186,13 +189,21 @@ def main() -> int:
     paths = sorted(NOTEBOOKS.glob("*.ipynb"))
     chapters = [p for p in paths if not p.name.startswith("9")]
     start = time.perf_counter()
-    with concurrent.futures.ThreadPoolExecutor(max(1, args.jobs)) as pool:
+    with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         futures = [pool.submit(run, path) for path in chapters]
         try:
             for done in concurrent.futures.as_completed(futures):
                 done.result()  # the first failure fails the build, as in a serial run ...
         except BaseException:
-            pool.shutdown(cancel_futures=True)  # ... and no chapter starts after it
+            pool.shutdown(wait=False, cancel_futures=True)  # ... and no chapter starts after it
+            # The kernels run in sessions of their own (jupyter_client), so a Ctrl-C reaches
+            # only this process, whose threads would wait for the running chapters to end (66 s
+            # measured): end the kernels, also one a thread started a moment ago, and the
+            # threads' papermill calls return at once.
+            while not all(f.done() for f in futures):
+                for kernel in psutil.Process().children(recursive=True):
+                    kernel.kill()
+                concurrent.futures.wait(futures, timeout=0.5)
             raise
     status["chapters_wall_seconds"] = round(time.perf_counter() - start, 2)
     for path in paths:
