@@ -46,7 +46,9 @@ def check(value, field: str = "cost") -> str:
 
 
 def phase_costs(H: np.ndarray, P: Sequence[np.ndarray]) -> list[float]:
-    """The cost of an impulse through ``H`` at each phase: ``Tr(H' P[n] H)`` (as in eq. 4.25).
+    """The cost of an impulse through ``H`` at each phase: ``Tr(H' P[n] H)`` (as in eq. 4.25),
+    every phase at once (the ``P[n]`` stacked: the same numbers to the last bit as one by one,
+    and the periodic LQR's bounds take thousands of them).
 
     Examples
     --------
@@ -54,7 +56,9 @@ def phase_costs(H: np.ndarray, P: Sequence[np.ndarray]) -> list[float]:
     >>> phase_costs(np.eye(2), [np.eye(2), 2 * np.eye(2)])
     [2.0, 4.0]
     """
-    return [float(np.trace(H.T @ Pk @ H)) for Pk in P]
+    if len(P) == 0:
+        return []
+    return np.trace(H.T @ np.stack(P) @ H, axis1=1, axis2=2).tolist()
 
 
 def reduce(costs: Sequence[float], kind: str, field: str = "kind") -> float:

@@ -197,8 +197,9 @@ def rotation_cost(sp: SampledPlant, lqr: PeriodicLQR, r: int, cost: str = "impul
 
 def rotation_costs(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> np.ndarray:
     """:func:`rotation_cost` of every rotation ``r = 0 .. kappa - 1`` at once (the served and
-    the held phases' ``P[r]`` each stacked; the same numbers to the last bit as one by one, in
-    a third of the time: 0.09 s against 0.28 s for the six pendulums' 1,686 kappa = 12 LQRs).
+    the held phases' costs each by one :func:`coop.objective.phase_costs`: the same numbers to
+    the last bit as one by one, in a third of the time, 0.09 s against 0.28 s for the six
+    pendulums' 1,686 kappa = 12 LQRs).
 
     Raises
     ------
@@ -221,9 +222,7 @@ def rotation_costs(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") ->
     with np.errstate(over="ignore", invalid="ignore"):
         for served, H in ((True, sp.plant.H), (False, sp.H_aug)):
             phases = [k for k in range(kappa) if lqr.pattern[k] == served]
-            if phases:
-                stacked = H.T @ np.stack([lqr.P[k] for k in phases]) @ H
-                out[phases] = np.trace(stacked, axis1=1, axis2=2)
+            out[phases] = objective.phase_costs(H, [lqr.P[k] for k in phases])
     for r in np.flatnonzero(~np.isfinite(out)):  # _cost names the plant and the overflow
         _cost(sp, sp.plant.H if lqr.pattern[r] else sp.H_aug, lqr.P[r])
     return out
@@ -404,7 +403,7 @@ def _cost(sp: SampledPlant, H0: np.ndarray, P0: np.ndarray) -> float:
     """``Tr(H0' P0 H0)``, or a :class:`NumericalError` naming the plant when it overflows (an
     ``H`` of 1e160 gives a cost no double holds; it is not infeasible)."""
     with np.errstate(over="ignore", invalid="ignore"):
-        value = float(np.trace(H0.T @ P0 @ H0))
+        value = objective.phase_costs(H0, [P0])[0]
     if not np.isfinite(value):
         raise NumericalError(
             f"{sp.name}: the cost Tr(H' P H)",
