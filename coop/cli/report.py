@@ -287,7 +287,7 @@ def suspension(out) -> None:
 
 
 def _percent(value) -> str:
-    return "diverged" if value is None else f"{value:5.1f}"
+    return "  n/a" if value is None else f"{value:5.1f}"
 
 
 def ip02_run(out) -> None:
@@ -335,6 +335,8 @@ def ip02_run(out) -> None:
             f"{_percent(r['theta_sim_percent'])}"
             f" | {_percent(r['x_ahead_percent'])} {_percent(r['theta_ahead_percent'])}"
         )
+    if any(r[k] is None for _, r in rows for k in r if k.endswith("_percent")):
+        print("  n/a: no fit (the model diverged, or the logged signal is constant there)")
 
 
 def car(out) -> None:

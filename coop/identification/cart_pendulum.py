@@ -179,7 +179,8 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
     InputError
         Naming the file: the log's own defects, sampling that is not uniform (within 10 %), a
         wrapped angle (a jump of more than 3 rad between samples), or fewer samples than the
-        free simulation and one prediction window need.
+        free simulation and one prediction window need, or a run in which neither the cart nor the
+        pendulum moves.
 
     Examples
     --------
@@ -220,6 +221,12 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
             f"{name}: time_s", f"at least {need} samples ({SIMULATION_S} s)", f"{t.size}"
         )
     x = df.cart_position_m.to_numpy()
+    if np.ptp(x) == 0 and np.ptp(alpha) == 0:
+        raise InputError(
+            f"{name}: cart_position_m, pendulum_angle_rad",
+            "a run in which the cart or the pendulum moves",
+            "both columns constant",
+        )
     _, v = filtered_derivative(h, x, cutoff_hz)
     _, omega = filtered_derivative(h, alpha, cutoff_hz)
     sheet = None
@@ -417,7 +424,8 @@ def scores(c: Combinations, Aeq: float, g: float, run: Run, role: str = "validat
     """The fits of a model on one run: a :data:`SIMULATION_S` free simulation from the first
     sample (``x_sim_percent``, ``theta_sim_percent``) and the change predicted :data:`AHEAD_S`
     ahead from every sample (``x_ahead_percent``, ``theta_ahead_percent``), each by
-    :func:`~coop.identification.criteria.fit_percent` (``None`` where the model diverged).
+    :func:`~coop.identification.criteria.fit_percent` (``None`` where the model diverged, or
+    where the measured signal does not vary over the window and the fit is undefined).
 
     Examples
     --------
@@ -477,9 +485,11 @@ def extrapolation_scores(run: Run, role: str = "validate") -> dict:
 
 
 def _fit(y, y_hat) -> float | None:
-    """:func:`fit_percent`, or ``None`` where the model's output diverged (not finite)."""
+    """:func:`fit_percent`, or ``None`` where the model's output diverged (not finite) or the
+    measured signal does not vary over the window (a rig at rest when the log starts, a pendulum
+    that never swings: the fit is undefined there, and the other scores still judge the run)."""
     y_hat = np.asarray(y_hat, float)
-    if not np.all(np.isfinite(y_hat)):
+    if not np.all(np.isfinite(y_hat)) or np.ptp(y) == 0:
         return None
     return fit_percent(y, y_hat)
 
@@ -642,9 +652,8 @@ def identify_cart_pendulum(
         raise InputError("sheet", "an IP02Parameters or a parameter-set name", repr(sheet))
     if hold not in ("lp", "Mp"):
         raise InputError("hold", "'lp' or 'Mp'", repr(hold))
-    held_value = validation.positive(
-        hold, getattr(sheet, hold) if held_value is None else held_value
-    )
+    from_sheet = held_value is None
+    held_value = validation.positive(hold, getattr(sheet, hold) if from_sheet else held_value)
     Aeq, g = sheet.Aeq, sheet.g
     fixed = dict(fixed or {})
     unknown = sorted(set(fixed) - set(Combinations.NAMES))
@@ -707,7 +716,8 @@ def identify_cart_pendulum(
         scores(c, Aeq, g, r, "validate") for r in validate
     ]
     for row in fits[: len(train)]:
-        worst = min((row["x_ahead_percent"] or -np.inf), (row["theta_ahead_percent"] or -np.inf))
+        ahead = [row[k] for k in ("x_ahead_percent", "theta_ahead_percent") if row[k] is not None]
+        worst = min(ahead, default=-np.inf)  # no defined score: the model diverged on this log
         if worst < 50.0:
             raise ImplausibleModel(
                 f"the fit of {row['log']}",
@@ -716,7 +726,16 @@ def identify_cart_pendulum(
                 "that the angle is from the hanging position, and the column order",
             )
     _plausible(c, Combinations.of(sheet))
-    parameters = c.parameters(Aeq, g, hold, held_value)
+    try:
+        parameters = c.parameters(Aeq, g, hold, held_value)
+    except ImplausibleModel as exc:
+        if not from_sheet:
+            raise
+        raise ImplausibleModel(
+            exc.what,
+            exc.value,
+            f"{exc.cause} ({hold} came from the sheet {sheet.name}; is it this rig's? --sheet)",
+        ) from None
     sheet_c = Combinations.of(sheet)
     baselines = {
         "sheet": [

@@ -143,6 +143,40 @@ def test_loader_refuses_wrapped_angles_and_uneven_sampling(tmp_path):
         cp.read_run(tmp_path / "short.csv")
 
 
+def test_a_run_that_starts_at_rest_is_scored_where_its_fit_is_defined(fits, tmp_path):
+    """Real data, edited: the held-out run preceded by 2.5 s with the rig at rest (as a logger
+    started before the controller logs it). Expected before the run: no error; the 2 s free
+    simulation, all at rest, has no defined fit (``None``); the 0.1 s predicted change, whose
+    windows over the rest are zero on both sides, scores within 1 point of the unedited run's.
+    A run in which nothing moves is refused, naming the file."""
+    df = pd.read_csv(REAL / "converted" / RUNS[1])
+    h = float(np.median(np.diff(df.time_s)))
+    rest = pd.DataFrame({c: np.zeros(250) for c in df.columns})
+    rest["time_s"] = df.time_s.iloc[0] + h * np.arange(250)
+    late = df.assign(time_s=df.time_s + 250 * h)
+    pd.concat([rest, late]).to_csv(tmp_path / "rest_first.csv", index=False)
+    fit = cp.identify_cart_pendulum([REAL / "converted" / RUNS[0]], [tmp_path / "rest_first.csv"])
+    row = next(r for r in fit.fits if r["role"] == "validate")
+    plain = next(r for r in fits[RUNS[0]].fits if r["role"] == "validate")
+    assert row["x_sim_percent"] is None and row["theta_sim_percent"] is None, row
+    for key in ("x_ahead_percent", "theta_ahead_percent"):
+        assert abs(row[key] - plain[key]) < 1.0, (key, row[key], plain[key])
+    still = df.assign(cart_position_m=0.0, pendulum_angle_rad=0.0)
+    still.to_csv(tmp_path / "still.csv", index=False)
+    with pytest.raises(InputError, match="still.csv.*cart or the pendulum moves"):
+        cp.read_run(tmp_path / "still.csv")
+
+
+def test_a_log_without_its_sidecar_says_which_sheet_it_fell_back_to(tmp_path):
+    """Real data: the copy of a run without its sidecar falls back to quanser-sheet, whose long
+    pendulum's lp is not this rig's; expected: the refusal says where lp came from and how to
+    name the rig's sheet, and naming it fits."""
+    (tmp_path / RUNS[0]).write_bytes((REAL / "converted" / RUNS[0]).read_bytes())
+    with pytest.raises(ImplausibleModel, match="from the sheet quanser-sheet.*--sheet"):
+        cp.identify_cart_pendulum([tmp_path / RUNS[0]])
+    assert cp.identify_cart_pendulum([tmp_path / RUNS[0]], sheet="sheet-medium").parameters.Jp > 0
+
+
 @pytest.mark.parametrize("train", RUNS)
 def test_held_out_real_run_meets_the_issue_targets(fits, train):
     """Real data; targets of issue 21: theta >= 95 % and x >= 90 % over the 2 s simulation,
