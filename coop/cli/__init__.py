@@ -184,7 +184,7 @@ def _identify_suspension(args) -> int:
         args.logs,
         args.validate,
         Ms=args.Ms,
-        friction=False if args.no_friction else (True if args.friction else None),
+        friction=False if args.no_friction else (args.friction or None),
     )
     return _emit(args, fit.to_dict(), report.suspension)
 
@@ -692,12 +692,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=2.45,
         help="suspension: the held sprung mass [kg] (default 2.45, the sheet's)",
     )
-    p.add_argument(
+    friction = p.add_mutually_exclusive_group()  # one of them, or the held-out choice
+    friction.add_argument(
         "--no-friction",
         action="store_true",
         help="suspension: fit the linear model alone, without the plates' Coulomb friction",
     )
-    p.add_argument(
+    friction.add_argument(
         "--friction",
         action="store_true",
         help="suspension: fit the model with the plates' Coulomb friction (default: the "

@@ -156,7 +156,9 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
 
 def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
-    :func:`read` does for the fixed kinds; the columns come back in that order.
+    :func:`read` does for the fixed kinds; the columns come back in that order. The separator is
+    the header's commonest of ``,``, ``;`` (then with decimal commas) and tab; spaces around
+    names and after separators are dropped.
 
     Examples
     --------
@@ -206,12 +208,18 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
                 "the SHA-256 recorded in its sidecar",
                 "a different checksum (the CSV changed after its sidecar was written)",
             )
+    with path.open(encoding="utf-8", errors="replace") as f:
+        header = f.readline()
+    # a log exported with ';' (and decimal commas, as spreadsheets in many locales write it) or
+    # with tabs reads as one with ','; spaces after the separators are dropped
+    sep = max(",;\t", key=header.count)
     try:
-        df = pd.read_csv(path)
+        df = pd.read_csv(path, sep=sep, skipinitialspace=True, decimal="," if sep == ";" else ".")
     except Exception as exc:
         raise InputError(
             str(path), "a CSV file with a header row", str(exc).splitlines()[0]
         ) from None
+    df.columns = [str(c).strip() for c in df.columns]
     for col in expected:
         if col not in df.columns:
             raise InputError(

@@ -177,6 +177,14 @@ def test_identify_bad_file_exits_2(tmp_path):
     assert res.returncode == 2 and "no such file" in res.stderr
 
 
+def test_contradictory_friction_options_exit_2_naming_both():
+    """--friction and --no-friction together are a contradiction, not a silent pick of one."""
+    log = str(ROOT / "data" / "suspension" / "force_chirp.csv")
+    res = run("identify", "suspension", log, "--friction", "--no-friction")
+    assert res.returncode == 2 and res.stderr.strip().count("\n") == 0
+    assert "--friction" in res.stderr and "--no-friction" in res.stderr
+
+
 def _reproduce(artefact):
     res = run("reproduce", artefact, "--json")
     assert res.returncode == 0, res.stderr

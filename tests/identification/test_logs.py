@@ -86,3 +86,24 @@ def test_missing_file_and_kind(tmp_path):
         logs.read(tmp_path / "nope.csv", "car")
     with pytest.raises(InputError, match="^kind"):
         logs.read(CAR, "bicycle")
+
+
+@pytest.mark.parametrize(
+    "rewrite",
+    [
+        lambda line: line.replace(",", ";"),  # a spreadsheet's separator ...
+        lambda line: line.replace(",", ";").replace(".", ","),  # ... with decimal commas
+        lambda line: line.replace(",", "\t"),  # tab-separated
+        lambda line: line.replace(",", ", "),  # spaces after the commas, also in the header
+    ],
+    ids=["semicolon", "decimal-comma", "tab", "spaced"],
+)
+def test_other_common_csv_dialects_read_as_the_plain_log(tmp_path, rewrite):
+    """The same numbers in another common CSV dialect: expected to read to exactly the same
+    columns and values as the committed log (the dialect is a careless input, not a bad one)."""
+    p = _copy(tmp_path)
+    _rewrite(p, lambda lines: [rewrite(line) for line in lines])
+    same = logs.read(p, "car")
+    plain = logs.read(CAR, "car")
+    assert list(same.columns) == list(plain.columns)
+    assert (same.to_numpy() == plain.to_numpy()).all()
