@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 
@@ -44,3 +46,17 @@ def test_sequence_bounds():
         validation.sequence("sequence", [0, 2], 2)
     with pytest.raises(InputError, match="non-empty"):
         validation.sequence("sequence", [], 2)
+
+
+@pytest.mark.parametrize("h, advice", [(1e6, "a shorter h"), (1e-9, "a longer h")])
+def test_a_period_far_from_the_plants_time_scale_says_which_way_to_move_h(h, advice):
+    """The double integrator is controllable at every h > 0 in exact arithmetic, but at h = 1e6 s
+    or 1e-9 s (its time scale is 1 s) its sampled pair is too badly scaled for the rank test.
+    Expected: a NumericalError naming h and the direction to change it, not a wrong claim that
+    the plant is unstabilisable."""
+    import coop
+    from coop.errors import NumericalError
+
+    p = coop.plant([[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, 0]], [[0], [1]], [[1], [0]])
+    with pytest.raises(NumericalError, match=re.escape(f"h = {h:g}") + f".*{advice} is needed"):
+        coop.network([p], h)

@@ -477,11 +477,14 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
                     raise  # pathological sampling: the pair really loses a mode
                 # the continuous pair is stabilisable and the sampling is not pathological, so
                 # the sampled pair is too: the rank test failed on the numbers' scale
-                radius = float(max(abs(np.linalg.eigvals(model.A))))
+                scale = 1.0 / max(np.linalg.norm(Ac, 2), 1e-300)  # the time scale [s], 1 / ||A||
                 raise NumericalError(
                     f"{field}: sampling with h = {h:g}",
-                    f"the sampled model is too badly scaled to compute with (its fastest "
-                    f"mode grows by {radius:.3g} per period; a shorter h is needed)",
+                    "the sampled model is too badly scaled to compute with (h is "
+                    + ("long" if h > scale else "short")
+                    + f" beside the plant's time scale 1/||A|| = {scale:.3g} s; a "
+                    + ("shorter" if h > scale else "longer")
+                    + " h is needed)",
                 ) from None
         sampled.append(sp)
     return Network(tuple(sampled), h)
