@@ -499,6 +499,8 @@ def design_law(data: dict, net: Network) -> tuple:
         and all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= net.N for v in seq)
     ):
         raise InputError("sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
+    if "kappa" in data and data["kappa"] != len(seq):  # an edited or mismatched file
+        raise InputError("kappa", f"the sequence's length, {len(seq)}", repr(data["kappa"]))
     items = _require(data, "plants", "")
     if not isinstance(items, list) or len(items) != net.N:
         raise InputError(

@@ -286,10 +286,10 @@ def write(data: ExportData, target: str, out_dir) -> list[Path]:
     if out.exists() and not out.is_dir():
         raise InputError("out_dir", "a directory", f"{out} is a file")
     sources = render(data, target)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name, text in sources.items():
-        path = out / name
-        path.write_text(text)
-        paths.append(path)
-    return paths
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        for name, text in sources.items():
+            (out / name).write_text(text)
+    except OSError as exc:  # a read-only place, a full disk, a path through a file
+        raise InputError("out_dir", "a directory that can be written", f"{exc}") from None
+    return [out / name for name in sources]

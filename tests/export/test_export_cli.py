@@ -48,6 +48,27 @@ def test_design_json_carries_what_the_controller_needs(design_json):
     assert "k(n) = n mod kappa" in d["controller"]["phase"]
 
 
+def test_an_inconsistent_design_or_an_unwritable_out_is_one_line(design_json, tmp_path):
+    """A design file whose kappa is not its sequence's length was edited or mixed up: refused,
+    naming kappa, by export and by lab start alike. An --out that cannot be written (under a
+    file, or where nothing can be created) is bad input, not an internal error."""
+    d = json.loads(design_json.read_text())
+    d["kappa"] = len(d["sequence"]) + 3
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(d))
+    one_line_error(
+        run("export", SPEC, "--design", edited, "--target", "c", "--out", tmp_path / "x"),
+        "kappa",
+        f"the sequence's length, {len(d['sequence'])}",
+    )
+    one_line_error(run("lab", "start", SPEC, "--design", edited), "kappa")
+    (tmp_path / "file").write_text("")
+    for out in (tmp_path / "file" / "sub", Path("/proc/coop-cannot-write-here")):
+        one_line_error(
+            run("export", SPEC, "--design", design_json, "--target", "c", "--out", out), "out_dir"
+        )
+
+
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler (cc)")
 def test_export_c_and_python_from_the_command_line(design_json, tmp_path):
     res = run(
