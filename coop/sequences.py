@@ -173,8 +173,10 @@ def within_tie(cost: float, low: float) -> bool:
     >>> from coop.sequences import within_tie
     >>> within_tie(1.0 + 1e-7, 1.0), within_tie(1.0 + 1e-5, 1.0)
     (True, False)
+    >>> within_tie(-1e-12, -1e-12)  # a zero cost, as a solver returns it
+    True
     """
-    return cost <= low * (1 + TIE_TOLERANCE)
+    return cost <= low + TIE_TOLERANCE * abs(low)  # abs: a zero cost solved as -1e-12 ties itself
 
 
 def ties(items, cost):

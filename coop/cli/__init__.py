@@ -48,6 +48,7 @@ import json
 import math
 import os
 import sys
+import warnings
 
 from coop import spec as spec_io
 from coop import validation
@@ -758,10 +759,15 @@ def main(argv=None) -> int:
     is none of these is a bug of ``coop``, reported in one line that asks for a report.
 
     Ctrl-C is handled as :mod:`coop.interrupts` says while the command runs; the caller's own
-    handler is put back when it returns (``python -m coop`` ignores Ctrl-C from then on)."""
+    handler is put back when it returns (``python -m coop`` ignores Ctrl-C from then on). The
+    libraries' Python warnings are not printed, so that an error stays one line (``python -W
+    default -m coop ...`` shows them)."""
     previous = interrupts.install()  # Ctrl-C is KeyboardInterrupt again, also in lazy imports
     try:
-        return _run(argv)
+        with warnings.catch_warnings():
+            if not sys.warnoptions:  # a library's warning is not a line of ours (-W shows them)
+                warnings.simplefilter("ignore")
+            return _run(argv)
     finally:
         interrupts.restore(previous)
 

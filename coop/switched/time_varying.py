@@ -86,8 +86,9 @@ class PeriodicDesign:
 
     @property
     def relative_gap(self) -> float:
-        """``(cost - exact_cost) / exact_cost``: the solver's deviation from the exact infimum."""
-        return (self.cost - self.exact_cost) / self.exact_cost
+        """``(cost - exact_cost) / exact_cost``: the solver's deviation from the exact infimum
+        (the absolute deviation where the exact cost is 0)."""
+        return (self.cost - self.exact_cost) / (self.exact_cost or 1.0)
 
 
 def _rebuilt_lmis(system: SwitchedSystem, sequence, P) -> dict:
@@ -173,8 +174,10 @@ def corollary_2_1(
         cons.append(P[k] >> 0)
     objective = cp.trace(H.T @ P[0] @ H)
     # Objective scaled to O(1) by the exact value: the solver's tolerances are
-    # then relative, whatever the units of the cost.
-    cost = exact * lmi.solve(cp.Problem(cp.Minimize(objective / exact), cons), name, solver)
+    # then relative, whatever the units of the cost (an output that never sees the state's
+    # response has cost 0, and is left unscaled).
+    scale = exact if exact > 0 else 1.0
+    cost = scale * lmi.solve(cp.Problem(cp.Minimize(objective / scale), cons), name, solver)
 
     if selection == "solver":
         Pv = [(p.value + p.value.T) / 2 for p in P]

@@ -1,6 +1,7 @@
 """The command-line contract: ``python -m coop switched`` and ``reproduce table-2.1``."""
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -183,6 +184,30 @@ def test_contradictory_friction_options_exit_2_naming_both():
     res = run("identify", "suspension", log, "--friction", "--no-friction")
     assert res.returncode == 2 and res.stderr.strip().count("\n") == 0
     assert "--friction" in res.stderr and "--no-friction" in res.stderr
+
+
+def test_a_librarys_warning_does_not_reach_the_terminal(monkeypatch, capsys):
+    """A solver's RuntimeWarning printed to stderr would make an error two lines or more; the
+    command line leaves warnings out unless the user asks for them with -W."""
+    import warnings
+
+    import coop.cli
+
+    def noisy(progress):
+        warnings.warn("divide by zero encountered in divide", RuntimeWarning)
+        return {}
+
+    monkeypatch.setattr(coop.cli, "_reproducers", lambda: {"table-3.2": (noisy, print)})
+    monkeypatch.setattr(sys, "warnoptions", [])
+    with warnings.catch_warnings(record=True) as shown:  # what would reach stderr
+        warnings.simplefilter("always")
+        assert coop.cli.main(["reproduce", "table-3.2"]) == 0
+    assert shown == [] and capsys.readouterr().err == ""
+    monkeypatch.setattr(sys, "warnoptions", ["default"])  # -W default: the user asked for them
+    with warnings.catch_warnings(record=True) as shown:
+        warnings.simplefilter("always")
+        coop.cli.main(["reproduce", "table-3.2"])
+    assert [str(w.message) for w in shown] == ["divide by zero encountered in divide"]
 
 
 def _reproduce(artefact):

@@ -49,3 +49,18 @@ def test_bad_kappa():
     system = switched_system([[[0.5]]], [[[1.0]]], [[1.0]])
     with pytest.raises(InputError, match="^kappa: expected an integer >= 1"):
         best_sequence.corollary_2_1_search(system, 0)
+
+
+def test_an_output_that_sees_nothing_costs_zero_and_still_has_a_best_sequence():
+    """C = 0 in every subsystem: z is identically 0, so the exact cost of every stabilising
+    sequence is 0 (an identity of eq. 2.42 with Q = 0). Expected: cost 0 within the solver's
+    tolerance (|J| < 1e-8), and a best sequence is returned (every one is optimal; which one the
+    solver's noise around 0 picks is not a property of the problem, so it is not asserted).
+    Before the fix the objective was divided by the exact cost, 0, and the tie rule's
+    ``low * (1 + tol)`` excluded a minimum solved as -1e-11 from its own ties."""
+    system = switched_system([[[0.5]], [[0.3]]], [[[0.0]], [[0.0]]], [[1.0]])
+    design = time_varying.corollary_2_1(system, (0, 1))
+    assert design.exact_cost == 0.0 and abs(design.cost) < 1e-8
+    assert abs(design.relative_gap) < 1e-8
+    result = best_sequence.corollary_2_1_search(system, 2)
+    assert result.n_feasible == 4 and abs(result.best.cost) < 1e-8
