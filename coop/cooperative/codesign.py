@@ -155,7 +155,7 @@ class _Built:
     """One plant's eliminated, preconditioned SDP (variables, constraints and how to read them)."""
 
     backend: object
-    objective: object  # the scaled objective (divide by J ... multiply back by J)
+    objective: object  # the scaled objective (divide by scale ... multiply back by it)
     J: float
     vertices: list  # per vertex: (steps, R, Xs, H0 per phase)
     G: dict
@@ -164,6 +164,7 @@ class _Built:
     lqr: object
     phase_dependent: bool
     cost: str
+    scale: float  # what the objective was divided by: J, or the plant's size where J is 0
 
     def design(self, value, solve_time: float = 0.0) -> PlantDesign:
         """The design read from the solved variables (``value(expr)`` gives an expression's
@@ -172,7 +173,7 @@ class _Built:
         Yv = {k: value(self.Y[k]) for k in self.Y}
         kappa = len(self.pattern)
         L = tuple(np.linalg.solve(Gv[k].T, Yv[k].T).T if k in Gv else None for k in range(kappa))
-        sdp_value = float(np.asarray(value(self.objective)).reshape(-1)[0]) * self.J
+        sdp_value = float(np.asarray(value(self.objective)).reshape(-1)[0]) * self.scale
         margins, Xs_all = {}, []
         robust = len(self.vertices) > 1
         for v, (runs, steps, R, Xs, reads) in enumerate(self.vertices):
@@ -318,6 +319,10 @@ def _build(
         for k in served:
             G[k], Y[k] = R0[k0] @ Gs @ R0[k0].T, Ys @ R0[k0].T
     J = periodic_lqr.cost_of(sp, lqr, cost)
+    # the objective is divided by J to be O(1); a plant whose optimal cost is 0 (C blind to H's
+    # response: J is rounding, even negative) is scaled by the size of its H and weights instead
+    size = float(np.sum(sp.H_aug**2)) * float(np.linalg.norm(sp.model.Q, 2))
+    scale = J if J > 1e-12 * size else size
     objectives, vertices = [], []
     for corner, q in zip(corners, lqrs):
         steps = periodic_lqr.reduced_steps(corner, pattern)
@@ -347,9 +352,9 @@ def _build(
         terms = []
         for e, a, c in reads.values():
             Ws = bk.variable(a.shape[1], symmetric=True)
-            a = Rinv[e] @ a / np.sqrt(J)
+            a = Rinv[e] @ a / np.sqrt(scale)
             bk.psd(bk.bmat([[Ws, a.T], [a, Xs[e]]]))
-            terms.append(bk.trace(Ws) + c / J if c else bk.trace(Ws))
+            terms.append(bk.trace(Ws) + c / scale if c else bk.trace(Ws))
         objective = terms[0]
         for t in terms[1:]:
             objective = objective + t
@@ -361,7 +366,7 @@ def _build(
         objective = bk.variable(1, symmetric=True)
         for o in objectives:
             bk.psd(objective - o)
-    return _Built(bk, objective, J, vertices, G, Y, pattern, lqr, phase_dependent, cost)
+    return _Built(bk, objective, J, vertices, G, Y, pattern, lqr, phase_dependent, cost, scale)
 
 
 def _solve_time(problem) -> float:

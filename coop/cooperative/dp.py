@@ -380,6 +380,7 @@ class _Bounds:
     base: dict  # (plant, mask) -> base pattern
     lqr_infeasible: int
     lqr_solved: int
+    why: dict  # plant -> the first reason one of its periodic LQRs failed
 
 
 def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool = False) -> _Bounds:
@@ -421,7 +422,11 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
         else:
             lower[i, m] = costs[(i, c)][r % kappa]
     lqr_of = _Rotations(rotation, bound_plant)
-    return _Bounds(lower, lqr_of, base, infeasible, len(unique))
+    why = {}
+    for (i, _), out in sorted(solved_lqr.items()):
+        if out[0] is None:
+            why.setdefault(i, out[1])
+    return _Bounds(lower, lqr_of, base, infeasible, len(unique), why)
 
 
 @dataclass(frozen=True)
@@ -641,9 +646,16 @@ def search(
         if bar is not None:
             bar.close()
     if best_seq is None:
+        stuck = [i for i in range(N) if not np.isfinite(lower[i]).any()]  # no pattern has an LQR
         raise Infeasible(
             f"Theorem 4.2, kappa={kappa}",
-            "no sequence is feasible" + (f" ({len(failures)} SDPs failed)" if failures else ""),
+            "no sequence is feasible"
+            + (f" ({len(failures)} SDPs failed)" if failures else "")
+            + (
+                f"; every pattern of {net.plants[stuck[0]].name} fails: {bounds.why[stuck[0]]}"
+                if stuck and stuck[0] in bounds.why
+                else ""
+            ),
         )
     best_seq = _lowest_index_tie(net, kappa, best_seq, best_cost, exact)
     masks = [sum(1 << k for k in range(kappa) if best_seq[k] == i) for i in range(N)]

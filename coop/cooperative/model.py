@@ -405,7 +405,8 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
         If ``h <= 0``, a discrete plant's ``dt`` is not ``h``, or a plant (or a vertex) is not
         stabilisable: continuous ``(A, B)``, or the pair sampled with ``h`` (PBH test,
         :func:`coop.lyapunov.require_stabilisable`). No schedule or gain could control it, and
-        the error names the plant instead of an infeasible search.
+        the error names the plant instead of an infeasible search. Also if a plant's ``H`` is
+        zero (its cost is 0 for every gain).
     NumericalError
         If the matrix exponential over ``h`` overflows or does not converge, naming the plant.
 
@@ -443,6 +444,13 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
             )
         with np.errstate(over="ignore"):
             h_energy = float(np.sum(p.H * p.H))
+        if h_energy == 0:  # Tr(H' P H) = 0 for every gain: the SDP would have no objective
+            raise InputError(
+                f"{where}.H",
+                "a disturbance direction that is not zero (with H = 0 the plant's cost is 0 "
+                "whatever its gain, so Theorem 4.2 has nothing to design)",
+                "all zeros",
+            )
         if not np.isfinite(h_energy):  # every cost is a quadratic form in H: none is representable
             raise NumericalError(
                 f"{where}.H",

@@ -375,6 +375,7 @@ def solve(
     if P0 is not None:
         P, L = _sweep(steps, P0)
         if np.abs(P[0] - P0).max() <= SWEEP_CHECK * max(1.0, float(np.abs(P0).max())):
+            _require_stabilising(sp, steps, L)
             return PeriodicLQR(pattern, tuple(P), tuple(L), _cost(sp, H0, P[0]), 1)
     # The recursion starts from the lifted DARE's P[0] when there is one (19,000 sweeps from
     # there on a pattern served once in 12 steps, whose recursion contracts by 0.9997 per
@@ -392,11 +393,29 @@ def solve(
                 "the Riccati recursion diverges: the pattern cannot stabilise the plant",
             )
         if P0_prev is not None and np.abs(P[0] - P0_prev).max() <= tol * scale:
+            _require_stabilising(sp, steps, L)
             cost = _cost(sp, H0, P[0])
             return PeriodicLQR(pattern, tuple(P), tuple(L), cost, it)
         P0_prev = P[0]
         P_next = P[0]
     raise Infeasible(f"periodic LQR of {sp.name}", f"no convergence in {max_periods} periods")
+
+
+def _require_stabilising(sp: SampledPlant, steps, L) -> None:
+    """Refuse a Riccati solution whose gains leave the periodic closed loop unstable: where the
+    cost does not see a mode on the stability boundary (``C = 0`` with an integrator), the
+    recursion converges to ``P = 0, L = 0``, and the infimum of the cost is not attained."""
+    M = np.eye(steps[0].F.shape[1])
+    for st, gain in zip(steps, L):
+        M = (st.F + st.G @ gain if st.served else st.F) @ M
+    rho = float(np.max(np.abs(np.linalg.eigvals(M))))
+    if not rho < 1.0:
+        raise Infeasible(
+            f"periodic LQR of {sp.name}",
+            f"its gains do not stabilise the plant (monodromy spectral radius {rho:.6g}): the "
+            "cost (C, D) does not see a mode on the stability boundary, so no gain attains its "
+            "infimum; weigh that mode in C",
+        )
 
 
 def _cost(sp: SampledPlant, H0: np.ndarray, P0: np.ndarray) -> float:

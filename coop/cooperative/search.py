@@ -141,7 +141,12 @@ def exhaustive(
         values.append(SequenceValue(seq, value, bound))
         feasible.append((seq, value, tuple(parts), bound))
     if not feasible:
-        raise Infeasible("Theorem 4.2", f"no sequence is feasible for kappa in {kappas}")
+        why = next((v.reason for v in values if not v.reason.endswith("pruned")), "")
+        raise Infeasible(
+            "Theorem 4.2",
+            f"no sequence is feasible for kappa in {kappas}"
+            + (f"; the first: {why}" if why else ""),
+        )
     seq, value, parts, bound = best_of(
         feasible, lambda f: f[1], lambda f: (len(f[0]), thesis_index(f[0], net.N))
     )

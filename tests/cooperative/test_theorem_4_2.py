@@ -142,6 +142,49 @@ def test_never_served_and_unstabilisable():
         )
 
 
+def _integrator_and(other: dict):
+    """The double integrator of coop.examples beside ``other`` (a plant's matrices), at h = 0.2."""
+    cart = network.plant([[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, 0]], [[0], [1]], [[1], [0]])
+    return network.network([cart, network.plant(name="b", **other)], 0.2)
+
+
+def test_a_plant_whose_cost_never_sees_its_response_is_designed_at_cost_0():
+    """Plant b is stable and its output z = [x2; u] never sees the response to H = e1 (x2 stays
+    0 and u = 0 is optimal), so its optimal cost is 0 and the network's optimum is plant a's
+    alone (an identity: the cost is a sum over plants). Expected: the design is verified, b's
+    share of the exact cost is below 1e-8 of the total, and the SDP value equals plant a's own
+    Theorem 4.2 value for the pattern the sequence gives it (1e-8 relative: the same SDP).
+    Before the fix the SDP was scaled by b's periodic-LQR cost, -3e-34, and Clarabel reported
+    'infeasible' for a feasible problem."""
+    net = _integrator_and(
+        dict(A=[[-1, 0], [0, -2]], B=[[0], [1]], C=[[0, 1], [0, 0]], D=[[0], [1]], H=[[1], [0]])
+    )
+    d = design_search.design(net, 3)
+    assert d.certificate.verified
+    costs = cooperative_analysis.corollary_4_1(net, d.gains, d.sequence).costs
+    assert abs(costs[1]) < 1e-8 * d.guaranteed_cost
+    alone = codesign.theorem_4_2(net.plants[0], net.pattern(d.sequence, 0)).sdp_cost
+    assert abs(d.sdp_cost / alone - 1) < 1e-8  # the same SDP for a, plus b's share
+
+
+def test_a_cost_blind_to_an_integrator_or_a_zero_H_is_refused_naming_why():
+    """z = u on a double integrator: the cost's infimum, 0, is approached by ever slower control
+    and attained by no stabilising gain (the Riccati recursion converges to P = 0, L = 0).
+    Expected: the periodic LQR refuses it, and both engines say why (before: 'no sequence is
+    feasible' with no cause, after the LQR had returned an unstable L = 0 as optimal). H = 0
+    is refused when the network is built, naming the field."""
+    blind = _integrator_and(
+        dict(A=[[0, 1], [0, 0]], B=[[0], [1]], C=[[0, 0]], D=[[1]], H=[[1], [0]])
+    )
+    with pytest.raises(Infeasible, match="do not stabilise"):
+        periodic_lqr.solve(blind.plants[1], (True, False))
+    for engine in ("fast", "exhaustive"):
+        with pytest.raises(Infeasible, match="stability boundary"):
+            design_search.design(blind, 2, engine=engine)
+    with pytest.raises(InputError, match=r"plants\[1\] \(b\)\.H: .*not zero"):
+        _integrator_and(dict(A=[[-1.0]], B=[[1.0]], C=[[1.0], [0.0]], D=[[0.0], [1.0]], H=[[0.0]]))
+
+
 @pytest.mark.parametrize(
     "seed, pattern",
     [(1, (True,)), (1, (True, False)), (2, (True, False, False)), (2, (False, True, True))],
