@@ -37,12 +37,14 @@ parameter that comes out impossible (``Jp < 0``, ``Meq <= 0``) raises
 
 Fit
 ---
-Output error over short windows: from every sample ``n`` the model is re-initialised from the
+Output error over short windows: from every sample ``n`` (every :data:`WINDOW_SPACING_S` of a
+faster log, at most :data:`MAX_WINDOWS` windows per run) the model is re-initialised from the
 measured state (positions as logged; velocities from positions low-passed without phase lag,
 a second-order Butterworth at ``cutoff_hz`` run forwards and backwards, then differentiated)
 and simulated ``fit_horizon_s`` ahead (:data:`FIT_HORIZON_S`, 0.2 s) with the logged voltage held
 over each period (fourth-order Runge-Kutta, steps of at most :data:`MAX_STEP_S`). The residuals
-are the predicted positions at every step of every window, each signal scaled by the spread of
+are the predicted positions at every step (every :data:`WINDOW_SPACING_S`) of every window,
+each signal scaled by the spread of
 its change over the window in that log. A free simulation over a whole swing-up is no criterion:
 near upright the
 unstable equilibrium amplifies any error, and a 5 s simulation drifts away from the log
@@ -106,6 +108,13 @@ FIT_HORIZON_S = 0.2
 AHEAD_S = 0.1
 #: Length [s] of the free simulation that is scored.
 SIMULATION_S = 2.0
+#: Prediction windows start this often [s], and the fit compares each window's positions this
+#: often: every sample of a log at 100 Hz or slower (the real rig's), every tenth at 1 kHz, so
+#: that the fit's time and memory grow with a log's duration, not with its sampling rate.
+WINDOW_SPACING_S = 0.01
+#: Most prediction windows of one run: a longer run's windows start further apart (memory stays
+#: bounded; at 100 Hz, runs up to 20 s use every sample).
+MAX_WINDOWS = 2000
 #: Velocity [m/s] that softens the Coulomb force's sign, ``tanh(v / v0)``: about four encoder
 #: counts per 10 ms sample.
 COULOMB_VELOCITY_M_S = 0.01
@@ -393,9 +402,12 @@ def simulate(c: Combinations, Aeq: float, g: float, s0, V, h: float) -> np.ndarr
 
 
 def _windows(run: Run, k: int):
-    """Every ``k``-step window of a run: start states ``(4, n)``, voltages ``(k, n)``, and the
-    measured positions ``(2, k + 1, n)``."""
-    starts = np.arange(run.t.size - k)
+    """The ``k``-step windows of a run, starting every :data:`WINDOW_SPACING_S` (at most
+    :data:`MAX_WINDOWS` of them): start states ``(4, n)``, voltages ``(k, n)``, and the measured
+    positions ``(2, k + 1, n)``."""
+    count = run.t.size - k
+    stride = max(_steps(WINDOW_SPACING_S, run.h), -(-count // MAX_WINDOWS))
+    starts = np.arange(0, count, stride)
     idx = starts[None, :] + np.arange(k + 1)[:, None]
     return run.state[:, starts], run.V[idx[:-1]], np.array([run.x[idx], run.alpha[idx]])
 
@@ -687,11 +699,13 @@ def identify_cart_pendulum(
         c = Combinations(*full(q))
         out = []
         for run in train:
-            pred, meas = _predicted(c, Aeq, g, run, _steps(fit_horizon_s, run.h))
+            k, j = _steps(fit_horizon_s, run.h), _steps(WINDOW_SPACING_S, run.h)
+            pred, meas = _predicted(c, Aeq, g, run, k)
+            at = np.unique(np.r_[np.arange(j, k + 1, j), k])  # every WINDOW_SPACING_S, and k
             sx, sa = spreads[run.name]
             out += [
-                ((pred[0, 1:] - meas[0, 1:]) / sx).ravel(),
-                ((pred[1, 1:] - meas[1, 1:]) / sa).ravel(),
+                ((pred[0, at] - meas[0, at]) / sx).ravel(),
+                ((pred[1, at] - meas[1, at]) / sa).ravel(),
             ]
         r = np.concatenate(out)
         # a trial step into a diverging model is answered with a large, finite residual

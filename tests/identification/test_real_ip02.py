@@ -241,6 +241,24 @@ def test_round_trip_through_the_virtual_labs_square_wave():
     assert fit.natural_frequency_rad_s == pytest.approx(truth.natural_frequency(9.81), rel=0.005)
 
 
+def test_fit_windows_are_spaced_in_time_and_capped_so_memory_is_bounded():
+    """The module's contract (WINDOW_SPACING_S, MAX_WINDOWS): the shipped 100 Hz run uses a
+    window at every sample (so its fit is the one the issue's targets were met with); the virtual
+    lab's 1 kHz run starts one every 10 samples; a run of 200 s at 1 kHz gets at most
+    MAX_WINDOWS. Before, every sample started a window: a 16 s log at 1 kHz took 2.8 GB
+    (benchmarks/long_logs.py measures the time and memory)."""
+    real = cp.read_run(REAL / "converted" / RUNS[0])
+    k = cp._steps(cp.FIT_HORIZON_S, real.h)
+    assert cp._windows(real, k)[0].shape[1] == real.t.size - k
+    fast = cp.read_run(ROOT / "data" / "ip02" / "validation_square_1.5Hz_4V.csv")
+    k = cp._steps(cp.FIT_HORIZON_S, fast.h)
+    assert cp._windows(fast, k)[0].shape[1] == len(range(0, fast.t.size - k, 10))
+    n = 200_001
+    zeros = np.zeros(n)
+    long = cp.Run("long", fast.h, fast.h * np.arange(n), zeros, zeros, zeros, zeros, zeros)
+    assert cp._windows(long, k)[0].shape[1] <= cp.MAX_WINDOWS
+
+
 @pytest.mark.parametrize(
     "change, code, words",
     [

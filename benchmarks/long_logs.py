@@ -1,0 +1,77 @@
+"""Time and peak memory of ``coop identify ip02`` on long logs sampled fast (issue 20: memory
+stays bounded; a rig logged at 1 kHz for minutes is ordinary).
+
+Usage: python benchmarks/long_logs.py [--durations 4,16,60,120]
+
+Writes the virtual lab's 1.5 Hz, 4 V square-wave run (``coop.lab.virtual_ip02``, 1 kHz, seeded)
+for each duration, identifies each in its own process, and prints the wall time and the peak
+resident memory of that process. Targets: every run's peak memory under 400 MB, Python and its
+libraries included (the fit's windows are spaced and capped, :data:`coop.identification.
+cart_pendulum.MAX_WINDOWS`, so memory stops growing with the log once the cap is reached, at
+20 s for 1 kHz), and the longest run under 30 s. Exits 1 if
+one is missed. Measured before the windows were spaced (commit 91ef0c5): 4 s took 23 s and
+843 MB, 16 s took 99 s and 2.8 GB.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+MAX_MB = 400.0
+LONGEST_S = 30.0
+
+
+def write_log(path: Path, duration: float) -> Path:
+    sys.path.insert(0, str(ROOT))
+    from coop.identification import logs
+    from coop.lab.virtual_ip02 import LabConfig, VirtualIP02
+    from coop.plants import ip02
+
+    lab = VirtualIP02(ip02.parameter_set("identified"), LabConfig(), seed=3)
+    run = lab.square_wave(1.5, 4.0, duration)
+    return logs.write(path, run, "ip02", {"synthetic": True, "duration_s": duration})
+
+
+def measure(log: Path) -> tuple[float, float]:
+    """Wall time [s] and peak resident memory [MB] of one identification, in its own process."""
+    cmd = [sys.executable, "-m", "coop", "identify", "ip02", str(log), "--sheet", "identified"]
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"{log.name}: {proc.stderr.read().decode().strip()}")
+    return wall, usage.ru_maxrss / 1024  # ru_maxrss is in KiB on Linux
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--durations", default="4,16,60,120", help="log lengths [s], comma-separated")
+    args = ap.parse_args()
+    durations = sorted(float(d) for d in args.durations.split(","))
+    folder = Path(tempfile.mkdtemp())
+    rows = []
+    for d in durations:
+        wall, mb = measure(write_log(folder / f"square_{d:g}s.csv", d))
+        rows.append((d, wall, mb))
+        print(f"{d:6g} s at 1 kHz ({int(d * 1000) + 1} samples): {wall:6.1f} s, peak {mb:6.0f} MB")
+    memory_ok = all(mb < MAX_MB for _, _, mb in rows)
+    time_ok = rows[-1][1] < LONGEST_S
+    verdict = {True: "meets", False: "MISSES"}
+    print(
+        f"peak memory under {MAX_MB:g} MB: {verdict[memory_ok]} (longest / shortest "
+        f"{rows[-1][2] / rows[0][2]:.2f}); "
+        f"longest log under {LONGEST_S:g} s: {verdict[time_ok]}"
+    )
+    return 0 if memory_ok and time_ok else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
