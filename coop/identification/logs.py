@@ -24,7 +24,12 @@ import pandas as pd
 
 from coop.errors import InputError
 
-__all__ = ["KINDS", "sha256", "sidecar_path", "write", "read", "read_columns"]
+__all__ = ["KINDS", "MAX_LOG_BYTES", "sha256", "sidecar_path", "write", "read", "read_columns"]
+
+#: Largest log read [bytes]: about a million rows, 18 minutes of a rig logged at 1 kHz. The
+#: identifications' memory grows with a log's length; a longer log is refused before it is read
+#: (decimate it, or split it into runs: every command takes several).
+MAX_LOG_BYTES = 64 << 20
 
 #: Expected columns and units of each kind of log.
 KINDS = {
@@ -174,6 +179,12 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     path = Path(path)
     if not path.is_file():
         raise InputError(str(path), "an existing CSV file", "no such file")
+    if path.stat().st_size > MAX_LOG_BYTES:
+        raise InputError(
+            str(path),
+            f"a log of at most {MAX_LOG_BYTES >> 20} MB (decimate it, or split it into runs)",
+            f"{path.stat().st_size / (1 << 20):.0f} MB",
+        )
     side = sidecar_path(path)
     if side.is_file():
         try:

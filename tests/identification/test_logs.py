@@ -107,3 +107,13 @@ def test_other_common_csv_dialects_read_as_the_plain_log(tmp_path, rewrite):
     plain = logs.read(CAR, "car")
     assert list(same.columns) == list(plain.columns)
     assert (same.to_numpy() == plain.to_numpy()).all()
+
+
+def test_a_log_larger_than_the_bound_is_refused_before_it_is_read(tmp_path):
+    """Memory stays bounded: a file over MAX_LOG_BYTES (here a sparse one, nothing written) is
+    refused naming the file and the bound, without reading it."""
+    big = tmp_path / "huge.csv"
+    with big.open("wb") as f:
+        f.truncate(logs.MAX_LOG_BYTES + 1)
+    with pytest.raises(InputError, match=r"huge\.csv: expected a log of at most 64 MB"):
+        logs.read(big, "car")
