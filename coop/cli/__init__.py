@@ -328,10 +328,11 @@ def cmd_analyze_log(args) -> int:
     net = spec_io.load_network(args.spec)
     log = closed_loop.read_log(args.log, [(sp.n, sp.m) for sp in net.plants])
     steps = np.diff(log.t)
-    if np.max(np.abs(steps - net.h)) > 1e-6 * net.h + 1e-9:
+    # a real-time loop's timestamps jitter: each step within 10 % of h, their median within 1 %
+    if np.max(np.abs(steps - net.h)) > 0.1 * net.h or abs(np.median(steps) - net.h) > 0.01 * net.h:
         raise InputError(
             f"{args.log}: column time_s",
-            f"samples every h = {net.h} s (the spec's period)",
+            f"samples every h = {net.h} s, the spec's period (each step within 10 %)",
             f"steps from {steps.min():.6g} to {steps.max():.6g} s",
         )
     cost = measured_cost.measured_cost(net, log.x, log.u)

@@ -28,7 +28,7 @@ import numpy as np
 from coop import validation
 from coop.cooperative.analysis import NetworkAnalysis
 from coop.cooperative.model import Network
-from coop.errors import InputError
+from coop.errors import InputError, NumericalError
 
 __all__ = ["MeasuredCost", "measured_cost", "bound_from_start"]
 
@@ -104,13 +104,17 @@ def measured_cost(net: Network, x: Sequence, u: Sequence) -> MeasuredCost:
             raise InputError(
                 f"log: x of {sp.name}", f"{steps} rows (the other plants')", f"{xi.shape[0]}"
             )
-        z = xi @ sp.model.C.T + ui @ sp.model.D.T
-        costs.append(float(np.sum(z * z)))
-        if sp.plant.discrete:
-            riemann.append(None)
-        else:
+        with np.errstate(over="ignore", invalid="ignore"):
+            z = xi @ sp.model.C.T + ui @ sp.model.D.T
+            costs.append(float(np.sum(z * z)))
             zc = xi @ sp.plant.C.T + ui @ sp.plant.D.T
-            riemann.append(float(net.h * np.sum(zc * zc)))
+            riemann.append(None if sp.plant.discrete else float(net.h * np.sum(zc * zc)))
+        if not np.isfinite(costs[-1]):  # finite entries, but a sum no double holds
+            raise NumericalError(
+                f"log: the measured cost of {sp.name}",
+                f"overflows (|x| up to {np.abs(xi).max():.3g}, |u| up to {np.abs(ui).max():.3g}):"
+                " check the log's units and that the run did not diverge",
+            )
     return MeasuredCost(tuple(costs), tuple(riemann), int(steps))
 
 
@@ -136,5 +140,10 @@ def bound_from_start(analysis: NetworkAnalysis, x0: Sequence) -> float:
         if xi.size > d:
             raise InputError(f"x0[{i}]", f"at most {d} states", f"{xi.size}")
         eta = np.concatenate([xi, np.zeros(d - xi.size)])
-        total += float(eta @ P[0] @ eta)
+        with np.errstate(over="ignore", invalid="ignore"):
+            total += float(eta @ P[0] @ eta)
+    if not np.isfinite(total):
+        raise NumericalError(
+            "the bound from the log's start", "overflows: check the log's units (its first state)"
+        )
     return total

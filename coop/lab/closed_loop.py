@@ -288,7 +288,7 @@ def read_log(path, sizes) -> RigLog:
         raise InputError(
             f"{Path(path).name}: column sigma",
             f"plant numbers 1..{N}",
-            f"{sigma[bad[0]]!r} at data row {int(bad[0]) + 1}",
+            f"{sigma[bad[0]]:g} at data row {int(bad[0]) + 1}",
         )
     x = tuple(
         df[[f"x{i}_{k}" for k in range(1, n + 1)]].to_numpy() for i, (n, _) in enumerate(sizes, 1)

@@ -216,6 +216,35 @@ def test_a_lab_2_log_gives_its_measured_cost_through_the_command(design_json, tm
     one_line_error(run("analyze", SPEC, "--log", path, "--sequence", "1,2"), "--log")
 
 
+def test_a_real_loops_lab_2_log_jitters_and_an_overflowing_one_is_named(design_json, tmp_path):
+    """A Lab 2 log as a PC's real-time loop writes it: timestamps jittered by up to 0.5 ms at
+    h = 10 ms. The measured cost does not use the time column, so it is expected to equal the
+    plain log's exactly. A 0-based sigma is refused naming the value as the user wrote it; a
+    state logged in wrong units (1e200) is a numerical error naming the plant, not a silent inf
+    (the text rendering used to print 'inf' and exit 0)."""
+    import pandas as pd
+
+    law = controller.load(SPEC, design_json).library_law()
+    _, log = closed_loop.run(law, 1.0, 0.01, theta0=-0.05, road_amplitude=0.0)
+    plain = closed_loop.write_log(tmp_path / "lab2.csv", log)
+    df = pd.read_csv(plain)
+    jitter = np.random.default_rng(0).uniform(-5e-4, 5e-4, len(df))
+    df.assign(time_s=df.time_s + jitter).to_csv(tmp_path / "jitter.csv", index=False)
+    costs = [
+        json.loads(run("analyze", SPEC, "--log", f, "--json").stdout)["measured_cost"]
+        for f in (plain, tmp_path / "jitter.csv")
+    ]
+    assert costs[0] == costs[1]
+    df.assign(sigma=df.sigma - 1).to_csv(tmp_path / "zero_based.csv", index=False)
+    one_line_error(
+        run("analyze", SPEC, "--log", tmp_path / "zero_based.csv"), "sigma", "got 0 at data row"
+    )
+    df.assign(x1_1=df.x1_1 * 1e200).to_csv(tmp_path / "units.csv", index=False)
+    res = run("analyze", SPEC, "--log", tmp_path / "units.csv")
+    assert res.returncode == 1 and res.stderr.count("\n") == 1, res.stderr
+    assert "measured cost of pendulum: overflows" in res.stderr
+
+
 def test_lab_commands(design_json):
     res = run("lab", "step-test", "--json")
     assert res.returncode == 0, res.stderr
