@@ -134,3 +134,62 @@ def test_generated_c_needs_nothing_but_the_compiler(exported):
     assert "malloc" not in src and "free(" not in src
     includes = [line for line in src.splitlines() if line.startswith("#include")]
     assert includes == ['#include "coop_controller.h"']
+
+
+@pytest.mark.parametrize("scheduler", ["coordinator", "periodic"])
+def test_three_plants_one_with_two_inputs_match_the_library(scheduler, tmp_path):
+    """Beyond the two-plant experiment: N = 3, the third plant with two inputs, a continuous
+    double integrator and two stable plants, kappa = 3, full-state sensing without limits.
+    Expected (an identity, as above): at each of 200 steps of arbitrary measurements (seeded
+    normal draws, so every branch of rule (4.21) is exercised), both targets' inputs equal the
+    library law's within 1e-12 of the run's peak, and they serve the same plant."""
+    import yaml
+
+    def plant(name, A, B, C, D):
+        return {
+            "name": name,
+            "A": A,
+            "B": B,
+            "C": C,
+            "D": D,
+            "H": [[1.0]] + [[0.0]] * (len(A) - 1),
+        }
+
+    spec = {
+        "h": 0.1,
+        "plants": [
+            plant("cart", [[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, 0]], [[0], [1]]),
+            plant("lag", [[-1.0]], [[1.0]], [[1.0], [0.0]], [[0.0], [1.0]]),
+            plant(
+                "twin",
+                [[0, 1], [-2, -0.5]],
+                [[1, 0], [0, 1]],
+                [[1, 0], [0, 1], [0, 0], [0, 0]],
+                [[0, 0], [0, 0], [1, 0], [0, 1]],
+            ),
+        ],
+    }
+    path = tmp_path / "three.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    data = spec_io.load(path)
+    net = spec_io.network_spec(data)
+    d = design(net, 3)
+    ex = controller.from_design(
+        net, spec_io.rig(data, net), d.sequence, d.gains, scheduler=scheduler
+    )
+    render.write(ex, "c", tmp_path)
+    render.write(ex, "python", tmp_path)
+    targets = [
+        build.CController(tmp_path, [sp.n for sp in net.plants]),
+        build.PythonController(tmp_path),
+    ]
+    law = ex.library_law()
+    ys = np.random.default_rng(0).normal(size=(200, sum(law.sizes_y)))
+    ref, got = [], [[] for _ in targets]
+    for y in ys:
+        ref.append(law.step(y))
+        for out, target in zip(got, targets):
+            out.append(target.step(y))
+            assert target.sigma == law.sigma
+    for out in got:
+        _assert_same_inputs([np.array(ref)], [np.array(out)])
