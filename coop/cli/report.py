@@ -385,8 +385,13 @@ def compare(out) -> None:
             f"unstable  MS limit"
         )
         for r in ls["schedulers"]:
+            # a periodic schedule above its mean-square limit: its expected cost is infinite
+            ex = (
+                fmt(r["expected_cost"])
+                if r["expected_cost"] is not None
+                else ("infinite" if r["ms_stability_limit"] is not None else "-")
+            )
             if r["mean_cost"] is None and r.get("diverged"):
-                ex = "-" if r["expected_cost"] is None else fmt(r["expected_cost"])
                 print(
                     f"  {r['name']:<14}{ex:>12}  diverged in {r['diverged_trials']} of "
                     f"{ls['trials']} trials "
@@ -396,7 +401,6 @@ def compare(out) -> None:
             if r["mean_cost"] is None:
                 print(f"  {r['name']:<14}  {r['note']}")
                 continue
-            ex = "-" if r["expected_cost"] is None else fmt(r["expected_cost"])
             lim = "-" if r["ms_stability_limit"] is None else f"{r['ms_stability_limit']:.4g}"
             ci = f"[{fmt(r['ci95'][0])}, {fmt(r['ci95'][1])}]"
             if r.get("partial"):

@@ -210,6 +210,20 @@ def test_a_librarys_warning_does_not_reach_the_terminal(monkeypatch, capsys):
     assert [str(w.message) for w in shown] == ["divide by zero encountered in divide"]
 
 
+def test_a_periodic_schedule_above_its_loss_limit_prints_an_infinite_expected_cost(tmp_path):
+    """The two integrators' periodic design is mean-square stable up to p = 0.675 (the
+    proposition of chapter 7). At p = 0.8 its expected cost is infinite: expected in the text
+    as 'infinite', not as the '-' of a scheduler that has no exact cost (the coordinator)."""
+    from coop.examples import two_integrators_spec
+
+    spec = tmp_path / "two.yaml"
+    spec.write_text(yaml.safe_dump(two_integrators_spec()))
+    res = run("compare", spec, "--kappa", "2", "--loss", "0.8", "--trials", "20")
+    assert res.returncode == 0, res.stderr
+    rows = {line.split()[0]: line.split()[1] for line in res.stdout.splitlines()[-6:]}
+    assert rows["periodic"] == "infinite" and rows["coordinator"] == "-", res.stdout
+
+
 def _reproduce(artefact):
     res = run("reproduce", artefact, "--json")
     assert res.returncode == 0, res.stderr
