@@ -286,11 +286,7 @@ def cmd_compare(args) -> int:
         raise InputError("--kappa", "an integer >= 1", repr(args.kappa))
     if args.loss is not None:
         packet_loss.probability(args.loss)
-    validation.integer_at_least("--trials", args.trials, 1)
-    if args.trials > packet_loss.MAX_TRIALS:
-        raise InputError(
-            "--trials", f"at most {packet_loss.MAX_TRIALS} Monte Carlo trials", repr(args.trials)
-        )
+    packet_loss.check_trials(args.trials, "--trials")
     validation.integer_at_least("--seed", args.seed, 0)
     validation.integer_at_least("--workers", args.workers, 1)
     comparison = schedulers.compare(net, kappa, cost=args.cost, robust=args.robust)

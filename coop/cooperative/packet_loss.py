@@ -550,8 +550,8 @@ def monte_carlo_laws(
     return _summarise(name, p, trials, steps, _run_chunks(_chunk_laws, tasks, executor))
 
 
-def check_trials(trials) -> int:
-    """``trials`` as an int in ``1..MAX_TRIALS``, or :class:`InputError`.
+def check_trials(trials, name: str = "trials") -> int:
+    """``trials`` as an int in ``1..MAX_TRIALS``, or :class:`InputError` naming ``name``.
 
     Examples
     --------
@@ -563,9 +563,9 @@ def check_trials(trials) -> int:
         ...
     coop.errors.InputError: trials: expected an integer >= 1, got 0
     """
-    trials = validation.integer_at_least("trials", trials, 1)
+    trials = validation.integer_at_least(name, trials, 1)
     if trials > MAX_TRIALS:
-        raise InputError("trials", f"at most {MAX_TRIALS} Monte Carlo trials", repr(trials))
+        raise InputError(name, f"at most {MAX_TRIALS} Monte Carlo trials", repr(trials))
     return trials
 
 
