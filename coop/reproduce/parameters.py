@@ -32,6 +32,7 @@ __all__ = [
     "list_of",
     "optional",
     "folder",
+    "holding",
     "file",
     "check",
 ]
@@ -250,6 +251,32 @@ def folder(v):
     True
     """
     return str(_resolve(v))
+
+
+def holding(*patterns):
+    """A folder (as :func:`folder`) holding a file for each glob pattern: a chapter's logs, named
+    as the lab handout names them, so that a folder of one's own logs that lacks one is refused
+    at once, listing what is missing.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"d": "../data/ip02"}, d=P.holding("pendulum_free.csv"))["d"].endswith("ip02")
+    True
+    >>> P.check({"d": "../data"}, d=P.holding("car_*.csv"))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter d: expected a folder holding car_*.csv (missing: ...
+    """
+
+    def validate(v):
+        path = _resolve(v)
+        missing = [p for p in patterns if not any(path.glob(p))]
+        if missing:
+            raise _Bad(f"a folder holding {', '.join(patterns)} (missing: {', '.join(missing)})")
+        return str(path)
+
+    return validate
 
 
 def file(v):
