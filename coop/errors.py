@@ -30,7 +30,29 @@ class CoopError(Exception):
     ... except coop.CoopError as exc:
     ...     print(type(exc).__name__, exc.field)
     InputError plants
+
+    Every one crosses a process pool intact (raised in a worker, it unpickles in the parent with
+    its message and attributes):
+
+    >>> import pickle
+    >>> e = pickle.loads(pickle.dumps(coop.SolverFailure("Theorem 4.2", "AlmostSolved")))
+    >>> str(e), e.status
+    ("Theorem 4.2: solver returned status 'AlmostSolved'", 'AlmostSolved')
     """
+
+    def __reduce__(self):
+        # the subclasses' __init__ take their fields, not the message, so the default (calling
+        # the class with self.args) fails: rebuild from the message and the fields instead
+        return (_rebuilt, (type(self), self.args, self.__dict__))
+
+
+def _rebuilt(cls, args, fields):
+    """A :class:`CoopError` unpickled: its message (``args``) and its fields, without calling
+    the subclass's ``__init__``."""
+    exc = cls.__new__(cls)
+    Exception.__init__(exc, *args)
+    exc.__dict__.update(fields)
+    return exc
 
 
 class InputError(CoopError, ValueError):
@@ -157,9 +179,6 @@ class NumericalError(CoopError):
         self.what = what
         self.detail = detail
         super().__init__(f"{what}: {detail}")
-
-    def __reduce__(self):  # raised in a worker process, it must unpickle in the parent
-        return (type(self), (self.what, self.detail))
 
 
 class UnverifiedDesign(CoopError):

@@ -46,7 +46,7 @@ from coop import validation
 from coop.cooperative import codesign, periodic_lqr
 from coop.cooperative.analysis import Gains
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError, NumericalError
+from coop.errors import CoopError, Infeasible, InputError, NumericalError, SolverFailure
 from coop.sequences import require_period_serves_all, thesis_index, within_tie
 
 __all__ = [
@@ -106,8 +106,8 @@ def _sdp_task(args):
         ), ""
     except NumericalError:
         raise
-    except CoopError as exc:
-        return None, str(exc)
+    except CoopError as exc:  # the error itself: a certified infeasibility or a solver failure
+        return None, exc
 
 
 @dataclass
@@ -551,6 +551,8 @@ def search(
     ------
     Infeasible
         If no sequence is feasible.
+    SolverFailure
+        If no sequence is solved and the solver left some SDPs undecided (not proved infeasible).
 
     Examples
     --------
@@ -595,6 +597,7 @@ def search(
 
         bar = tqdm(desc=f"kappa={kappa}: SDP rounds", unit="round")
     partitions = _Partitions(N, kappa)  # keeps its tables from round to round
+    solver_failed = False  # some SDP failed in the solver (rather than being proved infeasible)
     try:
         for _ in range(max_rounds):
             stats.rounds += 1
@@ -619,9 +622,10 @@ def search(
                 )
             )
             for i, m in todo:
-                design, msg = sdp_of[(i, base[(i, m)])]
+                design, exc = sdp_of[(i, base[(i, m)])]
                 if design is None:
-                    failures[(i, m)] = msg
+                    failures[(i, m)] = str(exc)
+                    solver_failed = solver_failed or not isinstance(exc, Infeasible)
                 else:
                     exact[i, m] = design.sdp_cost
                     designs[(i, m)] = design
@@ -647,16 +651,26 @@ def search(
             bar.close()
     if best_seq is None:
         stuck = [i for i in range(N) if not np.isfinite(lower[i]).any()]  # no pattern has an LQR
-        raise Infeasible(
-            f"Theorem 4.2, kappa={kappa}",
-            "no sequence is feasible"
-            + (f" ({len(failures)} SDPs failed)" if failures else "")
+        detail = (
+            (
+                "no sequence is proved feasible or infeasible"
+                if solver_failed
+                else "no sequence is feasible"
+            )
+            + (
+                f" ({len(failures)} SDPs failed; the first: {next(iter(failures.values()))})"
+                if failures
+                else ""
+            )
             + (
                 f"; every pattern of {net.plants[stuck[0]].name} fails: {bounds.why[stuck[0]]}"
                 if stuck and stuck[0] in bounds.why
                 else ""
-            ),
+            )
         )
+        if solver_failed:  # not proved infeasible: the solver could not decide some SDPs
+            raise SolverFailure(f"Theorem 4.2, kappa={kappa}", "undecided", detail)
+        raise Infeasible(f"Theorem 4.2, kappa={kappa}", detail)
     best_seq = _lowest_index_tie(net, kappa, best_seq, best_cost, exact)
     masks = [sum(1 << k for k in range(kappa) if best_seq[k] == i) for i in range(N)]
     cost = float(sum(exact[i, m] for i, m in enumerate(masks)))

@@ -24,7 +24,7 @@ from coop.cooperative import codesign, laws, periodic_lqr
 from coop.cooperative import dp
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
+from coop.errors import CoopError, Infeasible, InputError, SolverFailure, UnverifiedDesign
 from coop.sdp import lmi
 from coop.sdp.lmi import BOUND_TOLERANCE, RELATIVE_TOLERANCE
 from coop.sequences import (
@@ -95,6 +95,8 @@ def exhaustive(
     ------
     Infeasible
         If no sequence is feasible.
+    SolverFailure
+        If no sequence is solved and the solver left some undecided (not proved infeasible).
 
     Examples
     --------
@@ -109,7 +111,7 @@ def exhaustive(
     require_period_serves_all(net.N, max(kappas))
     enumerable(net.N, kappas)
     cache = _Cache(net, solver, cost, robust)
-    values, feasible, never_serving = [], [], 0
+    values, feasible, never_serving, undecided = [], [], 0, False
     seqs = [s for k in kappas for s in sequences(net.N, k)]
     if progress:
         from tqdm.auto import tqdm
@@ -136,17 +138,21 @@ def exhaustive(
         bad = [p for p in parts if isinstance(p, CoopError)]
         if bad:
             values.append(SequenceValue(seq, None, bound, str(bad[0])))
+            undecided = undecided or not isinstance(bad[0], Infeasible)
             continue
         value = float(sum(p.sdp_cost for p in parts))
         values.append(SequenceValue(seq, value, bound))
         feasible.append((seq, value, tuple(parts), bound))
     if not feasible:
         why = next((v.reason for v in values if not v.reason.endswith("pruned")), "")
-        raise Infeasible(
-            "Theorem 4.2",
-            f"no sequence is feasible for kappa in {kappas}"
-            + (f"; the first: {why}" if why else ""),
-        )
+        why = f"; the first: {why}" if why else ""
+        if undecided:  # not proved infeasible: the solver could not decide some SDPs
+            raise SolverFailure(
+                "Theorem 4.2",
+                "undecided",
+                f"no sequence is proved feasible for kappa in {kappas}{why}",
+            )
+        raise Infeasible("Theorem 4.2", f"no sequence is feasible for kappa in {kappas}{why}")
     seq, value, parts, bound = best_of(
         feasible, lambda f: f[1], lambda f: (len(f[0]), thesis_index(f[0], net.N))
     )

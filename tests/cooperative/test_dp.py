@@ -194,3 +194,26 @@ def test_interrupt_between_periods_keeps_the_earlier_periods():
     assert d.partial and not d.certified_optimum
     assert d.kappa == 2 and d.sequence == first.sequence
     assert d.guaranteed_cost == pytest.approx(first.guaranteed_cost, rel=1e-9)
+
+
+@pytest.mark.parametrize("raised", ["SolverFailure", "Infeasible"])
+def test_a_search_whose_sdps_all_fail_says_whether_it_was_proved_infeasible(monkeypatch, raised):
+    """Every SDP of the search fails, in one run by the solver (undecided), in the other by a
+    certificate of infeasibility. Expected: the first is reported as a SolverFailure (nothing
+    was proved), the second as Infeasible, each naming the first SDP's own message. Before, both
+    read 'infeasible (no sequence is feasible (2 SDPs failed))'."""
+    from coop import errors
+    from coop.cooperative import codesign
+    from coop.examples import two_integrators
+
+    def failing(sp, pattern, **_):
+        if raised == "SolverFailure":
+            raise errors.SolverFailure(f"SDP of {sp.name}", "AlmostSolved")
+        raise errors.Infeasible(f"SDP of {sp.name}", "certified by CLARABEL")
+
+    monkeypatch.setattr(codesign, "theorem_4_2", failing)
+    for engine in ("fast", "exhaustive"):
+        with pytest.raises(getattr(errors, raised)) as caught:
+            design_search.design(two_integrators(), 2, engine=engine)
+        assert "the first: SDP of" in str(caught.value), engine
+        assert isinstance(caught.value, errors.SolverFailure) == (raised == "SolverFailure")
