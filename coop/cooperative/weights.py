@@ -24,7 +24,7 @@ import numpy as np
 from scipy import linalg, optimize
 
 from coop import sampling, validation
-from coop.errors import InputError
+from coop.errors import ImplausibleModel, InputError
 
 __all__ = ["output_matrices", "held_lqr_gain", "WeightFit", "recover", "fit_scales"]
 
@@ -161,7 +161,8 @@ def fit_scales(costs: np.ndarray, published: np.ndarray) -> tuple[np.ndarray, np
     """Non-negative scales ``c`` with ``costs @ c ~= published`` (least squares).
 
     ``costs[k, i]`` is plant ``i``'s cost at unit scale in row ``k`` (one
-    published configuration per row). Returns ``(c, residuals)``.
+    published configuration per row). Returns ``(c, residuals)``; raises
+    :class:`~coop.errors.ImplausibleModel` if a scale comes out 0.
 
     Examples
     --------
@@ -175,4 +176,12 @@ def fit_scales(costs: np.ndarray, published: np.ndarray) -> tuple[np.ndarray, np
     costs = validation.matrix("costs", costs)
     published = np.asarray(published, dtype=float)
     c, _ = optimize.nnls(costs, published)
+    if np.any(c <= 0):  # a plant without cost: its weights would be zero, no design exists
+        i = int(np.flatnonzero(c <= 0)[0])
+        raise ImplausibleModel(
+            f"the scale of plant {i + 1}'s weights",
+            "0",
+            "the published costs are fitted best without that plant's cost, so these weights "
+            "cannot reproduce them",
+        )
     return c, costs @ c - published

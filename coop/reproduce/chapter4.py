@@ -12,6 +12,7 @@ from coop.cooperative import dp
 from coop.cooperative import model
 from coop.cooperative import search as design_search
 from coop.examples import chapter4_academic_example
+from coop.errors import ImplausibleModel
 from coop.plants import ip02, suspension
 from coop.reproduce.published import values
 from coop.sequences import one_based, unserved, zero_based
@@ -189,7 +190,17 @@ def experiment_weights(
             for _, seq, _ in rows
         ]
     )
-    c, res = weights.fit_scales(M, [cost for _, _, cost in rows])
+    try:
+        c, res = weights.fit_scales(M, [cost for _, _, cost in rows])
+    except ImplausibleModel as exc:
+        if h == pub["h"]:
+            raise
+        raise ImplausibleModel(
+            exc.what,
+            exc.value,
+            f"{exc.cause} at h = {h:g} s (Table 4.1 was computed at "
+            f"h = {pub['h']:g} s; keep that h to recover the weights)",
+        ) from None
     scaled = model.network(
         [
             model.plant(A1, B1, np.sqrt(c[0]) * C1, np.sqrt(c[0]) * D1, H1, "pendulum"),

@@ -83,3 +83,15 @@ def test_experiment_spec_matches_fresh_recovery():
             for net in nets
         )
         assert va == pytest.approx(vb, rel=2e-5), seq
+
+
+def test_a_scale_fitted_to_zero_is_refused_not_turned_into_a_plant_without_cost():
+    """Published costs that the plants' unit costs fit best with plant 2 left out (non-negative
+    least squares puts its scale at the bound 0): expected an ImplausibleModel naming plant 2,
+    where a zero scale used to become C = D = 0 and, three calls later, an InputError about
+    the spec's D that the user never wrote (chapter 5 at -p h 0.02)."""
+    from coop.cooperative.weights import fit_scales
+    from coop.errors import ImplausibleModel
+
+    with pytest.raises(ImplausibleModel, match="plant 2's weights came out 0"):
+        fit_scales(np.array([[1.0, 0.0], [0.0, 1.0]]), np.array([1.0, -1.0]))
