@@ -15,6 +15,7 @@ against the caller's working directory; an absolute one is kept.
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from coop.errors import InputError
 __all__ = [
     "NOTEBOOKS",
     "count",
+    "at_least",
     "non_negative_int",
     "positive",
     "non_negative",
@@ -66,6 +68,29 @@ def count(v):
     if not _is_int(v) or v < 1:
         raise _Bad("an integer >= 1")
     return v
+
+
+def at_least(low: int, why: str = ""):
+    """An integer >= ``low``: a period that another parameter (or the chapter) bounds below,
+    such as ``kappa >= N``, with ``why`` in the message.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"k": 3}, k=P.at_least(3, "the cross-check runs N = 3"))["k"]
+    3
+    >>> P.check({"k": 2}, k=P.at_least(3, "the cross-check runs N = 3"))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter k: expected an integer >= 3 (the cross-check ...
+    """
+
+    def validate(v):
+        if not _is_int(v) or v < low:
+            raise _Bad(f"an integer >= {low}" + (f" ({why})" if why else ""))
+        return v
+
+    return validate
 
 
 def non_negative_int(v):
@@ -180,16 +205,24 @@ def choice(*options):
 
 
 def list_of(item):
-    """A non-empty list whose every entry passes ``item``.
+    """A non-empty list whose every entry passes ``item``. A string written as a JSON list is
+    read as that list: ``papermill -p kappas "[2, 3]"`` passes the string ``"[2, 3]"``.
 
     Examples
     --------
     >>> from coop.reproduce import parameters as P
     >>> P.check({"kappas": [2, 3]}, kappas=P.list_of(P.count))["kappas"]
     [2, 3]
+    >>> P.check({"kappas": "[2, 3]"}, kappas=P.list_of(P.count))["kappas"]  # from papermill -p
+    [2, 3]
     """
 
     def validate(v):
+        if isinstance(v, str) and v.strip().startswith("["):
+            try:
+                v = json.loads(v)
+            except ValueError:
+                raise _Bad(f"{_entry_message(item)}, written as a JSON list") from None
         if not isinstance(v, (list, tuple)) or not v:
             raise _Bad(_entry_message(item))
         try:
