@@ -7,10 +7,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from coop import validation
+from coop.errors import InputError
 from coop.switched.rules import Rule
 from coop.switched.system import SwitchedSystem
 
 __all__ = [
+    "MAX_STEPS",
     "Trajectory",
     "switched",
     "h2_cost",
@@ -51,6 +53,11 @@ class Trajectory:
         return float(np.sum(self.z**2))
 
 
+#: Longest simulation (steps) of a switched system: 10^6, 28 MB of trajectory for 3 states and
+#: about 10 s; the costs of chapter 2 converge within a few hundred steps.
+MAX_STEPS = 1_000_000
+
+
 def switched(system: SwitchedSystem, rule: Rule, x0, steps: int) -> Trajectory:
     """Simulate ``x[n+1] = A_sigma[n] x[n]``, ``z[n] = C_sigma[n] x[n]`` (eq. 2.24).
 
@@ -71,7 +78,8 @@ def switched(system: SwitchedSystem, rule: Rule, x0, steps: int) -> Trajectory:
     Raises
     ------
     InputError
-        If ``x0`` is not a finite vector of ``n`` entries or ``steps < 1``.
+        If ``x0`` is not a finite vector of ``n`` entries, ``steps < 1`` or
+        ``steps > MAX_STEPS``.
 
     Examples
     --------
@@ -83,6 +91,13 @@ def switched(system: SwitchedSystem, rule: Rule, x0, steps: int) -> Trajectory:
     """
     x0 = validation.matrix("x0", x0, rows=system.n, cols=1)[:, 0]
     steps = validation.integer_at_least("steps", steps, 1)
+    if steps > MAX_STEPS:
+        raise InputError(
+            "steps",
+            f"at most {MAX_STEPS:,} simulation steps (each is a Python step, and the trajectory "
+            "is kept)",
+            f"{steps:,}",
+        )
     x = np.empty((steps + 1, system.n))
     z = np.empty((steps, system.C[0].shape[0]))
     sigma = np.empty(steps, dtype=int)
@@ -216,6 +231,8 @@ def sampled_data(
     """
     h = validation.positive("h", h)
     steps = validation.integer_at_least("steps", steps, 1)
+    if steps > MAX_STEPS:
+        raise InputError("steps", f"at most {MAX_STEPS:,} sampling periods", f"{steps:,}")
     substeps = validation.integer_at_least("substeps", substeps, 1)
     states = [np.array(x, dtype=float) for x in x0]
     xs = [np.empty((steps + 1, s.size)) for s in states]

@@ -64,3 +64,16 @@ def test_an_output_that_sees_nothing_costs_zero_and_still_has_a_best_sequence():
     assert abs(design.relative_gap) < 1e-8
     result = best_sequence.corollary_2_1_search(system, 2)
     assert result.n_feasible == 4 and abs(result.best.cost) < 1e-8
+
+
+def test_a_simulation_longer_than_the_bound_is_refused_before_anything_is_allocated():
+    """`coop switched --steps 100000000` ran for minutes and kept growing (910 MB after 2 min):
+    the trajectory is kept. Expected: steps above simulate.MAX_STEPS are refused at once,
+    naming steps, for both simulators."""
+    from coop.switched import rules, simulate
+
+    system = switched_system([[[0.5]], [[0.3]]], [[[1.0]], [[1.0]]], [[1.0]])
+    with pytest.raises(InputError, match="steps: expected at most 1,000,000"):
+        simulate.switched(system, rules.periodic((0, 1), 2), [1.0], simulate.MAX_STEPS + 1)
+    with pytest.raises(InputError, match="steps: expected at most 1,000,000"):
+        simulate.sampled_data(None, [1.0], None, 0.1, simulate.MAX_STEPS + 1)
