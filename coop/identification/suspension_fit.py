@@ -639,10 +639,14 @@ def response_peak_hz(logs_data, p: SuspensionParameters | None = None, gain: flo
         _, pfy = signal.csd(F, zs - zus, fs=fs, nperseg=per, detrend="linear")
         # only where the force has energy: elsewhere the ratio is the offsets' drift over noise
         driven = pff >= 0.01 * pff.max()
-        curves.append(np.where(driven, np.abs(pfy) / np.where(pff > 0, pff, np.inf), np.nan))
+        curves.append((f, np.where(driven, np.abs(pfy) / np.where(pff > 0, pff, np.inf), np.nan)))
     if not curves:
         return float("nan")
-    stack = np.array(curves)
+    # logs of other lengths or rates have other frequency bins: each is read on the first's
+    f = curves[0][0]
+    stack = np.array(
+        [c if np.array_equal(fc, f) else np.interp(f, fc, c, np.nan, np.nan) for fc, c in curves]
+    )
     count = np.sum(np.isfinite(stack), axis=0)
     with np.errstate(all="ignore"):
         mag = np.log(np.nansum(stack, axis=0) / count)  # nan where no log drives the actuator

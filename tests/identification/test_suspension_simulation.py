@@ -63,3 +63,19 @@ def test_free_response_is_the_matrix_powers(seed):
     n = 37  # not a power of two: the last doubling is partial
     want = np.array([Cd @ np.linalg.matrix_power(Ad, k) for k in range(n)])
     assert np.allclose(suspension_fit._free_response(Ad, Cd, n), want, rtol=0, atol=1e-12)
+
+
+def test_the_measured_peak_of_logs_of_other_lengths_and_rates_is_the_long_logs():
+    """Round trip through the shipped virtual log (30 s at 500 Hz): its first 5 s, and the whole
+    log at half the rate, have other Welch bins. Expected: the peak of the three together is the
+    long log's own within one of its bins (1/8 Hz), where the averaging of unequal grids used to
+    raise a ValueError that ended `identify suspension` as a 'numerical failure'."""
+    from pathlib import Path
+
+    log = Path(__file__).resolve().parents[2] / "data" / "suspension" / "force_chirp.csv"
+    full = suspension_fit.read_log(log)
+    short = tuple(a[:2500] for a in full)
+    half = tuple(a[::2] for a in full)
+    alone = suspension_fit.response_peak_hz([full])
+    together = suspension_fit.response_peak_hz([full, short, half])
+    assert abs(together - alone) <= 0.125, (alone, together)
