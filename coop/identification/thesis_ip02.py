@@ -21,7 +21,9 @@ because the logs contain what the linear models omit:
   large-amplitude lengthening of a nonlinear pendulum (factor ``2K(k)/pi``,
   ``k = sin(A/2)``), and successive amplitudes are fitted by
   ``A[i+1] = r A[i] - b``: ``r`` is the viscous ratio ``exp(-pi/tg(phi))`` of
-  eq. (3.27), ``b`` the Coulomb drop per half swing.
+  eq. (3.27), ``b`` the Coulomb drop per half swing. The amplitudes are measured from the
+  angle the pendulum rests at, estimated from the extrema, so that an encoder zeroed a little
+  off the bottom (common on a real rig) does not read as damping.
 """
 
 from __future__ import annotations
@@ -534,6 +536,12 @@ def identify_pendulum(
         tg_phi = (m - 1) * math.pi / float(np.sum(np.log(amp[:-1]) - np.log(amp[1:])))  # (3.28)
         coulomb = None
     else:
+        # the angle it rests at: an encoder zeroed off the bottom shifts every extremum, and
+        # |a| then alternates A + c, A - c, which the decay fit reads as damping (0.05 rad made
+        # xi 25 times too large). Each extremum's midpoint with the mean of its two neighbours
+        # is c up to the decay's curvature, of alternating sign: their mean is c (on a clean
+        # decay at xi = 0.01, 1e-6 rad off; consecutive midpoints alone were 3e-5 off).
+        amp = np.abs(ai - float(np.mean(0.5 * ai[1:-1] + 0.25 * (ai[:-2] + ai[2:]))))
         mean_amp = 0.5 * (amp[:-1] + amp[1:])
         factor = 2 * special.ellipk(np.sin(mean_amp / 2) ** 2) / math.pi  # T(A)/T(0)
         omega_d = (m - 1) * math.pi / float(np.sum(dts / factor))

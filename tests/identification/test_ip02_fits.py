@@ -100,3 +100,22 @@ def test_errors():
         thesis_ip02.identify_pendulum(t, np.zeros_like(t), 0.2, 0.3)
     with pytest.raises(InputError, match="^added_mass: expected"):
         thesis_ip02.identify_car([], [], -1.0)
+
+
+@pytest.mark.parametrize("offset", [0.05, -0.02])
+def test_the_corrected_pendulum_fit_ignores_where_the_encoder_was_zeroed(offset):
+    """Round trip: the shipped virtual free oscillation with its angle shifted by a constant (a
+    real encoder zeroed a little off the bottom). Expected: the corrected method's xi, omega_n
+    and Jp move by under 0.1 % (before: a 0.05 rad shift made xi 25 times too large, silently).
+    The thesis's method, eqs. (3.25) and (3.28) as printed, is left as it is."""
+    from pathlib import Path
+
+    from coop.identification import logs
+
+    log = Path(__file__).resolve().parents[2] / "data" / "ip02" / "pendulum_free.csv"
+    df = logs.read(log, "pendulum")
+    t, a = df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy()
+    plain = thesis_ip02.identify_pendulum(t, a, Mp=0.230, lp=0.3302)
+    shifted = thesis_ip02.identify_pendulum(t, a + offset, Mp=0.230, lp=0.3302)
+    for key in ("xi", "omega_n", "Jp"):
+        assert getattr(shifted, key) == pytest.approx(getattr(plain, key), rel=1e-3), key
