@@ -652,25 +652,15 @@ def search(
     if best_seq is None:
         stuck = [i for i in range(N) if not np.isfinite(lower[i]).any()]  # no pattern has an LQR
         detail = (
-            (
-                "no sequence is proved feasible or infeasible"
-                if solver_failed
-                else "no sequence is feasible"
-            )
-            + (
-                f" ({len(failures)} SDPs failed; the first: {next(iter(failures.values()))})"
-                if failures
-                else ""
-            )
-            + (
-                f"; every pattern of {net.plants[stuck[0]].name} fails: {bounds.why[stuck[0]]}"
-                if stuck and stuck[0] in bounds.why
-                else ""
-            )
+            f" ({len(failures)} SDPs failed; the first: {next(iter(failures.values()))})"
+            if failures
+            else ""
+        ) + (
+            f"; every pattern of {net.plants[stuck[0]].name} fails: {bounds.why[stuck[0]]}"
+            if stuck and stuck[0] in bounds.why
+            else ""
         )
-        if solver_failed:  # not proved infeasible: the solver could not decide some SDPs
-            raise SolverFailure(f"Theorem 4.2, kappa={kappa}", "undecided", detail)
-        raise Infeasible(f"Theorem 4.2, kappa={kappa}", detail)
+        raise _no_sequence(f"Theorem 4.2, kappa={kappa}", detail, solver_failed)
     best_seq = _lowest_index_tie(net, kappa, best_seq, best_cost, exact)
     masks = [sum(1 << k for k in range(kappa) if best_seq[k] == i) for i in range(N)]
     cost = float(sum(exact[i, m] for i, m in enumerate(masks)))
@@ -694,6 +684,14 @@ def search(
     return SearchResult(
         kappa, best_seq, cost, bound, partial, certified, stats, plants, n_feasible, failures
     )
+
+
+def _no_sequence(problem: str, detail: str, undecided: bool) -> CoopError:
+    """The error of a search that found no feasible sequence (both engines): Infeasible when
+    every failure was proved, SolverFailure 'undecided' when the solver left some SDPs open."""
+    if undecided:
+        return SolverFailure(problem, "undecided", f"no sequence is proved feasible{detail}")
+    return Infeasible(problem, f"no sequence is feasible{detail}")
 
 
 def _lowest_index_tie(net, kappa, seq, cost, exact):

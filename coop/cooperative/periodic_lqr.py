@@ -405,6 +405,8 @@ def _require_stabilising(sp: SampledPlant, steps, L) -> None:
     """Refuse a Riccati solution whose gains leave the periodic closed loop unstable: where the
     cost does not see a mode on the stability boundary (``C = 0`` with an integrator), the
     recursion converges to ``P = 0, L = 0``, and the infimum of the cost is not attained."""
+    # the reduced steps change dimension (a held step has no input state), so the period's
+    # product is taken step by step here, not by coop.lyapunov.monodromy (square, one size)
     M = np.eye(steps[0].F.shape[1])
     for st, gain in zip(steps, L):
         M = (st.F + st.G @ gain if st.served else st.F) @ M

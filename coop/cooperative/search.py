@@ -24,7 +24,7 @@ from coop.cooperative import codesign, laws, periodic_lqr
 from coop.cooperative import dp
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError, SolverFailure, UnverifiedDesign
+from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
 from coop.sdp import lmi
 from coop.sdp.lmi import BOUND_TOLERANCE, RELATIVE_TOLERANCE
 from coop.sequences import (
@@ -146,13 +146,7 @@ def exhaustive(
     if not feasible:
         why = next((v.reason for v in values if not v.reason.endswith("pruned")), "")
         why = f"; the first: {why}" if why else ""
-        if undecided:  # not proved infeasible: the solver could not decide some SDPs
-            raise SolverFailure(
-                "Theorem 4.2",
-                "undecided",
-                f"no sequence is proved feasible for kappa in {kappas}{why}",
-            )
-        raise Infeasible("Theorem 4.2", f"no sequence is feasible for kappa in {kappas}{why}")
+        raise dp._no_sequence("Theorem 4.2", f" for kappa in {kappas}{why}", undecided)
     seq, value, parts, bound = best_of(
         feasible, lambda f: f[1], lambda f: (len(f[0]), thesis_index(f[0], net.N))
     )

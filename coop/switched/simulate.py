@@ -58,6 +58,19 @@ class Trajectory:
 MAX_STEPS = 1_000_000
 
 
+def _steps(steps) -> int:
+    """``steps`` as an int in ``1..MAX_STEPS``, or :class:`InputError` naming it."""
+    steps = validation.integer_at_least("steps", steps, 1)
+    if steps > MAX_STEPS:
+        raise InputError(
+            "steps",
+            f"at most {MAX_STEPS:,} simulation steps (each is a Python step, and the trajectory "
+            "is kept)",
+            f"{steps:,}",
+        )
+    return steps
+
+
 def switched(system: SwitchedSystem, rule: Rule, x0, steps: int) -> Trajectory:
     """Simulate ``x[n+1] = A_sigma[n] x[n]``, ``z[n] = C_sigma[n] x[n]`` (eq. 2.24).
 
@@ -90,14 +103,7 @@ def switched(system: SwitchedSystem, rule: Rule, x0, steps: int) -> Trajectory:
     ([0, 1, 0], (4, 3))
     """
     x0 = validation.matrix("x0", x0, rows=system.n, cols=1)[:, 0]
-    steps = validation.integer_at_least("steps", steps, 1)
-    if steps > MAX_STEPS:
-        raise InputError(
-            "steps",
-            f"at most {MAX_STEPS:,} simulation steps (each is a Python step, and the trajectory "
-            "is kept)",
-            f"{steps:,}",
-        )
+    steps = _steps(steps)
     x = np.empty((steps + 1, system.n))
     z = np.empty((steps, system.C[0].shape[0]))
     sigma = np.empty(steps, dtype=int)
@@ -230,9 +236,7 @@ def sampled_data(
     [1.0, 0.9, 0.81, 0.729]
     """
     h = validation.positive("h", h)
-    steps = validation.integer_at_least("steps", steps, 1)
-    if steps > MAX_STEPS:
-        raise InputError("steps", f"at most {MAX_STEPS:,} sampling periods", f"{steps:,}")
+    steps = _steps(steps)
     substeps = validation.integer_at_least("substeps", substeps, 1)
     states = [np.array(x, dtype=float) for x in x0]
     xs = [np.empty((steps + 1, s.size)) for s in states]
