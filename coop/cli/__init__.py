@@ -318,19 +318,13 @@ def _design_law(path, net):
 def cmd_analyze_log(args) -> int:
     from coop.cooperative import analysis as cooperative_analysis
     from coop.cooperative import measured_cost
+    from coop.identification import logs
     from coop.lab import closed_loop
     import numpy as np
 
     net = spec_io.load_network(args.spec)
     log = closed_loop.read_log(args.log, [(sp.n, sp.m) for sp in net.plants])
-    steps = np.diff(log.t)
-    # a real-time loop's timestamps jitter: each step within 10 % of h, their median within 1 %
-    if np.max(np.abs(steps - net.h)) > 0.1 * net.h or abs(np.median(steps) - net.h) > 0.01 * net.h:
-        raise InputError(
-            f"{args.log}: column time_s",
-            f"samples every h = {net.h} s, the spec's period (each step within 10 %)",
-            f"steps from {steps.min():.6g} to {steps.max():.6g} s",
-        )
+    logs.sample_period(log.t, f"{args.log}", h=net.h)  # a real-time loop's timestamps jitter
     cost = measured_cost.measured_cost(net, log.x, log.u)
     out = {
         **cost.to_dict(),

@@ -206,13 +206,13 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
     df = logs.read(path, "ip02")
     t = df.time_s.to_numpy()
     name = path.name
-    dt = np.diff(t)
-    h = float(np.median(dt))
-    if np.max(np.abs(dt - h)) > 0.1 * h:
+    h = logs.sample_period(t, name)
+    if h >= 0.5 / cutoff_hz:
         raise InputError(
             f"{name}: time_s",
-            "uniform sampling (steps within 10 % of their median)",
-            f"steps from {dt.min():.6g} to {dt.max():.6g} s",
+            f"a sampling period below {0.5 / cutoff_hz:g} s (the velocity filter's "
+            f"{cutoff_hz:g} Hz corner must lie below the Nyquist frequency); is the time in ms?",
+            f"one sample every {h:.6g} s",
         )
     alpha = df.pendulum_angle_rad.to_numpy()
     jumps = np.flatnonzero(np.abs(np.diff(alpha)) > _WRAP_JUMP)

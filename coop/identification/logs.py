@@ -6,7 +6,9 @@ A log is a CSV with a header row. Its sidecar (same name, ``.json``) says::
      "sample_rate_Hz": 1000.0, "generator": {...}, "sha256": "<of the CSV>"}
 
 Readers with a real IP02 export their logs with the same columns; the
-sidecar is optional. The loader rejects, naming the file and the column:
+sidecar is optional. Notes (lines starting with ``#``) may precede the header,
+and the text may be in the encodings rigs' tools write (see :func:`read_columns`).
+The loader rejects, naming the file and the column:
 missing columns, non-increasing time, NaNs, a unit in the sidecar that
 differs from the expected one, and a CSV whose SHA-256 no longer matches its
 sidecar.
@@ -14,6 +16,7 @@ sidecar.
 
 from __future__ import annotations
 
+import codecs
 import hashlib
 import io
 import json
@@ -24,12 +27,26 @@ import pandas as pd
 
 from coop.errors import InputError
 
-__all__ = ["KINDS", "MAX_LOG_BYTES", "sha256", "sidecar_path", "write", "read", "read_columns"]
+__all__ = [
+    "KINDS",
+    "MAX_LOG_BYTES",
+    "STEP_TOLERANCE",
+    "sha256",
+    "sidecar_path",
+    "write",
+    "read",
+    "read_columns",
+    "sample_period",
+]
 
 #: Largest log read [bytes]: about a million rows, 18 minutes of a rig logged at 1 kHz. The
 #: identifications' memory grows with a log's length; a longer log is refused before it is read
 #: (decimate it, or split it into runs: every command takes several).
 MAX_LOG_BYTES = 64 << 20
+
+#: How far each of a log's time steps may stray from the sampling period, relative to it: the
+#: timestamps of a real-time loop on a PC jitter, while the samples are still one period apart.
+STEP_TOLERANCE = 0.1
 
 #: Expected columns and units of each kind of log.
 KINDS = {
@@ -159,11 +176,29 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
     return read_columns(path, KINDS[kind])
 
 
+def _encoding(raw: bytes) -> str:
+    """The text encoding of a log's bytes: UTF-16 after its byte-order mark (a spreadsheet's
+    "Unicode text"), UTF-8 (with or without a mark), else Windows-1252 or Latin-1, which the
+    tools of many rigs write (a degree sign in a note or a header)."""
+    if raw.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        return "utf-16"
+    for encoding in ("utf-8-sig", "cp1252"):
+        try:
+            raw.decode(encoding)
+            return encoding
+        except UnicodeDecodeError:
+            pass
+    return "latin-1"  # decodes every byte
+
+
 def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
     :func:`read` does for the fixed kinds; the columns come back in that order. The separator is
     the header's commonest of ``,``, ``;`` (then with decimal commas) and tab; spaces around
-    names and after separators are dropped.
+    names and after separators are dropped. The text may be UTF-8, UTF-16 (with its byte-order
+    mark), Windows-1252 or Latin-1; blank lines and lines starting with ``#`` before the header
+    are skipped, and a last row cut short without a newline (a logger stopped mid-write) is not
+    read as a sample.
 
     Examples
     --------
@@ -178,7 +213,11 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     """
     path = Path(path)
     if not path.is_file():
-        raise InputError(str(path), "an existing CSV file", "no such file")
+        raise InputError(
+            str(path),
+            "an existing CSV file",
+            "not a regular file" if path.exists() else "no such file",
+        )
     if path.stat().st_size > MAX_LOG_BYTES:
         raise InputError(
             str(path),
@@ -219,17 +258,33 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
                 "the SHA-256 recorded in its sidecar",
                 "a different checksum (the CSV changed after its sidecar was written)",
             )
-    with path.open(encoding="utf-8", errors="replace") as f:
-        header = f.readline()
+    raw = path.read_bytes()
+    encoding = _encoding(raw)
+    head = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()
+    # lines before the header that are blank or start with '#' (a logger's notes) are skipped
+    skip = next((i for i, line in enumerate(head) if line.strip() and line[0] != "#"), 0)
+    header = head[skip] if head else ""
     # a log exported with ';' (and decimal commas, as spreadsheets in many locales write it) or
     # with tabs reads as one with ','; spaces after the separators are dropped
     sep = max(",;\t", key=header.count)
+    last = raw[-4096:].decode(encoding, errors="replace").rsplit("\n", 1)[-1]
+    # a logger stopped in the middle of a row leaves it short, without a newline: not a sample
+    cut_short = last.strip() != "" and last.count(sep) < header.count(sep)
     try:
-        df = pd.read_csv(path, sep=sep, skipinitialspace=True, decimal="," if sep == ";" else ".")
+        df = pd.read_csv(
+            io.BytesIO(raw),
+            sep=sep,
+            skipinitialspace=True,
+            decimal="," if sep == ";" else ".",
+            encoding=encoding,
+            skiprows=skip,
+        )
     except Exception as exc:
         raise InputError(
             str(path), "a CSV file with a header row", str(exc).splitlines()[0]
         ) from None
+    if cut_short:
+        df = df.iloc[:-1]
     df.columns = [str(c).strip() for c in df.columns]
     for col in expected:
         if col not in df.columns:
@@ -242,10 +297,12 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
         )
         if bad.any():
             row = int(np.flatnonzero(bad)[0])
+            raw_value = df[col].iloc[row]
             raise InputError(
                 f"{path.name}: column {col}",
                 "finite numeric values (no NaN or inf)",
-                f"{df[col].iloc[row]} at data row {row + 1}",
+                f"{'a missing value (empty, NA or nan)' if pd.isna(raw_value) else raw_value} "
+                f"at data row {row + 1}",
             )
         df[col] = values.astype(float)
     t = df["time_s"].to_numpy()
@@ -260,3 +317,42 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
         )
     df.attrs["path"] = str(path)
     return df[list(expected)]
+
+
+def sample_period(t, name: str, h: float | None = None) -> float:
+    """The sampling period of a log's time column ``t``: the median of its steps, each within
+    :data:`STEP_TOLERANCE` of it. With ``h`` given (a spec's period), the steps are held to
+    ``h`` instead and their median to within 1 % of it.
+
+    Raises
+    ------
+    InputError
+        Naming ``name``'s ``time_s`` column, with the range of its steps.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification import logs
+    >>> t = 0.01 * np.arange(100) + np.random.default_rng(0).uniform(-4e-4, 4e-4, 100)
+    >>> round(logs.sample_period(t, "run.csv"), 3)  # a PC loop's jittered timestamps
+    0.01
+    >>> logs.sample_period(t, "run.csv", h=0.02)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: run.csv: time_s: expected samples every h = 0.02 s, the spec's period ...
+    """
+    steps = np.diff(np.asarray(t, float))
+    median = float(np.median(steps))
+    period = median if h is None else h
+    if np.max(np.abs(steps - period)) > STEP_TOLERANCE * period or abs(median - period) > (
+        0.01 * period
+    ):
+        raise InputError(
+            f"{name}: time_s",
+            f"uniform sampling (each step within {STEP_TOLERANCE:.0%} of the median)"
+            if h is None
+            else f"samples every h = {h:g} s, the spec's period (each step within "
+            f"{STEP_TOLERANCE:.0%}, the median within 1 %)",
+            f"steps from {steps.min():.6g} to {steps.max():.6g} s",
+        )
+    return median

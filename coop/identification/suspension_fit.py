@@ -136,13 +136,11 @@ def read_log(path: str | Path):
     df = logs.read(path, "suspension")
     t = df.time_s.to_numpy()
     name = Path(path).name
-    dt = np.diff(t)
-    if dt.size < 10:
+    if t.size < 11:
         raise InputError(f"{name}: time_s", "at least 10 samples", f"{t.size}")
-    if np.max(np.abs(dt - dt.mean())) > 1e-3 * dt.mean() + 1e-9:
-        raise InputError(
-            f"{name}: time_s", "uniform sampling", f"steps from {dt.min():.6g} to {dt.max():.6g} s"
-        )
+    h = logs.sample_period(t, name)
+    if np.max(np.abs(np.diff(t) - h)) > 1e-3 * h:  # jittered timestamps: one sample each period
+        t = t[0] + h * np.arange(t.size)
     return (
         t,
         df.road_m.to_numpy(),

@@ -4,6 +4,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from coop.errors import InputError
@@ -117,3 +118,88 @@ def test_a_log_larger_than_the_bound_is_refused_before_it_is_read(tmp_path):
         f.truncate(logs.MAX_LOG_BYTES + 1)
     with pytest.raises(InputError, match=r"huge\.csv: expected a log of at most 64 MB"):
         logs.read(big, "car")
+
+
+def _write_bytes(path, data: bytes):
+    path.write_bytes(data)
+    logs.sidecar_path(path).unlink(missing_ok=True)
+    return path
+
+
+@pytest.mark.parametrize(
+    "encode",
+    [
+        lambda text: text.encode("utf-16"),  # a spreadsheet's "Unicode text", with its BOM
+        lambda text: ("# Winkel in °, Zeit in s\n" + text).encode("cp1252"),  # a Windows tool
+        lambda text: ("# angle in °\n\n# rig 3\n" + text).encode("latin-1"),
+        lambda text: ("# logged 2026-12-21 on rig 3\n" + text).encode("utf-8"),
+    ],
+    ids=["utf-16", "cp1252-note", "latin-1-notes", "utf-8-note"],
+)
+def test_other_encodings_and_a_loggers_notes_read_as_the_plain_log(tmp_path, encode):
+    """Round trip through the committed log re-encoded: expected to read to exactly the plain
+    log's values (UTF-16, Windows-1252 and Latin-1 are what rigs' tools write, and lines of
+    notes starting with '#' before the header are common; neither is a defect of the data)."""
+    p = _write_bytes(tmp_path / "car.csv", encode(CAR.read_text()))
+    same, plain = logs.read(p, "car"), logs.read(CAR, "car")
+    assert list(same.columns) == list(plain.columns)
+    assert (same.to_numpy() == plain.to_numpy()).all()
+
+
+@pytest.mark.parametrize("tail", ["0.9,0.1", "1.2"], ids=["two-fields", "one-field"])
+def test_a_last_row_cut_short_by_a_stopped_logger_is_not_a_sample(tmp_path, tail):
+    """A logger stopped mid-write leaves a last row with fewer fields and no newline: expected
+    to read as the log without that row (it was never a sample). The same short row in the
+    middle of the log is a defect, refused naming the row as a missing value."""
+    text = CAR.read_text()
+    p = _write_bytes(tmp_path / "car.csv", (text + tail).encode())
+    assert (logs.read(p, "car").to_numpy() == logs.read(CAR, "car").to_numpy()).all()
+    lines = text.splitlines()
+    _write_bytes(p, "\n".join(lines[:6] + [tail] + lines[6:]).encode() + b"\n")
+    with pytest.raises(
+        InputError, match=r"got a missing value \(empty, NA or nan\) at data row 6"
+    ):
+        logs.read(p, "car")
+
+
+def test_a_path_that_is_not_a_regular_file_says_so(tmp_path):
+    """/dev/null exists: expected 'not a regular file', not 'no such file'."""
+    with pytest.raises(InputError, match="expected an existing CSV file, got not a regular file"):
+        logs.read(tmp_path, "car")
+
+
+def test_jittered_timestamps_of_a_suspension_log_read_as_one_sample_per_period(tmp_path):
+    """A suspension log whose timestamps a PC loop jittered by up to 2 % of the period (the
+    samples themselves one period apart): expected to read as the logged one, uniform time at
+    the median step (within 0.1 % of the logged 2 ms) and the same samples; it was refused at
+    any jitter above 0.1 %. Jitter above STEP_TOLERANCE is still refused."""
+    from coop.identification import suspension_fit
+
+    plain = ROOT / "data" / "suspension" / "validation_chirp_small.csv"
+    df = logs.read(plain, "suspension")
+    rng = np.random.default_rng(1)
+    df.assign(time_s=df.time_s + rng.uniform(-4e-5, 4e-5, len(df))).to_csv(
+        tmp_path / "jitter.csv", index=False
+    )
+    t, *signals = suspension_fit.read_log(tmp_path / "jitter.csv")
+    t0, *signals0 = suspension_fit.read_log(plain)
+    assert np.max(np.abs(np.diff(t) / 0.002 - 1)) < 1e-3 and t[0] == pytest.approx(t0[0], abs=4e-5)
+    assert all(np.array_equal(a, b) for a, b in zip(signals, signals0))
+    df.assign(time_s=df.time_s + rng.uniform(-3e-4, 3e-4, len(df))).to_csv(
+        tmp_path / "bad.csv", index=False
+    )
+    with pytest.raises(InputError, match=r"bad\.csv: time_s: expected uniform sampling"):
+        suspension_fit.read_log(tmp_path / "bad.csv")
+
+
+def test_an_ip02_log_timed_in_milliseconds_is_refused_at_once(tmp_path):
+    """The real DFKI run with its time column in ms (every step 10 'seconds'): expected refused
+    while reading, naming time_s and the velocity filter's Nyquist bound (it took 100 s to fit and
+    then blamed the units of m, rad and V)."""
+    from coop.identification import cart_pendulum
+
+    real = ROOT / "data" / "real" / "ip02_dfki" / "converted" / "167332dirtran.csv"
+    df = logs.read(real, "ip02")
+    df.assign(time_s=df.time_s * 1000).to_csv(tmp_path / "ms.csv", index=False)
+    with pytest.raises(InputError, match=r"ms\.csv: time_s: expected a sampling period below "):
+        cart_pendulum.read_run(tmp_path / "ms.csv")
