@@ -47,6 +47,7 @@ import contextlib
 import json
 import math
 import os
+import re
 import sys
 import warnings
 
@@ -269,8 +270,12 @@ def cmd_design(args) -> int:
             robust=args.robust,
         )
     out = result.to_dict()
-    if args.engine == "fast":
-        out["search"]["workers"] = args.workers
+    out["search"]["workers"] = args.workers if args.engine == "fast" else 1
+    if args.engine != "fast" and workers > 1:
+        out["search"]["workers_note"] = (
+            f"--workers {workers} unused: the exhaustive engine runs serially, as the thesis's "
+            "appendix does; --engine fast runs on the workers"
+        )
     return _emit(args, out, report.design)
 
 
@@ -510,6 +515,12 @@ def cmd_reproduce(args) -> int:
 class _Parser(argparse.ArgumentParser):
     """argparse with its usage errors in one line, like every other error of ``coop``
     (``--help`` still prints the usage)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # a word that starts with a minus and a digit is a value, not an option: argparse alone
+        # takes only -3 and -2.5 as values, so --voltages -3,3 and --kappa -2-4 read as options
+        self._negative_number_matcher = re.compile(r"^-\.?\d")
 
     def error(self, message):
         self.exit(2, f"coop: error: {message} (see {self.prog} --help)\n")

@@ -97,6 +97,8 @@ def design(out) -> None:
             f"{search['sequences_failed']} failed "
             f"({search['sdps_solved']} SDPs, {search['periodic_lqrs']} periodic LQRs)"
         )
+    if "workers_note" in search:
+        print(f"  {search['workers_note']}")
     print(
         f"  guaranteed cost (Cor. 4.1, designed gains) {fmt(out['guaranteed_cost'])}; "
         f"SDP value {fmt(out['sdp_cost'])}; periodic LQR for this sequence "

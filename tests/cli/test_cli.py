@@ -186,6 +186,39 @@ def test_contradictory_friction_options_exit_2_naming_both():
     assert "--friction" in res.stderr and "--no-friction" in res.stderr
 
 
+def test_an_option_value_starting_with_a_minus_is_a_value():
+    """argparse reads only -3 or -2.5 as values, so --voltages -3,3 exited 2 with 'expected one
+    argument'. Expected: the step test runs for -3 V as for 3 V (the same |V|, the same safe
+    duration), --kappa -2-4 is refused naming --kappa, and a step the power module would clip
+    (above 10 V, the lab handout's limit) is refused naming the voltages."""
+    res = run("lab", "step-test", "--voltages", "-3,3", "--json")
+    assert res.returncode == 0, res.stderr
+    rows = json.loads(res.stdout)["steps"]
+    assert [r["voltage_V"] for r in rows] == [-3.0, 3.0]
+    assert rows[0]["duration_s"] == rows[1]["duration_s"] > 0
+    res = run("design", str(ROOT / "data" / "specs" / "chapter4_academic.yaml"), "--kappa", "-2-4")
+    assert res.returncode == 2 and res.stderr.startswith("coop: error: --kappa: expected")
+    res = run("lab", "step-test", "--voltages", "3,12")
+    assert res.returncode == 2 and "voltages: expected steps of at most 10 V" in res.stderr
+
+
+def test_workers_the_exhaustive_engine_cannot_use_are_reported_unused():
+    """--engine exhaustive runs serially (the thesis's enumeration); --workers 2 with it was
+    silently ignored. Expected: the same design, its JSON saying workers 1 with a note naming
+    --workers, and the text saying so."""
+    spec = str(ROOT / "data" / "specs" / "chapter4_academic.yaml")
+    args = ("design", spec, "--kappa", "4", "--engine", "exhaustive")
+    one = json.loads(run(*args, "--json").stdout)
+    two = json.loads(run(*args, "--workers", "2", "--json").stdout)
+    assert two["sequence"] == one["sequence"] and two["guaranteed_cost"] == one["guaranteed_cost"]
+    assert one["search"]["workers"] == two["search"]["workers"] == 1
+    assert (
+        "workers_note" not in one["search"]
+        and "--workers 2 unused" in two["search"]["workers_note"]
+    )
+    assert "--workers 2 unused" in run(*args, "--workers", "2", "--quiet").stdout
+
+
 def test_a_librarys_warning_does_not_reach_the_terminal(monkeypatch, capsys):
     """A solver's RuntimeWarning printed to stderr would make an error two lines or more; the
     command line leaves warnings out unless the user asks for them with -W."""
