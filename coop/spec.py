@@ -43,6 +43,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -190,6 +191,12 @@ def load(
         ...
     coop.errors.InputError: SPEC: h: expected a key given once, got a second 'h'
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputError(
+            field,
+            "the path of a YAML or JSON file (a spec already read: coop.spec.network_spec)",
+            type(path).__name__,
+        )
     path = Path(path)
     if not path.is_file():
         raise InputError(field, "an existing YAML or JSON file", str(path))

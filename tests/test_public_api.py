@@ -196,3 +196,24 @@ def test_certify_checks_its_arguments():
         coop.certify(net, found.sequence, found.plants[:1])
     with pytest.raises(coop.InputError, match=r"sequence: expected indices in 0..1, got 3"):
         coop.certify(net, (0, 3), found.plants)
+
+
+def test_a_wrong_kind_of_argument_is_named_not_a_type_error():
+    """A user's slips at the public API, each expected to be one InputError naming the argument
+    (they were TypeErrors from inside): gains that are not a list of pairs for
+    corollary_4_1, and a spec already read (a dict) for load_network and load_switched."""
+    from coop.examples import two_integrators
+
+    net = two_integrators()
+    for gains, got in ((None, "NoneType"), (3, "int")):
+        with pytest.raises(
+            coop.InputError, match=rf"^gains: expected one \(L, K\) per plant \(2\), got {got}$"
+        ):
+            coop.corollary_4_1(net, gains, [0, 1])
+    with pytest.raises(coop.InputError, match=r"^plants\[0\]: expected a pair \(L, K\)"):
+        coop.corollary_4_1(net, [np.zeros((1, 2)), np.zeros((1, 2))], [0, 1])
+    for load in (coop.load_network, coop.load_switched):
+        with pytest.raises(
+            coop.InputError, match=r"^SPEC: expected the path of a YAML or JSON file .* got dict$"
+        ):
+            load({"h": 0.2, "plants": []})

@@ -82,6 +82,12 @@ def as_gains(net: Network, gains: Sequence) -> tuple[Gains, ...]:
         ...
     coop.errors.InputError: gains: expected one (L, K) per plant (2), ...
     """
+    try:
+        gains = list(gains)
+    except TypeError:
+        raise InputError(
+            "gains", f"one (L, K) per plant ({net.N})", type(gains).__name__
+        ) from None
     if len(gains) != net.N:
         raise InputError("gains", f"one (L, K) per plant ({net.N})", f"{len(gains)}")
     return tuple(_gain(f"plants[{i}]", g, sp) for i, (g, sp) in enumerate(zip(gains, net.plants)))
@@ -89,7 +95,10 @@ def as_gains(net: Network, gains: Sequence) -> tuple[Gains, ...]:
 
 def _gain(field: str, g, sp) -> Gains:
     """One plant's ``(L, K)`` (``K = None``: zero), checked against its sizes."""
-    L, K = g
+    try:
+        L, K = g
+    except (TypeError, ValueError):
+        raise InputError(field, "a pair (L, K) (K may be None)", type(g).__name__) from None
     L = validation.matrix(f"{field}.L", L, rows=sp.m, cols=sp.n)
     K = (
         np.zeros((sp.m, sp.m))
