@@ -20,6 +20,7 @@ import codecs
 import hashlib
 import io
 import json
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -176,6 +177,36 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
     return read_columns(path, KINDS[kind])
 
 
+#: The first bytes of files that are not CSV text but are often taken for a log.
+_BINARY = {
+    b"MATLAB": "a MATLAB MAT-file (save the signals with writematrix or writetable as CSV)",
+    b"\x89HDF": "an HDF5 file (a MAT-file of version 7.3?); save the signals as CSV",
+    b"PK\x03\x04": "a zip archive (an Excel or OpenDocument workbook?); save the sheet as CSV",
+    b"\xd0\xcf\x11\xe0": "an Excel 97 workbook; save the sheet as CSV",
+}
+
+
+def _text_bytes(path: Path, raw: bytes) -> bytes:
+    """A log's bytes as text: a gzip-compressed log is decompressed (to at most
+    :data:`MAX_LOG_BYTES`); a binary file is refused, naming what it looks like."""
+    if raw.startswith(b"\x1f\x8b"):
+        try:
+            inflate = zlib.decompressobj(wbits=31)
+            raw = inflate.decompress(raw, MAX_LOG_BYTES + 1)
+        except zlib.error as exc:
+            raise InputError(str(path), "a readable gzip file", str(exc)) from None
+        if len(raw) > MAX_LOG_BYTES:
+            raise InputError(
+                str(path), f"a log of at most {MAX_LOG_BYTES >> 20} MB", "more, decompressed"
+            )
+    for magic, what in _BINARY.items():
+        if raw.startswith(magic):
+            raise InputError(str(path), "a CSV text file", what)
+    if b"\x00" in raw[:4096] and not raw.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        raise InputError(str(path), "a CSV text file", "a binary file (NUL bytes)")
+    return raw
+
+
 def _encoding(raw: bytes) -> str:
     """The text encoding of a log's bytes: UTF-16 after its byte-order mark (a spreadsheet's
     "Unicode text"), UTF-8 (with or without a mark), else Windows-1252 or Latin-1, which the
@@ -258,7 +289,7 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
                 "the SHA-256 recorded in its sidecar",
                 "a different checksum (the CSV changed after its sidecar was written)",
             )
-    raw = path.read_bytes()
+    raw = _text_bytes(path, path.read_bytes())
     encoding = _encoding(raw)
     head = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()
     # lines before the header that are blank or start with '#' (a logger's notes) are skipped
@@ -289,7 +320,10 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     for col in expected:
         if col not in df.columns:
             raise InputError(
-                f"{path.name}: column {col}", "present", f"missing (columns: {list(df.columns)})"
+                f"{path.name}: column {col}",
+                "present",
+                f"missing (columns: {[c[:40] for c in df.columns[:12]]}"
+                + (f" and {len(df.columns) - 12} more)" if len(df.columns) > 12 else ")"),
             )
         values = pd.to_numeric(df[col], errors="coerce")
         bad = values.isna().to_numpy() | ~np.isfinite(

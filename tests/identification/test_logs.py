@@ -203,3 +203,36 @@ def test_an_ip02_log_timed_in_milliseconds_is_refused_at_once(tmp_path):
     df.assign(time_s=df.time_s * 1000).to_csv(tmp_path / "ms.csv", index=False)
     with pytest.raises(InputError, match=r"ms\.csv: time_s: expected a sampling period below "):
         cart_pendulum.read_run(tmp_path / "ms.csv")
+
+
+def test_a_gzipped_log_reads_as_the_plain_one_and_cannot_inflate_past_the_bound(tmp_path):
+    """A log compressed with gzip (as rigs' archives keep them): expected to read to exactly the
+    plain log's values. One that would inflate past MAX_LOG_BYTES (a zip bomb: 65 MB of one
+    character, a few hundred kB compressed) is refused without inflating it whole."""
+    import gzip
+
+    p = _write_bytes(tmp_path / "car.csv.gz", gzip.compress(CAR.read_bytes()))
+    assert (logs.read(p, "car").to_numpy() == logs.read(CAR, "car").to_numpy()).all()
+    bomb = _write_bytes(tmp_path / "bomb.csv", gzip.compress(b"0" * (logs.MAX_LOG_BYTES + 1)))
+    assert bomb.stat().st_size < 1 << 20
+    with pytest.raises(InputError, match=r"bomb\.csv: expected a log of at most 64 MB, got more"):
+        logs.read(bomb, "car")
+
+
+@pytest.mark.parametrize(
+    "head, what",
+    [
+        (b"MATLAB 5.0 MAT-file, Platform: GLNXA64", "a MATLAB MAT-file"),
+        (b"\x89HDF\r\n\x1a\n\x00\x00", "an HDF5 file"),
+        (b"PK\x03\x04\x14\x00\x06\x00", "a zip archive"),
+        (b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1", "an Excel 97 workbook"),
+        (b"time_s,voltage_V\x00\x00\x01\x02", "a binary file"),
+    ],
+    ids=["mat", "hdf5", "xlsx", "xls", "nul"],
+)
+def test_a_binary_file_taken_for_a_log_is_named_for_what_it_is(tmp_path, head, what):
+    """A MAT-file or a workbook passed where a CSV belongs: expected one line saying what the
+    file looks like (it printed its binary header as the 'columns' found)."""
+    p = _write_bytes(tmp_path / "run.csv", head + bytes(range(256)) * 4)
+    with pytest.raises(InputError, match=rf"run\.csv: expected a CSV text file, got {what}"):
+        logs.read(p, "car")
