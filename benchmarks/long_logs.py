@@ -1,7 +1,13 @@
-"""Time and peak memory of ``coop identify ip02`` on long logs sampled fast (issue 20: memory
-stays bounded; a rig logged at 1 kHz for minutes is ordinary).
+"""Time and peak memory of ``coop identify ip02`` (or ``suspension``) on long logs sampled fast
+(issue 20: memory stays bounded; a rig logged at 1 kHz for minutes is ordinary).
 
-Usage: python benchmarks/long_logs.py [--durations 4,16,60,120]
+Usage: python benchmarks/long_logs.py [--kind ip02|suspension] [--durations 4,16,60,120]
+
+``--kind suspension`` writes the virtual suspension's road and force chirps (500 Hz, seeded,
+default durations 30,120,600 s) and identifies each: the fit simulates at most
+:data:`coop.identification.suspension_fit.MAX_FIT_SAMPLES` samples of a log (in windows spread
+over it), so its time stops growing with the log's length; the same targets apply. Measured
+before the windows (commit 0550211): 120 s took 50 s on a quiet host.
 
 Writes the virtual lab's 1.5 Hz, 4 V square-wave run (``coop.lab.virtual_ip02``, 1 kHz, seeded)
 for each duration, identifies each in its own process, and prints the wall time and the peak
@@ -28,9 +34,22 @@ MAX_MB = 400.0
 LONGEST_S = 30.0
 
 
-def write_log(path: Path, duration: float) -> Path:
+def write_log(path: Path, duration: float, kind: str) -> Path:
     sys.path.insert(0, str(ROOT))
     from coop.identification import logs
+
+    if kind == "suspension":
+        from coop.lab.virtual_suspension import Experiment, VirtualSuspension
+
+        run = Experiment(
+            "long",
+            "train",
+            duration,
+            road=dict(amplitude=3e-3, f0=0.5, f1=12.0),
+            force=dict(amplitude=3.0, f0=0.7, f1=15.0),
+        )
+        columns = VirtualSuspension(seed=3).experiment(run)
+        return logs.write(path, columns, "suspension", {"synthetic": True})
     from coop.lab.virtual_ip02 import LabConfig, VirtualIP02
     from coop.plants import ip02
 
@@ -39,9 +58,10 @@ def write_log(path: Path, duration: float) -> Path:
     return logs.write(path, run, "ip02", {"synthetic": True, "duration_s": duration})
 
 
-def measure(log: Path) -> tuple[float, float]:
+def measure(log: Path, kind: str) -> tuple[float, float]:
     """Wall time [s] and peak resident memory [MB] of one identification, in its own process."""
-    cmd = [sys.executable, "-m", "coop", "identify", "ip02", str(log), "--sheet", "identified"]
+    cmd = [sys.executable, "-m", "coop", "identify", kind, str(log)]
+    cmd += ["--sheet", "identified"] if kind == "ip02" else []
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     _, status, usage = os.wait4(proc.pid, 0)
@@ -53,15 +73,21 @@ def measure(log: Path) -> tuple[float, float]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--durations", default="4,16,60,120", help="log lengths [s], comma-separated")
+    ap.add_argument("--kind", default="ip02", choices=["ip02", "suspension"])
+    ap.add_argument("--durations", default=None, help="log lengths [s], comma-separated")
     args = ap.parse_args()
-    durations = sorted(float(d) for d in args.durations.split(","))
+    default = "4,16,60,120" if args.kind == "ip02" else "30,120,600"
+    durations = sorted(float(d) for d in (args.durations or default).split(","))
+    rate = 1000 if args.kind == "ip02" else 500
     folder = Path(tempfile.mkdtemp())
     rows = []
     for d in durations:
-        wall, mb = measure(write_log(folder / f"square_{d:g}s.csv", d))
+        wall, mb = measure(write_log(folder / f"{args.kind}_{d:g}s.csv", d, args.kind), args.kind)
         rows.append((d, wall, mb))
-        print(f"{d:6g} s at 1 kHz ({int(d * 1000) + 1} samples): {wall:6.1f} s, peak {mb:6.0f} MB")
+        print(
+            f"{d:6g} s at {rate} Hz ({int(d * rate) + 1} samples): {wall:6.1f} s, "
+            f"peak {mb:6.0f} MB"
+        )
     memory_ok = all(mb < MAX_MB for _, _, mb in rows)
     time_ok = rows[-1][1] < LONGEST_S
     verdict = {True: "meets", False: "MISSES"}

@@ -285,6 +285,7 @@ def suspension(out) -> None:
             f"{r['tyre_percent']:.1f} %"
             f"  (linear part: {r['linear_deflection_percent']:.1f} %, "
             f"{r['linear_tyre_percent']:.1f} %)"
+            + (f"; fitted on {r['fitted_s']:.0f} s of it" if r.get("fitted_s") else "")
         )
 
 

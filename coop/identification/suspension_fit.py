@@ -87,6 +87,8 @@ __all__ = [
     "identify_suspension",
     "response_peak_hz",
     "SELECTION_BLOCKS",
+    "MAX_FIT_SAMPLES",
+    "FIT_WINDOWS",
     "SELECTION_MARGIN",
     "PLAUSIBLE_FACTOR",
     "MAX_LAG_S",
@@ -319,7 +321,7 @@ class SuspensionFit:
     confidence95: dict  # parameter -> half-width of the 95 % interval (same units)
     residual: float  # RMS of the scaled residuals at the optimum
     starts: int
-    fits: list  # [{log, role, deflection_percent, tyre_percent, linear_...}]
+    fits: list  # [{log, role, deflection_percent, tyre_percent, linear_..., fitted_s}]
     modes: list
     model: str = "friction"  # the model estimated: "friction" or "linear"
     selection: dict = None  # how it was chosen: {"by", "held_out_percent": {...}, "blocks"}
@@ -458,6 +460,13 @@ def _params(theta, Ms):
 #: Blocks each training log is cut into for the held-out choice between the friction and the
 #: linear model (the even blocks train and the odd ones score, then the other way round).
 SELECTION_BLOCKS = 6
+#: Most samples of one training log that the fit simulates: 60 s at 500 Hz. A longer log is
+#: fitted on :data:`FIT_WINDOWS` windows of a quarter of that, spread evenly over it, each with
+#: its own initial state and offsets, so that the fit's time stops growing with a log's length
+#: (a 120 s log took 50 s, a 15-minute one would take minutes). Its scores are still those of
+#: the whole log. Shorter logs are fitted whole, as before.
+MAX_FIT_SAMPLES = 30_000
+FIT_WINDOWS = 4
 #: How much better [fit percentage points] the friction model must predict the held-out blocks
 #: to be kept over the linear one.
 SELECTION_MARGIN = 0.1
@@ -488,6 +497,17 @@ class _Segment:
             self.direction[sl],
             self.scale,
         )
+
+
+def _fit_windows(seg: _Segment) -> list[_Segment]:
+    """The stretches of a training log that the fit simulates (see :data:`MAX_FIT_SAMPLES`)."""
+    if seg.t.size <= MAX_FIT_SAMPLES:
+        return [seg]
+    size = MAX_FIT_SAMPLES // FIT_WINDOWS
+    return [
+        seg.part(lo, lo + size)
+        for lo in np.linspace(0, seg.t.size - size, FIT_WINDOWS).astype(int)
+    ]
 
 
 def _segment(name: str, data) -> _Segment:
@@ -781,7 +801,8 @@ def identify_suspension(
                 f"(three periods of the lowest nominal mode, {lowest:.2f} Hz)",
                 f"{t[-1] - t[0]:.3g} s",
             )
-    segments = [_segment(p.name, data[p]) for p in train]
+    windows = [_fit_windows(_segment(p.name, data[p])) for p in train]
+    segments = [w for log in windows for w in log]
 
     ratio = Ms / nominal.Ms  # a start consistent with the held mass
     # ... and with the measured first mode: the stiffnesses scaled by the squared ratio of the
@@ -831,8 +852,8 @@ def identify_suspension(
         free_friction[7] = True
         res, theta = _least_squares(segments, linear[1], free_friction, Ms, offsets)
         fitted["friction"] = (res, theta, free_friction)
+    h = float(segments[0].t[1] - segments[0].t[0])
     if friction is None:
-        h = float(segments[0].t[1] - segments[0].t[0])
         usable = max(2, min(blocks, int(min(seg.t.size for seg in segments) * h * lowest / 3.0)))
         held = {
             m: _held_out_percent(segments, th, fr, Ms, offsets, usable)
@@ -857,7 +878,7 @@ def identify_suspension(
     prm, gain, tau, fc = _params(theta, Ms)
     _plausible(prm, gain, tau, fc, nominal)
     m, k = best.fun.size, best.x.size
-    s2 = 2 * best.cost / max(m - k, 1) * _correlation_time(best.fun, len(train) * 2)
+    s2 = 2 * best.cost / max(m - k, 1) * _correlation_time(best.fun, len(segments) * 2)
     sd_free = np.sqrt(np.clip(np.diag(s2 * linalg.pinv(best.jac.T @ best.jac)), 0, None))
     sd = np.zeros(theta.size)
     sd[free] = sd_free
@@ -871,9 +892,13 @@ def identify_suspension(
     if model == "friction":
         conf["friction_N"] = float(1.96 * sd[7])
     rows = [
-        {"log": p.name, "role": role, **_fits(_segment(p.name, data[p]), theta, Ms, offsets)}
-        for role, group in (("train", train), ("validate", validate))
-        for p in group
+        {"log": p.name, "role": "train", **_fits(_segment(p.name, data[p]), theta, Ms, offsets)}
+        | {"fitted_s": sum(w.t.size - 1 for w in log) * h}  # all of it, or its windows
+        for p, log in zip(train, windows)
+    ] + [
+        {"log": p.name, "role": "validate", **_fits(_segment(p.name, data[p]), theta, Ms, offsets)}
+        | {"fitted_s": 0.0}  # only scored
+        for p in validate
     ]
     peak = {"measured": measured_peak, "model": response_peak_hz(None, prm, gain)}
     return SuspensionFit(

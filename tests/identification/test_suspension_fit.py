@@ -214,3 +214,30 @@ def test_deflection_response_against_the_thesis_form_and_statics():
     assert suspension_fit.deflection_response(p, -1.5, [1e-7])[0] == pytest.approx(
         1.5 / p.Ks, rel=1e-6
     )
+
+
+def test_a_long_log_is_fitted_on_spread_windows_and_scored_whole(tmp_path, thesis):
+    """A 120 s log of the virtual rig at 500 Hz (60,001 samples, twice MAX_FIT_SAMPLES): the fit
+    simulates FIT_WINDOWS windows of 15 s spread over it (fitted_s 60 s) instead of the whole
+    log, so its time stops growing with the log's length (18 s against 74 s whole, by hand).
+    Expected, before the run: every ratio within 3 % of the rig's truth (the issue's
+    requirement; by hand the whole-log fit and the windows' both came within 0.4 %), and the
+    scores, taken on the whole log, above 99 %."""
+    truth = SuspensionParameters(**thesis["chapter3_suspension"]["parameters"])
+    lab = VirtualSuspension(seed=3)
+    run = Experiment(
+        "long",
+        "train",
+        120.0,
+        road=dict(amplitude=3e-3, f0=0.5, f1=12.0),
+        force=dict(amplitude=3.0, f0=0.7, f1=15.0),
+    )
+    path = logs.write(tmp_path / "long.csv", lab.experiment(run), "suspension", {})
+    fit = suspension_fit.identify_suspension([path], starts=1)
+    (row,) = fit.fits
+    windows = suspension_fit.FIT_WINDOWS
+    size = suspension_fit.MAX_FIT_SAMPLES // windows
+    assert row["fitted_s"] == pytest.approx(windows * (size - 1) * 0.002)
+    err = ratios(fit.parameters, fit.force_gain) / ratios(truth, 1.0) - 1
+    assert np.all(np.abs(err) <= 0.03), err
+    assert row["deflection_percent"] > 99 and row["tyre_percent"] > 99, row
