@@ -7,12 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coop import validation
 from coop.cooperative import codesign, weights
 from coop.cooperative import dp
 from coop.cooperative import model
 from coop.cooperative import search as design_search
 from coop.examples import chapter4_academic_example
-from coop.errors import ImplausibleModel
 from coop.plants import ip02, suspension
 from coop.reproduce.published import values
 from coop.sequences import one_based, unserved, zero_based
@@ -106,7 +106,7 @@ class ExperimentWeights:
     scale_rows: tuple  # (kappa, sequence, published cost) used for the scales
     scale_residuals: np.ndarray
     network: model.Network
-    unit_network: model.Network  # the same plants with unit-scale weights
+    unit_network: model.Network  # the same plants with unit-scale weights, at 0.01 s
     unit_costs: np.ndarray  # unit_costs[k, i]: plant i's Theorem 4.2 value in scale row k
 
 
@@ -144,8 +144,11 @@ def experiment_weights(
        repeated and kappa = 6 prints [1 2]'s cost beside a sequence that repeats [1 2 2]
        (:data:`DISTINCT_COST_KAPPAS`), so neither is a further number to fit.
 
-    ``h`` defaults to the published 0.01 s; with another ``h`` the weights are still fitted to
-    the published gains and costs (which were computed for 0.01 s), so treat it as a what-if.
+    The weights are always recovered at the published h = 0.01 s, at which the printed gains
+    and Table 4.1 were computed (``unit_network`` is sampled there). ``network`` is sampled at
+    ``h`` (default that same 0.01 s): the recovered output weights are those of the continuous
+    cost, which eq. (4.12) preserves at any period, so another ``h`` is the what-if "the same
+    plants and cost, sampled at h".
 
     Examples
     --------
@@ -158,13 +161,14 @@ def experiment_weights(
     (2, True)
     """
     pub = values()["chapter4_experiment"]
-    h = pub["h"] if h is None else h
+    at = pub["h"]  # the period of the printed gains and costs, which the recovery fits
+    h = at if h is None else validation.positive("h", h)
     (A1, B1), (A2, B2, H2) = experiment_plants_unit()
     L1, L2 = pub["kappa_4_gains"]["L1"], pub["kappa_4_gains"]["L2"]
     row = (A2[1:2, :], B2[1:2, :])
-    f1 = weights.recover(A1, B1, L1, 2 * h, starts=starts, seed=seed)
-    f2 = weights.recover(A2, B2, L2, 2 * h, extra_row=row, starts=starts, seed=seed)
-    f2d = weights.recover(A2, B2, L2, 2 * h, starts=starts, seed=seed)
+    f1 = weights.recover(A1, B1, L1, 2 * at, starts=starts, seed=seed)
+    f2 = weights.recover(A2, B2, L2, 2 * at, extra_row=row, starts=starts, seed=seed)
+    f2d = weights.recover(A2, B2, L2, 2 * at, starts=starts, seed=seed)
     C1, D1 = f1.matrices()
     C2, D2 = f2.matrices(row)
     H1 = np.array(pub["H1"], dtype=float)
@@ -173,7 +177,7 @@ def experiment_weights(
             model.plant(A1, B1, C1, D1, H1, "pendulum"),
             model.plant(A2, B2, C2, D2, H2, "suspension"),
         ],
-        h,
+        at,
     )
     table = pub["table_4_1"]
     rows = [
@@ -190,17 +194,7 @@ def experiment_weights(
             for _, seq, _ in rows
         ]
     )
-    try:
-        c, res = weights.fit_scales(M, [cost for _, _, cost in rows])
-    except ImplausibleModel as exc:
-        if h == pub["h"]:
-            raise
-        raise ImplausibleModel(
-            exc.what,
-            exc.value,
-            f"{exc.cause} at h = {h:g} s (Table 4.1 was computed at "
-            f"h = {pub['h']:g} s; keep that h to recover the weights)",
-        ) from None
+    c, res = weights.fit_scales(M, [cost for _, _, cost in rows])
     scaled = model.network(
         [
             model.plant(A1, B1, np.sqrt(c[0]) * C1, np.sqrt(c[0]) * D1, H1, "pendulum"),

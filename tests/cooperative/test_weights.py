@@ -95,3 +95,26 @@ def test_a_scale_fitted_to_zero_is_refused_not_turned_into_a_plant_without_cost(
 
     with pytest.raises(ImplausibleModel, match="plant 2's weights came out 0"):
         fit_scales(np.array([[1.0, 0.0], [0.0, 1.0]]), np.array([1.0, -1.0]))
+
+
+def test_chapter_5_at_another_h_designs_the_weights_recovered_at_the_printed_h():
+    """Chapter 5 at -p h 0.02 stopped: the weights were recovered at 0.02 s from gains and costs
+    printed for 0.01 s, and no positive scale fitted. Expected: the recovery is always at the
+    printed 0.01 s (an identity: the same weights, scales and continuous plants as at h = 0.01,
+    entry for entry), only the design's network is sampled at 0.02 s, and it designs with a
+    verified certificate at kappa = 4."""
+    import coop
+    from coop.reproduce import chapter4
+
+    at, other = (
+        chapter4.experiment_weights(starts=1),
+        chapter4.experiment_weights(starts=1, h=0.02),
+    )
+    assert other.network.h == 0.02 and other.unit_network.h == at.unit_network.h == 0.01
+    assert np.array_equal(other.scales, at.scales)
+    for a, b in zip(at.network.plants, other.network.plants):
+        for key in "ABCDH":
+            assert np.array_equal(getattr(a.plant, key), getattr(b.plant, key)), key
+    assert coop.design(other.network, 4).certificate.verified
+    with pytest.raises(coop.InputError, match="^h: expected a finite number > 0, got -0.01"):
+        chapter4.experiment_weights(starts=1, h=-0.01)
