@@ -254,6 +254,8 @@ def suspension(out) -> None:
             f"{fmt(c['friction_N'])};"
             " Coulomb friction between the plates, not part of the design's model)"
         )
+    if out.get("partial"):
+        print("  WARNING: partial result (interrupted): not every stage of the fit ran")
     sel = out.get("selection", {})
     held = sel.get("held_out_percent")
     print(

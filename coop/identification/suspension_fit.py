@@ -328,6 +328,7 @@ class SuspensionFit:
     offsets: bool = True  # initial state, offsets and drifts estimated per log
     response_peak_hz: dict = None  # {"measured", "model"}: the force-to-deflection peak
     actuator_tau_s: float = 0.0  # the actuator's first-order lag (not in the design's model)
+    partial: bool = False  # interrupted (Ctrl-C): the best fit of the stages finished
 
     def predict(self, path, linear: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """The plate positions ``(zs, zus)`` the fitted model gives on a log: with the log's own
@@ -367,6 +368,7 @@ class SuspensionFit:
             "offsets_estimated": self.offsets,
             "actuator_tau_s": self.actuator_tau_s,
             "response_peak_hz": dict(self.response_peak_hz or {}),
+            "partial": self.partial,
         }
 
 
@@ -731,7 +733,9 @@ def identify_suspension(
 ) -> SuspensionFit:
     """Fit ``Mus, Ks, Kus, Bs, Bus``, ``force_gain``, the actuator's lag ``actuator_tau_s`` and, if
     the friction model is chosen, the plates' Coulomb friction ``friction_N`` to logs, with ``Ms``
-    held (see the module).
+    held (see the module). A Ctrl-C after the first start returns the best fit of the stages
+    finished, marked ``partial`` (its ``selection`` says how far it got); before it, the
+    ``KeyboardInterrupt`` propagates.
 
     Parameters
     ----------
@@ -823,6 +827,7 @@ def identify_suspension(
             nominal.Bus * ratio * np.sqrt(k),
         ]
     )
+    h = float(segments[0].t[1] - segments[0].t[0])
     rng = np.random.default_rng(seed)
     candidates = [np.r_[base, s, 0.0, 0.0] for s in (1.0, -1.0)]
     for _ in range(starts - 1):
@@ -831,49 +836,65 @@ def identify_suspension(
     # the starts without the lag (a lag free from the start can run off to absurd values and
     # take thousands of evaluations), then the lag from the best of them, from two values
     no_lag = np.array([True] * 6 + [False, False])
-    linear = None
-    for x0 in candidates:
-        res, theta = _least_squares(segments, x0, no_lag, Ms, offsets, max_nfev=START_EVALUATIONS)
-        if linear is None or res.cost < linear[0].cost:
-            linear = (res, theta, no_lag)
     free_linear = np.array([True] * 6 + [actuator_lag, False])
-    if actuator_lag:
-        for tau0 in TAU_STARTS_S:
+    linear, fitted, done = None, {}, 0
+    try:  # Ctrl-C after the first start keeps the best fit of the stages finished
+        for x0 in candidates:
             res, theta = _least_squares(
-                segments, np.r_[linear[1][:6], np.sqrt(tau0), 0.0], free_linear, Ms, offsets
+                segments, x0, no_lag, Ms, offsets, max_nfev=START_EVALUATIONS
             )
-            if res.cost < linear[0].cost or linear[2] is no_lag:
-                linear = (res, theta, free_linear)
-    else:
-        linear = _least_squares(segments, linear[1], free_linear, Ms, offsets) + (free_linear,)
-    fitted = {"linear": linear}
-    if friction is not False:
-        free_friction = free_linear.copy()
-        free_friction[7] = True
-        res, theta = _least_squares(segments, linear[1], free_friction, Ms, offsets)
-        fitted["friction"] = (res, theta, free_friction)
-    h = float(segments[0].t[1] - segments[0].t[0])
-    if friction is None:
-        usable = max(2, min(blocks, int(min(seg.t.size for seg in segments) * h * lowest / 3.0)))
-        held = {
-            m: _held_out_percent(segments, th, fr, Ms, offsets, usable)
-            for m, (_, th, fr) in fitted.items()
-        }
-        # the larger model must earn its parameter: it is kept only if it predicts the held-out
-        # blocks better by more than SELECTION_MARGIN points
-        model = (
-            "friction"
-            if "friction" in held and held["friction"] > held["linear"] + SELECTION_MARGIN
-            else "linear"
-        )
+            done += 1
+            if linear is None or res.cost < linear[0].cost:
+                linear = (res, theta, no_lag)
+        if actuator_lag:
+            for tau0 in TAU_STARTS_S:
+                res, theta = _least_squares(
+                    segments, np.r_[linear[1][:6], np.sqrt(tau0), 0.0], free_linear, Ms, offsets
+                )
+                if res.cost < linear[0].cost or linear[2] is no_lag:
+                    linear = (res, theta, free_linear)
+        else:
+            linear = _least_squares(segments, linear[1], free_linear, Ms, offsets) + (free_linear,)
+        fitted["linear"] = linear
+        if friction is not False:
+            free_friction = free_linear.copy()
+            free_friction[7] = True
+            res, theta = _least_squares(segments, linear[1], free_friction, Ms, offsets)
+            fitted["friction"] = (res, theta, free_friction)
+        if friction is None:
+            usable = max(
+                2, min(blocks, int(min(seg.t.size for seg in segments) * h * lowest / 3.0))
+            )
+            held = {
+                m: _held_out_percent(segments, th, fr, Ms, offsets, usable)
+                for m, (_, th, fr) in fitted.items()
+            }
+            # the larger model must earn its parameter: it is kept only if it predicts the
+            # held-out blocks better by more than SELECTION_MARGIN points
+            model = (
+                "friction"
+                if "friction" in held and held["friction"] > held["linear"] + SELECTION_MARGIN
+                else "linear"
+            )
+            selection = {
+                "by": "held-out fit over alternate blocks of the training logs",
+                "blocks": usable,
+                "held_out_percent": held,
+            }
+        else:
+            model = "friction" if friction else "linear"
+            selection = {"by": f"forced (friction={friction})"}
+        partial = False
+    except KeyboardInterrupt:
+        if linear is None:
+            raise
+        fitted.setdefault("linear", linear)
+        model = "friction" if friction and "friction" in fitted else "linear"
         selection = {
-            "by": "held-out fit over alternate blocks of the training logs",
-            "blocks": usable,
-            "held_out_percent": held,
+            "by": f"interrupted (Ctrl-C) after {done} of {len(candidates)} starts: the best "
+            f"{model} fit of the stages finished"
         }
-    else:
-        model = "friction" if friction else "linear"
-        selection = {"by": f"forced (friction={friction})"}
+        partial = True
     best, theta, free = fitted[model]
     prm, gain, tau, fc = _params(theta, Ms)
     _plausible(prm, gain, tau, fc, nominal)
@@ -885,7 +906,7 @@ def identify_suspension(
     values = [prm.Mus, prm.Ks, prm.Kus, prm.Bs, prm.Bus]
     conf = {name: float(1.96 * v * s) for name, v, s in zip(FITTED[:5], values, sd[:5])}
     conf["force_gain"] = float(1.96 * sd[5])
-    if actuator_lag:
+    if free[6]:  # the lag was fitted (not when an interrupt came before its stage)
         conf["actuator_tau_s"] = float(
             1.96 * 2 * abs(theta[6]) * sd[6]
         )  # d(tau) = 2 sqrt(tau) d(sqrt(tau))
@@ -916,4 +937,5 @@ def identify_suspension(
         offsets,
         peak,
         tau,
+        partial,
     )

@@ -7,6 +7,7 @@ examples of a class; the limits they hit are the documented ones (README, "Limit
 """
 
 import json
+import math
 import resource
 import subprocess
 import sys
@@ -218,6 +219,47 @@ def test_ctrl_c_during_a_switched_study_returns_the_periods_finished():
             assert d["results"] and isinstance(d["partial"], bool)
             if d["partial"]:
                 assert len(d["results"]) < 5 or "metzler" not in d
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_a_suspension_fit_keeps_the_best_fit_of_the_stages_finished():
+    """``identify suspension`` interrupted part way (it said 'interrupted before any result'
+    for its whole 10 s): after the first start the best fit so far is printed, marked partial
+    and saying how far it got, with finite parameters and the logs' scores (exit 0); before
+    it, one line (exit 130); never a traceback, and within 2 s of the Ctrl-C."""
+    import signal
+    import time
+
+    logs_dir = ROOT / "data" / "suspension"
+    seen = set()
+    for delay in (0.3, 3.0, 5.0):
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "coop", "identify", "suspension"]
+            + [str(logs_dir / f) for f in ("road_chirp.csv", "force_chirp.csv")]
+            + ["--validate", str(logs_dir / "validation_road_square.csv"), "--json"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=ROOT,
+        )
+        time.sleep(delay)
+        sent = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=120)
+        assert "Traceback" not in err, (delay, err)
+        assert time.monotonic() - sent < 2.0, delay
+        if proc.returncode == 130:
+            assert err.strip() == "coop: interrupted before any result was found"
+            seen.add("nothing")
+            continue
+        assert proc.returncode == 0, (delay, err)
+        d = json.loads(out)
+        assert all(math.isfinite(v) for v in d["parameters"].values())
+        assert len(d["fit"]) == 3 and isinstance(d["partial"], bool)
+        if d["partial"]:
+            assert d["selection"]["by"].startswith("interrupted (Ctrl-C) after ")
+            seen.add("partial")
+    assert "partial" in seen, seen  # 3 s is inside the starts on any host we run on
 
 
 @pytest.mark.slow
