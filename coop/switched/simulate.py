@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coop import validation
-from coop.errors import InputError
+from coop.errors import InputError, NumericalError
 from coop.switched.rules import Rule
 from coop.switched.system import SwitchedSystem
 
@@ -224,6 +224,12 @@ def sampled_data(
     -------
     SampledDataTrajectory
 
+    Raises
+    ------
+    NumericalError
+        When a plant's state stops being finite (an unstable closed loop overflowed), naming
+        the plant and the time, before ``decide`` is handed it.
+
     Examples
     --------
     An integrator ``x' = u`` with ``u = -x`` held over ``h = 0.1``: ``x`` shrinks by ``0.9`` a
@@ -253,6 +259,12 @@ def sampled_data(
             u = us[-1][i]
             for k in range(substeps):
                 states[i] = rk4_step(lambda tt, xx: f(tt, xx, u), t + k * dt, states[i], dt)
+            if not np.all(np.isfinite(states[i])):  # before a controller is handed NaN
+                raise NumericalError(
+                    "simulation",
+                    f"plant {i + 1}'s state diverged (not finite) by t = {t + h:.6g} s: the "
+                    "closed loop is unstable on this plant",
+                )
     for i, s in enumerate(states):
         xs[i][steps] = s
     u_arrays = tuple(np.array([step[i] for step in us]) for i in range(len(states)))
