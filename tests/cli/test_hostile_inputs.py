@@ -180,42 +180,41 @@ def test_an_overflowing_cost_is_a_numerical_failure_not_infeasible(tmp_path, sca
 
 
 @pytest.mark.slow
-def test_ctrl_c_during_a_switched_study_returns_the_periods_finished():
-    """``switched --kappa 2-6 --metzler-step 0.05`` interrupted part way: the periods finished are
-    printed, marked partial (exit 0), or one line if none was (exit 130); never a traceback."""
+def _interrupted(args, delay: float, within: float = 2.0) -> subprocess.CompletedProcess:
+    """``python -m coop ARGS`` sent a Ctrl-C after ``delay`` seconds: its output, once asserted
+    free of a traceback and back within ``within`` seconds of the signal."""
     import signal
     import time
 
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "coop", *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
+    time.sleep(delay)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    took = time.monotonic() - sent
+    assert "Traceback" not in err, (args, delay, err)
+    assert took < within, (args, delay, took)
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def test_ctrl_c_during_a_switched_study_returns_the_periods_finished():
+    """``switched --kappa 2-6 --metzler-step 0.05`` interrupted part way: the periods finished are
+    printed, marked partial (exit 0), or one line if none was (exit 130); never a traceback."""
     for delay in (0.5, 3.0, 6.0):
-        proc = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "coop",
-                "switched",
-                str(CH2),
-                "--kappa",
-                "2-6",
-                "--metzler-step",
-                "0.05",
-                "--json",
-            ],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            cwd=ROOT,
+        res = _interrupted(
+            ["switched", CH2, "--kappa", "2-6", "--metzler-step", "0.05", "--json"], delay
         )
-        time.sleep(delay)
-        sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=120)
-        assert "Traceback" not in err, (delay, err)
-        assert time.monotonic() - sent < 2.0, delay
-        if proc.returncode == 130:
-            assert err.strip() == "coop: interrupted before any result was found"
+        if res.returncode == 130:
+            assert res.stderr.strip() == "coop: interrupted before any result was found"
         else:
-            assert proc.returncode == 0, (delay, err)
-            d = json.loads(out)
+            assert res.returncode == 0, (delay, res.stderr)
+            d = json.loads(res.stdout)
             assert d["results"] and isinstance(d["partial"], bool)
             if d["partial"]:
                 assert len(d["results"]) < 5 or "metzler" not in d
@@ -227,33 +226,18 @@ def test_ctrl_c_during_a_suspension_fit_keeps_the_best_fit_of_the_stages_finishe
     for its whole 10 s): after the first start the best fit so far is printed, marked partial
     and saying how far it got, with finite parameters and the logs' scores (exit 0); before
     it, one line (exit 130); never a traceback, and within 2 s of the Ctrl-C."""
-    import signal
-    import time
-
     logs_dir = ROOT / "data" / "suspension"
+    args = ["identify", "suspension", logs_dir / "road_chirp.csv", logs_dir / "force_chirp.csv"]
+    args += ["--validate", logs_dir / "validation_road_square.csv", "--json"]
     seen = set()
     for delay in (0.3, 3.0, 5.0):
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "coop", "identify", "suspension"]
-            + [str(logs_dir / f) for f in ("road_chirp.csv", "force_chirp.csv")]
-            + ["--validate", str(logs_dir / "validation_road_square.csv"), "--json"],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            cwd=ROOT,
-        )
-        time.sleep(delay)
-        sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=120)
-        assert "Traceback" not in err, (delay, err)
-        assert time.monotonic() - sent < 2.0, delay
-        if proc.returncode == 130:
-            assert err.strip() == "coop: interrupted before any result was found"
+        res = _interrupted(args, delay)
+        if res.returncode == 130:
+            assert res.stderr.strip() == "coop: interrupted before any result was found"
             seen.add("nothing")
             continue
-        assert proc.returncode == 0, (delay, err)
-        d = json.loads(out)
+        assert res.returncode == 0, (delay, res.stderr)
+        d = json.loads(res.stdout)
         assert all(math.isfinite(v) for v in d["parameters"].values())
         assert len(d["fit"]) == 3 and isinstance(d["partial"], bool)
         if d["partial"]:
@@ -266,37 +250,12 @@ def test_ctrl_c_during_a_suspension_fit_keeps_the_best_fit_of_the_stages_finishe
 def test_ctrl_c_during_a_loss_study_keeps_the_trials_done():
     """``compare --loss`` interrupted in its Monte Carlo: the comparison and the trials finished
     are printed, marked partial, with the count done (exit 0)."""
-    import signal
-    import time
-
     spec = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "coop",
-            "compare",
-            str(spec),
-            "--kappa",
-            "4",
-            "--loss",
-            "0.2",
-            "--trials",
-            "200000",
-            "--json",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=ROOT,
+    res = _interrupted(
+        ["compare", spec, "--kappa", "4", "--loss", "0.2", "--trials", "200000", "--json"], 5.0
     )
-    time.sleep(5.0)
-    sent = time.monotonic()
-    proc.send_signal(signal.SIGINT)
-    out, err = proc.communicate(timeout=120)
-    assert "Traceback" not in err and proc.returncode == 0, err
-    assert time.monotonic() - sent < 2.0
-    d = json.loads(out)
+    assert res.returncode == 0, res.stderr
+    d = json.loads(res.stdout)
     assert d["schedulers"]  # the comparison itself
     if d["loss"] is None:
         assert d["loss_interrupted"] is True
@@ -427,37 +386,24 @@ def test_ctrl_c_at_ten_moments_of_a_design():
     with workers) and either prints the best design so far, marked partial (exit 0; a run that
     had already finished is not partial), or says in one line that nothing was found (exit 130).
     Never a traceback."""
-    import signal
-    import time
-
     spec = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
     for i in range(10):
         delay = 0.3 + 0.4 * i
         extra = (["--json"] if i % 2 == 0 else ["--quiet"]) + (
             ["--workers", "2"] if i % 3 == 0 else []
         )
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "coop", "design", str(spec), "--kappa", "2-9", *extra],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            cwd=ROOT,
-        )
-        time.sleep(delay)
-        sent = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=120)
-        took = time.monotonic() - sent
         where = f"delay {delay:.1f} s, {extra}"
-        assert "Traceback" not in err, where
-        assert took < (2.0 if "--workers" in extra else 1.0), (where, took)
-        if proc.returncode == 130:
-            done = subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
-            assert one_line(done) == "coop: interrupted before any result was found", where
+        res = _interrupted(
+            ["design", spec, "--kappa", "2-9", *extra],
+            delay,
+            within=2.0 if "--workers" in extra else 1.0,
+        )
+        if res.returncode == 130:
+            assert one_line(res) == "coop: interrupted before any result was found", where
         else:
-            assert proc.returncode == 0, (where, err)
+            assert res.returncode == 0, (where, res.stderr)
             if "--json" in extra:
-                d = json.loads(out)
+                d = json.loads(res.stdout)
                 assert isinstance(d["search"]["partial"], bool) and d["sequence"], where
             else:
-                assert "sequence" in out, where
+                assert "sequence" in res.stdout, where
