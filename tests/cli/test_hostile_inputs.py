@@ -179,7 +179,6 @@ def test_an_overflowing_cost_is_a_numerical_failure_not_infeasible(tmp_path, sca
     assert words in line and "infeasible" not in line
 
 
-@pytest.mark.slow
 def _interrupted(args, delay: float, within: float = 2.0) -> subprocess.CompletedProcess:
     """``python -m coop ARGS`` sent a Ctrl-C after ``delay`` seconds: its output, once asserted
     free of a traceback and back within ``within`` seconds of the signal."""
@@ -203,6 +202,7 @@ def _interrupted(args, delay: float, within: float = 2.0) -> subprocess.Complete
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_a_switched_study_returns_the_periods_finished():
     """``switched --kappa 2-6 --metzler-step 0.05`` interrupted part way: the periods finished are
     printed, marked partial (exit 0), or one line if none was (exit 130); never a traceback."""
