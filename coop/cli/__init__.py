@@ -63,14 +63,12 @@ __all__ = ["parse_kappa", "build_parser", "main"]
 
 def parse_kappa(text: str) -> list[int]:
     """``"4"`` -> [4]; ``"2-6"`` -> [2, 3, 4, 5, 6]."""
-    try:
-        if "-" in text:
-            lo, hi = (int(p) for p in text.split("-", 1))
-        else:
-            lo = hi = int(text)
-    except ValueError:
-        raise InputError("--kappa", "an integer or a range like 2-6", repr(text)) from None
-    if lo < 1 or hi < lo:
+    match = re.fullmatch(r"\s*(-?\d+)\s*(?:-\s*(-?\d+)\s*)?", text)
+    if not match:
+        raise InputError("--kappa", "an integer or a range like 2-6", repr(text))
+    lo = int(match[1])
+    hi = lo if match[2] is None else int(match[2])
+    if lo < 1 or hi < lo:  # -4 and -2-4 are integers, below 1
         raise InputError("--kappa", "1 <= first <= last (kappa >= 1)", repr(text))
     if hi - lo >= MAX_KAPPA_RANGE:
         raise InputError("--kappa", f"a range of at most {MAX_KAPPA_RANGE} periods", repr(text))

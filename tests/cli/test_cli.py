@@ -189,15 +189,22 @@ def test_contradictory_friction_options_exit_2_naming_both():
 def test_an_option_value_starting_with_a_minus_is_a_value():
     """argparse reads only -3 or -2.5 as values, so --voltages -3,3 exited 2 with 'expected one
     argument'. Expected: the step test runs for -3 V as for 3 V (the same |V|, the same safe
-    duration), --kappa -2-4 is refused naming --kappa, and a step the power module would clip
+    duration), --kappa -2-4 or -4 is refused as a kappa below 1 (they are integers; any other
+    word, as not one), and a step the power module would clip
     (above 10 V, the lab handout's limit) is refused naming the voltages."""
     res = run("lab", "step-test", "--voltages", "-3,3", "--json")
     assert res.returncode == 0, res.stderr
     rows = json.loads(res.stdout)["steps"]
     assert [r["voltage_V"] for r in rows] == [-3.0, 3.0]
     assert rows[0]["duration_s"] == rows[1]["duration_s"] > 0
-    res = run("design", str(ROOT / "data" / "specs" / "chapter4_academic.yaml"), "--kappa", "-2-4")
-    assert res.returncode == 2 and res.stderr.startswith("coop: error: --kappa: expected")
+    spec = str(ROOT / "data" / "specs" / "chapter4_academic.yaml")
+    for kappa in ("-2-4", "-4", "0", "5-3"):
+        res = run("design", spec, "--kappa", kappa)
+        assert res.returncode == 2, kappa
+        assert "--kappa: expected 1 <= first <= last (kappa >= 1)" in res.stderr, res.stderr
+    for kappa in ("4.0", "2-", "two", "2-4-6"):
+        res = run("design", spec, "--kappa", kappa)
+        assert "--kappa: expected an integer or a range like 2-6" in res.stderr, res.stderr
     res = run("lab", "step-test", "--voltages", "3,12")
     assert res.returncode == 2 and "voltages: expected steps of at most 10 V" in res.stderr
 
