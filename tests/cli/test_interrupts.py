@@ -194,7 +194,7 @@ except KeyboardInterrupt:
                 with open("/proc/%d/stat" % pid) as f:
                     if f.read().rsplit(")", 1)[1].split()[0] in ("Z", "X"):
                         return True
-            except FileNotFoundError:
+            except (FileNotFoundError, ProcessLookupError):  # gone, or going while read
                 return True
             time.sleep(0.1)
         return False
