@@ -268,7 +268,7 @@ def cmd_design(args) -> int:
             robust=args.robust,
         )
     out = result.to_dict()
-    out["search"]["workers"] = args.workers if args.engine == "fast" else 1
+    out["search"]["workers"] = workers if args.engine == "fast" else 1
     if args.engine != "fast" and workers > 1:
         out["search"]["workers_note"] = (
             f"--workers {workers} unused: the exhaustive engine runs serially, as the thesis's "
@@ -327,7 +327,7 @@ def cmd_analyze_log(args) -> int:
 
     net = spec_io.load_network(args.spec)
     log = closed_loop.read_log(args.log, [(sp.n, sp.m) for sp in net.plants])
-    logs.sample_period(log.t, f"{args.log}", h=net.h)  # a real-time loop's timestamps jitter
+    logs.sample_period(log.t, str(args.log), h=net.h)  # a real-time loop's timestamps jitter
     cost = measured_cost.measured_cost(net, log.x, log.u)
     out = {
         **cost.to_dict(),

@@ -188,7 +188,7 @@ class Actuators:
     ((10.0, 15.0), (None, None))
     """
 
-    voltage_limit_V: float | None = 10.0
+    voltage_limit_V: float | None = ip02.VOLTAGE_LIMIT_V
     force_limit_N: float | None = 15.0
 
     @classmethod

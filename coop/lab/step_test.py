@@ -22,8 +22,7 @@ from typing import Sequence
 
 from coop import validation
 from coop.errors import InputError
-from coop.lab.experiment import Actuators
-from coop.plants.ip02 import IP02Parameters
+from coop.plants.ip02 import VOLTAGE_LIMIT_V, IP02Parameters
 
 __all__ = ["TRAVEL_LIMIT_M", "MARGIN", "StepDuration", "step_durations"]
 
@@ -115,11 +114,10 @@ def step_durations(
         V = float(V)
         if not math.isfinite(V) or V == 0:
             raise InputError("voltages", "non-zero finite voltages", repr(V))
-        if abs(V) > Actuators().voltage_limit_V:  # the power module would clip the step
+        if abs(V) > VOLTAGE_LIMIT_V:  # the power module would clip the step
             raise InputError(
                 "voltages",
-                f"steps of at most {Actuators().voltage_limit_V:g} V (the IP02 power module's "
-                "limit)",
+                f"steps of at most {VOLTAGE_LIMIT_V:g} V (the IP02 power module's limit)",
                 repr(V),
             )
         t_max = travel * p.Beq / (p.Aeq * abs(V))

@@ -26,6 +26,7 @@ from coop.errors import InputError
 
 __all__ = [
     "STATE",
+    "VOLTAGE_LIMIT_V",
     "parameter_file",
     "IP02Parameters",
     "PARAMETER_SETS",
@@ -43,6 +44,9 @@ __all__ = [
 ]
 
 STATE = ("xc [m]", "theta [rad]", "xc_dot [m/s]", "theta_dot [rad/s]")
+#: The most the IP02's power module delivers to the motor [V], either way (the lab handout's
+#: limit).
+VOLTAGE_LIMIT_V = 10.0
 _DATA = Path(__file__).with_name("ip02_parameters.json")
 
 
