@@ -168,6 +168,8 @@ def cmd_switched(args) -> int:
     )
     rows, met = result
     out = {"results": [r.to_dict() for r in rows], "partial": result.partial}
+    if result.infeasible:  # periods without a feasible sequence (the others are in results)
+        out["infeasible"] = [{"kappa": k, "reason": why} for k, why in result.infeasible]
     if met is not None:
         out["metzler"] = met.to_dict()
     return _emit(args, out, lambda o: report.switched(o, args.metzler_step))

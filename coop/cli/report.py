@@ -213,7 +213,10 @@ def example_4(result) -> None:
 def switched(out, metzler_step=None) -> None:
     """``switched``: Corollary 2.1 per kappa, and Theorem 2.2 on a Metzler grid if asked."""
     print(f"{'kappa':>5}  {'guaranteed':>12}  {'periodic':>12}  {'state-dep.':>12}  sequence")
-    for r in out["results"]:
+    for r in sorted(out["results"] + out.get("infeasible", []), key=lambda r: r["kappa"]):
+        if "reason" in r:  # a period without a feasible sequence
+            print(f"{r['kappa']:>5}  infeasible: {r['reason']}")
+            continue
         seq = " ".join(map(str, r["sequence"]))
         print(
             f"{r['kappa']:>5}  {fmt(r['guaranteed_cost']):>12}  {fmt(r['periodic_cost']):>12}  "

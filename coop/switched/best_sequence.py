@@ -10,7 +10,7 @@ from typing import Iterable
 
 from coop import validation
 from coop.errors import Infeasible
-from coop.sequences import best_of, enumerable, sequences, thesis_index
+from coop.sequences import best_of, enumerable, one_based, sequences, thesis_index
 from coop.switched.system import SwitchedSystem
 from coop.switched.time_varying import PeriodicDesign, corollary_2_1
 
@@ -145,7 +145,12 @@ def corollary_2_1_search(
             outcomes.append(Outcome(seq, None, exc.reason))
     feasible = [o.design for o in outcomes if o.feasible]
     if not feasible:
-        raise Infeasible(f"Corollary 2.1, kappa={kappa}", "no sequence of C(kappa) is feasible")
+        first = outcomes[0]
+        raise Infeasible(
+            f"Corollary 2.1, kappa={kappa}",
+            "no sequence of C(kappa) is feasible; the first, "
+            f"({' '.join(map(str, one_based(first.sequence)))}): {first.reason}",
+        )
     return SwitchedSearchResult(kappa, pick_best(feasible, system.N), tuple(outcomes))
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Iterable
 
 from coop import validation
-from coop.errors import InputError
+from coop.errors import Infeasible, InputError
 from coop.sdp import lmi
 from coop.sequences import enumerable, one_based, thesis_index
 from coop.switched import metzler, simulate
@@ -194,7 +194,9 @@ class Study:
     """The study's rows; unpacks as ``rows, metzler`` (as it always has).
 
     ``partial`` is True when Ctrl-C stopped it: ``rows`` are the periods finished before, and
-    the Metzler row is missing unless it was finished too.
+    the Metzler row is missing unless it was finished too. ``infeasible`` holds
+    ``(kappa, reason)`` for every period at which no sequence of ``C(kappa)`` is feasible
+    (at kappa = 1 when every subsystem alone is unstable): a row of the sweep, not its end.
 
     Examples
     --------
@@ -209,6 +211,7 @@ class Study:
     rows: list
     metzler: MetzlerRow | None
     partial: bool = False
+    infeasible: tuple = ()
 
     def __iter__(self):
         return iter((self.rows, self.metzler))
@@ -226,13 +229,16 @@ def run(
     """The whole study: one :class:`KappaRow` per kappa and, if asked, a :class:`MetzlerRow`.
 
     Ctrl-C returns the periods finished so far, marked ``partial``; before the first is
-    finished it propagates.
+    finished it propagates. A period at which no sequence is feasible is recorded in
+    :attr:`Study.infeasible` and the sweep goes on.
 
     Raises
     ------
     InputError
         A bad ``kappa``, ``steps``, ``m``, solver name or grid step, or more sequences than
         :data:`coop.sequences.MAX_SEQUENCES`; all checked before any SDP.
+    Infeasible
+        If no period of ``kappas`` has a feasible sequence (the first period's error).
 
     Examples
     --------
@@ -257,14 +263,23 @@ def run(
         from tqdm.auto import tqdm
 
         kappas = tqdm(kappas, desc="kappa")
-    rows, met = [], None
+    rows, met, infeasible = [], None, []
     try:
         for k in kappas:
-            rows.append(kappa_row(system, k, steps, m, solver, progress))
+            try:
+                rows.append(kappa_row(system, k, steps, m, solver, progress))
+            except Infeasible as exc:
+                infeasible.append((k, exc))
+        if not rows and infeasible:
+            raise infeasible[0][1]
         if metzler_step is not None:
             met = metzler_row(system, metzler_step, steps, m, solver, progress)
     except KeyboardInterrupt:
         if not rows:
             raise
-        return Study(rows, met, True)
-    return Study(rows, met, False)
+        return Study(rows, met, True, _reasons(infeasible))
+    return Study(rows, met, False, _reasons(infeasible))
+
+
+def _reasons(infeasible) -> tuple:
+    return tuple((k, exc.reason) for k, exc in infeasible)

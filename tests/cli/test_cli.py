@@ -46,6 +46,25 @@ def test_switched_without_metzler_has_no_key():
     assert "metzler" not in json.loads(res.stdout)
 
 
+def test_a_sweep_through_an_infeasible_period_reports_it_and_goes_on():
+    """Expected: ``--kappa 1-2`` on chapter 2's example, whose subsystems are both unstable, so
+    kappa = 1 is infeasible (see tests/switched/test_study.py). Before: the whole sweep ended in
+    one error line (exit 1). Now exit 0: ``results`` holds kappa 2 with the keys it always had,
+    and the new key ``infeasible`` names kappa 1 with the reason; the text says so in kappa's
+    order. Alone, ``--kappa 1`` is still the one error line (exit 1)."""
+    res = run("switched", str(SPEC), "--kappa", "1-2", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert [r["kappa"] for r in out["results"]] == [2]
+    assert [r["kappa"] for r in out["infeasible"]] == [1]
+    assert "does not stabilise" in out["infeasible"][0]["reason"]
+    text = run("switched", str(SPEC), "--kappa", "1-2", "--quiet").stdout.splitlines()
+    assert text[1].split()[:2] == ["1", "infeasible:"] and text[2].split()[0] == "2"
+    alone = run("switched", str(SPEC), "--kappa", "1", "--quiet")
+    assert alone.returncode == 1 and alone.stderr.count("\n") == 1
+    assert "kappa=1: infeasible" in alone.stderr
+
+
 def test_reproduce_table_2_1_json(thesis):
     res = run("reproduce", "table-2.1", "--json")
     assert res.returncode == 0, res.stderr
