@@ -58,3 +58,27 @@ def test_figures_use_the_book_style_and_no_smaller_text():
         assert not small, f"{path.name}: text smaller than {MIN_FONT_PT} pt: {small}"
         for w in re.findall(r"figsize=\(([0-9.]+),", code):
             assert float(w) <= 6.5, f"{path.name}: figsize width {w} in"
+
+
+def test_every_notebook_assertion_says_what_failed():
+    """A student who runs a chapter with other parameters and breaks one of its checks reads
+    what was expected and what came out (with the parameter to change where one is to blame),
+    not a bare ``AssertionError``: every ``assert`` in the notebooks' code carries a message.
+    Expected: none without one (there were 32 before, e.g. chapter 5's weight recovery with
+    ``-p weight_starts 2``)."""
+    import ast
+
+    bare = []
+    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
+        for n, cell in enumerate(json.loads(path.read_text())["cells"]):
+            if cell["cell_type"] != "code":
+                continue
+            source = "\n".join(
+                line
+                for line in "".join(cell["source"]).splitlines()
+                if not line.lstrip().startswith(("%", "!"))
+            )
+            for node in ast.walk(ast.parse(source)):
+                if isinstance(node, ast.Assert) and node.msg is None:
+                    bare.append(f"{path.name}, cell {n}, line {node.lineno}")
+    assert not bare, "assertions without a message:\n" + "\n".join(bare)
