@@ -7,7 +7,10 @@ Usage: python benchmarks/long_logs.py [--kind ip02|suspension] [--durations 4,16
 default durations 30,120,600 s) and identifies each: the fit simulates at most
 :data:`coop.identification.suspension_fit.MAX_FIT_SAMPLES` samples of a log (in windows spread
 over it), so its time stops growing with the log's length; the same targets apply. Measured
-before the windows (commit 0550211): 120 s took 50 s on a quiet host.
+before the windows (commit 0550211): 120 s took 50 s on a quiet host. The scores are taken on
+the whole log, its offsets estimated chunk by chunk
+(:data:`coop.identification.suspension_fit.OFFSET_CHUNK`): the largest log read (2200 s, 64 MB,
+``--durations 2200``) peaked at 579 MB with the basis formed whole, 321 MB chunked.
 
 Writes the virtual lab's 1.5 Hz, 4 V square-wave run (``coop.lab.virtual_ip02``, 1 kHz, seeded)
 for each duration, identifies each in its own process, and prints the wall time and the peak

@@ -537,22 +537,59 @@ def _response(seg: _Segment, theta, Ms, offsets: bool, friction: bool = True):
     y = _dlsim(Ad, Bd, Cd, Dd, np.column_stack([seg.zr, seg.F, direct]))
     if not offsets:
         return y[:, 0], y[:, 1]
+    sx, su = seg.scale
+    gram, rhs = 0.0, 0.0
+    whole = list(_offset_basis(seg, y, Ad, Cd)) if seg.t.size <= OFFSET_CHUNK else None
+    for _, basis, err in whole or _offset_basis(seg, y, Ad, Cd):
+        gram, rhs = gram + basis.T @ basis, rhs + basis.T @ err
+    d = 1.0 / np.sqrt(np.where(np.diag(gram) > 0, np.diag(gram), 1.0))
+    scaled = gram * d[:, None] * d[None, :]
+    try:  # the normal equations of columns scaled to unit norm: fast, well conditioned here
+        coef = d * np.linalg.solve(scaled, d * rhs)
+    except np.linalg.LinAlgError:  # singular: the least-norm solution, as lstsq of the basis
+        coef = d * np.linalg.lstsq(scaled, d * rhs, rcond=None)[0]
+    zs, zus = y[:, 0].copy(), y[:, 1].copy()
+    for part, basis, _ in whole or _offset_basis(seg, y, Ad, Cd):  # formed again if chunked
+        fitted = basis @ coef
+        zs[part] += sx * fitted[: fitted.size // 2]
+        zus[part] += su * fitted[fitted.size // 2 :]
+    return zs, zus
+
+
+#: Samples of a stretch whose offset basis (see :func:`_offset_basis`) is formed at once. A
+#: stretch that the fit simulates is shorter and takes one chunk; the whole-log scores of a
+#: long log accumulate their normal equations chunk by chunk, so that their memory stays that
+#: of the log (a 37-minute log at 500 Hz peaked at 579 MB with the basis formed whole).
+OFFSET_CHUNK = 1 << 16
+
+
+def _offset_basis(seg: _Segment, y, Ad, Cd):
+    """``(slice, basis, err)`` per chunk of :data:`OFFSET_CHUNK` samples of ``seg``: the scaled
+    columns of the initial state's free response, the two offsets and the two drifts, rows
+    ``zs`` then ``zus``, and the scaled errors of the simulation ``y`` from rest."""
     n, m = seg.t.size, Ad.shape[0]
     sx, su = seg.scale
-    free = _free_response(Ad, Cd, n)  # (n, 2, states)
     tau_ = (seg.t - seg.t[0]) / max(seg.t[-1] - seg.t[0], 1e-12)
-    basis = np.zeros((2 * n, m + 4))  # scaled columns: initial state, offsets (2), drifts (2)
-    basis[:n, :m], basis[:n, m], basis[:n, m + 2] = free[:, 0, :] / sx, 1.0 / sx, tau_ / sx
-    basis[n:, :m], basis[n:, m + 1], basis[n:, m + 3] = free[:, 1, :] / su, 1.0 / su, tau_ / su
-    err = np.concatenate([(seg.zs - y[:, 0]) / sx, (seg.zus - y[:, 1]) / su])
-    gram, rhs = basis.T @ basis, basis.T @ err
-    d = 1.0 / np.sqrt(np.where(np.diag(gram) > 0, np.diag(gram), 1.0))
-    try:  # the normal equations of columns scaled to unit norm: fast, well conditioned here
-        coef = d * np.linalg.solve(gram * d[:, None] * d[None, :], d * rhs)
-    except np.linalg.LinAlgError:
-        coef, *_ = np.linalg.lstsq(basis, err, rcond=None)
-    fitted = basis @ coef
-    return y[:, 0] + sx * fitted[:n], y[:, 1] + su * fitted[n:]
+    start = Cd
+    for lo in range(0, n, OFFSET_CHUNK):
+        part = slice(lo, min(lo + OFFSET_CHUNK, n))
+        k = part.stop - lo
+        free = _free_response(Ad, start, k)  # (k, 2, states): Cd Ad^j for j in the chunk
+        basis = np.zeros((2 * k, m + 4))  # initial state, offsets (2), drifts (2)
+        basis[:k, :m], basis[:k, m], basis[:k, m + 2] = (
+            free[:, 0, :] / sx,
+            1.0 / sx,
+            tau_[part] / sx,
+        )
+        basis[k:, :m], basis[k:, m + 1], basis[k:, m + 3] = (
+            free[:, 1, :] / su,
+            1.0 / su,
+            tau_[part] / su,
+        )
+        err = np.concatenate([(seg.zs[part] - y[part, 0]) / sx, (seg.zus[part] - y[part, 1]) / su])
+        yield part, basis, err
+        if part.stop < n:
+            start = start @ np.linalg.matrix_power(Ad, OFFSET_CHUNK)
 
 
 def _fits(seg: _Segment, theta, Ms, offsets) -> dict:

@@ -241,3 +241,21 @@ def test_a_long_log_is_fitted_on_spread_windows_and_scored_whole(tmp_path, thesi
     err = ratios(fit.parameters, fit.force_gain) / ratios(truth, 1.0) - 1
     assert np.all(np.abs(err) <= 0.03), err
     assert row["deflection_percent"] > 99 and row["tyre_percent"] > 99, row
+
+
+def test_a_long_stretchs_offsets_are_fitted_chunk_by_chunk_as_if_whole(monkeypatch):
+    """The whole-log scores of a long log estimate its initial state, offsets and drifts from
+    normal equations summed over chunks of samples (memory: a 37-minute log at 500 Hz peaked at
+    579 MB with the basis formed whole, 321 MB chunked; ``benchmarks/long_logs.py``). Expected:
+    an identity, the same least-squares problem summed in parts, so a 30 s log cut into four
+    chunks gives the response of one chunk to round-off (1e-9 of the plates' travel; the chunks'
+    free responses start from Ad^4096, one power for each)."""
+    data = suspension_fit.read_log(ROOT / "data" / "suspension" / "road_chirp.csv")
+    seg = suspension_fit._segment("road_chirp.csv", data)
+    theta = np.r_[np.log([2.0, 900.0, 2300.0, 7.5, 5.0]), 1.0, 0.05, 0.03]
+    whole = suspension_fit._response(seg, theta, 2.45, offsets=True)
+    monkeypatch.setattr(suspension_fit, "OFFSET_CHUNK", 4096)
+    assert seg.t.size > 3 * 4096
+    chunked = suspension_fit._response(seg, theta, 2.45, offsets=True)
+    for a, b in zip(whole, chunked):
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.ptp(a)
