@@ -170,7 +170,7 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
     >>> logs.read(path, "pendulum")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
-    coop.errors.InputError: car.csv: column pendulum_angle_rad: expected present, got missing ...
+    coop.errors.InputError: car.csv: column pendulum_angle_rad: expected present (a log's columns are ...), got missing ...
     """
     if kind not in KINDS:
         raise InputError("kind", f"one of {sorted(KINDS)}", repr(kind))
@@ -319,10 +319,11 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     df.columns = [str(c).strip() for c in df.columns]
     for col in expected:
         if col not in df.columns:
-            raise InputError(
+            names = ", ".join(f"{c} [{unit}]" for c, unit in expected.items())
+            raise InputError(  # another tool's names: say what to rename them to
                 f"{path.name}: column {col}",
-                "present",
-                f"missing (columns: {[c[:40] for c in df.columns[:12]]}"
+                f"present (a log's columns are {names}, in those units)",
+                f"missing (the file's columns: {[c[:40] for c in df.columns[:12]]}"
                 + (f" and {len(df.columns) - 12} more)" if len(df.columns) > 12 else ")"),
             )
         values = pd.to_numeric(df[col], errors="coerce")

@@ -236,3 +236,21 @@ def test_a_binary_file_taken_for_a_log_is_named_for_what_it_is(tmp_path, head, w
     p = _write_bytes(tmp_path / "run.csv", head + bytes(range(256)) * 4)
     with pytest.raises(InputError, match=rf"run\.csv: expected a CSV text file, got {what}"):
         logs.read(p, "car")
+
+
+def test_a_log_with_another_tools_column_names_is_told_what_to_rename_them_to(tmp_path):
+    """Expected: a QUARC-style export (``Time (s)``, ``Cart Position (m)``, ...) is refused in
+    one line that names the first missing column, every column an IP02 log must have with its
+    unit, and the file's own names (it used to say only 'time_s: expected present')."""
+    path = tmp_path / "quarc.csv"
+    path.write_text(
+        "Time (s),Cart Position (m),Pendulum Angle (rad),Motor Voltage (V)\n"
+        + "".join(f"{0.01 * k},0,0,1\n" for k in range(10))
+    )
+    with pytest.raises(InputError) as exc:
+        logs.read(path, "ip02")
+    text = str(exc.value)
+    assert text.startswith("quarc.csv: column time_s: expected present")
+    for name, unit in logs.KINDS["ip02"].items():
+        assert f"{name} [{unit}]" in text
+    assert "'Cart Position (m)'" in text and "\n" not in text
