@@ -14,6 +14,13 @@ uses at that p (``coop.cooperative.laws.horizon`` at the loss rate):
 
 Prints a table and writes ``benchmarks/packet_loss.json``. Not a test: timings depend on the
 machine.
+
+``--plants N`` times instead a seeded network of ``N`` random plants (2 to 4 states, one input,
+``z = [x; u]``, h = 0.1 s) at kappa = N, and writes nothing: the state-dependent rules' cost
+grows with the stacked state. Measured at N = 8 (30 states), ``coop.loss_study`` of 200 trials:
+43-49 s when each step gathered every trial's (N, d, d) matrices, 15 s with the rows of a phase
+and of a mode advanced together; the coordinator alone, 200 trials over 5,000 steps: 17.9 s, then
+2.3 s (the same mean cost).
 """
 
 from __future__ import annotations
@@ -67,6 +74,21 @@ def baseline(
     return total / trials
 
 
+def random_network(N: int, seed: int = 1):
+    """``N`` seeded random plants of 2, 3, 4, 2, ... states, one input, ``z = [x; u]``."""
+    import coop
+
+    rng = np.random.default_rng(seed)
+    plants = []
+    for i in range(N):
+        n = 2 + i % 3
+        C = np.vstack([np.eye(n), np.zeros((1, n))])
+        D = np.vstack([np.zeros((n, 1)), np.ones((1, 1))])
+        A, B, H = 0.8 * rng.normal(size=(n, n)), rng.normal(size=(n, 1)), rng.normal(size=(n, 1))
+        plants.append(coop.plant(A, B, C, D, H, name=f"p{i + 1}"))
+    return coop.network(plants, 0.1)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=1000)
@@ -75,10 +97,12 @@ def main() -> None:
     ap.add_argument(
         "--baseline", type=int, default=20, help="trials of the per-trial loop baseline"
     )
+    ap.add_argument("--plants", type=int, default=None, help="a random network of N plants")
     args = ap.parse_args()
 
-    net = chapter7.experiment_network()
-    c = schedulers.compare(net, 4)
+    net = chapter7.experiment_network() if args.plants is None else random_network(args.plants)
+    kappa = 4 if args.plants is None else args.plants
+    c = schedulers.compare(net, kappa)
     d = c.design
     laws = c.row("periodic").laws
     steps = horizon(
@@ -103,7 +127,8 @@ def main() -> None:
         )
         print(f"{label:<58} {rows[-1]['seconds']:8.2f} s   mean cost {rows[-1]['mean_cost']:.6g}")
 
-    print(f"section 4.2 network, kappa = 4, p = {args.p}, {args.trials} trials, {steps} steps")
+    which = "section 4.2 network" if args.plants is None else f"{args.plants} random plants"
+    print(f"{which}, kappa = {kappa}, p = {args.p}, {args.trials} trials, {steps} steps")
     timed(
         "periodic laws, vectorised, serial",
         lambda: packet_loss.monte_carlo_laws(net, laws, args.p, args.trials, steps=steps),
@@ -112,7 +137,7 @@ def main() -> None:
         timed(
             f"{rule}, vectorised, serial",
             lambda rule=rule: packet_loss.monte_carlo(
-                net, d.gains, rule, args.p, args.trials, steps=steps, kappa=4, P_blocks=P
+                net, d.gains, rule, args.p, args.trials, steps=steps, kappa=kappa, P_blocks=P
             ),
         )
     with cf.ProcessPoolExecutor(args.workers) as ex:
@@ -126,13 +151,13 @@ def main() -> None:
                     args.p,
                     args.trials,
                     steps=steps,
-                    kappa=4,
+                    kappa=kappa,
                     P_blocks=P,
                     executor=ex,
                 ),
             )
     start = time.perf_counter()
-    baseline(net, d.gains, P, args.p, args.baseline, steps, 4)
+    baseline(net, d.gains, P, args.p, args.baseline, steps, kappa)
     per_trial = (time.perf_counter() - start) / args.baseline
     rows.append(
         {
@@ -154,7 +179,8 @@ def main() -> None:
         "steps": steps,
         "rows": rows,
     }
-    (ROOT / "benchmarks" / "packet_loss.json").write_text(json.dumps(out, indent=1) + "\n")
+    if args.plants is None:
+        (ROOT / "benchmarks" / "packet_loss.json").write_text(json.dumps(out, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -118,3 +118,33 @@ def test_an_infeasible_scheduler_is_stated_in_the_loss_study_not_simulated():
         and rr["note"] == "infeasible: test"
     )
     assert study.row("periodic").monte_carlo is not None
+
+
+@pytest.mark.parametrize("rule", ["coordinator", "tod"])
+def test_without_loss_every_state_dependent_trial_is_the_deterministic_closed_loop(rule):
+    """Expected: at p = 0 no update is lost, so each Monte Carlo trial of rule (4.21) (or the
+    max-error-first rule) is the switched closed loop that ``coop.switched.simulate.h2_cost``
+    runs one column at a time (eq. 2.26 over the same steps): an identity between two
+    implementations, to round-off (1e-9). Three plants of different sizes, so that the rows of
+    one step go to different plants and modes (the Monte Carlo advances them in groups)."""
+    from coop.cooperative import analysis
+    from coop.switched import rules, simulate
+
+    rng = np.random.default_rng(4)
+    plants = []
+    for i, n in enumerate((2, 3, 1)):
+        C = np.vstack([np.eye(n), np.zeros((1, n))])
+        D = np.vstack([np.zeros((n, 1)), np.ones((1, 1))])
+        A, B, H = rng.normal(size=(n, n)), rng.normal(size=(n, 1)), rng.normal(size=(n, 1))
+        plants.append(coop.plant(A, B, C, D, H, name=f"p{i}"))
+    net = coop.network(plants, 0.1)
+    d = coop.design(net, 4)
+    an = coop.corollary_4_1(net, d.gains, d.sequence)
+    steps = 60
+    mc = packet_loss.monte_carlo(net, d.gains, rule, 0.0, 4, steps=steps, kappa=4, P_blocks=an.P)
+    system = analysis.closed_loop_system(net, d.gains)
+    law = analysis.coordinator(system, an) if rule == "coordinator" else None
+    if law is None:  # max-error-first: the plant with the largest eta_i' P_i[k] eta_i
+        law = schedulers.tod_rule(an.P, [sp.n + sp.m for sp in net.plants])
+    direct = simulate.h2_cost(system, law, steps)
+    assert np.allclose(mc.costs, direct, rtol=1e-9, atol=0), (mc.costs, direct)
