@@ -125,6 +125,17 @@ def as_system(
     return LTISystem(A, H, C, E, bool(discrete))
 
 
+def _finite_norm(sys: LTISystem) -> LTISystem:
+    """``sys``, if its H2 norm can be finite: a continuous-time system must be strictly proper."""
+    if not sys.discrete and np.any(sys.E != 0):
+        raise InputError(
+            "E",
+            "E = 0 (a strictly proper system); the continuous-time H2 norm "
+            "of a system with feedthrough is infinite, eq. (2.17)",
+        )
+    return sys
+
+
 def h2_squared_gramian(
     A: Any, H: Any = None, C: Any = None, E: Any = None, discrete: bool | None = None
 ) -> float:
@@ -162,13 +173,7 @@ def h2_squared_gramian(
     >>> coop.h2_squared_gramian([[-1.0]], [[1.0]], [[1.0]])   # Po = 1/2 solves -2 Po + 1 = 0
     0.5
     """
-    sys = as_system(A, H, C, E, discrete)
-    if not sys.discrete and np.any(sys.E != 0):
-        raise InputError(
-            "E",
-            "E = 0 (a strictly proper system); the continuous-time H2 norm "
-            "of a system with feedthrough is infinite, eq. (2.17)",
-        )
+    sys = _finite_norm(as_system(A, H, C, E, discrete))
     Po = lyapunov(sys.A, sys.C.T @ sys.C, discrete=sys.discrete)
     value = float(np.trace(sys.H.T @ Po @ sys.H))
     if sys.discrete:
@@ -288,13 +293,7 @@ def h2_squared_lmi(
     >>> round(h2_squared_lmi([[-1.0]], [[1.0]], [[1.0]]).value, 6)  # the Gramian's 1/2
     0.5
     """
-    sys = as_system(A, H, C, E, discrete)
-    if not sys.discrete and np.any(sys.E != 0):
-        raise InputError(
-            "E",
-            "E = 0 (a strictly proper system); the continuous-time H2 norm "
-            "of a system with feedthrough is infinite, eq. (2.17)",
-        )
+    sys = _finite_norm(as_system(A, H, C, E, discrete))
     margin = float(margin)
     if not np.isfinite(margin) or margin < 0:
         raise InputError("margin", "a finite number >= 0", repr(margin))

@@ -121,7 +121,6 @@ def parameter_set(name: str) -> IP02Parameters:
         ...
     coop.errors.InputError: parameter_set: expected one of 'quanser', 'identified', ...
     """
-    data = parameter_file()
     if name not in PARAMETER_SETS:
         raise InputError(
             "parameter_set", "one of " + ", ".join(map(repr, PARAMETER_SETS)), repr(name)
@@ -130,9 +129,7 @@ def parameter_set(name: str) -> IP02Parameters:
         return quanser_sheet_parameters()
     if name == "sheet-medium":
         return medium_sheet_parameters()
-    values = {k: v["value"] for k, v in data["common"].items()}
-    values.update({k: v["value"] for k, v in data[name].items()})
-    return IP02Parameters(name=name, **values)
+    return IP02Parameters(name=name, **_values("common"), **_values(name))
 
 
 @dataclass(frozen=True)
@@ -193,18 +190,8 @@ def quanser_lumped_constants() -> LumpedConstants:
     >>> round(c.Meq, 4), round(c.Aeq, 4)
     (1.0598, 1.0703)
     """
-    mg = {k: v["value"] for k, v in parameter_file()["motor_gear"].items()}
-    return lumped_constants(
-        mg["Mc"],
-        mg["Jm"],
-        mg["Kg"],
-        mg["r_mp"],
-        mg["Kt"],
-        mg["Km"],
-        mg["Rm"],
-        mg["eta_g"],
-        mg["eta_m"],
-    )
+    mg = _values("motor_gear")
+    return lumped_constants(**{k: mg[k] for k in _LUMPED})
 
 
 def quanser_sheet_parameters() -> IP02Parameters:
@@ -218,10 +205,7 @@ def quanser_sheet_parameters() -> IP02Parameters:
     >>> ip02.quanser_sheet_parameters().name
     'quanser-sheet'
     """
-    data = parameter_file()
-    common = {k: v["value"] for k, v in data["common"].items()}
-    sheet = {k: v["value"] for k, v in data["quanser_sheet"].items()}
-    return _from_sheet(dict(common, **sheet), "quanser-sheet")
+    return _from_sheet(dict(_values("common"), **_values("quanser_sheet")), "quanser-sheet")
 
 
 def medium_sheet_parameters() -> IP02Parameters:
@@ -234,29 +218,25 @@ def medium_sheet_parameters() -> IP02Parameters:
     >>> ip02.medium_sheet_parameters().name
     'sheet-medium'
     """
-    sheet = {k: v["value"] for k, v in parameter_file()["medium_weighted_sheet"].items()}
-    return _from_sheet(sheet, "sheet-medium")
+    return _from_sheet(_values("medium_weighted_sheet"), "sheet-medium")
+
+
+#: The motor and gear data that eqs. (3.3)-(3.5) take (:func:`lumped_constants`).
+_LUMPED = ("Mc", "Jm", "Kg", "r_mp", "Kt", "Km", "Rm", "eta_g", "eta_m")
+
+
+def _values(section: str) -> dict:
+    """The values (without their units and sources) of one section of the parameter file."""
+    return {k: v["value"] for k, v in parameter_file()[section].items()}
 
 
 def _from_sheet(sheet: dict, name: str) -> IP02Parameters:
     """Eqs. (3.3)-(3.5) with the motor and gear data, overridden by ``sheet`` where it says
     (``Mc``, ``eta_g``, ``eta_m``), plus the sheet's pendulum and cart friction ``Bc``."""
     mg = dict(
-        {k: v["value"] for k, v in parameter_file()["motor_gear"].items()},
-        **{k: sheet[k] for k in ("Mc", "eta_g", "eta_m") if k in sheet},
+        _values("motor_gear"), **{k: sheet[k] for k in ("Mc", "eta_g", "eta_m") if k in sheet}
     )
-    lumped = lumped_constants(
-        mg["Mc"],
-        mg["Jm"],
-        mg["Kg"],
-        mg["r_mp"],
-        mg["Kt"],
-        mg["Km"],
-        mg["Rm"],
-        mg["eta_g"],
-        mg["eta_m"],
-        Bc=sheet["Bc"],
-    )
+    lumped = lumped_constants(**{k: mg[k] for k in _LUMPED}, Bc=sheet["Bc"])
     return IP02Parameters(
         Mp=sheet["Mp"],
         lp=sheet["lp"],

@@ -128,7 +128,7 @@ def test_without_loss_every_state_dependent_trial_is_the_deterministic_closed_lo
     implementations, to round-off (1e-9). Three plants of different sizes, so that the rows of
     one step go to different plants and modes (the Monte Carlo advances them in groups)."""
     from coop.cooperative import analysis
-    from coop.switched import rules, simulate
+    from coop.switched import simulate
 
     rng = np.random.default_rng(4)
     plants = []
