@@ -416,6 +416,8 @@ def compare(out) -> None:
             warn = (
                 "" if r["variance_finite"] is not False else "  (infinite variance: CI not valid)"
             )
+            if r["variance_finite"] is None and r["unstable_fraction"] > 0:  # no exact answer
+                warn += "  (trials that grow: a mean over the horizon, not a finite cost)"
             print(
                 f"  {r['name']:<14}{ex:>12}{fmt(r['mean_cost']):>12}  {ci:<24} "
                 f"{r['unstable_fraction']:>7.1%}  {lim}{warn}"

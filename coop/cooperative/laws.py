@@ -28,6 +28,7 @@ __all__ = [
     "law_trajectory",
     "simulated_cost",
     "rule_cost",
+    "grows",
     "DECAY",
     "horizon",
 ]
@@ -247,6 +248,36 @@ def rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
 
     phases = objective.start_phases(kind, kappa)
     return sum(simulate.h2_cost(system, make_rule(r), steps) for r in phases) / len(phases)
+
+
+def grows(system, rule, steps: int) -> bool:
+    """Whether a switching rule fails to stabilise the stacked system on the horizon: some
+    impulse response (a column of ``H``, phase 0) ends ``steps`` steps later with more energy
+    ``x'x`` than it started with (or not finite). Its simulated cost is then that of the
+    horizon only, and grows without bound beyond it.
+
+    Examples
+    --------
+    >>> from coop.cooperative import analysis, laws
+    >>> import coop
+    >>> from coop.examples import two_integrators
+    >>> net = two_integrators()
+    >>> d = coop.design(net, 2)
+    >>> system = analysis.closed_loop_system(net, d.gains)
+    >>> laws.grows(system, analysis.coordinator(system, d.certificate.analysis), 200)
+    False
+    >>> laws.grows(system, lambda n, x: 0, 200)  # plant 2 never served: its held input stays
+    True
+    """
+    from coop.switched import simulate
+
+    H = system.x0(0)
+    for r in range(H.shape[1]):
+        x = simulate.switched(system, rule, H[:, r], steps).x
+        with np.errstate(over="ignore", invalid="ignore"):
+            if not float(x[-1] @ x[-1]) <= float(x[0] @ x[0]):
+                return True
+    return False
 
 
 def horizon(

@@ -45,6 +45,7 @@ from coop.cooperative.laws import (
     law_modes,
     law_trajectory,
     periodic_laws,
+    grows,
     rule_cost,
     simulated_cost,
 )
@@ -337,14 +338,14 @@ def compare(
     def tod(r):
         return tod_rule([list(Pi[r:]) + list(Pi[:r]) for Pi in Pb], sizes)
 
-    rows.append(
-        SchedulerResult(
-            "tod",
-            rule_cost(system, tod, kappa, steps, cost),
-            None,
-            None,
-            "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)",
+    note = "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)"
+    if grows(system, tod(0), steps):  # no guarantee: it can starve a plant
+        note += (
+            "; it does not stabilise the loop (the state grows over the horizon), so its cost is "
+            "that of the horizon, unbounded beyond"
         )
+    rows.append(
+        SchedulerResult("tod", rule_cost(system, tod, kappa, steps, cost), None, None, note)
     )
     rows.append(_periodic_lqr_row(net, kappa, cost, steps))
     rows.append(_unconstrained_row(net, cost, steps))

@@ -103,3 +103,35 @@ def test_average_cost_comparison_uses_the_average_everywhere():
     assert c.row("unconstrained").cost == pytest.approx(
         schedulers.compare(net, 4).row("unconstrained").cost, rel=1e-9
     )
+
+
+def test_a_rule_that_does_not_stabilise_the_loop_is_labelled_so_not_given_a_cost_as_if_finite():
+    """Expected (measured before the label existed): on eight seeded random plants (2 to 4
+    states, kappa = 8) max-error-first starves some plant and its simulated cost over the
+    horizon is about 1e12 against the periodic design's 98. The row now says that the rule does
+    not stabilise the loop; the evidence that it grows is independent of the label: the same
+    rule simulated over twice the horizon costs far more (a convergent sum would barely move),
+    while the coordinator's cost does not move (Theorem 4.1 bounds it)."""
+    import coop
+    from coop.cooperative import analysis, laws
+
+    rng = np.random.default_rng(1)
+    plants = []
+    for i in range(8):
+        n = 2 + i % 3
+        C = np.vstack([np.eye(n), np.zeros((1, n))])
+        D = np.vstack([np.zeros((n, 1)), np.ones((1, 1))])
+        A, B, H = 0.8 * rng.normal(size=(n, n)), rng.normal(size=(n, 1)), rng.normal(size=(n, 1))
+        plants.append(coop.plant(A, B, C, D, H, name=f"p{i + 1}"))
+    net = coop.network(plants, 0.1)
+    c = coop.compare(net, 8)
+    assert "does not stabilise the loop" in c.row("tod").note
+    assert "does not stabilise" not in c.row("coordinator").note
+    system = analysis.closed_loop_system(net, c.design.gains)
+    Pb, sizes = c.analysis.P, [sp.n + sp.m for sp in net.plants]
+    tod = schedulers.tod_rule(Pb, sizes)
+    longer = laws.rule_cost(system, lambda r: tod, 8, 2 * c.steps, "impulse")
+    assert longer > 10 * c.row("tod").cost
+    coordinator = analysis.coordinator(system, c.analysis)
+    again = laws.rule_cost(system, lambda r: coordinator, 8, 2 * c.steps, "impulse")
+    assert abs(again / c.row("coordinator").cost - 1) < 1e-9
