@@ -345,6 +345,8 @@ def ip02_run(out) -> None:
         )
     if any(r[k] is None for _, r in rows for k in r if k.endswith("_percent")):
         print("  n/a: no fit (the model diverged, or the logged signal is constant there)")
+    if out.get("partial"):
+        print("  WARNING: partial result (interrupted): the best point of an unfinished fit")
 
 
 def car(out) -> None:

@@ -526,6 +526,7 @@ class CartPendulumFit:
     baselines: dict  # {"sheet": [...], "extrapolation": [...]}
     residual: float  # RMS of the scaled training residuals
     settings: dict = field(default_factory=dict)
+    partial: bool = False  # Ctrl-C stopped the fit: the best point it had evaluated
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify ip02 --json`` object."""
@@ -562,6 +563,7 @@ class CartPendulumFit:
             },
             "residual": self.residual,
             "settings": dict(self.settings),
+            "partial": self.partial,
         }
 
 
@@ -599,7 +601,9 @@ def identify_cart_pendulum(
     cutoff_hz: float = DERIVATIVE_CUTOFF_HZ,
     fixed: dict | None = None,
 ) -> CartPendulumFit:
-    """Fit eqs. (3.1)-(3.2) with a Coulomb cart force to logged runs (see the module).
+    """Fit eqs. (3.1)-(3.2) with a Coulomb cart force to logged runs (see the module). A Ctrl-C
+    during the fit returns the best point it had evaluated, scored and marked ``partial``;
+    before the first evaluation the ``KeyboardInterrupt`` propagates.
 
     Parameters
     ----------
@@ -695,6 +699,8 @@ def identify_cart_pendulum(
             np.std(run.alpha[k:] - run.alpha[:-k]) or 1.0,
         )
 
+    best = {}  # the lowest-cost point evaluated: what a Ctrl-C during the fit returns
+
     def residuals(q):
         c = Combinations(*full(q))
         out = []
@@ -709,23 +715,36 @@ def identify_cart_pendulum(
             ]
         r = np.concatenate(out)
         # a trial step into a diverging model is answered with a large, finite residual
-        return np.where(np.isfinite(r), np.clip(r, -1e6, 1e6), 1e6)
+        r = np.where(np.isfinite(r), np.clip(r, -1e6, 1e6), 1e6)
+        if not best or r @ r < best["cost"]:
+            best.update(cost=float(r @ r), q=np.array(q, float), size=r.size)
+        return r
 
     lower = np.array([1e-3, 0.0, 0.0, 1e-5, 1e-6, 0.0])[free]
     upper = np.full(int(free.sum()), np.inf)
-    with warnings.catch_warnings(), np.errstate(all="ignore"):
-        warnings.simplefilter("ignore", RuntimeWarning)
-        res = optimize.least_squares(
-            residuals,
-            np.clip(x0, lower + 1e-9, None),
-            bounds=(lower, upper),
-            x_scale=np.maximum(np.abs(x0), np.array([0.1, 1.0, 0.1, 1e-3, 1e-4, 1e-3])[free]),
-            method="trf",
-            max_nfev=200,
-        )
-    c = Combinations(*full(res.x))
-    if not res.success and res.status <= 0:
-        raise ImplausibleModel("the fit", "without converging", res.message)
+    partial = False
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)
+            res = optimize.least_squares(
+                residuals,
+                np.clip(x0, lower + 1e-9, None),
+                bounds=(lower, upper),
+                x_scale=np.maximum(np.abs(x0), np.array([0.1, 1.0, 0.1, 1e-3, 1e-4, 1e-3])[free]),
+                method="trf",
+                max_nfev=200,
+            )
+    except KeyboardInterrupt:
+        if not best:
+            raise
+        partial = True
+    else:
+        if not res.success and res.status <= 0:
+            raise ImplausibleModel("the fit", "without converging", res.message)
+    c = Combinations(*full(best["q"] if partial else res.x))
+    residual = (
+        np.sqrt(best["cost"] / best["size"]) if partial else np.sqrt(2 * res.cost / res.fun.size)
+    )
     fits = [scores(c, Aeq, g, r, "train") for r in train] + [
         scores(c, Aeq, g, r, "validate") for r in validate
     ]
@@ -737,7 +756,8 @@ def identify_cart_pendulum(
                 f"the fit of {row['log']}",
                 f"{worst:.3g} % on the predicted change",
                 "the model does not explain this log: check the units (m, rad, V), "
-                "that the angle is from the hanging position, and the column order",
+                "that the angle is from the hanging position, and the column order"
+                + (" (the fit was interrupted before it converged)" if partial else ""),
             )
     _plausible(c, Combinations.of(sheet))
     try:
@@ -772,7 +792,7 @@ def identify_cart_pendulum(
         c.natural_frequency(g),
         fits,
         baselines,
-        float(np.sqrt(2 * res.cost / res.fun.size)),
+        float(residual),
         {
             "fit_horizon_s": fit_horizon_s,
             "ahead_s": AHEAD_S,
@@ -781,6 +801,7 @@ def identify_cart_pendulum(
             "coulomb_velocity_m_s": COULOMB_VELOCITY_M_S,
             "fixed": fixed,
         },
+        partial,
     )
 
 

@@ -230,7 +230,11 @@ def test_ctrl_c_during_a_suspension_fit_keeps_the_best_fit_of_the_stages_finishe
     args = ["identify", "suspension", logs_dir / "road_chirp.csv", logs_dir / "force_chirp.csv"]
     args += ["--validate", logs_dir / "validation_road_square.csv", "--json"]
     seen = set()
-    for delay in (0.3, 3.0, 5.0):
+    # later delays only while no partial result was seen: a loaded host (CI beside another
+    # tenant, or pytest -n 2) takes three times as long to finish the first start
+    for delay in (0.3, 3.0, 5.0, 9.0, 15.0):
+        if "partial" in seen:
+            break
         res = _interrupted(args, delay)
         if res.returncode == 130:
             assert res.stderr.strip() == "coop: interrupted before any result was found"
@@ -243,7 +247,34 @@ def test_ctrl_c_during_a_suspension_fit_keeps_the_best_fit_of_the_stages_finishe
         if d["partial"]:
             assert d["selection"]["by"].startswith("interrupted (Ctrl-C) after ")
             seen.add("partial")
-    assert "partial" in seen, seen  # 3 s is inside the starts on any host we run on
+    assert "partial" in seen, seen
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_an_ip02_fit_keeps_the_best_point_it_had_evaluated():
+    """``identify ip02`` on the two real runs takes about 7 s, nearly all of it one
+    least-squares fit; a Ctrl-C in it said 'interrupted before any result was found'.
+    Expected: after the fit's first evaluation the best point so far is scored and printed,
+    marked ``partial`` (exit 0, finite parameters, a score per log, within 4 s of the Ctrl-C);
+    before it, the one line (exit 130); never a traceback. Uninterrupted, ``partial`` is false
+    and everything else is as before (checked by hand: the JSON equal but for the new key)."""
+    runs = sorted((ROOT / "data" / "real" / "ip02_dfki" / "converted").glob("*.csv"))
+    seen = set()
+    for delay in (0.5, 3.5, 5.0, 8.0, 12.0):  # later ones only while no partial result was seen
+        if "partial" in seen:
+            break
+        # scoring the best point takes about 1.3 s on a quiet host: twice that is allowed
+        res = _interrupted(["identify", "ip02", *runs, "--json"], delay, within=4.0)
+        if res.returncode == 130:
+            assert res.stderr.strip() == "coop: interrupted before any result was found"
+            seen.add("nothing")
+            continue
+        assert res.returncode == 0, (delay, res.stderr)
+        d = json.loads(res.stdout)
+        assert all(math.isfinite(v) for v in d["parameters"].values())
+        assert len(d["fit"]) == len(runs) and isinstance(d["partial"], bool)
+        seen.add("partial" if d["partial"] else "whole")
+    assert "partial" in seen, seen
 
 
 @pytest.mark.slow
