@@ -29,6 +29,7 @@ __all__ = [
     "simulated_cost",
     "rule_cost",
     "grows",
+    "grew",
     "DECAY",
     "horizon",
 ]
@@ -275,9 +276,22 @@ def grows(system, rule, steps: int) -> bool:
     for r in range(H.shape[1]):
         x = simulate.switched(system, rule, H[:, r], steps).x
         with np.errstate(over="ignore", invalid="ignore"):
-            if not float(x[-1] @ x[-1]) <= float(x[0] @ x[0]):
+            if grew(x[0] @ x[0], x[-1] @ x[-1]):
                 return True
     return False
+
+
+def grew(start, end):
+    """The test of :func:`grows` (and of the packet-loss Monte Carlo's unstable trials) on the
+    energies ``x'x`` at the start and the end of a horizon: more at the end, or not finite.
+
+    Examples
+    --------
+    >>> from coop.cooperative.laws import grew
+    >>> bool(grew(1.0, 0.5)), bool(grew(1.0, 2.0)), bool(grew(1.0, float("inf")))
+    (False, True, True)
+    """
+    return ~np.isfinite(end) | (end > start)
 
 
 def horizon(

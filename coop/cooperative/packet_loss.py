@@ -33,7 +33,7 @@ import numpy as np
 
 from coop import objective
 from coop import validation
-from coop.cooperative.laws import horizon, periodic_laws
+from coop.cooperative.laws import grew, horizon, periodic_laws
 from coop.cooperative.model import Network, SampledPlant
 from coop.cooperative.schedulers import Comparison, PeriodicLaw, law_modes, named_row
 from coop.errors import InputError, NotStableError
@@ -455,7 +455,7 @@ def _chunk(args):
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging trial is counted below
         cost, x = _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q)
         e1 = np.einsum("tqd,tqd->t", x, x)
-    return cost, ~np.isfinite(e1) | (e1 > e0)
+    return cost, grew(e0, e1)
 
 
 def _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q):
@@ -508,7 +508,7 @@ def _chunk_laws(args):
                 cost += np.einsum("tqd,tde,tqe->t", x, Q[mode], x)
                 x = np.einsum("tde,tqe->tqd", A[mode], x)
             e1 = np.einsum("tqd,tqd->t", x, x)
-            unstable |= ~np.isfinite(e1) | (e1 > e0)
+            unstable |= grew(e0, e1)
     return cost, unstable
 
 
