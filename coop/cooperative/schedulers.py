@@ -41,11 +41,11 @@ from coop.cooperative import analysis, codesign, dp, periodic_lqr
 from coop.cooperative.laws import (
     PeriodicLaw,
     exact_cost,
+    grows,
     horizon,
     law_modes,
     law_trajectory,
     periodic_laws,
-    grows,
     rule_cost,
     simulated_cost,
 )
