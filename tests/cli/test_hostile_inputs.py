@@ -220,6 +220,24 @@ def test_ctrl_c_during_a_switched_study_returns_the_periods_finished():
                 assert len(d["results"]) < 5 or "metzler" not in d
 
 
+def _until_partial(args, delays, within: float = 2.0) -> list:
+    """:func:`_interrupted` at each of ``delays`` until a run prints a partial result: the JSON
+    of every run that printed one (the last is partial), once each run with nothing to show has
+    said so in one line (exit 130). Later delays serve a loaded host, where the first result
+    comes later."""
+    outputs = []
+    for delay in delays:
+        res = _interrupted(args, delay, within)
+        if res.returncode == 130:
+            assert res.stderr.strip() == "coop: interrupted before any result was found"
+            continue
+        assert res.returncode == 0, (delay, res.stderr)
+        outputs.append(json.loads(res.stdout))
+        if outputs[-1]["partial"]:
+            return outputs
+    raise AssertionError(f"no partial result at any of the delays {delays} s")
+
+
 @pytest.mark.slow
 def test_ctrl_c_during_a_suspension_fit_keeps_the_best_fit_of_the_stages_finished():
     """``identify suspension`` interrupted part way (it said 'interrupted before any result'
@@ -229,25 +247,13 @@ def test_ctrl_c_during_a_suspension_fit_keeps_the_best_fit_of_the_stages_finishe
     logs_dir = ROOT / "data" / "suspension"
     args = ["identify", "suspension", logs_dir / "road_chirp.csv", logs_dir / "force_chirp.csv"]
     args += ["--validate", logs_dir / "validation_road_square.csv", "--json"]
-    seen = set()
-    # later delays only while no partial result was seen: a loaded host (CI beside another
-    # tenant, or pytest -n 2) takes three times as long to finish the first start
-    for delay in (0.3, 3.0, 5.0, 9.0, 15.0):
-        if "partial" in seen:
-            break
-        res = _interrupted(args, delay)
-        if res.returncode == 130:
-            assert res.stderr.strip() == "coop: interrupted before any result was found"
-            seen.add("nothing")
-            continue
-        assert res.returncode == 0, (delay, res.stderr)
-        d = json.loads(res.stdout)
+    # 9 and 15 s for a loaded host (CI beside another tenant, or pytest -n 2), which takes
+    # three times as long to finish the first start
+    for d in _until_partial(args, (0.3, 3.0, 5.0, 9.0, 15.0)):
         assert all(math.isfinite(v) for v in d["parameters"].values())
         assert len(d["fit"]) == 3 and isinstance(d["partial"], bool)
         if d["partial"]:
             assert d["selection"]["by"].startswith("interrupted (Ctrl-C) after ")
-            seen.add("partial")
-    assert "partial" in seen, seen
 
 
 @pytest.mark.slow
@@ -259,22 +265,12 @@ def test_ctrl_c_during_an_ip02_fit_keeps_the_best_point_it_had_evaluated():
     before it, the one line (exit 130); never a traceback. Uninterrupted, ``partial`` is false
     and everything else is as before (checked by hand: the JSON equal but for the new key)."""
     runs = sorted((ROOT / "data" / "real" / "ip02_dfki" / "converted").glob("*.csv"))
-    seen = set()
-    for delay in (0.5, 3.5, 5.0, 8.0, 12.0):  # later ones only while no partial result was seen
-        if "partial" in seen:
-            break
-        # scoring the best point takes about 1.3 s on a quiet host: twice that is allowed
-        res = _interrupted(["identify", "ip02", *runs, "--json"], delay, within=4.0)
-        if res.returncode == 130:
-            assert res.stderr.strip() == "coop: interrupted before any result was found"
-            seen.add("nothing")
-            continue
-        assert res.returncode == 0, (delay, res.stderr)
-        d = json.loads(res.stdout)
+    # scoring the best point takes about 1.3 s on a quiet host: up to 4 s is allowed
+    for d in _until_partial(
+        ["identify", "ip02", *runs, "--json"], (0.5, 3.5, 5.0, 8.0, 12.0), 4.0
+    ):
         assert all(math.isfinite(v) for v in d["parameters"].values())
         assert len(d["fit"]) == len(runs) and isinstance(d["partial"], bool)
-        seen.add("partial" if d["partial"] else "whole")
-    assert "partial" in seen, seen
 
 
 @pytest.mark.slow
