@@ -517,10 +517,18 @@ def identify_pendulum(
         raise InputError("method", f"one of {PENDULUM_METHODS}", repr(method))
     peak = float(np.max(np.abs(np.asarray(a, dtype=float)))) if np.size(a) else 0.0
     if peak > math.pi:
+        a = np.asarray(a, dtype=float)
+        wrapped = (a + math.pi) % (2 * math.pi) - math.pi  # the same angles in [-pi, pi)
+        if abs(abs(float(np.median(a))) - math.pi) < 0.5:  # a swing about upright's zero
+            hint = "about +-pi (the angle from upright? subtract pi: alpha = theta - pi)"
+        elif np.max(np.abs(wrapped)) < 0.9 * math.pi:  # a swing about 0 written in [0, 2 pi)
+            hint = "that wrap to a swing about 0 (written in [0, 2 pi)? use [-pi, pi))"
+        else:
+            hint = "(degrees or milliradians?)"
         raise InputError(
             f"{name}: column pendulum_angle_rad",
             "a free swing within +-pi rad of hanging (radians)",
-            f"angles up to {peak:.4g} (degrees or milliradians?)",
+            f"angles up to {peak:.4g} {hint}",
         )
     ti, ai = extrema(t, a, name)
     if t_max is not None:

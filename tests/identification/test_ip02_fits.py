@@ -119,3 +119,28 @@ def test_the_corrected_pendulum_fit_ignores_where_the_encoder_was_zeroed(offset)
     shifted = thesis_ip02.identify_pendulum(t, a + offset, Mp=0.230, lp=0.3302)
     for key in ("xi", "omega_n", "Jp"):
         assert getattr(shifted, key) == pytest.approx(getattr(plain, key), rel=1e-3), key
+
+
+@pytest.mark.parametrize(
+    "edit, hint",
+    [
+        (np.degrees, "(degrees or milliradians?)"),
+        (lambda a: a + np.pi, "the angle from upright? subtract pi"),  # the rig's theta
+        (lambda a: a % (2 * np.pi), "written in [0, 2 pi)? use [-pi, pi)"),
+    ],
+    ids=["degrees", "from upright", "wrapped to [0, 2 pi)"],
+)
+def test_a_free_swing_in_the_wrong_convention_is_named_for_the_likely_one(edit, hint):
+    """The shipped virtual free oscillation written three ways a rig's logger writes angles.
+    Expected: each refused in one line that names the column and the likely convention (the
+    message guessed 'degrees or milliradians?' for all three)."""
+    from pathlib import Path
+
+    from coop.identification import logs
+
+    log = Path(__file__).resolve().parents[2] / "data" / "ip02" / "pendulum_free.csv"
+    df = logs.read(log, "pendulum")
+    t, a = df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy()
+    with pytest.raises(InputError, match="column pendulum_angle_rad") as exc:
+        thesis_ip02.identify_pendulum(t, edit(a), Mp=0.230, lp=0.3302, name="free.csv")
+    assert hint in str(exc.value) and "\n" not in str(exc.value)
