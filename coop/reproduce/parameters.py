@@ -32,6 +32,7 @@ __all__ = [
     "text",
     "choice",
     "list_of",
+    "containing",
     "optional",
     "folder",
     "holding",
@@ -229,6 +230,31 @@ def list_of(item):
             return [item(x) for x in v]
         except _Bad as exc:
             raise _Bad(f"a non-empty list, each entry {exc}") from None
+
+    return validate
+
+
+def containing(*options, why: str = ""):
+    """A list (already checked by :func:`list_of`) that holds at least one of ``options``: the
+    periods a later cell cannot do without, with ``why`` in the message.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.check({"kappas": [2, 3]}, kappas=P.containing(3, 5))["kappas"]
+    [2, 3]
+    >>> P.check({"kappas": [4, 6]}, kappas=P.containing(3, 5, why="a fit"))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter kappas: expected a list holding 3 or 5 (a fit), ...
+    """
+
+    def validate(v):
+        if not any(o in v for o in options):
+            raise _Bad(
+                f"a list holding {' or '.join(map(str, options))}" + (f" ({why})" if why else "")
+            )
+        return v
 
     return validate
 
