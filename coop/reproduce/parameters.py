@@ -312,10 +312,10 @@ def folder(v):
     return str(_resolve(v))
 
 
-def holding(*patterns):
-    """A folder (as :func:`folder`) holding a file for each glob pattern: a chapter's logs, named
-    as the lab handout names them, so that a folder of one's own logs that lacks one is refused
-    at once, listing what is missing.
+def holding(*patterns, each: int = 1):
+    """A folder (as :func:`folder`) holding a file for each glob pattern (``each`` of them at
+    least): a chapter's logs, named as the lab handout names them, so that a folder of one's own
+    logs that lacks one is refused at once, listing what is missing.
 
     Examples
     --------
@@ -326,13 +326,21 @@ def holding(*patterns):
     Traceback (most recent call last):
         ...
     coop.errors.InputError: notebook parameter d: expected a folder holding car_*.csv (missing: ...
+    >>> P.check({"d": "../data/ip02"}, d=P.holding("pendulum_*.csv", each=2))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: notebook parameter d: expected a folder holding at least 2 files ...
     """
 
     def validate(v):
         path = _resolve(v)
-        missing = [p for p in patterns if not any(path.glob(p))]
+        found = {p: len(list(path.glob(p))) for p in patterns}
+        missing = [p if each == 1 else f"{p}: {n} found" for p, n in found.items() if n < each]
         if missing:
-            raise _Bad(f"a folder holding {', '.join(patterns)} (missing: {', '.join(missing)})")
+            many = "" if each == 1 else f"at least {each} files for each of "
+            raise _Bad(
+                f"a folder holding {many}{', '.join(patterns)} (missing: {', '.join(missing)})"
+            )
         return str(path)
 
     return validate
