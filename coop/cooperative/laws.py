@@ -28,7 +28,7 @@ __all__ = [
     "law_trajectory",
     "simulated_cost",
     "rule_cost",
-    "grows",
+    "rule_run",
     "grew",
     "DECAY",
     "horizon",
@@ -245,17 +245,14 @@ def rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
     >>> cost <= d.guaranteed_cost * (1 + 1e-9)
     True
     """
-    from coop.switched import simulate
-
-    phases = objective.start_phases(kind, kappa)
-    return sum(simulate.h2_cost(system, make_rule(r), steps) for r in phases) / len(phases)
+    return rule_run(system, make_rule, kappa, steps, kind)[0]
 
 
-def grows(system, rule, steps: int) -> bool:
-    """Whether a switching rule fails to stabilise the stacked system on the horizon: some
-    impulse response (a column of ``H``, phase 0) ends ``steps`` steps later with more energy
-    ``x'x`` than it started with (or not finite). Its simulated cost is then that of the
-    horizon only, and grows without bound beyond it.
+def rule_run(system, make_rule, kappa: int, steps: int, kind: str) -> tuple[float, bool]:
+    """``(cost, grows)``: :func:`rule_cost` and, from the same runs, whether the rule fails to
+    stabilise the stacked system on the horizon: some impulse response ends ``steps`` steps
+    later with more energy ``x'x`` than it started with, or not finite (:func:`grew`). Its cost
+    is then that of the horizon only, and grows without bound beyond it.
 
     Examples
     --------
@@ -263,26 +260,26 @@ def grows(system, rule, steps: int) -> bool:
     >>> import coop
     >>> from coop.examples import two_integrators
     >>> net = two_integrators()
-    >>> d = coop.design(net, 2)
-    >>> system = analysis.closed_loop_system(net, d.gains)
-    >>> laws.grows(system, analysis.coordinator(system, d.certificate.analysis), 200)
-    False
-    >>> laws.grows(system, lambda n, x: 0, 200)  # plant 2 never served: its held input stays
+    >>> system = analysis.closed_loop_system(net, coop.design(net, 2).gains)
+    >>> laws.rule_run(system, lambda r: lambda n, x: 0, 2, 200, "impulse")[1]  # plant 2 starved
     True
     """
     from coop.switched import simulate
 
-    H = system.x0(0)
-    for r in range(H.shape[1]):
-        x = simulate.switched(system, rule, H[:, r], steps).x
-        with np.errstate(over="ignore", invalid="ignore"):
-            if grew(x[0] @ x[0], x[-1] @ x[-1]):
-                return True
-    return False
+    phases = objective.start_phases(kind, kappa)
+    total, grows = 0.0, False
+    for r in phases:  # each run's cost and its growth, then the run is dropped
+        phase_cost = 0.0
+        for run in simulate.impulse_runs(system, make_rule(r), steps):
+            phase_cost += run.cost
+            with np.errstate(over="ignore", invalid="ignore"):
+                grows = grows or bool(grew(run.x[0] @ run.x[0], run.x[-1] @ run.x[-1]))
+        total += phase_cost
+    return total / len(phases), grows
 
 
 def grew(start, end):
-    """The test of :func:`grows` (and of the packet-loss Monte Carlo's unstable trials) on the
+    """The test of :func:`rule_run` (and of the packet-loss Monte Carlo's unstable trials) on the
     energies ``x'x`` at the start and the end of a horizon: more at the end, or not finite.
 
     Examples

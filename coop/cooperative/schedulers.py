@@ -41,12 +41,12 @@ from coop.cooperative import analysis, codesign, dp, periodic_lqr
 from coop.cooperative.laws import (
     PeriodicLaw,
     exact_cost,
-    grows,
     horizon,
     law_modes,
     law_trajectory,
     periodic_laws,
     rule_cost,
+    rule_run,
     simulated_cost,
 )
 from coop.cooperative.dp import gains_of
@@ -339,14 +339,13 @@ def compare(
         return tod_rule([list(Pi[r:]) + list(Pi[:r]) for Pi in Pb], sizes)
 
     note = "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)"
-    if grows(system, tod(0), steps):  # no guarantee: it can starve a plant
+    tod_cost, grows = rule_run(system, tod, kappa, steps, cost)
+    if grows:  # no guarantee: it can starve a plant
         note += (
             "; it does not stabilise the loop (the state grows over the horizon), so its cost is "
             "that of the horizon, unbounded beyond"
         )
-    rows.append(
-        SchedulerResult("tod", rule_cost(system, tod, kappa, steps, cost), None, None, note)
-    )
+    rows.append(SchedulerResult("tod", tod_cost, None, None, note))
     rows.append(_periodic_lqr_row(net, kappa, cost, steps))
     rows.append(_unconstrained_row(net, cost, steps))
     return Comparison(net, kappa, cost, tuple(rows), d, steps, nominal)

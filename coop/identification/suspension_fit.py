@@ -570,7 +570,7 @@ def _offset_basis(seg: _Segment, y, Ad, Cd):
     n, m = seg.t.size, Ad.shape[0]
     sx, su = seg.scale
     tau_ = (seg.t - seg.t[0]) / max(seg.t[-1] - seg.t[0], 1e-12)
-    start = Cd
+    start, step = Cd, None
     for lo in range(0, n, OFFSET_CHUNK):
         part = slice(lo, min(lo + OFFSET_CHUNK, n))
         k = part.stop - lo
@@ -588,8 +588,9 @@ def _offset_basis(seg: _Segment, y, Ad, Cd):
         )
         err = np.concatenate([(seg.zs[part] - y[part, 0]) / sx, (seg.zus[part] - y[part, 1]) / su])
         yield part, basis, err
-        if part.stop < n:
-            start = start @ np.linalg.matrix_power(Ad, OFFSET_CHUNK)
+        if part.stop < n:  # Ad^OFFSET_CHUNK once, for the chunks after the first
+            step = np.linalg.matrix_power(Ad, OFFSET_CHUNK) if step is None else step
+            start = start @ step
 
 
 def _fits(seg: _Segment, theta, Ms, offsets) -> dict:
@@ -842,7 +843,8 @@ def identify_suspension(
                 f"(three periods of the lowest nominal mode, {lowest:.2f} Hz)",
                 f"{t[-1] - t[0]:.3g} s",
             )
-    windows = [_fit_windows(_segment(p.name, data[p])) for p in train]
+    whole = {p: _segment(p.name, data[p]) for p in train + validate}  # scored on the whole log
+    windows = [_fit_windows(whole[p]) for p in train]
     segments = [w for log in windows for w in log]
 
     ratio = Ms / nominal.Ms  # a start consistent with the held mass
@@ -950,11 +952,11 @@ def identify_suspension(
     if model == "friction":
         conf["friction_N"] = float(1.96 * sd[7])
     rows = [
-        {"log": p.name, "role": "train", **_fits(_segment(p.name, data[p]), theta, Ms, offsets)}
+        {"log": p.name, "role": "train", **_fits(whole[p], theta, Ms, offsets)}
         | {"fitted_s": sum(w.t.size - 1 for w in log) * h}  # all of it, or its windows
         for p, log in zip(train, windows)
     ] + [
-        {"log": p.name, "role": "validate", **_fits(_segment(p.name, data[p]), theta, Ms, offsets)}
+        {"log": p.name, "role": "validate", **_fits(whole[p], theta, Ms, offsets)}
         | {"fitted_s": 0.0}  # only scored
         for p in validate
     ]

@@ -16,6 +16,7 @@ __all__ = [
     "Trajectory",
     "switched",
     "h2_cost",
+    "impulse_runs",
     "SampledDataTrajectory",
     "rk4_step",
     "sampled_data",
@@ -148,8 +149,24 @@ def h2_cost(system: SwitchedSystem, rule: Rule, steps: int, m: int = 0) -> float
     >>> abs(simulate.h2_cost(system, rules.periodic((0, 1)), 200) / exact - 1) < 1e-9
     True
     """
+    return sum(run.cost for run in impulse_runs(system, rule, steps, m))
+
+
+def impulse_runs(system: SwitchedSystem, rule: Rule, steps: int, m: int = 0):
+    """The runs that :func:`h2_cost` sums, one at a time: a :class:`Trajectory` from
+    ``x[0] = H_m e_r`` for every column ``r`` of ``H_m`` (eq. 2.24), over ``steps`` steps.
+
+    Examples
+    --------
+    >>> from coop.examples import chapter2_example
+    >>> from coop.switched import rules, simulate
+    >>> runs = list(simulate.impulse_runs(chapter2_example(), rules.periodic((0, 1)), 5))
+    >>> len(runs), runs[0].x.shape  # H_1 has one column; the state has three entries
+    (1, (6, 3))
+    """
     H = system.x0(m)
-    return sum(switched(system, rule, H[:, r], steps).cost for r in range(H.shape[1]))
+    for r in range(H.shape[1]):
+        yield switched(system, rule, H[:, r], steps)
 
 
 @dataclass(frozen=True)

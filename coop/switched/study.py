@@ -263,23 +263,20 @@ def run(
         from tqdm.auto import tqdm
 
         kappas = tqdm(kappas, desc="kappa")
-    rows, met, infeasible = [], None, []
+    rows, met, infeasible, first = [], None, [], None
     try:
         for k in kappas:
             try:
                 rows.append(kappa_row(system, k, steps, m, solver, progress))
             except Infeasible as exc:
-                infeasible.append((k, exc))
-        if not rows and infeasible:
-            raise infeasible[0][1]
+                infeasible.append((k, exc.reason))
+                first = first or exc
+        if not rows and first is not None:
+            raise first
         if metzler_step is not None:
             met = metzler_row(system, metzler_step, steps, m, solver, progress)
     except KeyboardInterrupt:
         if not rows:
             raise
-        return Study(rows, met, True, _reasons(infeasible))
-    return Study(rows, met, False, _reasons(infeasible))
-
-
-def _reasons(infeasible) -> tuple:
-    return tuple((k, exc.reason) for k, exc in infeasible)
+        return Study(rows, met, True, tuple(infeasible))
+    return Study(rows, met, False, tuple(infeasible))
