@@ -84,6 +84,8 @@ def _given(**options) -> dict:
 MAX_KAPPA_RANGE = 100
 #: Most ``--workers`` per CPU: more processes than that only compete for the same cores.
 WORKERS_PER_CPU = 4
+#: Longest wait (s) for a terminated worker to be gone before its pipes are closed.
+WORKER_END = 2.0
 
 
 @contextlib.contextmanager
@@ -107,11 +109,22 @@ def _pool(workers: int):
         yield executor
     finally:
         if executor is not None:  # an interrupt reaches the workers too: end them, not wait
-            # taken before shutdown(), which drops the executor's record of its processes
+            # taken before shutdown(), which drops the executor's record of its processes and
+            # of its result pipe
             processes = list((getattr(executor, "_processes", None) or {}).values())
+            results = getattr(executor, "_result_queue", None)
             executor.shutdown(wait=False, cancel_futures=True)
             for process in processes:
                 process.terminate()
+            for process in processes:
+                process.join(WORKER_END)
+            # A worker ended while it sent a result leaves the executor's thread reading the
+            # rest of that message, and CPython 3.11 joins that thread at exit: the command
+            # would print and then hang. With the workers gone, this process holds the pipe's
+            # last write end; closing it turns the wait into end-of-file, and the thread ends.
+            writer = getattr(results, "_writer", None)
+            if writer is not None:
+                writer.close()
 
 
 def _strict(value, path: str = ""):

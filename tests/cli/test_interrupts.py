@@ -9,6 +9,7 @@ expected outcomes were written before the first run."""
 import signal
 import subprocess
 import sys
+import time
 import textwrap
 
 import pytest
@@ -223,3 +224,38 @@ def test_workers_leave_when_the_command_is_gone():
     # communicate() returns only once every process holding the output pipes has exited
     done = _run(ABANDONED, install=False)
     assert done.stdout.strip() == "True", done.stdout + done.stderr
+
+
+# A worker ended while it sends a result: the executor's own thread is left reading the rest of
+# that message (CI, ``design --workers 2`` interrupted as its last SDPs came back: the JSON was
+# out, and the process hung at exit joining that thread).
+KILLED_MID_RESULT = """
+import sys, time
+from coop import cli
+with cli._pool(2) as pool:
+    pool.submit(bytes, 400_000_000)  # 400 MB of result: long enough in the pipe to be caught
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline:
+        if any(f.f_code.co_name == "_recv" for f in sys._current_frames().values()):
+            break  # the executor's thread is inside a message
+        time.sleep(0.0002)
+    else:
+        sys.exit("the executor's thread was never caught reading a result")
+print("left the pool", flush=True)
+"""
+
+
+def test_a_worker_ended_while_it_sends_a_result_does_not_hang_the_exit():
+    """Expected: the script leaves the pool while the executor's thread is part way through a
+    result, prints, and exits at once (well within the 60 s). Before the fix it printed and then
+    hung at interpreter exit: CPython 3.11 joins that thread, which waits for the rest of a
+    message that no process will write (the parent held the result pipe's write end)."""
+    start = time.monotonic()
+    try:
+        done = _run(KILLED_MID_RESULT, install=False)
+    except subprocess.TimeoutExpired as exc:
+        raise AssertionError(f"hung at exit after leaving the pool: {exc.stdout!r}") from None
+    assert done.returncode == 0 and done.stdout.strip() == "left the pool", (
+        done.stdout + done.stderr
+    )
+    assert time.monotonic() - start < 30, time.monotonic() - start
