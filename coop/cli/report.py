@@ -123,6 +123,8 @@ def design(out) -> None:
         f"  certificate: {'verified' if cert['verified'] else 'NOT verified'} "
         f"(min relative margin {cert['min_margin']:.2e}; worst item {cert.get('worst', '?')})"
     )
+    for period in out.get("unsolved_periods", []):
+        print(f"  kappa = {period['kappa']}: no design ({period['reason']})")
     if out["unresolved_sequences"]:
         print(
             f"  WARNING: solver failed on {out['unresolved_sequences']} whose lower bounds do not "

@@ -24,7 +24,7 @@ from coop.cooperative import codesign, laws, periodic_lqr
 from coop.cooperative import dp
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
+from coop.errors import CoopError, Infeasible, InputError, SolverFailure, UnverifiedDesign
 from coop.sdp import lmi
 from coop.sdp.lmi import BOUND_TOLERANCE, RELATIVE_TOLERANCE
 from coop.sequences import (
@@ -413,6 +413,10 @@ class Design:
         optimum, since it never lists the sequences).
     cost_kind : str
         The objective: ``"impulse"`` (the thesis's) or ``"average"``; ``cost`` in the JSON.
+    unsolved_periods : tuple of (int, str)
+        The periods of a sweep that have no design, each with the reason: proved infeasible,
+        or left undecided by the solver (then :attr:`certified_optimum` is False: such a period
+        might hold a better design).
 
     Examples
     --------
@@ -438,6 +442,7 @@ class Design:
     sequences_feasible: int
     unresolved: tuple = ()
     cost_kind: str = "impulse"  # the objective: "impulse" (eq. 4.28) or "average"
+    unsolved_periods: tuple = ()  # (kappa, reason) of each period searched without a design
 
     @property
     def guaranteed_cost(self) -> float:
@@ -468,6 +473,7 @@ class Design:
             "coordinator_cost": cert.coordinator_cost,
             "periodic_lqr_cost": self.periodic_lqr_cost,
             "unresolved_sequences": [one_based(v.sequence) for v in self.unresolved],
+            "unsolved_periods": [{"kappa": k, "reason": r} for k, r in self.unsolved_periods],
             "search": dict(self.stats),
             "cost": self.cost_kind,
             **({"robust": dict(cert.robust)} if cert.robust else {}),
@@ -584,9 +590,11 @@ def design(
     InputError
         A bad kappa or engine (the message names it).
     Infeasible
-        If no sequence is feasible.
+        If no sequence is feasible (of a sweep: at any of its periods; a period without a
+        design is otherwise reported in :attr:`Design.unsolved_periods` and the sweep goes on).
     SolverFailure
-        If the solver fails where it matters.
+        If the solver fails where it matters (of a sweep: at every period, as the first
+        period's error).
     UnverifiedDesign
         If the design's certificate does not verify (the exception holds the design, and names
         the failing checks and the worst item).
@@ -630,6 +638,7 @@ def design(
             "at least one plant with vertices (Plant.vertices, or 'vertices' in the spec)",
             "no plant has vertices",
         )
+    failed = []  # (kappa, error) of the periods without a design (the fast engine's sweep)
     if engine == "exhaustive":
         best = exhaustive(
             network, kappas, solver=solver, progress=progress, cost=cost, robust=robust
@@ -638,28 +647,37 @@ def design(
     else:
         # Ctrl-C: a period interrupted in its SDP rounds returns what it found, marked partial,
         # and no later period starts; interrupted before any period found a design, it propagates
-        results, interrupted = [], False
+        # A period with no design (proved infeasible, or left undecided by the solver) is
+        # reported and the sweep goes on; only when every period fails is its first error raised
+        results, interrupted, failed = [], False, []
         try:
             for k in kappas:
-                results.append(
-                    dp.search(
+                try:
+                    found = dp.search(
                         network, k, solver, executor, progress=progress, cost=cost, robust=robust
                     )
-                )
-                if results[-1].partial:
+                except (Infeasible, SolverFailure) as exc:
+                    failed.append((k, exc))
+                    continue
+                results.append(found)
+                if found.partial:
                     interrupted = True
                     break
         except KeyboardInterrupt:
             if not results:
                 raise
             interrupted = True
+        if not results:
+            raise failed[0][1]
         best = best_of(results, lambda r: r.cost, lambda r: r.kappa)
         values = (
             SequenceValue(best.sequence, best.cost, best.lower_bound),
         )  # it never lists the rest
-    partial = engine == "fast" and (interrupted or len(results) < len(kappas))
+    partial = engine == "fast" and (interrupted or len(results) + len(failed) < len(kappas))
     partial = partial or any(r.partial for r in results)
     certified = not partial and all(r.certified for r in results)
+    # an infeasible period holds no design; an undecided one might hold a better one
+    certified = certified and all(isinstance(exc, Infeasible) for _, exc in failed)
     stats = {"engine": "exhaustive"}
     if engine == "fast":
         stats = {
@@ -685,6 +703,7 @@ def design(
         sum(r.sequences_feasible for r in results),
         best.unresolved,
         cost,
+        tuple((k, str(exc)) for k, exc in failed),
     )
     if not cert.verified and not accept_unverified:
         raise UnverifiedDesign(

@@ -217,3 +217,38 @@ def test_a_search_whose_sdps_all_fail_says_whether_it_was_proved_infeasible(monk
             design_search.design(two_integrators(), 2, engine=engine)
         assert "the first: SDP of" in str(caught.value), engine
         assert isinstance(caught.value, errors.SolverFailure) == (raised == "SolverFailure")
+
+
+@pytest.mark.parametrize("failure", ["undecided", "infeasible"])
+def test_a_sweep_through_a_period_that_fails_reports_it_and_goes_on(monkeypatch, failure):
+    """``design(net, range(2, 5))`` where the search at kappa = 3 ends in SolverFailure (the
+    experiment at h = 1 s does at kappa = 5) or Infeasible. Expected: the best of kappa 2 and 4,
+    the same design as a sweep over ``[2, 4]`` alone; the period named with its reason; the
+    optimum still certified when kappa = 3 was proved infeasible, not when the solver left it
+    undecided (it could hide a better design). Every period failing raises the first error."""
+    from coop.errors import Infeasible, SolverFailure
+
+    net = chapter4_academic_example()
+    others = design_search.design(net, [2, 4])
+    real = dp.search
+
+    def search(network, kappa, *args, **kwargs):
+        if kappa == 3:
+            if failure == "undecided":
+                raise SolverFailure(f"Theorem 4.2, kappa={kappa}", "undecided", "stub")
+            raise Infeasible(f"Theorem 4.2, kappa={kappa}", "no sequence is feasible")
+        return real(network, kappa, *args, **kwargs)
+
+    monkeypatch.setattr(dp, "search", search)
+    d = design_search.design(net, range(2, 5))
+    assert (d.kappa, d.sequence) == (others.kappa, others.sequence)
+    assert d.sdp_cost == others.sdp_cost
+    assert [k for k, _ in d.unsolved_periods] == [3]
+    assert ("undecided" if failure == "undecided" else "no sequence is feasible") in (
+        d.unsolved_periods[0][1]
+    )
+    assert d.certified_optimum is (failure == "infeasible")
+    assert not d.partial
+    assert d.to_dict()["unsolved_periods"] == [{"kappa": 3, "reason": d.unsolved_periods[0][1]}]
+    with pytest.raises(SolverFailure if failure == "undecided" else Infeasible, match="kappa=3"):
+        design_search.design(net, [3])
