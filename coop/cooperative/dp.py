@@ -89,7 +89,7 @@ def _lqr_task(args):
             # overflowing cost)
             raise
         except CoopError as exc:
-            out.append((None, str(exc)))
+            out.append((None, exc))
     return out
 
 
@@ -415,9 +415,13 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
     for i, m in jobs:
         b = base[(i, m)]
         c, r = neck[b]
-        sol = solved_lqr[(i, c)][0]
+        sol, exc = solved_lqr[(i, c)]
         rotation[(i, b)] = (sol, r)
-        if sol is None:
+        if isinstance(exc, SolverFailure):
+            # no bound (the recursion stalled, which proves nothing): costs are >= 0, and the
+            # pattern's SDP, which needs this LQR too, fails and is reported as a failure
+            lower[i, m] = 0.0
+        elif sol is None:
             infeasible += 1
         else:
             lower[i, m] = costs[(i, c)][r % kappa]
@@ -425,7 +429,7 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
     why = {}
     for (i, _), out in sorted(solved_lqr.items()):
         if out[0] is None:
-            why.setdefault(i, out[1])
+            why.setdefault(i, str(out[1]))
     return _Bounds(lower, lqr_of, base, infeasible, len(unique), why)
 
 

@@ -29,7 +29,7 @@ import numpy as np
 
 from coop import objective
 from coop.cooperative.model import SampledPlant
-from coop.errors import Infeasible, InputError, NumericalError
+from coop.errors import Infeasible, InputError, NumericalError, SolverFailure
 from coop.sequences import require_served
 
 __all__ = [
@@ -266,6 +266,10 @@ def cost_of(sp: SampledPlant, lqr: PeriodicLQR, cost: str = "impulse") -> float:
 #: those six patterns to the recursion: 56,000 sweeps, a quarter of the N = 6, kappa = 12
 #: search's time, to move the cost by at most 6.5e-8.)
 SWEEP_CHECK = 1e-6
+#: Periods without a new smallest change after which the Riccati recursion has stalled at its
+#: rounding floor: one that converges, however slowly (0.9997 per period on the six pendulums'
+#: patterns), or diverges makes a new smallest relative change nearly every period.
+STALL_PERIODS = 1000
 
 
 def _sweep(steps, P_next):
@@ -358,6 +362,10 @@ def solve(
         If the plant is never served (its held input is an undamped mode), or
         the recursion diverges or does not converge (the pattern cannot
         stabilise the plant).
+    SolverFailure
+        If the recursion stalls at a rounding floor coarser than :data:`SWEEP_CHECK` (status
+        ``"stalled"``): the numbers are beyond double precision, which proves nothing about
+        the pattern.
 
     Examples
     --------
@@ -384,6 +392,8 @@ def solve(
     # has rcond 1e-24.
     P_next = P0 if P0 is not None else np.zeros((steps[0].F.shape[1],) * 2)
     P0_prev = None
+    # the smallest relative change so far, its period, and the largest change since then
+    least, least_at, wander = np.inf, 0, 0.0
     for it in range(1, max_periods + 1):
         P, L = _sweep(steps, P_next)
         scale = max(1.0, float(np.abs(P[0]).max()))
@@ -392,10 +402,32 @@ def solve(
                 f"periodic LQR of {sp.name}",
                 "the Riccati recursion diverges: the pattern cannot stabilise the plant",
             )
-        if P0_prev is not None and np.abs(P[0] - P0_prev).max() <= tol * scale:
-            _require_stabilising(sp, steps, L)
-            cost = _cost(sp, H0, P[0])
-            return PeriodicLQR(pattern, tuple(P), tuple(L), cost, it)
+        if P0_prev is not None:
+            change = float(np.abs(P[0] - P0_prev).max()) / scale
+            if change <= tol:
+                _require_stabilising(sp, steps, L)
+                cost = _cost(sp, H0, P[0])
+                return PeriodicLQR(pattern, tuple(P), tuple(L), cost, it)
+            if change < least:
+                least, least_at, wander = change, it, 0.0
+            else:
+                wander = max(wander, change)
+            if it - least_at >= STALL_PERIODS:
+                # Not converging, not diverging: the recursion wanders at its rounding floor. A
+                # floor as fine as the lifted DARE's check is a solution; a coarser one is a
+                # numerical failure, never a proof that the pattern cannot stabilise the plant.
+                if wander <= SWEEP_CHECK:
+                    _require_stabilising(sp, steps, L)
+                    return PeriodicLQR(pattern, tuple(P), tuple(L), _cost(sp, H0, P[0]), it)
+                raise SolverFailure(
+                    f"periodic LQR of {sp.name}",
+                    "stalled",
+                    f"the Riccati recursion wanders by up to {wander:.1e} (relative) per "
+                    f"period, above {SWEEP_CHECK:.0e}, for {STALL_PERIODS} periods (|P| "
+                    f"{scale:.1e}: beyond double precision, as when a fast unstable plant is "
+                    "left unserved for long; a shorter sampling period or a pattern that serves "
+                    "it more often is within reach)",
+                )
         P0_prev = P[0]
         P_next = P[0]
     raise Infeasible(f"periodic LQR of {sp.name}", f"no convergence in {max_periods} periods")

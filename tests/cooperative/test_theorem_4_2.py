@@ -142,6 +142,31 @@ def test_never_served_and_unstabilisable():
         )
 
 
+def test_a_stabilisable_pattern_beyond_double_precision_is_a_failure_not_infeasible():
+    """The academic pendulum at h = 1 s served once in 4 steps. Independent witness that the
+    pattern can stabilise it: over the period the held input gives ``x[4] = A^4 x + (A^3 + A^2
+    + A + I) B u[0]``, and placing that pair's poles at 0.1 to 0.4 (scipy) gives a stable
+    monodromy. Expected: the periodic LQR, whose Riccati recursion wanders at about 1e-4
+    (|P| ~ 1e5, cond 1e7), says so as a SolverFailure "stalled", never Infeasible (before:
+    Infeasible after 200,000 periods, 15 s each); and the search counts every sequence that
+    serves both plants, 2^4 - 2 = 14, as not proved infeasible (before: 6)."""
+    from scipy.signal import place_poles
+
+    from coop.errors import SolverFailure
+
+    net = chapter4_academic_example(1.0)
+    sp = net.plants[0]
+    A, B = sp.model.A, sp.model.B
+    lifted_B = sum(np.linalg.matrix_power(A, j) for j in range(4)) @ B
+    A4 = np.linalg.matrix_power(A, 4)
+    K = place_poles(A4, lifted_B, [0.1, 0.2, 0.3, 0.4]).gain_matrix
+    assert max(abs(np.linalg.eigvals(A4 - lifted_B @ K))) < 0.5  # the witness
+    with pytest.raises(SolverFailure, match="stalled"):
+        periodic_lqr.solve(sp, (True, False, False, False))
+    d = design_search.design(net, 4)
+    assert d.sequences_feasible == 14 and not d.certified_optimum
+
+
 def _integrator_and(other: dict):
     """The double integrator of coop.examples beside ``other`` (a plant's matrices), at h = 0.2."""
     cart = network.plant([[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, 0]], [[0], [1]], [[1], [0]])
