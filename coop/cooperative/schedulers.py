@@ -52,7 +52,7 @@ from coop.cooperative.laws import (
 from coop.cooperative.dp import gains_of
 from coop.cooperative.model import Network
 from coop.cooperative.search import Design, certify, design
-from coop.errors import CoopError, InputError
+from coop.errors import CoopError, Infeasible, InputError
 from coop.sequences import one_based, within_tie
 from coop.switched import rules, simulate
 
@@ -84,7 +84,8 @@ class SchedulerResult:
     name : str
         One of :data:`NAMES`.
     cost : float or None
-        The simulated cost (``None`` only if the scheduler is infeasible; ``note`` says why).
+        The simulated cost (``None`` only if the scheduler is infeasible or its design was not
+        solved; ``note`` begins with which, and says why).
     sequence : tuple of int or None
         0-based, for the periodic schedulers.
     guaranteed_cost : float or None
@@ -360,7 +361,7 @@ def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) 
             for i, sp in enumerate(net.plants)
         )
     except CoopError as exc:
-        return SchedulerResult("round-robin", None, seq, None, f"infeasible: {exc}")
+        return SchedulerResult("round-robin", None, seq, None, _why_none(exc))
     cert = certify(net, seq, parts, cost=cost, steps=steps)
     laws = periodic_laws(net, seq, gains_of(parts))
     sim = simulated_cost(net, laws, steps, cost)
@@ -376,11 +377,17 @@ def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) 
     return SchedulerResult("round-robin", sim, seq, cert.guaranteed_cost, note, laws)
 
 
+def _why_none(exc: CoopError) -> str:
+    """The note of a row without a cost: proved infeasible, or not solved (a solver or a
+    recursion that failed proves nothing about the scheduler)."""
+    return f"{'infeasible' if isinstance(exc, Infeasible) else 'not solved'}: {exc}"
+
+
 def _periodic_lqr_row(net: Network, kappa: int, cost: str, steps: int) -> SchedulerResult:
     try:
         opt = dp.periodic_lqr_optimum(net, kappa, cost)
     except CoopError as exc:
-        return SchedulerResult("periodic-lqr", None, None, None, f"infeasible: {exc}")
+        return SchedulerResult("periodic-lqr", None, None, None, _why_none(exc))
     laws = _lqr_laws(opt.plants)
     sim = simulated_cost(net, laws, steps, cost)
     return SchedulerResult(

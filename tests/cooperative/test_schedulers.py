@@ -135,3 +135,20 @@ def test_a_rule_that_does_not_stabilise_the_loop_is_labelled_so_not_given_a_cost
     coordinator = analysis.coordinator(system, c.analysis)
     again = laws.rule_cost(system, lambda r: coordinator, 8, 2 * c.steps, "impulse")
     assert abs(again / c.row("coordinator").cost - 1) < 1e-9
+
+
+def test_a_row_whose_design_was_not_solved_is_not_called_infeasible(capsys):
+    """The academic example at h = 1 s, kappa = 4: the periodic-LQR optimum needs patterns whose
+    Riccati recursion stalls beyond double precision, each one stabilisable (the pole-placement
+    witness in ``test_theorem_4_2.py``'s test of such a pattern).
+    Expected: its row has no cost and a note that begins "not solved:" (before: "infeasible:"),
+    and the text report's cost column says the same."""
+    from coop.cli import report
+
+    c = schedulers.compare(chapter4_academic_example(1.0), 4)
+    row = c.row("periodic-lqr")
+    assert row.cost is None and row.note.startswith("not solved: "), row.note
+    assert "stalled" in row.note
+    report.compare(c.to_dict())
+    line = next(x for x in capsys.readouterr().out.splitlines() if "periodic-lqr" in x)
+    assert line.split()[1:3] == ["not", "solved"], line
