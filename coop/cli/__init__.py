@@ -183,6 +183,8 @@ def cmd_switched(args) -> int:
     out = {"results": [r.to_dict() for r in rows], "partial": result.partial}
     if result.infeasible:  # periods without a feasible sequence (the others are in results)
         out["infeasible"] = [{"kappa": k, "reason": why} for k, why in result.infeasible]
+    if result.unsolved:  # periods at which the solver decided no sequence
+        out["unsolved"] = [{"kappa": k, "reason": why} for k, why in result.unsolved]
     if met is not None:
         out["metzler"] = met.to_dict()
     return _emit(args, out, lambda o: report.switched(o, args.metzler_step))

@@ -215,15 +215,24 @@ def example_4(result) -> None:
 def switched(out, metzler_step=None) -> None:
     """``switched``: Corollary 2.1 per kappa, and Theorem 2.2 on a Metzler grid if asked."""
     print(f"{'kappa':>5}  {'guaranteed':>12}  {'periodic':>12}  {'state-dep.':>12}  sequence")
-    for r in sorted(out["results"] + out.get("infeasible", []), key=lambda r: r["kappa"]):
-        if "reason" in r:  # a period without a feasible sequence
-            print(f"{r['kappa']:>5}  infeasible: {r['reason']}")
+    unsolved = out.get("unsolved", [])
+    rows = out["results"] + out.get("infeasible", []) + unsolved
+    for r in sorted(rows, key=lambda r: r["kappa"]):
+        if "reason" in r:  # a period without a design
+            kind = "not solved" if r in unsolved else "infeasible"
+            print(f"{r['kappa']:>5}  {kind}: {r['reason']}")
             continue
         seq = " ".join(map(str, r["sequence"]))
         print(
             f"{r['kappa']:>5}  {fmt(r['guaranteed_cost']):>12}  {fmt(r['periodic_cost']):>12}  "
             f"{fmt(r['state_dependent_cost']):>12}  ({seq})"
         )
+    for r in out["results"]:
+        if r.get("unresolved_sequences"):
+            print(
+                f"  WARNING: kappa = {r['kappa']}: the solver failed on "
+                f"{r['unresolved_sequences']}, so the best shown is not certified optimal"
+            )
     if "metzler" in out:
         mm = out["metzler"]
         print(

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from typing import Iterable
 
 from coop import validation
-from coop.errors import Infeasible
+from coop.errors import Infeasible, SolverFailure
 from coop.sequences import best_of, enumerable, one_based, sequences, thesis_index
 from coop.switched.system import SwitchedSystem
 from coop.switched.time_varying import PeriodicDesign, corollary_2_1
@@ -31,6 +31,7 @@ class Outcome:
     sequence: tuple
     design: PeriodicDesign | None
     reason: str = ""
+    undecided: bool = False  # the solver failed: neither a design nor proved infeasible
 
     @property
     def feasible(self) -> bool:
@@ -66,6 +67,13 @@ class SwitchedSearchResult:
     @property
     def n_feasible(self) -> int:
         return sum(o.feasible for o in self.outcomes)
+
+    @property
+    def unresolved(self) -> tuple:
+        """The sequences the solver left undecided: any of them might beat :attr:`best` (there
+        is no lower bound to rule them out), so ``best`` is the optimum only when this is
+        empty."""
+        return tuple(o.sequence for o in self.outcomes if o.undecided)
 
 
 def pick_best(designs: Iterable, N: int):
@@ -121,6 +129,10 @@ def corollary_2_1_search(
     ------
     Infeasible
         If no sequence of length ``kappa`` is feasible.
+    SolverFailure
+        If none is proved feasible and the solver failed on some (status ``"undecided"``);
+        a sequence the solver failed on is otherwise an outcome (``undecided``), listed in
+        :attr:`SwitchedSearchResult.unresolved`.
 
     Examples
     --------
@@ -143,13 +155,22 @@ def corollary_2_1_search(
             outcomes.append(Outcome(seq, corollary_2_1(system, seq, m, solver, selection)))
         except Infeasible as exc:
             outcomes.append(Outcome(seq, None, exc.reason))
+        except SolverFailure as exc:  # one sequence's failure is that sequence's outcome
+            outcomes.append(Outcome(seq, None, str(exc), undecided=True))
     feasible = [o.design for o in outcomes if o.feasible]
     if not feasible:
-        first = outcomes[0]
+        failed = [o for o in outcomes if o.undecided]
+        first = (failed or outcomes)[0]
+        which = f"({' '.join(map(str, one_based(first.sequence)))}): {first.reason}"
+        if failed:
+            raise SolverFailure(
+                f"Corollary 2.1, kappa={kappa}",
+                "undecided",
+                f"no sequence of C(kappa) is proved feasible; the first it failed on, {which}",
+            )
         raise Infeasible(
             f"Corollary 2.1, kappa={kappa}",
-            "no sequence of C(kappa) is feasible; the first, "
-            f"({' '.join(map(str, one_based(first.sequence)))}): {first.reason}",
+            f"no sequence of C(kappa) is feasible; the first, {which}",
         )
     return SwitchedSearchResult(kappa, pick_best(feasible, system.N), tuple(outcomes))
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Iterable
 
 from coop import validation
-from coop.errors import Infeasible, InputError
+from coop.errors import Infeasible, InputError, SolverFailure
 from coop.sdp import lmi
 from coop.sequences import enumerable, one_based, thesis_index
 from coop.switched import metzler, simulate
@@ -75,6 +75,7 @@ class KappaRow:
             "state_dependent_cost": self.state_dependent_cost,
             "sequences_solved": len(self.search.outcomes),
             "sequences_feasible": self.search.n_feasible,
+            "unresolved_sequences": [one_based(q) for q in self.search.unresolved],
             "certificate": {
                 "verified": best.certificate.verified,
                 "min_margin": best.certificate.min_margin,
@@ -196,7 +197,8 @@ class Study:
     ``partial`` is True when Ctrl-C stopped it: ``rows`` are the periods finished before, and
     the Metzler row is missing unless it was finished too. ``infeasible`` holds
     ``(kappa, reason)`` for every period at which no sequence of ``C(kappa)`` is feasible
-    (at kappa = 1 when every subsystem alone is unstable): a row of the sweep, not its end.
+    (at kappa = 1 when every subsystem alone is unstable): a row of the sweep, not its end;
+    ``unsolved`` the same for a period at which the solver decided no sequence.
 
     Examples
     --------
@@ -212,6 +214,7 @@ class Study:
     metzler: MetzlerRow | None
     partial: bool = False
     infeasible: tuple = ()
+    unsolved: tuple = ()  # (kappa, reason): the solver left every sequence undecided
 
     def __iter__(self):
         return iter((self.rows, self.metzler))
@@ -230,14 +233,15 @@ def run(
 
     Ctrl-C returns the periods finished so far, marked ``partial``; before the first is
     finished it propagates. A period at which no sequence is feasible is recorded in
-    :attr:`Study.infeasible` and the sweep goes on.
+    :attr:`Study.infeasible`, one at which the solver decided none in :attr:`Study.unsolved`,
+    and the sweep goes on.
 
     Raises
     ------
     InputError
         A bad ``kappa``, ``steps``, ``m``, solver name or grid step, or more sequences than
         :data:`coop.sequences.MAX_SEQUENCES`; all checked before any SDP.
-    Infeasible
+    Infeasible, SolverFailure
         If no period of ``kappas`` has a feasible sequence (the first period's error).
 
     Examples
@@ -263,13 +267,16 @@ def run(
         from tqdm.auto import tqdm
 
         kappas = tqdm(kappas, desc="kappa")
-    rows, met, infeasible, first = [], None, [], None
+    rows, met, infeasible, unsolved, first = [], None, [], [], None
     try:
         for k in kappas:
             try:
                 rows.append(kappa_row(system, k, steps, m, solver, progress))
             except Infeasible as exc:
                 infeasible.append((k, exc.reason))
+                first = first or exc
+            except SolverFailure as exc:
+                unsolved.append((k, str(exc)))
                 first = first or exc
         if not rows and first is not None:
             raise first
@@ -278,5 +285,5 @@ def run(
     except KeyboardInterrupt:
         if not rows:
             raise
-        return Study(rows, met, True, tuple(infeasible))
-    return Study(rows, met, False, tuple(infeasible))
+        return Study(rows, met, True, tuple(infeasible), tuple(unsolved))
+    return Study(rows, met, False, tuple(infeasible), tuple(unsolved))

@@ -35,3 +35,53 @@ def test_a_sweep_in_which_every_period_is_infeasible_still_says_so():
     Corollary 2.1 is raised as it was (the CLI's one line, exit 1)."""
     with pytest.raises(Infeasible, match="kappa=1: infeasible"):
         study.run(chapter2_example(), [1])
+
+
+def _failing_on(monkeypatch, bad):
+    """Corollary 2.1 with the solver failing on the sequences ``bad`` (0-based)."""
+    from coop.errors import SolverFailure
+    from coop.switched import best_sequence
+
+    real = best_sequence.corollary_2_1
+
+    def corollary_2_1(system, seq, *args, **kwargs):
+        if tuple(seq) in bad:
+            raise SolverFailure("Corollary 2.1", "AlmostSolved", "stub")
+        return real(system, seq, *args, **kwargs)
+
+    monkeypatch.setattr(best_sequence, "corollary_2_1", corollary_2_1)
+
+
+def test_a_sequence_the_solver_fails_on_is_an_outcome_and_the_best_is_not_certified(
+    monkeypatch, capsys
+):
+    """Table 2.1 at kappa = 2 with the solver failing on its optimum (2 1) (129.9). Expected:
+    the search goes on, keeps the best it decided, (1 2) at 179.0 (the other feasible sequence
+    of C(2); printed in pick_best's example), lists (2 1) as unresolved, and the report warns
+    that the best is not certified (before: the failure ended the study)."""
+    from coop.cli import report
+
+    _failing_on(monkeypatch, {(1, 0)})
+    s = study.run(chapter2_example(), [2])
+    row = s.rows[0]
+    assert row.sequence == (0, 1) and round(row.guaranteed_cost, 1) == 179.0
+    assert row.search.unresolved == ((1, 0),)
+    assert row.to_dict()["unresolved_sequences"] == [[2, 1]]
+    report.switched({"results": [row.to_dict()], "partial": False})
+    assert "not certified optimal" in capsys.readouterr().out
+
+
+def test_a_period_the_solver_decides_nothing_in_is_a_row_and_the_sweep_goes_on(monkeypatch):
+    """Every feasible sequence of C(2), (1 2) and (2 1), failing in the solver, beside kappa =
+    3. Expected: kappa = 2 in ``Study.unsolved`` with a SolverFailure 'undecided' reason (not
+    called infeasible: (1 1) and (2 2) are, but the other two were never decided), kappa = 3 a
+    row as when run alone; kappa = 2 alone raises that SolverFailure."""
+    from coop.errors import SolverFailure
+
+    _failing_on(monkeypatch, {(0, 1), (1, 0)})
+    s = study.run(chapter2_example(), [2, 3])
+    assert [r.kappa for r in s.rows] == [3] and s.infeasible == ()
+    assert [k for k, _ in s.unsolved] == [2] and "undecided" in s.unsolved[0][1]
+    assert s.rows[0].to_dict() == study.run(chapter2_example(), [3]).rows[0].to_dict()
+    with pytest.raises(SolverFailure, match="kappa=2.*undecided"):
+        study.run(chapter2_example(), [2])
