@@ -125,12 +125,14 @@ def require_stable(name: str, A: np.ndarray, discrete: bool) -> None:
             )
 
 
-def require_stabilisable(name: str, A: np.ndarray, B: np.ndarray, discrete: bool) -> None:
+def require_stabilisable(
+    name: str, A: np.ndarray, B: np.ndarray, discrete: bool, tol: float = 1e-9
+) -> None:
     """Raise :class:`InputError` unless ``(A, B)`` is stabilisable (PBH test).
 
     Every eigenvalue ``lambda`` of ``A`` outside the stability region must satisfy
     ``rank [lambda I - A, B] = n`` (the rank is decided by the smallest singular value, relative
-    to the largest, against 1e-9).
+    to the largest, against ``tol``).
 
     Parameters
     ----------
@@ -140,6 +142,8 @@ def require_stabilisable(name: str, A: np.ndarray, B: np.ndarray, discrete: bool
     B : ndarray, (n, m)
     discrete : bool
         Stability region ``|lambda| < 1`` (``True``) or ``Re lambda < 0``.
+    tol : float
+        The relative rank tolerance.
 
     Raises
     ------
@@ -165,7 +169,7 @@ def require_stabilisable(name: str, A: np.ndarray, B: np.ndarray, discrete: bool
             continue
         M = np.hstack([lam * np.eye(n) - A, B.astype(complex)])
         sv = np.linalg.svd(M, compute_uv=False)
-        if sv[-1] <= 1e-9 * max(1.0, sv[0]):
+        if sv[-1] <= tol * max(1.0, sv[0]):
             raise InputError(
                 name,
                 "a stabilisable pair (A, B)",

@@ -30,6 +30,7 @@ import numpy as np
 from coop import objective
 from coop.cooperative.model import SampledPlant
 from coop.errors import Infeasible, InputError, NumericalError, SolverFailure
+from coop.lyapunov import require_stabilisable
 from coop.sequences import require_served
 
 __all__ = [
@@ -270,30 +271,42 @@ SWEEP_CHECK = 1e-6
 #: rounding floor: one that converges, however slowly (0.9997 per period on the six pendulums'
 #: patterns), or diverges makes a new smallest relative change nearly every period.
 STALL_PERIODS = 1000
+#: Relative PBH margin below which a lifted pair is unstabilisable beyond doubt: a hundred
+#: roundings (a controllable mode of a pair with |Phi| ~ 1e13 can show 1e-13).
+PBH_EXACT = 100 * np.finfo(float).eps
 
 
 def _sweep(steps, P_next):
-    """One backward Riccati sweep over the period from the value ``P_next`` at the next phase 0."""
+    """One backward Riccati sweep over the period from the value ``P_next`` at the next phase 0.
+
+    A served step's value is taken in Joseph's form, ``(F + G L)' P (F + G L) + (C + D L)'
+    (C + D L)``, a sum of positive semidefinite terms, rather than as ``F' P F + C' C - S'
+    R^-1 S``: the two agree in exact arithmetic, but the difference of two large terms loses
+    every digit once ``|P|`` is large. (The academic pendulum at h = 3 s served every other
+    step, whose lifted DARE gives a cost of 5.75e5: the difference form went negative, to
+    -2.8e30, within 33 sweeps and was taken for divergence; Joseph's form stays within 2e-6 of
+    the DARE. An error in ``L`` enters Joseph's form only to second order.)"""
     kappa = len(steps)
     P, L = [None] * kappa, [None] * kappa
     nxt = P_next
     for k in range(kappa - 1, -1, -1):
         st = steps[k]
-        Q = st.F.T @ nxt @ st.F + st.C.T @ st.C
+        F, C = st.F, st.C
         if st.served:
             R = st.G.T @ nxt @ st.G + st.D.T @ st.D
             S = st.G.T @ nxt @ st.F + st.D.T @ st.C
             gain = -np.linalg.solve(R, S)
-            Q = Q + S.T @ gain
+            F, C = F + st.G @ gain, C + st.D @ gain
             L[k] = gain
+        Q = F.T @ nxt @ F + C.T @ C
         P[k] = (Q + Q.T) / 2
         nxt = P[k]
     return P, L
 
 
-def _lifted_P0(steps) -> np.ndarray | None:
-    """``P[0]`` from one DARE of the system lifted over a period (``x0 -> x[kappa]`` with all the
-    period's inputs stacked), or ``None`` if that DARE cannot be solved."""
+def _lifted(steps):
+    """The system lifted over a period: ``x[kappa] = Phi x0 + Gam u`` with the period's inputs
+    stacked in ``u``, and the period's outputs ``Cz x0 + Dz u``."""
     d0 = steps[0].F.shape[1]
     widths = [st.G.shape[1] for st in steps]
     nu = sum(widths)
@@ -307,7 +320,14 @@ def _lifted_P0(steps) -> np.ndarray | None:
         Phi, Gam = st.F @ Phi, st.F @ Gam
         Gam[:, col : col + w] += st.G
         col += w
-    Cz, Dz = np.vstack(Cz), np.vstack(Dz)
+    return Phi, Gam, np.vstack(Cz), np.vstack(Dz)
+
+
+def _lifted_P0(steps) -> np.ndarray | None:
+    """``P[0]`` from one DARE of the system lifted over a period (:func:`_lifted`), or ``None``
+    if that DARE cannot be solved."""
+    Phi, Gam, Cz, Dz = _lifted(steps)
+    nu = Gam.shape[1]
     R = Dz.T @ Dz
     if np.linalg.matrix_rank(R) < nu:
         return None
@@ -390,7 +410,10 @@ def solve(
     # period, against 95,000 from zero). Newton's method (Kleinman's policy iteration) was
     # tried and is not robust here: the lifted periodic Lyapunov equation of such a pattern
     # has rcond 1e-24.
-    P_next = P0 if P0 is not None else np.zeros((steps[0].F.shape[1],) * 2)
+    # (from zero when the DARE's P[0] is missing or not positive semidefinite: a value P >= 0
+    # stays so under the sweep, and the recursion from zero rises monotonically to the solution)
+    start_at_dare = P0 is not None and np.linalg.eigvalsh(P0)[0] >= -SWEEP_CHECK * np.abs(P0).max()
+    P_next = P0 if start_at_dare else np.zeros((steps[0].F.shape[1],) * 2)
     P0_prev = None
     # the smallest relative change so far, its period, and the largest change since then
     least, least_at, wander = np.inf, 0, 0.0
@@ -398,10 +421,7 @@ def solve(
         P, L = _sweep(steps, P_next)
         scale = max(1.0, float(np.abs(P[0]).max()))
         if not np.all(np.isfinite(P[0])) or scale > 1e15:
-            raise Infeasible(
-                f"periodic LQR of {sp.name}",
-                "the Riccati recursion diverges: the pattern cannot stabilise the plant",
-            )
+            _require_divergence(sp, steps, scale, "the Riccati recursion diverges")
         if P0_prev is not None:
             change = float(np.abs(P[0] - P0_prev).max()) / scale
             if change <= tol:
@@ -430,7 +450,33 @@ def solve(
                 )
         P0_prev = P[0]
         P_next = P[0]
-    raise Infeasible(f"periodic LQR of {sp.name}", f"no convergence in {max_periods} periods")
+    _require_divergence(sp, steps, scale, f"no convergence in {max_periods} periods")
+
+
+def _require_divergence(sp: SampledPlant, steps, scale: float, what: str) -> None:
+    """The Riccati recursion left the range of doubles or did not settle (``what``): Infeasible
+    if the period's lifted pair fails the PBH test at rounding level (:data:`PBH_EXACT`; the
+    pattern cannot stabilise the plant, so the value does grow without bound), else
+    SolverFailure: double precision cannot tell. (A lifted pair with |Phi| ~ 1e9 has a relative
+    PBH margin of 1e-11 at a controllable integrator, the academic pendulum at h = 3 s, so the
+    usual 1e-9 would prove nothing.)"""
+    Phi, Gam = _lifted(steps)[:2]
+    try:
+        require_stabilisable(sp.name, Phi, Gam, discrete=True, tol=PBH_EXACT)
+    except InputError:
+        raise Infeasible(
+            f"periodic LQR of {sp.name}",
+            f"{what}: the pattern cannot stabilise the plant (its period's lifted pair fails "
+            "the PBH test at rounding level)",
+        ) from None
+    raise SolverFailure(
+        f"periodic LQR of {sp.name}",
+        "out of range",
+        f"{what} (|P| = {scale:.1e}), and the PBH test of the period's lifted pair cannot "
+        "tell whether the pattern stabilises the plant: beyond double "
+        "precision, as when a fast unstable plant is left unserved for long; a shorter sampling "
+        "period or a pattern that serves it more often is within reach",
+    )
 
 
 def _require_stabilising(sp: SampledPlant, steps, L) -> None:

@@ -142,14 +142,25 @@ def test_never_served_and_unstabilisable():
         )
 
 
+def _lifted_dare_cost(sp, pattern):
+    """The periodic LQR's cost from scipy's DARE of the period's lifted system (an independent
+    solver of the same problem)."""
+    steps = periodic_lqr.reduced_steps(sp, pattern)
+    Phi, Gam, Cz, Dz = periodic_lqr._lifted(steps)
+    X = linalg.solve_discrete_are(Phi, Gam, Cz.T @ Cz, Dz.T @ Dz, s=Cz.T @ Dz)
+    H0 = periodic_lqr.reduced_initial(sp, pattern)
+    return float(np.trace(H0.T @ X @ H0))
+
+
 def test_a_stabilisable_pattern_beyond_double_precision_is_a_failure_not_infeasible():
-    """The academic pendulum at h = 1 s served once in 4 steps. Independent witness that the
-    pattern can stabilise it: over the period the held input gives ``x[4] = A^4 x + (A^3 + A^2
-    + A + I) B u[0]``, and placing that pair's poles at 0.1 to 0.4 (scipy) gives a stable
-    monodromy. Expected: the periodic LQR, whose Riccati recursion wanders at about 1e-4
-    (|P| ~ 1e5, cond 1e7), says so as a SolverFailure "stalled", never Infeasible (before:
-    Infeasible after 200,000 periods, 15 s each); and the search counts every sequence that
-    serves both plants, 2^4 - 2 = 14, as not proved infeasible (before: 6)."""
+    """The academic pendulum at h = 1 s served once in 5 steps. Independent witness that the
+    pattern can stabilise it: over the period the held input gives ``x[5] = A^5 x + (A^4 + ...
+    + I) B u[0]``, and placing that pair's poles at 0.1 to 0.4 (scipy) gives a stable
+    monodromy. Expected: the periodic LQR, whose Riccati recursion wanders at about 2e-3
+    (|P| ~ 3e5), says so as a SolverFailure "stalled", never Infeasible (before: Infeasible
+    after 200,000 periods, 15 s each). Served once in 4 steps it is solved, to 1e-4 of scipy's
+    lifted DARE (before: Infeasible too), and the search counts every sequence of C(4) that
+    serves both plants, 2^4 - 2 = 14, as feasible (before: 6)."""
     from scipy.signal import place_poles
 
     from coop.errors import SolverFailure
@@ -157,14 +168,43 @@ def test_a_stabilisable_pattern_beyond_double_precision_is_a_failure_not_infeasi
     net = chapter4_academic_example(1.0)
     sp = net.plants[0]
     A, B = sp.model.A, sp.model.B
-    lifted_B = sum(np.linalg.matrix_power(A, j) for j in range(4)) @ B
-    A4 = np.linalg.matrix_power(A, 4)
-    K = place_poles(A4, lifted_B, [0.1, 0.2, 0.3, 0.4]).gain_matrix
-    assert max(abs(np.linalg.eigvals(A4 - lifted_B @ K))) < 0.5  # the witness
+    lifted_B = sum(np.linalg.matrix_power(A, j) for j in range(5)) @ B
+    A5 = np.linalg.matrix_power(A, 5)
+    K = place_poles(A5, lifted_B, [0.1, 0.2, 0.3, 0.4]).gain_matrix
+    assert max(abs(np.linalg.eigvals(A5 - lifted_B @ K))) < 0.5  # the witness
     with pytest.raises(SolverFailure, match="stalled"):
-        periodic_lqr.solve(sp, (True, False, False, False))
-    d = design_search.design(net, 4)
-    assert d.sequences_feasible == 14 and not d.certified_optimum
+        periodic_lqr.solve(sp, (True, False, False, False, False))
+    once_in_4 = (True, False, False, False)
+    assert periodic_lqr.solve(sp, once_in_4).cost == pytest.approx(
+        _lifted_dare_cost(sp, once_in_4), rel=1e-4
+    )
+    assert design_search.design(net, 4).sequences_feasible == 14
+
+
+def test_the_riccati_sweep_keeps_its_digits_where_the_cost_is_large():
+    """The academic pendulum at h = 2 s served every other step: |P| ~ 1e5 beside an open-loop
+    growth of 1e3 a step. Expected: the periodic LQR's cost equals, to 1e-6, that of scipy's
+    DARE of the period's lifted system; before, the sweep's difference form (F'PF + C'C -
+    S'R^-1 S) lost its digits, the DARE's value failed the sweep check and the recursion
+    never settled: Infeasible after 200,000 periods."""
+    sp = chapter4_academic_example(2.0).plants[0]
+    assert periodic_lqr.solve(sp, (True, False)).cost == pytest.approx(
+        _lifted_dare_cost(sp, (True, False)), rel=1e-6
+    )
+
+
+def test_a_pattern_whose_lifted_pair_is_uncontrollable_at_a_unit_mode_is_infeasible():
+    """An undamped oscillator (w = 1 rad/s) sampled at h = pi/2 and served once in 2 steps:
+    over the period ``A^2 = -I`` and one input direction, so a mode with |lambda| = 1 cannot be
+    moved (an identity of the PBH test). Expected: Infeasible, named as the PBH test's."""
+    osc = dict(A=[[0, 1], [-1, 0]], B=[[0], [1]], C=[[1, 0], [0, 1], [0, 0]], D=[[0], [0], [1]])
+    net = network.network(
+        [network.plant(name=n, H=[[1], [0]], **osc) for n in ("a", "b")], np.pi / 2
+    )
+    A2 = np.linalg.matrix_power(net.plants[0].model.A, 2)
+    assert np.allclose(A2, -np.eye(2))
+    with pytest.raises(Infeasible, match="PBH"):
+        periodic_lqr.solve(net.plants[0], (True, False), max_periods=2000)
 
 
 def _integrator_and(other: dict):
