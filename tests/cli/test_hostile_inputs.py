@@ -263,12 +263,20 @@ def test_ctrl_c_during_an_ip02_fit_keeps_the_best_point_it_had_evaluated():
     Expected: after the fit's first evaluation the best point so far is scored and printed,
     marked ``partial`` (exit 0, finite parameters, a score per log, within 4 s of the Ctrl-C);
     before it, the one line (exit 130); never a traceback. Uninterrupted, ``partial`` is false
-    and everything else is as before (checked by hand: the JSON equal but for the new key)."""
+    (and the JSON as before but for that key, checked by hand)."""
+    import time
+
     runs = sorted((ROOT / "data" / "real" / "ip02_dfki" / "converted").glob("*.csv"))
+    args = ["identify", "ip02", *runs, "--json"]
+    # the delays are fractions of an uninterrupted run timed on this host now (fixed delays
+    # missed the fit on a loaded CI host: every run was either loading or done)
+    start = time.monotonic()
+    whole = run(*args)
+    took = time.monotonic() - start
+    assert whole.returncode == 0 and json.loads(whole.stdout)["partial"] is False, whole.stderr
     # scoring the best point takes about 1.3 s on a quiet host: up to 4 s is allowed
-    for d in _until_partial(
-        ["identify", "ip02", *runs, "--json"], (0.5, 3.5, 5.0, 8.0, 12.0), 4.0
-    ):
+    delays = tuple(f * took for f in (0.5, 0.65, 0.8, 0.9))
+    for d in _until_partial(args, delays, 4.0):
         assert all(math.isfinite(v) for v in d["parameters"].values())
         assert len(d["fit"]) == len(runs) and isinstance(d["partial"], bool)
 
