@@ -418,8 +418,9 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
         sol, exc = solved_lqr[(i, c)]
         rotation[(i, b)] = (sol, r)
         if isinstance(exc, SolverFailure):
-            # no bound (the recursion stalled, which proves nothing): costs are >= 0, and the
-            # pattern's SDP, which needs this LQR too, fails and is reported as a failure
+            # no bound (the recursion could not settle in double precision, which proves
+            # nothing): costs are >= 0, and the pattern's SDP, which needs this LQR too, fails
+            # and is reported as a failure
             lower[i, m] = 0.0
         elif sol is None:
             infeasible += 1

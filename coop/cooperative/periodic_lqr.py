@@ -379,13 +379,13 @@ def solve(
     Raises
     ------
     Infeasible
-        If the plant is never served (its held input is an undamped mode), or
-        the recursion diverges or does not converge (the pattern cannot
-        stabilise the plant).
+        If the plant is never served (its held input is an undamped mode), or the recursion
+        diverges or does not converge and the period's lifted pair fails the PBH test at
+        rounding level (the pattern cannot stabilise the plant).
     SolverFailure
         If the recursion stalls at a rounding floor coarser than :data:`SWEEP_CHECK` (status
-        ``"stalled"``): the numbers are beyond double precision, which proves nothing about
-        the pattern.
+        ``"stalled"``), or diverges where the PBH test cannot tell (``"out of range"``): the
+        numbers are beyond double precision, which proves nothing about the pattern.
 
     Examples
     --------
