@@ -125,14 +125,27 @@ def require_stable(name: str, A: np.ndarray, discrete: bool) -> None:
             )
 
 
+#: Eigenvalues this close (relative) are one cluster in :func:`require_stabilisable` (a Jordan
+#: block's eigenvalues are computed apart by about the square root of the rounding).
+CLUSTER = 1e-6
+
+
 def require_stabilisable(
-    name: str, A: np.ndarray, B: np.ndarray, discrete: bool, tol: float = 1e-9
+    name: str,
+    A: np.ndarray,
+    B: np.ndarray,
+    discrete: bool,
+    tol: float = 1e-9,
+    modewise: bool = False,
 ) -> None:
     """Raise :class:`InputError` unless ``(A, B)`` is stabilisable (PBH test).
 
     Every eigenvalue ``lambda`` of ``A`` outside the stability region must satisfy
-    ``rank [lambda I - A, B] = n`` (the rank is decided by the smallest singular value, relative
-    to the largest, against ``tol``).
+    ``rank [lambda I - A, B] = n``; the rank is decided by the smallest singular value, relative
+    to the largest, against ``tol``. With ``modewise`` it is tested on the modes at ``lambda``
+    alone (their left invariant subspace, eigenvalues within :data:`CLUSTER` taken together),
+    so that modes of a far larger scale do not drown the margin; without, a pair too badly
+    scaled to compute with fails, which :func:`coop.network` reports as such.
 
     Parameters
     ----------
@@ -144,6 +157,8 @@ def require_stabilisable(
         Stability region ``|lambda| < 1`` (``True``) or ``Re lambda < 0``.
     tol : float
         The relative rank tolerance.
+    modewise : bool
+        Test each cluster of eigenvalues on its own invariant subspace.
 
     Raises
     ------
@@ -162,12 +177,27 @@ def require_stabilisable(
         ...
     coop.errors.InputError: plant: expected a stabilisable pair (A, B), got ... 2+0j ...
     """
-    n = A.shape[0]
+    A = np.asarray(A, dtype=float)
+    n, seen = A.shape[0], []
     for lam in np.linalg.eigvals(A):
         unstable = abs(lam) >= 1 - 1e-12 if discrete else lam.real >= -1e-12
-        if not unstable:
+        if not unstable or any(abs(lam - mu) <= CLUSTER * max(1.0, abs(lam)) for mu in seen):
             continue
-        M = np.hstack([lam * np.eye(n) - A, B.astype(complex)])
+        seen.append(lam)
+        # Modewise, the test on the modes at lam alone: ``Z1`` spans the left invariant
+        # subspace of the eigenvalues near lam (a Jordan block's, numerically split, stay
+        # together), and ``xi = Z1' x`` follows ``xi+ = T11' xi + Z1' B u``. Unlike
+        # [lam I - A, B] whole, the margin is not drowned by the other modes' scale (a
+        # controllable integrator beside a mode of 1e9 showed 1e-11 there, and 0.08 here).
+        if modewise:
+            T, Z, k = linalg.schur(
+                A.T.astype(complex),
+                output="complex",
+                sort=lambda z, lam=lam: abs(z - lam) <= CLUSTER * max(1.0, abs(lam)),
+            )
+            M = np.hstack([lam * np.eye(k) - T[:k, :k].conj().T, Z[:, :k].conj().T @ B])
+        else:
+            M = np.hstack([lam * np.eye(n) - A, np.asarray(B, dtype=complex)])
         sv = np.linalg.svd(M, compute_uv=False)
         if sv[-1] <= tol * max(1.0, sv[0]):
             raise InputError(

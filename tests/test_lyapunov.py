@@ -32,3 +32,24 @@ def test_unstable_monodromy_raises():
     As = [np.array([[2.0]]), np.array([[0.9]])]
     with pytest.raises(NotStableError, match="spectral radius 1.8"):
         lyapunov.periodic_lyapunov(As, [np.eye(1)] * 2)
+
+
+def test_a_controllable_mode_beside_a_far_larger_one_is_stabilisable():
+    """Modewise: a discrete double integrator (a Jordan block at 1) beside a mode at 1e11,
+    each driven by the input: controllable by construction (the blocks' eigenvalues differ, and
+    each block is controllable alone: the Jordan block through its last state). Expected:
+    accepted modewise; the test on ``[lambda I - A, B]`` whole has a relative margin of 1e-11
+    at lambda = 1 (the other mode sets the largest singular value) and refuses it, as it did
+    the academic pendulum's lifted pair at h = 3 s. The same integrator with the input missing
+    its last state is refused modewise too (the mode at 1 cannot be moved)."""
+    from coop.errors import InputError
+    from coop.lyapunov import require_stabilisable
+
+    A = np.array([[1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1e11]])
+    require_stabilisable("plant", A, np.array([[0.0], [1.0], [1.0]]), discrete=True, modewise=True)
+    with pytest.raises(InputError, match=r"eigenvalue 1"):
+        require_stabilisable(
+            "plant", A, np.array([[1.0], [0.0], [1.0]]), discrete=True, modewise=True
+        )
+    with pytest.raises(InputError):  # the whole-pair test: too badly scaled to tell
+        require_stabilisable("plant", A, np.array([[0.0], [1.0], [1.0]]), discrete=True)

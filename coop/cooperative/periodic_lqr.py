@@ -271,9 +271,6 @@ SWEEP_CHECK = 1e-6
 #: rounding floor: one that converges, however slowly (0.9997 per period on the six pendulums'
 #: patterns), or diverges makes a new smallest relative change nearly every period.
 STALL_PERIODS = 1000
-#: Relative PBH margin below which a lifted pair is unstabilisable beyond doubt: a hundred
-#: roundings (a controllable mode of a pair with |Phi| ~ 1e13 can show 1e-13).
-PBH_EXACT = 100 * np.finfo(float).eps
 
 
 def _sweep(steps, P_next):
@@ -380,8 +377,8 @@ def solve(
     ------
     Infeasible
         If the plant is never served (its held input is an undamped mode), or the recursion
-        diverges or does not converge and the period's lifted pair fails the PBH test at
-        rounding level (the pattern cannot stabilise the plant).
+        diverges or does not converge and the period's lifted pair fails the PBH test (the
+        pattern cannot stabilise the plant).
     SolverFailure
         If the recursion stalls at a rounding floor coarser than :data:`SWEEP_CHECK` (status
         ``"stalled"``), or diverges where the PBH test cannot tell (``"out of range"``): the
@@ -455,27 +452,26 @@ def solve(
 
 def _require_divergence(sp: SampledPlant, steps, scale: float, what: str) -> None:
     """The Riccati recursion left the range of doubles or did not settle (``what``): Infeasible
-    if the period's lifted pair fails the PBH test at rounding level (:data:`PBH_EXACT`; the
-    pattern cannot stabilise the plant, so the value does grow without bound), else
-    SolverFailure: double precision cannot tell. (A lifted pair with |Phi| ~ 1e9 has a relative
-    PBH margin of 1e-11 at a controllable integrator, the academic pendulum at h = 3 s, so the
-    usual 1e-9 would prove nothing.)"""
+    if the period's lifted pair fails the PBH test (:func:`coop.lyapunov.require_stabilisable`,
+    mode by mode: the pattern cannot stabilise the plant, so the value does grow without
+    bound), else SolverFailure: a stabilisable pattern whose cost double precision cannot
+    reach."""
     Phi, Gam = _lifted(steps)[:2]
     try:
-        require_stabilisable(sp.name, Phi, Gam, discrete=True, tol=PBH_EXACT)
+        require_stabilisable(sp.name, Phi, Gam, discrete=True, modewise=True)
     except InputError:
         raise Infeasible(
             f"periodic LQR of {sp.name}",
             f"{what}: the pattern cannot stabilise the plant (its period's lifted pair fails "
-            "the PBH test at rounding level)",
+            "the PBH test)",
         ) from None
     raise SolverFailure(
         f"periodic LQR of {sp.name}",
         "out of range",
-        f"{what} (|P| = {scale:.1e}), and the PBH test of the period's lifted pair cannot "
-        "tell whether the pattern stabilises the plant: beyond double "
-        "precision, as when a fast unstable plant is left unserved for long; a shorter sampling "
-        "period or a pattern that serves it more often is within reach",
+        f"{what} (|P| = {scale:.1e}) although the pattern can stabilise the plant (PBH test of "
+        "its period's lifted pair): its cost is beyond double precision, as when a fast "
+        "unstable plant is left unserved for long; a shorter sampling period or a pattern that "
+        "serves it more often is within reach",
     )
 
 
