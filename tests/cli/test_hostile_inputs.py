@@ -179,9 +179,17 @@ def test_an_overflowing_cost_is_a_numerical_failure_not_infeasible(tmp_path, sca
     assert words in line and "infeasible" not in line
 
 
+#: How much longer than on a quiet host a command may take to stop after a Ctrl-C here: CI runs
+#: its two lanes side by side on 2 cores, beside another tenant (a design that stops in 0.4 s
+#: on a quiet host took 1.7 s at load 6). Responsiveness itself is a speed target; these tests
+#: check that the command stops, what it prints, and that it does not hang.
+LOADED_HOST = 2.5
+
+
 def _interrupted(args, delay: float, within: float = 2.0) -> subprocess.CompletedProcess:
     """``python -m coop ARGS`` sent a Ctrl-C after ``delay`` seconds: its output, once asserted
-    free of a traceback and back within ``within`` seconds of the signal."""
+    free of a traceback and back within ``within`` seconds of the signal on a quiet host
+    (:data:`LOADED_HOST` times that here)."""
     import signal
     import time
 
@@ -198,7 +206,7 @@ def _interrupted(args, delay: float, within: float = 2.0) -> subprocess.Complete
     out, err = proc.communicate(timeout=120)
     took = time.monotonic() - sent
     assert "Traceback" not in err, (args, delay, err)
-    assert took < within, (args, delay, took)
+    assert took < within * LOADED_HOST, (args, delay, took)
     return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
