@@ -386,7 +386,7 @@ def compare(out) -> None:
     print(f"  {'scheduler':<14}{'cost':>12}{'guaranteed':>12}  sequence  note")
     for r in out["schedulers"]:
         seq = "" if r["sequence"] is None else " ".join(map(str, r["sequence"]))
-        cost = fmt(r["cost"]) if r["cost"] is not None else r["note"].split(":")[0]
+        cost = fmt(r["cost"]) if r["cost"] is not None else r["status"]
         g = "-" if r["guaranteed_cost"] is None else fmt(r["guaranteed_cost"])
         print(f"  {r['name']:<14}{cost:>12}{g:>12}  {seq:<8}  {r['note']}")
     if out.get("loss_interrupted"):

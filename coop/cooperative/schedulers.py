@@ -94,6 +94,9 @@ class SchedulerResult:
         Ties, infeasibility, or the relation to ``C(kappa)``.
     laws : tuple of PeriodicLaw or None
         The periodic schedulers' per-plant laws (for packet loss and trajectories).
+    status : str
+        ``"solved"``, ``"infeasible"`` (proved) or ``"not solved"`` (a solver or a recursion
+        failed, which proves nothing about the scheduler).
 
     Examples
     --------
@@ -110,6 +113,7 @@ class SchedulerResult:
     guaranteed_cost: float | None
     note: str = ""
     laws: tuple | None = field(default=None, repr=False)
+    status: str = "solved"
 
     def to_dict(self) -> dict:
         return {
@@ -118,6 +122,7 @@ class SchedulerResult:
             "sequence": None if self.sequence is None else one_based(self.sequence),
             "guaranteed_cost": self.guaranteed_cost,
             "note": self.note,
+            "status": self.status,
         }
 
 
@@ -361,7 +366,7 @@ def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) 
             for i, sp in enumerate(net.plants)
         )
     except CoopError as exc:
-        return SchedulerResult("round-robin", None, seq, None, _why_none(exc))
+        return _unsolved("round-robin", seq, exc)
     cert = certify(net, seq, parts, cost=cost, steps=steps)
     laws = periodic_laws(net, seq, gains_of(parts))
     sim = simulated_cost(net, laws, steps, cost)
@@ -377,17 +382,18 @@ def _round_robin(net: Network, kappa: int, cost: str, steps: int, best: Design) 
     return SchedulerResult("round-robin", sim, seq, cert.guaranteed_cost, note, laws)
 
 
-def _why_none(exc: CoopError) -> str:
-    """The note of a row without a cost: proved infeasible, or not solved (a solver or a
-    recursion that failed proves nothing about the scheduler)."""
-    return f"{'infeasible' if isinstance(exc, Infeasible) else 'not solved'}: {exc}"
+def _unsolved(name: str, seq, exc: CoopError) -> SchedulerResult:
+    """The row of a scheduler without a design: proved infeasible, or not solved (a solver or a
+    recursion that failed proves nothing about the scheduler); the note begins with which."""
+    status = "infeasible" if isinstance(exc, Infeasible) else "not solved"
+    return SchedulerResult(name, None, seq, None, f"{status}: {exc}", status=status)
 
 
 def _periodic_lqr_row(net: Network, kappa: int, cost: str, steps: int) -> SchedulerResult:
     try:
         opt = dp.periodic_lqr_optimum(net, kappa, cost)
     except CoopError as exc:
-        return SchedulerResult("periodic-lqr", None, None, None, _why_none(exc))
+        return _unsolved("periodic-lqr", None, exc)
     laws = _lqr_laws(opt.plants)
     sim = simulated_cost(net, laws, steps, cost)
     return SchedulerResult(

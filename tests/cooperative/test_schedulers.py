@@ -147,7 +147,8 @@ def test_a_row_whose_design_was_not_solved_is_not_called_infeasible(capsys):
 
     c = schedulers.compare(chapter4_academic_example(1.0), 4)
     row = c.row("periodic-lqr")
-    assert row.cost is None and row.note.startswith("not solved: "), row.note
+    assert row.cost is None and row.status == "not solved", row
+    assert row.note.startswith("not solved: "), row.note
     assert "stalled" in row.note
     report.compare(c.to_dict())
     line = next(x for x in capsys.readouterr().out.splitlines() if "periodic-lqr" in x)
