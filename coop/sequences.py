@@ -17,7 +17,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from coop import validation
-from coop.errors import Infeasible, InputError
+from coop.errors import Infeasible, InputError, SolverFailure
 
 __all__ = [
     "TIE_TOLERANCE",
@@ -31,6 +31,8 @@ __all__ = [
     "ties",
     "within_tie",
     "best_of",
+    "no_sequence",
+    "sweep",
     "unserved",
     "require_served",
     "require_period_serves_all",
@@ -207,6 +209,75 @@ def best_of(items, cost, tiebreak):
     ('a', 1.000000001)
     """
     return min(ties(items, cost), key=tiebreak)
+
+
+def no_sequence(problem: str, detail: str, undecided: bool) -> Infeasible | SolverFailure:
+    """The error of a search that found no feasible sequence (chapters 2 and 4, every engine):
+    :class:`~coop.errors.Infeasible` when every sequence's failure was proved, else
+    :class:`~coop.errors.SolverFailure` ``'undecided'`` (the solver left some open, which
+    proves nothing).
+
+    Examples
+    --------
+    >>> from coop.sequences import no_sequence
+    >>> print(no_sequence("Theorem 4.2, kappa=2", " (2 SDPs failed)", False))
+    Theorem 4.2, kappa=2: infeasible (no sequence is feasible (2 SDPs failed))
+    >>> no_sequence("Theorem 4.2, kappa=2", "", True).status
+    'undecided'
+    """
+    if undecided:
+        return SolverFailure(problem, "undecided", f"no sequence is proved feasible{detail}")
+    return Infeasible(problem, f"no sequence is feasible{detail}")
+
+
+def sweep(periods, solve, stop=lambda result: False):
+    """``solve`` each of ``periods`` in turn, as every sweep over kappa does (chapters 2 and 4).
+
+    A period without a result (:class:`~coop.errors.Infeasible` or
+    :class:`~coop.errors.SolverFailure`) is recorded and the sweep goes on; when no period has
+    one, the first period's error is raised. Ctrl-C, or a result for which ``stop`` is true (an
+    interrupted period's partial result), ends the sweep with what was found; before any result
+    the interrupt propagates.
+
+    Returns
+    -------
+    results : list
+        The periods' results, in order.
+    failed : list of (period, error)
+        The periods without one.
+    interrupted : bool
+        Whether the sweep ended early.
+
+    Examples
+    --------
+    >>> from coop.errors import Infeasible
+    >>> from coop.sequences import sweep
+    >>> def solve(kappa):
+    ...     if kappa < 2:
+    ...         raise Infeasible("Theorem 4.2", "kappa < N")
+    ...     return kappa
+    >>> results, failed, interrupted = sweep([1, 2, 3], solve)
+    >>> results, [(k, e.reason) for k, e in failed], interrupted
+    ([2, 3], [(1, 'kappa < N')], False)
+    """
+    results, failed = [], []
+    try:
+        for period in periods:
+            try:
+                found = solve(period)
+            except (Infeasible, SolverFailure) as exc:
+                failed.append((period, exc))
+                continue
+            results.append(found)
+            if stop(found):
+                return results, failed, True
+    except KeyboardInterrupt:
+        if not results:
+            raise
+        return results, failed, True
+    if not results and failed:
+        raise failed[0][1]
+    return results, failed, False
 
 
 def unserved(sequence: Sequence[int], N: int) -> tuple[int, ...]:

@@ -47,7 +47,7 @@ from coop.cooperative import codesign, periodic_lqr
 from coop.cooperative.analysis import Gains
 from coop.cooperative.model import Network, base_pattern
 from coop.errors import CoopError, Infeasible, InputError, NumericalError, SolverFailure
-from coop.sequences import require_period_serves_all, thesis_index, within_tie
+from coop.sequences import no_sequence, require_period_serves_all, thesis_index, within_tie
 
 __all__ = [
     "LQR_BATCHES",
@@ -665,7 +665,7 @@ def search(
             if stuck and stuck[0] in bounds.why
             else ""
         )
-        raise _no_sequence(f"Theorem 4.2, kappa={kappa}", detail, solver_failed)
+        raise no_sequence(f"Theorem 4.2, kappa={kappa}", detail, solver_failed)
     best_seq = _lowest_index_tie(net, kappa, best_seq, best_cost, exact)
     masks = [sum(1 << k for k in range(kappa) if best_seq[k] == i) for i in range(N)]
     cost = float(sum(exact[i, m] for i, m in enumerate(masks)))
@@ -689,14 +689,6 @@ def search(
     return SearchResult(
         kappa, best_seq, cost, bound, partial, certified, stats, plants, n_feasible, failures
     )
-
-
-def _no_sequence(problem: str, detail: str, undecided: bool) -> CoopError:
-    """The error of a search that found no feasible sequence (both engines): Infeasible when
-    every failure was proved, SolverFailure 'undecided' when the solver left some SDPs open."""
-    if undecided:
-        return SolverFailure(problem, "undecided", f"no sequence is proved feasible{detail}")
-    return Infeasible(problem, f"no sequence is feasible{detail}")
 
 
 def _lowest_index_tie(net, kappa, seq, cost, exact):

@@ -24,15 +24,17 @@ from coop.cooperative import codesign, laws, periodic_lqr
 from coop.cooperative import dp
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError, SolverFailure, UnverifiedDesign
+from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
 from coop.sdp import lmi
 from coop.sdp.lmi import BOUND_TOLERANCE, RELATIVE_TOLERANCE
 from coop.sequences import (
     best_of,
     enumerable,
     format_sequence,
+    no_sequence,
     one_based,
     sequences,
+    sweep,
     thesis_index,
     require_period_serves_all,
     unserved,
@@ -146,7 +148,7 @@ def exhaustive(
     if not feasible:
         why = next((v.reason for v in values if not v.reason.endswith("pruned")), "")
         why = f"; the first: {why}" if why else ""
-        raise dp._no_sequence("Theorem 4.2", f" for kappa in {kappas}{why}", undecided)
+        raise no_sequence("Theorem 4.2", f" for kappa in {kappas}{why}", undecided)
     seq, value, parts, bound = best_of(
         feasible, lambda f: f[1], lambda f: (len(f[0]), thesis_index(f[0], net.N))
     )
@@ -638,7 +640,7 @@ def design(
             "at least one plant with vertices (Plant.vertices, or 'vertices' in the spec)",
             "no plant has vertices",
         )
-    failed = []  # (kappa, error) of the periods without a design (the fast engine's sweep)
+    failed, interrupted = [], False  # (kappa, error) of the periods without a design (a sweep)
     if engine == "exhaustive":
         best = exhaustive(
             network, kappas, solver=solver, progress=progress, cost=cost, robust=robust
@@ -649,32 +651,18 @@ def design(
         # and no later period starts; interrupted before any period found a design, it propagates
         # A period with no design (proved infeasible, or left undecided by the solver) is
         # reported and the sweep goes on; only when every period fails is its first error raised
-        results, interrupted, failed = [], False, []
-        try:
-            for k in kappas:
-                try:
-                    found = dp.search(
-                        network, k, solver, executor, progress=progress, cost=cost, robust=robust
-                    )
-                except (Infeasible, SolverFailure) as exc:
-                    failed.append((k, exc))
-                    continue
-                results.append(found)
-                if found.partial:
-                    interrupted = True
-                    break
-        except KeyboardInterrupt:
-            if not results:
-                raise
-            interrupted = True
-        if not results:
-            raise failed[0][1]
+        results, failed, interrupted = sweep(
+            kappas,
+            lambda k: dp.search(
+                network, k, solver, executor, progress=progress, cost=cost, robust=robust
+            ),
+            stop=lambda found: found.partial,
+        )
         best = best_of(results, lambda r: r.cost, lambda r: r.kappa)
         values = (
             SequenceValue(best.sequence, best.cost, best.lower_bound),
         )  # it never lists the rest
-    partial = engine == "fast" and (interrupted or len(results) + len(failed) < len(kappas))
-    partial = partial or any(r.partial for r in results)
+    partial = interrupted or any(r.partial for r in results)
     certified = not partial and all(r.certified for r in results)
     # an infeasible period holds no design; an undecided one might hold a better one
     certified = certified and all(isinstance(exc, Infeasible) for _, exc in failed)

@@ -10,7 +10,7 @@ from typing import Iterable
 
 from coop import validation
 from coop.errors import Infeasible, SolverFailure
-from coop.sequences import best_of, enumerable, one_based, sequences, thesis_index
+from coop.sequences import best_of, enumerable, no_sequence, one_based, sequences, thesis_index
 from coop.switched.system import SwitchedSystem
 from coop.switched.time_varying import PeriodicDesign, corollary_2_1
 
@@ -162,15 +162,10 @@ def corollary_2_1_search(
         failed = [o for o in outcomes if o.undecided]
         first = (failed or outcomes)[0]
         which = f"({' '.join(map(str, one_based(first.sequence)))}): {first.reason}"
-        if failed:
-            raise SolverFailure(
-                f"Corollary 2.1, kappa={kappa}",
-                "undecided",
-                f"no sequence of C(kappa) is proved feasible; the first it failed on, {which}",
-            )
-        raise Infeasible(
+        raise no_sequence(
             f"Corollary 2.1, kappa={kappa}",
-            f"no sequence of C(kappa) is feasible; the first, {which}",
+            f" in C(kappa); the first{' it failed on' if failed else ''}, {which}",
+            bool(failed),
         )
     return SwitchedSearchResult(kappa, pick_best(feasible, system.N), tuple(outcomes))
 

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 from typing import Iterable
 
 from coop import validation
-from coop.errors import Infeasible, InputError, SolverFailure
+from coop.errors import Infeasible, InputError
 from coop.sdp import lmi
-from coop.sequences import enumerable, one_based, thesis_index
+from coop.sequences import enumerable, one_based, sweep, thesis_index
 from coop.switched import metzler, simulate
 from coop.switched import rules
 from coop.switched.best_sequence import SwitchedSearchResult, corollary_2_1_search
@@ -267,23 +267,17 @@ def run(
         from tqdm.auto import tqdm
 
         kappas = tqdm(kappas, desc="kappa")
-    rows, met, infeasible, unsolved, first = [], None, [], [], None
-    try:
-        for k in kappas:
-            try:
-                rows.append(kappa_row(system, k, steps, m, solver, progress))
-            except Infeasible as exc:
-                infeasible.append((k, exc.reason))
-                first = first or exc
-            except SolverFailure as exc:
-                unsolved.append((k, str(exc)))
-                first = first or exc
-        if not rows and first is not None:
-            raise first
-        if metzler_step is not None:
+    rows, failed, partial = sweep(
+        kappas, lambda k: kappa_row(system, k, steps, m, solver, progress)
+    )
+    infeasible = tuple((k, exc.reason) for k, exc in failed if isinstance(exc, Infeasible))
+    unsolved = tuple((k, str(exc)) for k, exc in failed if not isinstance(exc, Infeasible))
+    met = None
+    if metzler_step is not None and not partial:
+        try:
             met = metzler_row(system, metzler_step, steps, m, solver, progress)
-    except KeyboardInterrupt:
-        if not rows:
-            raise
-        return Study(rows, met, True, tuple(infeasible), tuple(unsolved))
-    return Study(rows, met, False, tuple(infeasible), tuple(unsolved))
+        except KeyboardInterrupt:
+            if not rows:
+                raise
+            partial = True
+    return Study(rows, met, partial, infeasible, unsolved)

@@ -26,7 +26,7 @@ def test_a_period_no_sequence_makes_feasible_is_a_row_of_its_own_not_the_end_of_
     printed = published.printed("chapter2_example", "table_2_1", "guaranteed_cost_cor_2_1")[0]
     assert abs(swept.rows[0].guaranteed_cost - printed.value) <= printed.half_unit
     assert [k for k, _ in swept.infeasible] == [1]
-    assert "no sequence of C(kappa) is feasible" in swept.infeasible[0][1]
+    assert "no sequence is feasible in C(kappa)" in swept.infeasible[0][1]
     assert alone.infeasible == ()
 
 
