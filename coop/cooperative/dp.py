@@ -381,6 +381,7 @@ class _Bounds:
     lqr_infeasible: int
     lqr_solved: int
     why: dict  # plant -> the first reason one of its periodic LQRs failed
+    unsettled: dict  # (plant, base pattern) -> the SolverFailure of its periodic LQR
 
 
 def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool = False) -> _Bounds:
@@ -411,7 +412,7 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
         for (i, c), out in solved_lqr.items()
         if out[0] is not None
     }
-    rotation, infeasible = {}, 0
+    rotation, infeasible, unsettled = {}, 0, {}
     for i, m in jobs:
         b = base[(i, m)]
         c, r = neck[b]
@@ -420,8 +421,9 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
         if isinstance(exc, SolverFailure):
             # no bound (the recursion could not settle in double precision, which proves
             # nothing): costs are >= 0, and the pattern's SDP, which needs this LQR too, fails
-            # and is reported as a failure
+            # and is reported as a failure (without solving the same recursion again)
             lower[i, m] = 0.0
+            unsettled[(i, b)] = exc
         elif sol is None:
             infeasible += 1
         else:
@@ -431,7 +433,7 @@ def _bounds(net: Network, kappa: int, run, cost: str = "impulse", robust: bool =
     for (i, _), out in sorted(solved_lqr.items()):
         if out[0] is None:
             why.setdefault(i, str(out[1]))
-    return _Bounds(lower, lqr_of, base, infeasible, len(unique), why)
+    return _Bounds(lower, lqr_of, base, infeasible, len(unique), why, unsettled)
 
 
 @dataclass(frozen=True)
@@ -617,15 +619,10 @@ def search(
                 best_seq, best_cost = _sequence(masks, kappa), value
                 break
             new = sorted({(i, base[(i, m)]) for i, m in todo} - set(sdp_of))
-            sdp_of.update(
-                zip(
-                    new,
-                    run(
-                        _sdp_task,
-                        [(net.plants[i], b, solver, lqr_of[(i, b)], cost, robust) for i, b in new],
-                    ),
-                )
-            )
+            sdp_of.update((k, (None, bounds.unsettled[k])) for k in new if k in bounds.unsettled)
+            solve = [k for k in new if k not in bounds.unsettled]
+            tasks = [(net.plants[i], b, solver, lqr_of[(i, b)], cost, robust) for i, b in solve]
+            sdp_of.update(zip(solve, run(_sdp_task, tasks)))
             for i, m in todo:
                 design, exc = sdp_of[(i, base[(i, m)])]
                 if design is None:
