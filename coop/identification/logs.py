@@ -20,6 +20,7 @@ import codecs
 import hashlib
 import io
 import json
+import re
 import zlib
 from pathlib import Path
 
@@ -222,6 +223,40 @@ def _encoding(raw: bytes) -> str:
     return "latin-1"  # decodes every byte
 
 
+#: A header that states its unit: ``time [s]``, ``Cart position (m)``, ``force / N``.
+_UNIT_HEADER = re.compile(
+    r"^(?P<name>.*?)\s*(?:\[(?P<b>[^\]]*)\]|\((?P<p>[^)]*)\)|/(?P<s>[^/]*))$"
+)
+
+
+def _with_header_units(names: list[str], expected: dict, log: str) -> list[str]:
+    """The column ``names`` of a log, each that states its unit in the header (see
+    :data:`_UNIT_HEADER`) read as the expected column it names: ``Cart position [m]`` is
+    ``cart_position_m``. A column named with another unit than the expected one is an
+    :class:`InputError` (no unit is converted: the values are read as they are written)."""
+    with_units = {col: unit for col, unit in expected.items() if unit}  # sigma has none
+    bases = {col.removesuffix(f"_{unit}").lower(): col for col, unit in with_units.items()}
+    bases.update((col.lower(), col) for col in with_units)  # time_s [s]
+    out = list(names)
+    for k, name in enumerate(names):
+        match = _UNIT_HEADER.match(name)
+        if name in expected or match is None:
+            continue
+        base = re.sub(r"\W+", "_", match["name"].strip().lower()).strip("_")
+        unit = next(u for u in match.group("b", "p", "s") if u is not None).strip()
+        col = bases.get(base)
+        if col is None or col in out or col in names:  # the first column of a name is read
+            continue
+        if unit.lower() != expected[col].lower():
+            raise InputError(
+                f"{log}: column {name!r}",
+                f"{col} in {expected[col]} (convert the column; units are not converted)",
+                f"unit '{unit}' in the header",
+            )
+        out[k] = col
+    return out
+
+
 def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
     :func:`read` does for the fixed kinds; the columns come back in that order. The separator is
@@ -229,7 +264,9 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     names and after separators are dropped. The text may be UTF-8, UTF-16 (with its byte-order
     mark), Windows-1252 or Latin-1; blank lines and lines starting with ``#`` before the header
     are skipped, and a last row cut short without a newline (a logger stopped mid-write) is not
-    read as a sample.
+    read as a sample. A header may state a column's unit in brackets, parentheses or after a
+    slash, with spaces and capitals in its name (``Cart position [m]`` reads as
+    ``cart_position_m``); a unit other than the expected one is refused, not converted.
 
     Examples
     --------
@@ -316,15 +353,16 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
         ) from None
     if cut_short:
         df = df.iloc[:-1]
-    df.columns = [str(c).strip() for c in df.columns]
+    written = [str(c).strip() for c in df.columns]
+    df.columns = _with_header_units(written, expected, path.name)
     for col in expected:
         if col not in df.columns:
             names = ", ".join(f"{c} [{unit}]" for c, unit in expected.items())
             raise InputError(  # another tool's names: say what to rename them to
                 f"{path.name}: column {col}",
                 f"present (a log's columns are {names}, in those units)",
-                f"missing (the file's columns: {[c[:40] for c in df.columns[:12]]}"
-                + (f" and {len(df.columns) - 12} more)" if len(df.columns) > 12 else ")"),
+                f"missing (the file's columns: {[c[:40] for c in written[:12]]}"
+                + (f" and {len(written) - 12} more)" if len(written) > 12 else ")"),
             )
         values = pd.to_numeric(df[col], errors="coerce")
         bad = values.isna().to_numpy() | ~np.isfinite(

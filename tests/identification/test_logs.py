@@ -239,9 +239,10 @@ def test_a_binary_file_taken_for_a_log_is_named_for_what_it_is(tmp_path, head, w
 
 
 def test_a_log_with_another_tools_column_names_is_told_what_to_rename_them_to(tmp_path):
-    """Expected: a QUARC-style export (``Time (s)``, ``Cart Position (m)``, ...) is refused in
-    one line that names the first missing column, every column an IP02 log must have with its
-    unit, and the file's own names (it used to say only 'time_s: expected present')."""
+    """Expected: a QUARC-style export whose voltage column has another name (``Motor Voltage
+    (V)``) is refused in one line that names that column, every column an IP02 log must have
+    with its unit, and the file's own names as written (the other three, ``Time (s)`` and so
+    on, state their units and are read as time_s, cart_position_m and pendulum_angle_rad)."""
     path = tmp_path / "quarc.csv"
     path.write_text(
         "Time (s),Cart Position (m),Pendulum Angle (rad),Motor Voltage (V)\n"
@@ -250,7 +251,48 @@ def test_a_log_with_another_tools_column_names_is_told_what_to_rename_them_to(tm
     with pytest.raises(InputError) as exc:
         logs.read(path, "ip02")
     text = str(exc.value)
-    assert text.startswith("quarc.csv: column time_s: expected present")
+    assert text.startswith("quarc.csv: column voltage_V: expected present")
     for name, unit in logs.KINDS["ip02"].items():
         assert f"{name} [{unit}]" in text
     assert "'Cart Position (m)'" in text and "\n" not in text
+
+
+@pytest.mark.parametrize(
+    "header",
+    [
+        "time [s],voltage [V],cart_position [m]",
+        "Time (s),Voltage (V),Cart Position (m)",
+        "time / s, voltage / v, cart position / m",
+        "time_s [s],voltage_V,Cart-Position [m]",
+    ],
+    ids=["brackets", "parentheses-capitals", "slash-spaces-lowercase-unit", "mixed"],
+)
+def test_headers_that_state_their_units_read_as_the_plain_log(tmp_path, header):
+    """Round trip: the committed car log with its header rewritten as other tools write it
+    (the name with its unit in brackets, parentheses or after a slash; capitals, spaces,
+    hyphens). Expected: exactly the plain log's columns and values."""
+    lines = CAR.read_text().splitlines(keepends=True)
+    p = _write_bytes(tmp_path / "car.csv", (header + "\n" + "".join(lines[1:])).encode())
+    same, plain = logs.read(p, "car"), logs.read(CAR, "car")
+    assert list(same.columns) == list(plain.columns)
+    assert (same.to_numpy() == plain.to_numpy()).all()
+
+
+@pytest.mark.parametrize(
+    "header, column, unit",
+    [
+        ("time [ms],voltage [V],cart_position [m]", "'time [ms]'", "ms"),
+        ("time (s),voltage (V),Cart Position (mm)", "'Cart Position (mm)'", "mm"),
+    ],
+    ids=["milliseconds", "millimetres"],
+)
+def test_a_header_naming_another_unit_is_refused_not_converted(tmp_path, header, column, unit):
+    """Expected: one line naming the column as written, the column and unit expected, and the
+    unit found; the values are not rescaled behind the user's back."""
+    lines = CAR.read_text().splitlines(keepends=True)
+    p = _write_bytes(tmp_path / "car.csv", (header + "\n" + "".join(lines[1:])).encode())
+    with pytest.raises(InputError) as exc:
+        logs.read(p, "car")
+    text = str(exc.value)
+    assert text.startswith(f"car.csv: column {column}: expected ") and "\n" not in text
+    assert f"unit '{unit}' in the header" in text
