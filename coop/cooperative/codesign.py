@@ -59,7 +59,7 @@ import numpy as np
 from coop import objective as cost_objective
 from coop.cooperative import periodic_lqr
 from coop.cooperative.model import SampledPlant
-from coop.errors import InputError
+from coop.errors import InputError, SolverFailure
 from coop.sdp import conic, lmi
 
 __all__ = ["COSTS", "PlantDesign", "theorem_4_2"]
@@ -172,7 +172,14 @@ class _Built:
         Gv = {k: value(self.G[k]) for k in self.G}
         Yv = {k: value(self.Y[k]) for k in self.Y}
         kappa = len(self.pattern)
-        L = tuple(np.linalg.solve(Gv[k].T, Yv[k].T).T if k in Gv else None for k in range(kappa))
+        try:
+            L = tuple(
+                np.linalg.solve(Gv[k].T, Yv[k].T).T if k in Gv else None for k in range(kappa)
+            )
+        except np.linalg.LinAlgError:  # no gain L = Y G^-1 to read: the solution is no design
+            raise SolverFailure(
+                self.backend.name, "singular G", "the solver's G is singular to working precision"
+            ) from None
         sdp_value = float(np.asarray(value(self.objective)).reshape(-1)[0]) * self.scale
         margins, Xs_all = {}, []
         robust = len(self.vertices) > 1

@@ -371,3 +371,18 @@ def test_composed_held_runs_equal_the_uncomposed_sdp(monkeypatch, pattern, cost)
     assert min(composed.margins.values()) >= -1e-7
     exact = cooperative_analysis.plant_cost(sp, (composed.gain, None), pattern, cost)
     assert exact <= composed.sdp_cost * (1 + 1e-7)
+
+
+def test_a_solution_whose_G_is_singular_is_a_solver_failure_not_a_traceback():
+    """The gain is read as L = Y G^-1 (Theorem 4.2); a solver that returns a singular G (Clarabel
+    did for two double integrators at h = 1e4 s, kappa = 2) gives no design. Here the solved
+    values are stubbed to zero, so G = 0. Expected: SolverFailure with status 'singular G'
+    naming the plant and pattern (before: numpy's LinAlgError escaped `coop design`)."""
+    from coop.cooperative import codesign
+    from coop.errors import SolverFailure
+    from coop.examples import two_integrators
+
+    sp = two_integrators().plants[0]
+    built = codesign._build(sp, (True, False), False, None, codesign._Direct, "impulse", False)
+    with pytest.raises(SolverFailure, match=r"pattern Sh: solver returned status 'singular G'"):
+        built.design(lambda e: e.value(np.zeros(built.backend.nv)))
