@@ -28,12 +28,15 @@ from coop import validation
 from coop.errors import InputError, NotStableError
 
 __all__ = [
+    "balanced",
     "lyapunov",
     "monodromy",
     "monodromy_radius",
     "periodic_lyapunov",
     "require_stabilisable",
     "require_stable",
+    "scale_spread",
+    "UNDECIDABLE_SPREAD",
     "spectral_abscissa",
     "spectral_radius",
 ]
@@ -142,7 +145,8 @@ def require_stabilisable(
 
     Every eigenvalue ``lambda`` of ``A`` outside the stability region must satisfy
     ``rank [lambda I - A, B] = n``; the rank is decided by the smallest singular value, relative
-    to the largest, against ``tol``. With ``modewise`` it is tested on the modes at ``lambda``
+    to the largest, against ``tol`` (for a model in mixed units, test :func:`balanced`'s pair).
+    With ``modewise`` it is tested on the modes at ``lambda``
     alone (their left invariant subspace, eigenvalues within :data:`CLUSTER` taken together),
     so that modes of a far larger scale do not drown the margin; without, a pair too badly
     scaled to compute with fails, which :func:`coop.network` reports as such.
@@ -205,6 +209,53 @@ def require_stabilisable(
                 "a stabilisable pair (A, B)",
                 f"the mode at eigenvalue {complex(lam):.6g} cannot be moved by B",
             )
+
+
+def balanced(A, B) -> tuple[np.ndarray, np.ndarray]:
+    """``(D^-1 A D, D^-1 B E)``: the pair with its states and inputs rescaled by powers of two
+    (``scipy.linalg.matrix_balance`` of ``[A B; 0 0]``), exact in floating point. It has the
+    same stabilisability, and a model in mixed units (a position in um beside an angle in rad)
+    comes out in comparable ones: chapter 4's pendulum with its cart position in units of
+    1e-8 m has a PBH margin (:func:`require_stabilisable`) of 3e-10 as written (below its
+    tolerance of 1e-9), 4e-5 balanced.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import balanced
+    >>> A, B = balanced(np.array([[0.0, 1e6], [0.0, 0.0]]), np.array([[0.0], [1.0]]))
+    >>> float(A[0, 1]), float(B[1, 0])  # x1, x2 and u rescaled by powers of two
+    (976.5625, 1024.0)
+    """
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    n, m = B.shape
+    M = np.block([[A, B], [np.zeros((m, n + m))]])
+    if not np.all(np.isfinite(M)):
+        return A, B
+    M = linalg.matrix_balance(M, permute=False)[0]
+    return M[:n, :n], M[:n, n:]
+
+
+def scale_spread(A, B) -> float:
+    """How far apart the entries of ``(A, B)`` are once its states and inputs are rescaled
+    (:func:`balanced`): the ratio of its largest to its smallest nonzero entry. Where it exceeds
+    :data:`UNDECIDABLE_SPREAD`, a failed rank test may be the scale's, not the model's.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import scale_spread
+    >>> scale_spread(np.array([[0.0, 1e6], [0.0, 0.0]]), np.array([[0.0], [1.0]]))  # 1024 / 976.6
+    1.048576
+    """
+    M = np.abs(np.hstack(balanced(A, B)))
+    nonzero = M[M > 0]
+    return float(nonzero.max() / nonzero.min()) if nonzero.size else 1.0
+
+
+#: Largest :func:`scale_spread` at which a failed stabilisability test is taken as the model's:
+#: half the digits of a double (1 / sqrt(eps)).
+UNDECIDABLE_SPREAD = 1.0 / np.sqrt(np.finfo(float).eps)
 
 
 def lyapunov(A: Any, Q: Any, discrete: bool = False) -> np.ndarray:

@@ -48,15 +48,80 @@ def test_sequence_bounds():
         validation.sequence("sequence", [], 2)
 
 
-@pytest.mark.parametrize("h, advice", [(1e6, "a shorter h"), (1e-9, "a longer h")])
-def test_a_period_far_from_the_plants_time_scale_says_which_way_to_move_h(h, advice):
-    """The double integrator is controllable at every h > 0 in exact arithmetic, but at h = 1e6 s
-    or 1e-9 s (its time scale is 1 s) its sampled pair is too badly scaled for the rank test.
-    Expected: a NumericalError naming h and the direction to change it, not a wrong claim that
-    the plant is unstabilisable."""
+def test_a_period_far_below_the_plants_time_scale_says_to_lengthen_h():
+    """The double integrator is controllable at every h > 0 in exact arithmetic, but at h = 1e-9 s
+    (its time scale is 1 s) its sampled pair is too badly scaled for the rank test, balanced or
+    not. Expected: a NumericalError naming h and the direction to change it, not a wrong claim
+    that the plant is unstabilisable."""
     import coop
     from coop.errors import NumericalError
 
     p = coop.plant([[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, 0]], [[0], [1]], [[1], [0]])
-    with pytest.raises(NumericalError, match=re.escape(f"h = {h:g}") + f".*{advice} is needed"):
-        coop.network([p], h)
+    with pytest.raises(NumericalError, match=re.escape("h = 1e-09") + ".*a longer h is needed"):
+        coop.network([p], 1e-9)
+
+
+def test_a_period_far_above_the_plants_time_scale_is_a_failure_not_infeasible():
+    """The same plant at h = 1e6 s: its sampled pair, balanced, passes the rank test (it used to
+    be refused there for its scale alone), and served at every step it is stabilisable, but its
+    Riccati recursion cannot settle in double precision. Expected: the design ends in a
+    SolverFailure ('out of range', advising a shorter period), never Infeasible."""
+    import coop
+    from coop.errors import SolverFailure
+
+    p = coop.plant([[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, 0]], [[0], [1]], [[1], [0]])
+    with pytest.raises(SolverFailure, match=r"out of range.*shorter sampling period"):
+        coop.design(coop.network([p], 1e6), 1)
+
+
+def _pendulum_in_units(scale):
+    """Chapter 4's pendulum 1 with its cart position in units of 1/scale m (x' = T x with
+    T = diag(scale, 1, 1, 1)): the same plant, stabilisable at every scale."""
+    A = np.array([[0, 1, 0, 0], [0, 0, 1.96, 0], [0, 0, 0, 1], [0, 0, 11.76, 0.0]])
+    B = np.array([[0], [0.1], [0], [0.1]])
+    C = np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 0.0]])
+    T = np.diag([scale, 1.0, 1.0, 1.0])
+    Ti = np.linalg.inv(T)
+    return (
+        T @ A @ Ti,
+        T @ B,
+        C @ Ti,
+        np.array([[0], [0], [0.5]]),
+        T @ np.array([[0], [0], [1.0], [0]]),
+    )
+
+
+@pytest.mark.parametrize("scale", [1e8, 1e12])
+def test_a_stabilisable_plant_in_mixed_units_is_not_refused(scale):
+    """Identity: a similarity transform keeps stabilisability, so the pendulum with its cart
+    position in units of 1e-8 or 1e-12 m must pass coop.network's check. Expected: no error
+    (before: 'the mode at eigenvalue 0 cannot be moved by B', the rank test's margin lost to
+    the scale)."""
+    import coop
+
+    coop.network([coop.plant(*_pendulum_in_units(scale), name="p")], 0.2)
+
+
+def test_a_plant_too_badly_scaled_to_decide_is_a_numerical_error_not_a_verdict():
+    """The same pendulum with its cart position in units of 1e-15 m: its entries span more
+    than half a double's digits even rescaled. Expected: a NumericalError naming (A, B) that
+    says the test cannot decide, not an InputError claiming a mode cannot be moved."""
+    import coop
+    from coop.errors import NumericalError
+
+    with pytest.raises(NumericalError, match=r"\(A, B\): the stabilisability test cannot decide"):
+        coop.network([coop.plant(*_pendulum_in_units(1e15), name="p")], 0.2)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e3])
+def test_an_unstabilisable_plant_is_refused_at_any_reasonable_scale(scale):
+    """A double integrator driven only in its position (x1' = x2 + u, x2' = 0): the mode at 0
+    of x2 cannot be moved (PBH). Expected: InputError naming the eigenvalue, with the states in
+    the same units or in units 1,000 apart."""
+    import coop
+
+    T = np.diag([scale, 1.0])
+    A = T @ np.array([[0, 1], [0, 0.0]]) @ np.linalg.inv(T)
+    p = coop.plant(A, T @ np.array([[1.0], [0.0]]), [[1, 0], [0, 0]], [[0], [1]], [[1], [1]])
+    with pytest.raises(InputError, match=r"eigenvalue 0\+0j cannot be moved by B"):
+        coop.network([p], 0.1)

@@ -365,6 +365,24 @@ def _sample(p: Plant, A, B, h: float, where: str = "plant") -> sampling.SampledM
     return model
 
 
+def _require_stabilisable(field: str, A, B, discrete: bool) -> None:
+    """The PBH test (:func:`coop.lyapunov.require_stabilisable`) of a model's pair, balanced
+    (:func:`coop.lyapunov.balanced`) so that a model in mixed units is judged as in comparable
+    ones. A failure where the balanced entries still span more than
+    :data:`coop.lyapunov.UNDECIDABLE_SPREAD` is no verdict on the model: NumericalError."""
+    try:
+        lyapunov.require_stabilisable(field, *lyapunov.balanced(A, B), discrete=discrete)
+    except InputError:
+        spread = lyapunov.scale_spread(A, B)
+        if spread <= lyapunov.UNDECIDABLE_SPREAD:
+            raise
+        raise NumericalError(
+            field,
+            f"the stabilisability test cannot decide: the entries span {spread:.1e} even with "
+            "the states rescaled (write the model in units of comparable scale)",
+        ) from None
+
+
 def _sampling_keeps_controllability(A, h: float) -> bool:
     """Kalman-Ho-Narendra: sampling with ``h`` keeps a (continuous) stabilisable pair
     stabilisable unless two unstable eigenvalues with the same real part differ in imaginary
@@ -404,11 +422,16 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
     InputError
         If ``h <= 0``, a discrete plant's ``dt`` is not ``h``, or a plant (or a vertex) is not
         stabilisable: continuous ``(A, B)``, or the pair sampled with ``h`` (PBH test,
-        :func:`coop.lyapunov.require_stabilisable`). No schedule or gain could control it, and
-        the error names the plant instead of an infeasible search. Also if a plant's ``H`` is
-        zero (its cost is 0 for every gain).
+        :func:`coop.lyapunov.require_stabilisable`, of the pair balanced by
+        :func:`coop.lyapunov.balanced`, so that states in mixed units are no obstacle). No
+        schedule or gain could control it, and the error names the plant instead of an
+        infeasible search. Also if a plant's ``H`` is zero (its cost is 0 for every gain).
     NumericalError
-        If the matrix exponential over ``h`` overflows or does not converge, naming the plant.
+        If the matrix exponential over ``h`` overflows or does not converge, naming the plant;
+        if the sampled pair is too badly scaled for the PBH test (``h`` far from the plant's
+        time scale: the message says which way to move it); or if a pair's entries span more
+        than :data:`coop.lyapunov.UNDECIDABLE_SPREAD` even balanced, where a failed test is no
+        verdict on the model.
 
     Examples
     --------
@@ -458,7 +481,7 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
                 f"(|H| = {np.abs(p.H).max():.3g}); rescale H",
             )
         if not p.discrete:
-            lyapunov.require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
+            _require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
         sp = SampledPlant(
             p,
             _sample(p, p.A, p.B, h, where),
@@ -474,18 +497,20 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
         ]
         for field, model, Ac, Bc in models:
             if p.discrete:
-                lyapunov.require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
+                _require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
                 continue
             if field != where:
-                lyapunov.require_stabilisable(f"{field}.(A, B)", Ac, Bc, discrete=False)
+                _require_stabilisable(f"{field}.(A, B)", Ac, Bc, discrete=False)
             try:
-                lyapunov.require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
-            except InputError:
+                _require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
+            except (InputError, NumericalError):
                 if not _sampling_keeps_controllability(Ac, h):
                     raise  # pathological sampling: the pair really loses a mode
                 # the continuous pair is stabilisable and the sampling is not pathological, so
-                # the sampled pair is too: the rank test failed on the numbers' scale
-                scale = 1.0 / max(np.linalg.norm(Ac, 2), 1e-300)  # the time scale [s], 1 / ||A||
+                # the sampled pair is too: the rank test failed on the numbers' scale, the
+                # period's against the plant's (the states' units are balanced out)
+                norm = np.linalg.norm(lyapunov.balanced(Ac, Bc)[0], 2)
+                scale = 1.0 / max(norm, 1e-300)  # the time scale [s], 1 / ||A||
                 raise NumericalError(
                     f"{field}: sampling with h = {h:g}",
                     "the sampled model is too badly scaled to compute with (h is "
