@@ -293,9 +293,16 @@ def test_ctrl_c_during_an_ip02_fit_keeps_the_best_point_it_had_evaluated():
 def test_ctrl_c_during_a_loss_study_keeps_the_trials_done():
     """``compare --loss`` interrupted in its Monte Carlo: the comparison and the trials finished
     are printed, marked partial, with the count done (exit 0)."""
+    import time
+
     spec = ROOT / "data" / "specs" / "chapter4_experiment.yaml"
+    # the Ctrl-C lands after the comparison as timed on this host now (a fixed 5 s fell inside
+    # it on a loaded host); the Monte Carlo of 200,000 trials then runs for minutes
+    start = time.monotonic()
+    assert run("compare", spec, "--kappa", "4", "--json").returncode == 0
+    delay = 1.5 * (time.monotonic() - start) + 1.0
     res = _interrupted(
-        ["compare", spec, "--kappa", "4", "--loss", "0.2", "--trials", "200000", "--json"], 5.0
+        ["compare", spec, "--kappa", "4", "--loss", "0.2", "--trials", "200000", "--json"], delay
     )
     assert res.returncode == 0, res.stderr
     d = json.loads(res.stdout)
