@@ -28,6 +28,7 @@ from coop import validation
 from coop.errors import InputError, NotStableError
 
 __all__ = [
+    "BALANCE_SPREAD",
     "balanced",
     "lyapunov",
     "monodromy",
@@ -253,6 +254,12 @@ def scale_spread(A, B) -> float:
     return float(nonzero.max() / nonzero.min()) if nonzero.size else 1.0
 
 
+#: Largest spread of the power-of-two scales that balance a model (:func:`balanced`) at which it
+#: is computed with in the units given (every plant of the thesis: at most 16); beyond it the
+#: Lyapunov equations of :func:`periodic_lyapunov` and the SDP of Theorem 4.2 are solved in the
+#: balanced units and mapped back.
+BALANCE_SPREAD = 2.0**10
+
 #: Largest :func:`scale_spread` at which a failed stabilisability test is taken as the model's:
 #: half the digits of a double (1 / sqrt(eps)).
 UNDECIDABLE_SPREAD = 1.0 / np.sqrt(np.finfo(float).eps)
@@ -411,7 +418,12 @@ def periodic_lyapunov(As: Sequence[np.ndarray], Qs: Sequence[np.ndarray]) -> lis
     for A, Q in zip(As, Qs):
         Qbar += Psi.T @ Q @ Psi
         Psi = A @ Psi
-    P0 = linalg.solve_discrete_lyapunov(Psi.T, Qbar)
+    w = linalg.matrix_balance(Psi, permute=False, separate=True)[1][0]
+    if w.max() > BALANCE_SPREAD * w.min():  # states in mixed units: solved in balanced ones
+        Pb = linalg.solve_discrete_lyapunov((Psi / w[:, None] * w).T, Qbar * np.outer(w, w))
+        P0 = Pb / np.outer(w, w)  # P0 = D^-1 Pb D^-1 for Psi_b = D^-1 Psi D, exactly
+    else:
+        P0 = linalg.solve_discrete_lyapunov(Psi.T, Qbar)
     P0 = (P0 + P0.T) / 2
     P = [None] * kappa
     nxt = P0

@@ -102,6 +102,23 @@ def random_stable(rng, n, nw=1, nz=1, discrete=False):
     return A, rng.normal(size=(n, nw)), rng.normal(size=(nz, n))
 
 
+def pendulum_in_units(scale):
+    """Chapter 4's pendulum 1 with its cart position in units of 1/scale m (x' = T x with
+    T = diag(scale, 1, 1, 1)): the same plant, stabilisable at every scale."""
+    A = np.array([[0, 1, 0, 0], [0, 0, 1.96, 0], [0, 0, 0, 1], [0, 0, 11.76, 0.0]])
+    B = np.array([[0], [0.1], [0], [0.1]])
+    C = np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 0.0]])
+    T = np.diag([scale, 1.0, 1.0, 1.0])
+    Ti = np.linalg.inv(T)
+    return (
+        T @ A @ Ti,
+        T @ B,
+        C @ Ti,
+        np.array([[0], [0], [0.5]]),
+        T @ np.array([[0], [0], [1.0], [0]]),
+    )
+
+
 def regenerated_logs_match(generator: str, committed: Path, out: Path) -> list:
     """Run ``data/<generator>.py``'s ``main(out)`` and check that every log it writes is
     byte-identical to the committed one in ``committed`` (same SHA-256, as its sidecar says).

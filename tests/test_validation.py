@@ -5,6 +5,7 @@ import pytest
 
 from coop import validation
 from coop.errors import InputError
+from conftest import pendulum_in_units
 
 
 def test_matrix_names_field_on_nonfinite():
@@ -74,23 +75,6 @@ def test_a_period_far_above_the_plants_time_scale_is_a_failure_not_infeasible():
         coop.design(coop.network([p], 1e6), 1)
 
 
-def _pendulum_in_units(scale):
-    """Chapter 4's pendulum 1 with its cart position in units of 1/scale m (x' = T x with
-    T = diag(scale, 1, 1, 1)): the same plant, stabilisable at every scale."""
-    A = np.array([[0, 1, 0, 0], [0, 0, 1.96, 0], [0, 0, 0, 1], [0, 0, 11.76, 0.0]])
-    B = np.array([[0], [0.1], [0], [0.1]])
-    C = np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 0.0]])
-    T = np.diag([scale, 1.0, 1.0, 1.0])
-    Ti = np.linalg.inv(T)
-    return (
-        T @ A @ Ti,
-        T @ B,
-        C @ Ti,
-        np.array([[0], [0], [0.5]]),
-        T @ np.array([[0], [0], [1.0], [0]]),
-    )
-
-
 @pytest.mark.parametrize("scale", [1e8, 1e12])
 def test_a_stabilisable_plant_in_mixed_units_is_not_refused(scale):
     """Identity: a similarity transform keeps stabilisability, so the pendulum with its cart
@@ -99,7 +83,7 @@ def test_a_stabilisable_plant_in_mixed_units_is_not_refused(scale):
     the scale)."""
     import coop
 
-    coop.network([coop.plant(*_pendulum_in_units(scale), name="p")], 0.2)
+    coop.network([coop.plant(*pendulum_in_units(scale), name="p")], 0.2)
 
 
 def test_a_plant_too_badly_scaled_to_decide_is_a_numerical_error_not_a_verdict():
@@ -110,7 +94,7 @@ def test_a_plant_too_badly_scaled_to_decide_is_a_numerical_error_not_a_verdict()
     from coop.errors import NumericalError
 
     with pytest.raises(NumericalError, match=r"\(A, B\): the stabilisability test cannot decide"):
-        coop.network([coop.plant(*_pendulum_in_units(1e15), name="p")], 0.2)
+        coop.network([coop.plant(*pendulum_in_units(1e15), name="p")], 0.2)
 
 
 @pytest.mark.parametrize("scale", [1.0, 1e3])

@@ -50,6 +50,7 @@ periodic LQR, the exact optimum for the schedule.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -113,6 +114,22 @@ class PlantDesign:
     def gain(self) -> np.ndarray:
         """The constant gain ``L_i`` (first served step's, for a phase-dependent design)."""
         return next(g for g in self.L if g is not None)
+
+    def from_units(self, t, e) -> "PlantDesign":
+        """This design, found for the plant in the units of
+        :meth:`~coop.cooperative.model.SampledPlant.in_units` ``(t, e)``, in the plant's own:
+        ``L = E L~ T^-1`` and ``X = S X~ S'`` (``S = diag(t)``, or ``diag(t, e)`` at a held
+        phase); the cost and the LMIs' relative margins are the same."""
+        w = np.r_[np.asarray(t, dtype=float), np.asarray(e, dtype=float)]
+        n = len(t)
+
+        def X(Xs):
+            return tuple(None if x is None else x * np.outer(w, w)[: len(x), : len(x)] for x in Xs)
+
+        L = tuple(None if g is None else g * w[n:, None] / w[:n] for g in self.L)
+        return dataclasses.replace(
+            self, L=L, X=X(self.X), vertex_X=tuple(X(v) for v in self.vertex_X)
+        )
 
 
 def _inv_sqrt_factor(P: np.ndarray) -> np.ndarray:
@@ -437,6 +454,20 @@ def theorem_4_2(
     pattern = tuple(bool(s) for s in pattern)
     if assembly not in ("direct", "cvxpy"):
         raise InputError("assembly", "'direct' or 'cvxpy'", repr(assembly))
+    units = sp.balancing_units()
+    if units is not None:  # states in mixed units (a position in um beside an angle in rad)
+        # the SDP's data span the units' scales: it is solved in balanced units (the periodic
+        # LQR that preconditions it recomputed there) and the design mapped back; the cost is
+        # the same (at 1e-6 m the SDP value in the units given was 1.6 % high, at 1e-8 m the
+        # solver failed)
+        balanced = sp.in_units(*units)
+        design = _solve(balanced, pattern, phase_dependent, solver, None, assembly, cost, robust)
+        return design.from_units(*units)
+    return _solve(sp, pattern, phase_dependent, solver, lqr, assembly, cost, robust)
+
+
+def _solve(sp, pattern, phase_dependent, solver, lqr, assembly, cost, robust) -> PlantDesign:
+    """:func:`theorem_4_2` in the plant's units as they are."""
     if assembly == "direct" and (solver is None or solver.upper() == lmi.DEFAULT_SOLVER):
         built = _build(sp, pattern, phase_dependent, lqr, _Direct, cost, robust)
         built.backend.minimize(built.objective)

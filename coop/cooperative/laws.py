@@ -248,11 +248,15 @@ def rule_cost(system, make_rule, kappa: int, steps: int, kind: str) -> float:
     return rule_run(system, make_rule, kappa, steps, kind)[0]
 
 
-def rule_run(system, make_rule, kappa: int, steps: int, kind: str) -> tuple[float, bool]:
+def rule_run(
+    system, make_rule, kappa: int, steps: int, kind: str, units=None
+) -> tuple[float, bool]:
     """``(cost, grows)``: :func:`rule_cost` and, from the same runs, whether the rule fails to
     stabilise the stacked system on the horizon: some impulse response ends ``steps`` steps
     later with more energy ``x'x`` than it started with, or not finite (:func:`grew`). Its cost
-    is then that of the horizon only, and grows without bound beyond it.
+    is then that of the horizon only, and grows without bound beyond it. ``units``
+    (:meth:`coop.Network.state_units`) divides the states first, so that the energy does not
+    depend on the units the plants are written in.
 
     Examples
     --------
@@ -273,7 +277,12 @@ def rule_run(system, make_rule, kappa: int, steps: int, kind: str) -> tuple[floa
         for run in simulate.impulse_runs(system, make_rule(r), steps):
             phase_cost += run.cost
             with np.errstate(over="ignore", invalid="ignore"):
-                grows = grows or bool(grew(run.x[0] @ run.x[0], run.x[-1] @ run.x[-1]))
+                x0, x1 = (
+                    (run.x[0], run.x[-1])
+                    if units is None
+                    else (run.x[0] / units, run.x[-1] / units)
+                )
+                grows = grows or bool(grew(x0 @ x0, x1 @ x1))
         total += phase_cost
     return total / len(phases), grows
 

@@ -15,10 +15,12 @@ and ``eta_i[0] = [H_i; 0] e_q``.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
+from scipy import linalg
 
 from coop import lyapunov, sampling, validation
 from coop.errors import InputError, NumericalError
@@ -209,6 +211,65 @@ class SampledPlant:
     def n_vertices(self) -> int:
         return len(self.vertex_models) or 1
 
+    def balancing_units(self):
+        """``(t, e)`` of :meth:`in_units` in which the sampled pair is balanced (power-of-two
+        scales of ``[A B; 0 0]``, :func:`coop.lyapunov.balanced`), or ``None`` where they are
+        within :data:`coop.lyapunov.BALANCE_SPREAD` of each other (units comparable already:
+        every plant of the thesis).
+
+        Examples
+        --------
+        >>> import coop
+        >>> p = coop.plant([[0.0, 1e6], [0.0, 0.0]], [[0.0], [1.0]], [[1.0, 0.0], [0.0, 0.0]],
+        ...                [[0.0], [1.0]], [[1.0], [0.0]], "cart, x1 in um")
+        >>> t, e = coop.network([p], h=0.1).plants[0].balancing_units()
+        >>> float(t[0] / t[1])  # x1 in units 2^16 times larger
+        65536.0
+        """
+        n, m = self.n, self.m
+        M = np.block([[self.model.A, self.model.B], [np.zeros((m, n + m))]])
+        w = linalg.matrix_balance(M, permute=False, separate=True)[1][0]
+        return None if w.max() <= lyapunov.BALANCE_SPREAD * w.min() else (w[:n], w[n:])
+
+    def state_units(self) -> np.ndarray:
+        """The scale of each augmented state ``[x; u]`` in which this plant's states are
+        comparable (:meth:`balancing_units`; ones where they are already): dividing by it makes
+        an energy ``x'x`` independent of the units the plant is written in."""
+        units = self.balancing_units()
+        return np.ones(self.n + self.m) if units is None else np.r_[units[0], units[1]]
+
+    def in_units(self, t, e) -> "SampledPlant":
+        """The same plant and cost with the states ``x = diag(t) x~`` and the inputs
+        ``u = diag(e) u~`` (``A~ = T^-1 A T``, ``B~ = T^-1 B E``, ``C~ = C T``, ``D~ = D E``,
+        ``H~ = T^-1 H``, sampled models alike: sampling commutes with the change of units).
+
+        Examples
+        --------
+        >>> import coop
+        >>> p = coop.plant([[0.0, 1.0], [0.0, 0.0]], [[0.0], [1.0]], [[1.0, 0.0], [0.0, 0.0]],
+        ...                [[0.0], [1.0]], [[1.0], [0.0]], "cart")
+        >>> sp = coop.network([p], h=0.1).plants[0].in_units([1e-3, 1.0], [1.0])  # x1 in mm
+        >>> float(sp.plant.A[0, 1]), float(sp.plant.H[0, 0])
+        (1000.0, 1000.0)
+        """
+        t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
+        w = np.r_[t, e]
+
+        def pair(A, B):
+            return A / t[:, None] * t, B / t[:, None] * e
+
+        def model(s: sampling.SampledModel) -> sampling.SampledModel:
+            A, B = pair(s.A, s.B)
+            return dataclasses.replace(s, A=A, B=B, C=s.C * t, D=s.D * e, Q=s.Q * np.outer(w, w))
+
+        p = self.plant
+        A, B = pair(p.A, p.B)
+        vertices = tuple(pair(Av, Bv) for Av, Bv in p.vertices)
+        plant = dataclasses.replace(
+            p, A=A, B=B, C=p.C * t, D=p.D * e, H=p.H / t[:, None], vertices=vertices
+        )
+        return SampledPlant(plant, model(self.model), tuple(map(model, self.vertex_models)))
+
     @property
     def name(self) -> str:
         return self.plant.name
@@ -302,6 +363,11 @@ class Network:
     @property
     def N(self) -> int:
         return len(self.plants)
+
+    def state_units(self) -> np.ndarray:
+        """:meth:`SampledPlant.state_units` of every plant, stacked as the closed loop's state
+        ``[x_1; u_1; ...; x_N; u_N]``."""
+        return np.concatenate([sp.state_units() for sp in self.plants])
 
     def pattern(self, sequence: Sequence[int], i: int) -> tuple[bool, ...]:
         """Plant ``i``'s service pattern over the sequence: ``True`` where it is served."""

@@ -363,6 +363,7 @@ class StackedModes:
     Q: np.ndarray  # (N + 1, d, d): C_j' C_j
     H: np.ndarray  # (d, q): the stacked impulse directions (one column per disturbance)
     sizes: tuple
+    units: np.ndarray | None = None  # (d,): Network.state_units, for the energies x'x
 
 
 def stacked_modes(net: Network, gains: Sequence) -> StackedModes:
@@ -393,7 +394,8 @@ def stacked_modes(net: Network, gains: Sequence) -> StackedModes:
     A = np.stack(list(system.A) + [linalg.block_diag(*held_A)])
     Cs = list(system.C) + [linalg.block_diag(*held_C)]
     Q = np.stack([C.T @ C for C in Cs])
-    return StackedModes(A, Q, system.x0(0), tuple(sp.n + sp.m for sp in net.plants))
+    sizes = tuple(sp.n + sp.m for sp in net.plants)
+    return StackedModes(A, Q, system.x0(0), sizes, net.state_units())
 
 
 @dataclass(frozen=True)
@@ -450,12 +452,20 @@ def _chunk(args):
     # (n, q, d): one trajectory per trial and impulse column; the columns' costs add up (as in
     # eq. 2.26), each column with its own decisions and the trial's losses
     x = np.repeat(H.T[None, :, :], n, axis=0)
-    e0 = np.einsum("tqd,tqd->t", x, x)
+    e0 = _energy(x, modes.units)
     cost = np.zeros(n)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging trial is counted below
         cost, x = _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q)
-        e1 = np.einsum("tqd,tqd->t", x, x)
+        e1 = _energy(x, modes.units)
     return cost, grew(e0, e1)
+
+
+def _energy(x, units):
+    """Each trial's ``x'x`` over its impulse columns (``x``: (trials, q, d)), the states divided
+    by ``units`` first (:meth:`coop.Network.state_units`; ``None``: as they are)."""
+    if units is not None:
+        x = x / units
+    return np.einsum("tqd,tqd->t", x, x)
 
 
 def _run_rule(x, cost, start, steps, kappa, rule, rule_data, q, N, rng, p, A, Q):
@@ -496,18 +506,18 @@ def _chunk_laws(args):
     start = (np.arange(n) % kappa) if average else np.zeros(n, dtype=int)
     cost, unstable = np.zeros(n), np.zeros(n, dtype=bool)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging trial is counted as such
-        for As, Qs, Ah, Qh, scheduled, H in modes_per_plant:
+        for As, Qs, Ah, Qh, scheduled, H, units in modes_per_plant:
             A = np.concatenate([As, Ah[None]])  # index kappa = lost (hold)
             Q = np.concatenate([Qs, Qh[None]])
             x = np.repeat(H.T[None, :, :], n, axis=0)
-            e0 = np.einsum("tqd,tqd->t", x, x)
+            e0 = _energy(x, units)
             for step in range(steps):
                 k = (start + step) % kappa
                 lost = scheduled[k] & (rng.random(n) < p)
                 mode = np.where(lost, kappa, k)
                 cost += np.einsum("tqd,tde,tqe->t", x, Q[mode], x)
                 x = np.einsum("tde,tqe->tqd", A[mode], x)
-            e1 = np.einsum("tqd,tqd->t", x, x)
+            e1 = _energy(x, units)
             unstable |= grew(e0, e1)
     return cost, unstable
 
@@ -558,6 +568,7 @@ def monte_carlo_laws(
                 Ch.T @ Ch,
                 np.array([L is not None for L in law.L]),
                 sp.H_aug,
+                sp.state_units(),
             )
         )
     tasks = [

@@ -345,7 +345,7 @@ def compare(
         return tod_rule([list(Pi[r:]) + list(Pi[:r]) for Pi in Pb], sizes)
 
     note = "max-error-first with P_i[k(n)] of Corollary 4.1 (periodic design)"
-    tod_cost, grows = rule_run(system, tod, kappa, steps, cost)
+    tod_cost, grows = rule_run(system, tod, kappa, steps, cost, net.state_units())
     if grows:  # no guarantee: it can starve a plant
         note += (
             "; it does not stabilise the loop (the state grows over the horizon), so its cost is "

@@ -1,6 +1,7 @@
 """Six schedulers side by side (periodic, coordinator, round-robin, tod, periodic-lqr,
 unconstrained) on the academic example of section 4.1.3."""
 
+import coop
 import numpy as np
 import pytest
 from scipy import linalg
@@ -153,3 +154,21 @@ def test_a_row_whose_design_was_not_solved_is_not_called_infeasible(capsys):
     report.compare(c.to_dict())
     line = next(x for x in capsys.readouterr().out.splitlines() if "periodic-lqr" in x)
     assert line.split()[1:3] == ["not", "solved"], line
+
+
+def test_the_comparison_does_not_depend_on_the_units_the_plants_are_written_in():
+    """Identity: a change of the states' units (pendulum 1's cart position in units of 1e-8 m,
+    x = T x~) changes no cost and no rule's decisions. Expected: every row of compare at
+    kappa = 4 has the same cost (1e-6 relative) and the same note as in SI units. Before: the
+    tod row was said not to stabilise the loop in the new units only (its growth test weighed
+    x'x, dominated by the rescaled position), and the design's SDPs failed beyond 1e-8 m."""
+    ref_net = chapter4_academic_example()
+    first, second = (sp.plant for sp in ref_net.plants)
+    T = np.diag([1e8, 1.0, 1.0, 1.0])
+    Ti = np.linalg.inv(T)
+    scaled = coop.plant(T @ first.A @ Ti, T @ first.B, first.C @ Ti, first.D, T @ first.H)
+    ref = schedulers.compare(ref_net, 4)
+    other = schedulers.compare(coop.network([scaled, second], ref_net.h), 4)
+    for a, b in zip(ref.rows, other.rows):
+        assert a.name == b.name and a.note == b.note, (a.name, a.note, b.note)
+        assert abs(b.cost / a.cost - 1) < 1e-6, (a.name, a.cost, b.cost)

@@ -386,3 +386,28 @@ def test_a_solution_whose_G_is_singular_is_a_solver_failure_not_a_traceback():
     built = codesign._build(sp, (True, False), False, None, codesign._Direct, "impulse", False)
     with pytest.raises(SolverFailure, match=r"pattern Sh: solver returned status 'singular G'"):
         built.design(lambda e: e.value(np.zeros(built.backend.nv)))
+
+
+@pytest.mark.parametrize("scale", [1e6, 1e8, 1e12])
+def test_a_design_in_mixed_units_is_the_design_in_consistent_ones(scale):
+    """Identity: the H2 cost is invariant under a change of the states' units (x = T x~ with
+    C T, T^-1 H), and the gain maps as L = L~ T^-1. Chapter 4's pendulum 1 with its cart
+    position in units of 1/scale m, beside pendulum 2 in SI units. Expected: at kappa = 2 and 3
+    the same sequence and guaranteed cost as in SI units (1e-6 relative), L T equal to the SI
+    gain (1e-4 relative), the certificate verified. Before: at 1e6 one pattern's SDP value was
+    1.6 % too high; at 1e8 and 1e12 the SDPs failed in the solver."""
+    import coop
+
+    ref_net = chapter4_academic_example()
+    first, second = (sp.plant for sp in ref_net.plants)
+    T = np.diag([scale, 1.0, 1.0, 1.0])
+    Ti = np.linalg.inv(T)
+    scaled = coop.plant(T @ first.A @ Ti, T @ first.B, first.C @ Ti, first.D, T @ first.H)
+    net = coop.network([scaled, second], ref_net.h)
+    for kappa in (2, 3):
+        ref = coop.design(ref_net, kappa)
+        d = coop.design(net, kappa)
+        assert d.sequence == ref.sequence and d.certificate.verified
+        assert abs(d.guaranteed_cost / ref.guaranteed_cost - 1) < 1e-6
+        L = np.asarray(d.gains[0][0]) @ np.diag([scale, 1.0, 1.0, 1.0])
+        assert np.allclose(L, ref.gains[0][0], rtol=1e-4, atol=1e-9), (L, ref.gains[0][0])
