@@ -30,6 +30,7 @@ from coop.errors import InputError, NotStableError
 __all__ = [
     "BALANCE_SPREAD",
     "balanced",
+    "balancing_scales",
     "lyapunov",
     "monodromy",
     "monodromy_radius",
@@ -237,6 +238,29 @@ def balanced(A, B) -> tuple[np.ndarray, np.ndarray]:
     return M[:n, :n], M[:n, n:]
 
 
+def balancing_scales(*matrices) -> np.ndarray | None:
+    """The power-of-two scales ``w`` for which ``D^-1 M D`` (``D = diag(w)``) is balanced for
+    every one of the square ``matrices`` together (``scipy.linalg.matrix_balance`` of the sum of
+    their absolute values), or ``None`` where they are within :data:`BALANCE_SPREAD` of each
+    other: the states are then in comparable units already.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import balancing_scales
+    >>> balancing_scales(np.array([[0.0, 1.0], [-1.0, -1.0]])) is None  # comparable units
+    True
+    >>> w = balancing_scales(np.array([[0.0, 1e6], [-1e-6, -1.0]]))  # x1 in units of 1e-6
+    >>> float(w[0] / w[1])
+    1048576.0
+    """
+    M = sum(np.abs(np.asarray(m, dtype=float)) for m in matrices)
+    if not np.all(np.isfinite(M)):
+        return None
+    w = linalg.matrix_balance(M, permute=False, separate=True)[1][0]
+    return None if w.max() <= BALANCE_SPREAD * w.min() else w
+
+
 def scale_spread(A, B) -> float:
     """How far apart the entries of ``(A, B)`` are once its states and inputs are rescaled
     (:func:`balanced`): the ratio of its largest to its smallest nonzero entry. Where it exceeds
@@ -254,11 +278,11 @@ def scale_spread(A, B) -> float:
     return float(nonzero.max() / nonzero.min()) if nonzero.size else 1.0
 
 
-#: Largest spread of the power-of-two scales that balance a model (:func:`balanced`) at which it
-#: is computed with in the units given (every plant of the thesis: at most 16); beyond it the
-#: Lyapunov equations of :func:`periodic_lyapunov` and the SDP of Theorem 4.2 are solved in the
-#: balanced units and mapped back.
-BALANCE_SPREAD = 2.0**10
+#: Largest spread of the power-of-two scales that balance a model (:func:`balancing_scales`) at
+#: which it is computed with in the units given (the thesis's plants: at most 16, chapter 2's
+#: system 4); beyond it the Lyapunov equation of :func:`periodic_lyapunov` and the SDPs of
+#: Corollary 2.1 and Theorem 4.2 are solved in the balanced units and mapped back.
+BALANCE_SPREAD = 2.0**5
 
 #: Largest :func:`scale_spread` at which a failed stabilisability test is taken as the model's:
 #: half the digits of a double (1 / sqrt(eps)).
@@ -418,8 +442,8 @@ def periodic_lyapunov(As: Sequence[np.ndarray], Qs: Sequence[np.ndarray]) -> lis
     for A, Q in zip(As, Qs):
         Qbar += Psi.T @ Q @ Psi
         Psi = A @ Psi
-    w = linalg.matrix_balance(Psi, permute=False, separate=True)[1][0]
-    if w.max() > BALANCE_SPREAD * w.min():  # states in mixed units: solved in balanced ones
+    w = balancing_scales(Psi)
+    if w is not None:  # states in mixed units: solved in balanced ones
         Pb = linalg.solve_discrete_lyapunov((Psi / w[:, None] * w).T, Qbar * np.outer(w, w))
         P0 = Pb / np.outer(w, w)  # P0 = D^-1 Pb D^-1 for Psi_b = D^-1 Psi D, exactly
     else:

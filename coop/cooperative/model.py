@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
-from scipy import linalg
 
 from coop import lyapunov, sampling, validation
 from coop.errors import InputError, NumericalError
@@ -227,9 +226,10 @@ class SampledPlant:
         65536.0
         """
         n, m = self.n, self.m
-        M = np.block([[self.model.A, self.model.B], [np.zeros((m, n + m))]])
-        w = linalg.matrix_balance(M, permute=False, separate=True)[1][0]
-        return None if w.max() <= lyapunov.BALANCE_SPREAD * w.min() else (w[:n], w[n:])
+        w = lyapunov.balancing_scales(
+            np.block([[self.model.A, self.model.B], [np.zeros((m, n + m))]])
+        )
+        return None if w is None else (w[:n], w[n:])
 
     def state_units(self) -> np.ndarray:
         """The scale of each augmented state ``[x; u]`` in which this plant's states are

@@ -33,7 +33,7 @@ import numpy as np
 
 from coop import validation
 from coop.errors import Infeasible, InputError, SolverFailure
-from coop.lyapunov import spectral_radius
+from coop.lyapunov import balancing_scales, spectral_radius
 from coop.sdp import lmi
 from coop.switched.system import SwitchedSystem
 
@@ -177,11 +177,16 @@ class _Problems:
     def __init__(self, system: SwitchedSystem, m: int, objective: str = "min"):
         N, n = system.N, system.n
         self.system = system
-        self.H = system.x0(m)
+        # states in mixed units: posed in balanced ones (as Corollary 2.1), P mapped back
+        w = balancing_scales(*system.A)
+        w = np.ones(n) if w is None else w
+        self.ww = np.outer(w, w)
+        self.H = system.x0(m) / w[:, None]
         self.Pi = cp.Parameter((N, N), nonneg=True)
         self.P = [cp.Variable((n, n), symmetric=True) for _ in range(N)]
         cons = []
         for i, (A, C) in enumerate(zip(system.A, system.C)):
+            A, C = A / w[:, None] * w, C * w
             mix = sum(self.Pi[j, i] * (A.T @ self.P[j] @ A) for j in range(N))
             cons.append(lmi.psd(self.P[i] - mix - C.T @ C))
             cons.append(self.P[i] >> 0)
@@ -219,7 +224,7 @@ class _Problems:
                 errors.append(exc)
                 continue
             if best is None or value < best[0]:
-                P = tuple((p.value + p.value.T) / 2 for p in self.P)
+                P = tuple((p.value + p.value.T) / 2 / self.ww for p in self.P)
                 best = (value, i, P)
         if best is None:
             raise errors[0]

@@ -167,12 +167,18 @@ def corollary_2_1(
     exact = float(np.trace(H.T @ P_exact[0] @ H))
 
     kappa, n = len(seq), system.n
+    # states in mixed units: the SDP is solved in balanced ones (x = D x~: A~ = D^-1 A D,
+    # Q~ = D Q D, H~ = D^-1 H) and P = D^-1 P~ D^-1 mapped back; the cost is the same
+    w = lyapunov.balancing_scales(*system.A)
+    ww = np.ones((n, n)) if w is None else np.outer(w, w)
+    Ab = As if w is None else [A / w[:, None] * w for A in As]
+    Hb = H if w is None else H / w[:, None]
     P = [cp.Variable((n, n), symmetric=True) for _ in range(kappa)]
     cons = []
     for k in range(kappa):
-        cons.append(lmi.psd(P[k] - As[k].T @ P[(k + 1) % kappa] @ As[k] - Qs[k]))
+        cons.append(lmi.psd(P[k] - Ab[k].T @ P[(k + 1) % kappa] @ Ab[k] - Qs[k] * ww))
         cons.append(P[k] >> 0)
-    objective = cp.trace(H.T @ P[0] @ H)
+    objective = cp.trace(Hb.T @ P[0] @ Hb)
     # Objective scaled to O(1) by the exact value: the solver's tolerances are
     # then relative, whatever the units of the cost (an output that never sees the state's
     # response has cost 0, and is left unscaled).
@@ -180,7 +186,7 @@ def corollary_2_1(
     cost = scale * lmi.solve(cp.Problem(cp.Minimize(objective / scale), cons), name, solver)
 
     if selection == "solver":
-        Pv = [(p.value + p.value.T) / 2 for p in P]
+        Pv = [(p.value + p.value.T) / 2 / ww for p in P]
     else:
         Pv = P_exact
     cert = lmi.certificate(Pv, _rebuilt_lmis(system, seq, Pv))

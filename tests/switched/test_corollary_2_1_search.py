@@ -1,8 +1,11 @@
+import numpy as np
 import pytest
 
 from coop import sequences
 from coop.errors import Infeasible, InputError
+from coop.examples import chapter2_example
 from coop.switched import best_sequence, time_varying
+from coop.switched.best_sequence import corollary_2_1_search
 from coop.switched.system import switched_system
 
 
@@ -77,3 +80,24 @@ def test_a_simulation_longer_than_the_bound_is_refused_before_anything_is_alloca
         simulate.switched(system, rules.periodic((0, 1), 2), [1.0], simulate.MAX_STEPS + 1)
     with pytest.raises(InputError, match="steps: expected at most 1,000,000"):
         simulate.sampled_data(None, [1.0], None, 0.1, simulate.MAX_STEPS + 1)
+
+
+@pytest.mark.parametrize("scale", [1e4, 1e8])
+def test_corollary_2_1_does_not_depend_on_the_units_of_the_state(scale):
+    """Identity: with x = T x~ (T = diag(scale, 1, 1): the first state in other units) the
+    switched system A~ = T A T^-1, C~ = C T^-1, H~ = T H has the same costs, and P = T' P~ T.
+    Expected: at kappa = 2 and 3 the same best sequence, guaranteed cost within 1e-6 relative
+    of the SI system's, every sequence decided, and T' P~[0] T equal to P[0] (1e-5). Before: at
+    1e4 the costs came out 1e-4 high and the solver failed on some sequences; at 1e8 on all."""
+    ref = chapter2_example()
+    T = np.diag([scale, 1.0, 1.0])
+    Ti = np.linalg.inv(T)
+    other = switched_system(
+        [T @ A @ Ti for A in ref.A], [C @ Ti for C in ref.C], T @ ref.x0(0), per_subsystem_H=False
+    )
+    for kappa in (2, 3):
+        a, b = corollary_2_1_search(ref, kappa), corollary_2_1_search(other, kappa)
+        assert b.best.sequence == a.best.sequence and not b.unresolved
+        assert abs(b.best.cost / a.best.cost - 1) < 1e-6, (a.best.cost, b.best.cost)
+        P0 = T.T @ b.best.P[0] @ T
+        assert np.allclose(P0, a.best.P[0], rtol=1e-5, atol=1e-8 * np.abs(a.best.P[0]).max())
