@@ -211,10 +211,10 @@ class SampledPlant:
         return len(self.vertex_models) or 1
 
     def balancing_units(self):
-        """``(t, e)`` of :meth:`in_units` in which the sampled pair is balanced (power-of-two
-        scales of ``[A B; 0 0]``, :func:`coop.lyapunov.balanced`), or ``None`` where they are
-        within :data:`coop.lyapunov.BALANCE_SPREAD` of each other (units comparable already:
-        every plant of the thesis).
+        """``(t, e)`` of :meth:`in_units` in which the sampled pair is balanced (the power-of-two
+        scales of ``[A B; 0 0]``, :func:`coop.lyapunov.balancing_scales`), or ``None`` where
+        they are within :data:`coop.lyapunov.BALANCE_SPREAD` of each other (units comparable
+        already: every plant of the thesis).
 
         Examples
         --------
