@@ -117,7 +117,7 @@ class PlantDesign:
 
     def from_units(self, t, e) -> "PlantDesign":
         """This design, found for the plant in the units of
-        :meth:`~coop.cooperative.model.SampledPlant.in_units` ``(t, e)``, in the plant's own:
+        :meth:`~coop.SampledPlant.in_units` ``(t, e)``, in the plant's own:
         ``L = E L~ T^-1`` and ``X = S X~ S'`` (``S = diag(t)``, or ``diag(t, e)`` at a held
         phase); the cost and the LMIs' relative margins are the same."""
         w = np.r_[np.asarray(t, dtype=float), np.asarray(e, dtype=float)]
