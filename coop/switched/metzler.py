@@ -177,11 +177,15 @@ class _Problems:
     def __init__(self, system: SwitchedSystem, m: int, objective: str = "min"):
         N, n = system.N, system.n
         self.system = system
-        # states in mixed units: posed in balanced ones (as Corollary 2.1), P mapped back
+        # states in mixed units: posed in balanced ones (as Corollary 2.1), P mapped back; the
+        # units are scaled so that H_m has unit norm in them, as the objective is not divided by
+        # a known cost (Corollary 2.1's is): left at the balancing's own scale (H of norm 1.5e3
+        # for states 1e8 apart) the grid's best point was 'optimal_inaccurate'
+        H = system.x0(m)
         w = balancing_scales(*system.A)
-        w = np.ones(n) if w is None else w
+        w = np.ones(n) if w is None else w * np.linalg.norm(H / w[:, None])
         self.ww = np.outer(w, w)
-        self.H = system.x0(m) / w[:, None]
+        self.H = H / w[:, None]
         self.Pi = cp.Parameter((N, N), nonneg=True)
         self.P = [cp.Variable((n, n), symmetric=True) for _ in range(N)]
         cons = []

@@ -34,3 +34,23 @@ def test_certificate_rebuilt():
     system = chapter2_example()
     d = metzler.theorem_2_2(system, [[0.0, 1.0], [1.0, 0.0]])
     assert d.certificate.verified and len(d.certificate.margins) == 4
+
+
+@pytest.mark.parametrize("scale", [1e4, 1e8])
+def test_theorem_2_2_does_not_depend_on_the_units_of_the_state(scale):
+    """Identity: chapter 2's system with its first state in other units (x = T x~, T =
+    diag(scale, 1, 1)) has the same Theorem 2.2 bound for the same Metzler matrix. Expected:
+    at Table 2.1's Pi = [[0, 1], [1, 0]], the cost of the SI system within 1e-6 relative and
+    a verified certificate. Before: 'optimal_inaccurate' at 1e8 (and, on the whole grid,
+    'infeasible' before the SDP was posed in balanced units)."""
+    from coop.switched.system import switched_system
+
+    ref = chapter2_example()
+    T = np.diag([scale, 1.0, 1.0])
+    Ti = np.linalg.inv(T)
+    other = switched_system(
+        [T @ A @ Ti for A in ref.A], [C @ Ti for C in ref.C], T @ ref.x0(0), per_subsystem_H=False
+    )
+    Pi = np.array([[0.0, 1.0], [1.0, 0.0]])
+    a, b = metzler.theorem_2_2(ref, Pi), metzler.theorem_2_2(other, Pi)
+    assert abs(b.cost / a.cost - 1) < 1e-6 and b.certificate.verified, (a.cost, b.cost)
