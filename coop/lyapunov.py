@@ -25,7 +25,7 @@ import numpy as np
 from scipy import linalg
 
 from coop import validation
-from coop.errors import InputError, NotStableError
+from coop.errors import InputError, NotStableError, NumericalError
 
 __all__ = [
     "BALANCE_SPREAD",
@@ -36,6 +36,7 @@ __all__ = [
     "monodromy_radius",
     "periodic_lyapunov",
     "require_stabilisable",
+    "require_stabilisable_in_any_units",
     "require_stable",
     "scale_spread",
     "UNDECIDABLE_SPREAD",
@@ -211,6 +212,41 @@ def require_stabilisable(
                 "a stabilisable pair (A, B)",
                 f"the mode at eigenvalue {complex(lam):.6g} cannot be moved by B",
             )
+
+
+def require_stabilisable_in_any_units(
+    name: str, A, B, discrete: bool, modewise: bool = False
+) -> None:
+    """:func:`require_stabilisable` of the pair :func:`balanced`, so that a model in mixed
+    units is judged as in comparable ones; a failure where the balanced entries still span
+    more than :data:`UNDECIDABLE_SPREAD` (:func:`scale_spread`) is no verdict on the model.
+
+    Raises
+    ------
+    InputError
+        The model is not stabilisable (as :func:`require_stabilisable`).
+    NumericalError
+        The test cannot decide at the model's scale.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import require_stabilisable_in_any_units
+    >>> T = np.diag([1e8, 1.0])  # x1 in units of 1e-8: a stabilisable double integrator
+    >>> A, B = T @ np.array([[0.0, 1.0], [0.0, 0.0]]) @ np.linalg.inv(T), np.array([[0.0], [1.0]])
+    >>> require_stabilisable_in_any_units("plant", A, B, discrete=False)  # nothing happens
+    """
+    try:
+        require_stabilisable(name, *balanced(A, B), discrete=discrete, modewise=modewise)
+    except InputError:
+        spread = scale_spread(A, B)
+        if spread <= UNDECIDABLE_SPREAD:
+            raise
+        raise NumericalError(
+            name,
+            f"the stabilisability test cannot decide: the entries span {spread:.1e} even with "
+            "the states rescaled (write the model in units of comparable scale)",
+        ) from None
 
 
 def balanced(A, B) -> tuple[np.ndarray, np.ndarray]:

@@ -271,17 +271,14 @@ def rule_run(
     from coop.switched import simulate
 
     phases = objective.start_phases(kind, kappa)
+    scale = 1.0 if units is None else units  # dividing by 1.0 is exact
     total, grows = 0.0, False
     for r in phases:  # each run's cost and its growth, then the run is dropped
         phase_cost = 0.0
         for run in simulate.impulse_runs(system, make_rule(r), steps):
             phase_cost += run.cost
             with np.errstate(over="ignore", invalid="ignore"):
-                x0, x1 = (
-                    (run.x[0], run.x[-1])
-                    if units is None
-                    else (run.x[0] / units, run.x[-1] / units)
-                )
+                x0, x1 = run.x[0] / scale, run.x[-1] / scale
                 grows = grows or bool(grew(x0 @ x0, x1 @ x1))
         total += phase_cost
     return total / len(phases), grows

@@ -431,24 +431,6 @@ def _sample(p: Plant, A, B, h: float, where: str = "plant") -> sampling.SampledM
     return model
 
 
-def _require_stabilisable(field: str, A, B, discrete: bool) -> None:
-    """The PBH test (:func:`coop.lyapunov.require_stabilisable`) of a model's pair, balanced
-    (:func:`coop.lyapunov.balanced`) so that a model in mixed units is judged as in comparable
-    ones. A failure where the balanced entries still span more than
-    :data:`coop.lyapunov.UNDECIDABLE_SPREAD` is no verdict on the model: NumericalError."""
-    try:
-        lyapunov.require_stabilisable(field, *lyapunov.balanced(A, B), discrete=discrete)
-    except InputError:
-        spread = lyapunov.scale_spread(A, B)
-        if spread <= lyapunov.UNDECIDABLE_SPREAD:
-            raise
-        raise NumericalError(
-            field,
-            f"the stabilisability test cannot decide: the entries span {spread:.1e} even with "
-            "the states rescaled (write the model in units of comparable scale)",
-        ) from None
-
-
 def _sampling_keeps_controllability(A, h: float) -> bool:
     """Kalman-Ho-Narendra: sampling with ``h`` keeps a (continuous) stabilisable pair
     stabilisable unless two unstable eigenvalues with the same real part differ in imaginary
@@ -547,7 +529,7 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
                 f"(|H| = {np.abs(p.H).max():.3g}); rescale H",
             )
         if not p.discrete:
-            _require_stabilisable(f"{where}.(A, B)", p.A, p.B, discrete=False)
+            lyapunov.require_stabilisable_in_any_units(f"{where}.(A, B)", p.A, p.B, discrete=False)
         sp = SampledPlant(
             p,
             _sample(p, p.A, p.B, h, where),
@@ -563,12 +545,18 @@ def network(plants: Sequence[Plant], h: Any) -> Network:
         ]
         for field, model, Ac, Bc in models:
             if p.discrete:
-                _require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
+                lyapunov.require_stabilisable_in_any_units(
+                    f"{field}.{label}", model.A, model.B, discrete=True
+                )
                 continue
             if field != where:
-                _require_stabilisable(f"{field}.(A, B)", Ac, Bc, discrete=False)
+                lyapunov.require_stabilisable_in_any_units(
+                    f"{field}.(A, B)", Ac, Bc, discrete=False
+                )
             try:
-                _require_stabilisable(f"{field}.{label}", model.A, model.B, discrete=True)
+                lyapunov.require_stabilisable_in_any_units(
+                    f"{field}.{label}", model.A, model.B, discrete=True
+                )
             except (InputError, NumericalError):
                 if not _sampling_keeps_controllability(Ac, h):
                     raise  # pathological sampling: the pair really loses a mode

@@ -30,7 +30,7 @@ import numpy as np
 from coop import objective
 from coop.cooperative.model import SampledPlant
 from coop.errors import Infeasible, InputError, NumericalError, SolverFailure
-from coop.lyapunov import UNDECIDABLE_SPREAD, balanced, require_stabilisable, scale_spread
+from coop.lyapunov import require_stabilisable_in_any_units
 from coop.sequences import require_served
 
 __all__ = [
@@ -457,16 +457,16 @@ def _require_divergence(sp: SampledPlant, steps, scale: float, what: str) -> Non
     bound), else SolverFailure: a stabilisable pattern whose cost double precision cannot
     reach."""
     Phi, Gam = _lifted(steps)[:2]
-    try:  # balanced (exact rescaling): a mode weak only in the states' units is no proof
-        require_stabilisable(sp.name, *balanced(Phi, Gam), discrete=True, modewise=True)
+    try:
+        require_stabilisable_in_any_units(sp.name, Phi, Gam, discrete=True, modewise=True)
+    except NumericalError:  # no verdict at this scale
+        raise SolverFailure(
+            f"periodic LQR of {sp.name}",
+            "out of range",
+            f"{what} (|P| = {scale:.1e}), and the PBH test of its period's lifted pair cannot "
+            "decide at that pair's scale: a shorter sampling period is within reach",
+        ) from None
     except InputError:
-        if scale_spread(Phi, Gam) > UNDECIDABLE_SPREAD:  # no verdict at this scale
-            raise SolverFailure(
-                f"periodic LQR of {sp.name}",
-                "out of range",
-                f"{what} (|P| = {scale:.1e}), and the PBH test of its period's lifted pair cannot "
-                "decide at that pair's scale: a shorter sampling period is within reach",
-            ) from None
         raise Infeasible(
             f"periodic LQR of {sp.name}",
             f"{what}: the pattern cannot stabilise the plant (its period's lifted pair fails "
