@@ -33,7 +33,7 @@ import numpy as np
 
 from coop import validation
 from coop.errors import Infeasible, InputError, SolverFailure
-from coop.lyapunov import balancing_scales, spectral_radius
+from coop.lyapunov import spectral_radius
 from coop.sdp import lmi
 from coop.switched.system import SwitchedSystem
 
@@ -181,16 +181,15 @@ class _Problems:
         # units are scaled so that H_m has unit norm in them, as the objective is not divided by
         # a known cost (Corollary 2.1's is): left at the balancing's own scale (H of norm 1.5e3
         # for states 1e8 apart) the grid's best point was 'optimal_inaccurate'
-        H = system.x0(m)
-        w = balancing_scales(*system.A)
-        w = np.ones(n) if w is None else w * np.linalg.norm(H / w[:, None])
+        w = system.balancing_units()
+        w = np.ones(n) if w is None else w * np.linalg.norm(system.in_units(w).x0(m))
+        balanced = system.in_units(w)
         self.ww = np.outer(w, w)
-        self.H = H / w[:, None]
+        self.H = balanced.x0(m)
         self.Pi = cp.Parameter((N, N), nonneg=True)
         self.P = [cp.Variable((n, n), symmetric=True) for _ in range(N)]
         cons = []
-        for i, (A, C) in enumerate(zip(system.A, system.C)):
-            A, C = A / w[:, None] * w, C * w
+        for i, (A, C) in enumerate(zip(balanced.A, balanced.C)):
             mix = sum(self.Pi[j, i] * (A.T @ self.P[j] @ A) for j in range(N))
             cons.append(lmi.psd(self.P[i] - mix - C.T @ C))
             cons.append(self.P[i] >> 0)

@@ -10,12 +10,13 @@ subsystem. In the chapter-2 example all ``H_i`` are equal, so it does not matter
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
 
-from coop import sampling, validation
+from coop import lyapunov, sampling, validation
 from coop.errors import InputError
 
 __all__ = ["SwitchedSystem", "switched_system"]
@@ -107,6 +108,41 @@ class SwitchedSystem:
         if m >= self.N:
             raise InputError("m", f"a subsystem index in 0..{self.N - 1}", repr(m))
         return self.H[m]
+
+    def balancing_units(self) -> np.ndarray | None:
+        """The scales ``w`` of :meth:`in_units` in which the subsystems' ``A_i`` are balanced
+        together (the power-of-two scales of :func:`coop.lyapunov.balancing_scales`), or ``None``
+        where the states are in comparable units already (every system of the thesis).
+
+        Examples
+        --------
+        >>> import coop
+        >>> s = coop.switched_system([[[0.5, 1e6], [0.0, 0.5]]], [[[1.0, 0.0]]], [[1.0], [0.0]])
+        >>> w = s.balancing_units()
+        >>> float(w[0] / w[1])  # x1 in units 2^20 times larger
+        1048576.0
+        """
+        return lyapunov.balancing_scales(*self.A)
+
+    def in_units(self, w) -> "SwitchedSystem":
+        """The same system with its state ``x = diag(w) x~``: ``A~_i = D^-1 A_i D``,
+        ``C~_i = C_i D``, ``H~_i = D^-1 H_i``. A cost ``Tr(H' P H)`` is the same in either, with
+        ``P = D^-1 P~ D^-1``.
+
+        Examples
+        --------
+        >>> import coop
+        >>> s = coop.switched_system([[[0.5, 1.0], [0.0, 0.5]]], [[[1.0, 0.0]]], [[1.0], [0.0]])
+        >>> float(s.in_units([1e-3, 1.0]).A[0][0, 1])  # x1 in mm
+        1000.0
+        """
+        w = np.asarray(w, dtype=float)
+        return dataclasses.replace(
+            self,
+            A=tuple(A / w[:, None] * w for A in self.A),
+            C=tuple(C * w for C in self.C),
+            H=tuple(H / w[:, None] for H in self.H),
+        )
 
 
 def switched_system(

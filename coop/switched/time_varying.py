@@ -167,12 +167,12 @@ def corollary_2_1(
     exact = float(np.trace(H.T @ P_exact[0] @ H))
 
     kappa, n = len(seq), system.n
-    # states in mixed units: the SDP is solved in balanced ones (x = D x~: A~ = D^-1 A D,
-    # Q~ = D Q D, H~ = D^-1 H) and P = D^-1 P~ D^-1 mapped back; the cost is the same
-    w = lyapunov.balancing_scales(*system.A)
+    # states in mixed units: the SDP is solved in balanced ones (SwitchedSystem.in_units) and
+    # P = D^-1 P~ D^-1 mapped back; the cost is the same
+    w = system.balancing_units()
     ww = np.ones((n, n)) if w is None else np.outer(w, w)
-    Ab = As if w is None else [A / w[:, None] * w for A in As]
-    Hb = H if w is None else H / w[:, None]
+    balanced = system if w is None else system.in_units(w)
+    Ab, Hb = [balanced.A[i] for i in seq], balanced.x0(m)
     P = [cp.Variable((n, n), symmetric=True) for _ in range(kappa)]
     cons = []
     for k in range(kappa):
