@@ -31,6 +31,7 @@ __all__ = [
     "BALANCE_SPREAD",
     "balanced",
     "balancing_scales",
+    "pair_scales",
     "lyapunov",
     "monodromy",
     "monodromy_radius",
@@ -250,12 +251,12 @@ def require_stabilisable_in_any_units(
 
 
 def balanced(A, B) -> tuple[np.ndarray, np.ndarray]:
-    """``(D^-1 A D, D^-1 B E)``: the pair with its states and inputs rescaled by powers of two
-    (``scipy.linalg.matrix_balance`` of ``[A B; 0 0]``), exact in floating point. It has the
-    same stabilisability, and a model in mixed units (a position in um beside an angle in rad)
-    comes out in comparable ones: chapter 4's pendulum with its cart position in units of
-    1e-8 m has a PBH margin (:func:`require_stabilisable`) of 3e-10 as written (below its
-    tolerance of 1e-9), 4e-5 balanced.
+    """``(D^-1 A D, D^-1 B E)``: the pair with its states and inputs rescaled by the powers of
+    two of :func:`pair_scales`, exact in floating point. It has the same stabilisability, and a
+    model in mixed units (a position in um beside an angle in rad) comes out in comparable ones:
+    chapter 4's pendulum with its cart position in units of 1e-8 m has a PBH margin
+    (:func:`require_stabilisable`) of 3e-10 as written (below its tolerance of 1e-9), 4e-5
+    balanced.
 
     Examples
     --------
@@ -266,19 +267,37 @@ def balanced(A, B) -> tuple[np.ndarray, np.ndarray]:
     (976.5625, 1024.0)
     """
     A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
-    n, m = B.shape
-    M = np.block([[A, B], [np.zeros((m, n + m))]])
-    if not np.all(np.isfinite(M)):
+    scales = pair_scales(A, B, spread=1.0)
+    if scales is None:  # one scale for all (or entries that are not finite): nothing to do
         return A, B
-    M = linalg.matrix_balance(M, permute=False)[0]
-    return M[:n, :n], M[:n, n:]
+    t, e = scales
+    return A / t[:, None] * t, B / t[:, None] * e
 
 
-def balancing_scales(*matrices) -> np.ndarray | None:
+def pair_scales(A, B, spread: float | None = None) -> tuple[np.ndarray, np.ndarray] | None:
+    """The power-of-two scales ``(t, e)`` of the states and inputs in which ``(A, B)`` is
+    balanced (:func:`balancing_scales` of ``[A B; 0 0]``), or ``None`` where they are within
+    ``spread`` (default :data:`BALANCE_SPREAD`) of each other.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.lyapunov import pair_scales
+    >>> t, e = pair_scales(np.array([[0.0, 1e6], [0.0, 0.0]]), np.array([[0.0], [1.0]]))
+    >>> float(t[0] / t[1]), float(e[0] / t[1])  # x1 in units 2^10 times larger, u like x1
+    (1024.0, 1024.0)
+    """
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    n, m = B.shape
+    w = balancing_scales(np.block([[A, B], [np.zeros((m, n + m))]]), spread=spread)
+    return None if w is None else (w[:n], w[n:])
+
+
+def balancing_scales(*matrices, spread: float | None = None) -> np.ndarray | None:
     """The power-of-two scales ``w`` for which ``D^-1 M D`` (``D = diag(w)``) is balanced for
     every one of the square ``matrices`` together (``scipy.linalg.matrix_balance`` of the sum of
-    their absolute values), or ``None`` where they are within :data:`BALANCE_SPREAD` of each
-    other: the states are then in comparable units already.
+    their absolute values), or ``None`` where they are within ``spread`` (default
+    :data:`BALANCE_SPREAD`) of each other: the states are then in comparable units already.
 
     Examples
     --------
@@ -293,8 +312,9 @@ def balancing_scales(*matrices) -> np.ndarray | None:
     M = sum(np.abs(np.asarray(m, dtype=float)) for m in matrices)
     if not np.all(np.isfinite(M)):
         return None
-    w = linalg.matrix_balance(M, permute=False, separate=True)[1][0]
-    return None if w.max() <= BALANCE_SPREAD * w.min() else w
+    with np.errstate(invalid="ignore"):  # scipy casts the scales to ints as if permutations
+        w = linalg.matrix_balance(M, permute=False, separate=True)[1][0]
+    return None if w.max() <= (BALANCE_SPREAD if spread is None else spread) * w.min() else w
 
 
 def scale_spread(A, B) -> float:

@@ -212,7 +212,7 @@ class SampledPlant:
 
     def balancing_units(self):
         """``(t, e)`` of :meth:`in_units` in which the sampled pair is balanced (the power-of-two
-        scales of ``[A B; 0 0]``, :func:`coop.lyapunov.balancing_scales`), or ``None`` where
+        scales of ``[A B; 0 0]``, :func:`coop.lyapunov.pair_scales`), or ``None`` where
         they are within :data:`coop.lyapunov.BALANCE_SPREAD` of each other (units comparable
         already: every plant of the thesis).
 
@@ -225,11 +225,7 @@ class SampledPlant:
         >>> float(t[0] / t[1])  # x1 in units 2^16 times larger
         65536.0
         """
-        n, m = self.n, self.m
-        w = lyapunov.balancing_scales(
-            np.block([[self.model.A, self.model.B], [np.zeros((m, n + m))]])
-        )
-        return None if w is None else (w[:n], w[n:])
+        return lyapunov.pair_scales(self.model.A, self.model.B)
 
     def state_units(self) -> np.ndarray:
         """The scale of each augmented state ``[x; u]`` in which this plant's states are
