@@ -240,6 +240,11 @@ def switched(out, metzler_step=None) -> None:
             f"{fmt(mm['guaranteed_cost'])} "
             f"with Pi = {mm['Pi']}; min-type rule cost {fmt(mm['min_type_cost'])}"
         )
+        if mm.get("grid_unsolved"):
+            print(
+                f"  WARNING: the solver failed on {mm['grid_unsolved']} of the "
+                f"{mm['grid_points']} grid points, so this Pi is not certified the grid's best"
+            )
     if out.get("partial"):
         print(
             "  WARNING: partial result (interrupted): the periods above are those finished"

@@ -151,6 +151,9 @@ class MetzlerSearch:
     step : float
     n_grid, n_feasible, n_pruned : int
         Grid points; those solved feasibly; those refused by (2.32) without an SDP.
+    n_unsolved : int
+        Grid points whose SDPs the solver failed on (neither solved nor proved infeasible):
+        where it is not 0, ``best`` is the best of the others, not certified the grid's best.
     costs : tuple
         ``(Pi, cost or None, reason)`` of every grid point, in the appendix's order.
 
@@ -169,6 +172,7 @@ class MetzlerSearch:
     n_feasible: int
     n_pruned: int
     costs: tuple  # (Pi, cost or None, reason)
+    n_unsolved: int = 0
 
 
 class _Problems:
@@ -229,8 +233,8 @@ class _Problems:
             if best is None or value < best[0]:
                 P = tuple((p.value + p.value.T) / 2 / self.ww for p in self.P)
                 best = (value, i, P)
-        if best is None:
-            raise errors[0]
+        if best is None:  # the objectives share the LMIs: one proof of infeasibility is enough
+            raise next((e for e in errors if isinstance(e, Infeasible)), errors[0])
         value, i, P = best
         return MetzlerDesign(Pi.copy(), value, i, P, lmi.certificate(P, self.rebuilt(Pi, P)))
 
@@ -327,6 +331,8 @@ def theorem_2_2_grid(
         A bad step, or a grid larger than :data:`MAX_GRID_POINTS`.
     Infeasible
         If no grid point is feasible.
+    SolverFailure
+        ``'undecided'``: no grid point was solved, and the solver failed on some.
 
     Examples
     --------
@@ -343,7 +349,7 @@ def theorem_2_2_grid(
         from tqdm.auto import tqdm
 
         it = tqdm(grid, desc="Theorem 2.2 grid", leave=False)
-    costs, best, pruned = [], None, 0
+    costs, best, pruned, unsolved = [], None, 0, 0
     for Pi in it:
         reason = _necessary_condition(system, Pi)
         if reason:
@@ -353,14 +359,20 @@ def theorem_2_2_grid(
         try:
             design = problems.solve(Pi, solver)
         except (Infeasible, SolverFailure) as exc:
+            unsolved += isinstance(exc, SolverFailure)
             costs.append((Pi, None, str(exc)))
             continue
         costs.append((Pi, design.cost, ""))
         if best is None or design.cost < best.cost * (1 - 1e-9):
             best = design
-    if best is None:
-        raise Infeasible(
-            "Theorem 2.2", f"no Metzler matrix on the grid of step {step} is feasible"
-        )
+    if best is None:  # proved only where the solver failed on no grid point
+        grid_text = f"no Metzler matrix on the grid of step {step} is"
+        if unsolved:
+            raise SolverFailure(
+                "Theorem 2.2",
+                "undecided",
+                f"{grid_text} proved feasible (the solver failed on {unsolved} of its points)",
+            )
+        raise Infeasible("Theorem 2.2", f"{grid_text} feasible")
     n_feasible = sum(c is not None for _, c, _ in costs)
-    return MetzlerSearch(best, step, len(grid), n_feasible, pruned, tuple(costs))
+    return MetzlerSearch(best, step, len(grid), n_feasible, pruned, tuple(costs), unsolved)

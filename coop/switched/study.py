@@ -108,6 +108,7 @@ class MetzlerRow:
             "min_type_cost": self.min_type_cost,
             "grid_points": self.search.n_grid,
             "grid_feasible": self.search.n_feasible,
+            "grid_unsolved": self.search.n_unsolved,
             "certificate": {
                 "verified": best.certificate.verified,
                 "min_margin": best.certificate.min_margin,

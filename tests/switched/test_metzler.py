@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from coop.errors import Infeasible, InputError
+from coop.errors import Infeasible, InputError, SolverFailure
 from coop.examples import chapter2_example
 from coop.switched import metzler
 
@@ -54,3 +54,46 @@ def test_theorem_2_2_does_not_depend_on_the_units_of_the_state(scale):
     Pi = np.array([[0.0, 1.0], [1.0, 0.0]])
     a, b = metzler.theorem_2_2(ref, Pi), metzler.theorem_2_2(other, Pi)
     assert abs(b.cost / a.cost - 1) < 1e-6 and b.certificate.verified, (a.cost, b.cost)
+
+
+def _failing_where(condition):
+    """``_Problems.solve`` with the solver failing on the grid points where ``condition(Pi)``."""
+    solve = metzler._Problems.solve
+
+    def stub(self, Pi, solver):
+        if condition(Pi):
+            raise SolverFailure("Theorem 2.2", "stalled", "stubbed")
+        return solve(self, Pi, solver)
+
+    return stub
+
+
+def test_a_grid_the_solver_failed_on_everywhere_is_undecided_not_infeasible(monkeypatch):
+    """Expected: SolverFailure 'undecided' naming how many points failed, never Infeasible (a
+    solver failure proves nothing). Identity: the grid's LMIs are feasible at Table 2.1's Pi,
+    so 'infeasible' would be false. (The old code said Infeasible.)"""
+    monkeypatch.setattr(metzler._Problems, "solve", _failing_where(lambda Pi: True))
+    with pytest.raises(SolverFailure, match="failed on 4 of its points") as caught:
+        metzler.theorem_2_2_grid(chapter2_example(), 0.5)
+    assert caught.value.status == "undecided"
+
+
+def test_a_best_beside_points_the_solver_failed_on_is_not_called_the_grids_best(
+    monkeypatch, capsys
+):
+    """Expected: the solver failing where pi_11 > 0 leaves the best of the rest (Table 2.1's
+    Pi = [[0, 1], [1, 0]], cost 129.9 as printed), with those points counted as unsolved and the
+    CLI's text saying the Pi is not certified the grid's best. (The old code counted them with
+    the infeasible ones and said nothing.)"""
+    from coop.cli import report
+    from coop.switched import study
+
+    monkeypatch.setattr(metzler._Problems, "solve", _failing_where(lambda Pi: Pi[0, 0] > 0))
+    s = metzler.theorem_2_2_grid(chapter2_example(), 0.5)
+    assert s.best.Pi.tolist() == [[0.0, 1.0], [1.0, 0.0]] and round(s.best.cost, 1) == 129.9
+    stubbed = [Pi for Pi, _, why in s.costs if Pi[0, 0] > 0 and "(2.32)" not in why]
+    assert s.n_unsolved == len(stubbed) > 0
+    out = {"results": [], "metzler": study.MetzlerRow(s, 129.9).to_dict()}
+    assert out["metzler"]["grid_unsolved"] == s.n_unsolved
+    report.switched(out, 0.5)
+    assert f"solver failed on {s.n_unsolved} of the 9 grid points" in capsys.readouterr().out
