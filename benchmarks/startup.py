@@ -1,5 +1,6 @@
-"""Time the command line's start: ``coop --help`` and refusing a bad spec (issue 24: both under
-0.5 s, because the solver stack loads only for a command that solves).
+"""Time the command line's start: ``coop --help``, refusing a bad spec and refusing a bad option
+of a good one (issue 24: each under 0.5 s, because the solver stack loads only where an SDP is
+posed in cvxpy).
 
 Usage: python benchmarks/startup.py [--runs N]
 
@@ -18,6 +19,7 @@ import time
 from pathlib import Path
 
 TARGET_S = 0.5
+ACADEMIC = Path(__file__).resolve().parents[1] / "data" / "specs" / "chapter4_academic.yaml"
 
 
 def median_time(cmd: list[str], runs: int) -> float:
@@ -38,6 +40,26 @@ def main() -> int:
     cases = {
         "coop --help": [sys.executable, "-m", "coop", "--help"],
         "coop design <bad spec>": [sys.executable, "-m", "coop", "design", str(bad)],
+        "coop design <spec> --kappa 0": [
+            sys.executable,
+            "-m",
+            "coop",
+            "design",
+            str(ACADEMIC),
+            "--kappa",
+            "0",
+        ],
+        "coop compare <spec> --loss 2": [
+            sys.executable,
+            "-m",
+            "coop",
+            "compare",
+            str(ACADEMIC),
+            "--kappa",
+            "4",
+            "--loss",
+            "2",
+        ],
         "python -c 'import coop'": [sys.executable, "-c", "import coop"],
     }
     failed = 0

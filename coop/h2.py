@@ -18,7 +18,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import cvxpy as cp
 import numpy as np
 from scipy import linalg
 
@@ -26,6 +25,7 @@ from coop import validation
 from coop.errors import InputError
 from coop.lyapunov import lyapunov, require_stable
 from coop.sdp import lmi
+from coop.sdp.lmi import cp
 
 __all__ = [
     "LMIResult",

@@ -51,7 +51,6 @@ import re
 import sys
 import warnings
 
-from coop import spec as spec_io
 from coop import validation
 from coop import interrupts
 from coop.cli import report
@@ -162,6 +161,8 @@ def _emit(args, out: dict, render) -> int:
 
 
 def cmd_switched(args) -> int:
+    from coop import spec as spec_io  # models and scipy load for a command, not for --help
+
     system = spec_io.load_switched(args.spec)
     kappas = parse_kappa(args.kappa)
     validation.integer_at_least("--m", args.m, 1)
@@ -268,6 +269,8 @@ ARTEFACTS = (
 
 
 def cmd_design(args) -> int:
+    from coop import spec as spec_io
+
     net = spec_io.load_network(args.spec)  # validated before the solver loads
     from coop.cooperative.search import design
 
@@ -295,6 +298,8 @@ def cmd_design(args) -> int:
 
 
 def cmd_compare(args) -> int:
+    from coop import spec as spec_io
+
     net = spec_io.load_network(args.spec)  # validated before the solver loads
     from coop.cooperative import packet_loss, schedulers
 
@@ -328,6 +333,8 @@ def cmd_compare(args) -> int:
 
 def _design_law(path, net):
     """``(sequence, gains)`` (0-based) of a ``design --json`` file for ``net``."""
+    from coop import spec as spec_io
+
     d = spec_io.load_design(path, "--design")
     try:
         return spec_io.design_law(d, net)
@@ -336,6 +343,8 @@ def _design_law(path, net):
 
 
 def cmd_analyze_log(args) -> int:
+    from coop import spec as spec_io
+
     from coop.cooperative import analysis as cooperative_analysis
     from coop.cooperative import measured_cost
     from coop.identification import logs
@@ -364,6 +373,8 @@ def cmd_analyze_log(args) -> int:
 
 
 def cmd_analyze(args) -> int:
+    from coop import spec as spec_io
+
     from coop.cooperative import analysis as cooperative_analysis
 
     if args.log is not None:
@@ -455,6 +466,7 @@ def cmd_lab(args) -> int:
             "steps": [r.to_dict() for r in rows],
         }
         return _emit(args, out, report.step_test)
+    from coop import spec as spec_io
     from coop.cooperative import start_limits
 
     if args.spec is None or args.design is None:

@@ -54,7 +54,6 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Sequence
 
-import cvxpy as cp
 import numpy as np
 
 from coop import objective as cost_objective
@@ -62,6 +61,7 @@ from coop.cooperative import periodic_lqr
 from coop.cooperative.model import SampledPlant
 from coop.errors import InputError, SolverFailure
 from coop.sdp import conic, lmi
+from coop.sdp.lmi import cp
 
 __all__ = ["COSTS", "PlantDesign", "theorem_4_2"]
 
@@ -149,8 +149,13 @@ class _Cvxpy:
     def variable(self, rows, cols=None, symmetric=False):
         return cp.Variable((rows, rows if cols is None else cols), symmetric=symmetric)
 
-    bmat = staticmethod(cp.bmat)
-    trace = staticmethod(cp.trace)
+    @staticmethod
+    def bmat(blocks):
+        return cp.bmat(blocks)
+
+    @staticmethod
+    def trace(M):
+        return cp.trace(M)
 
     def psd(self, M):
         self.constraints.append(lmi.psd(M))

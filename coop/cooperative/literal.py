@@ -11,12 +11,12 @@ from __future__ import annotations
 
 from typing import Sequence
 
-import cvxpy as cp
 import numpy as np
 
 from coop.cooperative.model import SampledPlant
 from coop.errors import CoopError, SolverFailure
 from coop.sdp import lmi
+from coop.sdp.lmi import cp
 from coop.sequences import require_served
 
 __all__ = ["lmis", "theorem_4_2", "theorem_4_2_joint"]

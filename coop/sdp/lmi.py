@@ -23,10 +23,26 @@ import warnings
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
-import cvxpy as cp
 import numpy as np
 
 from coop.errors import Infeasible, InputError, SolverFailure
+
+
+class _LazyCvxpy:
+    """cvxpy, imported at its first use: ``import coop``, the command line's refusals of bad
+    options and the fast engine (which assembles its SDPs for Clarabel itself,
+    :mod:`coop.sdp.conic`) do not wait the second and a half that cvxpy takes to load. An
+    interrupt while it loads is held until the import has finished (:mod:`coop.interrupts`)."""
+
+    def __getattr__(self, name):
+        import cvxpy
+
+        return getattr(cvxpy, name)
+
+
+#: cvxpy as every module of ``coop`` uses it (``from coop.sdp.lmi import cp``), loaded when
+#: first used.
+cp = _LazyCvxpy()
 
 __all__ = [
     "DEFAULT_SOLVER",

@@ -28,13 +28,13 @@ import math
 from dataclasses import dataclass
 from typing import Iterator
 
-import cvxpy as cp
 import numpy as np
 
 from coop import validation
 from coop.errors import Infeasible, InputError, SolverFailure
 from coop.lyapunov import spectral_radius
 from coop.sdp import lmi
+from coop.sdp.lmi import cp
 from coop.switched.system import SwitchedSystem
 
 __all__ = [

@@ -30,12 +30,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-import cvxpy as cp
 import numpy as np
 
 from coop import lyapunov, validation
 from coop.errors import Infeasible, InputError, NotStableError
 from coop.sdp import lmi
+from coop.sdp.lmi import cp
 from coop.sequences import format_sequence
 from coop.switched.system import SwitchedSystem
 
