@@ -13,7 +13,15 @@ import numpy as np
 
 from coop.errors import InputError
 
-__all__ = ["matrix", "positive", "integer_at_least", "periods", "sequence", "state_space"]
+__all__ = [
+    "matrix",
+    "positive",
+    "scales",
+    "integer_at_least",
+    "periods",
+    "sequence",
+    "state_space",
+]
 
 
 def _describe(value: Any) -> str:
@@ -92,6 +100,28 @@ def matrix(
     if cols is not None and arr.shape[1] != cols:
         raise InputError(name, f"{cols} columns", f"shape {arr.shape}")
     return arr
+
+
+def scales(name: str, value: Any, n: int) -> np.ndarray:
+    """``value`` as ``n`` finite, nonzero scales of a change of units ``x = diag(w) x~``, or
+    :class:`InputError` naming ``name``.
+
+    Examples
+    --------
+    >>> from coop.validation import scales
+    >>> scales("t", [1e-3, 1.0], 2)
+    array([0.001, 1.   ])
+    >>> scales("t", [0.0, 1.0], 2)
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: t: expected 2 nonzero scales (x = diag(t) x~), got a zero scale
+    """
+    w = matrix(name, value).ravel()
+    if w.size != n:
+        raise InputError(name, f"{n} scales, one per state or input", f"{w.size}")
+    if np.any(w == 0):
+        raise InputError(name, f"{n} nonzero scales (x = diag({name}) x~)", "a zero scale")
+    return w
 
 
 def positive(name: str, value: Any) -> float:

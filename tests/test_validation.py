@@ -109,3 +109,28 @@ def test_an_unstabilisable_plant_is_refused_at_any_reasonable_scale(scale):
     p = coop.plant(A, T @ np.array([[1.0], [0.0]]), [[1, 0], [0, 0]], [[0], [1]], [[1], [1]])
     with pytest.raises(InputError, match=r"eigenvalue 0\+0j cannot be moved by B"):
         coop.network([p], 0.1)
+
+
+@pytest.mark.parametrize(
+    "scales, message, plant_message",
+    [
+        ([0.0, 1.0, 1.0], "w: expected 3 nonzero scales", "t: expected 4 nonzero scales"),
+        ([1.0, 1.0], "w: expected 3 scales, one per", "t: expected 4 scales, one per"),
+        ([np.nan, 1.0, 1.0], "w: expected finite entries", "t: expected finite entries"),
+        ("mm", "w: expected a numeric matrix", "t: expected a numeric matrix"),
+    ],
+)
+def test_a_change_of_units_with_bad_scales_is_refused(scales, message, plant_message):
+    """``in_units`` of a switched system (3 states) and of a sampled plant (4 states, 1 input;
+    the same scales and one more). Expected: an InputError naming the scales; before, a zero or
+    NaN scale gave NaN matrices silently, and a wrong length a numpy broadcasting error."""
+    import coop
+    from coop.examples import chapter2_example, chapter4_academic_example
+
+    with pytest.raises(InputError, match=f"^{re.escape(message)}"):
+        chapter2_example().in_units(scales)
+    plant = chapter4_academic_example().plants[0]
+    t = scales + [1.0] if isinstance(scales, list) else scales
+    with pytest.raises(InputError, match=f"^{re.escape(plant_message)}"):
+        plant.in_units(t, [1.0])
+    assert isinstance(plant.in_units([1e-3, 1, 1, 1], [2.0]), coop.SampledPlant)

@@ -248,7 +248,7 @@ class SampledPlant:
         >>> float(sp.plant.A[0, 1]), float(sp.plant.H[0, 0])
         (1000.0, 1000.0)
         """
-        t, e = np.asarray(t, dtype=float), np.asarray(e, dtype=float)
+        t, e = validation.scales("t", t, self.n), validation.scales("e", e, self.m)
         w = np.r_[t, e]
 
         def pair(A, B):

@@ -136,7 +136,7 @@ class SwitchedSystem:
         >>> float(s.in_units([1e-3, 1.0]).A[0][0, 1])  # x1 in mm
         1000.0
         """
-        w = np.asarray(w, dtype=float)
+        w = validation.scales("w", w, self.n)
         return dataclasses.replace(
             self,
             A=tuple(A / w[:, None] * w for A in self.A),
