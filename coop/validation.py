@@ -14,6 +14,7 @@ import numpy as np
 from coop.errors import InputError
 
 __all__ = [
+    "instance",
     "matrix",
     "positive",
     "scales",
@@ -100,6 +101,24 @@ def matrix(
     if cols is not None and arr.shape[1] != cols:
         raise InputError(name, f"{cols} columns", f"shape {arr.shape}")
     return arr
+
+
+def instance(name: str, value: Any, cls: type, source: str) -> Any:
+    """``value`` if it is a ``cls`` (built by ``source``), else :class:`InputError` naming
+    ``name``: the one check of every public function that takes a network, a switched system or
+    a comparison.
+
+    Examples
+    --------
+    >>> from coop.validation import instance
+    >>> instance("net", 1.5, dict, "dict()")
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: net: expected a coop.dict (from dict()), got float
+    """
+    if not isinstance(value, cls):
+        raise InputError(name, f"a coop.{cls.__name__} (from {source})", type(value).__name__)
+    return value
 
 
 def scales(name: str, value: Any, n: int) -> np.ndarray:

@@ -204,6 +204,7 @@ def corollary_4_1(net: Network, gains: Sequence, sequence: Sequence[int]) -> Net
     >>> round(a.cost, 4), a.certificate.verified
     (2.7246, True)
     """
+    validation.instance("net", net, Network, "coop.network")
     seq = validation.sequence("sequence", sequence, net.N)
     gains = as_gains(net, gains)
     costs, Ps, lmis, scales, phase = [], [], {}, {}, []

@@ -881,8 +881,7 @@ def loss_study(
     >>> round(row.expected_cost, 3), round(row.ms_stability_limit, 3)
     (2.825, 0.675)
     """
-    if not isinstance(comparison, Comparison):
-        raise InputError("comparison", "the result of coop.compare", type(comparison).__name__)
+    validation.instance("comparison", comparison, Comparison, "coop.compare")
     p = probability(p)
     trials = check_trials(trials)
     net, kind = comparison.network, comparison.cost_kind

@@ -281,6 +281,7 @@ def certify(
     >>> c.verified, round(c.guaranteed_cost, 4), round(c.periodic_cost, 4)
     (True, 2.7246, 2.7246)
     """
+    validation.instance("net", net, Network, "coop.network")
     sequence, kind = validation.sequence("sequence", sequence, net.N), objective.check(cost)
     if len(plants) != net.N:
         raise InputError(
@@ -615,10 +616,7 @@ def design(
     >>> coop.one_based(d.sequence), round(d.guaranteed_cost, 4), d.certificate.verified
     ([2, 1], 2.7246, True)
     """
-    if not isinstance(network, Network):
-        raise InputError(
-            "network", "a coop.Network (build it with coop.network)", type(network).__name__
-        )
+    validation.instance("network", network, Network, "coop.network")
     kappas = validation.periods("kappa", kappa)
     solver = None if solver is None else lmi.solver_name(solver)
     if engine not in ENGINES:

@@ -142,6 +142,7 @@ def corollary_2_1_search(
     >>> coop.one_based(r.best.sequence), round(r.best.cost, 1)   # Table 2.1, kappa = 2
     ([2, 1], 129.9)
     """
+    validation.instance("system", system, SwitchedSystem, "coop.switched_system")
     kappa = validation.integer_at_least("kappa", kappa, 1)
     enumerable(system.N, [kappa])
     seqs = list(sequences(system.N, kappa))

@@ -285,6 +285,7 @@ def theorem_2_2(
     >>> round(d.cost, 2), d.objective_index  # the bound (2.31), attained at P_2
     (129.9, 1)
     """
+    validation.instance("system", system, SwitchedSystem, "coop.switched_system")
     Pi = validation.matrix("Pi", Pi, rows=system.N, cols=system.N)
     if np.any(Pi < 0) or not np.allclose(Pi.sum(axis=0), 1.0):
         raise InputError(
@@ -342,6 +343,7 @@ def theorem_2_2_grid(
     >>> round(g.best.cost, 1), g.best.Pi.tolist()
     (129.9, [[0.0, 1.0], [1.0, 0.0]])
     """
+    validation.instance("system", system, SwitchedSystem, "coop.switched_system")
     grid = list(metzler_grid(system.N, step))
     problems = _Problems(system, m)
     it = grid

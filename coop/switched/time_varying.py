@@ -153,6 +153,7 @@ def corollary_2_1(
     >>> round(d.exact_cost, 2)
     129.9
     """
+    validation.instance("system", system, SwitchedSystem, "coop.switched_system")
     seq = validation.sequence("sequence", sequence, system.N)
     if selection not in SELECTIONS:
         raise InputError("selection", f"one of {SELECTIONS}", repr(selection))

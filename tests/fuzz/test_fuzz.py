@@ -312,6 +312,10 @@ junk = st.one_of(
             "h2_norm",
             "loss_study",
             "switched_system",
+            "certify",
+            "corollary_4_1",
+            "corollary_2_1_search",
+            "theorem_2_2_grid",
         ]
     ),
     junk,
@@ -327,6 +331,11 @@ def test_any_api_call_raises_only_coop_errors(name, a, b):
         "h2_norm": lambda: coop.h2_norm(a),
         "loss_study": lambda: coop.loss_study(a, b, 10),
         "switched_system": lambda: coop.switched_system(a, b, [[1]]),
+        # the functions that take a network or a switched system built by coop
+        "certify": lambda: coop.certify(a, b, []),
+        "corollary_4_1": lambda: coop.corollary_4_1(a, b, [0]),
+        "corollary_2_1_search": lambda: coop.corollary_2_1_search(a, b),
+        "theorem_2_2_grid": lambda: coop.theorem_2_2_grid(a, b),
     }
     try:
         calls[name]()
