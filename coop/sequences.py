@@ -35,6 +35,7 @@ __all__ = [
     "sweep",
     "unserved",
     "require_served",
+    "require_serves_all",
     "require_period_serves_all",
 ]
 
@@ -292,6 +293,29 @@ def unserved(sequence: Sequence[int], N: int) -> tuple[int, ...]:
     """
     present = set(int(j) for j in sequence)
     return tuple(i for i in range(N) if i not in present)
+
+
+def require_serves_all(field: str, sequence: Sequence[int], N: int) -> None:
+    """An :class:`~coop.errors.InputError` naming ``field`` if the (0-based) ``sequence``, as
+    given by a user or a file, leaves a plant unserved (:func:`unserved`); the plants are named
+    1-based, as the user writes them.
+
+    Examples
+    --------
+    >>> from coop.sequences import require_serves_all
+    >>> require_serves_all("--sequence", (0, 1, 0), 2)  # both served: nothing happens
+    >>> require_serves_all("--sequence", (0, 0), 2)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    coop.errors.InputError: --sequence: expected a sequence that serves every plant, got...
+    """
+    missing = one_based(unserved(sequence, N))
+    if missing:
+        raise InputError(
+            field,
+            "a sequence that serves every plant",
+            f"plant(s) {missing} never served (their held inputs never decay)",
+        )
 
 
 def require_served(pattern: Sequence[bool], what: str, plant: str = "the plant") -> None:

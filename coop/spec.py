@@ -52,6 +52,7 @@ from coop.cooperative.model import Network, network, plant
 from coop.errors import InputError
 from coop.lab.estimator import Measurement
 from coop.lab.rig_controller import RigPlant
+from coop.sequences import require_serves_all
 from coop.switched.system import SwitchedSystem, switched_system
 
 __all__ = [
@@ -460,17 +461,21 @@ def rig(data: dict, net: Network) -> tuple:
 
 
 def gains(data: dict, net: Network) -> list:
-    """``[(L_i, K_i), ...]`` from a gains file with the design output's ``plants`` layout.
+    """``[(L_i, K_i), ...]`` from a gains file with the design output's ``plants`` layout (and,
+    if it says, the spec's ``h``).
 
-    Examples
-    --------
-    >>> from coop.spec import gains, network_spec
-    >>> cart = {"name": "cart", "A": [[0.0]], "B": [[1.0]], "H": [[1.0]],
-    ...         "C": [[1.0], [0.0]], "D": [[0.0], [1.0]]}
-    >>> net = network_spec({"h": 0.1, "plants": [cart]})
-    >>> gains({"plants": [{"L": [[-2.0]]}]}, net)
-    [([[-2.0]], None)]
+        Examples
+        --------
+        >>> from coop.spec import gains, network_spec
+        >>> cart = {"name": "cart", "A": [[0.0]], "B": [[1.0]], "H": [[1.0]],
+        ...         "C": [[1.0], [0.0]], "D": [[0.0], [1.0]]}
+        >>> net = network_spec({"h": 0.1, "plants": [cart]})
+        >>> gains({"plants": [{"L": [[-2.0]]}]}, net)
+        [([[-2.0]], None)]
     """
+    h = data.get("h", net.h)  # gains for another sampling period are other gains
+    if not (isinstance(h, (int, float)) and abs(float(h) - net.h) <= 1e-12 * net.h):
+        raise InputError("h", f"the spec's sampling period {net.h}", repr(h))
     items = _require(data, "plants", "")
     if not isinstance(items, list) or len(items) != net.N:
         raise InputError("plants", f"one entry with L (and optionally K) per plant ({net.N})")
@@ -508,6 +513,7 @@ def design_law(data: dict, net: Network) -> tuple:
         raise InputError("sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
     if "kappa" in data and data["kappa"] != len(seq):  # an edited or mismatched file
         raise InputError("kappa", f"the sequence's length, {len(seq)}", repr(data["kappa"]))
+    require_serves_all("sequence", tuple(v - 1 for v in seq), net.N)
     items = _require(data, "plants", "")
     if not isinstance(items, list) or len(items) != net.N:
         raise InputError(

@@ -55,7 +55,7 @@ from coop import validation
 from coop import interrupts
 from coop.cli import report
 from coop.errors import CoopError, InputError, UnverifiedDesign
-from coop.sequences import one_based, unserved, zero_based
+from coop.sequences import one_based, require_serves_all, zero_based
 
 __all__ = ["parse_kappa", "build_parser", "main"]
 
@@ -331,15 +331,16 @@ def cmd_compare(args) -> int:
     return _emit(args, out, report.compare)
 
 
-def _design_law(path, net):
-    """``(sequence, gains)`` (0-based) of a ``design --json`` file for ``net``."""
+def _read_design(option, path, net, read):
+    """``read(data, net)`` of the ``design --json`` file at ``path`` (:func:`coop.spec.design_law`
+    or :func:`coop.spec.gains`), its errors naming ``option``."""
     from coop import spec as spec_io
 
-    d = spec_io.load_design(path, "--design")
+    d = spec_io.load_design(path, option)
     try:
-        return spec_io.design_law(d, net)
+        return read(d, net)
     except InputError as exc:
-        raise InputError(f"--design: {exc.field}", exc.expected, exc.got) from None
+        raise InputError(f"{option}: {exc.field}", exc.expected, exc.got) from None
 
 
 def cmd_analyze_log(args) -> int:
@@ -361,7 +362,7 @@ def cmd_analyze_log(args) -> int:
         "served_fraction": [float(np.mean(log.sigma == i)) for i in range(net.N)],
     }
     if args.design:
-        seq, gains = _design_law(args.design, net)
+        seq, gains = _read_design("--design", args.design, net, spec_io.design_law)
         an = cooperative_analysis.corollary_4_1(net, gains, seq)
         out["guaranteed_cost"] = an.cost
         out["bound_from_start"] = measured_cost.bound_from_start(an, [x[0] for x in log.x])
@@ -402,14 +403,8 @@ def cmd_analyze(args) -> int:
     if bad:  # checked here, 1-based, as the user wrote it (the library checks 0-based indices)
         raise InputError("--sequence", f"plant indices in 1..{net.N}", f"{bad[0]}")
     seq = zero_based(printed)
-    missing = one_based(unserved(seq, net.N))
-    if missing:
-        raise InputError(
-            "--sequence",
-            "a sequence that serves every plant",
-            f"plant(s) {missing} never served (their held inputs never decay)",
-        )
-    gains = spec_io.gains(spec_io.load_design(args.gains, "--gains"), net)
+    require_serves_all("--sequence", seq, net.N)
+    gains = _read_design("--gains", args.gains, net, spec_io.gains)
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
     return _emit(args, res.to_dict(), report.analyze)
 
@@ -476,7 +471,7 @@ def cmd_lab(args) -> int:
     data = spec_io.load(args.spec)
     net = spec_io.network_spec(data)
     rigs = spec_io.rig(data, net)
-    seq, gains = _design_law(args.design, net)
+    seq, gains = _read_design("--design", args.design, net, spec_io.design_law)
     rows = start_limits.start_limits(
         net, gains, seq, [rig.u_max for rig in rigs], scheduler=args.scheduler
     )

@@ -226,8 +226,6 @@ def load(
                 else d["certificate"]
             ),
         )
-    if not isinstance(d["h"], (int, float)) or abs(float(d["h"]) - net.h) > 1e-12 * net.h:
-        raise InputError("design file: h", f"the spec's sampling period {net.h}", repr(d["h"]))
     try:
         sequence, gains = spec_io.design_law(d, net)
     except InputError as exc:

@@ -69,6 +69,36 @@ def test_an_inconsistent_design_or_an_unwritable_out_is_one_line(design_json, tm
         )
 
 
+@pytest.mark.parametrize(
+    "edit, words",
+    [
+        (lambda d: d.update(h=0.05), ["h", "the spec's sampling period 0.01, got 0.05"]),
+        (
+            lambda d: d.update(sequence=[1] * len(d["sequence"])),
+            ["sequence", "serves every plant", "plant(s) [2] never served"],
+        ),
+    ],
+    ids=["another h", "a plant never served"],
+)
+def test_a_design_file_of_another_period_or_serving_a_plant_never_is_refused_everywhere(
+    design_json, tmp_path, edit, words
+):
+    """Expected: one line naming the field, from every command that reads a design file. The
+    gains of a design at h = 0.05 s are not this spec's (h = 0.01 s), and a sequence that never
+    serves plant 2 has no finite cost: input errors (exit 2), not a computation. Before, lab
+    start and analyze read the other period's gains as this one's, and the unserved sequence
+    came out as 'infeasible' (exit 1)."""
+    d = json.loads(design_json.read_text())
+    edit(d)
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(d))
+    out = tmp_path / "x"
+    one_line_error(run("export", SPEC, "--design", edited, "--target", "c", "--out", out), *words)
+    one_line_error(run("lab", "start", SPEC, "--design", edited), "--design", *words)
+    if words[0] == "h":  # --gains reads the gains alone (the sequence is --sequence's)
+        one_line_error(run("analyze", SPEC, "--sequence", "1,2", "--gains", edited), "--gains")
+
+
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler (cc)")
 def test_export_c_and_python_from_the_command_line(design_json, tmp_path):
     res = run(
