@@ -464,14 +464,14 @@ def gains(data: dict, net: Network) -> list:
     """``[(L_i, K_i), ...]`` from a gains file with the design output's ``plants`` layout (and,
     if it says, the spec's ``h``).
 
-        Examples
-        --------
-        >>> from coop.spec import gains, network_spec
-        >>> cart = {"name": "cart", "A": [[0.0]], "B": [[1.0]], "H": [[1.0]],
-        ...         "C": [[1.0], [0.0]], "D": [[0.0], [1.0]]}
-        >>> net = network_spec({"h": 0.1, "plants": [cart]})
-        >>> gains({"plants": [{"L": [[-2.0]]}]}, net)
-        [([[-2.0]], None)]
+    Examples
+    --------
+    >>> from coop.spec import gains, network_spec
+    >>> cart = {"name": "cart", "A": [[0.0]], "B": [[1.0]], "H": [[1.0]],
+    ...         "C": [[1.0], [0.0]], "D": [[0.0], [1.0]]}
+    >>> net = network_spec({"h": 0.1, "plants": [cart]})
+    >>> gains({"plants": [{"L": [[-2.0]]}]}, net)
+    [([[-2.0]], None)]
     """
     h = data.get("h", net.h)  # gains for another sampling period are other gains
     if not (isinstance(h, (int, float)) and abs(float(h) - net.h) <= 1e-12 * net.h):
