@@ -531,12 +531,16 @@ def identify_pendulum(
             f"angles up to {peak:.4g} {hint}",
         )
     ti, ai = extrema(t, a, name)
+    before = ""
     if t_max is not None:
-        keep = ti <= t_max
+        keep = ti <= validation.positive("t_max", t_max)
         ti, ai = ti[keep], ai[keep]
+        before = f" before t_max = {t_max:g} s"
     m = ti.size
     if m < 3:
-        raise InputError(f"{name}: column pendulum_angle_rad", "at least 3 extrema", f"{m}")
+        raise InputError(
+            f"{name}: column pendulum_angle_rad", f"at least 3 extrema{before}", f"{m}"
+        )
     amp = np.abs(ai)
     dts = np.diff(ti)
     if method == "thesis":
