@@ -112,7 +112,7 @@ def test_a_t_max_that_leaves_no_swing_names_itself():
         thesis_ip02.identify_pendulum(t, a, 0.2, 0.3, t_max=-1.0)
     with pytest.raises(InputError, match=r"at least 3 extrema before t_max = 0.6 s, got 1"):
         thesis_ip02.identify_pendulum(t, a, 0.2, 0.3, t_max=0.6)
-    assert thesis_ip02.identify_pendulum(t, a, 0.2, 0.3, t_max=5.0).n_extrema >= 3
+    assert thesis_ip02.identify_pendulum(t, a, 0.2, 0.2, t_max=5.0).n_extrema >= 3
 
 
 @pytest.mark.parametrize("offset", [0.05, -0.02])
