@@ -110,11 +110,12 @@ def instance(name: str, value: Any, cls: type, source: str) -> Any:
 
     Examples
     --------
+    >>> from coop.errors import InputError
     >>> from coop.validation import instance
-    >>> instance("net", 1.5, dict, "dict()")
+    >>> instance("error", 1.5, InputError, "coop.errors")
     Traceback (most recent call last):
         ...
-    coop.errors.InputError: net: expected a coop.dict (from dict()), got float
+    coop.errors.InputError: error: expected a coop.InputError (from coop.errors), got float
     """
     if not isinstance(value, cls):
         raise InputError(name, f"a coop.{cls.__name__} (from {source})", type(value).__name__)

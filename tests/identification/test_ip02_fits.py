@@ -104,13 +104,13 @@ def test_errors():
 
 def test_a_t_max_that_leaves_no_swing_names_itself():
     """A decaying swing of period 1 s: t_max <= 0 is refused as t_max; t_max = 0.6 s keeps only
-    the extremum at 0.25 s (the next is at 0.75 s), and the error says the 3 needed are missing before it
-    (before: 'at least 3 extrema, got 0', naming the column alone)."""
+    the extremum at 0.25 s (the next is at 0.75 s), and the error says the 3 needed are missing
+    before it (before: 'at least 3 extrema, got 0', naming the column alone)."""
     t = np.linspace(0, 10, 2001)
     a = 0.3 * np.exp(-0.1 * t) * np.cos(2 * np.pi * (t - 0.25))
     with pytest.raises(InputError, match=r"^t_max: expected a finite number > 0, got -1"):
         thesis_ip02.identify_pendulum(t, a, 0.2, 0.3, t_max=-1.0)
-    with pytest.raises(InputError, match=r"at least 3 extrema before t_max = 0.6 s, got 1"):
+    with pytest.raises(InputError, match=r"3 extrema before t_max = 0.6 s, got 1"):
         thesis_ip02.identify_pendulum(t, a, 0.2, 0.3, t_max=0.6)
     assert thesis_ip02.identify_pendulum(t, a, 0.2, 0.2, t_max=5.0).n_extrema >= 3
 
