@@ -345,7 +345,6 @@ def _read_design(option, path, net, read):
 
 def cmd_analyze_log(args) -> int:
     from coop import spec as spec_io
-
     from coop.cooperative import analysis as cooperative_analysis
     from coop.cooperative import measured_cost
     from coop.identification import logs
@@ -375,7 +374,6 @@ def cmd_analyze_log(args) -> int:
 
 def cmd_analyze(args) -> int:
     from coop import spec as spec_io
-
     from coop.cooperative import analysis as cooperative_analysis
 
     if args.log is not None:
