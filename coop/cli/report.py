@@ -228,6 +228,11 @@ def switched(out, metzler_step=None) -> None:
             f"{fmt(r['state_dependent_cost']):>12}  ({seq})"
         )
     for r in out["results"]:
+        if not r["certificate"]["verified"]:  # the claim's LMIs, rebuilt, fail their margins
+            print(
+                f"  WARNING: kappa = {r['kappa']}: the certificate is NOT verified (min margin "
+                f"{fmt(r['certificate']['min_margin'])}), so the cost above is not guaranteed"
+            )
         if r.get("unresolved_sequences"):
             print(
                 f"  WARNING: kappa = {r['kappa']}: the solver failed on "
@@ -240,6 +245,11 @@ def switched(out, metzler_step=None) -> None:
             f"{fmt(mm['guaranteed_cost'])} "
             f"with Pi = {mm['Pi']}; min-type rule cost {fmt(mm['min_type_cost'])}"
         )
+        if not mm["certificate"]["verified"]:
+            print(
+                "  WARNING: its certificate is NOT verified (min margin "
+                f"{fmt(mm['certificate']['min_margin'])}), so the cost is not guaranteed"
+            )
         if mm.get("grid_unsolved"):
             print(
                 f"  WARNING: the solver failed on {mm['grid_unsolved']} of the "

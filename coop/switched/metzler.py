@@ -180,14 +180,12 @@ class _Problems:
 
     def __init__(self, system: SwitchedSystem, m: int, objective: str = "min"):
         N, n = system.N, system.n
-        self.system = system
-        # states in mixed units: posed in balanced ones (as Corollary 2.1), P mapped back; the
-        # units are scaled so that H_m has unit norm in them, as the objective is not divided by
-        # a known cost (Corollary 2.1's is): left at the balancing's own scale (H of norm 1.5e3
-        # for states 1e8 apart) the grid's best point was 'optimal_inaccurate'
-        w = system.balancing_units()
-        w = np.ones(n) if w is None else w * np.linalg.norm(system.in_units(w).x0(m))
-        balanced = system.in_units(w)
+        # states in mixed units: posed in the units of SwitchedSystem.balancing_units (as
+        # Corollary 2.1), P mapped back; left at the balancing's own scale (H of norm 1.5e3 for
+        # states 1e8 apart) the grid's best point was 'optimal_inaccurate'
+        w = system.balancing_units(m)
+        w = np.ones(n) if w is None else w
+        self.balanced = balanced = system.in_units(w)
         self.ww = np.outer(w, w)
         self.H = balanced.x0(m)
         self.Pi = cp.Parameter((N, N), nonneg=True)
@@ -211,8 +209,12 @@ class _Problems:
         ]
 
     def rebuilt(self, Pi, P) -> dict:
+        """The LMIs (2.30) of ``P`` (in the system's units), rebuilt in the units they were
+        solved in: a congruence keeps definiteness, and the margins relative to each matrix's
+        size are then not swamped by the states' units."""
         out = {}
-        for i, (A, C) in enumerate(zip(self.system.A, self.system.C)):
+        P = [p * self.ww for p in P]
+        for i, (A, C) in enumerate(zip(self.balanced.A, self.balanced.C)):
             mix = sum(Pi[j, i] * P[j] for j in range(len(P)))
             out[f"(2.30) i={i}"] = P[i] - A.T @ mix @ A - C.T @ C
             out[f"P_{i} > 0"] = P[i]

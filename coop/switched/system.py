@@ -109,20 +109,30 @@ class SwitchedSystem:
             raise InputError("m", f"a subsystem index in 0..{self.N - 1}", repr(m))
         return self.H[m]
 
-    def balancing_units(self) -> np.ndarray | None:
+    def balancing_units(self, m: int = 0) -> np.ndarray | None:
         """The scales ``w`` of :meth:`in_units` in which the subsystems' ``A_i`` are balanced
-        together (the power-of-two scales of :func:`coop.lyapunov.balancing_scales`), or ``None``
-        where the states are in comparable units already (every system of the thesis).
+        together (the power-of-two scales of :func:`coop.lyapunov.balancing_scales`) and the
+        outputs ``C_i`` and the impulse ``H_m`` have the same norm, or ``None`` where the states
+        are in comparable units already (every system of the thesis). Scaling every ``w_j`` by
+        one number leaves the ``A_i`` and the cost ``Tr(H' P H)`` as they are and moves scale
+        between the ``C_i`` and ``H_m``; balanced ``A_i`` alone can leave ``C`` at 1e6 and
+        ``H`` at 1e-6, where Clarabel called a feasible LMI of Corollary 2.1 infeasible.
 
         Examples
         --------
         >>> import coop
         >>> s = coop.switched_system([[[0.5, 1e6], [0.0, 0.5]]], [[[1.0, 0.0]]], [[1.0], [0.0]])
         >>> w = s.balancing_units()
-        >>> float(w[0] / w[1])  # x1 in units 2^20 times larger
-        1048576.0
+        >>> b = s.in_units(w)
+        >>> float(w[0] / w[1]), float(abs(b.x0()).max()), float(abs(b.C[0]).max())
+        (1048576.0, 1.0, 1.0)
         """
-        return lyapunov.balancing_scales(*self.A)
+        w = lyapunov.balancing_scales(*self.A)
+        if w is None:
+            return None
+        b = self.in_units(w)
+        c, h = max(np.linalg.norm(C) for C in b.C), np.linalg.norm(b.x0(m))
+        return w * np.sqrt(h / c) if c > 0 and h > 0 else w
 
     def in_units(self, w) -> "SwitchedSystem":
         """The same system with its state ``x = diag(w) x~``: ``A~_i = D^-1 A_i D``,

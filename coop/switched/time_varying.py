@@ -170,7 +170,7 @@ def corollary_2_1(
     kappa, n = len(seq), system.n
     # states in mixed units: the SDP is solved in balanced ones (SwitchedSystem.in_units) and
     # P = D^-1 P~ D^-1 mapped back; the cost is the same
-    w = system.balancing_units()
+    w = system.balancing_units(m)
     ww = np.ones((n, n)) if w is None else np.outer(w, w)
     balanced = system if w is None else system.in_units(w)
     Ab, Hb = [balanced.A[i] for i in seq], balanced.x0(m)
@@ -190,5 +190,7 @@ def corollary_2_1(
         Pv = [(p.value + p.value.T) / 2 / ww for p in P]
     else:
         Pv = P_exact
-    cert = lmi.certificate(Pv, _rebuilt_lmis(system, seq, Pv))
+    # the LMIs are rebuilt in the units they were solved in: a congruence keeps definiteness,
+    # and the margins relative to each matrix's size are then not swamped by the states' units
+    cert = lmi.certificate(Pv, _rebuilt_lmis(balanced, seq, [p * ww for p in Pv]))
     return PeriodicDesign(seq, cost, exact, tuple(Pv), selection, cert)

@@ -101,3 +101,23 @@ def test_corollary_2_1_does_not_depend_on_the_units_of_the_state(scale):
         assert abs(b.best.cost / a.best.cost - 1) < 1e-6, (a.best.cost, b.best.cost)
         P0 = T.T @ b.best.P[0] @ T
         assert np.allclose(P0, a.best.P[0], rtol=1e-5, atol=1e-8 * np.abs(a.best.P[0]).max())
+
+
+def test_a_system_whose_balanced_output_and_impulse_are_far_apart_is_solved():
+    """A_1 = [[0.5, 1e9], [0, 0.5]], A_2 = [[0.5, 0], [1e-9, 0.5]], C = [1, 0], H = e_1: the
+    impulse never reaches x_2 under A_1, so z[k] = 0.5^k and the cost of sequence (1) is
+    sum 0.25^k = 4/3 (closed form, an independent recomputation). Balancing the A_i alone leaves
+    C at 1e6 and H at 1e-6 in the balanced units, where Clarabel called the feasible LMI
+    infeasible (the old code: Infeasible). Expected: Corollary 2.1 and Theorem 2.2's grid both
+    give 4/3 within 1e-6, verified."""
+    from coop.switched import metzler
+
+    system = switched_system(
+        [[[0.5, 1e9], [0.0, 0.5]], [[0.5, 0.0], [1e-9, 0.5]]],
+        [[[1.0, 0.0]], [[1.0, 0.0]]],
+        [[1.0], [0.0]],
+    )
+    d = time_varying.corollary_2_1(system, (0,))
+    assert abs(d.cost - 4 / 3) < 1e-6 * 4 / 3 and d.certificate.verified
+    g = metzler.theorem_2_2_grid(system, 0.5)
+    assert abs(g.best.cost - 4 / 3) < 1e-6 * 4 / 3 and g.best.certificate.verified

@@ -97,3 +97,22 @@ def test_a_best_beside_points_the_solver_failed_on_is_not_called_the_grids_best(
     assert out["metzler"]["grid_unsolved"] == s.n_unsolved
     report.switched(out, 0.5)
     assert f"solver failed on {s.n_unsolved} of the 9 grid points" in capsys.readouterr().out
+
+
+def test_the_text_output_says_when_a_certificate_is_not_verified(capsys):
+    """Expected: a Corollary 2.1 row or a Theorem 2.2 best whose rebuilt LMIs fail their margins
+    is printed with a WARNING that its cost is not guaranteed (the JSON's certificate.verified
+    is false); verified ones print none. (The old text printed the cost alone.)"""
+    from coop.cli import report
+    from coop.switched import study
+
+    system = chapter2_example()
+    row = study.kappa_row(system, 2, 20).to_dict()
+    met = study.MetzlerRow(metzler.theorem_2_2_grid(system, 0.5), 129.9).to_dict()
+    report.switched({"results": [row], "metzler": met}, 0.5)
+    assert "NOT verified" not in capsys.readouterr().out
+    row["certificate"]["verified"] = met["certificate"]["verified"] = False
+    report.switched({"results": [row], "metzler": met}, 0.5)
+    text = capsys.readouterr().out
+    assert "kappa = 2: the certificate is NOT verified" in text
+    assert "its certificate is NOT verified" in text
