@@ -3,7 +3,7 @@
 Clarabel itself, never loads it.
 
 Kind of evidence: a property of the process (which modules it imported), checked in a fresh
-interpreter; no number. The exhaustive engine, which poses its SDPs in cvxpy, is the case that
+interpreter; no number. Chapter 2's search, whose SDPs are posed in cvxpy, is the case that
 shows the check can fail.
 """
 
