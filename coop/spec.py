@@ -41,6 +41,7 @@ Sizes are bounded before anything is built: a file of at most :data:`MAX_SPEC_BY
 from __future__ import annotations
 
 import dataclasses
+import contextlib
 import json
 import math
 import os
@@ -460,9 +461,20 @@ def rig(data: dict, net: Network) -> tuple:
     return tuple(out)
 
 
-def gains(data: dict, net: Network) -> list:
+@contextlib.contextmanager
+def _naming(field: str | None):
+    """Errors inside named as under ``field`` (the option or file they came from), if given."""
+    try:
+        yield
+    except InputError as exc:
+        if field is None:
+            raise
+        raise InputError(f"{field}: {exc.field}", exc.expected, exc.got) from None
+
+
+def gains(data: dict, net: Network, field: str | None = None) -> list:
     """``[(L_i, K_i), ...]`` from a gains file with the design output's ``plants`` layout (and,
-    if it says, the spec's ``h``).
+    if it says, the spec's ``h``); errors named under ``field`` (the option or file), if given.
 
     Examples
     --------
@@ -473,23 +485,26 @@ def gains(data: dict, net: Network) -> list:
     >>> gains({"plants": [{"L": [[-2.0]]}]}, net)
     [([[-2.0]], None)]
     """
-    h = data.get("h", net.h)  # gains for another sampling period are other gains
-    if not (isinstance(h, (int, float)) and abs(float(h) - net.h) <= 1e-12 * net.h):
-        raise InputError("h", f"the spec's sampling period {net.h}", repr(h))
-    items = _require(data, "plants", "")
-    if not isinstance(items, list) or len(items) != net.N:
-        raise InputError("plants", f"one entry with L (and optionally K) per plant ({net.N})")
-    out = []
-    for i, item in enumerate(items):
-        L = _require(item, "L", f"plants[{i}]")
-        K = item.get("K") if isinstance(item, dict) else None
-        out.append((L, K))
-    return out
+    with _naming(field):
+        h = data.get("h", net.h)  # gains for another sampling period are other gains
+        if not (isinstance(h, (int, float)) and abs(float(h) - net.h) <= 1e-12 * net.h):
+            raise InputError("h", f"the spec's sampling period {net.h}", repr(h))
+        items = _require(data, "plants", "")
+        if not isinstance(items, list) or len(items) != net.N:
+            raise InputError("plants", f"one entry with L (and optionally K) per plant ({net.N})")
+        return [
+            (
+                _require(item, "L", f"plants[{i}]"),
+                item.get("K") if isinstance(item, dict) else None,
+            )
+            for i, item in enumerate(items)
+        ]
 
 
-def design_law(data: dict, net: Network) -> tuple:
+def design_law(data: dict, net: Network, field: str | None = None) -> tuple:
     """``(sequence, gains)`` of a design file (``design --json``) for ``net``: the 0-based
-    sequence and one ``(L_i, K_i)`` per plant, the plants' names checked against the spec's.
+    sequence and one ``(L_i, K_i)`` per plant, the plants' names checked against the spec's;
+    errors named under ``field`` (the option or file), if given.
 
     Examples
     --------
@@ -504,26 +519,31 @@ def design_law(data: dict, net: Network) -> tuple:
         ...
     coop.errors.InputError: sequence: expected 1-based plant numbers in 1..1, got [2]
     """
-    seq = _require(data, "sequence", "")
-    if not (
-        isinstance(seq, list)
-        and seq
-        and all(isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= net.N for v in seq)
-    ):
-        raise InputError("sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
-    if "kappa" in data and data["kappa"] != len(seq):  # an edited or mismatched file
-        raise InputError("kappa", f"the sequence's length, {len(seq)}", repr(data["kappa"]))
-    require_serves_all("sequence", tuple(v - 1 for v in seq), net.N)
-    items = _require(data, "plants", "")
-    if not isinstance(items, list) or len(items) != net.N:
-        raise InputError(
-            "plants",
-            f"one entry per plant of the spec ({net.N})",
-            f"{len(items) if isinstance(items, list) else type(items).__name__}",
-        )
-    for i, (item, sp) in enumerate(zip(items, net.plants)):
-        if isinstance(item, dict) and "name" in item and item["name"] != sp.name:
-            raise InputError(
-                f"plants[{i}].name", f"{sp.name!r} (the spec's plant {i + 1})", repr(item["name"])
+    with _naming(field):
+        seq = _require(data, "sequence", "")
+        if not (
+            isinstance(seq, list)
+            and seq
+            and all(
+                isinstance(v, int) and not isinstance(v, bool) and 1 <= v <= net.N for v in seq
             )
-    return tuple(v - 1 for v in seq), gains(data, net)
+        ):
+            raise InputError("sequence", f"1-based plant numbers in 1..{net.N}", repr(seq))
+        if "kappa" in data and data["kappa"] != len(seq):  # an edited or mismatched file
+            raise InputError("kappa", f"the sequence's length, {len(seq)}", repr(data["kappa"]))
+        require_serves_all("sequence", tuple(v - 1 for v in seq), net.N)
+        items = _require(data, "plants", "")
+        if not isinstance(items, list) or len(items) != net.N:
+            raise InputError(
+                "plants",
+                f"one entry per plant of the spec ({net.N})",
+                f"{len(items) if isinstance(items, list) else type(items).__name__}",
+            )
+        for i, (item, sp) in enumerate(zip(items, net.plants)):
+            if isinstance(item, dict) and "name" in item and item["name"] != sp.name:
+                raise InputError(
+                    f"plants[{i}].name",
+                    f"{sp.name!r} (the spec's plant {i + 1})",
+                    repr(item["name"]),
+                )
+        return tuple(v - 1 for v in seq), gains(data, net)

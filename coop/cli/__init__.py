@@ -331,18 +331,6 @@ def cmd_compare(args) -> int:
     return _emit(args, out, report.compare)
 
 
-def _read_design(option, path, net, read):
-    """``read(data, net)`` of the ``design --json`` file at ``path`` (:func:`coop.spec.design_law`
-    or :func:`coop.spec.gains`), its errors naming ``option``."""
-    from coop import spec as spec_io
-
-    d = spec_io.load_design(path, option)
-    try:
-        return read(d, net)
-    except InputError as exc:
-        raise InputError(f"{option}: {exc.field}", exc.expected, exc.got) from None
-
-
 def cmd_analyze_log(args) -> int:
     from coop import spec as spec_io
     from coop.cooperative import analysis as cooperative_analysis
@@ -361,7 +349,9 @@ def cmd_analyze_log(args) -> int:
         "served_fraction": [float(np.mean(log.sigma == i)) for i in range(net.N)],
     }
     if args.design:
-        seq, gains = _read_design("--design", args.design, net, spec_io.design_law)
+        seq, gains = spec_io.design_law(
+            spec_io.load_design(args.design, "--design"), net, "--design"
+        )
         an = cooperative_analysis.corollary_4_1(net, gains, seq)
         out["guaranteed_cost"] = an.cost
         out["bound_from_start"] = measured_cost.bound_from_start(an, [x[0] for x in log.x])
@@ -402,7 +392,7 @@ def cmd_analyze(args) -> int:
         raise InputError("--sequence", f"plant indices in 1..{net.N}", f"{bad[0]}")
     seq = zero_based(printed)
     require_serves_all("--sequence", seq, net.N)
-    gains = _read_design("--gains", args.gains, net, spec_io.gains)
+    gains = spec_io.gains(spec_io.load_design(args.gains, "--gains"), net, "--gains")
     res = cooperative_analysis.corollary_4_1(net, gains, seq)
     return _emit(args, res.to_dict(), report.analyze)
 
@@ -469,7 +459,7 @@ def cmd_lab(args) -> int:
     data = spec_io.load(args.spec)
     net = spec_io.network_spec(data)
     rigs = spec_io.rig(data, net)
-    seq, gains = _read_design("--design", args.design, net, spec_io.design_law)
+    seq, gains = spec_io.design_law(spec_io.load_design(args.design, "--design"), net, "--design")
     rows = start_limits.start_limits(
         net, gains, seq, [rig.u_max for rig in rigs], scheduler=args.scheduler
     )

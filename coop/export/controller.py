@@ -226,10 +226,7 @@ def load(
                 else d["certificate"]
             ),
         )
-    try:
-        sequence, gains = spec_io.design_law(d, net)
-    except InputError as exc:
-        raise InputError(f"design file: {exc.field}", exc.expected, exc.got) from None
+    sequence, gains = spec_io.design_law(d, net, "design file")
     out = from_design(
         net,
         rigs,

@@ -184,7 +184,6 @@ class _Problems:
         # Corollary 2.1), P mapped back; left at the balancing's own scale (H of norm 1.5e3 for
         # states 1e8 apart) the grid's best point was 'optimal_inaccurate'
         w = system.balancing_units(m)
-        w = np.ones(n) if w is None else w
         self.balanced = balanced = system.in_units(w)
         self.ww = np.outer(w, w)
         self.H = balanced.x0(m)

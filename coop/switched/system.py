@@ -109,11 +109,11 @@ class SwitchedSystem:
             raise InputError("m", f"a subsystem index in 0..{self.N - 1}", repr(m))
         return self.H[m]
 
-    def balancing_units(self, m: int = 0) -> np.ndarray | None:
+    def balancing_units(self, m: int = 0) -> np.ndarray:
         """The scales ``w`` of :meth:`in_units` in which the subsystems' ``A_i`` are balanced
         together (the power-of-two scales of :func:`coop.lyapunov.balancing_scales`) and the
-        outputs ``C_i`` and the impulse ``H_m`` have the same norm, or ``None`` where the states
-        are in comparable units already (every system of the thesis). Scaling every ``w_j`` by
+        outputs ``C_i`` and the impulse ``H_m`` have the same norm, or ones where the states are
+        in comparable units already (every system of the thesis). Scaling every ``w_j`` by
         one number leaves the ``A_i`` and the cost ``Tr(H' P H)`` as they are and moves scale
         between the ``C_i`` and ``H_m``; balanced ``A_i`` alone can leave ``C`` at 1e6 and
         ``H`` at 1e-6, where Clarabel called a feasible LMI of Corollary 2.1 infeasible.
@@ -129,7 +129,7 @@ class SwitchedSystem:
         """
         w = lyapunov.balancing_scales(*self.A)
         if w is None:
-            return None
+            return np.ones(self.n)
         b = self.in_units(w)
         c, h = max(np.linalg.norm(C) for C in b.C), np.linalg.norm(b.x0(m))
         return w * np.sqrt(h / c) if c > 0 and h > 0 else w

@@ -171,13 +171,12 @@ def corollary_2_1(
     # states in mixed units: the SDP is solved in balanced ones (SwitchedSystem.in_units) and
     # P = D^-1 P~ D^-1 mapped back; the cost is the same
     w = system.balancing_units(m)
-    ww = np.ones((n, n)) if w is None else np.outer(w, w)
-    balanced = system if w is None else system.in_units(w)
-    Ab, Hb = [balanced.A[i] for i in seq], balanced.x0(m)
+    balanced, ww = system.in_units(w), np.outer(w, w)
+    Ab, Cb, Hb = [balanced.A[i] for i in seq], [balanced.C[i] for i in seq], balanced.x0(m)
     P = [cp.Variable((n, n), symmetric=True) for _ in range(kappa)]
     cons = []
     for k in range(kappa):
-        cons.append(lmi.psd(P[k] - Ab[k].T @ P[(k + 1) % kappa] @ Ab[k] - Qs[k] * ww))
+        cons.append(lmi.psd(P[k] - Ab[k].T @ P[(k + 1) % kappa] @ Ab[k] - Cb[k].T @ Cb[k]))
         cons.append(P[k] >> 0)
     objective = cp.trace(Hb.T @ P[0] @ Hb)
     # Objective scaled to O(1) by the exact value: the solver's tolerances are
