@@ -80,6 +80,13 @@ def pick_best(designs: Iterable, N: int):
     """The design of least cost; ties within :data:`coop.sequences.TIE_TOLERANCE` go to the lowest
     thesis index.
 
+    Designs are ranked by their ``exact_cost``
+    (:class:`~coop.switched.time_varying.PeriodicDesign`): the SDP's infimum is the periodic
+    Lyapunov solution's cost (every feasible ``P[n]`` dominates it), computed without a solver,
+    so sequences whose costs are equal, such as zero costs or a sequence and its repetition, tie
+    exactly instead of by the solver's tolerance (in the chapter-2 example the SDP values of
+    (2 1 2 1) and (2 1) differ by 6e-6).
+
     Examples
     --------
     >>> from coop.examples import chapter2_example
@@ -90,7 +97,7 @@ def pick_best(designs: Iterable, N: int):
     >>> pick_best(designs, 2).sequence  # 129.9 against 179.0
     (1, 0)
     """
-    return best_of(designs, lambda d: d.cost, lambda d: thesis_index(d.sequence, N))
+    return best_of(designs, lambda d: d.exact_cost, lambda d: thesis_index(d.sequence, N))
 
 
 def corollary_2_1_search(

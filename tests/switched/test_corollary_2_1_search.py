@@ -57,9 +57,9 @@ def test_bad_kappa():
 def test_an_output_that_sees_nothing_costs_zero_and_still_has_a_best_sequence():
     """C = 0 in every subsystem: z is identically 0, so the exact cost of every stabilising
     sequence is 0 (an identity of eq. 2.42 with Q = 0). Expected: cost 0 within the solver's
-    tolerance (|J| < 1e-8), and a best sequence is returned (every one is optimal; which one the
-    solver's noise around 0 picks is not a property of the problem, so it is not asserted).
-    Before the fix the objective was divided by the exact cost, 0, and the tie rule's
+    tolerance (|J| < 1e-8), and, every sequence being optimal, the tie rule's choice: the lowest
+    thesis index, (1 1) (the search ranked the SDP values, whose noise around 0 picked another).
+    Before an earlier fix the objective was divided by the exact cost, 0, and the tie rule's
     ``low * (1 + tol)`` excluded a minimum solved as -1e-11 from its own ties."""
     system = switched_system([[[0.5]], [[0.3]]], [[[0.0]], [[0.0]]], [[1.0]])
     design = time_varying.corollary_2_1(system, (0, 1))
@@ -67,6 +67,29 @@ def test_an_output_that_sees_nothing_costs_zero_and_still_has_a_best_sequence():
     assert abs(design.relative_gap) < 1e-8
     result = best_sequence.corollary_2_1_search(system, 2)
     assert result.n_feasible == 4 and abs(result.best.cost) < 1e-8
+    assert result.best.sequence == (0, 0)
+
+
+@pytest.mark.parametrize("kappa", [1, 2, 3])
+def test_sequences_of_equal_cost_tie_exactly_not_by_the_solvers_noise(kappa):
+    """Two-state subsystems whose outputs never see the state (C = 0): every sequence costs 0
+    exactly (identity of eq. 2.42 with Q = 0). Expected: the lowest thesis index, (1 ... 1), at
+    every kappa. Before, the SDP values (8e-10, 5e-11, 4e-11) picked (2), (1 1), (2 2 2)."""
+    system = switched_system(
+        [np.diag([0.5, 0.5]), np.diag([0.3, 0.2])], [[[0.0, 0.0]], [[0.0, 0.0]]], [[1.0], [0.0]]
+    )
+    assert best_sequence.corollary_2_1_search(system, kappa).best.sequence == (0,) * kappa
+
+
+def test_a_sequence_and_its_repetition_tie():
+    """(2 1 2 1) is (2 1) twice: the same periodic system, so the same cost (identity); the
+    chapter-2 example's SDP values differ by 6e-6 relative (129.905307 against 129.904532),
+    beyond the tie tolerance. Expected: the exact costs equal to rounding (1e-12), and ranking
+    ties them."""
+    system = chapter2_example()
+    twice, once = (time_varying.corollary_2_1(system, s) for s in [(1, 0, 1, 0), (1, 0)])
+    assert abs(twice.exact_cost / once.exact_cost - 1) < 1e-12
+    assert sequences.within_tie(twice.exact_cost, once.exact_cost)
 
 
 def test_a_simulation_longer_than_the_bound_is_refused_before_anything_is_allocated():
