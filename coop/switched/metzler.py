@@ -35,6 +35,7 @@ from coop.errors import Infeasible, InputError, SolverFailure
 from coop.lyapunov import spectral_radius
 from coop.sdp import lmi
 from coop.sdp.lmi import cp
+from coop.sequences import best_of
 from coop.switched.system import SwitchedSystem
 
 __all__ = [
@@ -221,8 +222,7 @@ class _Problems:
 
     def solve(self, Pi: np.ndarray, solver: str | None) -> MetzlerDesign:
         self.Pi.value = Pi
-        best = None
-        errors = []
+        solved, errors = [], []
         for i, prob in enumerate(self.problems):
             try:
                 value = lmi.solve(
@@ -231,12 +231,10 @@ class _Problems:
             except (Infeasible, SolverFailure) as exc:
                 errors.append(exc)
                 continue
-            if best is None or value < best[0]:
-                P = tuple((p.value + p.value.T) / 2 / self.ww for p in self.P)
-                best = (value, i, P)
-        if best is None:  # the objectives share the LMIs: one proof of infeasibility is enough
+            solved.append((value, i, tuple((p.value + p.value.T) / 2 / self.ww for p in self.P)))
+        if not solved:  # the objectives share the LMIs: one proof of infeasibility is enough
             raise next((e for e in errors if isinstance(e, Infeasible)), errors[0])
-        value, i, P = best
+        value, i, P = best_of(solved, lambda b: b[0], lambda b: b[1])  # ties: the first index
         return MetzlerDesign(Pi.copy(), value, i, P, lmi.certificate(P, self.rebuilt(Pi, P)))
 
 
@@ -309,7 +307,8 @@ def theorem_2_2_grid(
 
     Grid points that fail the necessary condition (2.32) are pruned without
     solving; the others are solved (one SDP per objective index ``i``).
-    Ties are kept at the first grid point in the appendix's order.
+    Ties (:func:`coop.sequences.within_tie`, the one tie rule of every search) go to the first
+    grid point in the appendix's order.
 
     Parameters
     ----------
@@ -352,7 +351,7 @@ def theorem_2_2_grid(
         from tqdm.auto import tqdm
 
         it = tqdm(grid, desc="Theorem 2.2 grid", leave=False)
-    costs, best, pruned, unsolved = [], None, 0, 0
+    costs, solved, pruned, unsolved = [], [], 0, 0
     for Pi in it:
         reason = _necessary_condition(system, Pi)
         if reason:
@@ -365,10 +364,9 @@ def theorem_2_2_grid(
             unsolved += isinstance(exc, SolverFailure)
             costs.append((Pi, None, str(exc)))
             continue
+        solved.append((len(costs), design))  # in grid order
         costs.append((Pi, design.cost, ""))
-        if best is None or design.cost < best.cost * (1 - 1e-9):
-            best = design
-    if best is None:  # proved only where the solver failed on no grid point
+    if not solved:  # proved only where the solver failed on no grid point
         grid_text = f"no Metzler matrix on the grid of step {step} is"
         if unsolved:
             raise SolverFailure(
@@ -377,5 +375,6 @@ def theorem_2_2_grid(
                 f"{grid_text} proved feasible (the solver failed on {unsolved} of its points)",
             )
         raise Infeasible("Theorem 2.2", f"{grid_text} feasible")
+    best = best_of(solved, lambda s: s[1].cost, lambda s: s[0])[1]
     n_feasible = sum(c is not None for _, c, _ in costs)
     return MetzlerSearch(best, step, len(grid), n_feasible, pruned, tuple(costs), unsolved)

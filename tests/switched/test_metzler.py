@@ -116,3 +116,39 @@ def test_the_text_output_says_when_a_certificate_is_not_verified(capsys):
     text = capsys.readouterr().out
     assert "kappa = 2: the certificate is NOT verified" in text
     assert "its certificate is NOT verified" in text
+
+
+def test_grid_points_of_equal_bound_tie_by_the_one_tie_rule():
+    """Two identical subsystems (a = 0.5, c = 1, H = 1): P_i = P* = 4/3 is feasible for every
+    Metzler Pi, and no Pi can bound the min-type rule below its cost, which is 4/3 whatever is
+    switched (closed form sum 0.25^k). So every grid point and objective index ties at 4/3.
+    Expected: the cost 4/3 (1e-6), and the tie rule of every search (coop.sequences.best_of):
+    the first grid point, [[0, 1], [1, 0]], and the first objective index."""
+    from coop.switched.system import switched_system
+
+    system = switched_system([[[0.5]], [[0.5]]], [[[1.0]], [[1.0]]], [[1.0]])
+    grid = metzler.theorem_2_2_grid(system, 0.5)
+    assert grid.n_feasible == 9
+    assert all(abs(c / (4 / 3) - 1) < 1e-6 for _, c, _ in grid.costs)
+    assert grid.best.Pi.tolist() == [[0.0, 1.0], [1.0, 0.0]]
+    assert grid.best.objective_index == 0 and abs(grid.best.cost / (4 / 3) - 1) < 1e-6
+
+
+def test_a_later_grid_point_within_the_tie_tolerance_does_not_displace_the_first(monkeypatch):
+    """Expected, by the one tie rule (coop.sequences.within_tie: within 1e-6 relative): a later
+    grid point whose bound is lower by 1e-8 relative ties the first, which is kept; one lower by
+    1e-4 wins. (The grid's own rule was 1e-9, so the first case went to the later point.)"""
+    order = [Pi.tolist() for Pi in metzler.metzler_grid(2, 0.5)]
+
+    def solving_with(costs):
+        def stub(self, Pi, solver):
+            cost = costs.get(order.index(Pi.tolist()), 2.0)
+            return metzler.MetzlerDesign(Pi.copy(), cost, 0, (np.eye(3),) * 2, None)
+
+        return stub
+
+    system = chapter2_example()  # 4 of its 9 points pass (2.32): indices 0, 1, 3, 4
+    monkeypatch.setattr(metzler._Problems, "solve", solving_with({0: 1.0, 4: 1.0 - 1e-8}))
+    assert order.index(metzler.theorem_2_2_grid(system, 0.5).best.Pi.tolist()) == 0
+    monkeypatch.setattr(metzler._Problems, "solve", solving_with({0: 1.0, 4: 1.0 - 1e-4}))
+    assert order.index(metzler.theorem_2_2_grid(system, 0.5).best.Pi.tolist()) == 4
