@@ -32,6 +32,31 @@ def _describe(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
+def _entry_problem(value: list | tuple) -> str | None:
+    """What keeps a nested list from being a numeric matrix, by position: a row of another
+    length, an empty (``null``) entry, a boolean (YAML reads ``yes`` and ``on`` as true) or
+    an entry that is not a number (a number written as text, as YAML reads ``1e-3``, is one).
+    ``None`` if there is nothing (a long value's repr, cut, would hide where it is)."""
+    rows = list(value) if any(isinstance(r, (list, tuple)) for r in value) else [value]
+    for i, r in enumerate(rows):
+        if not isinstance(r, (list, tuple)):
+            return f"row {i + 1} = {_describe(r)}, not a list of entries"
+        if len(r) != len(rows[0]):
+            return f"row {i + 1} with {len(r)} entries, row 1 with {len(rows[0])}"
+    for i, r in enumerate(rows):
+        for j, v in enumerate(r):
+            at = f"entry ({i + 1}, {j + 1})" if len(rows) > 1 else f"entry {j + 1}"
+            if v is None or isinstance(v, (bool, np.bool_, list, tuple)):
+                return f"{at} = {_describe(v)}"
+            if isinstance(v, complex):
+                continue  # refused below, as complex
+            try:
+                float(v)
+            except (TypeError, ValueError):
+                return f"{at} = {_describe(v)}"
+    return None
+
+
 def matrix(
     name: str, value: Any, rows: int | None = None, cols: int | None = None, square: bool = False
 ) -> np.ndarray:
@@ -74,6 +99,9 @@ def matrix(
     """
     if value is None:
         raise InputError(name, "a numeric matrix", "None")
+    problem = _entry_problem(value) if isinstance(value, (list, tuple)) and value else None
+    if problem:
+        raise InputError(name, "a numeric matrix", problem)
     try:
         raw = np.asarray(value)
         if np.iscomplexobj(raw):

@@ -24,6 +24,28 @@ def test_matrix_shape_errors_name_field():
         validation.matrix("H", [[1, 2], [3]])  # ragged
 
 
+@pytest.mark.parametrize(
+    "value, where",
+    [
+        ([[0, 1, 0], [0, 0, 1, 96], [0, 0, 1]], "row 2 with 4 entries, row 1 with 3"),  # 1,96
+        ([[1, 2], 3], "row 2 = 3, not a list of entries"),
+        ([[1, 0], [0, None]], "entry (2, 2) = None"),  # YAML ~ or null
+        ([[1, 0], [0, True]], "entry (2, 2) = True"),  # YAML 1.1 reads yes and on as true
+        ([[1, "x"]], "entry 2 = 'x'"),
+        ([[1, [2]], [3, 4]], "entry (1, 2) = [2]"),
+    ],
+)
+def test_a_careless_matrix_entry_is_named_by_its_position(value, where):
+    """Expected: one line naming the matrix and the row or entry, whatever the matrix's size
+    (the value's repr, cut at 60 characters, hid a ragged row of a larger matrix; None was read
+    as NaN and True as 1). A number written as text, as YAML reads 1e-3, is still a number."""
+    with pytest.raises(
+        InputError, match=rf"^A: expected a numeric matrix, got {re.escape(where)}$"
+    ):
+        validation.matrix("A", value)
+    assert validation.matrix("A", [["1e-3", 2]]).tolist() == [[0.001, 2.0]]
+
+
 def test_vector_read_as_column_when_rows_given():
     assert validation.matrix("H", [1, 2, 3], rows=3).shape == (3, 1)
     assert validation.matrix("C", [1, 2, 3], cols=3).shape == (1, 3)
