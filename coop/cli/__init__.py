@@ -62,7 +62,8 @@ __all__ = ["parse_kappa", "build_parser", "main"]
 
 def parse_kappa(text: str) -> list[int]:
     """``"4"`` -> [4]; ``"2-6"`` -> [2, 3, 4, 5, 6]."""
-    match = re.fullmatch(r"\s*(-?\d+)\s*(?:-\s*(-?\d+)\s*)?", text)
+    # a range's dash may be the en or em dash, or the minus sign, of a copied page
+    match = re.fullmatch(r"\s*(-?\d+)\s*(?:[-\u2013\u2014\u2212]\s*(-?\d+)\s*)?", text)
     if not match:
         raise InputError("--kappa", "an integer or a range like 2-6", repr(text))
     lo = int(match[1])
@@ -380,11 +381,13 @@ def cmd_analyze(args) -> int:
         )
     net = spec_io.load_network(args.spec)
     try:
-        printed = [int(v) for v in args.sequence.split(",")]
+        # 1,2,1,2 or as the thesis and coop's output print it, (1 2 1 2)
+        inner = args.sequence.strip().strip("()[]").strip()
+        printed = [int(v) for v in re.split(r"\s*,\s*|\s+", inner)]  # '1,,2': int('') fails
     except ValueError:
         raise InputError(
             "--sequence",
-            "comma-separated 1-based plant indices, e.g. 1,2,1,2",
+            "1-based plant indices, e.g. 1,2,1,2 or (1 2 1 2)",
             repr(args.sequence),
         ) from None
     bad = [v for v in printed if not 1 <= v <= net.N]
@@ -618,7 +621,9 @@ def build_parser() -> argparse.ArgumentParser:
         "or the measured cost of a Lab 2 log",
     )
     p.add_argument("spec", help="YAML or JSON network spec")
-    p.add_argument("--sequence", default=None, help="1-based, comma-separated, e.g. 1,2,1,2")
+    p.add_argument(
+        "--sequence", default=None, help="1-based, e.g. 1,2,1,2 or, as printed, '(1 2 1 2)'"
+    )
     p.add_argument("--gains", default=None, help="JSON with the design output's 'plants' layout")
     p.add_argument("--log", default=None, metavar="CSV", help="a Lab 2 log (see the lab handout)")
     p.add_argument(

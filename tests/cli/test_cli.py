@@ -409,6 +409,28 @@ def test_bad_network_spec_exits_2(tmp_path, mutate, field):
     )
 
 
+def test_a_sequence_as_printed_and_a_range_with_a_typographic_dash_are_read(tmp_path):
+    """Expected: ``--sequence`` takes the thesis's and coop's printed form, ``(1 2 1 2)``,
+    and a list, with the same Corollary 4.1 cost as ``1,2,1,2`` (identity: the same input); an
+    empty entry (``1,,2``, ``1,2,``) is still refused naming the option; ``--kappa 2–3`` with
+    the en dash a page renders is the range 2-3 (parse_kappa([2, 3]))."""
+    from coop.cli import parse_kappa
+
+    gains = tmp_path / "g.json"
+    res = run("design", str(NET_SPEC), "--kappa", "4", "--json", "--quiet")
+    gains.write_text(res.stdout)
+    costs = set()
+    for text in ["1,2,1,2", "(1 2 1 2)", "1 2 1 2", "[1, 2, 1, 2]", " 1, 2 ,1,2 "]:
+        res = run("analyze", str(NET_SPEC), "--sequence", text, "--gains", str(gains), "--json")
+        assert res.returncode == 0, (text, res.stderr)
+        costs.add(json.loads(res.stdout)["guaranteed_cost"])
+    assert len(costs) == 1
+    for text in ["1,,2", "1,2,", "", "()", "1;2"]:
+        res = run("analyze", str(NET_SPEC), "--sequence", text, "--gains", str(gains))
+        assert res.returncode == 2 and "--sequence: expected 1-based plant indices" in res.stderr
+    assert parse_kappa("2\u20133") == parse_kappa("2\u20143") == parse_kappa("2-3") == [2, 3]
+
+
 def test_analyze_bad_sequence(tmp_path):
     gains = tmp_path / "g.json"
     gains.write_text(json.dumps({"plants": [{"L": [[0, 0, 0, 0]]}, {"L": [[0, 0, 0, 0]]}]}))
