@@ -37,6 +37,8 @@ def _entry_problem(value: list | tuple) -> str | None:
     length, an empty (``null``) entry, a boolean (YAML reads ``yes`` and ``on`` as true) or
     an entry that is not a number (a number written as text, as YAML reads ``1e-3``, is one).
     ``None`` if there is nothing (a long value's repr, cut, would hide where it is)."""
+    if any(isinstance(r, np.ndarray) for r in value):
+        return None  # rows that are arrays: numpy's conversion says what is wrong
     rows = list(value) if any(isinstance(r, (list, tuple)) for r in value) else [value]
     for i, r in enumerate(rows):
         if not isinstance(r, (list, tuple)):

@@ -44,6 +44,7 @@ def test_a_careless_matrix_entry_is_named_by_its_position(value, where):
     ):
         validation.matrix("A", value)
     assert validation.matrix("A", [["1e-3", 2]]).tolist() == [[0.001, 2.0]]
+    assert validation.matrix("A", [np.zeros(2), np.ones(2)]).tolist() == [[0, 0], [1, 1]]
 
 
 def test_vector_read_as_column_when_rows_given():
