@@ -152,3 +152,24 @@ def test_a_later_grid_point_within_the_tie_tolerance_does_not_displace_the_first
     assert order.index(metzler.theorem_2_2_grid(system, 0.5).best.Pi.tolist()) == 0
     monkeypatch.setattr(metzler._Problems, "solve", solving_with({0: 1.0, 4: 1.0 - 1e-4}))
     assert order.index(metzler.theorem_2_2_grid(system, 0.5).best.Pi.tolist()) == 4
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_grids_best_is_the_tie_rules_choice_over_every_point(monkeypatch, seed):
+    """The grid keeps only the designs the tie rule could still choose (memory). Expected: its
+    best is exactly coop.sequences.best_of over every solved point's cost (the rule's
+    definition), for bounds that are ties and near-ties of each other (1 + 1e-6 * U(-2, 2))."""
+    from coop.sequences import best_of
+
+    rng = np.random.default_rng(seed)
+
+    def stub(self, Pi, solver):
+        cost = 1.0 + 1e-6 * rng.uniform(-2, 2)
+        return metzler.MetzlerDesign(Pi.copy(), cost, 0, (np.eye(3),) * 2, None)
+
+    monkeypatch.setattr(metzler._Problems, "solve", stub)
+    grid = metzler.theorem_2_2_grid(chapter2_example(), 0.05)
+    solved = [(i, c) for i, (_, c, _) in enumerate(grid.costs) if c is not None]
+    assert len(solved) > 100
+    chosen = best_of(solved, lambda s: s[1], lambda s: s[0])[0]
+    assert grid.best.Pi.tolist() == grid.costs[chosen][0].tolist()
