@@ -542,7 +542,10 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``python -m coop``: one subcommand per command of the module's
     docstring."""
+    from coop import __version__
+
     parser = _Parser(prog="python -m coop", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--version", action="version", version=f"coop {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("switched", help="Corollary 2.1 / Theorem 2.2 study of a switched system")

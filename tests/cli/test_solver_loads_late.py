@@ -77,3 +77,18 @@ def test_help_loads_neither_the_models_nor_scipy(tmp_path):
         "out = [code, 'scipy' in sys.modules, 'coop.spec' in sys.modules]"
     )
     assert _loaded(code, tmp_path)["out"] == [0, False, False]
+
+
+def test_version_is_the_packages_and_loads_nothing_else(tmp_path):
+    """Expected: ``coop --version`` prints ``coop`` and the version that pyproject.toml declares
+    (the package's metadata, a source outside the command line), exit 0, without scipy."""
+    import tomllib
+
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    code = (
+        "import contextlib, io\nfrom coop.cli import main\nbuf = io.StringIO()\n"
+        "try:\n    with contextlib.redirect_stdout(buf):\n        main(['--version'])\n"
+        "except SystemExit as exc:\n    code = exc.code\n"
+        "out = [code, buf.getvalue().strip(), 'scipy' in sys.modules]"
+    )
+    assert _loaded(code, tmp_path)["out"] == [0, f"coop {version}", False]
