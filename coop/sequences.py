@@ -31,6 +31,7 @@ __all__ = [
     "ties",
     "within_tie",
     "best_of",
+    "contenders",
     "no_sequence",
     "sweep",
     "unserved",
@@ -210,6 +211,30 @@ def best_of(items, cost, tiebreak):
     ('a', 1.000000001)
     """
     return min(ties(items, cost), key=tiebreak)
+
+
+def contenders(kept: list, item, cost) -> list:
+    """``kept`` after meeting ``item``, for a search that meets its items in tie-break order and
+    keeps only those :func:`best_of` could still choose: an item at or above an earlier one's
+    cost loses every tie to it, and one no longer tied with the least cost can never be chosen.
+    ``best_of(kept, cost, order)`` at the end is ``best_of`` over every item met, while memory
+    holds only the near-ties.
+
+    Examples
+    --------
+    >>> from coop.sequences import best_of, contenders
+    >>> kept = []
+    >>> for item in [("a", 1.0), ("b", 1.5), ("c", 1.0 - 1e-9), ("d", 0.5)]:
+    ...     kept = contenders(kept, item, lambda x: x[1])
+    ...     print([name for name, _ in kept])
+    ['a']
+    ['a']
+    ['a', 'c']
+    ['d']
+    """
+    if kept and cost(item) >= cost(kept[-1]):  # kept[-1] is the least so far
+        return kept
+    return [k for k in kept if within_tie(cost(k), cost(item))] + [item]
 
 
 def no_sequence(problem: str, detail: str, undecided: bool) -> Infeasible | SolverFailure:

@@ -35,7 +35,7 @@ from coop.errors import Infeasible, InputError, SolverFailure
 from coop.lyapunov import spectral_radius
 from coop.sdp import lmi
 from coop.sdp.lmi import cp
-from coop.sequences import best_of, within_tie
+from coop.sequences import best_of, contenders
 from coop.switched.system import SwitchedSystem
 
 __all__ = [
@@ -364,12 +364,8 @@ def theorem_2_2_grid(
             unsolved += isinstance(exc, SolverFailure)
             costs.append((Pi, None, str(exc)))
             continue
-        if not solved or design.cost < solved[-1][1].cost:
-            # kept only what the tie rule could still choose (the grid may have 100,000
-            # points): a point at or above an earlier one's cost loses every tie to it, and
-            # one no longer tied with the least cost can never be chosen
-            solved = [s for s in solved if within_tie(s[1].cost, design.cost)]
-            solved.append((len(costs), design))  # in grid order, costs falling
+        # in grid order, only what the tie rule could still choose (up to 100,000 points)
+        solved = contenders(solved, (len(costs), design), lambda s: s[1].cost)
         costs.append((Pi, design.cost, ""))
     if not solved:  # proved only where the solver failed on no grid point
         grid_text = f"no Metzler matrix on the grid of step {step} is"
