@@ -80,6 +80,19 @@ def _given(**options) -> dict:
     return {k: v for k, v in options.items() if v is not None}
 
 
+@contextlib.contextmanager
+def _options(**options: str):
+    """Errors about a library parameter name the option the user gave it as: ``added_mass_kg``
+    is ``--added-mass`` on the command line. Only around the call that receives the options
+    (``options`` maps its parameters to theirs), so a spec file's own fields keep their names."""
+    try:
+        yield
+    except InputError as exc:
+        if exc.field not in options:
+            raise
+        raise InputError(options[exc.field], exc.expected, exc.got) from None
+
+
 #: Longest ``--kappa`` range; each period is a search of its own.
 MAX_KAPPA_RANGE = 100
 #: Most ``--workers`` per CPU: more processes than that only compete for the same cores.
@@ -172,15 +185,16 @@ def cmd_switched(args) -> int:
     m = args.m - 1
     from coop.switched import study  # the solver stack loads only for a command that solves
 
-    result = study.run(
-        system,
-        kappas,
-        args.metzler_step,
-        args.steps,
-        m=m,
-        solver=args.solver,
-        progress=not (args.json or args.quiet),
-    )
+    with _options(metzler_step="--metzler-step", steps="--steps", solver="--solver"):
+        result = study.run(
+            system,
+            kappas,
+            args.metzler_step,
+            args.steps,
+            m=m,
+            solver=args.solver,
+            progress=not (args.json or args.quiet),
+        )
     rows, met = result
     out = {"results": [r.to_dict() for r in rows], "partial": result.partial}
     if result.infeasible:  # periods without a feasible sequence (the others are in results)
@@ -199,12 +213,13 @@ def _identify_suspension(args) -> int:
         raise InputError(
             "LOG", "one or more suspension logs (time_s, road_m, sprung_m, unsprung_m, force_N)"
         )
-    fit = suspension_fit.identify_suspension(
-        args.logs,
-        args.validate,
-        Ms=args.Ms,
-        friction=False if args.no_friction else (args.friction or None),
-    )
+    with _options(Ms="--Ms"):
+        fit = suspension_fit.identify_suspension(
+            args.logs,
+            args.validate,
+            Ms=args.Ms,
+            friction=False if args.no_friction else (args.friction or None),
+        )
     return _emit(args, fit.to_dict(), report.suspension)
 
 
@@ -216,9 +231,10 @@ def _identify_ip02(args) -> int:
             "LOG", "one or more IP02 runs (time_s, voltage_V, cart_position_m, pendulum_angle_rad)"
         )
     held = {"lp": args.lp, "Mp": args.Mp}[args.hold]
-    fit = cart_pendulum.identify_cart_pendulum(
-        args.logs, args.validate, sheet=args.sheet, hold=args.hold, held_value=held
-    )
+    with _options(parameter_set="--sheet", **{args.hold: f"--{args.hold}"}):
+        fit = cart_pendulum.identify_cart_pendulum(
+            args.logs, args.validate, sheet=args.sheet, hold=args.hold, held_value=held
+        )
     return _emit(args, fit.to_dict(), report.ip02_run)
 
 
@@ -234,26 +250,28 @@ def cmd_identify(args) -> int:
             raise InputError("--without-mass", "one or more step logs without the added mass")
         if not args.with_mass:
             raise InputError("--with-mass", "one or more step logs with the added mass")
-        res = thesis_ip02.identify_car(
-            [thesis_ip02.fit_step_log(p, args.fit) for p in args.without_mass],
-            [thesis_ip02.fit_step_log(p, args.fit) for p in args.with_mass],
-            args.added_mass,
-            **_given(method=args.method),
-        )
+        with _options(added_mass="--added-mass", method="--method"):
+            res = thesis_ip02.identify_car(
+                [thesis_ip02.fit_step_log(p, args.fit) for p in args.without_mass],
+                [thesis_ip02.fit_step_log(p, args.fit) for p in args.with_mass],
+                args.added_mass,
+                **_given(method=args.method),
+            )
         return _emit(args, res.to_dict(), report.car)
     else:
         if len(args.logs) != 1:
             raise InputError(
                 "LOG.csv", "exactly one free-oscillation log", f"{len(args.logs)} files"
             )
-        res = thesis_ip02.identify_pendulum_log(
-            args.logs[0],
-            0.230 if args.Mp is None else args.Mp,
-            0.3302 if args.lp is None else args.lp,
-            args.g,
-            t_max=args.t_max,
-            **_given(method=args.method),
-        )
+        with _options(Mp="--Mp", lp="--lp", g="--g", t_max="--t-max", method="--method"):
+            res = thesis_ip02.identify_pendulum_log(
+                args.logs[0],
+                0.230 if args.Mp is None else args.Mp,
+                0.3302 if args.lp is None else args.lp,
+                args.g,
+                t_max=args.t_max,
+                **_given(method=args.method),
+            )
         return _emit(args, res.to_dict(), report.pendulum)
 
 
@@ -277,7 +295,10 @@ def cmd_design(args) -> int:
 
     kappas = parse_kappa(args.kappa)
     workers = validation.integer_at_least("--workers", args.workers, 1)
-    with _pool(workers if args.engine == "fast" else 1) as executor:
+    with (
+        _pool(workers if args.engine == "fast" else 1) as executor,
+        _options(kappa="--kappa", solver="--solver"),
+    ):
         result = design(
             net,
             kappas,
@@ -311,11 +332,13 @@ def cmd_compare(args) -> int:
     if kappa < 1:
         raise InputError("--kappa", "an integer >= 1", repr(args.kappa))
     if args.loss is not None:
-        packet_loss.probability(args.loss)
+        with _options(**{"loss probability p": "--loss"}):
+            packet_loss.probability(args.loss)
     packet_loss.check_trials(args.trials, "--trials")
     validation.integer_at_least("--seed", args.seed, 0)
     validation.integer_at_least("--workers", args.workers, 1)
-    comparison = schedulers.compare(net, kappa, cost=args.cost, robust=args.robust)
+    with _options(kappa="--kappa"):
+        comparison = schedulers.compare(net, kappa, cost=args.cost, robust=args.robust)
     out = comparison.to_dict()
     if args.robust:
         out["robust"] = dict(comparison.design.certificate.robust)
@@ -411,7 +434,8 @@ def cmd_export(args) -> int:
             repr(args.velocity_filter_hz),
         )
     data = controller.load(args.spec, args.design, scheduler=args.scheduler, cutoff_hz=cutoff)
-    paths = render.write(data, args.target, args.out)
+    with _options(out_dir="--out"):
+        paths = render.write(data, args.target, args.out)
     out = {
         "target": args.target,
         "files": [str(p) for p in paths],
@@ -436,14 +460,18 @@ def cmd_lab(args) -> int:
 
         if args.spec is not None or args.design is not None:
             raise InputError("lab step-test", "no SPEC or --design (it uses --sheet)", "given")
-        p = ip02.parameter_set(args.sheet)
+        with _options(parameter_set="--sheet"):
+            p = ip02.parameter_set(args.sheet)
         try:
             volts = [float(v) for v in args.voltages.split(",")]
         except ValueError:
             raise InputError(
                 "--voltages", "comma-separated voltages, e.g. 2.5,3,3.5,4", repr(args.voltages)
             ) from None
-        rows = step_test.step_durations(p, volts, start=args.start, added_mass_kg=args.added_mass)
+        with _options(voltages="--voltages", added_mass_kg="--added-mass"):
+            rows = step_test.step_durations(
+                p, volts, start=args.start, added_mass_kg=args.added_mass
+            )
         out = {
             "sheet": p.name,
             "start": args.start,

@@ -228,6 +228,68 @@ def test_an_option_value_starting_with_a_minus_is_a_value():
     assert res.returncode == 2 and "voltages: expected steps of at most 10 V" in res.stderr
 
 
+_CH2 = str(SPEC)
+_CH4 = str(ROOT / "data" / "specs" / "chapter4_academic.yaml")
+_PENDULUM = str(ROOT / "data" / "ip02" / "pendulum_free.csv")
+_IP02_RUN = str(ROOT / "data" / "real" / "ip02_dfki" / "converted" / "167332dirtran.csv")
+_SUSPENSION = str(ROOT / "data" / "suspension" / "force_chirp.csv")
+_CAR = [
+    "--without-mass",
+    str(ROOT / "data" / "ip02" / "car_2.5V.csv"),
+    "--with-mass",
+    str(ROOT / "data" / "ip02" / "car_2.5V_mass.csv"),
+]
+
+
+@pytest.mark.parametrize(
+    "option, argv",
+    [
+        ("--metzler-step", ["switched", _CH2, "--kappa", "2", "--metzler-step", "0.3"]),
+        ("--steps", ["switched", _CH2, "--kappa", "2", "--steps", "0"]),
+        ("--solver", ["switched", _CH2, "--kappa", "2", "--solver", "NOPE"]),
+        ("--solver", ["design", _CH4, "--kappa", "2", "--solver", "NOPE"]),
+        ("--kappa", ["design", _CH4, "--kappa", "1"]),
+        ("--kappa", ["compare", _CH4, "--kappa", "1"]),
+        ("--loss", ["compare", _CH4, "--kappa", "2", "--loss", "1.5"]),
+        ("--sheet", ["lab", "step-test", "--sheet", "nope"]),
+        ("--added-mass", ["lab", "step-test", "--added-mass", "-1"]),
+        ("--voltages", ["lab", "step-test", "--voltages", "3,0"]),
+        ("--Mp", ["identify", "pendulum", _PENDULUM, "--Mp", "-1"]),
+        ("--lp", ["identify", "pendulum", _PENDULUM, "--lp", "nan"]),
+        ("--g", ["identify", "pendulum", _PENDULUM, "--g", "0"]),
+        ("--t-max", ["identify", "pendulum", _PENDULUM, "--t-max", "-1"]),
+        ("--method", ["identify", "pendulum", _PENDULUM, "--method", "nope"]),
+        ("--added-mass", ["identify", "car", *_CAR, "--added-mass", "-1"]),
+        ("--method", ["identify", "car", *_CAR, "--method", "nope"]),
+        ("--sheet", ["identify", "ip02", _IP02_RUN, "--sheet", "nope"]),
+        ("--lp", ["identify", "ip02", _IP02_RUN, "--lp", "-1"]),
+        ("--Mp", ["identify", "ip02", _IP02_RUN, "--hold", "Mp", "--Mp", "-1"]),
+        ("--Ms", ["identify", "suspension", _SUSPENSION, "--Ms", "-1"]),
+    ],
+)
+def test_a_bad_option_value_is_named_by_the_option_the_user_typed(option, argv):
+    """A value the library refuses was named by the library's parameter (``added_mass_kg:``
+    for ``--added-mass``, ``metzler_step:`` for ``--metzler-step``, ``parameter_set:`` for
+    ``--sheet``). Expected (the source is the command line itself): exit 2 and one line that
+    starts with the option as typed. Each case fails on the old code."""
+    res = run(*argv)
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.startswith(f"coop: error: {option}: expected "), res.stderr
+    assert res.stderr.strip().count("\n") == 0
+
+
+def test_a_spec_files_own_field_keeps_its_name_beside_an_option_of_that_name(tmp_path):
+    """The renaming is only of the options' own values: a spec file's key ``kappa:`` (not a
+    spec field) is named as the spec's, not as ``--kappa`` (negative control)."""
+    spec = yaml.safe_load(Path(_CH4).read_text())
+    spec["kappa"] = 3
+    path = tmp_path / "spec.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    res = run("design", path, "--kappa", "2")
+    assert res.returncode == 2 and "--kappa" not in res.stderr, res.stderr
+    assert "kappa" in res.stderr
+
+
 def test_workers_the_exhaustive_engine_cannot_use_are_reported_unused():
     """--engine exhaustive runs serially (the thesis's enumeration); --workers 2 with it was
     silently ignored. Expected: the same design, its JSON saying workers 1 with a note naming
@@ -543,8 +605,8 @@ def test_compare_json_names_and_loss_block():
 @pytest.mark.parametrize(
     "args, field",
     [
-        (["--loss", "1.0"], "loss probability"),
-        (["--loss", "-0.2"], "loss probability"),
+        (["--loss", "1.0"], "--loss"),
+        (["--loss", "-0.2"], "--loss"),
         (["--loss", "0.1", "--trials", "0"], "--trials"),
         (["--robust"], "robust"),
     ],

@@ -74,7 +74,7 @@ CASES = {
     "Metzler step 1e-9": (
         ["switched", CH2, "--kappa", "2", "--metzler-step", "1e-9", "--quiet"],
         2,
-        "metzler_step",
+        "--metzler-step",
     ),
     "a trillion trials": (
         ["compare", ACADEMIC, "--kappa", "4", "--loss", "0.1", "--trials", "1000000000000"],

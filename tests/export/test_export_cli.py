@@ -65,7 +65,7 @@ def test_an_inconsistent_design_or_an_unwritable_out_is_one_line(design_json, tm
     (tmp_path / "file").write_text("")
     for out in (tmp_path / "file" / "sub", Path("/proc/coop-cannot-write-here")):
         one_line_error(
-            run("export", SPEC, "--design", design_json, "--target", "c", "--out", out), "out_dir"
+            run("export", SPEC, "--design", design_json, "--target", "c", "--out", out), "--out"
         )
 
 
