@@ -60,6 +60,21 @@ def test_figures_use_the_book_style_and_no_smaller_text():
             assert float(w) <= 6.5, f"{path.name}: figsize width {w} in"
 
 
+def test_tables_use_the_book_style():
+    """Every notebook that shows a DataFrame applies coop.reproduce.table_style (six significant
+    figures, no text cut short) and sets no pandas display option of its own: before, seven
+    notebooks each set the number format, and none the cell width, so pandas cut 73 cells."""
+    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
+        code = "\n".join(
+            "".join(c["source"])
+            for c in json.loads(path.read_text())["cells"]
+            if c["cell_type"] == "code"
+        )
+        assert "set_option" not in code, f"{path.name}: set it in coop.reproduce.table_style"
+        if "pd.DataFrame" in code or "to_frame()" in code:
+            assert "table_style.apply()" in code, path.name
+
+
 def test_every_notebook_assertion_says_what_failed():
     """A student who runs a chapter with other parameters and breaks one of its checks reads
     what was expected and what came out (with the parameter to change where one is to blame),

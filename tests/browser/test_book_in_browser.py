@@ -237,6 +237,20 @@ def test_nothing_is_clipped(typeset, page_name):
     )
 
 
+@pytest.mark.parametrize("page_name", PAGES)
+def test_no_table_cell_is_cut_short(page_name):
+    """No table cell of the built book ends in pandas' ``...``: a DataFrame's text cut to 50
+    characters, or rows and columns left out (73 cells on 2026-12-21, e.g. chapter 7's
+    scheduler notes and every page's list of checks). Expected: none, since every notebook
+    applies ``coop.reproduce.table_style``."""
+    import html
+
+    cells = re.findall(r"<t[dh][^>]*>(.*?)</t[dh]>", (HTML / page_name).read_text(), re.S)
+    text = (html.unescape(re.sub(r"<[^>]+>", "", c)).strip() for c in cells)
+    cut = [t for t in text if t.endswith("...")]
+    assert not cut, f"{page_name}: {len(cut)} table cells cut short, e.g. {cut[:2]}"
+
+
 def test_library_reference_lists_every_public_name():
     """Every name of coop.__all__, and every function and class in a module's __all__, has an
     entry: under the module, or under ``coop`` where the public API re-exports it."""
