@@ -7,7 +7,8 @@ A log is a CSV with a header row. Its sidecar (same name, ``.json``) says::
 
 Readers with a real IP02 export their logs with the same columns; the
 sidecar is optional. Notes (lines starting with ``#``) may precede the header,
-and the text may be in the encodings rigs' tools write (see :func:`read_columns`).
+the text may be in the encodings rigs' tools write, and a header may state a column's unit,
+converted where it is another one :data:`UNIT_FACTORS` lists (see :func:`read_columns`).
 The loader rejects, naming the file and the column:
 missing columns, non-increasing time, NaNs, a unit in the sidecar that
 differs from the expected one, and a CSV whose SHA-256 no longer matches its
@@ -31,6 +32,7 @@ from coop.errors import InputError
 
 __all__ = [
     "KINDS",
+    "UNIT_FACTORS",
     "MAX_LOG_BYTES",
     "STEP_TOLERANCE",
     "sha256",
@@ -223,38 +225,55 @@ def _encoding(raw: bytes) -> str:
     return "latin-1"  # decodes every byte
 
 
-#: A header that states its unit: ``time [s]``, ``Cart position (m)``, ``force / N``.
+#: A header that states its unit: ``time [s]``, ``Cart position (m)``, ``force / N``, or as the
+#: logs' own names do, after an underscore: ``time_ms``.
 _UNIT_HEADER = re.compile(
-    r"^(?P<name>.*?)\s*(?:\[(?P<b>[^\]]*)\]|\((?P<p>[^)]*)\)|/(?P<s>[^/]*))$"
+    r"^(?P<name>.*?)\s*(?:\[(?P<b>[^\]]*)\]|\((?P<p>[^)]*)\)|/(?P<s>[^/]*)|_(?P<u>[^_\W]+))$"
 )
 
+#: The units a log's header may state instead of the one expected, and the exact factor to it:
+#: a column ``time [ms]`` is read as ``time_s`` times 1e-3 (SI prefixes; a degree is pi/180 rad).
+#: A unit not listed is refused, naming the column.
+UNIT_FACTORS = {
+    "s": {"ms": 1e-3, "us": 1e-6, "\u00b5s": 1e-6, "\u03bcs": 1e-6},
+    "m": {"mm": 1e-3, "cm": 1e-2, "um": 1e-6, "\u00b5m": 1e-6, "\u03bcm": 1e-6},
+    "rad": {"deg": np.pi / 180, "degrees": np.pi / 180, "\u00b0": np.pi / 180, "mrad": 1e-3},
+    "V": {"mv": 1e-3},
+    "N": {"kn": 1e3, "mn": 1e-3},
+}
 
-def _with_header_units(names: list[str], expected: dict, log: str) -> list[str]:
+
+def _with_header_units(names: list[str], expected: dict, log: str):
     """The column ``names`` of a log, each that states its unit in the header (see
-    :data:`_UNIT_HEADER`) read as the expected column it names: ``Cart position [m]`` is
-    ``cart_position_m``. A column named with another unit than the expected one is an
-    :class:`InputError` (no unit is converted: the values are read as they are written)."""
+    :data:`_UNIT_HEADER`) read as the expected column it names (``Cart position [m]`` is
+    ``cart_position_m``), and the factor each such column's values are multiplied by: 1, or
+    that of :data:`UNIT_FACTORS` for a unit it lists (``time [ms]``: 1e-3). A column in another
+    unit is an :class:`InputError` naming it."""
     with_units = {col: unit for col, unit in expected.items() if unit}  # sigma has none
     bases = {col.removesuffix(f"_{unit}").lower(): col for col, unit in with_units.items()}
     bases.update((col.lower(), col) for col in with_units)  # time_s [s]
-    out = list(names)
+    out, factors = list(names), {}
     for k, name in enumerate(names):
         match = _UNIT_HEADER.match(name)
         if name in expected or match is None:
             continue
         base = re.sub(r"\W+", "_", match["name"].strip().lower()).strip("_")
-        unit = next(u for u in match.group("b", "p", "s") if u is not None).strip()
+        unit = next(u for u in match.group("b", "p", "s", "u") if u is not None).strip()
         col = bases.get(base)
         if col is None or col in out or col in names:  # the first column of a name is read
             continue
-        if unit.lower() != expected[col].lower():
+        known = UNIT_FACTORS.get(expected[col], {})
+        if unit.lower() != expected[col].lower() and unit.lower() not in known:
+            if match["u"] is not None:  # voltage_cmd beside voltage_V: another signal, not a unit
+                continue
             raise InputError(
                 f"{log}: column {name!r}",
-                f"{col} in {expected[col]} (convert the column; units are not converted)",
+                f"{col} in {expected[col]}"
+                + (f" or one of {', '.join(known)} (converted)" if known else ""),
                 f"unit '{unit}' in the header",
             )
-        out[k] = col
-    return out
+        out[k], factors[col] = col, known.get(unit.lower(), 1.0)
+    return out, factors
 
 
 def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
@@ -266,7 +285,9 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     are skipped, and a last row cut short without a newline (a logger stopped mid-write) is not
     read as a sample. A header may state a column's unit in brackets, parentheses or after a
     slash, with spaces and capitals in its name (``Cart position [m]`` reads as
-    ``cart_position_m``); a unit other than the expected one is refused, not converted.
+    ``cart_position_m``, and so does ``cart_position_m``'s own form, ``cart_position_mm``); a
+    unit :data:`UNIT_FACTORS` lists is converted (``time [ms]``, ``angle [deg]``), another is
+    refused naming the column.
 
     Examples
     --------
@@ -354,7 +375,7 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     if cut_short:
         df = df.iloc[:-1]
     written = [str(c).strip() for c in df.columns]
-    df.columns = _with_header_units(written, expected, path.name)
+    df.columns, factors = _with_header_units(written, expected, path.name)
     for col in expected:
         if col not in df.columns:
             names = ", ".join(f"{c} [{unit}]" for c, unit in expected.items())
@@ -377,7 +398,7 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
                 f"{'a missing value (empty, NA or nan)' if pd.isna(raw_value) else raw_value} "
                 f"at data row {row + 1}",
             )
-        df[col] = values.astype(float)
+        df[col] = values.astype(float) * factors.get(col, 1.0)
     t = df["time_s"].to_numpy()
     if t.size < 3:
         raise InputError(f"{path.name}: column time_s", "at least 3 samples", f"{t.size}")

@@ -278,21 +278,63 @@ def test_headers_that_state_their_units_read_as_the_plain_log(tmp_path, header):
     assert (same.to_numpy() == plain.to_numpy()).all()
 
 
+REAL_RUN = ROOT / "data" / "real" / "ip02_dfki" / "converted" / "167332dirtran.csv"
+
+
+@pytest.mark.parametrize(
+    "header, scales",
+    [
+        (
+            "time [ms],voltage [mV],cart_position [mm],pendulum_angle [deg]",
+            (1e3, 1e3, 1e3, 180 / np.pi),
+        ),
+        (
+            "Time (us),Voltage (V),Cart Position (cm),Pendulum Angle (\u00b0)",
+            (1e6, 1, 1e2, 180 / np.pi),
+        ),
+        ("time_ms,voltage_mV,cart_position_mm,pendulum_angle_mrad", (1e3, 1e3, 1e3, 1e3)),
+    ],
+    ids=["brackets", "parentheses-micro-degree-sign", "underscore-suffix"],
+)
+def test_a_header_in_another_unit_is_read_in_the_expected_one(tmp_path, header, scales):
+    """Round trip through a real run (the DFKI IP02 log): its columns written in other units,
+    as the header states. Expected: the plain log's values to rounding
+    (the factors are the SI prefixes' and pi/180, exact definitions), in time, volts, metres
+    and radians. Failed on the old code, which refused every unit but the expected one."""
+    plain = logs.read(REAL_RUN, "ip02")
+    rows = (plain.to_numpy() * scales).tolist()
+    text = header + "\n" + "\n".join(",".join(repr(v) for v in row) for row in rows) + "\n"
+    same = logs.read(_write_bytes(tmp_path / "run.csv", text.encode()), "ip02")
+    assert list(same.columns) == list(plain.columns)
+    np.testing.assert_allclose(same.to_numpy(), plain.to_numpy(), rtol=1e-13, atol=1e-15)
+
+
 @pytest.mark.parametrize(
     "header, column, unit",
     [
-        ("time [ms],voltage [V],cart_position [m]", "'time [ms]'", "ms"),
-        ("time (s),voltage (V),Cart Position (mm)", "'Cart Position (mm)'", "mm"),
+        ("time [min],voltage [V],cart_position [m]", "'time [min]'", "min"),
+        ("time (s),voltage (V),Cart Position (in)", "'Cart Position (in)'", "in"),
     ],
-    ids=["milliseconds", "millimetres"],
+    ids=["minutes", "inches"],
 )
-def test_a_header_naming_another_unit_is_refused_not_converted(tmp_path, header, column, unit):
-    """Expected: one line naming the column as written, the column and unit expected, and the
-    unit found; the values are not rescaled behind the user's back."""
+def test_a_header_naming_a_unit_not_known_is_refused(tmp_path, header, column, unit):
+    """Expected: one line naming the column as written, the column and units accepted, and the
+    unit found; values in a unit coop does not know are never read as if in the expected one."""
     lines = CAR.read_text().splitlines(keepends=True)
     p = _write_bytes(tmp_path / "car.csv", (header + "\n" + "".join(lines[1:])).encode())
     with pytest.raises(InputError) as exc:
         logs.read(p, "car")
     text = str(exc.value)
     assert text.startswith(f"car.csv: column {column}: expected ") and "\n" not in text
-    assert f"unit '{unit}' in the header" in text
+    assert f"unit '{unit}' in the header" in text and "(converted)" in text
+
+
+def test_another_signal_named_like_a_column_is_left_alone(tmp_path):
+    """A name with an underscore suffix that is not a unit (``voltage_cmd`` beside
+    ``voltage_V``, ``time_utc`` before ``time_s``) is another signal: the log reads as the plain
+    one, not refused for a unit 'cmd'."""
+    lines = CAR.read_text().splitlines(keepends=True)
+    header = "time_utc," + lines[0].strip() + ",voltage_cmd\n"
+    body = "".join(f"0,{line.strip()},1\n" for line in lines[1:])
+    same = logs.read(_write_bytes(tmp_path / "car.csv", (header + body).encode()), "car")
+    assert (same.to_numpy() == logs.read(CAR, "car").to_numpy()).all()
