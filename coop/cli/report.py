@@ -64,6 +64,13 @@ def table_2_1(result) -> None:
     )
 
 
+def _one_line(matrix) -> str:
+    """A gain on one line, rows as in Python (``[[1.2, -3.4], [0.5, 6]]``), each entry as
+    :func:`fmt` writes it: numpy's own form broke a matrix of two rows or more over lines."""
+    rows = np.atleast_2d(np.array(matrix, dtype=float))
+    return "[" + ", ".join("[" + ", ".join(fmt(v) for v in row) + "]" for row in rows) + "]"
+
+
 def pairs(title, rows) -> None:
     """``name = computed [published]`` lines under a title."""
     print(title + ": computed [published]")
@@ -117,7 +124,7 @@ def design(out) -> None:
             f"per plant and vertex {[[fmt(c) for c in row] for row in rb['vertex_costs']]}"
         )
     for p in out["plants"]:
-        print(f"  {p['name']}: L = {np.array2string(np.array(p['L']), precision=4)}, K = {p['K']}")
+        print(f"  {p['name']}: L = {_one_line(p['L'])}, K = {_one_line(p['K'])}")
     cert = out["certificate"]
     print(
         f"  certificate: {'verified' if cert['verified'] else 'NOT verified'} "

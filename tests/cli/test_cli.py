@@ -691,3 +691,33 @@ def test_cli_and_library_defaults_agree():
     compare = build_parser().parse_args(["compare", "spec.yaml", "--kappa", "4"])
     assert compare.seed == default(packet_loss.loss_study, "seed")
     assert compare.cost == default(coop.compare, "cost")
+
+
+def test_a_multi_input_gain_is_printed_on_one_line_as_the_json_has_it(tmp_path):
+    """numpy's form broke a gain of two rows over lines, so the text of ``design`` for a plant
+    with two inputs ran ``L = [[...]`` into the next line. Expected: one line per plant, whose
+    entries are the JSON's gains to six significant figures (the JSON is the source)."""
+    spec = {
+        "h": 0.1,
+        "plants": [
+            {
+                "name": name,
+                "A": [[0.0, 1.0], [a, 0.0]],
+                "B": [[1.0, 0.0], [0.0, 1.0]],
+                "C": [[1.0, 0.0], [0.0, 1.0], [0.0, 0.0], [0.0, 0.0]],
+                "D": [[0.0, 0.0], [0.0, 0.0], [0.5, 0.0], [0.0, 0.5]],
+                "H": [[1.0], [0.0]],
+            }
+            for name, a in (("two inputs", 1.0), ("also two", 2.0))
+        ],
+    }
+    path = tmp_path / "spec.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    res = run("design", path, "--kappa", "2", "--quiet")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(run("design", path, "--kappa", "2", "--json").stdout)
+    for plant in out["plants"]:
+        line = next(s for s in res.stdout.splitlines() if s.strip().startswith(plant["name"]))
+        L = json.loads(line.split("L = ")[1].split(", K = ")[0])
+        assert np.shape(L) == (2, 2)
+        np.testing.assert_allclose(L, plant["L"], rtol=1e-5)
