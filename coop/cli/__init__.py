@@ -126,6 +126,7 @@ def _pool(workers: int):
             # of its result pipe
             processes = list((getattr(executor, "_processes", None) or {}).values())
             results = getattr(executor, "_result_queue", None)
+            manager = getattr(executor, "_executor_manager_thread", None)
             executor.shutdown(wait=False, cancel_futures=True)
             for process in processes:
                 process.terminate()
@@ -138,6 +139,11 @@ def _pool(workers: int):
             writer = getattr(results, "_writer", None)
             if writer is not None:
                 writer.close()
+            # ... and is waited for here: ending at the interpreter's exit, it raced CPython
+            # 3.11's exit hook, which then wrote to the pipe it was closing and printed
+            # "Exception ignored ... Bad file descriptor" after the command's one line
+            if manager is not None:
+                manager.join(WORKER_END)
 
 
 def _strict(value, path: str = ""):
