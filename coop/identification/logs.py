@@ -238,8 +238,8 @@ UNIT_FACTORS = {
     "s": {"ms": 1e-3, "us": 1e-6, "\u00b5s": 1e-6, "\u03bcs": 1e-6},
     "m": {"mm": 1e-3, "cm": 1e-2, "um": 1e-6, "\u00b5m": 1e-6, "\u03bcm": 1e-6},
     "rad": {"deg": np.pi / 180, "degrees": np.pi / 180, "\u00b0": np.pi / 180, "mrad": 1e-3},
-    "V": {"mv": 1e-3},
-    "N": {"kn": 1e3, "mn": 1e-3},
+    "V": {"mV": 1e-3},
+    "N": {"kN": 1e3, "mN": 1e-3},
 }
 
 
@@ -263,7 +263,8 @@ def _with_header_units(names: list[str], expected: dict, log: str):
         if col is None or col in out or col in names:  # the first column of a name is read
             continue
         known = UNIT_FACTORS.get(expected[col], {})
-        if unit.lower() != expected[col].lower() and unit.lower() not in known:
+        factor = {u.lower(): f for u, f in known.items()}.get(unit.lower())
+        if unit.lower() != expected[col].lower() and factor is None:
             if match["u"] is not None:  # voltage_cmd beside voltage_V: another signal, not a unit
                 continue
             raise InputError(
@@ -272,7 +273,7 @@ def _with_header_units(names: list[str], expected: dict, log: str):
                 + (f" or one of {', '.join(known)} (converted)" if known else ""),
                 f"unit '{unit}' in the header",
             )
-        out[k], factors[col] = col, known.get(unit.lower(), 1.0)
+        out[k], factors[col] = col, factor or 1.0
     return out, factors
 
 
@@ -285,8 +286,8 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     are skipped, and a last row cut short without a newline (a logger stopped mid-write) is not
     read as a sample. A header may state a column's unit in brackets, parentheses or after a
     slash, with spaces and capitals in its name (``Cart position [m]`` reads as
-    ``cart_position_m``, and so does ``cart_position_m``'s own form, ``cart_position_mm``); a
-    unit :data:`UNIT_FACTORS` lists is converted (``time [ms]``, ``angle [deg]``), another is
+    ``cart_position_m``), or in the logs' own form (``cart_position_mm``); a unit that
+    :data:`UNIT_FACTORS` lists is converted (``time [ms]``, ``angle [deg]``), another is
     refused naming the column.
 
     Examples
