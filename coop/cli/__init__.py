@@ -338,8 +338,7 @@ def cmd_compare(args) -> int:
     if kappa < 1:
         raise InputError("--kappa", "an integer >= 1", repr(args.kappa))
     if args.loss is not None:
-        with _options(**{"loss probability p": "--loss"}):
-            packet_loss.probability(args.loss)
+        packet_loss.probability(args.loss, "--loss")
     packet_loss.check_trials(args.trials, "--trials")
     validation.integer_at_least("--seed", args.seed, 0)
     validation.integer_at_least("--workers", args.workers, 1)

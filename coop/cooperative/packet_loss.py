@@ -67,8 +67,8 @@ CHUNK = 250
 MAX_TRIALS = 10_000_000
 
 
-def probability(p) -> float:
-    """A loss probability in ``[0, 1)``, or :class:`InputError` naming the loss probability.
+def probability(p, name: str = "loss probability p") -> float:
+    """A loss probability in ``[0, 1)``, or :class:`InputError` naming ``name``.
 
     Examples
     --------
@@ -83,9 +83,9 @@ def probability(p) -> float:
     try:
         p = float(p)
     except (TypeError, ValueError):
-        raise InputError("loss probability p", "a number in [0, 1)", repr(p)) from None
+        raise InputError(name, "a number in [0, 1)", repr(p)) from None
     if not np.isfinite(p) or not 0.0 <= p < 1.0:
-        raise InputError("loss probability p", "a number in [0, 1)", repr(p))
+        raise InputError(name, "a number in [0, 1)", repr(p))
     return p
 
 

@@ -57,7 +57,9 @@ def apply() -> None:
 
 
 def html(frame) -> str:
-    """``frame`` as pandas shows it in a notebook, with :data:`MISSING` where it has no value.
+    """``frame`` as pandas shows it in a notebook, with :data:`MISSING` where it has no value
+    (pandas' own notebook HTML fixes that cell to ``NaN``, with no option to change it, so this
+    calls ``to_html`` with the display options it reads).
 
     Examples
     --------
