@@ -15,6 +15,7 @@ __all__ = [
     "Infeasible",
     "ImplausibleModel",
     "NumericalError",
+    "OutOfMemory",
     "UnverifiedDesign",
 ]
 
@@ -179,6 +180,28 @@ class NumericalError(CoopError):
         self.what = what
         self.detail = detail
         super().__init__(f"{what}: {detail}")
+
+
+class OutOfMemory(CoopError):
+    """A problem needs more memory than this machine has free: refused before it is built or
+    solved (:mod:`coop.sdp.memory`), so the process is not aborted or killed without a word.
+
+    Examples
+    --------
+    >>> from coop.errors import OutOfMemory
+    >>> e = OutOfMemory("Theorem 4.2, p0", "19 GB", "10 GB", "an LMI of size 243")
+    >>> str(e)
+    'Theorem 4.2, p0: needs about 19 GB of memory for an LMI of size 243, more than the 10 GB free'
+    """
+
+    def __init__(self, problem: str, needed: str, free: str, what: str):
+        self.problem = problem
+        self.needed = needed
+        self.free = free
+        self.what = what
+        super().__init__(
+            f"{problem}: needs about {needed} of memory for {what}, more than the {free} free"
+        )
 
 
 class UnverifiedDesign(CoopError):

@@ -168,8 +168,10 @@ class _Cvxpy:
 class _Direct(conic.SDP):
     """Backend of :func:`_build` that assembles the conic data for Clarabel directly."""
 
-    bmat = staticmethod(conic.bmat)
     trace = staticmethod(conic.trace)
+
+    def bmat(self, blocks):
+        return conic.bmat(blocks, self.name)
 
 
 @dataclass

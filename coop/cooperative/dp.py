@@ -46,7 +46,14 @@ from coop import validation
 from coop.cooperative import codesign, periodic_lqr
 from coop.cooperative.analysis import Gains
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError, NumericalError, SolverFailure
+from coop.errors import (
+    CoopError,
+    Infeasible,
+    InputError,
+    NumericalError,
+    OutOfMemory,
+    SolverFailure,
+)
 from coop.sequences import no_sequence, require_period_serves_all, thesis_index, within_tie
 
 __all__ = [
@@ -84,9 +91,9 @@ def _lqr_task(args):
     for pattern in patterns:
         try:
             out.append((periodic_lqr.solve(sp, pattern), ""))
-        except NumericalError:
+        except (NumericalError, OutOfMemory):
             # not a property of the pattern: the whole problem's numbers (an
-            # overflowing cost)
+            # overflowing cost) or size
             raise
         except CoopError as exc:
             out.append((None, exc))
@@ -104,7 +111,7 @@ def _sdp_task(args):
         return codesign.theorem_4_2(
             sp, pattern, solver=solver, lqr=lqr, cost=cost, robust=robust
         ), ""
-    except NumericalError:
+    except (NumericalError, OutOfMemory):  # the whole problem's, not the pattern's
         raise
     except CoopError as exc:  # the error itself: a certified infeasibility or a solver failure
         return None, exc

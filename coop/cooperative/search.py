@@ -24,7 +24,7 @@ from coop.cooperative import codesign, laws, periodic_lqr
 from coop.cooperative import dp
 from coop.cooperative.dp import SearchResult, SearchStats, SequenceValue, gains_of
 from coop.cooperative.model import Network, base_pattern
-from coop.errors import CoopError, Infeasible, InputError, UnverifiedDesign
+from coop.errors import CoopError, Infeasible, InputError, OutOfMemory, UnverifiedDesign
 from coop.sdp import lmi
 from coop.sdp.lmi import BOUND_TOLERANCE, RELATIVE_TOLERANCE
 from coop.sequences import (
@@ -60,6 +60,8 @@ class _Cache:
             sp = self.net.plants[i]
             try:
                 self.lqr[key] = periodic_lqr.solve(sp.at_vertex(0) if self.robust else sp, pattern)
+            except OutOfMemory:  # the whole problem's size, not the pattern's outcome
+                raise
             except CoopError as exc:
                 self.lqr[key] = self.design[key] = exc
             else:
@@ -72,6 +74,8 @@ class _Cache:
                         cost=self.cost,
                         robust=self.robust,
                     )
+                except OutOfMemory:
+                    raise
                 except CoopError as exc:
                     self.design[key] = exc
         return self.lqr[key], self.design[key]

@@ -33,6 +33,7 @@ import numpy as np
 from scipy import sparse
 
 from coop.errors import Infeasible, SolverFailure
+from coop.sdp import memory
 from coop.sdp.lmi import CLARABEL_LADDER, climb
 
 #: The settings :meth:`SDP.solve` tries in order. The first turns Clarabel's iterative
@@ -139,8 +140,11 @@ class Affine:
         return c[0] + np.tensordot(x[: c.shape[0] - 1], c[1:], axes=1)
 
 
-def bmat(blocks) -> Affine:
+def bmat(blocks, name: str = "an LMI") -> Affine:
     """Block matrix of :class:`Affine` expressions and constant arrays (like ``numpy.block``).
+
+    Its dense coefficients are refused (:func:`coop.sdp.memory.require`, naming the problem
+    ``name``) if they would not fit in the free memory.
 
     Examples
     --------
@@ -151,6 +155,13 @@ def bmat(blocks) -> Affine:
     (2, 2)
     """
     rows = [[_coeff(b) for b in row] for row in blocks]
+    depth = max(c.shape[0] for row in rows for c in row)
+    size = (sum(row[0].shape[1] for row in rows), sum(c.shape[2] for c in rows[0]))
+    memory.require(
+        name,
+        8 * depth * size[0] * size[1],
+        f"its {size[0]} x {size[1]} coefficients over {depth - 1} variables (dense)",
+    )
     flat = _padded(*[c for row in rows for c in row])
     it = iter(flat)
     rows = [[next(it) for _ in row] for row in rows]
@@ -280,9 +291,19 @@ class SDP:
         )
 
     def solve(self) -> Solution:
-        """Solve with Clarabel, climbing :data:`LADDER` until ``Solved``."""
+        """Solve with Clarabel, climbing :data:`LADDER` until ``Solved``; refused with
+        :class:`~coop.errors.OutOfMemory` first if its estimated memory (:mod:`coop.sdp.memory`)
+        is more than is free."""
         import clarabel
 
+        sizes = [M.shape[0] for M in self.lmis]
+        triangles = sum(s * (s + 1) // 2 for s in sizes)
+        memory.require(
+            self.name,
+            3 * 8 * triangles * self.nv + memory.solver_bytes(sizes),
+            f"Clarabel's Newton system on LMIs of sizes {', '.join(map(str, sizes))} (it grows "
+            "as the fourth power of an LMI's size, and an LMI's size with the plant's states)",
+        )
         q, A, b, cones, q0 = self.data()
         P = sparse.csc_matrix((self.nv, self.nv))
         seconds = [0.0]

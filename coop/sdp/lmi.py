@@ -26,6 +26,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from coop.errors import Infeasible, InputError, SolverFailure
+from coop.sdp import memory
 
 
 class _LazyCvxpy:
@@ -285,6 +286,9 @@ def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) 
         The solver certified infeasibility.
     SolverFailure
         The solver raised, hit a limit, or returned an inaccurate status.
+    OutOfMemory
+        The solver's estimated memory (:mod:`coop.sdp.memory`) exceeds what is free; the
+        problem is not handed to it.
 
     Examples
     --------
@@ -299,6 +303,13 @@ def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) 
     coop.errors.Infeasible: P >= 0, P <= -I: infeasible (certified by CLARABEL)
     """
     solver = solver_name(solver)
+    sizes = [c.args[0].shape[0] for c in problem.constraints if isinstance(c, cp.constraints.PSD)]
+    memory.require(
+        name,
+        memory.solver_bytes(sizes),
+        f"the solver's Newton system on LMIs of sizes {', '.join(map(str, sizes))} (it grows as "
+        "the fourth power of an LMI's size)",
+    )
     try:
         with warnings.catch_warnings():
             # cvxpy warns about inaccurate solutions; the status is checked below instead

@@ -1,0 +1,86 @@
+"""Memory of one Theorem 4.2 SDP against ``coop.sdp.memory``'s estimate (the refusal of an SDP
+too large for the free memory rests on it).
+
+    .venv/bin/python benchmarks/sdp_memory.py [--states 10 15 20 30]
+
+For each state count ``n``: two seeded random stable plants of ``n`` states, one input, ``z = [x;
+u]``, h = 0.1 s, designed at kappa = 3 (the fast engine), each in a process of its own. The first
+SDP the search solves is measured: the dense coefficients of its LMIs and the process's resident
+memory just before Clarabel runs, and the process's peak after, whose difference is Clarabel's.
+Prints them beside the estimates ``coop.sdp.memory.solver_bytes`` (Clarabel) and what
+``SDP.solve`` refuses on (coefficients' conic data plus Clarabel), and stops after that SDP.
+Not a test: the figures depend on the allocator and the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+
+CHILD = r"""
+import json, resource, sys
+import numpy as np
+import coop
+from coop.cooperative.model import network, plant
+from coop.sdp import conic, memory
+
+n = int(sys.argv[1])
+rng = np.random.default_rng(0)
+plants = []
+for i in range(2):
+    A = rng.normal(size=(n, n)) / np.sqrt(n) - 0.5 * np.eye(n)
+    C = np.vstack([np.eye(n), np.zeros((1, n))])
+    D = np.vstack([np.zeros((n, 1)), [[1.0]]])
+    plants.append(plant(A, rng.normal(size=(n, 1)), C, D, rng.normal(size=(n, 1)), name=f"p{i}"))
+net = network(plants, h=0.1)
+solve = conic.SDP.solve
+
+
+def measured(self):
+    sizes = [M.shape[0] for M in self.lmis]
+    page = resource.getpagesize()
+    before = int(open("/proc/self/statm").read().split()[1]) * page
+    solve(self)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    t = sum(s * (s + 1) // 2 for s in sizes)
+    print(json.dumps({
+        "n": n, "sizes": sizes, "variables": self.nv,
+        "coefficients": sum(M.coeff.nbytes for M in self.lmis),
+        "resident_before_solver": before, "solver_measured": peak - before,
+        "solver_estimate": memory.solver_bytes(sizes),
+        "refused_above": 3 * 8 * t * self.nv + memory.solver_bytes(sizes),
+    }))
+    raise SystemExit(0)
+
+
+conic.SDP.solve = measured
+coop.design(net, 3)
+"""
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--states", type=int, nargs="+", default=[10, 15, 20, 30])
+    args = ap.parse_args(argv)
+    print(
+        f"{'n':>3} {'LMI sizes':>14} {'coeff MB':>9} {'Clarabel MB':>12} {'estimate MB':>12} "
+        f"{'est/meas':>9}"
+    )
+    for n in args.states:
+        res = subprocess.run([sys.executable, "-c", CHILD, str(n)], capture_output=True, text=True)
+        if res.returncode != 0:
+            print(f"{n:>3} failed: {res.stderr.strip().splitlines()[-1:]}")
+            continue
+        r = json.loads(res.stdout.strip().splitlines()[-1])
+        print(
+            f"{n:>3} {','.join(map(str, r['sizes'])):>14} {r['coefficients'] / 1e6:>9.0f} "
+            f"{r['solver_measured'] / 1e6:>12.0f} {r['solver_estimate'] / 1e6:>12.0f} "
+            f"{r['solver_estimate'] / max(r['solver_measured'], 1):>9.2f}"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,141 @@
+"""An SDP too large for the free memory is refused in one line before it is built or solved
+(``coop.sdp.memory``), where before Clarabel aborted the process (``memory allocation of
+153266560 bytes failed``, signal 6) or the kernel killed it.
+
+Expected outcomes were written before the runs: the estimate is the formula of the module's
+docstring (an identity: each LMI's dense Newton block and its factor, 8 bytes an entry); an
+estimate above the free memory raises ``OutOfMemory`` naming the problem, through every search
+that solves SDPs (it is the whole problem's size, not one pattern's or sequence's outcome); the
+command line exits 1 with one line.
+"""
+
+import resource
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import coop
+from coop.errors import CoopError, OutOfMemory
+from coop.examples import two_integrators
+from coop.sdp import memory
+
+from tests.conftest import ROOT, coop_in_process
+
+
+def test_the_estimate_is_two_dense_newton_blocks_of_each_lmi():
+    """Identity: an LMI of size s has t = s(s+1)/2 free entries, its block t^2 of 8 bytes, held
+    twice (the block and its factor)."""
+    assert memory.solver_bytes([2]) == 16 * 3**2
+    assert memory.solver_bytes([2, 3]) == 16 * (3**2 + 6**2)
+    assert memory.solver_bytes([]) == 0
+
+
+def test_an_estimate_above_the_free_memory_is_refused_and_one_below_is_not(monkeypatch):
+    monkeypatch.setattr(memory, "free_bytes", lambda: 10**9)
+    memory.require("p", 10**9, "x")  # equal: fits
+    with pytest.raises(OutOfMemory, match=r"^p: needs about 1 GB of memory for x, more than "):
+        memory.require("p", 10**9 + 1, "x")
+    monkeypatch.setattr(memory, "free_bytes", lambda: None)  # not known: nothing is refused
+    memory.require("p", 10**18, "x")
+    monkeypatch.setattr(memory, "free_bytes", lambda: 0)
+    memory.require("p", memory.FLOOR - 1, "x")  # below the floor: not checked
+
+
+def test_the_free_memory_is_at_most_what_ulimit_leaves():
+    """In a process limited to 3 GB of address space, the free memory is below 3 GB."""
+    limit = 3 * 10**9
+
+    def cap():
+        resource.setrlimit(resource.RLIMIT_AS, (limit, resource.RLIM_INFINITY))
+
+    code = "from coop.sdp.memory import free_bytes; print(free_bytes())"
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, preexec_fn=cap, cwd=ROOT
+    )
+    assert res.returncode == 0, res.stderr
+    assert 0 < int(res.stdout) < limit
+
+
+@pytest.fixture
+def nothing_free(monkeypatch):
+    """Every SDP's estimate, however small, is above the free memory."""
+    monkeypatch.setattr(memory, "FLOOR", 0)
+    monkeypatch.setattr(memory, "free_bytes", lambda: 0)
+
+
+@pytest.mark.parametrize("engine", ["fast", "exhaustive"])
+def test_a_design_that_does_not_fit_is_refused_naming_its_sdp(nothing_free, engine):
+    """Not 'no sequence is feasible': the searches pass the refusal on."""
+    with pytest.raises(OutOfMemory, match=r"^Theorem 4\.2, .*: needs about .* more than the"):
+        coop.design(two_integrators(), 2, engine=engine)
+
+
+def test_a_switched_search_that_does_not_fit_is_refused(nothing_free):
+    """Chapter 2's LMIs go through cvxpy (coop.sdp.lmi.solve), refused there."""
+    system = coop.switched_system([[[0.5]], [[0.6]]], [[[1.0]], [[1.0]]], [[1.0]])
+    with pytest.raises(OutOfMemory, match="Newton system"):
+        coop.corollary_2_1_search(system, 2)
+
+
+def test_the_refusal_is_a_coop_error(nothing_free):
+    with pytest.raises(CoopError):
+        coop.design(two_integrators(), 2)
+
+
+def test_the_command_line_says_it_in_one_line_with_exit_1(nothing_free):
+    res = coop_in_process(
+        "design", ROOT / "data" / "specs" / "chapter4_academic.yaml", "--kappa", "2", "--quiet"
+    )
+    assert res.returncode == 1
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "needs about" in lines[0] and "free" in lines[0], res.stderr
+
+
+def _big_spec(path, n):
+    """Two random stable plants of ``n`` states with an input weight (the seed is fixed)."""
+    import json
+
+    rng = np.random.default_rng(0)
+    plants = []
+    for i in range(2):
+        A = rng.normal(size=(n, n)) / np.sqrt(n) - 0.5 * np.eye(n)
+        C = np.vstack([np.eye(n), np.zeros((1, n))])
+        D = np.vstack([np.zeros((n, 1)), [[1.0]]])
+        plants.append(
+            {
+                "name": f"p{i}",
+                "A": A.tolist(),
+                "B": rng.normal(size=(n, 1)).tolist(),
+                "C": C.tolist(),
+                "D": D.tolist(),
+                "H": rng.normal(size=(n, 1)).tolist(),
+            }
+        )
+    path.write_text(json.dumps({"h": 0.1, "plants": plants}))
+    return path
+
+
+@pytest.mark.slow
+def test_a_design_too_large_for_ulimit_ends_in_one_line_not_an_abort(tmp_path):
+    """End to end, as observed before the change: two plants of 30 states at kappa = 3 under
+    ``ulimit -v 1.7 GB`` build their SDP, and Clarabel's allocation failed with signal 6 and
+    Rust's line. Now: exit 1 with one line about memory."""
+    spec = _big_spec(tmp_path / "big.json", 30)
+    limit = 1_700_000 * 1024
+
+    def cap():
+        resource.setrlimit(resource.RLIMIT_AS, (limit, resource.RLIM_INFINITY))
+
+    res = subprocess.run(
+        [sys.executable, "-m", "coop", "design", str(spec), "--kappa", "3", "--quiet"],
+        capture_output=True,
+        text=True,
+        preexec_fn=cap,
+        cwd=ROOT,
+        timeout=600,
+    )
+    assert res.returncode == 1, (res.returncode, res.stderr)
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "memory" in lines[0], res.stderr
