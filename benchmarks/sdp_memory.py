@@ -6,9 +6,10 @@ too large for the free memory rests on it).
 For each state count ``n``: two seeded random stable plants of ``n`` states, one input, ``z = [x;
 u]``, h = 0.1 s, designed at kappa = 3 (the fast engine), each in a process of its own. The first
 SDP the search solves is measured: the dense coefficients of its LMIs and the process's resident
-memory just before Clarabel runs, and the process's peak after, whose difference is Clarabel's.
-Prints them beside the estimates ``coop.sdp.memory.solver_bytes`` (Clarabel) and what
-``SDP.solve`` refuses on (coefficients' conic data plus Clarabel), and stops after that SDP.
+memory just before Clarabel runs, and the process's peak after, whose difference is Clarabel's
+(and the same of the virtual size, which is what ``ulimit -v`` limits).
+Prints them beside the estimate ``coop.sdp.memory.solver_bytes``, on which ``SDP.solve``
+refuses (its constant is fitted to these measurements), and stops after that SDP.
 Not a test: the figures depend on the allocator and the machine.
 """
 
@@ -41,16 +42,18 @@ solve = conic.SDP.solve
 def measured(self):
     sizes = [M.shape[0] for M in self.lmis]
     page = resource.getpagesize()
-    before = int(open("/proc/self/statm").read().split()[1]) * page
+    statm = open("/proc/self/statm").read().split()
+    before, virtual = int(statm[1]) * page, int(statm[0]) * page
     solve(self)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    t = sum(s * (s + 1) // 2 for s in sizes)
+    status = dict(line.split(":", 1) for line in open("/proc/self/status"))
+    virtual_peak = int(status["VmPeak"].split()[0]) * 1024
     print(json.dumps({
         "n": n, "sizes": sizes, "variables": self.nv,
         "coefficients": sum(M.coeff.nbytes for M in self.lmis),
         "resident_before_solver": before, "solver_measured": peak - before,
+        "solver_virtual": virtual_peak - virtual,
         "solver_estimate": memory.solver_bytes(sizes),
-        "refused_above": 3 * 8 * t * self.nv + memory.solver_bytes(sizes),
     }))
     raise SystemExit(0)
 
@@ -65,8 +68,8 @@ def main(argv=None) -> int:
     ap.add_argument("--states", type=int, nargs="+", default=[10, 15, 20, 30])
     args = ap.parse_args(argv)
     print(
-        f"{'n':>3} {'LMI sizes':>14} {'coeff MB':>9} {'Clarabel MB':>12} {'estimate MB':>12} "
-        f"{'est/meas':>9}"
+        f"{'n':>3} {'LMI sizes':>14} {'coeff MB':>9} {'Clarabel MB':>12} {'virtual MB':>11} "
+        f"{'estimate MB':>12} {'est/meas':>9}"
     )
     for n in args.states:
         res = subprocess.run([sys.executable, "-c", CHILD, str(n)], capture_output=True, text=True)
@@ -76,7 +79,8 @@ def main(argv=None) -> int:
         r = json.loads(res.stdout.strip().splitlines()[-1])
         print(
             f"{n:>3} {','.join(map(str, r['sizes'])):>14} {r['coefficients'] / 1e6:>9.0f} "
-            f"{r['solver_measured'] / 1e6:>12.0f} {r['solver_estimate'] / 1e6:>12.0f} "
+            f"{r['solver_measured'] / 1e6:>12.0f} {r['solver_virtual'] / 1e6:>11.0f} "
+            f"{r['solver_estimate'] / 1e6:>12.0f} "
             f"{r['solver_estimate'] / max(r['solver_measured'], 1):>9.2f}"
         )
     return 0

@@ -297,10 +297,9 @@ class SDP:
         import clarabel
 
         sizes = [M.shape[0] for M in self.lmis]
-        triangles = sum(s * (s + 1) // 2 for s in sizes)
-        memory.require(
+        memory.require(  # measured with the conic data's assembly below (benchmarks/sdp_memory.py)
             self.name,
-            3 * 8 * triangles * self.nv + memory.solver_bytes(sizes),
+            memory.solver_bytes(sizes),
             f"Clarabel's Newton system on LMIs of sizes {', '.join(map(str, sizes))} (it grows "
             "as the fourth power of an LMI's size, and an LMI's size with the plant's states)",
         )

@@ -10,20 +10,32 @@ the process (``memory allocation of 153266560 bytes failed``, signal 6), or the 
 it, without a word. So an SDP whose estimate does not fit is refused before it is solved, with
 :class:`~coop.errors.OutOfMemory` naming the problem, the estimate and what is free.
 
-The estimates are of the order, not to the byte: :func:`solver_bytes` is ``16 * sum t^2``
-bytes (a block and its factor, 8 bytes an entry), which measured 1.1 to 1.4 times Clarabel's
-peak on the SDPs of plants of 10 to 30 states, so it errs toward refusing.
+The estimate is of the order, not to the byte: :func:`solver_bytes` is ``12 * sum t^2``
+bytes, a constant fitted to what Clarabel took on the first SDP of plants of 10 to 30 states
+(its peak over the resident memory before it ran, the conic data's assembly included): 0.85 to
+1.05 times the measured, the lower ratios at the smaller sizes, where the fixed overheads
+weigh and the :data:`FLOOR` keeps the check away. (The KKT matrix and its factor hold each
+block's triangle, ``t^2/2`` entries of 8 bytes each, and the solver a workspace besides.)
 """
 
 from __future__ import annotations
 
 import os
-import resource
 from collections.abc import Sequence
+
+try:
+    import resource
+except ImportError:  # not on Windows: no address-space limit to read there
+    resource = None
 
 from coop.errors import OutOfMemory
 
-__all__ = ["FLOOR", "free_bytes", "solver_bytes", "require"]
+__all__ = ["ADDRESS_RESERVE", "FLOOR", "free_bytes", "solver_bytes", "require"]
+
+#: Address space a solve reserves beyond the memory it uses (malloc arenas, threads' stacks):
+#: Clarabel's virtual size grew 140 to 200 MB more than its resident memory on the SDPs of
+#: ``benchmarks/sdp_memory.py``, which counts only under ``ulimit -v`` (256 MiB).
+ADDRESS_RESERVE = 2**28
 
 #: Estimates below this many bytes are not checked: the free memory is not read for the
 #: hundreds of small SDPs of a search (64 MiB, far below any machine that runs the rest).
@@ -45,7 +57,10 @@ def _meminfo_available() -> int | None:
 
 
 def _address_space_left() -> int | None:
-    """What ``ulimit -v`` (``RLIMIT_AS``) leaves this process, if it is set."""
+    """What ``ulimit -v`` (``RLIMIT_AS``) leaves this process, if it is set, less
+    :data:`ADDRESS_RESERVE`."""
+    if resource is None:
+        return None
     soft, _ = resource.getrlimit(resource.RLIMIT_AS)
     if soft == resource.RLIM_INFINITY:
         return None
@@ -54,12 +69,13 @@ def _address_space_left() -> int | None:
             used = int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
     except (OSError, ValueError, IndexError):
         return soft
-    return max(0, soft - used)
+    return max(0, soft - used - ADDRESS_RESERVE)
 
 
 def free_bytes() -> int | None:
     """Memory this process can still take: the system's available memory, or less if a limit
-    on the address space (``ulimit -v``) leaves less; ``None`` where neither is known.
+    on the address space (``ulimit -v``, less :data:`ADDRESS_RESERVE`) leaves less; ``None``
+    where neither is known.
 
     Examples
     --------
@@ -73,16 +89,16 @@ def free_bytes() -> int | None:
 
 
 def solver_bytes(sizes: Sequence[int]) -> int:
-    """Estimated memory [bytes] of an interior-point step on LMIs of these sizes: ``16 * sum
-    t^2``, ``t = s(s + 1)/2`` (module docstring).
+    """Estimated memory [bytes] of an interior-point step on LMIs of these sizes: ``12 * sum
+    t^2``, ``t = s(s + 1)/2`` (module docstring: a fitted constant).
 
     Examples
     --------
     >>> from coop.sdp.memory import solver_bytes
-    >>> round(solver_bytes([243]) / 1e9, 1)  # an LMI of size 243: about 14 GB
-    14.1
+    >>> round(solver_bytes([243]) / 1e9, 1)  # an LMI of size 243: about 11 GB
+    10.5
     """
-    return sum(16 * (s * (s + 1) // 2) ** 2 for s in sizes)
+    return sum(12 * (s * (s + 1) // 2) ** 2 for s in sizes)
 
 
 def _gb(nbytes: int) -> str:

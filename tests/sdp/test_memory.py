@@ -3,7 +3,7 @@
 153266560 bytes failed``, signal 6) or the kernel killed it.
 
 Expected outcomes were written before the runs: the estimate is the formula of the module's
-docstring (an identity: each LMI's dense Newton block and its factor, 8 bytes an entry); an
+docstring (an identity; its constant is a fit to measurements, benchmarks/sdp_memory.py); an
 estimate above the free memory raises ``OutOfMemory`` naming the problem, through every search
 that solves SDPs (it is the whole problem's size, not one pattern's or sequence's outcome); the
 command line exits 1 with one line.
@@ -24,11 +24,11 @@ from coop.sdp import memory
 from tests.conftest import ROOT, coop_in_process
 
 
-def test_the_estimate_is_two_dense_newton_blocks_of_each_lmi():
-    """Identity: an LMI of size s has t = s(s+1)/2 free entries, its block t^2 of 8 bytes, held
-    twice (the block and its factor)."""
-    assert memory.solver_bytes([2]) == 16 * 3**2
-    assert memory.solver_bytes([2, 3]) == 16 * (3**2 + 6**2)
+def test_the_estimate_grows_with_each_lmis_dense_newton_block():
+    """Identity of the formula: an LMI of size s has t = s(s+1)/2 free entries and a Newton
+    block of t^2, at the module's fitted 12 bytes an entry."""
+    assert memory.solver_bytes([2]) == 12 * 3**2
+    assert memory.solver_bytes([2, 3]) == 12 * (3**2 + 6**2)
     assert memory.solver_bytes([]) == 0
 
 
