@@ -177,7 +177,26 @@ def _emit(args, out: dict, render) -> int:
         print(json.dumps(clean, indent=1, allow_nan=False))
     else:
         render(out)
+        if out.get("units_converted"):
+            print("units converted:")
+            for log, columns in out["units_converted"].items():
+                print(
+                    f"  {log}: "
+                    + ", ".join(
+                        f"{col} from '{c['header']}' (x {c['factor']:g})"
+                        for col, c in columns.items()
+                    )
+                )
     return 0
+
+
+def _units_converted(paths, kind: str) -> dict:
+    """The logs among ``paths`` (as given) whose headers stated another unit, and how each such
+    column was converted (:func:`coop.identification.logs.converted_units`)."""
+    from coop.identification import logs
+
+    found = {str(p): logs.converted_units(p, logs.KINDS[kind]) for p in paths}
+    return {p: columns for p, columns in found.items() if columns}
 
 
 def cmd_switched(args) -> int:
@@ -226,7 +245,9 @@ def _identify_suspension(args) -> int:
             Ms=args.Ms,
             friction=False if args.no_friction else (args.friction or None),
         )
-    return _emit(args, fit.to_dict(), report.suspension)
+    out = fit.to_dict()
+    out["units_converted"] = _units_converted(args.logs + args.validate, "suspension")
+    return _emit(args, out, report.suspension)
 
 
 def _identify_ip02(args) -> int:
@@ -241,7 +262,9 @@ def _identify_ip02(args) -> int:
         fit = cart_pendulum.identify_cart_pendulum(
             args.logs, args.validate, sheet=args.sheet, hold=args.hold, held_value=held
         )
-    return _emit(args, fit.to_dict(), report.ip02_run)
+    out = fit.to_dict()
+    out["units_converted"] = _units_converted(args.logs + args.validate, "ip02")
+    return _emit(args, out, report.ip02_run)
 
 
 def cmd_identify(args) -> int:
@@ -263,7 +286,9 @@ def cmd_identify(args) -> int:
                 args.added_mass,
                 **_given(method=args.method),
             )
-        return _emit(args, res.to_dict(), report.car)
+        out = res.to_dict()
+        out["units_converted"] = _units_converted(args.without_mass + args.with_mass, "car")
+        return _emit(args, out, report.car)
     else:
         if len(args.logs) != 1:
             raise InputError(
@@ -278,7 +303,9 @@ def cmd_identify(args) -> int:
                 t_max=args.t_max,
                 **_given(method=args.method),
             )
-        return _emit(args, res.to_dict(), report.pendulum)
+        out = res.to_dict()
+        out["units_converted"] = _units_converted(args.logs, "pendulum")
+        return _emit(args, out, report.pendulum)
 
 
 ARTEFACTS = (

@@ -18,6 +18,7 @@ sidecar.
 from __future__ import annotations
 
 import codecs
+import csv
 import hashlib
 import io
 import json
@@ -40,6 +41,7 @@ __all__ = [
     "write",
     "read",
     "read_columns",
+    "converted_units",
     "sample_period",
 ]
 
@@ -277,6 +279,50 @@ def _with_header_units(names: list[str], expected: dict, log: str):
     return out, factors
 
 
+def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
+    """``(text bytes, encoding, lines skipped before the header, header, separator)`` of a log,
+    as :func:`read_columns` reads it."""
+    raw = _text_bytes(path, path.read_bytes())
+    encoding = _encoding(raw)
+    head = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()
+    # lines before the header that are blank or start with '#' (a logger's notes) are skipped
+    skip = next((i for i, line in enumerate(head) if line.strip() and line[0] != "#"), 0)
+    header = head[skip] if head else ""
+    # a log exported with ';' (and decimal commas, as spreadsheets in many locales write it) or
+    # with tabs reads as one with ','; spaces after the separators are dropped
+    return raw, encoding, skip, header, max(",;\t", key=header.count)
+
+
+def converted_units(path: str | Path, expected: dict) -> dict:
+    """The columns of a log that :func:`read_columns` reads converted, because its header
+    states another unit :data:`UNIT_FACTORS` lists: column -> ``{"header": as written,
+    "factor": what its values were multiplied by}``; empty for a log in the expected units.
+    Read the log with :func:`read_columns` first: this reads only its header, and validates
+    nothing more.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from coop.identification import logs
+    >>> path = Path(tempfile.mkdtemp()) / "run.csv"
+    >>> _ = path.write_text("time [ms],Pendulum angle (deg)\\n0,1\\n10,2\\n20,3\\n")
+    >>> logs.read_columns(path, logs.KINDS["pendulum"]).iloc[1].round(4).tolist()
+    [0.01, 0.0349]
+    >>> logs.converted_units(path, logs.KINDS["pendulum"])["time_s"]
+    {'header': 'time [ms]', 'factor': 0.001}
+    """
+    path = Path(path)
+    _, _, _, header, sep = _layout(path)
+    written = [name.strip() for name in next(csv.reader([header], delimiter=sep), [])]
+    names, factors = _with_header_units(written, expected, path.name)
+    return {
+        col: {"header": was, "factor": factors[col]}
+        for was, col in zip(written, names)
+        if factors.get(col, 1.0) != 1.0 and was != col
+    }
+
+
 def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
     :func:`read` does for the fixed kinds; the columns come back in that order. The separator is
@@ -348,15 +394,7 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
                 "the SHA-256 recorded in its sidecar",
                 "a different checksum (the CSV changed after its sidecar was written)",
             )
-    raw = _text_bytes(path, path.read_bytes())
-    encoding = _encoding(raw)
-    head = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()
-    # lines before the header that are blank or start with '#' (a logger's notes) are skipped
-    skip = next((i for i, line in enumerate(head) if line.strip() and line[0] != "#"), 0)
-    header = head[skip] if head else ""
-    # a log exported with ';' (and decimal commas, as spreadsheets in many locales write it) or
-    # with tabs reads as one with ','; spaces after the separators are dropped
-    sep = max(",;\t", key=header.count)
+    raw, encoding, skip, header, sep = _layout(path)
     last = raw[-4096:].decode(encoding, errors="replace").rsplit("\n", 1)[-1]
     # a logger stopped in the middle of a row leaves it short, without a newline: not a sample
     cut_short = last.strip() != "" and last.count(sep) < header.count(sep)

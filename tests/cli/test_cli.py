@@ -721,3 +721,55 @@ def test_a_multi_input_gain_is_printed_on_one_line_as_the_json_has_it(tmp_path):
         L = json.loads(line.split("L = ")[1].split(", K = ")[0])
         assert np.shape(L) == (2, 2)
         np.testing.assert_allclose(L, plant["L"], rtol=1e-5)
+
+
+def _in_ms(src: Path, dst: Path) -> str:
+    """``src`` rewritten with its time column in milliseconds, as the header then says."""
+    lines = src.read_text().splitlines()
+    names = lines[0].split(",")
+    assert names[0] == "time_s"
+    rows = [line.split(",") for line in lines[1:]]
+    body = "\n".join(",".join([repr(float(r[0]) * 1e3)] + r[1:]) for r in rows)
+    dst.write_text(",".join(["time [ms]"] + names[1:]) + "\n" + body + "\n")
+    return str(dst)
+
+
+_IP02 = ROOT / "data" / "ip02"
+_CONVERTED_KINDS = {
+    "car": lambda d: [
+        "--without-mass",
+        _in_ms(_IP02 / "car_2.5V.csv", d / "a.csv"),
+        str(_IP02 / "car_3.0V.csv"),
+        "--with-mass",
+        _in_ms(_IP02 / "car_2.5V_mass.csv", d / "b.csv"),
+        str(_IP02 / "car_3.0V_mass.csv"),
+    ],
+    "pendulum": lambda d: [_in_ms(_IP02 / "pendulum_free.csv", d / "a.csv")],
+    "ip02": lambda d: [
+        _in_ms(
+            ROOT / "data" / "real" / "ip02_dfki" / "converted" / "167332dirtran.csv", d / "a.csv"
+        ),
+        "--sheet",
+        "sheet-medium",
+    ],
+}
+
+
+@pytest.mark.parametrize("what", sorted(_CONVERTED_KINDS))
+def test_a_log_read_in_other_units_is_reported_as_converted(tmp_path, what):
+    """A log whose header gives the time in ms (converted on reading, 01d274d) is reported under
+    ``units_converted`` with its header and factor (1e-3, the definition of a millisecond), in
+    the JSON and in the text; the logs in the expected units are not listed. Failed on the old
+    code, which did not say which columns it had converted."""
+    args = _CONVERTED_KINDS[what](tmp_path)
+    res = run("identify", what, *args, "--json")
+    assert res.returncode == 0, res.stderr
+    converted = json.loads(res.stdout)["units_converted"]
+    expected = {a for a in args if a.startswith(str(tmp_path))}
+    assert set(converted) == expected
+    for columns in converted.values():
+        assert columns == {"time_s": {"header": "time [ms]", "factor": 0.001}}
+    text = run("identify", what, *args)
+    assert text.returncode == 0, text.stderr
+    assert "units converted:" in text.stdout
+    assert "time_s from 'time [ms]' (x 0.001)" in text.stdout

@@ -307,6 +307,24 @@ def test_a_header_in_another_unit_is_read_in_the_expected_one(tmp_path, header, 
     same = logs.read(_write_bytes(tmp_path / "run.csv", text.encode()), "ip02")
     assert list(same.columns) == list(plain.columns)
     np.testing.assert_allclose(same.to_numpy(), plain.to_numpy(), rtol=1e-13, atol=1e-15)
+    # and each converted column is reported with its header as written and its factor (the
+    # inverse of the test's scale); a column already in its unit is not
+    converted = logs.converted_units(tmp_path / "run.csv", logs.KINDS["ip02"])
+    written = header.split(",")
+    expected = {
+        col: (was, 1 / scale)
+        for col, was, scale in zip(plain.columns, written, scales)
+        if scale != 1
+    }
+    assert set(converted) == set(expected)
+    for col, (was, factor) in expected.items():
+        assert converted[col]["header"] == was
+        assert converted[col]["factor"] == pytest.approx(factor, rel=1e-15)
+
+
+def test_a_log_in_the_expected_units_reports_no_conversion():
+    assert logs.converted_units(REAL_RUN, logs.KINDS["ip02"]) == {}
+    assert logs.converted_units(CAR, logs.KINDS["car"]) == {}
 
 
 @pytest.mark.parametrize(
