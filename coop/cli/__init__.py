@@ -404,6 +404,8 @@ def cmd_analyze_log(args) -> int:
         "h": net.h,
         "served_fraction": [float(np.mean(log.sigma == i)) for i in range(net.N)],
     }
+    converted = logs.converted_units(args.log, {"time_s": "s"})  # the only column with a unit
+    out["units_converted"] = {str(args.log): converted} if converted else {}
     if args.design:
         seq, gains = spec_io.design_law(
             spec_io.load_design(args.design, "--design"), net, "--design"

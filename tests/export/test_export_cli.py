@@ -244,6 +244,24 @@ def test_a_lab_2_log_gives_its_measured_cost_through_the_command(design_json, tm
     )
     one_line_error(run("analyze", SPEC, "--log", tmp_path / "slow.csv"), "time_s", "h = 0.01")
     one_line_error(run("analyze", SPEC, "--log", path, "--sequence", "1,2"), "--log")
+    # the time in milliseconds, as the header says: the same cost, and the conversion reported
+    assert out["units_converted"] == {}
+    for r in rows:
+        r[0] = repr(float(r[0]) / 2 * 1e3)
+    (tmp_path / "ms.csv").write_text(
+        "time [ms],"
+        + text[0].split(",", 1)[1]
+        + "\n"
+        + "\n".join(",".join(r) for r in rows)
+        + "\n"
+    )
+    res = run("analyze", SPEC, "--log", tmp_path / "ms.csv", "--json")
+    assert res.returncode == 0, res.stderr
+    ms = json.loads(res.stdout)
+    assert ms["measured_cost"] == pytest.approx(out["measured_cost"], rel=1e-12)
+    assert ms["units_converted"] == {
+        str(tmp_path / "ms.csv"): {"time_s": {"header": "time [ms]", "factor": 0.001}}
+    }
 
 
 def test_a_real_loops_lab_2_log_jitters_and_an_overflowing_one_is_named(design_json, tmp_path):
