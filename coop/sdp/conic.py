@@ -296,13 +296,8 @@ class SDP:
         is more than is free."""
         import clarabel
 
-        sizes = [M.shape[0] for M in self.lmis]
-        memory.require(  # measured with the conic data's assembly below (benchmarks/sdp_memory.py)
-            self.name,
-            memory.solver_bytes(sizes),
-            f"Clarabel's Newton system on LMIs of sizes {', '.join(map(str, sizes))} (it grows "
-            "as the fourth power of an LMI's size, and an LMI's size with the plant's states)",
-        )
+        # the estimate was measured with the conic data's assembly below (benchmarks/sdp_memory.py)
+        memory.require_solve(self.name, [M.shape[0] for M in self.lmis], "Clarabel")
         q, A, b, cones, q0 = self.data()
         P = sparse.csc_matrix((self.nv, self.nv))
         seconds = [0.0]

@@ -303,12 +303,10 @@ def solve(problem: cp.Problem, name: str, solver: str | None = None, **options) 
     coop.errors.Infeasible: P >= 0, P <= -I: infeasible (certified by CLARABEL)
     """
     solver = solver_name(solver)
-    sizes = [c.args[0].shape[0] for c in problem.constraints if isinstance(c, cp.constraints.PSD)]
-    memory.require(
+    memory.require_solve(
         name,
-        memory.solver_bytes(sizes),
-        f"the solver's Newton system on LMIs of sizes {', '.join(map(str, sizes))} (it grows as "
-        "the fourth power of an LMI's size)",
+        [c.args[0].shape[0] for c in problem.constraints if isinstance(c, cp.constraints.PSD)],
+        solver,
     )
     try:
         with warnings.catch_warnings():

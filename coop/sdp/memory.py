@@ -30,7 +30,7 @@ except ImportError:  # not on Windows: no address-space limit to read there
 
 from coop.errors import OutOfMemory
 
-__all__ = ["ADDRESS_RESERVE", "FLOOR", "free_bytes", "solver_bytes", "require"]
+__all__ = ["ADDRESS_RESERVE", "FLOOR", "free_bytes", "solver_bytes", "require", "require_solve"]
 
 #: Address space a solve reserves beyond the memory it uses (malloc arenas, threads' stacks):
 #: Clarabel's virtual size grew 140 to 200 MB more than its resident memory on the SDPs of
@@ -140,3 +140,20 @@ def require(problem: str, nbytes: int, what: str) -> None:
     free = free_bytes()
     if free is not None and nbytes > free:
         raise OutOfMemory(problem, _gb(nbytes), _gb(free), what)
+
+
+def require_solve(problem: str, sizes: Sequence[int], solver: str = "the solver") -> None:
+    """:func:`require` for an interior-point solve on LMIs of ``sizes`` (:func:`solver_bytes`),
+    the one check before :mod:`coop.sdp.lmi` and :mod:`coop.sdp.conic` hand an SDP over.
+
+    Examples
+    --------
+    >>> from coop.sdp.memory import require_solve
+    >>> require_solve("an example", [10, 20])  # a few hundred kB: fits
+    """
+    require(
+        problem,
+        solver_bytes(sizes),
+        f"{solver}'s Newton system on LMIs of sizes {', '.join(map(str, sizes))} (it grows as "
+        "the fourth power of an LMI's size, and an LMI's size with the plants' states)",
+    )
