@@ -24,17 +24,13 @@ CHILD = r"""
 import json, resource, sys
 import numpy as np
 import coop
-from coop.cooperative.model import network, plant
+from coop.cooperative.model import network
+from coop.examples import random_plant
 from coop.sdp import conic, memory
 
 n = int(sys.argv[1])
 rng = np.random.default_rng(0)
-plants = []
-for i in range(2):
-    A = rng.normal(size=(n, n)) / np.sqrt(n) - 0.5 * np.eye(n)
-    C = np.vstack([np.eye(n), np.zeros((1, n))])
-    D = np.vstack([np.zeros((n, 1)), [[1.0]]])
-    plants.append(plant(A, rng.normal(size=(n, 1)), C, D, rng.normal(size=(n, 1)), name=f"p{i}"))
+plants = [random_plant(rng, n, f"p{i}", scale=1 / np.sqrt(n), shift=-0.5) for i in range(2)]
 net = network(plants, h=0.1)
 solve = conic.SDP.solve
 

@@ -152,12 +152,16 @@ def two_integrators_spec(h: float = 0.1) -> dict:
     }
 
 
-def random_plant(rng: np.random.Generator, n: int = 2, name: str = "p") -> Plant:
+def random_plant(
+    rng: np.random.Generator, n: int = 2, name: str = "p", scale: float = 1.0, shift: float = 0.0
+) -> Plant:
     """A random ``n``-state, one-input plant with ``z = [x; u]`` (``C = [I; 0]``, ``D = [0; 1]``).
 
     Beyond the thesis: small, well-scaled cases on which even the literal LMIs (4.29)-(4.31)
     solve, used by the tests and the benchmarks. ``A``, ``B`` and ``H`` are drawn from ``rng``
-    in that order, each standard normal.
+    in that order, each standard normal, and ``A`` is then ``scale A + shift I`` (with
+    ``scale = 1/sqrt(n)`` and ``shift = -0.5`` its eigenvalues lie in a disc of radius about 1
+    around -0.5 whatever ``n``: a large plant of moderate speed, ``benchmarks/sdp_memory.py``).
 
     Examples
     --------
@@ -166,7 +170,7 @@ def random_plant(rng: np.random.Generator, n: int = 2, name: str = "p") -> Plant
     >>> random_plant(np.random.default_rng(0), n=3).A.shape
     (3, 3)
     """
-    A = rng.normal(size=(n, n))
+    A = scale * rng.normal(size=(n, n)) + shift * np.eye(n)
     B = rng.normal(size=(n, 1))
     C = np.vstack([np.eye(n), np.zeros((1, n))])
     D = np.vstack([np.zeros((n, 1)), [[1.0]]])

@@ -94,26 +94,19 @@ def test_the_command_line_says_it_in_one_line_with_exit_1(nothing_free):
 
 
 def _big_spec(path, n):
-    """Two random stable plants of ``n`` states with an input weight (the seed is fixed)."""
+    """Two random plants of ``n`` states (``benchmarks/sdp_memory.py``'s), as a spec file."""
     import json
 
+    from coop.examples import random_plant
+
     rng = np.random.default_rng(0)
-    plants = []
-    for i in range(2):
-        A = rng.normal(size=(n, n)) / np.sqrt(n) - 0.5 * np.eye(n)
-        C = np.vstack([np.eye(n), np.zeros((1, n))])
-        D = np.vstack([np.zeros((n, 1)), [[1.0]]])
-        plants.append(
-            {
-                "name": f"p{i}",
-                "A": A.tolist(),
-                "B": rng.normal(size=(n, 1)).tolist(),
-                "C": C.tolist(),
-                "D": D.tolist(),
-                "H": rng.normal(size=(n, 1)).tolist(),
-            }
-        )
-    path.write_text(json.dumps({"h": 0.1, "plants": plants}))
+    plants = [random_plant(rng, n, f"p{i}", scale=1 / np.sqrt(n), shift=-0.5) for i in range(2)]
+    keys = ("A", "B", "C", "D", "H")
+    spec = {
+        "h": 0.1,
+        "plants": [{"name": p.name, **{k: getattr(p, k).tolist() for k in keys}} for p in plants],
+    }
+    path.write_text(json.dumps(spec))
     return path
 
 
