@@ -17,7 +17,7 @@ from typing import Iterator, Sequence
 import numpy as np
 
 from coop import validation
-from coop.errors import Infeasible, InputError, SolverFailure
+from coop.errors import Infeasible, InputError, OutOfMemory, SolverFailure
 
 __all__ = [
     "TIE_TOLERANCE",
@@ -259,11 +259,12 @@ def no_sequence(problem: str, detail: str, undecided: bool) -> Infeasible | Solv
 def sweep(periods, solve, stop=lambda result: False):
     """``solve`` each of ``periods`` in turn, as every sweep over kappa does (chapters 2 and 4).
 
-    A period without a result (:class:`~coop.errors.Infeasible` or
-    :class:`~coop.errors.SolverFailure`) is recorded and the sweep goes on; when no period has
-    one, the first period's error is raised. Ctrl-C, or a result for which ``stop`` is true (an
-    interrupted period's partial result), ends the sweep with what was found; before any result
-    the interrupt propagates.
+    A period without a result (:class:`~coop.errors.Infeasible`,
+    :class:`~coop.errors.SolverFailure`, or :class:`~coop.errors.OutOfMemory`: a longer period
+    poses more LMIs, so a shorter one may fit where it does not) is recorded and the sweep goes
+    on; when no period has one, the first period's error is raised. Ctrl-C, or a result for
+    which ``stop`` is true (an interrupted period's partial result), ends the sweep with what
+    was found; before any result the interrupt propagates.
 
     Returns
     -------
@@ -291,7 +292,7 @@ def sweep(periods, solve, stop=lambda result: False):
         for period in periods:
             try:
                 found = solve(period)
-            except (Infeasible, SolverFailure) as exc:
+            except (Infeasible, SolverFailure, OutOfMemory) as exc:
                 failed.append((period, exc))
                 continue
             results.append(found)

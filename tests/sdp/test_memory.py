@@ -132,3 +132,22 @@ def test_a_design_too_large_for_ulimit_ends_in_one_line_not_an_abort(tmp_path):
     assert res.returncode == 1, (res.returncode, res.stderr)
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "memory" in lines[0], res.stderr
+
+
+def test_a_sweep_keeps_the_periods_that_fit(monkeypatch):
+    """A longer period poses more LMIs: the periods whose SDPs fit are designed, the one that
+    does not is listed without a design (with the refusal as its reason), and the optimum is not
+    called certified (the period left out might hold a better design)."""
+    from coop.sdp import conic
+
+    def refuse_long(problem, sizes, solver="the solver"):  # "Theorem 4.2, p1, pattern ShS"
+        if "pattern" in problem and len(problem.rsplit(" ", 1)[1]) >= 3:
+            raise OutOfMemory(problem, "9 GB", "1 GB", "a test's LMIs")
+
+    monkeypatch.setattr(conic.memory, "require_solve", refuse_long)
+    d = coop.design(two_integrators(), [2, 3])
+    assert d.kappa == 2 and not d.certified_optimum
+    assert [k for k, _ in d.unsolved_periods] == [3]
+    assert "needs about 9 GB" in d.unsolved_periods[0][1]
+    with pytest.raises(OutOfMemory):  # no period fits: the first refusal is raised
+        coop.design(two_integrators(), [3])
