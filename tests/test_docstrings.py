@@ -54,3 +54,21 @@ def test_every_module_name_has_an_example(qualname):
         assert ">>> " in examples, f"{qualname}: the example does not run"
     else:
         assert ">>> " in examples or "See :func:" in examples, f"{qualname}: no example"
+
+
+def test_every_module_is_on_the_reference_page():
+    """A module missing from ``book/reference.md`` leaves the book's links to it unresolved,
+    which fails ``make book`` (found only by CI once, for ``coop.sdp.memory``): every module of
+    ``coop`` (not the packages' ``__init__``, not private ones) has an ``automodule`` there."""
+    import re
+    from pathlib import Path
+
+    root = Path(coop.__file__).resolve().parent
+    page = (root.parent / "book" / "reference.md").read_text()
+    documented = set(re.findall(r"automodule:: (\S+)", page))
+    modules = {
+        ".".join(("coop",) + p.relative_to(root).with_suffix("").parts)
+        for p in root.rglob("*.py")
+        if not any(part.startswith("_") for part in p.relative_to(root).parts)
+    }
+    assert sorted(modules - documented) == []
