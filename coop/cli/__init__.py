@@ -190,12 +190,14 @@ def _emit(args, out: dict, render) -> int:
     return 0
 
 
-def _units_converted(paths, kind: str) -> dict:
+def _units_converted(paths, kind) -> dict:
     """The logs among ``paths`` (as given) whose headers stated another unit, and how each such
-    column was converted (:func:`coop.identification.logs.converted_units`)."""
+    column was converted (:func:`coop.identification.logs.converted_units`); ``kind`` is a key
+    of ``logs.KINDS`` or the expected columns themselves."""
     from coop.identification import logs
 
-    found = {str(p): logs.converted_units(p, logs.KINDS[kind]) for p in paths}
+    expected = logs.KINDS[kind] if isinstance(kind, str) else kind
+    found = {str(p): logs.converted_units(p, expected) for p in paths}
     return {p: columns for p, columns in found.items() if columns}
 
 
@@ -404,8 +406,8 @@ def cmd_analyze_log(args) -> int:
         "h": net.h,
         "served_fraction": [float(np.mean(log.sigma == i)) for i in range(net.N)],
     }
-    converted = logs.converted_units(args.log, {"time_s": "s"})  # the only column with a unit
-    out["units_converted"] = {str(args.log): converted} if converted else {}
+    # the Lab 2 log's only column with a unit
+    out["units_converted"] = _units_converted([args.log], {"time_s": "s"})
     if args.design:
         seq, gains = spec_io.design_law(
             spec_io.load_design(args.design, "--design"), net, "--design"
