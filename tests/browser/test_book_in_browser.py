@@ -23,6 +23,12 @@ SHOTS = ROOT / "book" / "_build" / "screenshots"
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 IN_CI = os.environ.get("CI", "").lower() == "true"
 
+#: Longest wait [ms] for a page to load and MathJax to typeset it. Playwright's default, 30 s,
+#: was not enough for the 2 MB reference page and the theory page on a loaded 2-core host
+#: (CI on 2026-12-22, the slow checks and another test run on both cores: both timed out);
+#: alone they load in a few seconds. A page that never loads still fails, after this long.
+PAGE_TIMEOUT_MS = 120_000
+
 
 def _requirements() -> str:
     if not (HTML / "index.html").is_file():
@@ -106,7 +112,7 @@ def typeset(browser):
         errors: list[str] = []
         page.on("console", lambda msg: errors.append(msg.text) if msg.type == "error" else None)
         page.on("pageerror", lambda exc: errors.append(str(exc)))
-        page.goto((HTML / page_name).as_uri(), wait_until="load")
+        page.goto((HTML / page_name).as_uri(), wait_until="load", timeout=PAGE_TIMEOUT_MS)
         has_math = page.evaluate("() => document.querySelector('span.math, div.math') !== null")
         loads_mathjax = page.evaluate(
             "() => Array.from(document.scripts).some(s => /mathjax/i.test(s.src))"
@@ -114,7 +120,7 @@ def typeset(browser):
         if has_math and loads_mathjax:  # MathJax typesets asynchronously: wait for it
             page.wait_for_function(
                 "() => window.MathJax && MathJax.startup && MathJax.startup.promise",
-                timeout=30000,
+                timeout=PAGE_TIMEOUT_MS,
             )
         if page.evaluate(
             "() => window.MathJax && MathJax.startup && MathJax.startup.promise ? true : false"
@@ -292,7 +298,7 @@ def test_student_edition_has_no_solutions(browser):
             f"{name}: the full edition shows no solution (the check would be empty)"
         )
         page = browser.new_page()
-        page.goto((STUDENT / name).as_uri(), wait_until="load")
+        page.goto((STUDENT / name).as_uri(), wait_until="load", timeout=PAGE_TIMEOUT_MS)
         n = page.evaluate("() => document.querySelectorAll('.solution').length")
         page.close()
         assert n == 0, f"{name}: the student edition shows {n} solutions"
