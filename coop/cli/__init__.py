@@ -177,6 +177,14 @@ def _emit(args, out: dict, render) -> int:
         print(json.dumps(clean, indent=1, allow_nan=False))
     else:
         render(out)
+        for log, split in (out.get("gaps") or {}).items():
+            used = ", ".join(f"{a}-{b}" for a, b in split["used"])
+            print(
+                f"{log}: split at its gaps (dropped samples, missing values): rows {used} used, "
+                f"{split['rows_left_out']} of {split['rows']} rows left out"
+            )
+            for part in split["left_out"]:
+                print(f"  rows {part['rows'][0]}-{part['rows'][1]} left out: {part['reason']}")
         if out.get("units_converted"):
             print("units converted:")
             for log, columns in out["units_converted"].items():

@@ -70,13 +70,14 @@ from scipy import optimize, signal
 
 from coop import validation
 from coop.errors import ImplausibleModel, InputError
-from coop.identification import logs
+from coop.identification import gaps, logs
 from coop.identification.criteria import fit_percent, near_sheet
 from coop.plants.ip02 import IP02Parameters, accelerations, parameter_set
 
 __all__ = [
     "Run",
     "read_run",
+    "read_runs",
     "filtered_derivative",
     "Combinations",
     "simulate",
@@ -172,6 +173,7 @@ class Run:
     v: np.ndarray
     omega: np.ndarray
     sheet: str | None = None  # the parameter set the log's sidecar names for its rig
+    max_windows: int = MAX_WINDOWS  # fewer for a stretch between gaps: its share of its log's
 
     @property
     def state(self) -> np.ndarray:
@@ -203,9 +205,17 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
     ('167332dirtran.csv', 518)
     """
     path = Path(path)
-    df = logs.read(path, "ip02")
+    return _run(logs.read(path, "ip02"), path.name, path, cutoff_hz)
+
+
+def _need(h: float) -> int:
+    """Fewest samples of a run: the free simulation's and four prediction windows."""
+    return max(int(round(SIMULATION_S / h)) + 1, 4 * _steps(FIT_HORIZON_S, h))
+
+
+def _run(df, name: str, path: Path, cutoff_hz: float, max_windows: int = 0) -> Run:
+    """:func:`read_run`'s checks and filtering of a log's rows ``df``, named ``name``."""
     t = df.time_s.to_numpy()
-    name = path.name
     h = logs.sample_period(t, name)
     if h >= 0.5 / cutoff_hz:
         raise InputError(
@@ -222,12 +232,11 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
             "an unwrapped angle in radians (numpy.unwrap "
             "it; an angle in degrees shows as such jumps too)",
             f"a jump of {alpha[jumps[0] + 1] - alpha[jumps[0]]:.3g} rad at data row "
-            f"{int(jumps[0]) + 2}",
+            f"{int(df.index[jumps[0]]) + 2}",
         )
-    need = int(round(SIMULATION_S / h)) + 1
-    if t.size < max(need, 4 * _steps(FIT_HORIZON_S, h)):
+    if t.size < _need(h):
         raise InputError(
-            f"{name}: time_s", f"at least {need} samples ({SIMULATION_S} s)", f"{t.size}"
+            f"{name}: time_s", f"at least {_need(h)} samples ({SIMULATION_S} s)", f"{t.size}"
         )
     x = df.cart_position_m.to_numpy()
     if np.ptp(x) == 0 and np.ptp(alpha) == 0:
@@ -252,7 +261,60 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
         v,
         omega,
         sheet if isinstance(sheet, str) else None,
+        max_windows or MAX_WINDOWS,
     )
+
+
+def read_runs(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> tuple[list[Run], dict]:
+    """Read an IP02 log that may have gaps (:mod:`coop.identification.gaps`: dropped samples,
+    missing values) as the runs between them, each filtered on its own so that no window or
+    filter reaches across a gap. A log without gaps is :func:`read_run`'s one run.
+
+    Returns
+    -------
+    runs : list of Run
+        Named ``"LOG rows FIRST-LAST"`` (data rows, 1-based) when the log has gaps. Together
+        they start at most :data:`MAX_WINDOWS` prediction windows, as one run does.
+    gaps : dict
+        ``{}`` for a log without gaps, else :func:`coop.identification.gaps.report`: the rows
+        used and the stretches left out (too short for a run, or motionless), with the reason.
+
+    Raises
+    ------
+    InputError
+        As :func:`read_run` does for each stretch it keeps; naming the file when no stretch
+        between its gaps is long enough for a run.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import cart_pendulum
+    >>> root = Path(coop.__file__).resolve().parents[1]
+    >>> real = root / "data" / "real" / "ip02_dfki" / "converted"
+    >>> runs, gaps = cart_pendulum.read_runs(real / "167332dirtran.csv")  # no gap in this one
+    >>> [run.name for run in runs], gaps
+    (['167332dirtran.csv'], {})
+    """
+    path = Path(path)
+
+    def unusable(part) -> str | None:
+        need = _need(float(np.median(np.diff(part.time_s.to_numpy()))))
+        if len(part) < need:
+            return f"fewer than the {need} samples of a run ({SIMULATION_S} s)"
+        if np.ptp(part.cart_position_m) == 0 and np.ptp(part.pendulum_angle_rad) == 0:
+            return "neither the cart nor the pendulum moves"
+        return None
+
+    parts, report = gaps.split(
+        path, "ip02", unusable, f"of at least {SIMULATION_S} s in which the rig moves"
+    )
+    used = sum(len(part) for _, part in parts)
+    runs = [
+        _run(part, name, path, cutoff_hz, max(1, MAX_WINDOWS * len(part) // used))
+        for name, part in parts
+    ]
+    return runs, report
 
 
 @dataclass(frozen=True)
@@ -406,7 +468,7 @@ def _windows(run: Run, k: int):
     :data:`MAX_WINDOWS` of them): start states ``(4, n)``, voltages ``(k, n)``, and the measured
     positions ``(2, k + 1, n)``."""
     count = run.t.size - k
-    stride = max(_steps(WINDOW_SPACING_S, run.h), -(-count // MAX_WINDOWS))
+    stride = max(_steps(WINDOW_SPACING_S, run.h), -(-count // run.max_windows))
     starts = np.arange(0, count, stride)
     idx = starts[None, :] + np.arange(k + 1)[:, None]
     return run.state[:, starts], run.V[idx[:-1]], np.array([run.x[idx], run.alpha[idx]])
@@ -527,6 +589,7 @@ class CartPendulumFit:
     residual: float  # RMS of the scaled training residuals
     settings: dict = field(default_factory=dict)
     partial: bool = False  # Ctrl-C stopped the fit: the best point it had evaluated
+    gaps: dict = field(default_factory=dict)  # logs split at their gaps: gaps.report of each
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify ip02 --json`` object."""
@@ -564,6 +627,7 @@ class CartPendulumFit:
             "residual": self.residual,
             "settings": dict(self.settings),
             "partial": self.partial,
+            "gaps": dict(self.gaps),
         }
 
 
@@ -587,8 +651,19 @@ def _plausible(c: Combinations, sheet: Combinations) -> None:
         )
 
 
-def _as_runs(paths, cutoff_hz: float) -> list[Run]:
-    return [p if isinstance(p, Run) else read_run(p, cutoff_hz) for p in paths]
+def _as_runs(paths, cutoff_hz: float, split: dict) -> list[Run]:
+    """The runs of ``paths`` (logs split at their gaps, :func:`read_runs`, or runs); the gap
+    report of each log that was split goes into ``split``, by its name."""
+    runs = []
+    for p in paths:
+        if isinstance(p, Run):
+            runs.append(p)
+            continue
+        more, report = read_runs(p, cutoff_hz)
+        runs += more
+        if report:
+            split[Path(p).name] = report
+    return runs
 
 
 def identify_cart_pendulum(
@@ -656,8 +731,9 @@ def identify_cart_pendulum(
     """
     fit_horizon_s = validation.positive("fit_horizon_s", fit_horizon_s)
     cutoff_hz = validation.positive("cutoff_hz", cutoff_hz)
-    train = _as_runs(train, cutoff_hz)
-    validate = _as_runs(validate, cutoff_hz)
+    split = {}
+    train = _as_runs(train, cutoff_hz, split)
+    validate = _as_runs(validate, cutoff_hz, split)
     if not train:
         raise InputError("LOG", "at least one training log")
     if sheet is None:
@@ -802,6 +878,7 @@ def identify_cart_pendulum(
             "fixed": fixed,
         },
         partial,
+        split,
     )
 
 

@@ -12,7 +12,8 @@ converted where it is another one :data:`UNIT_FACTORS` lists (see :func:`read_co
 The loader rejects, naming the file and the column:
 missing columns, non-increasing time, NaNs, a unit in the sidecar that
 differs from the expected one, and a CSV whose SHA-256 no longer matches its
-sidecar.
+sidecar. A reader that fits the stretches between a log's gaps keeps its missing values
+instead (``read_columns(..., missing=True)``, :mod:`coop.identification.gaps`).
 """
 
 from __future__ import annotations
@@ -323,9 +324,12 @@ def converted_units(path: str | Path, expected: dict) -> dict:
     }
 
 
-def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
+def read_columns(path: str | Path, expected: dict, missing: bool = False) -> pd.DataFrame:
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
-    :func:`read` does for the fixed kinds; the columns come back in that order. The separator is
+    :func:`read` does for the fixed kinds; the columns come back in that order. With
+    ``missing``, a missing value (an empty cell, ``NA``, ``nan``) is kept as NaN, for a reader
+    that fits the stretches between them (:mod:`coop.identification.gaps`); any other value
+    that is not a finite number is refused all the same. The separator is
     the header's commonest of ``,``, ``;`` (then with decimal commas) and tab; spaces around
     names and after separators are dropped. The text may be UTF-8, UTF-16 (with its byte-order
     mark), Windows-1252 or Latin-1; blank lines and lines starting with ``#`` before the header
@@ -428,6 +432,8 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
         bad = values.isna().to_numpy() | ~np.isfinite(
             values.to_numpy(dtype=float, na_value=np.nan)
         )
+        if missing:
+            bad &= ~df[col].isna().to_numpy()
         if bad.any():
             row = int(np.flatnonzero(bad)[0])
             raw_value = df[col].iloc[row]
@@ -441,12 +447,13 @@ def read_columns(path: str | Path, expected: dict) -> pd.DataFrame:
     t = df["time_s"].to_numpy()
     if t.size < 3:
         raise InputError(f"{path.name}: column time_s", "at least 3 samples", f"{t.size}")
-    bad = np.flatnonzero(np.diff(t) <= 0)
+    timed = np.flatnonzero(np.isfinite(t))  # every row, unless missing values are kept
+    bad = timed[1:][np.diff(t[timed]) <= 0]
     if bad.size:
         raise InputError(
             f"{path.name}: column time_s",
             "strictly increasing time",
-            f"time does not increase at data row {int(bad[0]) + 2}",
+            f"time does not increase at data row {int(bad[0]) + 1}",
         )
     df.attrs["path"] = str(path)
     return df[list(expected)]

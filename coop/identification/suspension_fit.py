@@ -68,7 +68,8 @@ the tyre deflection ``zus - zr``, per log.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -76,7 +77,7 @@ from scipy import linalg, optimize, signal
 
 from coop import validation
 from coop.errors import ImplausibleModel, InputError
-from coop.identification import logs
+from coop.identification import gaps, logs
 from coop.identification.criteria import fit_percent, near_sheet
 from coop.plants.suspension import SuspensionParameters, matrices
 
@@ -94,6 +95,7 @@ __all__ = [
     "MAX_LAG_S",
     "modes",
     "read_log",
+    "read_stretches",
     "simulate",
 ]
 
@@ -135,9 +137,50 @@ def read_log(path: str | Path):
     >>> t.size, round(float(t[1] - t[0]), 6)  # 30 s at 500 Hz
     (15001, 0.002)
     """
-    df = logs.read(path, "suspension")
+    return _arrays(logs.read(path, "suspension"), Path(path).name)
+
+
+def read_stretches(path: str | Path, min_seconds: float) -> tuple[list[tuple[str, tuple]], dict]:
+    """A suspension log that may have gaps (:mod:`coop.identification.gaps`: dropped samples,
+    missing values) as its stretches between them, each of at least ``min_seconds``, as
+    :func:`read_log`'s arrays: each is fitted with its own initial state and offsets, as a log
+    of its own.
+
+    Returns
+    -------
+    parts : list of (str, tuple)
+        ``[(name, (t, zr, zs, zus, F))]``: the file's name alone for a log without gaps (whatever
+        its length: the fit checks it), else ``"LOG rows FIRST-LAST"`` per stretch kept.
+    gaps : dict
+        ``{}`` for a log without gaps, else :func:`coop.identification.gaps.report`.
+
+    Raises
+    ------
+    InputError
+        As :func:`read_log`; naming the file when no stretch between its gaps is long enough.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import suspension_fit
+    >>> logs = Path(coop.__file__).resolve().parents[1] / "data" / "suspension"  # virtual rig
+    >>> parts, gaps = suspension_fit.read_stretches(logs / "road_chirp.csv", 3.0)  # no gap
+    >>> [name for name, _ in parts], gaps
+    (['road_chirp.csv'], {})
+    """
+
+    def unusable(part) -> str | None:
+        span = float(part.time_s.iloc[-1] - part.time_s.iloc[0])
+        return None if span >= min_seconds else f"shorter than {min_seconds:.3g} s ({span:.3g} s)"
+
+    parts, report = gaps.split(path, "suspension", unusable, f"of at least {min_seconds:.3g} s")
+    return [(name, _arrays(part, name)) for name, part in parts], report
+
+
+def _arrays(df, name: str) -> tuple:
+    """:func:`read_log`'s checks of a log's rows ``df`` and its arrays."""
     t = df.time_s.to_numpy()
-    name = Path(path).name
     if t.size < 11:
         raise InputError(f"{name}: time_s", "at least 10 samples", f"{t.size}")
     h = logs.sample_period(t, name)
@@ -329,6 +372,7 @@ class SuspensionFit:
     response_peak_hz: dict = None  # {"measured", "model"}: the force-to-deflection peak
     actuator_tau_s: float = 0.0  # the actuator's first-order lag (not in the design's model)
     partial: bool = False  # interrupted (Ctrl-C): the best fit of the stages finished
+    gaps: dict = field(default_factory=dict)  # logs split at their gaps: gaps.report of each
 
     def predict(self, path, linear: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """The plate positions ``(zs, zus)`` the fitted model gives on a log: with the log's own
@@ -369,6 +413,7 @@ class SuspensionFit:
             "actuator_tau_s": self.actuator_tau_s,
             "response_peak_hz": dict(self.response_peak_hz or {}),
             "partial": self.partial,
+            "gaps": dict(self.gaps),
         }
 
 
@@ -501,15 +546,18 @@ class _Segment:
         )
 
 
-def _fit_windows(seg: _Segment) -> list[_Segment]:
-    """The stretches of a training log that the fit simulates (see :data:`MAX_FIT_SAMPLES`)."""
-    if seg.t.size <= MAX_FIT_SAMPLES:
+def _fit_windows(seg: _Segment, limit: int = MAX_FIT_SAMPLES, shortest: int = 1) -> list[_Segment]:
+    """The stretches of a training log that the fit simulates (see :data:`MAX_FIT_SAMPLES`):
+    at most ``limit`` samples, in windows of at least ``shortest`` (none if fewer are left). A
+    log split at its gaps shares its limit among its stretches, so that its fit's time and
+    memory are bounded as a log's without gaps are."""
+    if seg.t.size <= limit:
         return [seg]
-    size = MAX_FIT_SAMPLES // FIT_WINDOWS
-    return [
-        seg.part(lo, lo + size)
-        for lo in np.linspace(0, seg.t.size - size, FIT_WINDOWS).astype(int)
-    ]
+    count = min(FIT_WINDOWS, limit // shortest)
+    if count == 0:
+        return []
+    size = limit // count
+    return [seg.part(lo, lo + size) for lo in np.linspace(0, seg.t.size - size, count).astype(int)]
 
 
 def _segment(name: str, data) -> _Segment:
@@ -831,27 +879,41 @@ def identify_suspension(
     train, validate = [Path(p) for p in train], [Path(p) for p in validate]
     if not train:
         raise InputError("LOG", "at least one training log")
-    data = {p: read_log(p) for p in train + validate}
     nominal = start_from
     lowest = min(m["frequency_hz"] for m in modes(nominal))
-    for p in train:
-        t = data[p][0]
+    split = {}  # a log with gaps: its stretches, each fitted as a log of its own
+    logs_of = {"train": [], "validate": []}  # [(name, arrays, which log)]
+    for role, paths in (("train", train), ("validate", validate)):
+        for p in paths:
+            parts, report = read_stretches(p, 3.0 / lowest)
+            logs_of[role] += [(name, arrays, len(logs_of[role])) for name, arrays in parts]
+            if report:
+                split[p.name] = report
+    train, validate = logs_of["train"], logs_of["validate"]
+    for name, (t, *_), _ in train:
         if t[-1] - t[0] < 3.0 / lowest:
             raise InputError(
-                f"{p.name}: time_s",
+                f"{name}: time_s",
                 f"a log of at least {3.0 / lowest:.1f} s "
                 f"(three periods of the lowest nominal mode, {lowest:.2f} Hz)",
                 f"{t[-1] - t[0]:.3g} s",
             )
-    whole = {p: _segment(p.name, data[p]) for p in train + validate}  # scored on the whole log
-    windows = [_fit_windows(whole[p]) for p in train]
+    whole = [_segment(name, arrays) for name, arrays, _ in train + validate]  # scored whole
+    left = {log: MAX_FIT_SAMPLES for *_, log in train}  # a log's stretches share its limit
+    windows = []
+    for seg, (*_, log) in zip(whole, train):
+        # a later stretch's windows span three periods of the lowest mode, as a stretch does
+        first = left[log] == MAX_FIT_SAMPLES
+        shortest = 1 if first else math.ceil(3.0 / lowest / (seg.t[1] - seg.t[0]))
+        windows.append(_fit_windows(seg, left[log], shortest))
+        left[log] -= sum(w.t.size for w in windows[-1])
     segments = [w for log in windows for w in log]
 
     ratio = Ms / nominal.Ms  # a start consistent with the held mass
     # ... and with the measured first mode: the stiffnesses scaled by the squared ratio of the
     # logs' force-to-deflection peak to the sheet's, the dampers by its square root (same damping
     # ratios). A worn rig can sit far from the sheet, outside the spread of the random starts.
-    measured_peak = response_peak_hz([data[p] for p in train])
+    measured_peak = response_peak_hz([arrays for _, arrays, _ in train])
     k = (
         (measured_peak / response_peak_hz(None, nominal)) ** 2
         if np.isfinite(measured_peak)
@@ -951,15 +1013,18 @@ def identify_suspension(
         )  # d(tau) = 2 sqrt(tau) d(sqrt(tau))
     if model == "friction":
         conf["friction_N"] = float(1.96 * sd[7])
-    rows = [
-        {"log": p.name, "role": "train", **_fits(whole[p], theta, Ms, offsets)}
-        | {"fitted_s": sum(w.t.size - 1 for w in log) * h}  # all of it, or its windows
-        for p, log in zip(train, windows)
-    ] + [
-        {"log": p.name, "role": "validate", **_fits(whole[p], theta, Ms, offsets)}
-        | {"fitted_s": 0.0}  # only scored
-        for p in validate
-    ]
+    rows = (
+        [
+            {"log": seg.log, "role": "train", **_fits(seg, theta, Ms, offsets)}
+            | {"fitted_s": sum(w.t.size - 1 for w in log) * h}  # all of it, or its windows
+            for seg, log in zip(whole, windows)
+        ]
+        + [
+            {"log": seg.log, "role": "validate", **_fits(seg, theta, Ms, offsets)}
+            | {"fitted_s": 0.0}  # only scored
+            for seg in whole[len(train) :]
+        ]
+    )
     peak = {"measured": measured_peak, "model": response_peak_hz(None, prm, gain)}
     return SuspensionFit(
         prm,
@@ -977,4 +1042,5 @@ def identify_suspension(
         peak,
         tau,
         partial,
+        split,
     )

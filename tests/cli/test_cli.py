@@ -773,3 +773,30 @@ def test_a_log_read_in_other_units_is_reported_as_converted(tmp_path, what):
     assert text.returncode == 0, text.stderr
     assert "units converted:" in text.stdout
     assert "time_s from 'time [ms]' (x 0.001)" in text.stdout
+
+
+def test_identify_ip02_splits_a_log_at_its_gaps_and_says_so(tmp_path):
+    """A real run with rows 260-265 dropped and a missing cell at data row 400 (a logger that
+    missed deadlines and a sensor read). Expected: exit 0; the JSON's ``gaps`` lists the file's
+    stretches (rows 1-259, 260-398, 400-512), fits the first and leaves out the others, 139 and
+    113 samples, under the 201 of a run; the text names them. On the old code: exit 2, the
+    missing value refused ('expected finite numeric values')."""
+    import pandas as pd
+
+    df = pd.read_csv(_IP02_RUN).drop(index=range(259, 265)).reset_index(drop=True)
+    df.loc[398, "voltage_V"] = None
+    df.to_csv(tmp_path / "gappy.csv", index=False)
+    args = ("identify", "ip02", tmp_path / "gappy.csv", "--sheet", "sheet-medium")
+    res = run(*args, "--json")
+    assert res.returncode == 0, res.stderr
+    split = json.loads(res.stdout)["gaps"]["gappy.csv"]
+    assert split["used"] == [[1, 259]] and split["rows_left_out"] == 253
+    short = "fewer than the 201 samples of a run (2.0 s)"
+    assert split["left_out"] == [
+        {"rows": [260, 398], "reason": short},
+        {"rows": [400, 512], "reason": short},
+    ]
+    text = run(*args)
+    assert text.returncode == 0, text.stderr
+    assert "gappy.csv: split at its gaps" in text.stdout
+    assert "rows 260-398 left out: fewer than the 201 samples" in text.stdout
