@@ -2,6 +2,7 @@
 (issue 20: memory stays bounded; a rig logged at 1 kHz for minutes is ordinary).
 
 Usage: python benchmarks/long_logs.py [--kind ip02|suspension] [--durations 4,16,60,120]
+                                       [--gap-every S]
 
 ``--kind suspension`` writes the virtual suspension's road and force chirps (500 Hz, seeded,
 default durations 30,120,600 s) and identifies each: the fit simulates at most
@@ -20,6 +21,14 @@ cart_pendulum.MAX_WINDOWS`, so memory stops growing with the log once the cap is
 20 s for 1 kHz), and the longest run under 30 s. Exits 1 if
 one is missed. Measured before the windows were spaced (commit 91ef0c5): 4 s took 23 s and
 843 MB, 16 s took 99 s and 2.8 GB.
+
+``--gap-every S`` drops one sample every ``S`` seconds of each log, as a logger that misses
+deadlines does: the log is fitted as its stretches between the gaps
+(:mod:`coop.identification.gaps`), and the same targets hold, since a log's stretches share its
+window limits (``MAX_WINDOWS``, ``MAX_FIT_SAMPLES``) instead of each taking the whole.
+Measured on 2026-12-22 (2 cores, one run each): 60 s at 1 kHz with a sample dropped every 3 s
+(20 stretches) 13.3 s and 197 MB, without gaps 13.9 s and 204 MB; before the stretches were
+simulated in one call (one call each) 65.5 s and 176 MB.
 """
 
 from __future__ import annotations
@@ -37,7 +46,20 @@ MAX_MB = 400.0
 LONGEST_S = 30.0
 
 
-def write_log(path: Path, duration: float, kind: str) -> Path:
+def _with_gaps(columns: dict, every_s: float | None) -> dict:
+    """``columns`` less one sample every ``every_s`` seconds (none for ``None``)."""
+    import numpy as np
+
+    if every_s is None:
+        return columns
+    t = np.asarray(columns["time_s"])
+    step = max(2, int(round(every_s / (t[1] - t[0]))))
+    keep = np.ones(t.size, bool)
+    keep[step::step] = False
+    return {k: np.asarray(v)[keep] for k, v in columns.items()}
+
+
+def write_log(path: Path, duration: float, kind: str, gap_every: float | None = None) -> Path:
     sys.path.insert(0, str(ROOT))
     from coop.identification import logs
 
@@ -51,13 +73,14 @@ def write_log(path: Path, duration: float, kind: str) -> Path:
             road=dict(amplitude=3e-3, f0=0.5, f1=12.0),
             force=dict(amplitude=3.0, f0=0.7, f1=15.0),
         )
-        columns = VirtualSuspension(seed=3).experiment(run)
+        columns = _with_gaps(VirtualSuspension(seed=3).experiment(run), gap_every)
         return logs.write(path, columns, "suspension", {"synthetic": True})
     from coop.lab.virtual_ip02 import LabConfig, VirtualIP02
     from coop.plants import ip02
 
     lab = VirtualIP02(ip02.parameter_set("identified"), LabConfig(), seed=3)
     run = lab.square_wave(1.5, 4.0, duration)
+    run = _with_gaps(run, gap_every)
     return logs.write(path, run, "ip02", {"synthetic": True, "duration_s": duration})
 
 
@@ -78,6 +101,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--kind", default="ip02", choices=["ip02", "suspension"])
     ap.add_argument("--durations", default=None, help="log lengths [s], comma-separated")
+    ap.add_argument("--gap-every", type=float, default=None, help="drop a sample every S s")
     args = ap.parse_args()
     default = "4,16,60,120" if args.kind == "ip02" else "30,120,600"
     durations = sorted(float(d) for d in (args.durations or default).split(","))
@@ -85,10 +109,12 @@ def main() -> int:
     folder = Path(tempfile.mkdtemp())
     rows = []
     for d in durations:
-        wall, mb = measure(write_log(folder / f"{args.kind}_{d:g}s.csv", d, args.kind), args.kind)
+        log = write_log(folder / f"{args.kind}_{d:g}s.csv", d, args.kind, args.gap_every)
+        wall, mb = measure(log, args.kind)
         rows.append((d, wall, mb))
+        gaps = f", a sample dropped every {args.gap_every:g} s" if args.gap_every else ""
         print(
-            f"{d:6g} s at {rate} Hz ({int(d * rate) + 1} samples): {wall:6.1f} s, "
+            f"{d:6g} s at {rate} Hz ({int(d * rate) + 1} samples{gaps}): {wall:6.1f} s, "
             f"peak {mb:6.0f} MB"
         )
     memory_ok = all(mb < MAX_MB for _, _, mb in rows)

@@ -474,13 +474,28 @@ def _windows(run: Run, k: int):
     return run.state[:, starts], run.V[idx[:-1]], np.array([run.x[idx], run.alpha[idx]])
 
 
-def _predicted(
-    c: Combinations, Aeq: float, g: float, run: Run, k: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Predicted and measured positions over every ``k``-step window, ``(2, k + 1, n)`` each."""
-    s0, V, Y = _windows(run, k)
-    S = simulate(c, Aeq, g, s0, V, run.h)
-    return np.array([S[:, 0], S[:, 1]]), Y
+def _simulate_many(c: Combinations, Aeq: float, g: float, items) -> list[np.ndarray]:
+    """:func:`simulate` for each ``(s0, V, h)`` of ``items``, in one call for all those of one
+    period and horizon (a log split at its gaps is many runs: a call per run made its fit 2.5
+    times as slow). Each column simulates alone, so each result is what its own call gives;
+    periods equal to 9 digits are one (a stretch's median step differs from its neighbour's in
+    the last bits of the timestamps) and simulate with the first one's."""
+    out, batches = [None] * len(items), {}
+    for i, (_, V, h) in enumerate(items):
+        batches.setdefault((float(f"{h:.9g}"), V.shape[0]), []).append(i)
+    for idx in batches.values():
+        S = simulate(
+            c,
+            Aeq,
+            g,
+            np.hstack([items[i][0] for i in idx]),
+            np.hstack([items[i][1] for i in idx]),
+            items[idx[0]][2],
+        )
+        edges = np.cumsum([0] + [items[i][0].shape[1] for i in idx])
+        for i, lo, hi in zip(idx, edges[:-1], edges[1:]):
+            out[i] = S[:, :, lo:hi]
+    return out
 
 
 def _score_row(name: str, role: str, sim_x, sim_a, ahead_x, ahead_a) -> dict:
@@ -513,19 +528,33 @@ def scores(c: Combinations, Aeq: float, g: float, run: Run, role: str = "validat
     >>> sorted(cart_pendulum.scores(c, 1.0274, 9.81, run))  # another rig's parameters: a poor fit
     ['log', 'role', 'theta_ahead_percent', 'theta_sim_percent', 'x_ahead_percent', 'x_sim_percent']
     """
-    n = _steps(SIMULATION_S, run.h)
-    horizon_steps = _steps(AHEAD_S, run.h)
-    free = simulate(c, Aeq, g, run.state[:, :1], run.V[:n, None], run.h)[:, :, 0]
-    pred, meas = _predicted(c, Aeq, g, run, horizon_steps)
-    change_hat, change = pred[:, -1] - meas[:, 0], meas[:, -1] - meas[:, 0]
-    return _score_row(
-        run.name,
-        role,
-        _fit(run.x[: n + 1], free[:, 0]),
-        _fit(run.alpha[: n + 1], free[:, 1]),
-        _fit(change[0], change_hat[0]),
-        _fit(change[1], change_hat[1]),
-    )
+    return _scores(c, Aeq, g, [run], role)[0]
+
+
+def _scores(c: Combinations, Aeq: float, g: float, runs, role: str) -> list[dict]:
+    """:func:`scores` of each of ``runs``, simulated together (:func:`_simulate_many`)."""
+    items, measured = [], []
+    for run in runs:
+        n = _steps(SIMULATION_S, run.h)
+        s0, V, Y = _windows(run, _steps(AHEAD_S, run.h))
+        items += [(run.state[:, :1], run.V[:n, None], run.h), (s0, V, run.h)]
+        measured.append((n, Y))
+    sims = _simulate_many(c, Aeq, g, items)
+    rows = []
+    for run, (n, meas), free, S in zip(runs, measured, sims[::2], sims[1::2]):
+        pred = np.array([S[:, 0], S[:, 1]])
+        change_hat, change = pred[:, -1] - meas[:, 0], meas[:, -1] - meas[:, 0]
+        rows.append(
+            _score_row(
+                run.name,
+                role,
+                _fit(run.x[: n + 1], free[:, 0, 0]),
+                _fit(run.alpha[: n + 1], free[:, 1, 0]),
+                _fit(change[0], change_hat[0]),
+                _fit(change[1], change_hat[1]),
+            )
+        )
+    return rows
 
 
 def extrapolation_scores(run: Run, role: str = "validate") -> dict:
@@ -776,15 +805,20 @@ def identify_cart_pendulum(
         )
 
     best = {}  # the lowest-cost point evaluated: what a Ctrl-C during the fit returns
+    # the windows do not depend on the parameters: taken once (simulated together each time)
+    windows = []
+    for run in train:
+        k, j = _steps(fit_horizon_s, run.h), _steps(WINDOW_SPACING_S, run.h)
+        at = np.unique(np.r_[np.arange(j, k + 1, j), k])  # every WINDOW_SPACING_S, and k
+        s0, V, meas = _windows(run, k)
+        windows.append(((s0, V, run.h), meas, at, spreads[run.name]))
 
     def residuals(q):
         c = Combinations(*full(q))
         out = []
-        for run in train:
-            k, j = _steps(fit_horizon_s, run.h), _steps(WINDOW_SPACING_S, run.h)
-            pred, meas = _predicted(c, Aeq, g, run, k)
-            at = np.unique(np.r_[np.arange(j, k + 1, j), k])  # every WINDOW_SPACING_S, and k
-            sx, sa = spreads[run.name]
+        sims = _simulate_many(c, Aeq, g, [w[0] for w in windows])
+        for S, (_, meas, at, (sx, sa)) in zip(sims, windows):
+            pred = np.array([S[:, 0], S[:, 1]])
             out += [
                 ((pred[0, at] - meas[0, at]) / sx).ravel(),
                 ((pred[1, at] - meas[1, at]) / sa).ravel(),
@@ -821,9 +855,7 @@ def identify_cart_pendulum(
     residual = (
         np.sqrt(best["cost"] / best["size"]) if partial else np.sqrt(2 * res.cost / res.fun.size)
     )
-    fits = [scores(c, Aeq, g, r, "train") for r in train] + [
-        scores(c, Aeq, g, r, "validate") for r in validate
-    ]
+    fits = _scores(c, Aeq, g, train, "train") + _scores(c, Aeq, g, validate, "validate")
     for row in fits[: len(train)]:
         ahead = [row[k] for k in ("x_ahead_percent", "theta_ahead_percent") if row[k] is not None]
         worst = min(ahead, default=-np.inf)  # no defined score: the model diverged on this log
@@ -848,11 +880,8 @@ def identify_cart_pendulum(
         ) from None
     sheet_c = Combinations.of(sheet)
     baselines = {
-        "sheet": [
-            scores(sheet_c, Aeq, g, r, role)
-            for role, group in (("train", train), ("validate", validate))
-            for r in group
-        ],
+        "sheet": _scores(sheet_c, Aeq, g, train, "train")
+        + _scores(sheet_c, Aeq, g, validate, "validate"),
         "extrapolation": [
             extrapolation_scores(r, role)
             for role, group in (("train", train), ("validate", validate))
