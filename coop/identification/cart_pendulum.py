@@ -476,10 +476,11 @@ def _windows(run: Run, k: int):
 
 def _simulate_many(c: Combinations, Aeq: float, g: float, items) -> list[np.ndarray]:
     """:func:`simulate` for each ``(s0, V, h)`` of ``items``, in one call for all those of one
-    period and horizon (a log split at its gaps is many runs: a call per run made its fit 2.5
-    times as slow). Each column simulates alone, so each result is what its own call gives;
-    periods equal to 9 digits are one (a stretch's median step differs from its neighbour's in
-    the last bits of the timestamps) and simulate with the first one's."""
+    period and horizon (a log split at its gaps is many runs: a call per run made its fit 5
+    times as slow, ``benchmarks/long_logs.py --gap-every 3``). Each column simulates alone, so
+    each result is what its own call gives; periods equal to 9 digits are one (a stretch's
+    median step differs from its neighbour's in the last bits of the timestamps) and simulate
+    with the first one's."""
     out, batches = [None] * len(items), {}
     for i, (_, V, h) in enumerate(items):
         batches.setdefault((float(f"{h:.9g}"), V.shape[0]), []).append(i)

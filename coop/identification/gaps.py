@@ -3,9 +3,10 @@
 A rig's data logger that misses its deadline skips samples (the time column jumps by a few
 periods), and one whose sensor read failed writes an empty cell, ``NA`` or ``nan``. The
 identifications that fit short windows or segments with their own initial state (the whole
-IP02, :mod:`coop.identification.cart_pendulum`) need only stretches sampled uniformly and
-complete: this module finds them, so that a log with gaps is fitted as the runs between its
-gaps, and no window or filter reaches across one.
+IP02, :mod:`coop.identification.cart_pendulum`; the suspension,
+:mod:`coop.identification.suspension_fit`) need only stretches sampled uniformly and complete:
+this module finds them, so that a log with gaps is fitted as the runs between its gaps, and no
+window, filter or initial state reaches across one. Nothing is interpolated.
 
 A *gap* is a row with a missing value in any column, or a time step longer than
 ``1 +`` :data:`~coop.identification.logs.STEP_TOLERANCE` times the log's period (the median of
@@ -69,7 +70,7 @@ def stretches(df: pd.DataFrame, name: str) -> list[Stretch]:
     Returns
     -------
     list of Stretch
-        One for a log without gaps; none when no two consecutive rows are complete.
+        One for a log without gaps; each of at least two complete rows.
 
     Raises
     ------
