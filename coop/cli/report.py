@@ -388,6 +388,10 @@ def car(out) -> None:
         f"Aeq = {fmt(out['Aeq'])} N/V, Meq = {fmt(out['Meq'])} kg, Beq = {fmt(out['Beq'])} kg/s "
         f"(fit: {out['fit']}, combination: {out['method']})"
     )
+    for run in out["runs"]:
+        if run.get("rows_left_out"):
+            n = run["rows_left_out"]
+            print(f"  {run['file']}: {n} row{'s' if n > 1 else ''} with a missing value left out")
 
 
 def pendulum(out) -> None:

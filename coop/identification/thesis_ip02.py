@@ -28,8 +28,10 @@ because the logs contain what the linear models omit:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from scipy import optimize, special
@@ -133,6 +135,7 @@ class StepFit:
     v_ss: float
     tau: float
     method: str
+    rows_left_out: int = 0  # rows of the log with a missing value (fit_step_log leaves them out)
 
     @property
     def gain(self) -> float:
@@ -207,7 +210,10 @@ def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepF
 def fit_step_log(path, method: str = "least-squares", name: str | None = None) -> StepFit:
     """:func:`fit_step` on a car log file (columns checked by
     :func:`coop.identification.logs.read`);
-    the fit is named ``name``, or the path as given.
+    the fit is named ``name``, or the path as given. A row with a missing value (an empty cell,
+    ``NA``, ``nan``: a failed sensor read) is left out and counted in ``rows_left_out``: the
+    fit takes each sample at its own time, so a missing row, like a dropped sample, is one
+    sample fewer.
 
     Examples
     --------
@@ -225,14 +231,23 @@ def fit_step_log(path, method: str = "least-squares", name: str | None = None) -
     >>> round(thesis_ip02.fit_step_log(path).tau, 4)  # the file's fixed formats round the log
     0.2
     """
-    df = logs.read(path, "car")
-    return fit_step(
+    df = logs.read_columns(path, logs.KINDS["car"], missing=True)
+    complete = df.notna().all(axis=1).to_numpy()
+    if complete.sum() < 3:
+        raise InputError(
+            f"{Path(path).name}: column time_s",
+            "at least 3 rows without a missing value",
+            f"{int(complete.sum())}",
+        )
+    df = df[complete]
+    fit = fit_step(
         df.time_s.to_numpy(),
         df.cart_position_m.to_numpy(),
         df.voltage_V.to_numpy(),
         method,
         str(path) if name is None else name,
     )
+    return dataclasses.replace(fit, rows_left_out=int((~complete).sum()))
 
 
 @dataclass(frozen=True)
@@ -260,7 +275,7 @@ class CarIdentification:
             "Meq": self.Meq,
             "Beq": self.Beq,
             "runs": [
-                {"file": r.file, "gain": r.gain, "tau": r.tau}
+                {"file": r.file, "gain": r.gain, "tau": r.tau, "rows_left_out": r.rows_left_out}
                 for r in self.runs_without + self.runs_with
             ],
             "method": self.method,

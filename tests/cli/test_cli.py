@@ -800,3 +800,31 @@ def test_identify_ip02_splits_a_log_at_its_gaps_and_says_so(tmp_path):
     assert text.returncode == 0, text.stderr
     assert "gappy.csv: split at its gaps" in text.stdout
     assert "rows 260-398 left out: fewer than the 201 samples" in text.stdout
+
+
+def test_identify_car_leaves_out_a_row_with_a_missing_value_and_says_so(tmp_path):
+    """A virtual-lab step log with its cart position missing at data row 400 (a failed encoder
+    read). Expected: exit 0, the row counted under ``runs[].rows_left_out`` (1) and in the text;
+    Aeq, Meq and Beq within 0.5 % of the complete log's (one sample of 1,856 fewer: a round trip
+    through our synthetic data). A log with fewer than 3 complete rows is one line. On the old
+    code: exit 2, the missing value refused."""
+    import pandas as pd
+
+    df = pd.read_csv(ROOT / "data" / "ip02" / "car_3.0V.csv")
+    df.loc[399, "cart_position_m"] = None
+    df.to_csv(tmp_path / "hole.csv", index=False)
+    rest = ["data/ip02/car_2.5V.csv", "--with-mass", "data/ip02/car_3.0V_mass.csv"]
+    rest += ["data/ip02/car_2.5V_mass.csv", "--added-mass", "0.369"]
+    res = run("identify", "car", "--without-mass", tmp_path / "hole.csv", *rest, "--json")
+    full = run("identify", "car", "--without-mass", "data/ip02/car_3.0V.csv", *rest, "--json")
+    assert res.returncode == 0 and full.returncode == 0, res.stderr + full.stderr
+    got, want = json.loads(res.stdout), json.loads(full.stdout)
+    assert [r["rows_left_out"] for r in got["runs"]] == [1, 0, 0, 0]
+    for key in ("Aeq", "Meq", "Beq"):
+        assert abs(got[key] / want[key] - 1) < 5e-3, (key, got[key], want[key])
+    text = run("identify", "car", "--without-mass", tmp_path / "hole.csv", *rest)
+    assert "hole.csv: 1 row with a missing value left out" in text.stdout
+    df.loc[2:, "cart_position_m"] = None
+    df.to_csv(tmp_path / "empty.csv", index=False)
+    bad = run("identify", "car", "--without-mass", tmp_path / "empty.csv", *rest)
+    assert bad.returncode == 2 and "at least 3 rows without a missing value" in bad.stderr
