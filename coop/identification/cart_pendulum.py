@@ -213,6 +213,11 @@ def _need(h: float) -> int:
     return max(int(round(SIMULATION_S / h)) + 1, 4 * _steps(FIT_HORIZON_S, h))
 
 
+def _still(df) -> bool:
+    """Neither the cart nor the pendulum moves in the rows ``df``: nothing to identify."""
+    return np.ptp(df.cart_position_m) == 0 and np.ptp(df.pendulum_angle_rad) == 0
+
+
 def _run(df, name: str, path: Path, cutoff_hz: float, max_windows: int = 0) -> Run:
     """:func:`read_run`'s checks and filtering of a log's rows ``df``, named ``name``."""
     t = df.time_s.to_numpy()
@@ -239,7 +244,7 @@ def _run(df, name: str, path: Path, cutoff_hz: float, max_windows: int = 0) -> R
             f"{name}: time_s", f"at least {_need(h)} samples ({SIMULATION_S} s)", f"{t.size}"
         )
     x = df.cart_position_m.to_numpy()
-    if np.ptp(x) == 0 and np.ptp(alpha) == 0:
+    if _still(df):
         raise InputError(
             f"{name}: cart_position_m, pendulum_angle_rad",
             "a run in which the cart or the pendulum moves",
@@ -302,7 +307,7 @@ def read_runs(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> tuple[list[Run],
         need = _need(float(np.median(np.diff(part.time_s.to_numpy()))))
         if len(part) < need:
             return f"fewer than the {need} samples of a run ({SIMULATION_S} s)"
-        if np.ptp(part.cart_position_m) == 0 and np.ptp(part.pendulum_angle_rad) == 0:
+        if _still(part):
             return "neither the cart nor the pendulum moves"
         return None
 
