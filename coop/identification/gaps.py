@@ -188,11 +188,14 @@ def split(
         else:
             left_out.append((s, why))
     if not kept:
+        t = df.time_s.to_numpy()
+        longest = max(parts, key=lambda s: s.size, default=Stretch(0, 1))
         raise InputError(
             f"{path.name}: time_s",
             f"a stretch between the log's gaps (dropped samples, missing values) {need}",
-            f"{len(parts)} stretches, the longest {max((s.size for s in parts), default=0)} "
-            "samples",
+            f"{len(parts)} stretches, the longest {longest.size} samples "
+            f"({t[longest.stop - 1] - t[longest.start]:.3g} s, rows {longest.rows[0]}-"
+            f"{longest.rows[1]})",
         )
     named = [
         (f"{path.name} rows {s.rows[0]}-{s.rows[1]}", df.iloc[s.start : s.stop]) for s in kept

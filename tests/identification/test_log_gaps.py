@@ -83,7 +83,7 @@ def test_stretches_too_short_are_left_out_with_the_reason_and_none_long_enough_i
 ):
     """A gap at row 150 leaves 150 samples before it: fewer than 201 (2 s at 100 Hz), so left
     out with that reason, the rest fitted. Gaps every 100 rows leave no stretch long enough:
-    one line naming the file and the longest stretch."""
+    one line naming the file and the longest stretch, 100 samples and its 0.99 s at 10 ms."""
     df = pd.read_csv(RUN)
     df.drop(index=[150]).to_csv(tmp_path / "early.csv", index=False)
     runs, report = cp.read_runs(tmp_path / "early.csv")
@@ -91,7 +91,9 @@ def test_stretches_too_short_are_left_out_with_the_reason_and_none_long_enough_i
         {"rows": [1, 150], "reason": "fewer than the 201 samples of a run (2.0 s)"}
     ]
     df.drop(index=range(100, 518, 100)).to_csv(tmp_path / "holes.csv", index=False)
-    with pytest.raises(InputError, match=r"holes.csv: time_s: .*gaps.* the longest 100 samples"):
+    with pytest.raises(
+        InputError, match=r"holes.csv: time_s: .*gaps.* the longest 100 samples \(0.99 s"
+    ):
         cp.read_runs(tmp_path / "holes.csv")
 
 
