@@ -314,6 +314,7 @@ def cmd_identify(args) -> int:
                 **_given(method=args.method),
             )
         out = res.to_dict()
+        out["file"] = str(args.logs[0])
         out["units_converted"] = _units_converted(args.logs, "pendulum")
         return _emit(args, out, report.pendulum)
 

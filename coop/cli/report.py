@@ -389,9 +389,13 @@ def car(out) -> None:
         f"(fit: {out['fit']}, combination: {out['method']})"
     )
     for run in out["runs"]:
-        if run.get("rows_left_out"):
-            n = run["rows_left_out"]
-            print(f"  {run['file']}: {n} row{'s' if n > 1 else ''} with a missing value left out")
+        _rows_left_out(run["file"], run.get("rows_left_out"))
+
+
+def _rows_left_out(log: str, n: int | None) -> None:
+    """The line of a log whose rows with a missing value a fit left out, if any."""
+    if n:
+        print(f"  {log}: {n} row{'s' if n > 1 else ''} with a missing value left out")
 
 
 def pendulum(out) -> None:
@@ -401,6 +405,7 @@ def pendulum(out) -> None:
         "m^2, "
         f"Bp = {fmt(out['Bp'])} N m s/rad ({out['n_extrema']} extrema, method: {out['method']})"
     )
+    _rows_left_out(out["file"], out["rows_left_out"])
 
 
 def compare(out) -> None:

@@ -6,7 +6,9 @@ identifications that fit short windows or segments with their own initial state 
 IP02, :mod:`coop.identification.cart_pendulum`; the suspension,
 :mod:`coop.identification.suspension_fit`) need only stretches sampled uniformly and complete:
 this module finds them, so that a log with gaps is fitted as the runs between its gaps, and no
-window, filter or initial state reaches across one. Nothing is interpolated.
+window, filter or initial state reaches across one. Nothing is interpolated. The fits that take
+each sample at its own time (a car's step, a free swing) need no stretches: they leave out the
+rows with a missing value (:func:`complete`), as a dropped sample is left out.
 
 A *gap* is a row with a missing value in any column, or a time step longer than
 ``1 +`` :data:`~coop.identification.logs.STEP_TOLERANCE` times the log's period (the median of
@@ -27,7 +29,7 @@ import pandas as pd
 from coop.errors import InputError
 from coop.identification import logs
 
-__all__ = ["Stretch", "stretches", "report", "split"]
+__all__ = ["Stretch", "stretches", "report", "split", "complete"]
 
 
 @dataclass(frozen=True)
@@ -201,3 +203,52 @@ def split(
         (f"{path.name} rows {s.rows[0]}-{s.rows[1]}", df.iloc[s.start : s.stop]) for s in kept
     ]
     return named, report(len(df), kept, left_out)
+
+
+def complete(path: str | Path, kind: str) -> tuple[pd.DataFrame, int]:
+    """A log of ``kind``'s rows without a missing value, for a fit that takes each sample at its
+    own time: a row left out is then one sample fewer, as a dropped sample is.
+
+    Parameters
+    ----------
+    path : str or Path
+        The log.
+    kind : str
+        Its columns, as :func:`coop.identification.logs.read` takes them.
+
+    Returns
+    -------
+    rows : pandas.DataFrame
+        The complete rows, in order.
+    left_out : int
+        How many rows had a missing value (an empty cell, ``NA``, ``nan``).
+
+    Raises
+    ------
+    InputError
+        The log's own defects (:func:`~coop.identification.logs.read_columns`), or fewer than 3
+        complete rows, naming the file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from pathlib import Path
+    >>> from coop.identification import gaps, logs
+    >>> a = np.sin(np.arange(10.0))
+    >>> a[4] = np.nan  # a failed encoder read
+    >>> columns = {"time_s": 0.01 * np.arange(10), "pendulum_angle_rad": a}
+    >>> path = logs.write(Path(tempfile.mkdtemp()) / "swing.csv", columns, "pendulum", {})
+    >>> rows, left_out = gaps.complete(path, "pendulum")
+    >>> len(rows), left_out
+    (9, 1)
+    """
+    df = logs.read_columns(path, logs.KINDS[kind], missing=True)
+    keep = df.notna().all(axis=1).to_numpy()
+    if keep.sum() < 3:
+        raise InputError(
+            f"{Path(path).name}: column time_s",
+            "at least 3 rows without a missing value",
+            f"{int(keep.sum())}",
+        )
+    return df[keep], int((~keep).sum())

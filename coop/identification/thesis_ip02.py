@@ -31,14 +31,13 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy import optimize, special
 
 from coop import validation
 from coop.errors import ImplausibleModel, InputError
-from coop.identification import logs
+from coop.identification import gaps
 from coop.identification.criteria import near_sheet
 from coop.plants.ip02 import pendulum_from_frequency
 
@@ -231,15 +230,7 @@ def fit_step_log(path, method: str = "least-squares", name: str | None = None) -
     >>> round(thesis_ip02.fit_step_log(path).tau, 4)  # the file's fixed formats round the log
     0.2
     """
-    df = logs.read_columns(path, logs.KINDS["car"], missing=True)
-    complete = df.notna().all(axis=1).to_numpy()
-    if complete.sum() < 3:
-        raise InputError(
-            f"{Path(path).name}: column time_s",
-            "at least 3 rows without a missing value",
-            f"{int(complete.sum())}",
-        )
-    df = df[complete]
+    df, left_out = gaps.complete(path, "car")
     fit = fit_step(
         df.time_s.to_numpy(),
         df.cart_position_m.to_numpy(),
@@ -247,7 +238,7 @@ def fit_step_log(path, method: str = "least-squares", name: str | None = None) -
         method,
         str(path) if name is None else name,
     )
-    return dataclasses.replace(fit, rows_left_out=int((~complete).sum()))
+    return dataclasses.replace(fit, rows_left_out=left_out)
 
 
 @dataclass(frozen=True)
@@ -473,6 +464,7 @@ class PendulumIdentification:
     n_extrema: int
     method: str
     coulomb_Nm: float | None = None
+    rows_left_out: int = 0  # rows of the log with a missing value (identify_pendulum_log)
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify pendulum --json`` object."""
@@ -483,6 +475,7 @@ class PendulumIdentification:
             "Bp": self.Bp,
             "n_extrema": self.n_extrema,
             "method": self.method,
+            "rows_left_out": self.rows_left_out,
         }
 
 
@@ -611,7 +604,9 @@ def identify_pendulum_log(
     t_max: float | None = None,
 ) -> PendulumIdentification:
     """:func:`identify_pendulum` on a free-oscillation log file (columns checked by
-    :func:`coop.identification.logs.read`).
+    :func:`coop.identification.logs.read`). A row with a missing value (a failed encoder read)
+    is left out and counted in ``rows_left_out``: the extrema are refined on each sample's own
+    time, so a missing row, like a dropped sample, is one sample fewer.
 
     Examples
     --------
@@ -627,7 +622,8 @@ def identify_pendulum_log(
     >>> abs(thesis_ip02.identify_pendulum_log(path, 0.230, 0.3302).omega_n / 5.0 - 1) < 2e-3
     True
     """
-    df = logs.read(path, "pendulum")
-    return identify_pendulum(
+    df, left_out = gaps.complete(path, "pendulum")
+    fit = identify_pendulum(
         df.time_s.to_numpy(), df.pendulum_angle_rad.to_numpy(), Mp, lp, g, method, t_max, str(path)
     )
+    return dataclasses.replace(fit, rows_left_out=left_out)

@@ -828,3 +828,27 @@ def test_identify_car_leaves_out_a_row_with_a_missing_value_and_says_so(tmp_path
     df.to_csv(tmp_path / "empty.csv", index=False)
     bad = run("identify", "car", "--without-mass", tmp_path / "empty.csv", *rest)
     assert bad.returncode == 2 and "at least 3 rows without a missing value" in bad.stderr
+
+
+def test_identify_pendulum_leaves_out_a_row_with_a_missing_value_and_says_so(tmp_path):
+    """The shipped free-swing log with its angle missing at data row 500 (a failed encoder read)
+    and empty at row 2,000. Expected: exit 0, ``rows_left_out`` 2 in the JSON and the text line;
+    xi, omega_n, Jp and Bp within 0.1 % of the complete log's (two samples of its thousands
+    fewer, and the extrema are refined on each sample's own time: a round trip through our
+    synthetic data). On the old code: exit 2, the missing value refused."""
+    import pandas as pd
+
+    df = pd.read_csv(ROOT / "data" / "ip02" / "pendulum_free.csv")
+    df.loc[499, "pendulum_angle_rad"] = None
+    df.loc[1999, "pendulum_angle_rad"] = float("nan")
+    df.to_csv(tmp_path / "hole.csv", index=False)
+    opts = ["--Mp", "0.230", "--lp", "0.3302", "--json"]
+    res = run("identify", "pendulum", tmp_path / "hole.csv", *opts)
+    full = run("identify", "pendulum", "data/ip02/pendulum_free.csv", *opts)
+    assert res.returncode == 0 and full.returncode == 0, res.stderr + full.stderr
+    got, want = json.loads(res.stdout), json.loads(full.stdout)
+    assert got["rows_left_out"] == 2 and want["rows_left_out"] == 0
+    for key in ("xi", "omega_n", "Jp", "Bp"):
+        assert abs(got[key] / want[key] - 1) < 1e-3, (key, got[key], want[key])
+    text = run("identify", "pendulum", tmp_path / "hole.csv", *opts[:-1])
+    assert f"{tmp_path / 'hole.csv'}: 2 rows with a missing value left out" in text.stdout
