@@ -179,9 +179,11 @@ def _emit(args, out: dict, render) -> int:
         render(out)
         for log, split in (out.get("gaps") or {}).items():
             used = ", ".join(f"{a}-{b}" for a, b in split["used"])
+            again = ", ".join(map(str, split["restarts"]))
             print(
-                f"{log}: split at its gaps (dropped samples, missing values): rows {used} used, "
-                f"{split['rows_left_out']} of {split['rows']} rows left out"
+                f"{log}: split at its gaps (dropped samples, missing values"
+                + (f"; time restarts at row {again}" if again else "")
+                + f"): rows {used} used, {split['rows_left_out']} of {split['rows']} rows left out"
             )
             for part in split["left_out"]:
                 print(f"  rows {part['rows'][0]}-{part['rows'][1]} left out: {part['reason']}")

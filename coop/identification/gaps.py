@@ -10,11 +10,13 @@ window, filter or initial state reaches across one. Nothing is interpolated. The
 each sample at its own time (a car's step, a free swing) need no stretches: they leave out the
 rows with a missing value (:func:`complete`), as a dropped sample is left out.
 
-A *gap* is a row with a missing value in any column, or a time step longer than
+A *gap* is a row with a missing value in any column, a time step longer than
 ``1 +`` :data:`~coop.identification.logs.STEP_TOLERANCE` times the log's period (the median of
-its steps between complete rows). A step shorter than the tolerance allows is no gap: it is
-sampling that is not uniform, refused as before (by :func:`~coop.identification.logs.sample_period`
-on each stretch).
+its steps between complete rows), or a *restart*: the time column starting again, where runs
+were logged one after another into one file, each on its own clock
+(:func:`~coop.identification.logs.restarts_at`). A step shorter than the tolerance allows
+is no gap: it is sampling that is not uniform, refused as before (by
+:func:`~coop.identification.logs.sample_period` on each stretch).
 """
 
 from __future__ import annotations
@@ -65,7 +67,7 @@ def stretches(df: pd.DataFrame, name: str) -> list[Stretch]:
     ----------
     df : pandas.DataFrame
         The log as :func:`coop.identification.logs.read_columns` reads it with
-        ``missing=True``: a ``time_s`` column, missing values as NaN.
+        ``missing=True`` and ``restarts=True``: a ``time_s`` column, missing values as NaN.
     name : str
         The log's name, for the error.
 
@@ -93,16 +95,18 @@ def stretches(df: pd.DataFrame, name: str) -> list[Stretch]:
     """
     complete = df.notna().all(axis=1).to_numpy()
     t = df["time_s"].to_numpy(dtype=float)
-    pairs = complete[1:] & complete[:-1]
+    steps = np.diff(t)
+    # consecutive complete rows in order: not across a missing value or a restart (a step back;
+    # read_columns(..., restarts=True) refused any other)
+    pairs = complete[1:] & complete[:-1] & (steps > 0)
     if not pairs.any():
         raise InputError(
             f"{name}: time_s",
             "two consecutive rows without a missing value (to tell the sampling period)",
             "none",
         )
-    steps = np.diff(t)
     period = float(np.median(steps[pairs]))
-    # a break before row i + 1: a step over the tolerance (samples dropped) or a row missing
+    # a break before row i + 1: no pair there, or a step over the tolerance (samples dropped)
     breaks = ~pairs | (steps > (1 + logs.STEP_TOLERANCE) * period)
     edges = np.r_[0, np.flatnonzero(breaks) + 1, t.size]
     return [
@@ -112,9 +116,15 @@ def stretches(df: pd.DataFrame, name: str) -> list[Stretch]:
     ]
 
 
-def report(total: int, used: list[Stretch], left_out: list[tuple[Stretch, str]]) -> dict:
+def report(
+    total: int,
+    used: list[Stretch],
+    left_out: list[tuple[Stretch, str]],
+    restarts: list[int] = (),
+) -> dict:
     """What a command says of a log of ``total`` rows that it split at its gaps: the stretches
-    it ``used``, and those it ``left_out``, each with the reason.
+    it ``used``, those it ``left_out``, each with the reason, and the rows (0-based) at which
+    its time column ``restarts`` (:func:`~coop.identification.logs.restarts_at`), as data rows.
 
     Examples
     --------
@@ -122,13 +132,15 @@ def report(total: int, used: list[Stretch], left_out: list[tuple[Stretch, str]])
     >>> report(300, [Stretch(0, 100), Stretch(110, 300)], [(Stretch(101, 110), "too short")])
     ... # doctest: +NORMALIZE_WHITESPACE
     {'rows': 300, 'used': [[1, 100], [111, 300]],
-     'left_out': [{'rows': [102, 110], 'reason': 'too short'}], 'rows_left_out': 10}
+     'left_out': [{'rows': [102, 110], 'reason': 'too short'}], 'rows_left_out': 10,
+     'restarts': []}
     """
     return {
         "rows": total,
         "used": [list(s.rows) for s in used],
         "left_out": [{"rows": list(s.rows), "reason": why} for s, why in left_out],
         "rows_left_out": total - sum(s.size for s in used),
+        "restarts": [i + 1 for i in restarts],
     }
 
 
@@ -178,7 +190,7 @@ def split(
     (['pendulum.csv rows 1-300', 'pendulum.csv rows 301-595'], [[1, 300], [301, 595]])
     """
     path = Path(path)
-    df = logs.read_columns(path, logs.KINDS[kind], missing=True)
+    df = logs.read_columns(path, logs.KINDS[kind], missing=True, restarts=True)
     parts = stretches(df, path.name)
     if len(parts) == 1 and parts[0].size == len(df):
         return [(path.name, df)], {}
@@ -194,7 +206,7 @@ def split(
         longest = max(parts, key=lambda s: s.size, default=Stretch(0, 1))
         raise InputError(
             f"{path.name}: time_s",
-            f"a stretch between the log's gaps (dropped samples, missing values) {need}",
+            f"a stretch between the log's gaps (dropped samples, missing values, restarts) {need}",
             f"{len(parts)} stretches, the longest {longest.size} samples "
             f"({t[longest.stop - 1] - t[longest.start]:.3g} s, rows {longest.rows[0]}-"
             f"{longest.rows[1]})",
@@ -202,7 +214,7 @@ def split(
     named = [
         (f"{path.name} rows {s.rows[0]}-{s.rows[1]}", df.iloc[s.start : s.stop]) for s in kept
     ]
-    return named, report(len(df), kept, left_out)
+    return named, report(len(df), kept, left_out, logs.restarts_at(df.time_s.to_numpy()))
 
 
 def complete(path: str | Path, kind: str) -> tuple[pd.DataFrame, int]:

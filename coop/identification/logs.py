@@ -44,6 +44,7 @@ __all__ = [
     "read_columns",
     "converted_units",
     "sample_period",
+    "restarts_at",
 ]
 
 #: Largest log read [bytes]: about a million rows, 18 minutes of a rig logged at 1 kHz. The
@@ -324,12 +325,17 @@ def converted_units(path: str | Path, expected: dict) -> dict:
     }
 
 
-def read_columns(path: str | Path, expected: dict, missing: bool = False) -> pd.DataFrame:
+def read_columns(
+    path: str | Path, expected: dict, missing: bool = False, restarts: bool = False
+) -> pd.DataFrame:
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
     :func:`read` does for the fixed kinds; the columns come back in that order. With
     ``missing``, a missing value (an empty cell, ``NA``, ``nan``) is kept as NaN, for a reader
     that fits the stretches between them (:mod:`coop.identification.gaps`); any other value
-    that is not a finite number is refused all the same. The separator is
+    that is not a finite number is refused all the same. With ``restarts``, the time column may
+    start again (runs logged one after another into one file, each on its own clock): a step
+    back to before the middle of the run it ends (:func:`restarts_at`); any other step that does
+    not increase is refused all the same. The separator is
     the header's commonest of ``,``, ``;`` (then with decimal commas) and tab; spaces around
     names and after separators are dropped. The text may be UTF-8, UTF-16 (with its byte-order
     mark), Windows-1252 or Latin-1; blank lines and lines starting with ``#`` before the header
@@ -448,15 +454,45 @@ def read_columns(path: str | Path, expected: dict, missing: bool = False) -> pd.
     if t.size < 3:
         raise InputError(f"{path.name}: column time_s", "at least 3 samples", f"{t.size}")
     timed = np.flatnonzero(np.isfinite(t))  # every row, unless missing values are kept
-    bad = timed[1:][np.diff(t[timed]) <= 0]
-    if bad.size:
+    again = set(restarts_at(t)) if restarts else set()
+    bad = [i for i in timed[1:][np.diff(t[timed]) <= 0] if i not in again]
+    if bad:
         raise InputError(
             f"{path.name}: column time_s",
-            "strictly increasing time",
+            "strictly increasing time"
+            + (" (or a restart, back to before the middle of its run)" if restarts else ""),
             f"time does not increase at data row {int(bad[0]) + 1}",
         )
     df.attrs["path"] = str(path)
     return df[list(expected)]
+
+
+def restarts_at(t) -> list[int]:
+    """Where a log's time column ``t`` starts again (runs logged one after another into one
+    file, each on its own clock): the positions (0-based, as ``DataFrame.iloc`` takes them) of
+    the rows after a step back to before the middle of the run it ends, measured from that
+    run's first time. A clock's glitch steps back by a few periods; a new run's clock starts
+    near where the last one's did. Missing times (NaN) are skipped.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from coop.identification import logs
+    >>> t = np.r_[0.0:3.0:0.01, 0.0:2.0:0.01]  # a 3 s run, then a 2 s one on its own clock
+    >>> logs.restarts_at(t)
+    [300]
+    >>> logs.restarts_at(np.r_[0.0, 0.01, 0.02, 0.015, 0.03])  # a glitch, not a restart
+    []
+    """
+    t = np.asarray(t, dtype=float)
+    timed = np.flatnonzero(np.isfinite(t))
+    out, start = [], t[timed[0]] if timed.size else 0.0
+    for k in np.flatnonzero(np.diff(t[timed]) <= 0):
+        before, after = t[timed[k]], t[timed[k + 1]]
+        if after < start + 0.5 * (before - start):
+            out.append(int(timed[k + 1]))
+            start = after
+    return out
 
 
 def sample_period(t, name: str, h: float | None = None) -> float:

@@ -800,6 +800,11 @@ def test_identify_ip02_splits_a_log_at_its_gaps_and_says_so(tmp_path):
     assert text.returncode == 0, text.stderr
     assert "gappy.csv: split at its gaps" in text.stdout
     assert "rows 260-398 left out: fewer than the 201 samples" in text.stdout
+    pd.concat([pd.read_csv(_IP02_RUN)] * 2).to_csv(tmp_path / "twice.csv", index=False)
+    twice = run("identify", "ip02", tmp_path / "twice.csv", "--sheet", "sheet-medium")
+    assert twice.returncode == 0, twice.stderr
+    assert "twice.csv: split at its gaps" in twice.stdout
+    assert "time restarts at row 519): rows 1-518, 519-1036 used" in twice.stdout
 
 
 def test_identify_car_leaves_out_a_row_with_a_missing_value_and_says_so(tmp_path):

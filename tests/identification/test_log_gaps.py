@@ -42,6 +42,7 @@ def test_a_log_split_at_its_gap_fits_as_its_two_stretches_given_apart(tmp_path):
         "used": [[1, 259], [260, 512]],
         "left_out": [],
         "rows_left_out": 0,
+        "restarts": [],
     }
     split = cp.identify_cart_pendulum([tmp_path / "gap.csv"], [OTHER], sheet="sheet-medium")
     apart = cp.identify_cart_pendulum(
@@ -114,6 +115,33 @@ def test_a_gap_is_no_licence_for_uneven_sampling(tmp_path):
         cp.read_runs(tmp_path / "back.csv")
 
 
+def test_runs_logged_one_after_another_fit_as_the_runs_given_apart(tmp_path):
+    """The two shipped real runs (518 and 1,219 rows at 100 Hz) written into one file, each on
+    its own clock from 0 (a logger that appends a run to the file). Expected before the run:
+    two runs, rows 1-518 and 519-1737, a restart at data row 519, nothing left out; the fit
+    equal, to 1e-9 relative, to the two files' (identity: no window or filter crosses the
+    restart). A clock's glitch (time back by 1 ms, not to before the middle of its run) is
+    still refused, naming its row."""
+    first, second = pd.read_csv(RUN), pd.read_csv(OTHER)
+    pd.concat([first, second]).to_csv(tmp_path / "both.csv", index=False)
+    runs, report = cp.read_runs(tmp_path / "both.csv")
+    n = len(first)
+    assert [r.name for r in runs] == [
+        f"both.csv rows 1-{n}",
+        f"both.csv rows {n + 1}-{n + len(second)}",
+    ]
+    assert report["restarts"] == [n + 1] and report["rows_left_out"] == 0
+    one = cp.identify_cart_pendulum([tmp_path / "both.csv"], sheet="sheet-medium")
+    two = cp.identify_cart_pendulum([RUN, OTHER], sheet="sheet-medium")
+    np.testing.assert_allclose(
+        one.combinations.vector(), two.combinations.vector(), rtol=1e-9, atol=1e-12
+    )
+    second.loc[0, "time_s"] = first.time_s.iloc[-1] - 0.001
+    pd.concat([first, second.iloc[:1]]).to_csv(tmp_path / "glitch.csv", index=False)
+    with pytest.raises(InputError, match=f"strictly increasing time.*data row {n + 1}"):
+        cp.read_runs(tmp_path / "glitch.csv")
+
+
 def test_a_log_with_many_gaps_starts_at_most_max_windows(tmp_path):
     """Memory stays bounded: a 1 kHz log of 40 stretches of 3 s (120,000 samples) starts at
     most MAX_WINDOWS prediction windows over all its runs (+1 per run for rounding), as one run
@@ -156,6 +184,25 @@ def test_the_library_reader_still_refuses_missing_values_by_default(tmp_path):
     )
     with pytest.raises(InputError, match="two consecutive rows"):
         gaps.stretches(pd.DataFrame({"time_s": [0.0, np.nan, 0.2]}), "x.csv")
+
+
+def test_a_suspension_log_of_two_runs_on_their_own_clocks_reads_as_the_two(tmp_path):
+    """The road chirp's first 10 s and its last 10 s, each with time from 0, one after the
+    other in one file. Expected: the two stretches (rows 1-5000, 5001-10000) with the restart
+    at data row 5001, their arrays those of the two halves read apart (identity: nothing is
+    joined across the restart)."""
+    from coop.identification import suspension_fit
+
+    df = pd.read_csv(ROOT / "data" / "suspension" / "road_chirp.csv", comment="#")
+    a, b = df.iloc[:5000].copy(), df.iloc[-5000:].copy()
+    b["time_s"] -= b.time_s.iloc[0]
+    pd.concat([a, b]).to_csv(tmp_path / "both.csv", index=False)
+    b.to_csv(tmp_path / "second.csv", index=False)
+    parts, report = suspension_fit.read_stretches(tmp_path / "both.csv", 1.0)
+    assert report["used"] == [[1, 5000], [5001, 10000]] and report["restarts"] == [5001]
+    [(_, second)], _ = suspension_fit.read_stretches(tmp_path / "second.csv", 1.0)
+    for got, want in zip(parts[1][1], second):
+        np.testing.assert_array_equal(got, want)
 
 
 @pytest.mark.slow
