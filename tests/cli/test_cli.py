@@ -807,6 +807,30 @@ def test_identify_ip02_splits_a_log_at_its_gaps_and_says_so(tmp_path):
     assert "time restarts at row 519): rows 1-518, 519-1036 used" in twice.stdout
 
 
+def test_a_log_with_thousands_of_gaps_names_ten_stretches_in_the_text(tmp_path):
+    """The real run, then 3,000 rows with a missing voltage in every third (a sensor failing
+    for good). Expected: exit 0; the text names 10 stretches left out (coop.cli.GAP_LINES) and
+    counts the other 990, so the output stays a screen; --json lists all 1,000. Before, the text
+    printed a line per stretch."""
+    import numpy as np
+    import pandas as pd
+
+    from coop import cli
+
+    df = pd.read_csv(_IP02_RUN)
+    tail = pd.DataFrame({c: np.resize(df[c].to_numpy(), 3000) for c in df.columns})
+    tail["time_s"] = df.time_s.iloc[-1] + 0.01 * np.arange(1, 3001)
+    tail.loc[::3, "voltage_V"] = None
+    pd.concat([df, tail]).to_csv(tmp_path / "failing.csv", index=False)
+    args = ("identify", "ip02", tmp_path / "failing.csv", "--sheet", "sheet-medium")
+    text = run(*args)
+    assert text.returncode == 0, text.stderr
+    assert text.stdout.count(" left out: fewer than") == cli.GAP_LINES == 10
+    assert "and 990 more stretches left out (--json lists them all)" in text.stdout
+    res = run(*args, "--json")
+    assert len(json.loads(res.stdout)["gaps"]["failing.csv"]["left_out"]) == 1000
+
+
 def test_identify_car_leaves_out_a_row_with_a_missing_value_and_says_so(tmp_path):
     """A virtual-lab step log with its cart position missing at data row 400 (a failed encoder
     read). Expected: exit 0, the row counted under ``runs[].rows_left_out`` (1) and in the text;
