@@ -104,6 +104,15 @@ WORKER_END = 2.0
 GAP_LINES = 10
 
 
+def _worker_start(parent: int, workers: int) -> None:
+    """A ``--workers`` process: :func:`coop.interrupts.worker_start`, and its share of the
+    machine's memory for the SDPs it solves (:func:`coop.sdp.memory.share`)."""
+    from coop.sdp import memory
+
+    interrupts.worker_start(parent)
+    memory.share(workers)
+
+
 @contextlib.contextmanager
 def _pool(workers: int):
     """``--workers`` processes for the library's ``executor``, or none for one worker."""
@@ -119,7 +128,7 @@ def _pool(workers: int):
     try:
         with interrupts.held():  # a Ctrl-C now would orphan a forked but unrecorded worker
             executor = concurrent.futures.ProcessPoolExecutor(
-                workers, initializer=interrupts.worker_start, initargs=(os.getpid(),)
+                workers, initializer=_worker_start, initargs=(os.getpid(), workers)
             )
             executor.submit(int).result()  # every worker is forked (and recorded) here
         yield executor

@@ -30,7 +30,15 @@ except ImportError:  # not on Windows: no address-space limit to read there
 
 from coop.errors import OutOfMemory
 
-__all__ = ["ADDRESS_RESERVE", "FLOOR", "free_bytes", "solver_bytes", "require", "require_solve"]
+__all__ = [
+    "ADDRESS_RESERVE",
+    "FLOOR",
+    "free_bytes",
+    "share",
+    "solver_bytes",
+    "require",
+    "require_solve",
+]
 
 #: Address space a solve reserves beyond the memory it uses (malloc arenas, threads' stacks):
 #: Clarabel's virtual size grew 140 to 200 MB more than its resident memory on the SDPs of
@@ -40,6 +48,28 @@ ADDRESS_RESERVE = 2**28
 #: Estimates below this many bytes are not checked: the free memory is not read for the
 #: hundreds of small SDPs of a search (64 MiB, far below any machine that runs the rest).
 FLOOR = 2**26
+
+
+#: How many processes solve SDPs at once on the machine's memory (``--workers``; see
+#: :func:`share`).
+_processes = 1
+
+
+def share(processes: int) -> None:
+    """Hold this process to its share of the machine's available memory: one of ``processes``
+    that solve at once (the command line's ``--workers``). Each checks the free memory before
+    any of them allocates, so each alone would see all of it, pass, and the ``processes``
+    together would take ``processes`` times what is free. The address space ``ulimit -v``
+    leaves is each process's own and is not shared.
+
+    Examples
+    --------
+    >>> from coop.sdp import memory
+    >>> memory.share(4)  # in each of 4 workers: a quarter of MemAvailable each
+    >>> memory.share(1)  # alone again
+    """
+    global _processes
+    _processes = max(1, int(processes))
 
 
 def _meminfo_available() -> int | None:
@@ -73,9 +103,9 @@ def _address_space_left() -> int | None:
 
 
 def free_bytes() -> int | None:
-    """Memory this process can still take: the system's available memory, or less if a limit
-    on the address space (``ulimit -v``, less :data:`ADDRESS_RESERVE`) leaves less; ``None``
-    where neither is known.
+    """Memory this process can still take: its :func:`share` of the system's available memory,
+    or less if a limit on the address space (``ulimit -v``, less :data:`ADDRESS_RESERVE`)
+    leaves less; ``None`` where neither is known.
 
     Examples
     --------
@@ -84,7 +114,9 @@ def free_bytes() -> int | None:
     >>> free is None or free >= 0
     True
     """
-    known = [b for b in (_meminfo_available(), _address_space_left()) if b is not None]
+    available = _meminfo_available()
+    shared = None if available is None else available // _processes
+    known = [b for b in (shared, _address_space_left()) if b is not None]
     return min(known) if known else None
 
 

@@ -58,6 +58,36 @@ def test_the_free_memory_is_at_most_what_ulimit_leaves():
     assert 0 < int(res.stdout) < limit
 
 
+def test_each_of_n_workers_takes_a_nth_of_the_available_memory(monkeypatch):
+    """Identity of the rule: with 8 GB available and no address-space limit, one process may
+    take 8 GB and each of 4 workers 2 GB (they check before any allocates, so each alone would
+    see 8 GB and all 4 together take 32). ``ulimit -v`` is per process and not divided."""
+    monkeypatch.setattr(memory, "_meminfo_available", lambda: 8 * 10**9)
+    monkeypatch.setattr(memory, "_address_space_left", lambda: None)
+    assert memory.free_bytes() == 8 * 10**9
+    try:
+        memory.share(4)
+        assert memory.free_bytes() == 2 * 10**9
+        monkeypatch.setattr(memory, "_address_space_left", lambda: 10**9)
+        assert memory.free_bytes() == 10**9
+    finally:
+        memory.share(1)
+
+
+def _processes_sharing():
+    return memory._processes
+
+
+def test_the_command_lines_workers_each_take_their_share():
+    """``--workers 3``: each worker process holds itself to a third (coop.cli._pool's
+    initializer); the command's own process is not divided."""
+    from coop import cli
+
+    with cli._pool(3) as executor:
+        shares = {executor.submit(_processes_sharing).result() for _ in range(6)}
+    assert shares == {3} and memory._processes == 1
+
+
 @pytest.fixture
 def nothing_free(monkeypatch):
     """Every SDP's estimate, however small, is above the free memory."""
