@@ -784,7 +784,10 @@ def _plausible(
     sheet: SuspensionParameters,
 ) -> None:
     """Refuse a fit no active suspension can have (see :data:`PLAUSIBLE_FACTOR`)."""
-    cause = "check the logs' units (m, N), the columns' order, and that the plates move"
+    cause = (
+        "check the logs' units (s, m, N: a time column in ms?), the columns' order, and that "
+        "the plates move"
+    )
     checks = {
         "Ks/Ms": (prm.Ks / prm.Ms, sheet.Ks / sheet.Ms),
         "Kus/Mus": (prm.Kus / prm.Mus, sheet.Kus / sheet.Mus),

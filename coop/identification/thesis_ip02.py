@@ -196,10 +196,13 @@ def fit_step(t, x, V, method: str = "least-squares", name: str = "log") -> StepF
         x0, vss, tau = q
         return x0 + vss * (s - tau * (1 - np.exp(-s / tau))) - xa
 
+    # tau between a tenth of a millisecond and ten times the record (a log timed in another
+    # unit than seconds has its tau there too, and is judged by the plausibility check)
+    longest = 10 * max(float(s[-1]), 1e-3)
     sol = optimize.least_squares(
         resid,
-        [xa[0], v_ss, max(tau63, 1e-3)],
-        bounds=([-np.inf, -np.inf, 1e-4], [np.inf, np.inf, 100.0]),
+        [xa[0], v_ss, min(max(tau63, 1e-3), longest)],
+        bounds=([-np.inf, -np.inf, 1e-4], [np.inf, np.inf, longest]),
     )
     if not sol.success:
         raise InputError(f"{name}", "a log the first-order model can fit", sol.message)
@@ -294,7 +297,8 @@ def _plausible_car(car: "CarIdentification") -> "CarIdentification":
             getattr(car, name),
             getattr(sheet, name),
             PLAUSIBLE_FACTOR,
-            "check the position column's units (m), the voltage's sign and the added mass",
+            "check the time and position columns' units (s, m), the voltage's sign and the added "
+            "mass",
             unit,
         )
     if car.coulomb_N is not None and car.coulomb_N < -0.05 * car.Aeq:
@@ -584,6 +588,14 @@ def identify_pendulum(
             f"{Jp:.4g} kg m^2 (< 0)",
             f"omega_n = {omega_n:.4g} rad/s is above sqrt(g / lp) = {math.sqrt(g / lp):.4g}, "
             "which no pendulum of this Mp and lp reaches: check lp, g and the log's time column",
+        )
+    if Jp > PLAUSIBLE_FACTOR * Mp * lp**2:  # a uniform rod's Jp is Mp lp^2 / 3
+        raise ImplausibleModel(
+            "Jp",
+            f"{Jp:.4g} kg m^2, {Jp / (Mp * lp**2):.3g} times Mp lp^2 (a uniform rod's is 1/3)",
+            f"omega_n = {omega_n:.4g} rad/s is {math.sqrt(g / lp) / omega_n:.3g} times below "
+            f"sqrt(g / lp) = {math.sqrt(g / lp):.4g}, the simple pendulum's: check the log's "
+            "time column (in s, not ms) and lp",
         )
     if Bp < 0 or not 0 <= xi < 1:
         raise ImplausibleModel(

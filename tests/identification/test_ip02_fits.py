@@ -157,3 +157,34 @@ def test_a_free_swing_in_the_wrong_convention_is_named_for_the_likely_one(edit, 
     with pytest.raises(InputError, match="column pendulum_angle_rad") as exc:
         thesis_ip02.identify_pendulum(t, edit(a), Mp=0.230, lp=0.3302, name="free.csv")
     assert hint in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_logs_timed_in_ms_are_refused_naming_the_time_column():
+    """A free swing and car steps of the virtual lab whose time column is in ms (a logger's
+    default) with nothing in the header to say so. Expected: the swing's Jp comes out about
+    10^6 times too large (omega_n 1,000 times too small), above PLAUSIBLE_FACTOR times Mp lp^2
+    (a uniform rod's Jp is Mp lp^2 / 3: the bound's source is the rod, not this code), refused
+    naming the time column; the car's least-squares step fit (its tau 1,000 times too long,
+    once outside the solver's fixed 100 s bound: 'numerical failure, Initial guess is outside of
+    provided bounds') fits, and the car it gives is refused as implausible, naming the time
+    column."""
+    from coop.errors import ImplausibleModel
+
+    lab = VirtualIP02(OTHER, LabConfig(), seed=3)
+    d = lab.pendulum_free(0.2, 20.0)
+    t, a = d["time_s"], d["pendulum_angle_rad"]
+    good = thesis_ip02.identify_pendulum(t, a, OTHER.Mp, OTHER.lp)
+    assert good.Jp < thesis_ip02.PLAUSIBLE_FACTOR * OTHER.Mp * OTHER.lp**2
+    with pytest.raises(ImplausibleModel, match=r"Jp came out .*time column \(in s, not ms\)"):
+        thesis_ip02.identify_pendulum(1000 * t, a, OTHER.Mp, OTHER.lp)
+    runs = []
+    for mass in (0.0, 0.5):
+        fits = []
+        for amp in (1.5, 2.5):
+            s = lab.car_step(amp, mass)
+            fits.append(
+                thesis_ip02.fit_step(1000 * s["time_s"], s["cart_position_m"], s["voltage_V"])
+            )
+        runs.append(fits)
+    with pytest.raises(ImplausibleModel, match="check the time and position columns' units"):
+        thesis_ip02.identify_car(runs[0], runs[1], 0.5)
