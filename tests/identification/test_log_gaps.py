@@ -116,9 +116,9 @@ def test_a_gap_is_no_licence_for_uneven_sampling(tmp_path):
 
 
 def test_runs_logged_one_after_another_fit_as_the_runs_given_apart(tmp_path):
-    """The two shipped real runs (518 and 1,219 rows at 100 Hz) written into one file, each on
+    """The two shipped real runs (518 and 503 rows at 100 Hz) written into one file, each on
     its own clock from 0 (a logger that appends a run to the file). Expected before the run:
-    two runs, rows 1-518 and 519-1737, a restart at data row 519, nothing left out; the fit
+    two runs, rows 1-518 and 519-1021, a restart at data row 519, nothing left out; the fit
     equal, to 1e-9 relative, to the two files' (identity: no window or filter crosses the
     restart). A clock's glitch (time back by 1 ms, not to before the middle of its run) is
     still refused, naming its row."""
@@ -140,6 +140,26 @@ def test_runs_logged_one_after_another_fit_as_the_runs_given_apart(tmp_path):
     pd.concat([first, second.iloc[:1]]).to_csv(tmp_path / "glitch.csv", index=False)
     with pytest.raises(InputError, match=f"strictly increasing time.*data row {n + 1}"):
         cp.read_runs(tmp_path / "glitch.csv")
+
+
+def test_logs_joined_with_cat_fit_as_the_logs_given_apart(tmp_path):
+    """``cat first.csv second.csv``: the second header stands at data row 519. Expected: a gap
+    there (the row left out), the second run from row 520 with its restart, the fit equal to
+    the two files' to 1e-9 (identity). A reader that does not split (a car's step log) refuses
+    it in one line naming the row and the likely cause."""
+    (tmp_path / "cat.csv").write_text(RUN.read_text() + OTHER.read_text())
+    runs, report = cp.read_runs(tmp_path / "cat.csv")
+    assert report["used"] == [[1, 518], [520, 1022]] and report["restarts"] == [520]
+    assert report["rows_left_out"] == 1
+    one = cp.identify_cart_pendulum([tmp_path / "cat.csv"], sheet="sheet-medium")
+    two = cp.identify_cart_pendulum([RUN, OTHER], sheet="sheet-medium")
+    np.testing.assert_allclose(
+        one.combinations.vector(), two.combinations.vector(), rtol=1e-9, atol=1e-12
+    )
+    car = ROOT / "data" / "ip02" / "car_3.0V.csv"
+    (tmp_path / "cars.csv").write_text(car.read_text() * 2)
+    with pytest.raises(InputError, match="the header again at data row 1857 .*joined end to end"):
+        logs.read(tmp_path / "cars.csv", "car")
 
 
 def test_a_log_with_many_gaps_starts_at_most_max_windows(tmp_path):
