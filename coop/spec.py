@@ -233,7 +233,16 @@ def load(
         ) from None
     except Exception as exc:  # yaml.YAMLError, json.JSONDecodeError
         first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise InputError(field, "valid YAML or JSON", f"a parse error: {first}") from None
+        mark = getattr(exc, "problem_mark", None)  # YAML's: where, and what it found there
+        if mark is not None and getattr(exc, "problem", None):
+            first = f"{exc.problem} at line {mark.line + 1}, column {mark.column + 1}"
+        raise InputError(
+            field,
+            f"valid JSON ({path.name} is read as JSON, for its name ends in .json)"
+            if path.suffix.lower() == ".json"
+            else f"valid YAML ({path.name})",
+            f"a parse error: {first}",
+        ) from None
     if not isinstance(data, dict):
         raise InputError(field, "a mapping with the spec's keys", type(data).__name__)
     _count_values(data, field, max_values)

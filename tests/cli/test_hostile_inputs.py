@@ -324,6 +324,19 @@ def test_exponent_numbers_are_numbers_in_yaml(tmp_path):
     assert json.loads(res.stdout)["sequence"]
 
 
+def test_a_spec_that_does_not_parse_says_where_and_as_what_it_was_read(tmp_path):
+    """A YAML spec with a tab before a key: the line names the file, line 2, column 1, and
+    what the parser found (before: only the parser's first line, 'while scanning ...', no
+    place). A YAML spec saved under a .json name is read as JSON, and the line says so."""
+    (tmp_path / "tab.yaml").write_text("h: 0.1\n\tplants: 1\n")
+    res = run("design", tmp_path / "tab.yaml", "--kappa", "2")
+    assert res.returncode == 2
+    assert "valid YAML (tab.yaml)" in one_line(res) and "at line 2, column 1" in one_line(res)
+    (tmp_path / "spec.json").write_text(ACADEMIC.read_text())
+    res = run("design", tmp_path / "spec.json", "--kappa", "2")
+    assert res.returncode == 2 and "spec.json is read as JSON" in one_line(res)
+
+
 def test_alias_bomb_is_refused_before_it_is_expanded(tmp_path):
     path = tmp_path / "bomb.yaml"
     path.write_text(BOMB)
