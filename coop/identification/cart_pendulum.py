@@ -213,9 +213,18 @@ def _need(h: float) -> int:
     return max(int(round(SIMULATION_S / h)) + 1, 4 * _steps(FIT_HORIZON_S, h))
 
 
-def _still(df) -> bool:
-    """Neither the cart nor the pendulum moves in the rows ``df``: nothing to identify."""
-    return np.ptp(df.cart_position_m) == 0 and np.ptp(df.pendulum_angle_rad) == 0
+def _still(df) -> str | None:
+    """Why the rows ``df`` hold nothing to identify, or ``None``: neither the cart nor the
+    pendulum moves, or the pendulum swings on a cart that does not (its encoder not logged, or
+    the cart locked: eqs. (3.1)-(3.2) have it free on its track)."""
+    if np.ptp(df.cart_position_m) > 0:
+        return None
+    if np.ptp(df.pendulum_angle_rad) == 0:
+        return "neither the cart nor the pendulum moves"
+    return (
+        "the pendulum swings but the cart's position is constant (its encoder not logged, or "
+        "the cart locked? a locked-cart swing is identify pendulum's)"
+    )
 
 
 def _run(df, name: str, path: Path, cutoff_hz: float, max_windows: int = 0) -> Run:
@@ -244,11 +253,10 @@ def _run(df, name: str, path: Path, cutoff_hz: float, max_windows: int = 0) -> R
             f"{name}: time_s", f"at least {_need(h)} samples ({SIMULATION_S} s)", f"{t.size}"
         )
     x = df.cart_position_m.to_numpy()
-    if _still(df):
+    still = _still(df)
+    if still:
         raise InputError(
-            f"{name}: cart_position_m, pendulum_angle_rad",
-            "a run in which the cart or the pendulum moves",
-            "both columns constant",
+            f"{name}: cart_position_m, pendulum_angle_rad", "a run in which the cart moves", still
         )
     _, v = filtered_derivative(h, x, cutoff_hz)
     _, omega = filtered_derivative(h, alpha, cutoff_hz)
@@ -307,9 +315,7 @@ def read_runs(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> tuple[list[Run],
         need = _need(float(np.median(np.diff(part.time_s.to_numpy()))))
         if len(part) < need:
             return f"fewer than the {need} samples of a run ({SIMULATION_S} s)"
-        if _still(part):
-            return "neither the cart nor the pendulum moves"
-        return None
+        return _still(part)
 
     parts, report = gaps.split(
         path, "ip02", unusable, f"of at least {SIMULATION_S} s in which the rig moves"
@@ -771,6 +777,13 @@ def identify_cart_pendulum(
     validate = _as_runs(validate, cutoff_hz, split)
     if not train:
         raise InputError("LOG", "at least one training log")
+    if all(np.ptp(r.V) == 0 for r in train):
+        raise InputError(  # V = 0: any scale of the combinations fits, the voltage sets it
+            "voltage_V",
+            "a voltage that changes in at least one training log (the parameters are found "
+            "relative to Aeq through it)",
+            f"a constant {train[0].V[0]:g} V in every one (the amplifier's input not logged?)",
+        )
     if sheet is None:
         sheet = train[0].sheet or "quanser-sheet"
     if isinstance(sheet, str):

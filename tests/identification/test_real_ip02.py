@@ -143,6 +143,27 @@ def test_loader_refuses_wrapped_angles_and_uneven_sampling(tmp_path):
         cp.read_run(tmp_path / "short.csv")
 
 
+def test_a_run_whose_cart_or_voltage_was_not_logged_is_refused_naming_the_column(tmp_path):
+    """The real run with its cart position constant (an encoder not logged, or the cart locked)
+    while the pendulum swings: refused naming the column, where before it fitted (Mp 0.71 kg,
+    exit 0). With its voltage constant in every training log, eqs. (3.1)-(3.2) are homogeneous
+    in the combinations (any common scale of M, Beq, Fc, Mp lp, J, Bp fits: an identity of the
+    equations), so the fit cannot be; refused naming voltage_V, where before it fitted (Mp
+    1.1 kg, exit 0). A constant voltage in one run beside a driven one is accepted."""
+    df = pd.read_csv(REAL / "converted" / "167332dirtran.csv")
+    df.assign(cart_position_m=0.01).to_csv(tmp_path / "nocart.csv", index=False)
+    with pytest.raises(InputError, match="cart_position_m.*cart's position is constant"):
+        cp.read_run(tmp_path / "nocart.csv")
+    df.assign(voltage_V=0.0).to_csv(tmp_path / "novolts.csv", index=False)
+    with pytest.raises(InputError, match="voltage_V: .* a constant 0 V in every one"):
+        cp.identify_cart_pendulum([tmp_path / "novolts.csv"], sheet="sheet-medium")
+    fit = cp.identify_cart_pendulum(
+        [tmp_path / "novolts.csv", REAL / "converted" / "167332rtcdist.csv"],
+        sheet="sheet-medium",
+    )
+    assert len(fit.fits) == 2
+
+
 def test_a_run_that_starts_at_rest_is_scored_where_its_fit_is_defined(fits, tmp_path):
     """Real data, edited: the held-out run preceded by 2.5 s with the rig at rest (as a logger
     started before the controller logs it). Expected before the run: no error; the 2 s free
@@ -163,7 +184,7 @@ def test_a_run_that_starts_at_rest_is_scored_where_its_fit_is_defined(fits, tmp_
         assert abs(row[key] - plain[key]) < 1.0, (key, row[key], plain[key])
     still = df.assign(cart_position_m=0.0, pendulum_angle_rad=0.0)
     still.to_csv(tmp_path / "still.csv", index=False)
-    with pytest.raises(InputError, match="still.csv.*cart or the pendulum moves"):
+    with pytest.raises(InputError, match="still.csv.*neither the cart nor the pendulum moves"):
         cp.read_run(tmp_path / "still.csv")
 
 
