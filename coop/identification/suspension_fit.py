@@ -125,7 +125,9 @@ def read_log(path: str | Path):
     ------
     InputError
         Naming the file: missing columns, non-finite values, time not increasing or not
-        uniform, or a log too short to contain one period of the lowest mode.
+        uniform, a log too short to contain one period of the lowest mode, a plate whose
+        position is constant (its sensor not logged), or neither road nor force moving (nothing
+        excites the rig).
 
     Examples
     --------
@@ -172,7 +174,11 @@ def read_stretches(path: str | Path, min_seconds: float) -> tuple[list[tuple[str
 
     def unusable(part) -> str | None:
         span = float(part.time_s.iloc[-1] - part.time_s.iloc[0])
-        return None if span >= min_seconds else f"shorter than {min_seconds:.3g} s ({span:.3g} s)"
+        if span < min_seconds:
+            return f"shorter than {min_seconds:.3g} s ({span:.3g} s)"
+        if np.ptp(part.sprung_m) == 0 and np.ptp(part.unsprung_m) == 0:
+            return "neither plate moves"  # the rig at rest between runs
+        return None
 
     parts, report = gaps.split(path, "suspension", unusable, f"of at least {min_seconds:.3g} s")
     return [(name, _arrays(part, name)) for name, part in parts], report
@@ -184,6 +190,19 @@ def _arrays(df, name: str) -> tuple:
     if t.size < 11:
         raise InputError(f"{name}: time_s", "at least 10 samples", f"{t.size}")
     h = logs.sample_period(t, name)
+    for col in ("sprung_m", "unsprung_m"):
+        if np.ptp(df[col]) == 0:  # the fit compares both plates' motion: one is not measured
+            raise InputError(
+                f"{name}: {col}",
+                "a plate that moves (the fit compares both plates' motion)",
+                f"a constant {df[col].iloc[0]:g} m (its sensor not logged?)",
+            )
+    if np.ptp(df.road_m) == 0 and np.ptp(df.force_N) == 0:
+        raise InputError(
+            f"{name}: road_m, force_N",
+            "a road or an actuator force that excites the rig",
+            "both constant",
+        )
     if np.max(np.abs(np.diff(t) - h)) > 1e-3 * h:  # jittered timestamps: one sample each period
         t = t[0] + h * np.arange(t.size)
     return (

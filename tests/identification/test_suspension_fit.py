@@ -162,7 +162,8 @@ def test_bad_logs_are_refused_naming_the_file(tmp_path):
                 tmp_path, "c.csv", head + rows.replace("0.002000,0,0,0,0", "0.002000,nan,0,0,0")
             )
         )
-    short = _write(tmp_path, "d.csv", head + "\n".join(f"{x:.6f},0,0,0,0" for x in t[:200]))
+    moving = "\n".join(f"{x:.6f},0,{np.sin(x):.6f},{np.cos(x):.6f},{x:.3f}" for x in t[:200])
+    short = _write(tmp_path, "d.csv", head + moving)
     with pytest.raises(InputError, match="three periods"):
         suspension_fit.identify_suspension([short])
     with pytest.raises(InputError, match="Ms"):
