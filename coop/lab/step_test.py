@@ -24,12 +24,15 @@ from coop import validation
 from coop.errors import InputError
 from coop.plants.ip02 import VOLTAGE_LIMIT_V, IP02Parameters
 
-__all__ = ["TRAVEL_LIMIT_M", "MARGIN", "StepDuration", "step_durations"]
+__all__ = ["TRAVEL_LIMIT_M", "MARGIN", "MAX_ADDED_MASS_FACTOR", "StepDuration", "step_durations"]
 
 #: The handout's limit: no step may take the cart past +-0.35 m from the centre of the track.
 TRAVEL_LIMIT_M = 0.35
 #: The fraction of ``T_max`` the handout allows.
 MARGIN = 0.8
+#: Heaviest added mass, in multiples of the cart's ``Meq``: the IP02's weight (0.37 kg) is a
+#: third of it; a mass ten times the cart's is no load the cart carries on its track.
+MAX_ADDED_MASS_FACTOR = 10.0
 
 
 @dataclass(frozen=True)
@@ -107,6 +110,13 @@ def step_durations(
     added_mass_kg = float(added_mass_kg)
     if not math.isfinite(added_mass_kg) or added_mass_kg < 0:
         raise InputError("added_mass_kg", "a mass >= 0 [kg]", repr(added_mass_kg))
+    if added_mass_kg > MAX_ADDED_MASS_FACTOR * p.Meq:
+        raise InputError(
+            "added_mass_kg",
+            f"at most {MAX_ADDED_MASS_FACTOR:g} times the cart's Meq = {p.Meq:.3g} kg (the IP02's "
+            "weight is 0.37 kg)",
+            repr(added_mass_kg),
+        )
     travel = travel_limit_m * (2 if start == "end" else 1)
     taus = {"without_mass": p.Meq / p.Beq, "with_mass": (p.Meq + added_mass_kg) / p.Beq}
     out = []

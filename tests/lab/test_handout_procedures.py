@@ -75,6 +75,19 @@ def test_one_second_steps_would_pass_the_end_stop():
     assert np.max(log["cart_position_m"]) > 0.4
 
 
+def test_an_added_mass_no_cart_carries_is_refused():
+    """``--added-mass 1e6`` printed a time constant of 159,893 s. Expected: refused above ten
+    times the cart's Meq (step_test.MAX_ADDED_MASS_FACTOR), naming the option; the IP02's own
+    weight (0.369 kg, the handout's) and none are accepted."""
+    from coop.errors import InputError
+
+    p = ip02.parameter_set("identified")
+    for mass in (0.0, 0.369, step_test.MAX_ADDED_MASS_FACTOR * p.Meq):
+        step_test.step_durations(p, VOLTAGES, added_mass_kg=mass)
+    with pytest.raises(InputError, match=r"added_mass_kg: expected at most 10 times"):
+        step_test.step_durations(p, VOLTAGES, added_mass_kg=1e6)
+
+
 @pytest.fixture(scope="module")
 def rig():
     data = spec_io.load(SPEC)
