@@ -21,7 +21,7 @@ is no gap: it is sampling that is not uniform, refused as before (by
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -120,7 +120,7 @@ def report(
     total: int,
     used: list[Stretch],
     left_out: list[tuple[Stretch, str]],
-    restarts: list[int] = (),
+    restarts: Sequence[int] = (),
 ) -> dict:
     """What a command says of a log of ``total`` rows that it split at its gaps: the stretches
     it ``used``, those it ``left_out``, each with the reason, and the rows (0-based) at which

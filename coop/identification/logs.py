@@ -335,9 +335,9 @@ def read_columns(
     that is not a finite number is refused all the same. With ``restarts``, the time column may
     start again (runs logged one after another into one file, each on its own clock): a step
     back to before the middle of the run it ends (:func:`restarts_at`); any other step that does
-    not increase is refused all the same. A row that repeats the header (logs joined end to
-    end, ``cat a.csv b.csv``) is then read as a row of missing values, a gap between the runs;
-    without ``restarts`` it is refused, naming its row. The separator is
+    not increase is refused all the same. A row that repeats the header or is a comment (logs
+    joined end to end, ``cat a.csv b.csv``) is then, with ``missing`` too, read as missing values,
+    a gap between the runs; otherwise it is refused, naming its row. The separator is
     the header's commonest of ``,``, ``;`` (then with decimal commas) and tab; spaces around
     names and after separators are dropped. The text may be UTF-8, UTF-16 (with its byte-order
     mark), Windows-1252 or Latin-1; blank lines and lines starting with ``#`` before the header
@@ -427,15 +427,15 @@ def read_columns(
         df = df.iloc[:-1]
     written = [str(c).strip() for c in df.columns]
     again = _header_again(df, written)
-    if again.size and not restarts:
+    if again.size and not (restarts and missing):
         raise InputError(
             f"{path.name}",
             "one header row",
-            f"the header again at data row {int(again[0]) + 1} (logs joined end to end? give "
-            "each as a file of its own)",
+            f"a header or comment line again at data row {int(again[0]) + 1} (logs joined end "
+            "to end? give each as a file of its own)",
         )
     df.columns, factors = _with_header_units(written, expected, path.name)
-    if again.size:  # logs joined end to end: each header after the first is a gap between runs
+    if again.size:  # logs joined end to end: a second log's preamble is a gap between runs
         df.iloc[again] = None
     for col in expected:
         if col not in df.columns:
@@ -466,8 +466,8 @@ def read_columns(
     if t.size < 3:
         raise InputError(f"{path.name}: column time_s", "at least 3 samples", f"{t.size}")
     timed = np.flatnonzero(np.isfinite(t))  # every row, unless missing values are kept
-    again = set(restarts_at(t)) if restarts else set()
-    bad = [i for i in timed[1:][np.diff(t[timed]) <= 0] if i not in again]
+    starts = set(restarts_at(t)) if restarts else set()
+    bad = [i for i in timed[1:][np.diff(t[timed]) <= 0] if i not in starts]
     if bad:
         raise InputError(
             f"{path.name}: column time_s",
@@ -480,13 +480,15 @@ def read_columns(
 
 
 def _header_again(df: pd.DataFrame, written: list[str]) -> np.ndarray:
-    """Positions of the rows that repeat the header ``written`` (logs joined with ``cat``)."""
+    """Positions of the rows that repeat the header ``written`` or are a comment (``#``): not
+    samples, but where logs were joined with ``cat`` (a second log's preamble and header)."""
     if all(df[c].dtype.kind in "fiu" for c in df.columns):  # numbers only: no text row
         return np.empty(0, dtype=int)
-    same = np.ones(len(df), dtype=bool)
+    comment = df[df.columns[0]].astype(str).str.lstrip().str.startswith("#").to_numpy()
+    header = np.ones(len(df), dtype=bool)
     for c, name in zip(df.columns, written):
-        same &= df[c].astype(str).str.strip().to_numpy() == name
-    return np.flatnonzero(same)
+        header &= df[c].astype(str).str.strip().to_numpy() == name
+    return np.flatnonzero(comment | header)
 
 
 def restarts_at(t) -> list[int]:

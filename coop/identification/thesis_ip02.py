@@ -281,7 +281,9 @@ class CarIdentification:
 
 
 #: How far [factor] an identified Aeq, Meq or Beq may lie from the manufacturer's sheet
-#: (:func:`coop.plants.ip02.quanser_sheet_parameters`) before it is refused as implausible.
+#: (:func:`coop.plants.ip02.quanser_sheet_parameters`) before it is refused as implausible;
+#: and the largest free-swing Jp, in multiples of Mp lp^2 (a uniform rod's is a third: Jp
+#: thirty times a rod's is a swing timed in another unit, or a wrong lp).
 PLAUSIBLE_FACTOR = 10.0
 
 

@@ -156,9 +156,13 @@ def test_logs_joined_with_cat_fit_as_the_logs_given_apart(tmp_path):
     np.testing.assert_allclose(
         one.combinations.vector(), two.combinations.vector(), rtol=1e-9, atol=1e-12
     )
+    preamble = "# rig: DFKI IP02\n# logged at 100 Hz\n"
+    (tmp_path / "notes.csv").write_text(preamble + RUN.read_text() + preamble + OTHER.read_text())
+    _, noted = cp.read_runs(tmp_path / "notes.csv")  # a second preamble is a gap as well
+    assert noted["used"] == [[1, 518], [522, 1024]] and noted["rows_left_out"] == 3
     car = ROOT / "data" / "ip02" / "car_3.0V.csv"
     (tmp_path / "cars.csv").write_text(car.read_text() * 2)
-    with pytest.raises(InputError, match="the header again at data row 1857 .*joined end to end"):
+    with pytest.raises(InputError, match="header or comment line again at data row 1857 .*joined"):
         logs.read(tmp_path / "cars.csv", "car")
 
 
