@@ -481,14 +481,16 @@ def read_columns(
 
 def _header_again(df: pd.DataFrame, written: list[str]) -> np.ndarray:
     """Positions of the rows that repeat the header ``written`` or are a comment (``#``): not
-    samples, but where logs were joined with ``cat`` (a second log's preamble and header)."""
-    if all(df[c].dtype.kind in "fiu" for c in df.columns):  # numbers only: no text row
+    samples, but where logs were joined with ``cat`` (a second log's preamble and header).
+    Only rows whose first cell is not a number are compared, so a long log costs no copy."""
+    first = df[df.columns[0]]
+    if first.dtype.kind in "fiu":  # numbers only: no header or comment row
         return np.empty(0, dtype=int)
-    comment = df[df.columns[0]].astype(str).str.lstrip().str.startswith("#").to_numpy()
-    header = np.ones(len(df), dtype=bool)
-    for c, name in zip(df.columns, written):
-        header &= df[c].astype(str).str.strip().to_numpy() == name
-    return np.flatnonzero(comment | header)
+    rows = np.flatnonzero(pd.to_numeric(first, errors="coerce").isna().to_numpy())
+    text = df.iloc[rows].astype(str).apply(lambda column: column.str.strip())
+    comment = text.iloc[:, 0].str.startswith("#").to_numpy()
+    header = (text == written).all(axis=1).to_numpy()
+    return rows[comment | header]
 
 
 def restarts_at(t) -> list[int]:
