@@ -418,11 +418,21 @@ def read_columns(
             decimal="," if sep == ";" else ".",
             encoding=encoding,
             skiprows=skip,
+            # rows that end with a separator the header lacks: without this, pandas reads the
+            # first column as the index and every name labels its neighbour's values
+            index_col=False,
         )
     except Exception as exc:
-        raise InputError(
-            str(path), "a CSV file with a header row", str(exc).splitlines()[0]
-        ) from None
+        said = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        fields = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", said)
+        if fields:  # a row longer than the header: a corrupt line, or two logs' columns mixed
+            want, line, saw = fields.groups()
+            raise InputError(
+                f"{path.name}: line {line}",
+                f"a row of {want} fields, as the header has",
+                f"{saw} fields",
+            ) from None
+        raise InputError(str(path), "a CSV file with a header row", said) from None
     if cut_short:
         df = df.iloc[:-1]
     written = [str(c).strip() for c in df.columns]

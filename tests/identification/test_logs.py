@@ -110,6 +110,30 @@ def test_other_common_csv_dialects_read_as_the_plain_log(tmp_path, rewrite):
     assert (same.to_numpy() == plain.to_numpy()).all()
 
 
+def test_rows_that_end_with_a_separator_the_header_lacks_read_as_the_plain_log(tmp_path):
+    """A logger that ends every data row with a comma, but not its header. Expected: the same
+    columns and values as the committed log (pandas' ``index_col=False``, documented for this
+    malformed file). Before: pandas read the first column as the index, so every name labelled
+    its neighbour's values (a real run was refused as 'time does not increase at data row 30',
+    its voltages read as time)."""
+    p = _copy(tmp_path)
+    _rewrite(p, lambda lines: [lines[0]] + [line + "," for line in lines[1:]])
+    same, plain = logs.read(p, "car"), logs.read(CAR, "car")
+    assert list(same.columns) == list(plain.columns)
+    assert (same.to_numpy() == plain.to_numpy()).all()
+
+
+def test_a_row_longer_than_the_header_is_named_by_its_line(tmp_path):
+    """One corrupt row with two fields more than the header's three: one line naming the file's
+    line and both counts (before: pandas' 'Error tokenizing data. C error: ...')."""
+    p = _copy(tmp_path)
+    _rewrite(p, lambda lines: [ln + ",1,2" if i == 9 else ln for i, ln in enumerate(lines)])
+    with pytest.raises(
+        InputError, match=r"car_2.5V.csv: line 10: expected a row of 3 fields, as the header"
+    ):
+        logs.read(p, "car")
+
+
 def test_a_log_larger_than_the_bound_is_refused_before_it_is_read(tmp_path):
     """Memory stays bounded: a file over MAX_LOG_BYTES (here a sparse one, nothing written) is
     refused naming the file and the bound, without reading it."""
