@@ -469,7 +469,7 @@ def read_columns(
                 f"{path.name}: column {col}",
                 "finite numeric values (no NaN or inf)",
                 f"{'a missing value (empty, NA or nan)' if pd.isna(raw_value) else raw_value} "
-                f"at data row {row + 1}",
+                f"at data row {row + 1}" + _timestamp_hint(col, raw_value),
             )
         df[col] = values.astype(float) * factors.get(col, 1.0)
     t = df["time_s"].to_numpy()
@@ -487,6 +487,18 @@ def read_columns(
         )
     df.attrs["path"] = str(path)
     return df[list(expected)]
+
+
+def _timestamp_hint(col: str, value) -> str:
+    """What to do with a time column of clock timestamps (``2026-12-22 10:00:00.010``), which a
+    logger writes and the fits cannot take: they need seconds, from any origin."""
+    if col != "time_s" or not isinstance(value, str) or not re.search(r"\d[-:T/]\d", value):
+        return ""
+    try:
+        pd.Timestamp(value)
+    except (ValueError, TypeError):
+        return ""
+    return " (a clock timestamp: write the time in seconds, e.g. since the first sample)"
 
 
 def _header_again(df: pd.DataFrame, written: list[str]) -> np.ndarray:

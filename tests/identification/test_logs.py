@@ -134,6 +134,20 @@ def test_a_row_longer_than_the_header_is_named_by_its_line(tmp_path):
         logs.read(p, "car")
 
 
+@pytest.mark.parametrize(
+    "stamp, hint",
+    [("2026-12-22 10:00:00.010", True), ("2026-12-22T10:00:00", True), ("ten", False)],
+)
+def test_clock_timestamps_in_the_time_column_are_named_as_such(tmp_path, stamp, hint):
+    """A logger that writes the wall clock as the time: one line that says it is a timestamp
+    and what to write instead; another word is refused without that hint."""
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: [ls[0]] + [stamp + "," + ln.split(",", 1)[1] for ln in ls[1:]])
+    with pytest.raises(InputError, match="time_s: .* at data row 1") as err:
+        logs.read(p, "car")
+    assert ("a clock timestamp: write the time in seconds" in str(err.value)) == hint
+
+
 def test_a_log_larger_than_the_bound_is_refused_before_it_is_read(tmp_path):
     """Memory stays bounded: a file over MAX_LOG_BYTES (here a sparse one, nothing written) is
     refused naming the file and the bound, without reading it."""
