@@ -210,7 +210,8 @@ def _emit(args, out: dict, render) -> int:
                 print(
                     f"  {log}: "
                     + ", ".join(
-                        f"{col} from '{c['header']}' (x {c['factor']:g})"
+                        f"{col} from '{c['header']}' "
+                        + (f"({c['from']})" if "from" in c else f"(x {c['factor']:g})")
                         for col, c in columns.items()
                     )
                 )

@@ -45,6 +45,7 @@ __all__ = [
     "converted_units",
     "sample_period",
     "restarts_at",
+    "TIMESTAMPS",
 ]
 
 #: Largest log read [bytes]: about a million rows, 18 minutes of a rig logged at 1 kHz. The
@@ -315,14 +316,20 @@ def converted_units(path: str | Path, expected: dict) -> dict:
     {'header': 'time [ms]', 'factor': 0.001}
     """
     path = Path(path)
-    _, _, _, header, sep = _layout(path)
+    raw, encoding, skip, header, sep = _layout(path)
     written = [name.strip() for name in next(csv.reader([header], delimiter=sep), [])]
     names, factors = _with_header_units(written, expected, path.name)
-    return {
+    out = {
         col: {"header": was, "factor": factors[col]}
         for was, col in zip(written, names)
         if factors.get(col, 1.0) != 1.0 and was != col
     }
+    lines = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()[skip + 1 : skip + 2]
+    row = next(csv.reader(lines, delimiter=sep), [])
+    for was, col, value in zip(written, names, row):
+        if col == "time_s" and _is_timestamp(value):
+            out[col] = {"header": was, "factor": 1.0, "from": TIMESTAMPS}
+    return out
 
 
 def read_columns(
@@ -346,7 +353,9 @@ def read_columns(
     slash, with spaces and capitals in its name (``Cart position [m]`` reads as
     ``cart_position_m``), or in the logs' own form (``cart_position_mm``); a unit that
     :data:`UNIT_FACTORS` lists is converted (``time [ms]``, ``angle [deg]``), another is
-    refused naming the column.
+    refused naming the column. A time column of ISO 8601 clock timestamps
+    (``2026-12-22 10:00:00.010``, as a logger that writes the wall clock leaves it) is read as
+    seconds since its first (:data:`TIMESTAMPS`).
 
     Examples
     --------
@@ -456,7 +465,12 @@ def read_columns(
                 f"missing (the file's columns: {[c[:40] for c in written[:12]]}"
                 + (f" and {len(written) - 12} more)" if len(written) > 12 else ")"),
             )
-        values = pd.to_numeric(df[col], errors="coerce")
+        text = col == "time_s" and df[col].dtype.kind == "O" and df[col].notna().any()
+        if text and _is_timestamp(df[col].dropna().iloc[0]):
+            values = _seconds(df[col], path.name, missing)
+            factors = {**factors, col: 1.0}  # seconds already, whatever the header's unit
+        else:
+            values = pd.to_numeric(df[col], errors="coerce")
         bad = values.isna().to_numpy() | ~np.isfinite(
             values.to_numpy(dtype=float, na_value=np.nan)
         )
@@ -469,7 +483,7 @@ def read_columns(
                 f"{path.name}: column {col}",
                 "finite numeric values (no NaN or inf)",
                 f"{'a missing value (empty, NA or nan)' if pd.isna(raw_value) else raw_value} "
-                f"at data row {row + 1}" + _timestamp_hint(col, raw_value),
+                f"at data row {row + 1}",
             )
         df[col] = values.astype(float) * factors.get(col, 1.0)
     t = df["time_s"].to_numpy()
@@ -489,16 +503,35 @@ def read_columns(
     return df[list(expected)]
 
 
-def _timestamp_hint(col: str, value) -> str:
-    """What to do with a time column of clock timestamps (``2026-12-22 10:00:00.010``), which a
-    logger writes and the fits cannot take: they need seconds, from any origin."""
-    if col != "time_s" or not isinstance(value, str) or not re.search(r"\d[-:T/]\d", value):
-        return ""
+#: What a time column of clock timestamps is read as (:func:`read_columns`).
+TIMESTAMPS = "clock timestamps, as seconds since the first"
+
+
+def _is_timestamp(value) -> bool:
+    """Whether a time cell is a clock timestamp (``2026-12-22 10:00:00.010``), as a logger that
+    writes the wall clock leaves it, rather than a number of seconds."""
+    if not isinstance(value, str) or not re.search(r"\d[-:T/]\d", value):
+        return False
     try:
-        pd.Timestamp(value)
+        pd.Timestamp(value.strip())
     except (ValueError, TypeError):
-        return ""
-    return " (a clock timestamp: write the time in seconds, e.g. since the first sample)"
+        return False
+    return True
+
+
+def _seconds(stamps: pd.Series, name: str, missing: bool) -> pd.Series:
+    """A time column of ISO 8601 clock timestamps as seconds since its first (the fits need
+    seconds from any origin); a cell that is not one is refused, naming its row."""
+    t = pd.to_datetime(stamps.str.strip(), errors="coerce", format="ISO8601")
+    bad = t.isna().to_numpy() & (~stamps.isna().to_numpy() if missing else True)
+    if bad.any():
+        row = int(np.flatnonzero(bad)[0])
+        raise InputError(
+            f"{name}: column time_s",
+            "clock timestamps in ISO 8601 (2026-12-22 10:00:00.010) throughout, or seconds",
+            f"{stamps.iloc[row]} at data row {row + 1}",
+        )
+    return (t - t[t.notna()].iloc[0]).dt.total_seconds()
 
 
 def _header_again(df: pd.DataFrame, written: list[str]) -> np.ndarray:

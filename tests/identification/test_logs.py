@@ -134,18 +134,45 @@ def test_a_row_longer_than_the_header_is_named_by_its_line(tmp_path):
         logs.read(p, "car")
 
 
+@pytest.mark.parametrize("sep", [" ", "T"])
+def test_clock_timestamps_read_as_seconds_since_the_first(tmp_path, sep):
+    """A logger that writes the wall clock as the time (ISO 8601, with a space or a T). Expected:
+    the time read as seconds since the first sample, equal to the committed log's time less its
+    first to 1e-9 s (the stamps are written to the microsecond: a round trip through our own
+    data), the other columns unchanged, and the conversion reported."""
+    import pandas as pd
+
+    plain = logs.read(CAR, "car")
+    start = pd.Timestamp("2026-12-22 10:00:00")
+    stamps = (start + pd.to_timedelta(plain.time_s, unit="s")).dt.strftime(
+        f"%Y-%m-%d{sep}%H:%M:%S.%f"
+    )
+    p = _copy(tmp_path)
+    _rewrite(
+        p, lambda ls: [ls[0]] + [st + "," + ln.split(",", 1)[1] for st, ln in zip(stamps, ls[1:])]
+    )
+    got = logs.read(p, "car")
+    np.testing.assert_allclose(got.time_s, plain.time_s - plain.time_s[0], rtol=0, atol=1e-9)
+    assert (got.drop(columns="time_s").to_numpy() == plain.drop(columns="time_s").to_numpy()).all()
+    assert logs.converted_units(p, logs.KINDS["car"])["time_s"]["from"] == logs.TIMESTAMPS
+
+
 @pytest.mark.parametrize(
-    "stamp, hint",
-    [("2026-12-22 10:00:00.010", True), ("2026-12-22T10:00:00", True), ("ten", False)],
+    "stamp, words",
+    [
+        ("22/12/2026 10:00:00", "clock timestamps in ISO 8601"),  # a date, not ISO: ambiguous
+        ("ten", "finite numeric values"),
+    ],
 )
-def test_clock_timestamps_in_the_time_column_are_named_as_such(tmp_path, stamp, hint):
-    """A logger that writes the wall clock as the time: one line that says it is a timestamp
-    and what to write instead; another word is refused without that hint."""
+def test_a_time_column_that_is_neither_seconds_nor_iso_timestamps_is_refused(
+    tmp_path, stamp, words
+):
+    """Day-first dates are ambiguous (22/12 or 12/22?): refused, saying what is read; another
+    word is not numeric. One line naming the column and data row 1 either way."""
     p = _copy(tmp_path)
     _rewrite(p, lambda ls: [ls[0]] + [stamp + "," + ln.split(",", 1)[1] for ln in ls[1:]])
-    with pytest.raises(InputError, match="time_s: .* at data row 1") as err:
+    with pytest.raises(InputError, match=f"time_s: expected {words}.* at data row 1"):
         logs.read(p, "car")
-    assert ("a clock timestamp: write the time in seconds" in str(err.value)) == hint
 
 
 def test_a_log_larger_than_the_bound_is_refused_before_it_is_read(tmp_path):
