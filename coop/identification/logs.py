@@ -522,7 +522,14 @@ def _is_timestamp(value) -> bool:
 def _seconds(stamps: pd.Series, name: str, missing: bool) -> pd.Series:
     """A time column of ISO 8601 clock timestamps as seconds since its first (the fits need
     seconds from any origin); a cell that is not one is refused, naming its row."""
-    t = pd.to_datetime(stamps.str.strip(), errors="coerce", format="ISO8601")
+    try:  # offsets (a change to summer time) to one clock, UTC
+        t = pd.to_datetime(stamps.str.strip(), errors="coerce", format="ISO8601", utc=True)
+    except (ValueError, TypeError, OverflowError) as exc:
+        raise InputError(
+            f"{name}: column time_s",
+            "clock timestamps in ISO 8601 throughout, or seconds",
+            str(exc),
+        ) from None
     bad = t.isna().to_numpy() & (~stamps.isna().to_numpy() if missing else True)
     if bad.any():
         row = int(np.flatnonzero(bad)[0])

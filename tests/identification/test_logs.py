@@ -157,6 +157,17 @@ def test_clock_timestamps_read_as_seconds_since_the_first(tmp_path, sep):
     assert logs.converted_units(p, logs.KINDS["car"])["time_s"]["from"] == logs.TIMESTAMPS
 
 
+def test_timestamps_across_a_change_to_summer_time_read_as_one_clock(tmp_path):
+    """Stamps with their UTC offsets, across the change to summer time (01:59:59.990+01:00, then
+    03:00:00.000+02:00): 10 ms apart on one clock (the offsets' definition), not an hour."""
+    p = tmp_path / "tz.csv"
+    p.write_text(
+        "time_s,pendulum_angle_rad\n2026-03-29T01:59:59.990+01:00,0.1\n"
+        "2026-03-29T03:00:00.000+02:00,0.2\n2026-03-29T03:00:00.010+02:00,0.3\n"
+    )
+    np.testing.assert_allclose(logs.read(p, "pendulum").time_s, [0.0, 0.01, 0.02], atol=1e-12)
+
+
 @pytest.mark.parametrize(
     "stamp, words",
     [
