@@ -544,15 +544,17 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> pd.Series:
 def _header_again(df: pd.DataFrame, written: list[str]) -> np.ndarray:
     """Positions of the rows that repeat the header ``written`` or are a comment (``#``): not
     samples, but where logs were joined with ``cat`` (a second log's preamble and header).
-    Only rows whose first cell is not a number are compared, so a long log costs no copy."""
+    Only the rows whose first cell is the header's first name are compared whole, so a long
+    log (of clock timestamps, say) is copied as text one column at most."""
     first = df[df.columns[0]]
     if first.dtype.kind in "fiu":  # numbers only: no header or comment row
         return np.empty(0, dtype=int)
-    rows = np.flatnonzero(pd.to_numeric(first, errors="coerce").isna().to_numpy())
+    rows = np.flatnonzero(pd.to_numeric(first, errors="coerce").isna().to_numpy())  # text
+    cell = first.iloc[rows].astype(str).str.strip()
+    comment = rows[cell.str.startswith("#").to_numpy()]
+    rows = rows[cell.to_numpy() == written[0]]
     text = df.iloc[rows].astype(str).apply(lambda column: column.str.strip())
-    comment = text.iloc[:, 0].str.startswith("#").to_numpy()
-    header = (text == written).all(axis=1).to_numpy()
-    return rows[comment | header]
+    return np.union1d(comment, rows[(text == written).all(axis=1).to_numpy()])
 
 
 def restarts_at(t) -> list[int]:
