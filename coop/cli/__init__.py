@@ -99,9 +99,6 @@ MAX_KAPPA_RANGE = 100
 WORKERS_PER_CPU = 4
 #: Longest wait (s) for a terminated worker to be gone before its pipes are closed.
 WORKER_END = 2.0
-#: Most stretches a log left out that the text names one by one (a log with a hole every few
-#: rows leaves out thousands; ``--json`` lists every one).
-GAP_LINES = 10
 
 
 def _worker_start(parent: int, workers: int) -> None:
@@ -189,32 +186,7 @@ def _emit(args, out: dict, render) -> int:
         print(json.dumps(clean, indent=1, allow_nan=False))
     else:
         render(out)
-        for log, split in (out.get("gaps") or {}).items():
-            used = ", ".join(f"{a}-{b}" for a, b in split["used"])
-            again = ", ".join(map(str, split["restarts"]))
-            print(
-                f"{log}: split at its gaps (dropped samples, missing values"
-                + (f"; time restarts at row {again}" if again else "")
-                + f"): rows {used} used, {split['rows_left_out']} of {split['rows']} rows left out"
-            )
-            for part in split["left_out"][:GAP_LINES]:
-                print(f"  rows {part['rows'][0]}-{part['rows'][1]} left out: {part['reason']}")
-            if len(split["left_out"]) > GAP_LINES:
-                print(
-                    f"  and {len(split['left_out']) - GAP_LINES} more stretches left out "
-                    "(--json lists them all)"
-                )
-        if out.get("units_converted"):
-            print("units converted:")
-            for log, columns in out["units_converted"].items():
-                print(
-                    f"  {log}: "
-                    + ", ".join(
-                        f"{col} from '{c['header']}' "
-                        + (f"({c['from']})" if "from" in c else f"(x {c['factor']:g})")
-                        for col, c in columns.items()
-                    )
-                )
+        report.logs_read(out)
     return 0
 
 

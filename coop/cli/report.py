@@ -549,3 +549,40 @@ def start(result) -> None:
                 f"    enable within {r['margin']:g} of it: x[0] = "
                 f"{', '.join(fmt(v) for v in r['safe_start'])}"
             )
+
+
+#: Most stretches a log left out that the text names one by one (a log with a hole every few
+#: rows leaves out thousands; ``--json`` lists every one).
+GAP_LINES = 10
+
+
+def logs_read(out) -> None:
+    """After an identification's text: how its logs were read, the stretches a log with gaps
+    was split into (at most :data:`GAP_LINES` of those left out named) and the columns read in
+    another unit."""
+    for log, split in (out.get("gaps") or {}).items():
+        used = ", ".join(f"{a}-{b}" for a, b in split["used"])
+        again = ", ".join(map(str, split["restarts"]))
+        print(
+            f"{log}: split at its gaps (dropped samples, missing values"
+            + (f"; time restarts at row {again}" if again else "")
+            + f"): rows {used} used, {split['rows_left_out']} of {split['rows']} rows left out"
+        )
+        for part in split["left_out"][:GAP_LINES]:
+            print(f"  rows {part['rows'][0]}-{part['rows'][1]} left out: {part['reason']}")
+        if len(split["left_out"]) > GAP_LINES:
+            print(
+                f"  and {len(split['left_out']) - GAP_LINES} more stretches left out "
+                "(--json lists them all)"
+            )
+    if out.get("units_converted"):
+        print("units converted:")
+        for log, columns in out["units_converted"].items():
+            print(
+                f"  {log}: "
+                + ", ".join(
+                    f"{col} from '{c['header']}' "
+                    + (f"({c['from']})" if "from" in c else f"(x {c['factor']:g})")
+                    for col, c in columns.items()
+                )
+            )

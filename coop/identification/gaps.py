@@ -214,7 +214,7 @@ def split(
     named = [
         (f"{path.name} rows {s.rows[0]}-{s.rows[1]}", df.iloc[s.start : s.stop]) for s in kept
     ]
-    return named, report(len(df), kept, left_out, logs.restarts_at(df.time_s.to_numpy()))
+    return named, report(len(df), kept, left_out, df.attrs["restarts"])
 
 
 def complete(path: str | Path, kind: str) -> tuple[pd.DataFrame, int]:

@@ -490,8 +490,9 @@ def read_columns(
     if t.size < 3:
         raise InputError(f"{path.name}: column time_s", "at least 3 samples", f"{t.size}")
     timed = np.flatnonzero(np.isfinite(t))  # every row, unless missing values are kept
-    starts = set(restarts_at(t)) if restarts else set()
-    bad = [i for i in timed[1:][np.diff(t[timed]) <= 0] if i not in starts]
+    starts = restarts_at(t) if restarts else []
+    allowed = set(starts)
+    bad = [i for i in timed[1:][np.diff(t[timed]) <= 0] if i not in allowed]
     if bad:
         raise InputError(
             f"{path.name}: column time_s",
@@ -500,6 +501,7 @@ def read_columns(
             f"time does not increase at data row {int(bad[0]) + 1}",
         )
     df.attrs["path"] = str(path)
+    df.attrs["restarts"] = starts  # rows (0-based) where the time starts again, if allowed
     return df[list(expected)]
 
 

@@ -809,13 +809,13 @@ def test_identify_ip02_splits_a_log_at_its_gaps_and_says_so(tmp_path):
 
 def test_a_log_with_thousands_of_gaps_names_ten_stretches_in_the_text(tmp_path):
     """The real run, then 3,000 rows with a missing voltage in every third (a sensor failing
-    for good). Expected: exit 0; the text names 10 stretches left out (coop.cli.GAP_LINES) and
-    counts the other 990, so the output stays a screen; --json lists all 1,000. Before, the text
-    printed a line per stretch."""
+    for good). Expected: exit 0; the text names 10 stretches left out
+    (coop.cli.report.GAP_LINES) and counts the other 990, so the output stays a screen; --json
+    lists all 1,000. Before, the text printed a line per stretch."""
     import numpy as np
     import pandas as pd
 
-    from coop import cli
+    from coop.cli import report
 
     df = pd.read_csv(_IP02_RUN)
     tail = pd.DataFrame({c: np.resize(df[c].to_numpy(), 3000) for c in df.columns})
@@ -825,7 +825,7 @@ def test_a_log_with_thousands_of_gaps_names_ten_stretches_in_the_text(tmp_path):
     args = ("identify", "ip02", tmp_path / "failing.csv", "--sheet", "sheet-medium")
     text = run(*args)
     assert text.returncode == 0, text.stderr
-    assert text.stdout.count(" left out: fewer than") == cli.GAP_LINES == 10
+    assert text.stdout.count(" left out: fewer than") == report.GAP_LINES == 10
     assert "and 990 more stretches left out (--json lists them all)" in text.stdout
     res = run(*args, "--json")
     assert len(json.loads(res.stdout)["gaps"]["failing.csv"]["left_out"]) == 1000
