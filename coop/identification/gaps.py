@@ -203,13 +203,13 @@ def split(
             left_out.append((s, why))
     if not kept:
         t = df.time_s.to_numpy()
-        longest = max(parts, key=lambda s: s.size, default=Stretch(0, 1))
+        longest, why = max(left_out, key=lambda sw: sw[0].size, default=(Stretch(0, 1), ""))
         raise InputError(
             f"{path.name}: time_s",
             f"a stretch between the log's gaps (dropped samples, missing values, restarts) {need}",
             f"{len(parts)} stretches, the longest {longest.size} samples "
             f"({t[longest.stop - 1] - t[longest.start]:.3g} s, rows {longest.rows[0]}-"
-            f"{longest.rows[1]})",
+            f"{longest.rows[1]})" + (f", left out: {why}" if why else ""),
         )
     named = [
         (f"{path.name} rows {s.rows[0]}-{s.rows[1]}", df.iloc[s.start : s.stop]) for s in kept

@@ -166,6 +166,16 @@ def test_logs_joined_with_cat_fit_as_the_logs_given_apart(tmp_path):
         logs.read(tmp_path / "cars.csv", "car")
 
 
+def test_a_log_with_no_usable_stretch_says_why_its_longest_was_left_out(tmp_path):
+    """The real run with a gap and its cart encoder not logged (the position constant): every
+    stretch is long enough but unusable. Expected: one line naming the longest stretch and why
+    it was left out (before: only its length, the reason lost)."""
+    df = pd.read_csv(RUN).drop(index=range(259, 265)).assign(cart_position_m=0.0)
+    df.to_csv(tmp_path / "nocart.csv", index=False)
+    with pytest.raises(InputError, match=r"rows 1-259\), left out: the pendulum swings but the"):
+        cp.read_runs(tmp_path / "nocart.csv")
+
+
 def test_a_log_with_many_gaps_starts_at_most_max_windows(tmp_path):
     """Memory stays bounded: a 1 kHz log of 40 stretches of 3 s (120,000 samples) starts at
     most MAX_WINDOWS prediction windows over all its runs (+1 per run for rounding), as one run
