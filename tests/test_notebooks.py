@@ -72,6 +72,8 @@ def test_notebook_runs_with_small_parameters(path, smoke_dir):
     ]
     if "handout_dir" in tagged[0]:  # the lab handout's tables: not into the tree
         params["handout_dir"] = str(smoke_dir / "lab")
+    if path.name == "03_identification.ipynb":
+        params["real_log_dir"] = str(_short_real_runs(smoke_dir / "real"))
     if path.name == "90_reproduced.ipynb":
         if os.environ.get("PYTEST_XDIST_WORKER") and not ledgers.exists():
             pytest.skip("needs the chapters' smoke runs in this process: run `make test-slow`")
@@ -100,6 +102,33 @@ def test_notebook_runs_with_small_parameters(path, smoke_dir):
         ch4 = json.loads((ledgers / "04_cooperative_control.json").read_text())
         assert ch4["binding"] is False and ch4["entries"]
         assert not any(e["binding"] for e in ch4["entries"])
+    if path.name == "03_identification.ipynb":
+        # Expected: with someone else's short runs the real-rig section ran to its end; its
+        # targets and sheet comparisons are recorded, none binding; the gap section (which
+        # cuts a run into two of at least 2 s) was left out; the identities of the method
+        # (runs joined with cat against the runs as files) stay binding and held.
+        ch3 = json.loads((ledgers / "03_identification.json").read_text())
+        real = [e for e in ch3["entries"] if e["artefact"] == "real IP02"]
+        data = [e for e in real if e["kind"] == "real data"]
+        same = [e for e in real if e["kind"] == "identity"]
+        assert data and not any(e["binding"] for e in data)
+        assert same and all(e["binding"] and e["as_expected"] for e in same)
+        assert not any("split at its gap" in e["quantity"] for e in real)
+
+
+def _short_real_runs(folder: Path) -> Path:
+    """The shipped real IP02 runs cut to their first 260 rows (2.6 s), with their sidecars: logs
+    that are not the shipped ones, too short for the targets chapter 3 sets for those."""
+    import pandas as pd
+
+    folder.mkdir(exist_ok=True)
+    for log in (ROOT / "data" / "real" / "ip02_dfki" / "converted").glob("*.csv"):
+        pd.read_csv(log).iloc[:260].to_csv(folder / log.name, index=False)
+        sidecar = json.loads(log.with_suffix(".json").read_text())
+        sidecar["rows"] = 260
+        del sidecar["sha256"]  # the checksum of the whole run, which these are not
+        (folder / log.with_suffix(".json").name).write_text(json.dumps(sidecar))
+    return folder
 
 
 #: The chapters whose ledgers the summary notebook reads.

@@ -20,6 +20,7 @@ import math
 from pathlib import Path
 
 from coop.errors import InputError
+from coop.identification.logs import sha256
 
 __all__ = [
     "NOTEBOOKS",
@@ -38,6 +39,7 @@ __all__ = [
     "holding",
     "file",
     "check",
+    "shipped",
 ]
 
 #: The folder relative paths are read from: the project's ``notebooks/`` (a source checkout),
@@ -356,6 +358,31 @@ def file(v):
     True
     """
     return str(_resolve(v))
+
+
+def shipped(folder_, default, pattern: str = "*.csv") -> bool:
+    """Whether ``folder_`` holds the files ``pattern`` matches in ``default`` and no others, each
+    the same to the byte (by name and SHA-256): the data a chapter's expectations were written
+    for. Both paths are resolved like :func:`folder`.
+
+    A chapter asserts what it expected of the logs it ships; with someone else's logs it shows
+    the same rows, marked not binding (:class:`coop.reproduce.ledger.Ledger`), because a
+    target written for one rig's runs is no statement about another's.
+
+    Examples
+    --------
+    >>> from coop.reproduce import parameters as P
+    >>> P.shipped("../data/ip02", "../data/ip02")
+    True
+    >>> P.shipped("../data/ip02", "../data/suspension")
+    False
+    """
+
+    def contents(v) -> dict:
+        return {p.name: sha256(p) for p in sorted(_resolve(v).glob(pattern)) if p.is_file()}
+
+    mine = contents(folder_)
+    return bool(mine) and mine == contents(default)
 
 
 def check(namespace: dict, **schema) -> dict:

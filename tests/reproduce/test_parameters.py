@@ -54,3 +54,29 @@ def test_a_mistyped_papermill_parameter_fails_at_once(tmp_path):
         )
     assert "notebook parameter kappa_sweep" in str(info.value)
     assert time.monotonic() - start < 20  # the check cell, not 20 s of work first
+
+
+def test_shipped_logs_are_told_from_someone_elses(tmp_path):
+    """Expected: a copy of the shipped real IP02 logs counts as shipped (same names, same bytes);
+    the same folder with one file changed by one byte, with one file more, or with one file
+    fewer does not, nor does an empty folder (a unit check of the rule that decides whether
+    chapter 3's real-rig targets bind)."""
+    shipped = ROOT / "data" / "real" / "ip02_dfki" / "converted"
+    copy = tmp_path / "copy"
+    copy.mkdir()
+    for p in shipped.glob("*.csv"):
+        (copy / p.name).write_bytes(p.read_bytes())
+    assert P.shipped(copy, shipped)
+    first = sorted(copy.glob("*.csv"))[0]
+    data = first.read_bytes()
+    first.write_bytes(data[:-1] + (b"0" if data[-1:] != b"0" else b"1"))
+    assert not P.shipped(copy, shipped)
+    first.write_bytes(data)
+    (copy / "extra.csv").write_bytes(data)
+    assert not P.shipped(copy, shipped)
+    (copy / "extra.csv").unlink()
+    first.unlink()
+    assert not P.shipped(copy, shipped)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert not P.shipped(empty, empty)
