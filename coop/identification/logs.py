@@ -46,6 +46,7 @@ __all__ = [
     "sample_period",
     "restarts_at",
     "TIMESTAMPS",
+    "TIMESTAMP_HEADERS",
 ]
 
 #: Largest log read [bytes]: about a million rows, 18 minutes of a rig logged at 1 kHz. The
@@ -248,12 +249,18 @@ UNIT_FACTORS = {
 }
 
 
-def _with_header_units(names: list[str], expected: dict, log: str):
+#: Headers a time column of clock timestamps may have without a unit (a timestamp carries its
+#: own), compared in lower case with runs of other characters as ``_``.
+TIMESTAMP_HEADERS = ("time", "timestamp", "datetime", "date_time", "clock")
+
+
+def _with_header_units(names: list[str], expected: dict, log: str, first=()):
     """The column ``names`` of a log, each that states its unit in the header (see
     :data:`_UNIT_HEADER`) read as the expected column it names (``Cart position [m]`` is
     ``cart_position_m``), and the factor each such column's values are multiplied by: 1, or
     that of :data:`UNIT_FACTORS` for a unit it lists (``time [ms]``: 1e-3). A column in another
-    unit is an :class:`InputError` naming it."""
+    unit is an :class:`InputError` naming it. ``first`` holds each column's first value: a
+    column of :data:`TIMESTAMP_HEADERS` whose first value is a clock timestamp is ``time_s``."""
     with_units = {col: unit for col, unit in expected.items() if unit}  # sigma has none
     bases = {col.removesuffix(f"_{unit}").lower(): col for col, unit in with_units.items()}
     bases.update((col.lower(), col) for col in with_units)  # time_s [s]
@@ -262,7 +269,7 @@ def _with_header_units(names: list[str], expected: dict, log: str):
         match = _UNIT_HEADER.match(name)
         if name in expected or match is None:
             continue
-        base = re.sub(r"\W+", "_", match["name"].strip().lower()).strip("_")
+        base = _plain(match["name"])
         unit = next(u for u in match.group("b", "p", "s", "u") if u is not None).strip()
         col = bases.get(base)
         if col is None or col in out or col in names:  # the first column of a name is read
@@ -279,7 +286,17 @@ def _with_header_units(names: list[str], expected: dict, log: str):
                 f"unit '{unit}' in the header",
             )
         out[k], factors[col] = col, factor or 1.0
+    if "time_s" in expected and "time_s" not in out:
+        for k, (name, value) in enumerate(zip(names, first)):
+            if _plain(name) in TIMESTAMP_HEADERS and _is_timestamp(value):
+                out[k] = "time_s"
+                break
     return out, factors
+
+
+def _plain(name: str) -> str:
+    """A header as compared with the expected names: lower case, other characters as ``_``."""
+    return re.sub(r"\W+", "_", str(name).strip().lower()).strip("_")
 
 
 def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
@@ -318,14 +335,14 @@ def converted_units(path: str | Path, expected: dict) -> dict:
     path = Path(path)
     raw, encoding, skip, header, sep = _layout(path)
     written = [name.strip() for name in next(csv.reader([header], delimiter=sep), [])]
-    names, factors = _with_header_units(written, expected, path.name)
+    lines = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()[skip + 1 : skip + 2]
+    row = next(csv.reader(lines, delimiter=sep), [])
+    names, factors = _with_header_units(written, expected, path.name, row)
     out = {
         col: {"header": was, "factor": factors[col]}
         for was, col in zip(written, names)
         if factors.get(col, 1.0) != 1.0 and was != col
     }
-    lines = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()[skip + 1 : skip + 2]
-    row = next(csv.reader(lines, delimiter=sep), [])
     for was, col, value in zip(written, names, row):
         if col == "time_s" and _is_timestamp(value):
             out[col] = {"header": was, "factor": 1.0, "from": TIMESTAMPS}
@@ -354,8 +371,11 @@ def read_columns(
     ``cart_position_m``), or in the logs' own form (``cart_position_mm``); a unit that
     :data:`UNIT_FACTORS` lists is converted (``time [ms]``, ``angle [deg]``), another is
     refused naming the column. A time column of ISO 8601 clock timestamps
-    (``2026-12-22 10:00:00.010``, as a logger that writes the wall clock leaves it) is read as
-    seconds since its first (:data:`TIMESTAMPS`).
+    (``2026-12-22 10:00:00.010``, as a logger that writes the wall clock leaves it; with the
+    decimal comma, ``10:00:00,010``; or the time of day alone, which may pass midnight) is read
+    as seconds since its first (:data:`TIMESTAMPS`), under a header with a unit or one of
+    :data:`TIMESTAMP_HEADERS` (``time``, ``Timestamp``); a bare ``time`` over numbers is
+    refused (seconds or milliseconds?).
 
     Examples
     --------
@@ -453,16 +473,20 @@ def read_columns(
             f"a header or comment line again at data row {int(again[0]) + 1} (logs joined end "
             "to end? give each as a file of its own)",
         )
-    df.columns, factors = _with_header_units(written, expected, path.name)
+    first = [df[c].loc[df[c].first_valid_index()] if df[c].notna().any() else None for c in df]
+    df.columns, factors = _with_header_units(written, expected, path.name, first)
     if again.size:  # logs joined end to end: a second log's preamble is a gap between runs
         df.iloc[again] = None
     for col in expected:
         if col not in df.columns:
             names = ", ".join(f"{c} [{unit}]" for c, unit in expected.items())
+            bare = [w for w in written if _plain(w) == col.rsplit("_", 1)[0]]
             raise InputError(  # another tool's names: say what to rename them to
                 f"{path.name}: column {col}",
                 f"present (a log's columns are {names}, in those units)",
-                f"missing (the file's columns: {[c[:40] for c in written[:12]]}"
+                f"'{bare[0]}' states no unit (name it {col} or '{bare[0]} [{expected[col]}]')"
+                if bare
+                else f"missing (the file's columns: {[c[:40] for c in written[:12]]}"
                 + (f" and {len(written) - 12} more)" if len(written) > 12 else ")"),
             )
         text = col == "time_s" and df[col].dtype.kind == "O" and df[col].notna().any()
@@ -515,17 +539,33 @@ def _is_timestamp(value) -> bool:
     if not isinstance(value, str) or not re.search(r"\d[-:T/]\d", value):
         return False
     try:
-        pd.Timestamp(value.strip())
+        pd.Timestamp(_DECIMAL_COMMA.sub(r"\1.", value.strip()))
     except (ValueError, TypeError):
         return False
     return True
 
 
+#: ISO 8601's decimal comma after the seconds (``10:00:00,010``, as Python's ``logging`` writes).
+_DECIMAL_COMMA = re.compile(r"(:\d\d),(?=\d)")
+#: A time of day without a date (ISO 8601's extended format, ``10:00:00.010``).
+_TIME_OF_DAY = r"\d{1,2}:\d\d:\d\d(?:\.\d+)?"
+_DAY_S = 86400.0
+
+
 def _seconds(stamps: pd.Series, name: str, missing: bool) -> pd.Series:
     """A time column of ISO 8601 clock timestamps as seconds since its first (the fits need
-    seconds from any origin); a cell that is not one is refused, naming its row."""
+    seconds from any origin); a cell that is not one is refused, naming its row. The decimal
+    comma is read as a point; times of day without a date are seconds of the day, and a step
+    back by more than half a day is the clock passing midnight."""
+    stamps = stamps.str.strip().str.replace(_DECIMAL_COMMA, r"\1.", regex=True)
+    if stamps.dropna().str.fullmatch(_TIME_OF_DAY).all():
+        t = pd.to_timedelta(stamps, errors="coerce").dt.total_seconds()
+        timed = t.notna().to_numpy()
+        steps = np.diff(t.to_numpy()[timed], prepend=t[timed].iloc[0])
+        t[timed] += _DAY_S * np.cumsum(steps < -_DAY_S / 2)  # past midnight: the next day
+        return t - t[timed].iloc[0]
     try:  # offsets (a change to summer time) to one clock, UTC
-        t = pd.to_datetime(stamps.str.strip(), errors="coerce", format="ISO8601", utc=True)
+        t = pd.to_datetime(stamps, errors="coerce", format="ISO8601", utc=True)
     except (ValueError, TypeError, OverflowError) as exc:
         raise InputError(
             f"{name}: column time_s",

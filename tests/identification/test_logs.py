@@ -157,6 +157,53 @@ def test_clock_timestamps_read_as_seconds_since_the_first(tmp_path, sep):
     assert logs.converted_units(p, logs.KINDS["car"])["time_s"]["from"] == logs.TIMESTAMPS
 
 
+@pytest.mark.parametrize(
+    "header, fmt, cut",
+    [
+        ("time_s", "%Y-%m-%d %H:%M:%S,%f", 3),  # ISO 8601's decimal comma: Python's logging
+        ("time_s", "%H:%M:%S.%f", 0),  # a clock of the day alone, ISO 8601's extended time
+        ("Timestamp", "%Y-%m-%dT%H:%M:%S.%f", 0),  # a timestamp's header needs no unit
+        ("time", "%H:%M:%S,%f", 3),
+    ],
+)
+def test_more_iso_clock_timestamps_read_as_seconds(tmp_path, header, fmt, cut):
+    """Other ISO 8601 forms a logger writes: the decimal comma (``10:00:00,010``, Python's
+    ``logging`` default), the time of day without a date, and a time column of timestamps
+    headed ``time`` or ``Timestamp`` with no unit (a timestamp carries its own; a number under
+    such a header stays refused). The clock starts at 23:59:59, so the day-only stamps pass
+    midnight one second in. Expected: the committed car log's time less its first, to 1e-6 s
+    (the stamps keep milliseconds where ``cut`` drops three digits), and the conversion
+    reported with the header as written (a round trip through our own data)."""
+    import pandas as pd
+
+    plain = logs.read(CAR, "car")
+    start = pd.Timestamp("2026-12-22 23:59:59")
+    stamps = (start + pd.to_timedelta(plain.time_s - plain.time_s[0], unit="s")).dt.strftime(fmt)
+    stamps = stamps.str[:-cut] if cut else stamps
+    p = _copy(tmp_path)
+    sep = ";" if "," in fmt else ","  # a decimal comma comes with ';' between the columns
+    _rewrite(
+        p,
+        lambda ls: [sep.join([header] + ls[0].split(",")[1:])]
+        + [sep.join([st] + ln.split(",")[1:]) for st, ln in zip(stamps, ls[1:])],
+    )
+    got = logs.read(p, "car")
+    tol = 1e-3 if cut else 1e-6
+    np.testing.assert_allclose(got.time_s, plain.time_s - plain.time_s[0], rtol=0, atol=tol)
+    np.testing.assert_allclose(got.cart_position_m, plain.cart_position_m, rtol=1e-12)
+    said = logs.converted_units(p, logs.KINDS["car"])["time_s"]
+    assert said["from"] == logs.TIMESTAMPS and said["header"] == header
+
+
+def test_a_time_column_without_a_unit_is_refused_saying_so(tmp_path):
+    """A time column headed ``time`` whose values are numbers: seconds or milliseconds? Expected:
+    refused, naming the header as written and the names it would be read under."""
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: ["time" + ls[0][len("time_s") :]] + ls[1:])
+    with pytest.raises(InputError, match=r"column time_s: .*'time' states no unit"):
+        logs.read(p, "car")
+
+
 def test_timestamps_across_a_change_to_summer_time_read_as_one_clock(tmp_path):
     """Stamps with their UTC offsets, across the change to summer time (01:59:59.990+01:00, then
     03:00:00.000+02:00): 10 ms apart on one clock (the offsets' definition), not an hour."""
