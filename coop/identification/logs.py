@@ -19,7 +19,6 @@ instead (``read_columns(..., missing=True)``, :mod:`coop.identification.gaps`).
 from __future__ import annotations
 
 import codecs
-import csv
 import hashlib
 import io
 import json
@@ -308,17 +307,24 @@ def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
     # lines before the header that are blank or start with '#' (a logger's notes) are skipped
     skip = next((i for i, line in enumerate(head) if line.strip() and line[0] != "#"), 0)
     header = head[skip] if head else ""
-    # a log exported with ';' (and decimal commas, as spreadsheets in many locales write it) or
-    # with tabs reads as one with ','; spaces after the separators are dropped
-    return raw, encoding, skip, header, max(",;\t", key=header.count)
+    # a log exported with ';' (and decimal commas, as spreadsheets in many locales write it),
+    # with tabs or with '|' reads as one with ','; spaces after the separators are dropped. A
+    # header with none of them is split at runs of spaces (a text table, ``save -ascii``).
+    sep = max(",;\t|", key=header.count)
+    return raw, encoding, skip, header, sep if header.count(sep) else " "
+
+
+def _fields(line: str, sep: str) -> int:
+    """How many cells one line of a log has, separated by ``sep`` (``" "``: runs of spaces)."""
+    return len(line.split()) if sep == " " else line.count(sep) + 1
 
 
 def converted_units(path: str | Path, expected: dict) -> dict:
     """The columns of a log that :func:`read_columns` reads converted, because its header
     states another unit :data:`UNIT_FACTORS` lists: column -> ``{"header": as written,
     "factor": what its values were multiplied by}``; empty for a log in the expected units.
-    Read the log with :func:`read_columns` first: this reads only its header, and validates
-    nothing more.
+    The log is read as :func:`read_columns` reads it (with missing values and restarts
+    allowed), which stores the same in ``DataFrame.attrs["units_converted"]``.
 
     Examples
     --------
@@ -332,21 +338,7 @@ def converted_units(path: str | Path, expected: dict) -> dict:
     >>> logs.converted_units(path, logs.KINDS["pendulum"])["time_s"]
     {'header': 'time [ms]', 'factor': 0.001}
     """
-    path = Path(path)
-    raw, encoding, skip, header, sep = _layout(path)
-    written = [name.strip() for name in next(csv.reader([header], delimiter=sep), [])]
-    lines = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()[skip + 1 : skip + 2]
-    row = next(csv.reader(lines, delimiter=sep), [])
-    names, factors = _with_header_units(written, expected, path.name, row)
-    out = {
-        col: {"header": was, "factor": factors[col]}
-        for was, col in zip(written, names)
-        if factors.get(col, 1.0) != 1.0 and was != col
-    }
-    for was, col, value in zip(written, names, row):
-        if col == "time_s" and _is_timestamp(value):
-            out[col] = {"header": was, "factor": 1.0, "from": TIMESTAMPS}
-    return out
+    return read_columns(path, expected, missing=True, restarts=True).attrs["units_converted"]
 
 
 def read_columns(
@@ -361,11 +353,13 @@ def read_columns(
     back to before the middle of the run it ends (:func:`restarts_at`); any other step that does
     not increase is refused all the same. A row that repeats the header or is a comment (logs
     joined end to end, ``cat a.csv b.csv``) is then, with ``missing`` too, read as missing values,
-    a gap between the runs; otherwise it is refused, naming its row. The separator is
-    the header's commonest of ``,``, ``;`` (then with decimal commas) and tab; spaces around
-    names and after separators are dropped. The text may be UTF-8, UTF-16 (with its byte-order
-    mark), Windows-1252 or Latin-1; blank lines and lines starting with ``#`` before the header
-    are skipped, and a last row cut short without a newline (a logger stopped mid-write) is not
+    a gap between the runs; otherwise it is refused, naming its row.
+    The separator is the header's commonest of ``,``, ``;`` (then with decimal commas), tab and
+    ``|``, else runs of spaces (a text table); spaces around names and after separators are
+    dropped. A line of units under the names (``ms, V, mm``) states the columns' units as a
+    header's brackets do. The text may be UTF-8, UTF-16 (with its byte-order mark),
+    Windows-1252 or Latin-1; blank lines and lines starting with ``#`` before the header are
+    skipped, and a last row cut short without a newline (a logger stopped mid-write) is not
     read as a sample. A header may state a column's unit in brackets, parentheses or after a
     slash, with spaces and capitals in its name (``Cart position [m]`` reads as
     ``cart_position_m``), or in the logs' own form (``cart_position_mm``); a unit that
@@ -438,11 +432,11 @@ def read_columns(
     raw, encoding, skip, header, sep = _layout(path)
     last = raw[-4096:].decode(encoding, errors="replace").rsplit("\n", 1)[-1]
     # a logger stopped in the middle of a row leaves it short, without a newline: not a sample
-    cut_short = last.strip() != "" and last.count(sep) < header.count(sep)
+    cut_short = last.strip() != "" and _fields(last, sep) < _fields(header, sep)
     try:
         df = pd.read_csv(
             io.BytesIO(raw),
-            sep=sep,
+            sep=r"\s+" if sep == " " else sep,
             skipinitialspace=True,
             decimal="," if sep == ";" else ".",
             encoding=encoding,
@@ -465,7 +459,12 @@ def read_columns(
     if cut_short:
         df = df.iloc[:-1]
     written = [str(c).strip() for c in df.columns]
-    again = _header_again(df, written)
+    header_lines = [written]
+    units = _units_row(df, written, expected, path.name)
+    if units is not None:  # a line of units under the names, as acquisition tools write one
+        header_lines.append([str(c).strip() for c in df.iloc[0]])
+        df = df.iloc[1:].reset_index(drop=True)
+    again = _header_again(df, header_lines)
     if again.size and not (restarts and missing):
         raise InputError(
             f"{path.name}",
@@ -473,8 +472,15 @@ def read_columns(
             f"a header or comment line again at data row {int(again[0]) + 1} (logs joined end "
             "to end? give each as a file of its own)",
         )
+    if units is not None:
+        written = [w if not u or w in expected else f"{w} [{u}]" for w, u in zip(written, units)]
     first = [df[c].loc[df[c].first_valid_index()] if df[c].notna().any() else None for c in df]
     df.columns, factors = _with_header_units(written, expected, path.name, first)
+    converted = {
+        col: {"header": was, "factor": factors[col]}
+        for was, col in zip(written, df.columns)
+        if factors.get(col, 1.0) != 1.0 and was != col
+    }
     if again.size:  # logs joined end to end: a second log's preamble is a gap between runs
         df.iloc[again] = None
     for col in expected:
@@ -493,6 +499,8 @@ def read_columns(
         if text and _is_timestamp(df[col].dropna().iloc[0]):
             values = _seconds(df[col], path.name, missing)
             factors = {**factors, col: 1.0}  # seconds already, whatever the header's unit
+            was = written[list(df.columns).index(col)]
+            converted[col] = {"header": was, "factor": 1.0, "from": TIMESTAMPS}
         else:
             values = pd.to_numeric(df[col], errors="coerce")
         bad = values.isna().to_numpy() | ~np.isfinite(
@@ -525,8 +533,34 @@ def read_columns(
             f"time does not increase at data row {int(bad[0]) + 1}",
         )
     df.attrs["path"] = str(path)
+    df.attrs["units_converted"] = converted  # as converted_units reports them
     df.attrs["restarts"] = starts  # rows (0-based) where the time starts again, if allowed
     return df[list(expected)]
+
+
+def _units_row(df: pd.DataFrame, written: list[str], expected: dict, log: str):
+    """The units a log's first data row states, one per column (``s, V, mm``, a line of units
+    under the names), or None when it is a sample. It is one when none of its cells is a number
+    and one at least is a unit :data:`UNIT_FACTORS` knows; a unit there that contradicts an
+    expected column's own name (``cart_position_m`` over ``mm``) is refused."""
+    if df.empty:
+        return None
+    cells = ["" if pd.isna(c) else str(c).strip() for c in df.iloc[0]]
+    known = {u.lower() for base, more in UNIT_FACTORS.items() for u in (base, *more)}
+    units = [re.sub(r"^[\[(](.*)[\])]$", r"\1", c).strip() for c in cells]
+    if (
+        not any(u.lower() in known for u in units)
+        or pd.to_numeric(pd.Series([c for c in cells if c]), errors="coerce").notna().any()
+    ):
+        return None
+    for w, u in zip(written, units):
+        if w in expected and u and u.lower() != expected[w].lower():
+            raise InputError(
+                f"{log}: column {w}",
+                f"its name's unit, {expected[w]}",
+                f"'{u}' in the line of units under the header",
+            )
+    return units
 
 
 #: What a time column of clock timestamps is read as (:func:`read_columns`).
@@ -583,20 +617,23 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> pd.Series:
     return (t - t[t.notna()].iloc[0]).dt.total_seconds()
 
 
-def _header_again(df: pd.DataFrame, written: list[str]) -> np.ndarray:
-    """Positions of the rows that repeat the header ``written`` or are a comment (``#``): not
-    samples, but where logs were joined with ``cat`` (a second log's preamble and header).
-    Only the rows whose first cell is the header's first name are compared whole, so a long
-    log (of clock timestamps, say) is copied as text one column at most."""
+def _header_again(df: pd.DataFrame, lines: list[list[str]]) -> np.ndarray:
+    """Positions of the rows that repeat one of the header's ``lines`` (its names, and its line
+    of units if it has one) or are a comment (``#``): not samples, but where logs were joined
+    with ``cat`` (a second log's preamble and header). Only the rows whose first cell is a
+    line's first are compared whole, so a long log (of clock timestamps, say) is copied as text
+    one column at most."""
     first = df[df.columns[0]]
     if first.dtype.kind in "fiu":  # numbers only: no header or comment row
         return np.empty(0, dtype=int)
     rows = np.flatnonzero(pd.to_numeric(first, errors="coerce").isna().to_numpy())  # text
     cell = first.iloc[rows].astype(str).str.strip()
-    comment = rows[cell.str.startswith("#").to_numpy()]
-    rows = rows[cell.to_numpy() == written[0]]
-    text = df.iloc[rows].astype(str).apply(lambda column: column.str.strip())
-    return np.union1d(comment, rows[(text == written).all(axis=1).to_numpy()])
+    found = rows[cell.str.startswith("#").to_numpy()]
+    for line in lines:
+        at = rows[cell.to_numpy() == line[0]]
+        text = df.iloc[at].astype(str).apply(lambda column: column.str.strip())
+        found = np.union1d(found, at[(text == line).all(axis=1).to_numpy()])
+    return found
 
 
 def restarts_at(t) -> list[int]:

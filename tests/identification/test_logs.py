@@ -204,6 +204,69 @@ def test_a_time_column_without_a_unit_is_refused_saying_so(tmp_path):
         logs.read(p, "car")
 
 
+@pytest.mark.parametrize("sep", [" ", "  ", "|"])
+def test_a_text_table_or_a_pipe_separated_log_reads_as_the_csv(tmp_path, sep):
+    """A log written as a text table (columns separated by runs of spaces, as ``save -ascii``
+    or a fixed-width print leaves them, here with the header indented too) or with ``|``.
+    Expected: the same frame as the committed CSV, to the bit (a round trip through our own
+    data: only the separators changed)."""
+    plain = logs.read(CAR, "car")
+    p = _copy(tmp_path)
+    lead = " " if sep.strip() == "" else ""
+    _rewrite(p, lambda ls: [lead + ln.replace(",", sep) for ln in ls])
+    got = logs.read(p, "car")
+    assert got.equals(plain)
+
+
+def test_a_line_of_units_under_the_names_is_read_as_the_header_units(tmp_path):
+    """Acquisition tools write the units as a second header line (``ms, V, mm`` under ``time,
+    voltage, cart position``). Expected: read as ``time [ms]`` and so on, each converted exactly
+    (the committed log, its time written in ms and its position in mm, comes back to 1e-12),
+    and reported under units_converted with the header as the line of units made it."""
+    plain = logs.read(CAR, "car")
+    p = _copy(tmp_path)
+    rows = [
+        f"{t * 1e3!r},{v!r},{x * 1e3!r}"
+        for t, v, x in plain[["time_s", "voltage_V", "cart_position_m"]].itertuples(index=False)
+    ]
+    p.write_text("time,voltage,cart position\nms,V,mm\n" + "\n".join(rows) + "\n")
+    logs.sidecar_path(p).unlink(missing_ok=True)
+    got = logs.read(p, "car")
+    np.testing.assert_allclose(got.to_numpy(), plain.to_numpy(), rtol=1e-12, atol=1e-15)
+    said = logs.converted_units(p, logs.KINDS["car"])
+    assert said == {
+        "time_s": {"header": "time [ms]", "factor": 1e-3},
+        "cart_position_m": {"header": "cart position [mm]", "factor": 1e-3},
+    }
+    assert said == logs.read(p, "car").attrs["units_converted"]
+
+
+def test_a_line_of_units_that_contradicts_a_name_is_refused(tmp_path):
+    """``cart_position_m`` over ``mm``: the name says metres, the line below millimetres.
+    Expected: refused, naming the column and both units, not guessed."""
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: [ls[0], "s,V,mm"] + ls[1:])
+    with pytest.raises(InputError, match=r"column cart_position_m: expected its name's unit, m, "):
+        logs.read(p, "car")
+
+
+def test_logs_with_a_line_of_units_joined_with_cat_are_two_runs(tmp_path):
+    """Two copies of a log with a line of units, joined end to end. Expected (missing values
+    and restarts allowed, as the stretch readers read): the second header and its line of
+    units are a gap between the runs, and the time starts again at the second run's first
+    sample; strictly read, the second header is refused naming its data row."""
+    p = tmp_path / "joined.csv"
+    one = "time_s,pendulum_angle_rad\ns,rad\n" + "".join(
+        f"{0.01 * k!r},{0.1 * float(np.cos(0.3 * k))!r}\n" for k in range(50)
+    )
+    p.write_text(one + one)
+    df = logs.read_columns(p, logs.KINDS["pendulum"], missing=True, restarts=True)
+    assert len(df) == 102 and df.iloc[50:52].isna().all().all()
+    assert df.attrs["restarts"] == [52]
+    with pytest.raises(InputError, match="a header or comment line again at data row 51"):
+        logs.read(p, "pendulum")
+
+
 def test_timestamps_across_a_change_to_summer_time_read_as_one_clock(tmp_path):
     """Stamps with their UTC offsets, across the change to summer time (01:59:59.990+01:00, then
     03:00:00.000+02:00): 10 ms apart on one clock (the offsets' definition), not an hour."""
