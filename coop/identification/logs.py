@@ -530,7 +530,13 @@ def read_columns(
             f"{path.name}: column time_s",
             "strictly increasing time"
             + (" (or a restart, back to before the middle of its run)" if restarts else ""),
-            f"time does not increase at data row {int(bad[0]) + 1}",
+            f"time does not increase at data row {int(bad[0]) + 1}"
+            + (
+                " (the same time as the row before: a clock coarser than the sampling? write "
+                "each sample's index times the period)"
+                if t[bad[0]] == t[timed[np.searchsorted(timed, bad[0]) - 1]]
+                else ""
+            ),
         )
     df.attrs["path"] = str(path)
     df.attrs["units_converted"] = converted  # as converted_units reports them

@@ -267,6 +267,19 @@ def test_logs_with_a_line_of_units_joined_with_cat_are_two_runs(tmp_path):
         logs.read(p, "pendulum")
 
 
+def test_a_time_stamped_twice_says_the_clock_may_be_coarse(tmp_path):
+    """A PC clock that ticks every 15.6 ms stamps two 10 ms samples alike. Expected: refused at
+    the row that repeats its predecessor's time, saying that the clock may be coarser than the
+    sampling; a step back (not a repeat) is refused without that hint."""
+    p = tmp_path / "coarse.csv"
+    p.write_text("time_s,pendulum_angle_rad\n0.0,0.1\n0.0,0.2\n0.015625,0.3\n0.03125,0.2\n")
+    with pytest.raises(InputError, match=r"at data row 2 \(the same time as the row before: a"):
+        logs.read(p, "pendulum")
+    p.write_text("time_s,pendulum_angle_rad\n0.0,0.1\n0.01,0.2\n0.005,0.3\n0.02,0.2\n")
+    with pytest.raises(InputError, match=r"at data row 3$"):
+        logs.read(p, "pendulum")
+
+
 def test_timestamps_across_a_change_to_summer_time_read_as_one_clock(tmp_path):
     """Stamps with their UTC offsets, across the change to summer time (01:59:59.990+01:00, then
     03:00:00.000+02:00): 10 ms apart on one clock (the offsets' definition), not an hour."""
