@@ -394,9 +394,12 @@ class SuspensionFit:
     gaps: dict = field(default_factory=dict)  # logs split at their gaps: gaps.report of each
 
     def predict(self, path, linear: bool = False) -> tuple[np.ndarray, np.ndarray]:
-        """The plate positions ``(zs, zus)`` the fitted model gives on a log: with the log's own
-        initial state, offsets and drifts (if the fit estimated them) and, unless ``linear``, the
-        friction force of the friction model."""
+        """The plate positions ``(zs, zus)`` the fitted model gives on a log, one value per data
+        row: with the log's own initial state, offsets and drifts (if the fit estimated them)
+        and, unless ``linear``, the friction force of the friction model. A log with gaps is
+        predicted as the fit reads it (:func:`read_stretches`, stretches of three periods of
+        the model's first mode at least), each stretch from its own initial state and offsets;
+        the rows between them are NaN."""
         p = self.parameters
         theta = np.r_[
             np.log([p.Mus, p.Ks, p.Kus, p.Bs, p.Bus]),
@@ -404,8 +407,16 @@ class SuspensionFit:
             np.sqrt(self.actuator_tau_s),
             self.friction_N,
         ]
-        seg = _segment(Path(path).name, read_log(path))
-        return _response(seg, theta, self.Ms_held, self.offsets, friction=not linear)
+        lowest = min(m["frequency_hz"] for m in self.modes)
+        parts, report = read_stretches(path, 3.0 / lowest)
+        rows = [[1, parts[0][1][0].size]] if not report else report["used"]
+        zs, zus = np.full((2, rows[-1][1] if not report else report["rows"]), np.nan)
+        for (name, arrays), (first, last) in zip(parts, rows):
+            seg = _segment(name, arrays)
+            zs[first - 1 : last], zus[first - 1 : last] = _response(
+                seg, theta, self.Ms_held, self.offsets, friction=not linear
+            )
+        return zs, zus
 
     def to_dict(self) -> dict:
         """The ``python -m coop identify suspension --json`` object."""

@@ -13,6 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 #: whole-log suspension fits, tens of seconds each: run by `make test-slow` (CI), not `make test`
@@ -260,3 +261,29 @@ def test_a_long_stretchs_offsets_are_fitted_chunk_by_chunk_as_if_whole(monkeypat
     chunked = suspension_fit._response(seg, theta, 2.45, offsets=True)
     for a, b in zip(whole, chunked):
         assert np.max(np.abs(a - b)) <= 1e-9 * np.ptp(a)
+
+
+def test_a_log_with_gaps_is_predicted_stretch_by_stretch(shipped_fit, tmp_path):
+    """``SuspensionFit.predict`` on a held-out log with three empty rows in its middle (a logger
+    that missed a read). Expected: one value per data row; NaN on the three rows; on each
+    stretch, exactly what the prediction of that stretch written as a log of its own gives
+    (an identity: the same arrays, initial state and offsets); on the log without the gap, the
+    prediction has the log's length and no NaN."""
+    logs_dir = ROOT / "data" / "suspension"
+    fit = shipped_fit
+    whole = pd.read_csv(logs_dir / "validation_road_square.csv")
+    mid = len(whole) // 2
+    gappy = whole.astype(object)
+    gappy.iloc[mid : mid + 3, 1:] = None
+    gappy.to_csv(tmp_path / "gappy.csv", index=False)
+    whole.iloc[:mid].to_csv(tmp_path / "first.csv", index=False)
+    whole.iloc[mid + 3 :].to_csv(tmp_path / "second.csv", index=False)
+    zs, zus = fit.predict(tmp_path / "gappy.csv")
+    assert zs.shape == zus.shape == (len(whole),)
+    assert np.isnan(zs[mid : mid + 3]).all() and np.isnan(zus[mid : mid + 3]).all()
+    for part, rows in (("first.csv", slice(0, mid)), ("second.csv", slice(mid + 3, None))):
+        alone = fit.predict(tmp_path / part)
+        np.testing.assert_allclose(zs[rows], alone[0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(zus[rows], alone[1], rtol=0, atol=1e-12)
+    plain = fit.predict(logs_dir / "validation_road_square.csv")[0]
+    assert plain.shape == (len(whole),) and np.isfinite(plain).all()
