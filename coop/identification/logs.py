@@ -459,6 +459,14 @@ def read_columns(
     if cut_short:
         df = df.iloc[:-1]
     written = [str(c).strip() for c in df.columns]
+    for w in written:  # pandas names a second column of one name NAME.1: which one is meant?
+        if f"{w}.1" in written and (w in expected or _UNIT_HEADER.match(w)):
+            raise InputError(
+                f"{path.name}: column {w}",
+                "one column of each name",
+                f"two (columns {written.index(w) + 1} and {written.index(f'{w}.1') + 1}; "
+                "rename or drop one)",
+            )
     header_lines = [written]
     units = _units_row(df, written, expected, path.name)
     if units is not None:  # a line of units under the names, as acquisition tools write one

@@ -280,6 +280,26 @@ def test_a_time_stamped_twice_says_the_clock_may_be_coarse(tmp_path):
         logs.read(p, "pendulum")
 
 
+def test_two_columns_of_one_name_are_refused(tmp_path):
+    """A logger that writes the commanded and the measured voltage both as ``voltage_V``.
+    Expected: refused, naming the column and both positions (which one is meant cannot be
+    told), where the first was read silently; a column that is not read may repeat."""
+    p = tmp_path / "two.csv"
+    p.write_text(
+        "time_s,voltage_V,cart_position_m,voltage_V\n0,1,0,2\n0.1,1,0.01,2\n0.2,1,0.03,2\n"
+    )
+    with pytest.raises(
+        InputError,
+        match=r"column voltage_V: expected one column of each name, "
+        r"got two \(columns 2 and 4",
+    ):
+        logs.read(p, "car")
+    p.write_text(
+        "time_s,note,voltage_V,cart_position_m,note\n0,a,1,0,b\n0.1,a,1,0.01,b\n0.2,a,1,0.03,b\n"
+    )
+    assert len(logs.read(p, "car")) == 3
+
+
 def test_timestamps_across_a_change_to_summer_time_read_as_one_clock(tmp_path):
     """Stamps with their UTC offsets, across the change to summer time (01:59:59.990+01:00, then
     03:00:00.000+02:00): 10 ms apart on one clock (the offsets' definition), not an hour."""
