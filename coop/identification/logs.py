@@ -307,6 +307,9 @@ def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
     # lines before the header that are blank or start with '#' (a logger's notes) are skipped
     skip = next((i for i, line in enumerate(head) if line.strip() and line[0] != "#"), 0)
     header = head[skip] if head else ""
+    stated = re.fullmatch(r"\s*sep=(.)\s*", header)  # Excel's line naming the separator
+    if stated and skip + 1 < len(head):
+        return raw, encoding, skip + 1, head[skip + 1], stated[1]
     # a log exported with ';' (and decimal commas, as spreadsheets in many locales write it),
     # with tabs or with '|' reads as one with ','; spaces after the separators are dropped. A
     # header with none of them is split at runs of spaces (a text table, ``save -ascii``).
@@ -356,20 +359,20 @@ def read_columns(
     a gap between the runs; otherwise it is refused, naming its row.
     The separator is the header's commonest of ``,``, ``;`` (then with decimal commas), tab and
     ``|``, else runs of spaces (a text table); spaces around names and after separators are
-    dropped. A line of units under the names (``ms, V, mm``) states the columns' units as a
-    header's brackets do. The text may be UTF-8, UTF-16 (with its byte-order mark),
-    Windows-1252 or Latin-1; blank lines and lines starting with ``#`` before the header are
-    skipped, and a last row cut short without a newline (a logger stopped mid-write) is not
-    read as a sample. A header may state a column's unit in brackets, parentheses or after a
-    slash, with spaces and capitals in its name (``Cart position [m]`` reads as
-    ``cart_position_m``), or in the logs' own form (``cart_position_mm``); a unit that
-    :data:`UNIT_FACTORS` lists is converted (``time [ms]``, ``angle [deg]``), another is
-    refused naming the column. A time column of ISO 8601 clock timestamps
-    (``2026-12-22 10:00:00.010``, as a logger that writes the wall clock leaves it; with the
-    decimal comma, ``10:00:00,010``; or the time of day alone, which may pass midnight) is read
+    dropped; a first line ``sep=;``, as Excel writes it, names the separator. A line of units under
+    the names (``ms, V, mm``) states the columns' units as a header's brackets do. The text may be
+    UTF-8, UTF-16 (with its byte-order mark), Windows-1252 or Latin-1; blank lines and lines
+    starting with ``#`` before the header are skipped, and a last row cut short without a newline
+    (a logger stopped mid-write) is not read as a sample. A header may state a column's unit in
+    brackets, parentheses or after a slash, with spaces and capitals in its name
+    (``Cart position [m]`` reads as ``cart_position_m``), or in the logs' own form
+    (``cart_position_mm``); a unit that :data:`UNIT_FACTORS` lists is converted (``time [ms]``,
+    ``angle [deg]``), another is refused naming the column. A time column of ISO 8601 clock
+    timestamps (``2026-12-22 10:00:00.010``, as a logger that writes the wall clock leaves it; with
+    the decimal comma, ``10:00:00,010``; or the time of day alone, which may pass midnight) is read
     as seconds since its first (:data:`TIMESTAMPS`), under a header with a unit or one of
-    :data:`TIMESTAMP_HEADERS` (``time``, ``Timestamp``); a bare ``time`` over numbers is
-    refused (seconds or milliseconds?).
+    :data:`TIMESTAMP_HEADERS` (``time``, ``Timestamp``); a bare ``time`` over numbers is refused
+    (seconds or milliseconds?).
 
     Examples
     --------

@@ -218,6 +218,15 @@ def test_a_text_table_or_a_pipe_separated_log_reads_as_the_csv(tmp_path, sep):
     assert got.equals(plain)
 
 
+def test_excels_separator_line_names_the_separator(tmp_path):
+    """Excel writes ``sep=;`` as a CSV's first line. Expected: the committed log, written with
+    that line, ';' and decimal commas, reads as the committed CSV to the bit."""
+    plain = logs.read(CAR, "car")
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: ["sep=;"] + [ln.replace(",", ";").replace(".", ",") for ln in ls])
+    assert logs.read(p, "car").equals(plain)
+
+
 def test_a_line_of_units_under_the_names_is_read_as_the_header_units(tmp_path):
     """Acquisition tools write the units as a second header line (``ms, V, mm`` under ``time,
     voltage, cart position``). Expected: read as ``time [ms]`` and so on, each converted exactly
