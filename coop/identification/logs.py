@@ -253,6 +253,10 @@ UNIT_FACTORS = {
 TIMESTAMP_HEADERS = ("time", "timestamp", "datetime", "date_time", "clock")
 
 
+#: Every unit :data:`UNIT_FACTORS` knows, in lower case (a line of units is made of them).
+_KNOWN_UNITS = {u.lower() for base, more in UNIT_FACTORS.items() for u in (base, *more)}
+
+
 def _with_header_units(names: list[str], expected: dict, log: str, first=()):
     """The column ``names`` of a log, each that states its unit in the header (see
     :data:`_UNIT_HEADER`) read as the expected column it names (``Cart position [m]`` is
@@ -305,16 +309,48 @@ def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
     encoding = _encoding(raw)
     head = raw[: 1 << 16].decode(encoding, errors="replace").splitlines()
     # lines before the header that are blank or start with '#' (a logger's notes) are skipped
-    skip = next((i for i, line in enumerate(head) if line.strip() and line[0] != "#"), 0)
-    header = head[skip] if head else ""
-    stated = re.fullmatch(r"\s*sep=(.)\s*", header)  # Excel's line naming the separator
+    lines = [i for i, line in enumerate(head) if line.strip() and line[0] != "#"]
+    skip = lines[0] if lines else 0
+    stated = re.fullmatch(r"\s*sep=(.)\s*", head[skip] if head else "")  # Excel names it
     if stated and skip + 1 < len(head):
         return raw, encoding, skip + 1, head[skip + 1], stated[1]
-    # a log exported with ';' (and decimal commas, as spreadsheets in many locales write it),
-    # with tabs or with '|' reads as one with ','; spaces after the separators are dropped. A
-    # header with none of them is split at runs of spaces (a text table, ``save -ascii``).
-    sep = max(",;\t|", key=header.count)
-    return raw, encoding, skip, header, sep if header.count(sep) else " "
+    # ... and so are a preamble's lines (``Date: ...``, ``Sample rate: ...``): the header is
+    # the last line with as many cells before the first line of numbers, or the one before it
+    # where that is a line of units
+    for i in lines:
+        sep = _separator(head[i])
+        cells = _cells(head[i], sep)
+        if len(cells) > 1 and all(_is_number(c, sep) or _is_timestamp(c) for c in cells):
+            above = [j for j in lines if j < i and _fields(head[j], sep) == len(cells)]
+            units = len(above) > 1 and all(
+                c.strip("[]()").lower() in _KNOWN_UNITS for c in _cells(head[above[-1]], sep) if c
+            )
+            skip = above[-2 if units else -1] if above else skip
+            break
+    header = head[skip] if head else ""
+    return raw, encoding, skip, header, _separator(header)
+
+
+def _separator(line: str) -> str:
+    """A log exported with ';' (and decimal commas, as spreadsheets in many locales write it),
+    with tabs or with '|' reads as one with ','; a header with none of them is split at runs
+    of spaces (a text table, ``save -ascii``)."""
+    sep = max(",;\t|", key=line.count)
+    return sep if line.count(sep) else " "
+
+
+def _cells(line: str, sep: str) -> list[str]:
+    """The cells of one line, stripped of spaces and quotes."""
+    return [c.strip().strip('"') for c in (line.split() if sep == " " else line.split(sep))]
+
+
+def _is_number(cell: str, sep: str) -> bool:
+    """Whether a cell reads as a number (with a decimal comma in a log separated by ';')."""
+    try:
+        float(cell.replace(",", ".") if sep == ";" else cell)
+    except ValueError:
+        return False
+    return True
 
 
 def _fields(line: str, sep: str) -> int:
@@ -503,6 +539,11 @@ def read_columns(
                 f"present (a log's columns are {names}, in those units)",
                 f"'{bare[0]}' states no unit (name it {col} or '{bare[0]} [{expected[col]}]')"
                 if bare
+                else "no header (its first line is numbers: add a line naming the columns)"
+                # (pandas names a repeated "0.0" "0.0.1")
+                if all(
+                    _is_number(w.split(".")[0] if w.count(".") > 1 else w, sep) for w in written
+                )
                 else f"missing (the file's columns: {[c[:40] for c in written[:12]]}"
                 + (f" and {len(written) - 12} more)" if len(written) > 12 else ")"),
             )
@@ -563,10 +604,9 @@ def _units_row(df: pd.DataFrame, written: list[str], expected: dict, log: str):
     if df.empty:
         return None
     cells = ["" if pd.isna(c) else str(c).strip() for c in df.iloc[0]]
-    known = {u.lower() for base, more in UNIT_FACTORS.items() for u in (base, *more)}
     units = [re.sub(r"^[\[(](.*)[\])]$", r"\1", c).strip() for c in cells]
     if (
-        not any(u.lower() in known for u in units)
+        not any(u.lower() in _KNOWN_UNITS for u in units)
         or pd.to_numeric(pd.Series([c for c in cells if c]), errors="coerce").notna().any()
     ):
         return None

@@ -227,6 +227,34 @@ def test_excels_separator_line_names_the_separator(tmp_path):
     assert logs.read(p, "car").equals(plain)
 
 
+@pytest.mark.parametrize("units", [False, True])
+def test_a_preamble_of_metadata_lines_is_skipped(tmp_path, units):
+    """A DAQ export that starts with lines of metadata, not marked ``#`` (``Rig: IP02 #3``,
+    ``Sample rate: 1000 Hz``, ``Operator,A. Student``), then the header, then (or not) a line of
+    units. Expected: the same frame as the committed log, to the bit; the metadata lines are
+    not taken for the header (which told of a row of 4 fields where the header had 3)."""
+    plain = logs.read(CAR, "car")
+    p = _copy(tmp_path)
+    preamble = [
+        "Rig: IP02 #3",
+        "Date: 2026-12-22",
+        "Sample rate: 1000 Hz",
+        "Operator,A. Student",
+        "",
+    ]
+    _rewrite(p, lambda ls: preamble + [ls[0]] + (["s,V,m"] if units else []) + ls[1:])
+    assert logs.read(p, "car").equals(plain)
+
+
+def test_a_log_without_a_header_is_refused_saying_so(tmp_path):
+    """A log saved without its header (``writematrix``, ``save -ascii``). Expected: refused,
+    saying that its first line is numbers, where the message listed them as column names."""
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: ls[1:])
+    with pytest.raises(InputError, match=r"got no header \(its first line is numbers"):
+        logs.read(p, "car")
+
+
 def test_a_line_of_units_under_the_names_is_read_as_the_header_units(tmp_path):
     """Acquisition tools write the units as a second header line (``ms, V, mm`` under ``time,
     voltage, cart position``). Expected: read as ``time [ms]`` and so on, each converted exactly
