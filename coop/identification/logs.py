@@ -236,15 +236,38 @@ _UNIT_HEADER = re.compile(
     r"^(?P<name>.*?)\s*(?:\[(?P<b>[^\]]*)\]|\((?P<p>[^)]*)\)|/(?P<s>[^/]*)|_(?P<u>[^_\W]+))$"
 )
 
-#: The units a log's header may state instead of the one expected, and the exact factor to it:
-#: a column ``time [ms]`` is read as ``time_s`` times 1e-3 (SI prefixes; a degree is pi/180 rad).
-#: A unit not listed is refused, naming the column.
-UNIT_FACTORS = {
+#: Units written out or abbreviated otherwise (``Time [sec]``, ``Position (meters)``), each the
+#: same as a unit of :data:`UNIT_FACTORS`: ``sec`` is ``s``, ``msec`` is ``ms``.
+_UNIT_WORDS = {
+    "s": ("sec", "secs", "second", "seconds"),
+    "ms": ("msec", "msecs", "millisecond", "milliseconds"),
+    "us": ("usec", "microsecond", "microseconds"),
+    "m": ("meter", "meters", "metre", "metres"),
+    "mm": ("millimeter", "millimeters", "millimetre", "millimetres"),
+    "cm": ("centimeter", "centimeters", "centimetre", "centimetres"),
+    "rad": ("radian", "radians"),
+    "deg": ("degree",),
+    "V": ("volt", "volts"),
+    "mV": ("millivolt", "millivolts"),
+    "N": ("newton", "newtons"),
+}
+_PREFIXED = {
     "s": {"ms": 1e-3, "us": 1e-6, "\u00b5s": 1e-6, "\u03bcs": 1e-6},
     "m": {"mm": 1e-3, "cm": 1e-2, "um": 1e-6, "\u00b5m": 1e-6, "\u03bcm": 1e-6},
     "rad": {"deg": np.pi / 180, "degrees": np.pi / 180, "\u00b0": np.pi / 180, "mrad": 1e-3},
     "V": {"mV": 1e-3},
     "N": {"kN": 1e3, "mN": 1e-3},
+}
+#: The units a log's header may state instead of the one expected, and the exact factor to it:
+#: a column ``time [ms]`` is read as ``time_s`` times 1e-3 (SI prefixes; a degree is pi/180 rad;
+#: the units' names, ``seconds`` or ``msec``, as their symbols). A unit not listed is refused,
+#: naming the column.
+UNIT_FACTORS = {
+    base: {
+        **more,
+        **{w: f for u, f in [(base, 1.0), *more.items()] for w in _UNIT_WORDS.get(u, ())},
+    }
+    for base, more in _PREFIXED.items()
 }
 
 
@@ -285,7 +308,11 @@ def _with_header_units(names: list[str], expected: dict, log: str, first=()):
             raise InputError(
                 f"{log}: column {name!r}",
                 f"{col} in {expected[col]}"
-                + (f" or one of {', '.join(known)} (converted)" if known else ""),
+                + (
+                    f" or one of {', '.join(_PREFIXED[expected[col]])} (converted)"
+                    if known
+                    else ""
+                ),
                 f"unit '{unit}' in the header",
             )
         out[k], factors[col] = col, factor or 1.0

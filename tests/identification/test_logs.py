@@ -255,6 +255,25 @@ def test_a_log_without_a_header_is_refused_saying_so(tmp_path):
         logs.read(p, "car")
 
 
+def test_units_written_as_words_read_as_their_symbols(tmp_path):
+    """``Time [sec]``, ``Voltage (volts)``, ``Cart position [millimeters]``: the units' names
+    and common abbreviations. Expected: read as s, V and mm (the committed log with its position
+    written in mm comes back to 1e-12), and only the position reported as converted (the others
+    are the expected units under another name)."""
+    plain = logs.read(CAR, "car")
+    p = _copy(tmp_path)
+    rows = [
+        f"{t!r},{v!r},{x * 1e3!r}"
+        for t, v, x in plain[["time_s", "voltage_V", "cart_position_m"]].itertuples(index=False)
+    ]
+    p.write_text("Time [sec],Voltage (volts),Cart position [millimeters]\n" + "\n".join(rows))
+    logs.sidecar_path(p).unlink(missing_ok=True)
+    np.testing.assert_allclose(logs.read(p, "car").to_numpy(), plain.to_numpy(), rtol=1e-12)
+    assert logs.converted_units(p, logs.KINDS["car"]) == {
+        "cart_position_m": {"header": "Cart position [millimeters]", "factor": 1e-3}
+    }
+
+
 def test_a_line_of_units_under_the_names_is_read_as_the_header_units(tmp_path):
     """Acquisition tools write the units as a second header line (``ms, V, mm`` under ``time,
     voltage, cart position``). Expected: read as ``time [ms]`` and so on, each converted exactly
