@@ -348,7 +348,7 @@ def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
         sep = _separator(head[i])
         cells = _cells(head[i], sep)
         if len(cells) > 1 and all(_is_number(c, sep) or _is_timestamp(c) for c in cells):
-            above = [j for j in lines if j < i and _fields(head[j], sep) == len(cells)]
+            above = [j for j in lines if j < i and len(_cells(head[j], sep)) == len(cells)]
             units = len(above) > 1 and all(
                 c.strip("[]()").lower() in _KNOWN_UNITS for c in _cells(head[above[-1]], sep) if c
             )
@@ -378,11 +378,6 @@ def _is_number(cell: str, sep: str) -> bool:
     except ValueError:
         return False
     return True
-
-
-def _fields(line: str, sep: str) -> int:
-    """How many cells one line of a log has, separated by ``sep`` (``" "``: runs of spaces)."""
-    return len(line.split()) if sep == " " else line.count(sep) + 1
 
 
 def converted_units(path: str | Path, expected: dict) -> dict:
@@ -498,7 +493,7 @@ def read_columns(
     raw, encoding, skip, header, sep = _layout(path)
     last = raw[-4096:].decode(encoding, errors="replace").rsplit("\n", 1)[-1]
     # a logger stopped in the middle of a row leaves it short, without a newline: not a sample
-    cut_short = last.strip() != "" and _fields(last, sep) < _fields(header, sep)
+    cut_short = last.strip() != "" and len(_cells(last, sep)) < len(_cells(header, sep))
     try:
         df = pd.read_csv(
             io.BytesIO(raw),
