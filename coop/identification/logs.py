@@ -698,10 +698,10 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> pd.Series:
 
 def _header_again(df: pd.DataFrame, lines: list[list[str]]) -> np.ndarray:
     """Positions of the rows that repeat one of the header's ``lines`` (its names, and its line
-    of units if it has one) or are a comment (``#``): not samples, but where logs were joined
-    with ``cat`` (a second log's preamble and header). Only the rows whose first cell is a
-    line's first are compared whole, so a long log (of clock timestamps, say) is copied as text
-    one column at most."""
+    of units if it has one), are a comment (``#``) or are text just above a repeated header:
+    not samples, but where logs were joined with ``cat`` (a second log's preamble and header).
+    Only the rows whose first cell is a line's first are compared whole, so a long log (of clock
+    timestamps, say) is copied as text one column at most."""
     first = df[df.columns[0]]
     if first.dtype.kind in "fiu":  # numbers only: no header or comment row
         return np.empty(0, dtype=int)
@@ -712,7 +712,19 @@ def _header_again(df: pd.DataFrame, lines: list[list[str]]) -> np.ndarray:
         at = rows[cell.to_numpy() == line[0]]
         text = df.iloc[at].astype(str).apply(lambda column: column.str.strip())
         found = np.union1d(found, at[(text == line).all(axis=1).to_numpy()])
-    return found
+    # the rows of text just above a repeated header (no number in any cell: not a sample, as
+    # one stamped with the clock is) are its log's preamble (``Date: ...``)
+    more = []
+    for r in found.tolist():
+        while r > 0 and r - 1 not in found and _text_only(df.iloc[r - 1]):
+            r -= 1
+            more.append(r)
+    return np.union1d(found, np.array(more, dtype=int))
+
+
+def _text_only(row: pd.Series) -> bool:
+    """Whether a row of a log holds text and no number (a line of a preamble)."""
+    return bool(row.notna().any() and pd.to_numeric(row, errors="coerce").isna().all())
 
 
 def restarts_at(t) -> list[int]:

@@ -274,6 +274,29 @@ def test_units_written_as_words_read_as_their_symbols(tmp_path):
     }
 
 
+def test_logs_with_a_preamble_joined_with_cat_are_two_runs(tmp_path):
+    """Two DAQ exports, each with lines of metadata above its header, joined end to end.
+    Expected (missing values and restarts allowed): the second export's metadata and header
+    rows are one gap between the runs, the time starts again after it, and the samples are
+    those of both runs."""
+    one = "Rig: IP02 #3\nSample rate: 100 Hz\ntime_s,pendulum_angle_rad\n" + "".join(
+        f"{0.01 * k!r},{0.1 * float(np.cos(0.3 * k))!r}\n" for k in range(50)
+    )
+    p = tmp_path / "joined.csv"
+    p.write_text(one + one)
+    df = logs.read_columns(p, logs.KINDS["pendulum"], missing=True, restarts=True)
+    assert len(df) == 103 and df.iloc[50:53].isna().all().all()
+    assert df.attrs["restarts"] == [53] and df.time_s.iloc[53] == 0.0
+    # stamped with the clock, the samples above the second header are text in their first
+    # column too, and stay samples
+    stamped = "time_s,pendulum_angle_rad\n" + "".join(
+        f"2026-12-22 10:00:{k:02d}.000,{0.1 * float(np.cos(0.3 * k))!r}\n" for k in range(50)
+    )
+    p.write_text(stamped + stamped)
+    df = logs.read_columns(p, logs.KINDS["pendulum"], missing=True, restarts=True)
+    assert df.time_s.notna().sum() == 100 and df.iloc[50].isna().all()
+
+
 def test_a_line_of_units_under_the_names_is_read_as_the_header_units(tmp_path):
     """Acquisition tools write the units as a second header line (``ms, V, mm`` under ``time,
     voltage, cart position``). Expected: read as ``time [ms]`` and so on, each converted exactly
