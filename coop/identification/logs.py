@@ -347,7 +347,12 @@ def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
     for i in lines:
         sep = _separator(head[i])
         cells = _cells(head[i], sep)
-        if len(cells) > 1 and all(_is_number(c, sep) or _is_timestamp(c) for c in cells):
+        filled = [c for c in cells if c]  # a sample may miss a value (an empty cell)
+        if (
+            len(cells) > 1
+            and filled
+            and all(_is_number(c, sep) or _is_timestamp(c) for c in filled)
+        ):
             above = [j for j in lines if j < i and len(_cells(head[j], sep)) == len(cells)]
             units = len(above) > 1 and all(
                 c.strip("[]()").lower() in _KNOWN_UNITS for c in _cells(head[above[-1]], sep) if c

@@ -244,6 +244,11 @@ def test_a_preamble_of_metadata_lines_is_skipped(tmp_path, units):
     ]
     _rewrite(p, lambda ls: preamble + [ls[0]] + (["s,V,m"] if units else []) + ls[1:])
     assert logs.read(p, "car").equals(plain)
+    # a first sample with an empty cell is a sample, not the header
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: preamble + [ls[0]] + [ls[1].rsplit(",", 1)[0] + ","] + ls[2:])
+    got = logs.read_columns(p, logs.KINDS["car"], missing=True)
+    assert np.isnan(got.cart_position_m[0]) and got.iloc[1:].equals(plain.iloc[1:])
 
 
 def test_a_log_without_a_header_is_refused_saying_so(tmp_path):
