@@ -345,14 +345,8 @@ def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
     # the last line with as many cells before the first line of numbers, or the one before it
     # where that is a line of units
     for i in lines:
-        sep = _separator(head[i])
-        cells = _cells(head[i], sep)
-        filled = [c for c in cells if c]  # a sample may miss a value (an empty cell)
-        if (
-            len(cells) > 1
-            and filled
-            and all(_is_number(c, sep) or _is_timestamp(c) for c in filled)
-        ):
+        sep, cells = _sample(head[i])
+        if cells:
             above = [j for j in lines if j < i and len(_cells(head[j], sep)) == len(cells)]
             units = len(above) > 1 and all(
                 c.strip("[]()").lower() in _KNOWN_UNITS for c in _cells(head[above[-1]], sep) if c
@@ -369,6 +363,22 @@ def _separator(line: str) -> str:
     of spaces (a text table, ``save -ascii``)."""
     sep = max(",;\t|", key=line.count)
     return sep if line.count(sep) else " "
+
+
+def _sample(line: str) -> tuple[str, list[str]]:
+    """``(separator, cells)`` of a line that is a sample: two cells or more under one of the
+    separators, each a number (a decimal comma with ';') or a clock timestamp, or empty (a
+    missing value); ``(" ", [])`` for any other line."""
+    for sep in ";,\t| ":
+        cells = _cells(line, sep)
+        filled = [c for c in cells if c]
+        if (
+            len(cells) > 1
+            and filled
+            and all(_is_number(c, sep) or _is_timestamp(c) for c in filled)
+        ):
+            return sep, cells
+    return " ", []
 
 
 def _cells(line: str, sep: str) -> list[str]:

@@ -249,6 +249,10 @@ def test_a_preamble_of_metadata_lines_is_skipped(tmp_path, units):
     _rewrite(p, lambda ls: preamble + [ls[0]] + [ls[1].rsplit(",", 1)[0] + ","] + ls[2:])
     got = logs.read_columns(p, logs.KINDS["car"], missing=True)
     assert np.isnan(got.cart_position_m[0]) and got.iloc[1:].equals(plain.iloc[1:])
+    # ... and as a spreadsheet in a decimal-comma locale writes it: ';' and decimal commas
+    p = _copy(tmp_path)
+    _rewrite(p, lambda ls: preamble + [ln.replace(",", ";").replace(".", ",") for ln in ls])
+    assert logs.read(p, "car").equals(plain)
 
 
 def test_a_log_without_a_header_is_refused_saying_so(tmp_path):
