@@ -349,7 +349,7 @@ def _layout(path: Path) -> tuple[bytes, str, int, str, str]:
         if cells:
             above = [j for j in lines if j < i and len(_cells(head[j], sep)) == len(cells)]
             units = len(above) > 1 and all(
-                c.strip("[]()").lower() in _KNOWN_UNITS for c in _cells(head[above[-1]], sep) if c
+                _unit(c).lower() in _KNOWN_UNITS for c in _cells(head[above[-1]], sep) if c
             )
             skip = above[-2 if units else -1] if above else skip
             break
@@ -584,8 +584,8 @@ def read_columns(
                 else f"missing (the file's columns: {[c[:40] for c in written[:12]]}"
                 + (f" and {len(written) - 12} more)" if len(written) > 12 else ")"),
             )
-        text = col == "time_s" and df[col].dtype.kind == "O" and df[col].notna().any()
-        if text and _is_timestamp(df[col].dropna().iloc[0]):
+        text = col == "time_s" and df[col].dtype.kind == "O"
+        if text and _is_timestamp(first[list(df.columns).index(col)]):
             values = _seconds(df[col], path.name, missing)
             factors = {**factors, col: 1.0}  # seconds already, whatever the header's unit
             was = written[list(df.columns).index(col)]
@@ -633,6 +633,11 @@ def read_columns(
     return df[list(expected)]
 
 
+def _unit(cell: str) -> str:
+    """A cell of a line of units as the unit it names: ``[ms]`` and ``(ms)`` are ``ms``."""
+    return re.sub(r"^[\[(](.*)[\])]$", r"\1", cell.strip()).strip()
+
+
 def _units_row(df: pd.DataFrame, written: list[str], expected: dict, log: str):
     """The units a log's first data row states, one per column (``s, V, mm``, a line of units
     under the names), or None when it is a sample. It is one when none of its cells is a number
@@ -641,7 +646,7 @@ def _units_row(df: pd.DataFrame, written: list[str], expected: dict, log: str):
     if df.empty:
         return None
     cells = ["" if pd.isna(c) else str(c).strip() for c in df.iloc[0]]
-    units = [re.sub(r"^[\[(](.*)[\])]$", r"\1", c).strip() for c in cells]
+    units = [_unit(c) for c in cells]
     if (
         not any(u.lower() in _KNOWN_UNITS for u in units)
         or pd.to_numeric(pd.Series([c for c in cells if c]), errors="coerce").notna().any()

@@ -409,8 +409,9 @@ class SuspensionFit:
         ]
         lowest = min(m["frequency_hz"] for m in self.modes)
         parts, report = read_stretches(path, 3.0 / lowest)
-        rows = [[1, parts[0][1][0].size]] if not report else report["used"]
-        zs, zus = np.full((2, rows[-1][1] if not report else report["rows"]), np.nan)
+        total = report["rows"] if report else parts[0][1][0].size
+        zs, zus = np.full((2, total), np.nan)
+        rows = report["used"] if report else [[1, total]]
         for (name, arrays), (first, last) in zip(parts, rows):
             seg = _segment(name, arrays)
             zs[first - 1 : last], zus[first - 1 : last] = _response(
