@@ -582,7 +582,12 @@ def logs_read(out) -> None:
                 f"  {log}: "
                 + ", ".join(
                     f"{col} from '{c['header']}' "
-                    + (f"({c['from']})" if "from" in c else f"(x {c['factor']:g})")
+                    + "("
+                    + "; ".join(
+                        ([f"x {c['factor']:g}"] if c["factor"] != 1.0 or "from" not in c else [])
+                        + ([c["from"]] if "from" in c else [])
+                    )
+                    + ")"
                     for col, c in columns.items()
                 )
             )

@@ -21,7 +21,8 @@ friction the thesis names as the cause of its 0.7 V mismatch, Figure 3.3):
 
 with ``theta = 0`` upright. Logs carry ``alpha = theta - pi``, the angle from the **hanging**
 position, positive counter-clockwise seen with positive ``x_c`` to the right (the book's
-notation page), unwrapped.
+notation page), unwrapped (a log wrapped to one turn is unwrapped as it is read,
+:func:`coop.identification.logs.read_columns`).
 
 What the logs determine
 -----------------------
@@ -189,7 +190,8 @@ def read_run(path, cutoff_hz: float = DERIVATIVE_CUTOFF_HZ) -> Run:
     ------
     InputError
         Naming the file: the log's own defects, sampling that is not uniform (within 10 %), a
-        wrapped angle (a jump of more than 3 rad between samples), or fewer samples than the
+        jump of the angle of more than 3 rad between samples that is not a wrap of one turn
+        (an angle in degrees, or a glitch), or fewer samples than the
         free simulation and one prediction window need, or a run in which neither the cart nor the
         pendulum moves.
 
@@ -243,8 +245,8 @@ def _run(df, name: str, path: Path, cutoff_hz: float, max_windows: int = 0) -> R
     if jumps.size:
         raise InputError(
             f"{name}: pendulum_angle_rad",
-            "an unwrapped angle in radians (numpy.unwrap "
-            "it; an angle in degrees shows as such jumps too)",
+            "an unwrapped angle in radians (one wrapped to one turn is unwrapped as read; an "
+            "angle in degrees, or a glitch, shows as such a jump)",
             f"a jump of {alpha[jumps[0] + 1] - alpha[jumps[0]]:.3g} rad at data row "
             f"{int(df.index[jumps[0]]) + 2}",
         )

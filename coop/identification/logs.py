@@ -8,7 +8,8 @@ A log is a CSV with a header row. Its sidecar (same name, ``.json``) says::
 Readers with a real IP02 export their logs with the same columns; the
 sidecar is optional. Notes (lines starting with ``#``) may precede the header,
 the text may be in the encodings rigs' tools write, and a header may state a column's unit,
-converted where it is another one :data:`UNIT_FACTORS` lists (see :func:`read_columns`).
+converted where it is another one :data:`UNIT_FACTORS` lists, and an angle wrapped to one turn
+is unwrapped (see :func:`read_columns`).
 The loader rejects, naming the file and the column:
 missing columns, non-increasing time, NaNs, a unit in the sidecar that
 differs from the expected one, and a CSV whose SHA-256 no longer matches its
@@ -45,6 +46,8 @@ __all__ = [
     "sample_period",
     "restarts_at",
     "TIMESTAMPS",
+    "UNWRAPPED",
+    "WRAP_MOTION_RAD",
     "TIMESTAMP_HEADERS",
 ]
 
@@ -398,7 +401,9 @@ def _is_number(cell: str, sep: str) -> bool:
 def converted_units(path: str | Path, expected: dict) -> dict:
     """The columns of a log that :func:`read_columns` reads converted, because its header
     states another unit :data:`UNIT_FACTORS` lists: column -> ``{"header": as written,
-    "factor": what its values were multiplied by}``; empty for a log in the expected units.
+    "factor": what its values were multiplied by}``, with ``"from"`` saying what else was read
+    (clock timestamps, :data:`TIMESTAMPS`; an angle wrapped to one turn, :data:`UNWRAPPED`);
+    empty for a log in the expected units.
     The log is read as :func:`read_columns` reads it (with missing values and restarts
     allowed), which stores the same in ``DataFrame.attrs["units_converted"]``.
 
@@ -445,7 +450,8 @@ def read_columns(
     the decimal comma, ``10:00:00,010``; or the time of day alone, which may pass midnight) is read
     as seconds since its first (:data:`TIMESTAMPS`), under a header with a unit or one of
     :data:`TIMESTAMP_HEADERS` (``time``, ``Timestamp``); a bare ``time`` over numbers is refused
-    (seconds or milliseconds?).
+    (seconds or milliseconds?). An angle (a column in ``rad``) logged wrapped to one turn, as
+    ``atan2`` or a modulo leaves it, is unwrapped (:data:`UNWRAPPED`, :data:`WRAP_MOTION_RAD`).
 
     Examples
     --------
@@ -627,6 +633,12 @@ def read_columns(
                 else ""
             ),
         )
+    for col in (c for c, unit in expected.items() if unit == "rad"):
+        angle = _unwrapped(df[col].to_numpy(), starts)
+        if angle is not None:  # a logger's atan2 or modulo: one turn, wrapped
+            df[col] = angle
+            was = written[list(df.columns).index(col)]
+            converted[col] = {"header": was, "factor": factors.get(col, 1.0), "from": UNWRAPPED}
     df.attrs["path"] = str(path)
     df.attrs["units_converted"] = converted  # as converted_units reports them
     df.attrs["restarts"] = starts  # rows (0-based) where the time starts again, if allowed
@@ -660,6 +672,41 @@ def _units_row(df: pd.DataFrame, written: list[str], expected: dict, log: str):
                 f"'{u}' in the line of units under the header",
             )
     return units
+
+
+#: What an angle logged wrapped to one turn is read as (:func:`read_columns`).
+UNWRAPPED = "an angle wrapped to one turn, unwrapped"
+
+
+#: Most an angle may move [rad] in the sample where it wraps: five times the fastest step of the
+#: real swing-up runs (0.17 rad at 100 Hz). A step of more than pi that is not within this of a
+#: whole turn is a glitch, not a wrap.
+WRAP_MOTION_RAD = 1.0
+
+
+def _unwrapped(angle: np.ndarray, starts: list[int]) -> np.ndarray | None:
+    """``angle`` [rad] unwrapped (:func:`numpy.unwrap`) where it was logged wrapped to one turn,
+    as ``atan2`` ((-pi, pi]) or a modulo ([0, 2 pi)) leaves it: its values within one turn of
+    each other, and steps of more than pi between samples, each within :data:`WRAP_MOTION_RAD`
+    of a whole turn (a log in degrees spans more than a turn, and a glitch jumps by less: both
+    are left alone, for the fits to refuse). Each run between the restarts ``starts`` is
+    unwrapped on its own, its first sample kept within pi of zero; missing values are skipped.
+    None when ``angle`` is not wrapped."""
+    rows = np.flatnonzero(np.isfinite(angle))
+    steps = np.abs(np.diff(angle[rows]))
+    jumps = steps[steps > np.pi]
+    if (
+        not jumps.size
+        or np.ptp(angle[rows]) > 2 * np.pi * (1 + 1e-9)
+        or (jumps < 2 * np.pi - WRAP_MOTION_RAD).any()
+    ):
+        return None
+    out = angle.copy()
+    for run in np.split(rows, np.searchsorted(rows, starts)):
+        if run.size:
+            turns = np.unwrap(angle[run])
+            out[run] = turns - 2 * np.pi * np.round(turns[0] / (2 * np.pi))
+    return out
 
 
 #: What a time column of clock timestamps is read as (:func:`read_columns`).

@@ -775,6 +775,37 @@ def test_a_log_read_in_other_units_is_reported_as_converted(tmp_path, what):
     assert "time_s from 'time [ms]' (x 0.001)" in text.stdout
 
 
+def test_a_wrapped_angle_is_reported_and_a_free_swing_from_upright_says_so(tmp_path):
+    """A real run logged in degrees folded to (-180, 180] reads unwrapped: the text lists the
+    degree's factor and the unwrap, the JSON both (``factor`` pi/180, the degree's definition,
+    and ``from``). A free swing logged as the angle from upright, folded by atan2, flips between
+    +-pi about hanging. Expected: the one line that names the convention ("the angle from
+    upright?"), exit 2; before this, the fold went through to the fit, which answered with an
+    implausible Jp (exit 1) and pointed at lp, g and the time column."""
+    import pandas as pd
+
+    run_log = pd.read_csv(ROOT / "data" / "real" / "ip02_dfki" / "converted" / "167332dirtran.csv")
+    alpha = run_log.pop("pendulum_angle_rad")
+    run_log["Pendulum angle [deg]"] = np.degrees(np.angle(np.exp(1j * alpha)))
+    run_log.to_csv(tmp_path / "run.csv", index=False)
+    args = ("identify", "ip02", str(tmp_path / "run.csv"), "--sheet", "sheet-medium")
+    text = run(*args)
+    assert text.returncode == 0, text.stderr
+    assert (
+        "pendulum_angle_rad from 'Pendulum angle [deg]' (x 0.0174533; an angle wrapped"
+        in text.stdout
+    )
+    said = json.loads(run(*args, "--json").stdout)["units_converted"][str(tmp_path / "run.csv")]
+    assert said["pendulum_angle_rad"]["factor"] == pytest.approx(np.pi / 180, rel=1e-15)
+    assert said["pendulum_angle_rad"]["from"] == "an angle wrapped to one turn, unwrapped"
+    free = pd.read_csv(_IP02 / "pendulum_free.csv")
+    free["pendulum_angle_rad"] = np.angle(np.exp(1j * (free.pendulum_angle_rad + np.pi)))
+    free.to_csv(tmp_path / "free.csv", index=False)
+    res = run("identify", "pendulum", str(tmp_path / "free.csv"))
+    assert res.returncode == 2 and res.stderr.count("\n") == 1, res.stderr
+    assert "the angle from upright?" in res.stderr
+
+
 def test_identify_ip02_splits_a_log_at_its_gaps_and_says_so(tmp_path):
     """A real run with rows 260-265 dropped and a missing cell at data row 400 (a logger that
     missed deadlines and a sensor read). Expected: exit 0; the JSON's ``gaps`` lists the file's

@@ -663,3 +663,76 @@ def test_another_signal_named_like_a_column_is_left_alone(tmp_path):
     body = "".join(f"0,{line.strip()},1\n" for line in lines[1:])
     same = logs.read(_write_bytes(tmp_path / "car.csv", (header + body).encode()), "car")
     assert (same.to_numpy() == logs.read(CAR, "car").to_numpy()).all()
+
+
+def _swing(tmp_path, angle, header="pendulum_angle_rad"):
+    """A free-swing log of ``angle`` sampled at 100 Hz."""
+    rows = [f"time_s,{header}"] + [f"{0.01 * k:.6f},{a:.12f}" for k, a in enumerate(angle)]
+    (tmp_path / "swing.csv").write_text("\n".join(rows) + "\n")
+    return tmp_path / "swing.csv"
+
+
+@pytest.mark.parametrize("fold", ["atan2", "modulo", "degrees"])
+def test_an_angle_wrapped_to_one_turn_is_unwrapped_and_reported(tmp_path, fold):
+    """A logger that writes atan2 ((-pi, pi]) or a modulo ([0, 2 pi)) folds a pendulum turning
+    through +-pi to one turn. Expected: the reader gives back the angle as it was before the
+    fold, to the 12 digits written (an identity: unwrapping adds whole turns, and the first
+    sample is kept within pi of zero), and reports the column under units_converted, with the
+    degree's factor (pi/180, its definition) where the header states degrees. Before this, the
+    jumps passed the reader and the IP02 fit refused the log ("numpy.unwrap it")."""
+    truth = 0.2 + 4.0 * np.sin(np.linspace(0.0, 6.0, 600))  # swings to +-4 rad, through +-pi
+    folded = {
+        "atan2": np.angle(np.exp(1j * truth)),
+        "modulo": np.mod(truth, 2 * np.pi),
+        "degrees": np.degrees(np.angle(np.exp(1j * truth))),
+    }[fold]
+    assert (np.abs(np.diff(folded)) > 3).any()  # the fold made jumps
+    header = "pendulum_angle_rad [deg]" if fold == "degrees" else "pendulum_angle_rad"
+    df = logs.read(_swing(tmp_path, folded, header=header), "pendulum")
+    assert np.allclose(df.pendulum_angle_rad, truth, rtol=0, atol=1e-9)
+    said = df.attrs["units_converted"]["pendulum_angle_rad"]
+    assert said["from"] == logs.UNWRAPPED and said["header"] == header
+    assert said["factor"] == (np.pi / 180 if fold == "degrees" else 1.0)
+
+
+def test_a_wrapped_angle_is_unwrapped_run_by_run_across_restarts_and_missing_values(tmp_path):
+    """Runs logged one after another (the clock restarts) are unwrapped each on its own, its
+    first sample within pi of zero, and a missing value is skipped. Expected: each run equals
+    its angle before the fold (identity), the second starting near 0 as it was logged, not
+    carried on by whole turns from the first run's end."""
+    first = 3.0 * np.sin(np.linspace(0.0, 4.0, 300)) + np.linspace(0.0, 3.0, 300)
+    second = 0.1 + 3.5 * np.sin(np.linspace(0.0, 5.0, 300))
+    truth = np.r_[first, second]
+    folded = np.angle(np.exp(1j * truth))
+    folded[100] = np.nan
+    t = np.r_[0.01 * np.arange(300), 0.01 * np.arange(300)]
+    rows = ["time_s,pendulum_angle_rad"] + [
+        f"{s:.6f}," + ("" if np.isnan(a) else f"{a:.12f}") for s, a in zip(t, folded)
+    ]
+    (tmp_path / "two.csv").write_text("\n".join(rows) + "\n")
+    df = logs.read_columns(
+        tmp_path / "two.csv", logs.KINDS["pendulum"], missing=True, restarts=True
+    )
+    got = df.pendulum_angle_rad.to_numpy()
+    assert df.attrs["restarts"] == [300]
+    assert np.isnan(got[100])
+    keep = ~np.isnan(got)
+    assert np.allclose(got[keep], truth[keep], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["glitch", "degrees", "turning"])
+def test_an_angle_that_is_not_wrapped_is_left_as_it_was_logged(tmp_path, kind):
+    """Jumps that are not a fold of one turn are left for the fits to refuse: a glitch of 4 rad
+    (not within WRAP_MOTION_RAD of a turn), an unlabelled log in degrees (it spans more than a
+    turn), and a pendulum that turns over and over, logged unwrapped (no jump at all).
+    Expected: the column read as written, and nothing reported."""
+    angle = {
+        "glitch": 0.3 * np.sin(np.linspace(0.0, 20.0, 500)),
+        "degrees": np.degrees(np.angle(np.exp(1j * 4.0 * np.sin(np.linspace(0.0, 6.0, 500))))),
+        "turning": np.linspace(0.0, 30.0, 500),
+    }[kind]
+    if kind == "glitch":
+        angle[200] += 4.0
+    df = logs.read(_swing(tmp_path, angle), "pendulum")
+    assert np.allclose(df.pendulum_angle_rad, angle, rtol=0, atol=1e-9)
+    assert df.attrs["units_converted"] == {}

@@ -126,13 +126,13 @@ def test_converter_takes_any_run_in_the_published_format_and_refuses_others(tmp_
     assert res.stderr.strip().count("\n") == 0 and "column force" in res.stderr
 
 
-def test_loader_refuses_wrapped_angles_and_uneven_sampling(tmp_path):
+def test_loader_refuses_jumps_that_are_not_a_wrap_and_uneven_sampling(tmp_path):
     df = pd.read_csv(REAL / "converted" / "167332dirtran.csv")
-    wrapped = df.copy()
-    wrapped["pendulum_angle_rad"] = np.angle(np.exp(1j * (wrapped.pendulum_angle_rad + math.pi)))
-    wrapped.to_csv(tmp_path / "wrapped.csv", index=False)
-    with pytest.raises(InputError, match="unwrapped"):
-        cp.read_run(tmp_path / "wrapped.csv")
+    glitch = df.copy()
+    glitch.loc[300, "pendulum_angle_rad"] += 4.0  # not within WRAP_MOTION_RAD of a turn
+    glitch.to_csv(tmp_path / "glitch.csv", index=False)
+    with pytest.raises(InputError, match="unwrapped.*at data row 301"):
+        cp.read_run(tmp_path / "glitch.csv")
     uneven = df.copy()
     uneven.loc[100:, "time_s"] += 0.5
     uneven.to_csv(tmp_path / "uneven.csv", index=False)
@@ -141,6 +141,44 @@ def test_loader_refuses_wrapped_angles_and_uneven_sampling(tmp_path):
     df.iloc[:150].to_csv(tmp_path / "short.csv", index=False)
     with pytest.raises(InputError, match="at least 201 samples"):
         cp.read_run(tmp_path / "short.csv")
+
+
+@pytest.mark.parametrize("fold", ["atan2", "modulo", "upright"])
+def test_real_runs_logged_wrapped_to_one_turn_read_as_the_runs_shipped(tmp_path, fold):
+    """The real swing-up run passes through upright (alpha = -pi) and, swinging up, through
+    hanging: a logger's atan2 ((-pi, pi]) or modulo ([0, 2 pi)) folds it, and one that logs the
+    angle from upright (theta = alpha + pi) folds it at hanging. Expected: the run read from the
+    folded file has the shipped run's angle and angular velocity, to the 10 digits written (an
+    identity: the unwrap adds whole turns, and the first sample is kept within pi of zero); the
+    angle from upright reads as alpha + pi up to whole turns, for the fit's plausibility checks
+    to refuse (the sign and offset tests above). Before this, all three were refused as
+    'wrapped'."""
+    df = pd.read_csv(REAL / "converted" / "167332dirtran.csv")
+    alpha = df.pendulum_angle_rad.to_numpy()
+    folded = {
+        "atan2": np.angle(np.exp(1j * alpha)),
+        "modulo": np.mod(alpha, 2 * math.pi),
+        "upright": np.angle(np.exp(1j * (alpha + math.pi))),
+    }[fold]
+    assert (np.abs(np.diff(folded)) > 3).any()  # the fold made jumps
+    df.assign(pendulum_angle_rad=folded).to_csv(
+        tmp_path / "run.csv", index=False, float_format="%.10f"
+    )
+    run, shipped = cp.read_run(tmp_path / "run.csv"), cp.read_run(REAL / "converted" / RUNS[0])
+    if fold == "upright":
+        turns = (run.alpha - shipped.alpha - math.pi) / (2 * math.pi)
+        assert np.allclose(turns, np.round(turns[0]), rtol=0, atol=1e-9)
+    else:
+        assert np.allclose(run.alpha, shipped.alpha, rtol=0, atol=1e-9)
+    assert np.allclose(run.omega, shipped.omega, rtol=0, atol=1e-6)
+    said = logs.read(tmp_path / "run.csv", "ip02").attrs["units_converted"]
+    assert said == {
+        "pendulum_angle_rad": {
+            "header": "pendulum_angle_rad",
+            "factor": 1.0,
+            "from": logs.UNWRAPPED,
+        }
+    }
 
 
 def test_a_run_whose_cart_or_voltage_was_not_logged_is_refused_naming_the_column(tmp_path):
