@@ -46,6 +46,7 @@ __all__ = [
     "sample_period",
     "restarts_at",
     "TIMESTAMPS",
+    "DURATIONS",
     "UNWRAPPED",
     "WRAP_MOTION_RAD",
     "TIMESTAMP_HEADERS",
@@ -289,7 +290,8 @@ def _with_header_units(names: list[str], expected: dict, log: str, first=()):
     ``cart_position_m``), and the factor each such column's values are multiplied by: 1, or
     that of :data:`UNIT_FACTORS` for a unit it lists (``time [ms]``: 1e-3). A column in another
     unit is an :class:`InputError` naming it. ``first`` holds each column's first value: a
-    column of :data:`TIMESTAMP_HEADERS` whose first value is a clock timestamp is ``time_s``."""
+    column of :data:`TIMESTAMP_HEADERS` whose first value is a clock timestamp or a duration with
+    its unit is ``time_s``."""
     with_units = {col: unit for col, unit in expected.items() if unit}  # sigma has none
     bases = {col.removesuffix(f"_{unit}").lower(): col for col, unit in with_units.items()}
     bases.update((col.lower(), col) for col in with_units)  # time_s [s]
@@ -321,7 +323,7 @@ def _with_header_units(names: list[str], expected: dict, log: str, first=()):
         out[k], factors[col] = col, factor or 1.0
     if "time_s" in expected and "time_s" not in out:
         for k, (name, value) in enumerate(zip(names, first)):
-            if _plain(name) in TIMESTAMP_HEADERS and _is_timestamp(value):
+            if _plain(name) in TIMESTAMP_HEADERS and _is_clock(value):
                 out[k] = "time_s"
                 break
     return out, factors
@@ -375,11 +377,7 @@ def _sample(line: str) -> tuple[str, list[str]]:
     for sep in ";,\t| ":
         cells = _cells(line, sep)
         filled = [c for c in cells if c]
-        if (
-            len(cells) > 1
-            and filled
-            and all(_is_number(c, sep) or _is_timestamp(c) for c in filled)
-        ):
+        if len(cells) > 1 and filled and all(_is_number(c, sep) or _is_clock(c) for c in filled):
             return sep, cells
     return " ", []
 
@@ -402,8 +400,8 @@ def converted_units(path: str | Path, expected: dict) -> dict:
     """The columns of a log that :func:`read_columns` reads converted, because its header
     states another unit :data:`UNIT_FACTORS` lists: column -> ``{"header": as written,
     "factor": what its values were multiplied by}``, with ``"from"`` saying what else was read
-    (clock timestamps, :data:`TIMESTAMPS`; an angle wrapped to one turn, :data:`UNWRAPPED`);
-    empty for a log in the expected units.
+    (clock timestamps, :data:`TIMESTAMPS`; durations, :data:`DURATIONS`; an angle wrapped to
+    one turn, :data:`UNWRAPPED`); empty for a log in the expected units.
     The log is read as :func:`read_columns` reads it (with missing values and restarts
     allowed), which stores the same in ``DataFrame.attrs["units_converted"]``.
 
@@ -450,7 +448,10 @@ def read_columns(
     the decimal comma, ``10:00:00,010``; or the time of day alone, which may pass midnight) is read
     as seconds since its first (:data:`TIMESTAMPS`), under a header with a unit or one of
     :data:`TIMESTAMP_HEADERS` (``time``, ``Timestamp``); a bare ``time`` over numbers is refused
-    (seconds or milliseconds?). An angle (a column in ``rad``) logged wrapped to one turn, as
+    (seconds or milliseconds?). So is a time column of durations that state their unit
+    (``0.005 sec``, ``5 ms``, ``0.0001 min``, as MATLAB writes a timetable's row times;
+    ``0 days 00:00:00.005000``, as pandas writes a timedelta), read in seconds
+    (:data:`DURATIONS`). An angle (a column in ``rad``) logged wrapped to one turn, as
     ``atan2`` or a modulo leaves it, is unwrapped (:data:`UNWRAPPED`, :data:`WRAP_MOTION_RAD`).
 
     Examples
@@ -591,11 +592,11 @@ def read_columns(
                 + (f" and {len(written) - 12} more)" if len(written) > 12 else ")"),
             )
         text = col == "time_s" and df[col].dtype.kind == "O"
-        if text and _is_timestamp(first[list(df.columns).index(col)]):
-            values = _seconds(df[col], path.name, missing)
+        if text and _is_clock(first[list(df.columns).index(col)]):
+            values, how = _seconds(df[col], path.name, missing)
             factors = {**factors, col: 1.0}  # seconds already, whatever the header's unit
             was = written[list(df.columns).index(col)]
-            converted[col] = {"header": was, "factor": 1.0, "from": TIMESTAMPS}
+            converted[col] = {"header": was, "factor": 1.0, "from": how}
         else:
             values = pd.to_numeric(df[col], errors="coerce")
         bad = values.isna().to_numpy() | ~np.isfinite(
@@ -713,9 +714,35 @@ def _unwrapped(angle: np.ndarray, starts: list[int]) -> np.ndarray | None:
 TIMESTAMPS = "clock timestamps, as seconds since the first"
 
 
+#: What a time column of durations that state their unit is read as (:func:`read_columns`).
+DURATIONS = "durations that state their unit, as seconds"
+
+#: A duration that states its unit, as MATLAB writes a timetable's row times (``0.005 sec``).
+_DURATION = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([^\W\d_]+)\s*$")
+#: A duration as pandas writes a timedelta (``0 days 00:00:00.005000``).
+_TIMEDELTA = re.compile(r"^\s*-?\d+ days? \d\d:\d\d:\d\d(?:\.\d+)?\s*$")
+
+
+def _is_clock(value) -> bool:
+    """Whether a time cell says what it is, rather than being a number of seconds: a duration
+    that states its unit or a clock timestamp."""
+    return _is_duration(value) or _is_timestamp(value)
+
+
+def _is_duration(value) -> bool:
+    """Whether a time cell is a duration that states its unit: ``0.005 sec`` (as MATLAB writes a
+    timetable's row times) or ``0 days 00:00:00.005000`` (as pandas writes a timedelta)."""
+    if not isinstance(value, str):
+        return False
+    number_unit = _DURATION.match(value)
+    return bool(number_unit and number_unit[2].lower() in _DURATION_UNITS) or bool(
+        _TIMEDELTA.match(value)
+    )
+
+
 def _is_timestamp(value) -> bool:
     """Whether a time cell is a clock timestamp (``2026-12-22 10:00:00.010``), as a logger that
-    writes the wall clock leaves it, rather than a number of seconds."""
+    writes the wall clock leaves it."""
     if not isinstance(value, str) or not re.search(r"\d[-:T/]\d", value):
         return False
     try:
@@ -730,20 +757,38 @@ _DECIMAL_COMMA = re.compile(r"(:\d\d),(?=\d)")
 #: A time of day without a date (ISO 8601's extended format, ``10:00:00.010``).
 _TIME_OF_DAY = r"\d{1,2}:\d\d:\d\d(?:\.\d+)?"
 _DAY_S = 86400.0
+#: The units of time a duration may state, in seconds (MATLAB's ``sec``, ``min``, ``hr``,
+#: ``days``).
+_DURATION_UNITS = {
+    **{u.lower(): f for u, f in [("s", 1.0), *UNIT_FACTORS["s"].items()]},
+    **dict.fromkeys(("min", "mins", "minute", "minutes"), 60.0),
+    **dict.fromkeys(("h", "hr", "hrs", "hour", "hours"), 3600.0),
+    **dict.fromkeys(("d", "day", "days"), _DAY_S),
+}
 
 
-def _seconds(stamps: pd.Series, name: str, missing: bool) -> pd.Series:
-    """A time column of ISO 8601 clock timestamps as seconds since its first (the fits need
-    seconds from any origin); a cell that is not one is refused, naming its row. The decimal
-    comma is read as a point; times of day without a date are seconds of the day, and a step
-    back by more than half a day is the clock passing midnight."""
+def _seconds(stamps: pd.Series, name: str, missing: bool) -> tuple[pd.Series, str]:
+    """A time column of durations or ISO 8601 clock timestamps as seconds, and how it was read
+    (:data:`DURATIONS` or :data:`TIMESTAMPS`). Durations that state their unit are read in it,
+    a cell that is not one as missing (the caller refuses it, naming its row). Timestamps are
+    seconds since the first (the fits need seconds from any origin); a cell that is not one is
+    refused, naming its row. The decimal comma is read as a point; times of day without a date
+    are seconds of the day, and a step back by more than half a day is the clock passing
+    midnight."""
+    if _is_duration(stamps.dropna().iloc[0]):
+        number_unit = stamps.str.extract(_DURATION)
+        factor = number_unit[1].str.lower().map(_DURATION_UNITS)
+        seconds = pd.to_numeric(number_unit[0], errors="coerce") * factor
+        pandas = stamps.str.match(_TIMEDELTA).fillna(False).to_numpy(dtype=bool)
+        seconds[pandas] = pd.to_timedelta(stamps[pandas], errors="coerce").dt.total_seconds()
+        return seconds, DURATIONS
     stamps = stamps.str.strip().str.replace(_DECIMAL_COMMA, r"\1.", regex=True)
     if stamps.dropna().str.fullmatch(_TIME_OF_DAY).all():
         t = pd.to_timedelta(stamps, errors="coerce").dt.total_seconds()
         timed = t.notna().to_numpy()
         steps = np.diff(t.to_numpy()[timed], prepend=t[timed].iloc[0])
         t[timed] += _DAY_S * np.cumsum(steps < -_DAY_S / 2)  # past midnight: the next day
-        return t - t[timed].iloc[0]
+        return t - t[timed].iloc[0], TIMESTAMPS
     try:  # offsets (a change to summer time) to one clock, UTC
         t = pd.to_datetime(stamps, errors="coerce", format="ISO8601", utc=True)
     except (ValueError, TypeError, OverflowError) as exc:
@@ -760,7 +805,7 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> pd.Series:
             "clock timestamps in ISO 8601 (2026-12-22 10:00:00.010) throughout, or seconds",
             f"{stamps.iloc[row]} at data row {row + 1}",
         )
-    return (t - t[t.notna()].iloc[0]).dt.total_seconds()
+    return (t - t[t.notna()].iloc[0]).dt.total_seconds(), TIMESTAMPS
 
 
 def _header_again(df: pd.DataFrame, lines: list[list[str]]) -> np.ndarray:

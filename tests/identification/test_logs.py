@@ -195,6 +195,66 @@ def test_more_iso_clock_timestamps_read_as_seconds(tmp_path, header, fmt, cut):
     assert said["from"] == logs.TIMESTAMPS and said["header"] == header
 
 
+@pytest.mark.parametrize(
+    "header, cell",
+    [
+        ("Time", lambda t: f"{t:g} sec"),  # MATLAB's writetable of a timetable (seconds())
+        ("Time", lambda t: f"{t * 1e3:g} ms"),  # ... of milliseconds()
+        ("time", lambda t: f"{t:.6f} s"),
+        ("Time", lambda t: f"{t / 60:.9f} min"),  # ... of minutes()
+        ("time_s", lambda t: f"{t:.6f}sec"),
+    ],
+)
+def test_durations_that_state_their_unit_read_as_seconds(tmp_path, header, cell):
+    """A time column whose cells carry their unit, as MATLAB writes a timetable's row times
+    (``0.005 sec``, ``5 ms``, ``0.0001 min``), under ``Time`` or a header with a unit.
+    Expected: the committed car log's time, to the digits written (1e-6 s; the minutes' nine
+    digits are 6e-8 s: a round trip through our own data, each unit's factor by its
+    definition), and the column reported as read from durations. Before this, ``Time`` was
+    refused as stating no unit, and ``time_s`` over such cells as non-numeric."""
+    plain = logs.read(CAR, "car")
+    p = _copy(tmp_path)
+    _rewrite(
+        p,
+        lambda ls: [",".join([header] + ls[0].split(",")[1:])]
+        + [",".join([cell(t)] + ln.split(",")[1:]) for t, ln in zip(plain.time_s, ls[1:])],
+    )
+    got = logs.read(p, "car")
+    np.testing.assert_allclose(got.time_s, plain.time_s, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(got.cart_position_m, plain.cart_position_m, rtol=1e-12)
+    said = logs.converted_units(p, logs.KINDS["car"])["time_s"]
+    assert said == {"header": header, "factor": 1.0, "from": logs.DURATIONS}
+
+
+def test_pandas_timedeltas_read_as_seconds_and_a_duration_without_a_known_unit_is_refused(
+    tmp_path,
+):
+    """pandas writes a timedelta column as ``0 days 00:00:00.005000``: read as seconds, to the
+    microseconds written. A cell whose unit is not one of time (``0.005 V``) is refused naming
+    its row, as a cell that is not a number is."""
+    import pandas as pd
+
+    plain = logs.read(CAR, "car")
+    stamps = pd.to_timedelta(plain.time_s, unit="s").astype(str)
+    p = _copy(tmp_path)
+    _rewrite(
+        p,
+        lambda ls: [ls[0].replace("time_s", "Time", 1)]
+        + [",".join([st] + ln.split(",")[1:]) for st, ln in zip(stamps, ls[1:])],
+    )
+    np.testing.assert_allclose(logs.read(p, "car").time_s, plain.time_s, rtol=0, atol=1e-6)
+    _rewrite(
+        p,
+        lambda ls: [",".join(["Time"] + ls[0].split(",")[1:])]
+        + [
+            ",".join([f"{t:g} {'V' if k == 7 else 'sec'}"] + ln.split(",")[1:])
+            for k, (t, ln) in enumerate(zip(plain.time_s, ls[1:]))
+        ],
+    )
+    with pytest.raises(InputError, match=r"column time_s.*at data row 8"):
+        logs.read(p, "car")
+
+
 def test_a_time_column_without_a_unit_is_refused_saying_so(tmp_path):
     """A time column headed ``time`` whose values are numbers: seconds or milliseconds? Expected:
     refused, naming the header as written and the names it would be read under."""
