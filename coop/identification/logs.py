@@ -277,7 +277,7 @@ UNIT_FACTORS = {
 
 #: Headers a time column of clock timestamps may have without a unit (a timestamp carries its
 #: own), compared in lower case with runs of other characters as ``_``.
-TIMESTAMP_HEADERS = ("time", "timestamp", "datetime", "date_time", "clock")
+TIMESTAMP_HEADERS = ("time", "timestamp", "time_stamp", "datetime", "date_time", "clock")
 
 
 #: Every unit :data:`UNIT_FACTORS` knows, in lower case (a line of units is made of them).
@@ -330,8 +330,11 @@ def _with_header_units(names: list[str], expected: dict, log: str, first=()):
 
 
 def _plain(name: str) -> str:
-    """A header as compared with the expected names: lower case, other characters as ``_``."""
-    return re.sub(r"\W+", "_", str(name).strip().lower()).strip("_")
+    """A header as compared with the expected names: lower case, other characters as ``_``, and
+    a word break at a capital after a small letter or digit (``CartPosition``, as MATLAB's
+    variable names are often written, is ``cart_position``)."""
+    name = re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", str(name).strip())
+    return re.sub(r"\W+", "_", name.lower()).strip("_")
 
 
 def _layout(path: Path) -> tuple[bytes, str, int, str, str]:

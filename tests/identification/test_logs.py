@@ -631,15 +631,30 @@ def test_a_log_with_another_tools_column_names_is_told_what_to_rename_them_to(tm
         "Time (s),Voltage (V),Cart Position (m)",
         "time / s, voltage / v, cart position / m",
         "time_s [s],voltage_V,Cart-Position [m]",
+        "Time_s,Voltage_V,CartPosition_m",
+        "Time [s],MotorVoltage [V],CartPosition [m]",
     ],
-    ids=["brackets", "parentheses-capitals", "slash-spaces-lowercase-unit", "mixed"],
+    ids=[
+        "brackets",
+        "parentheses-capitals",
+        "slash-spaces-lowercase-unit",
+        "mixed",
+        "camel-case",
+        "camel-case-brackets",
+    ],
 )
 def test_headers_that_state_their_units_read_as_the_plain_log(tmp_path, header):
     """Round trip: the committed car log with its header rewritten as other tools write it
     (the name with its unit in brackets, parentheses or after a slash; capitals, spaces,
-    hyphens). Expected: exactly the plain log's columns and values."""
+    hyphens; CamelCase, as MATLAB's variable names are often written, a word break at each
+    capital; ``MotorVoltage`` is not ``voltage`` and so is a column the log lacks). Expected:
+    exactly the plain log's columns and values, or the missing voltage refused naming it."""
     lines = CAR.read_text().splitlines(keepends=True)
     p = _write_bytes(tmp_path / "car.csv", (header + "\n" + "".join(lines[1:])).encode())
+    if "Motor" in header:
+        with pytest.raises(InputError, match="column voltage_V: expected present.*MotorVoltage"):
+            logs.read(p, "car")
+        return
     same, plain = logs.read(p, "car"), logs.read(CAR, "car")
     assert list(same.columns) == list(plain.columns)
     assert (same.to_numpy() == plain.to_numpy()).all()
