@@ -1,4 +1,5 @@
-"""Logged data: CSV files with an optional JSON sidecar.
+"""Logged data: CSV files (or MAT-files of named signals, :mod:`coop.identification.mat_logs`)
+with an optional JSON sidecar.
 
 A log is a CSV with a header row. Its sidecar (same name, ``.json``) says::
 
@@ -31,6 +32,7 @@ import numpy as np
 import pandas as pd
 
 from coop.errors import InputError
+from coop.identification import mat_logs
 
 __all__ = [
     "KINDS",
@@ -191,7 +193,6 @@ def read(path: str | Path, kind: str) -> pd.DataFrame:
 
 #: The first bytes of files that are not CSV text but are often taken for a log.
 _BINARY = {
-    b"MATLAB": "a MATLAB MAT-file (save the signals with writematrix or writetable as CSV)",
     b"\x89HDF": "an HDF5 file (a MAT-file of version 7.3?); save the signals as CSV",
     b"PK\x03\x04": "a zip archive (an Excel or OpenDocument workbook?); save the sheet as CSV",
     b"\xd0\xcf\x11\xe0": "an Excel 97 workbook; save the sheet as CSV",
@@ -427,7 +428,9 @@ def read_columns(
     path: str | Path, expected: dict, missing: bool = False, restarts: bool = False
 ) -> pd.DataFrame:
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
-    :func:`read` does for the fixed kinds; the columns come back in that order. With
+    :func:`read` does for the fixed kinds; the columns come back in that order. A MAT-file of
+    named signals (MATLAB's ``save``) is read as a log whose header is the signals' names
+    (:func:`coop.identification.mat_logs.read`), and checked as a text log is. With
     ``missing``, a missing value (an empty cell, ``NA``, ``nan``) is kept as NaN, for a reader
     that fits the stretches between them (:mod:`coop.identification.gaps`); any other value
     that is not a finite number is refused all the same. With ``restarts``, the time column may
@@ -515,57 +518,11 @@ def read_columns(
                 "the SHA-256 recorded in its sidecar",
                 "a different checksum (the CSV changed after its sidecar was written)",
             )
-    raw, encoding, skip, header, sep = _layout(path)
-    last = raw[-4096:].decode(encoding, errors="replace").rsplit("\n", 1)[-1]
-    # a logger stopped in the middle of a row leaves it short, without a newline: not a sample
-    cut_short = last.strip() != "" and len(_cells(last, sep)) < len(_cells(header, sep))
-    try:
-        df = pd.read_csv(
-            io.BytesIO(raw),
-            sep=r"\s+" if sep == " " else sep,
-            skipinitialspace=True,
-            decimal="," if sep == ";" else ".",
-            encoding=encoding,
-            skiprows=skip,
-            # rows that end with a separator the header lacks: without this, pandas reads the
-            # first column as the index and every name labels its neighbour's values
-            index_col=False,
-        )
-    except Exception as exc:
-        said = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        fields = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", said)
-        if fields:  # a row longer than the header: a corrupt line, or two logs' columns mixed
-            want, line, saw = fields.groups()
-            raise InputError(
-                f"{path.name}: line {line}",
-                f"a row of {want} fields, as the header has",
-                f"{saw} fields",
-            ) from None
-        raise InputError(str(path), "a CSV file with a header row", said) from None
-    if cut_short:
-        df = df.iloc[:-1]
-    written = [str(c).strip() for c in df.columns]
-    for w in written:  # pandas names a second column of one name NAME.1: which one is meant?
-        if f"{w}.1" in written and (w in expected or _UNIT_HEADER.match(w)):
-            raise InputError(
-                f"{path.name}: column {w}",
-                "one column of each name",
-                f"two (columns {written.index(w) + 1} and {written.index(f'{w}.1') + 1}; "
-                "rename or drop one)",
-            )
-    header_lines = [written]
-    units = _units_row(df, written, expected, path.name)
-    if units is not None:  # a line of units under the names, as acquisition tools write one
-        header_lines.append([str(c).strip() for c in df.iloc[0]])
-        df = df.iloc[1:].reset_index(drop=True)
-    again = _header_again(df, header_lines)
-    if again.size and not (restarts and missing):
-        raise InputError(
-            f"{path.name}",
-            "one header row",
-            f"a header or comment line again at data row {int(again[0]) + 1} (logs joined end "
-            "to end? give each as a file of its own)",
-        )
+    mat = mat_logs.read(path, MAX_LOG_BYTES)
+    if mat is not None:  # MATLAB's save: the signals' names are the header
+        df, written, units, again, sep = mat, list(mat.columns), None, np.empty(0, int), ","
+    else:
+        df, written, units, again, sep = _text_table(path, expected, restarts and missing)
     if units is not None:
         written = [w if not u or w in expected else f"{w} [{u}]" for w, u in zip(written, units)]
     first = [df[c].loc[df[c].first_valid_index()] if df[c].notna().any() else None for c in df]
@@ -647,6 +604,64 @@ def read_columns(
     df.attrs["units_converted"] = converted  # as converted_units reports them
     df.attrs["restarts"] = starts  # rows (0-based) where the time starts again, if allowed
     return df[list(expected)]
+
+
+def _text_table(path: Path, expected: dict, joined: bool):
+    """``(rows, names as written, line of units or None, rows that repeat the header, separator)``
+    of a text log, as :func:`read_columns` reads it; ``joined``: a repeated header is a gap
+    (logs joined with ``cat``), else refused."""
+    raw, encoding, skip, header, sep = _layout(path)
+    last = raw[-4096:].decode(encoding, errors="replace").rsplit("\n", 1)[-1]
+    # a logger stopped in the middle of a row leaves it short, without a newline: not a sample
+    cut_short = last.strip() != "" and len(_cells(last, sep)) < len(_cells(header, sep))
+    try:
+        df = pd.read_csv(
+            io.BytesIO(raw),
+            sep=r"\s+" if sep == " " else sep,
+            skipinitialspace=True,
+            decimal="," if sep == ";" else ".",
+            encoding=encoding,
+            skiprows=skip,
+            # rows that end with a separator the header lacks: without this, pandas reads the
+            # first column as the index and every name labels its neighbour's values
+            index_col=False,
+        )
+    except Exception as exc:
+        said = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        fields = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", said)
+        if fields:  # a row longer than the header: a corrupt line, or two logs' columns mixed
+            want, line, saw = fields.groups()
+            raise InputError(
+                f"{path.name}: line {line}",
+                f"a row of {want} fields, as the header has",
+                f"{saw} fields",
+            ) from None
+        raise InputError(str(path), "a CSV file with a header row", said) from None
+    if cut_short:
+        df = df.iloc[:-1]
+    written = [str(c).strip() for c in df.columns]
+    for w in written:  # pandas names a second column of one name NAME.1: which one is meant?
+        if f"{w}.1" in written and (w in expected or _UNIT_HEADER.match(w)):
+            raise InputError(
+                f"{path.name}: column {w}",
+                "one column of each name",
+                f"two (columns {written.index(w) + 1} and {written.index(f'{w}.1') + 1}; "
+                "rename or drop one)",
+            )
+    header_lines = [written]
+    units = _units_row(df, written, expected, path.name)
+    if units is not None:  # a line of units under the names, as acquisition tools write one
+        header_lines.append([str(c).strip() for c in df.iloc[0]])
+        df = df.iloc[1:].reset_index(drop=True)
+    again = _header_again(df, header_lines)
+    if again.size and not joined:
+        raise InputError(
+            f"{path.name}",
+            "one header row",
+            f"a header or comment line again at data row {int(again[0]) + 1} (logs joined end "
+            "to end? give each as a file of its own)",
+        )
+    return df, written, units, again, sep
 
 
 def _unit(cell: str) -> str:

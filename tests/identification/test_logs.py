@@ -589,20 +589,23 @@ def test_a_gzipped_log_reads_as_the_plain_one_and_cannot_inflate_past_the_bound(
 @pytest.mark.parametrize(
     "head, what",
     [
-        (b"MATLAB 5.0 MAT-file, Platform: GLNXA64", "a MATLAB MAT-file"),
         (b"\x89HDF\r\n\x1a\n\x00\x00", "an HDF5 file"),
         (b"PK\x03\x04\x14\x00\x06\x00", "a zip archive"),
         (b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1", "an Excel 97 workbook"),
         (b"time_s,voltage_V\x00\x00\x01\x02", "a binary file"),
     ],
-    ids=["mat", "hdf5", "xlsx", "xls", "nul"],
+    ids=["hdf5", "xlsx", "xls", "nul"],
 )
 def test_a_binary_file_taken_for_a_log_is_named_for_what_it_is(tmp_path, head, what):
-    """A MAT-file or a workbook passed where a CSV belongs: expected one line saying what the
-    file looks like (it printed its binary header as the 'columns' found)."""
+    """A workbook or an HDF5 file passed where a CSV belongs: expected one line saying what the
+    file looks like (it printed its binary header as the 'columns' found). A MAT-file is read
+    (tests/identification/test_mat_logs.py); a corrupt one says it is not readable."""
     p = _write_bytes(tmp_path / "run.csv", head + bytes(range(256)) * 4)
     with pytest.raises(InputError, match=rf"run\.csv: expected a CSV text file, got {what}"):
         logs.read(p, "car")
+    mat = _write_bytes(tmp_path / "run.mat", b"MATLAB 5.0 MAT-file" + bytes(range(256)) * 4)
+    with pytest.raises(InputError, match=r"run\.mat: expected a readable MAT-file, got "):
+        logs.read(mat, "car")
 
 
 def test_a_log_with_another_tools_column_names_is_told_what_to_rename_them_to(tmp_path):

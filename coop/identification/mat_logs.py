@@ -1,0 +1,151 @@
+"""Logs saved by MATLAB: a MAT-file of named signals read as a table of columns.
+
+A rig run from MATLAB or Simulink leaves its signals in the workspace; ``save run.mat time_s
+voltage_V cart_position_m pendulum_angle_rad`` (or the same vectors as fields of one struct)
+keeps them under their names, which :func:`coop.identification.logs.read_columns` then reads
+as it reads a CSV header: ``CartPosition_m`` or ``theta_deg`` alike. MAT-files of versions 4,
+6 and 7 are read (:func:`scipy.io.loadmat`); version 7.3 is HDF5, which needs a library coop
+does not depend on, and is refused saying how to save it. What cannot be read as named signals
+is refused, saying what the file holds: a matrix without names for its rows (QUARC's To File
+block, time in its first row), a Simulink structure with time, or a MATLAB object (a table or
+a timeseries).
+"""
+
+from __future__ import annotations
+
+import io
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from coop.errors import InputError
+
+__all__ = ["read"]
+
+#: How to save signals as this module reads them (said by every refusal).
+_SAVE = "save each signal as a vector of its own (save run.mat -v7 time_s voltage_V ...)"
+
+
+def read(path: str | Path, max_bytes: int) -> pd.DataFrame | None:
+    """The named signals of the MAT-file at ``path`` as a table, one column per signal in the
+    order they were saved, or None when the file is not a MAT-file (a text log).
+
+    The signals are the file's numeric vectors of the greatest length (shorter ones, a gain
+    vector saved beside the run, are left out), or, where the file holds one struct and no
+    vector, that struct's fields. At most ``max_bytes`` of data are inflated from a compressed
+    file (the bound of a text log's size).
+
+    Raises
+    ------
+    InputError
+        Naming the file: a MAT-file of version 7.3, one that does not load, one whose data
+        inflate past ``max_bytes``, signals of two lengths, or nothing to read as signals.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from scipy.io import savemat
+    >>> from coop.identification import mat_logs
+    >>> path = Path(tempfile.mkdtemp()) / "run.mat"
+    >>> savemat(path, {"time_s": 0.01 * np.arange(4), "CartPosition_m": np.zeros(4),
+    ...                "K": np.ones(2)})
+    >>> mat_logs.read(path, 1 << 20).columns.tolist()  # K is not a signal
+    ['time_s', 'CartPosition_m']
+    """
+    path = Path(path)
+    with path.open("rb") as f:
+        head = f.read(128)
+    if head.startswith(b"MATLAB 7.3"):
+        raise InputError(
+            str(path), "a MAT-file of version 7 or older", f"version 7.3 (HDF5): {_SAVE}"
+        )
+    # version 4 has no text header: a binary file named .mat (zero bytes in its first header)
+    v4 = path.suffix.lower() == ".mat" and b"\x00" in head[:20] and not head.startswith(b"MATLAB")
+    if not head.startswith(b"MATLAB 5.0") and not v4:
+        return None
+    raw = path.read_bytes()
+    if not v4 and _inflated(raw, max_bytes) > max_bytes:
+        raise InputError(
+            str(path), f"a MAT-file of at most {max_bytes >> 20} MB of data", "more, inflated"
+        )
+    from scipy import io as sio
+
+    try:
+        data = sio.loadmat(io.BytesIO(raw), squeeze_me=True, simplify_cells=True)
+    except Exception as exc:  # scipy's MatReadError, ValueError, zlib.error, ...
+        said = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise InputError(str(path), "a readable MAT-file", said) from None
+    saved = {k: v for k, v in data.items() if not k.startswith("__")}
+    signals = _signals(saved)
+    structs = [k for k, v in saved.items() if isinstance(v, dict)]
+    if not signals and len(structs) == 1:
+        if {"time", "signals"} <= set(saved[structs[0]]):
+            raise InputError(
+                str(path),
+                "named signals",
+                f"a Simulink structure with time, '{structs[0]}', whose signals have no "
+                f"names to read: {_SAVE}",
+            )
+        signals = _signals(saved[structs[0]])
+    if not signals:
+        raise InputError(str(path), "named signals (numeric vectors)", _what(saved))
+    n = max(v.size for v in signals.values())
+    uneven = [k for k, v in signals.items() if n / 2 < v.size < n]
+    if uneven:
+        longest = next(k for k, v in signals.items() if v.size == n)
+        raise InputError(
+            f"{path.name}: {uneven[0]}",
+            f"one sample per row of every signal ({longest} has {n})",
+            f"{signals[uneven[0]].size} samples",
+        )
+    return pd.DataFrame({k: v.astype(float) for k, v in signals.items() if v.size == n})
+
+
+def _signals(saved: dict) -> dict:
+    """The numeric vectors among ``saved`` values (two samples or more)."""
+    return {
+        str(k): v
+        for k, v in saved.items()
+        if isinstance(v, np.ndarray) and v.ndim == 1 and v.dtype.kind in "biuf" and v.size > 1
+    }
+
+
+def _what(saved: dict) -> str:
+    """What a MAT-file with no named signals holds, and how to save it so that it is read."""
+    for k, v in saved.items():
+        if isinstance(v, np.ndarray) and v.ndim == 2 and v.dtype.kind in "biuf":
+            return (
+                f"a matrix '{k}' of {v.shape[0]} x {v.shape[1]} without names for its signals "
+                f"(QUARC's To File writes one, time in its first row): {_SAVE}"
+            )
+    if any(type(v).__name__.startswith("Matlab") for v in saved.values()):
+        return f"a MATLAB object (a table or a timeseries?), which cannot be read: {_SAVE}"
+    return f"no vector of numbers (variables: {', '.join(saved) or 'none'}): {_SAVE}"
+
+
+def _inflated(raw: bytes, limit: int) -> int:
+    """Bytes of data in a MAT-file of version 5 (its elements, compressed ones inflated), counted
+    until past ``limit``: a few kilobytes can inflate to gigabytes, which ``loadmat`` would
+    allocate before anything could check them."""
+    order = "<" if raw[126:128] == b"IM" else ">"
+    pos, total = 128, 0
+    while pos + 8 <= len(raw) and total <= limit:
+        kind, size = struct.unpack(order + "II", raw[pos : pos + 8])
+        body = raw[pos + 8 : pos + 8 + size]
+        if kind == 15:  # miCOMPRESSED: one element, zlib-compressed
+            inflate, rest = zlib.decompressobj(), body
+            try:
+                while rest and total <= limit:
+                    total += len(inflate.decompress(rest, 1 << 20))
+                    rest = inflate.unconsumed_tail
+            except zlib.error:
+                return total  # loadmat says what is wrong with it
+        else:  # (a size past the file's end is loadmat's to refuse)
+            total += len(body)
+        pos += 8 + size
+    return total
