@@ -704,7 +704,7 @@ WRAP_MOTION_RAD = 1.0
 
 
 def _unwrapped(angle: np.ndarray, starts: list[int]) -> np.ndarray | None:
-    """``angle`` [rad] unwrapped (:func:`numpy.unwrap`) where it was logged wrapped to one turn,
+    """``angle`` [rad] unwrapped (``numpy.unwrap``) where it was logged wrapped to one turn,
     as ``atan2`` ((-pi, pi]) or a modulo ([0, 2 pi)) leaves it: its values within one turn of
     each other, and steps of more than pi between samples, each within :data:`WRAP_MOTION_RAD`
     of a whole turn (a log in degrees spans more than a turn, and a glitch jumps by less: both

@@ -4,7 +4,7 @@ A rig run from MATLAB or Simulink leaves its signals in the workspace; ``save ru
 voltage_V cart_position_m pendulum_angle_rad`` (or the same vectors as fields of one struct)
 keeps them under their names, which :func:`coop.identification.logs.read_columns` then reads
 as it reads a CSV header: ``CartPosition_m`` or ``theta_deg`` alike. MAT-files of versions 4,
-6 and 7 are read (:func:`scipy.io.loadmat`); version 7.3 is HDF5, which needs a library coop
+6 and 7 are read (``scipy.io.loadmat``); version 7.3 is HDF5, which needs a library coop
 does not depend on, and is refused saying how to save it. What cannot be read as named signals
 is refused, saying what the file holds: a matrix without names for its rows (QUARC's To File
 block, time in its first row), a Simulink structure with time, or a MATLAB object (a table or
