@@ -42,7 +42,8 @@ def read(path: str | Path, max_bytes: int) -> pd.DataFrame | None:
     ------
     InputError
         Naming the file: a MAT-file of version 7.3, one that does not load, one whose data
-        inflate past ``max_bytes``, signals of two lengths, or nothing to read as signals.
+        inflate past ``max_bytes``, signals of two lengths, a complex vector, or nothing to
+        read as signals.
 
     Examples
     --------
@@ -94,6 +95,9 @@ def read(path: str | Path, max_bytes: int) -> pd.DataFrame | None:
         signals = _signals(saved[structs[0]])
     if not signals:
         raise InputError(str(path), "named signals (numeric vectors)", _what(saved))
+    for k, v in {**saved, **(saved[structs[0]] if len(structs) == 1 else {})}.items():
+        if isinstance(v, np.ndarray) and v.ndim == 1 and v.dtype.kind == "c":
+            raise InputError(f"{path.name}: {k}", "real numbers", "complex values")
     n = max(v.size for v in signals.values())
     uneven = [k for k, v in signals.items() if n / 2 < v.size < n]
     if uneven:

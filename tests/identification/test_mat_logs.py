@@ -125,6 +125,8 @@ def test_what_is_not_named_signals_is_refused_saying_what_the_file_holds(tmp_pat
         "run.mat: pendulum_angle_rad: expected one sample per row of every signal (time_s has "
         "100), got 99 samples"
     )
+    complex_ = _refusal(tmp_path, {"time_s": t, "pendulum_angle_rad": np.sin(t) + 1j})
+    assert complex_ == "run.mat: pendulum_angle_rad: expected real numbers, got complex values"
     text = _refusal(tmp_path, {"note": "a run"})
     assert "no vector of numbers (variables: note)" in text
     (tmp_path / "new.mat").write_bytes(b"MATLAB 7.3 MAT-file, Platform: GLNXA64" + bytes(600))
