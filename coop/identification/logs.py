@@ -451,7 +451,8 @@ def read_columns(
     (``cart_position_mm``); a unit that :data:`UNIT_FACTORS` lists is converted (``time [ms]``,
     ``angle [deg]``), another is refused naming the column. A time column of ISO 8601 clock
     timestamps (``2026-12-22 10:00:00.010``, as a logger that writes the wall clock leaves it; with
-    the decimal comma, ``10:00:00,010``; or the time of day alone, which may pass midnight) is read
+    the decimal comma, ``10:00:00,010``; with a dotted date, day first, ``22.12.2026``; or the
+    time of day alone, which may pass midnight) is read
     as seconds since its first (:data:`TIMESTAMPS`), under a header with a unit or one of
     :data:`TIMESTAMP_HEADERS` (``time``, ``Timestamp``); a bare ``time`` over numbers is refused
     (seconds or milliseconds?). So is a time column of durations that state their unit
@@ -772,6 +773,17 @@ def _is_timestamp(value) -> bool:
 
 #: ISO 8601's decimal comma after the seconds (``10:00:00,010``, as Python's ``logging`` writes).
 _DECIMAL_COMMA = re.compile(r"(:\d\d),(?=\d)")
+#: A date written with dots, day first wherever it is written (``22.12.2026``: DIN 5008, most
+#: of Europe); the slashed ``22/12/2026`` and ``12/22/2026`` stay ambiguous, and are refused.
+_DOTTED_DATE = re.compile(r"^(\d{1,2})\.(\d{1,2})\.(\d{4})(?=[ T]|$)")
+
+
+def _iso_date(day_month_year: re.Match) -> str:
+    """A dotted date (:data:`_DOTTED_DATE`) in ISO 8601's order."""
+    day, month, year = day_month_year.groups()
+    return f"{year}-{int(month):02d}-{int(day):02d}"
+
+
 #: A time of day without a date (ISO 8601's extended format, ``10:00:00.010``).
 _TIME_OF_DAY = r"\d{1,2}:\d\d:\d\d(?:\.\d+)?"
 _DAY_S = 86400.0
@@ -790,7 +802,8 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> tuple[pd.Series, st
     (:data:`DURATIONS` or :data:`TIMESTAMPS`). Durations that state their unit are read in it,
     a cell that is not one as missing (the caller refuses it, naming its row). Timestamps are
     seconds since the first (the fits need seconds from any origin); a cell that is not one is
-    refused, naming its row. The decimal comma is read as a point; times of day without a date
+    refused, naming its row. The decimal comma is read as a point, a dotted date day first
+    (``22.12.2026``); times of day without a date
     are seconds of the day, and a step back by more than half a day is the clock passing
     midnight."""
     if _is_duration(stamps.dropna().iloc[0]):
@@ -801,6 +814,7 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> tuple[pd.Series, st
         seconds[pandas] = pd.to_timedelta(stamps[pandas], errors="coerce").dt.total_seconds()
         return seconds, DURATIONS
     stamps = stamps.str.strip().str.replace(_DECIMAL_COMMA, r"\1.", regex=True)
+    stamps = stamps.str.replace(_DOTTED_DATE, _iso_date, regex=True)
     if stamps.dropna().str.fullmatch(_TIME_OF_DAY).all():
         t = pd.to_timedelta(stamps, errors="coerce").dt.total_seconds()
         timed = t.notna().to_numpy()

@@ -164,6 +164,7 @@ def test_clock_timestamps_read_as_seconds_since_the_first(tmp_path, sep):
         ("time_s", "%H:%M:%S.%f", 0),  # a clock of the day alone, ISO 8601's extended time
         ("Timestamp", "%Y-%m-%dT%H:%M:%S.%f", 0),  # a timestamp's header needs no unit
         ("time", "%H:%M:%S,%f", 3),
+        ("Timestamp", "%d.%m.%Y %H:%M:%S,%f", 3),  # a German locale's dotted date
     ],
 )
 def test_more_iso_clock_timestamps_read_as_seconds(tmp_path, header, fmt, cut):
@@ -253,6 +254,20 @@ def test_pandas_timedeltas_read_as_seconds_and_a_duration_without_a_known_unit_i
     )
     with pytest.raises(InputError, match=r"column time_s.*at data row 8"):
         logs.read(p, "car")
+
+
+def test_a_dotted_date_is_day_first(tmp_path):
+    """A date written with dots (``1.2.2026``) is day first wherever it is written (DIN 5008,
+    most of Europe), unpadded as well. Expected: a clock passing from 31 January to 1 February
+    reads as 5 ms steps (read month first, ``31.1`` is no date and ``1.2`` is 2 January)."""
+    stamps = ["31.1.2026 23:59:59,990", "31.1.2026 23:59:59,995", "1.2.2026 00:00:00,000"]
+    stamps += [f"1.2.2026 00:00:00,{k:03d}" for k in range(5, 50, 5)]
+    p = tmp_path / "run.csv"
+    p.write_text(
+        "time;pendulum_angle_rad\n" + "".join(f"{st};0,{k}\n" for k, st in enumerate(stamps))
+    )
+    got = logs.read(p, "pendulum")
+    np.testing.assert_allclose(got.time_s, 0.005 * np.arange(len(stamps)), rtol=0, atol=1e-9)
 
 
 def test_a_time_column_without_a_unit_is_refused_saying_so(tmp_path):
