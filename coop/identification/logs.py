@@ -1,5 +1,5 @@
-"""Logged data: CSV files (or MAT-files of named signals, :mod:`coop.identification.mat_logs`)
-with an optional JSON sidecar.
+"""Logged data: CSV files (or MAT-files of named signals, :mod:`coop.identification.mat_logs`,
+and LabVIEW's LVM files, :mod:`coop.identification.lvm_logs`) with an optional JSON sidecar.
 
 A log is a CSV with a header row. Its sidecar (same name, ``.json``) says::
 
@@ -32,7 +32,7 @@ import numpy as np
 import pandas as pd
 
 from coop.errors import InputError
-from coop.identification import mat_logs
+from coop.identification import lvm_logs, mat_logs
 
 __all__ = [
     "KINDS",
@@ -430,7 +430,9 @@ def read_columns(
     """Read and validate a log that must have the columns ``expected`` (name -> unit), as
     :func:`read` does for the fixed kinds; the columns come back in that order. A MAT-file of
     named signals (MATLAB's ``save``) is read as a log whose header is the signals' names
-    (:func:`coop.identification.mat_logs.read`), and checked as a text log is. With
+    (:func:`coop.identification.mat_logs.read`), and an LVM file (LabVIEW's) as one whose
+    header is its channels' names (:func:`coop.identification.lvm_logs.read`); both are then
+    checked as a text log is. With
     ``missing``, a missing value (an empty cell, ``NA``, ``nan``) is kept as NaN, for a reader
     that fits the stretches between them (:mod:`coop.identification.gaps`); any other value
     that is not a finite number is refused all the same. With ``restarts``, the time column may
@@ -519,9 +521,11 @@ def read_columns(
                 "the SHA-256 recorded in its sidecar",
                 "a different checksum (the CSV changed after its sidecar was written)",
             )
-    mat = mat_logs.read(path, MAX_LOG_BYTES)
-    if mat is not None:  # MATLAB's save: the signals' names are the header
-        df, written, units, again, sep = mat, list(mat.columns), None, np.empty(0, int), ","
+    table = mat_logs.read(path, MAX_LOG_BYTES)
+    if table is None:
+        table = lvm_logs.read(path)
+    if table is not None:  # MATLAB's save, LabVIEW's LVM: the channels' names are the header
+        df, written, units, again, sep = table, list(table.columns), None, np.empty(0, int), ","
     else:
         df, written, units, again, sep = _text_table(path, expected, restarts and missing)
     if units is not None:
