@@ -118,12 +118,20 @@ def test_notebook_runs_with_small_parameters(path, smoke_dir):
 
 def _short_real_runs(folder: Path) -> Path:
     """The shipped real IP02 runs cut to their first 260 rows (2.6 s), with their sidecars: logs
-    that are not the shipped ones, too short for the targets chapter 3 sets for those."""
+    that are not the shipped ones, too short for the targets chapter 3 sets for those. The
+    first is saved as MATLAB would (a MAT-file of named vectors), so that the chapter reads a
+    folder of mixed formats as the command line does."""
     import pandas as pd
+    from scipy.io import savemat
 
     folder.mkdir(exist_ok=True)
-    for log in (ROOT / "data" / "real" / "ip02_dfki" / "converted").glob("*.csv"):
-        pd.read_csv(log).iloc[:260].to_csv(folder / log.name, index=False)
+    runs = sorted((ROOT / "data" / "real" / "ip02_dfki" / "converted").glob("*.csv"))
+    for k, log in enumerate(runs):
+        short = pd.read_csv(log).iloc[:260]
+        if k == 0:
+            savemat(folder / log.with_suffix(".mat").name, {c: short[c].to_numpy() for c in short})
+        else:
+            short.to_csv(folder / log.name, index=False)
         sidecar = json.loads(log.with_suffix(".json").read_text())
         sidecar["rows"] = 260
         del sidecar["sha256"]  # the checksum of the whole run, which these are not

@@ -52,6 +52,8 @@ __all__ = [
     "UNWRAPPED",
     "WRAP_MOTION_RAD",
     "TIMESTAMP_HEADERS",
+    "LOG_FILES",
+    "files",
 ]
 
 #: Largest log read [bytes]: about a million rows, 18 minutes of a rig logged at 1 kHz. The
@@ -94,6 +96,28 @@ _FORMATS = {
     "unsprung_m": "{:.9f}",
     "force_N": "{:.6f}",
 }
+
+
+#: The files a folder of logs is read for (:func:`files`): text logs, gzip-compressed or not,
+#: MAT-files (:mod:`coop.identification.mat_logs`) and LVM files
+#: (:mod:`coop.identification.lvm_logs`).
+LOG_FILES = ("*.csv", "*.csv.gz", "*.mat", "*.lvm")
+
+
+def files(folder: str | Path) -> list[Path]:
+    """The logs in ``folder``, those :data:`LOG_FILES` names, sorted by name.
+
+    Examples
+    --------
+    >>> from pathlib import Path
+    >>> import coop
+    >>> from coop.identification import logs
+    >>> real = Path(coop.__file__).resolve().parents[1] / "data" / "real" / "ip02_dfki"
+    >>> [p.name for p in logs.files(real / "converted")]
+    ['167332dirtran.csv', '167332rtcdist.csv']
+    """
+    folder = Path(folder)
+    return sorted({p for pattern in LOG_FILES for p in folder.glob(pattern) if p.is_file()})
 
 
 def sha256(path: str | Path) -> str:

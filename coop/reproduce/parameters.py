@@ -317,7 +317,8 @@ def folder(v):
 def holding(*patterns, each: int = 1):
     """A folder (as :func:`folder`) holding a file for each glob pattern (``each`` of them at
     least): a chapter's logs, named as the lab handout names them, so that a folder of one's own
-    logs that lacks one is refused at once, listing what is missing.
+    logs that lacks one is refused at once, listing what is missing. A pattern may be a tuple of
+    alternatives (``coop.identification.logs.LOG_FILES``: a log in any format read).
 
     Examples
     --------
@@ -328,6 +329,9 @@ def holding(*patterns, each: int = 1):
     Traceback (most recent call last):
         ...
     coop.errors.InputError: notebook parameter d: expected a folder holding car_*.csv (missing: ...
+    >>> real = "../data/real/ip02_dfki/converted"
+    >>> P.check({"d": real}, d=P.holding(("*.csv", "*.mat"), each=2))["d"].endswith("converted")
+    True
     >>> P.check({"d": "../data/ip02"}, d=P.holding("pendulum_*.csv", each=2))  # doctest: +ELLIPSIS
     Traceback (most recent call last):
         ...
@@ -336,12 +340,13 @@ def holding(*patterns, each: int = 1):
 
     def validate(v):
         path = _resolve(v)
-        found = {p: len(list(path.glob(p))) for p in patterns}
+        patterns_ = [p if isinstance(p, str) else " or ".join(p) for p in patterns]
+        found = {said: len(_glob(path, p)) for said, p in zip(patterns_, patterns)}
         missing = [p if each == 1 else f"{p}: {n} found" for p, n in found.items() if n < each]
         if missing:
             many = "" if each == 1 else f"at least {each} files for each of "
             raise _Bad(
-                f"a folder holding {many}{', '.join(patterns)} (missing: {', '.join(missing)})"
+                f"a folder holding {many}{', '.join(patterns_)} (missing: {', '.join(missing)})"
             )
         return str(path)
 
@@ -360,10 +365,10 @@ def file(v):
     return str(_resolve(v))
 
 
-def shipped(folder_, default, pattern: str = "*.csv") -> bool:
-    """Whether ``folder_`` holds the files ``pattern`` matches in ``default`` and no others, each
-    the same to the byte (by name and SHA-256): the data a chapter's expectations were written
-    for. Both paths are resolved like :func:`folder`.
+def shipped(folder_, default, pattern: str | tuple = "*.csv") -> bool:
+    """Whether ``folder_`` holds the files ``pattern`` (or any of a tuple of patterns) matches in
+    ``default`` and no others, each the same to the byte (by name and SHA-256): the data a
+    chapter's expectations were written for. Both paths are resolved like :func:`folder`.
 
     A chapter asserts what it expected of the logs it ships; with someone else's logs it shows
     the same rows, marked not binding (:class:`coop.reproduce.ledger.Ledger`), because a
@@ -379,10 +384,16 @@ def shipped(folder_, default, pattern: str = "*.csv") -> bool:
     """
 
     def contents(v) -> dict:
-        return {p.name: sha256(p) for p in sorted(_resolve(v).glob(pattern)) if p.is_file()}
+        return {p.name: sha256(p) for p in _glob(_resolve(v), pattern)}
 
     mine = contents(folder_)
     return bool(mine) and mine == contents(default)
+
+
+def _glob(path: Path, pattern: str | tuple) -> list[Path]:
+    """The files in ``path`` that ``pattern``, or any of a tuple of patterns, matches."""
+    alternatives = (pattern,) if isinstance(pattern, str) else pattern
+    return sorted({p for a in alternatives for p in path.glob(a) if p.is_file()})
 
 
 def check(namespace: dict, **schema) -> dict:
