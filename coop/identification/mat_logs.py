@@ -8,13 +8,18 @@ as it reads a CSV header: ``CartPosition_m`` or ``theta_deg`` alike. MAT-files o
 does not depend on, and is refused saying how to save it. What cannot be read as named signals
 is refused, saying what the file holds: a matrix without names for its rows (QUARC's To File
 block, time in its first row), a Simulink structure with time, or a MATLAB object (a table or
-a timeseries).
+a timeseries). scipy's reader is run in a process of its own, for it crashes the process on
+some corrupt files; a file it cannot parse is refused in one line all the same.
 """
 
 from __future__ import annotations
 
 import io
+import json
+import os
 import struct
+import subprocess
+import sys
 import zlib
 from pathlib import Path
 
@@ -74,14 +79,7 @@ def read(path: str | Path, max_bytes: int) -> pd.DataFrame | None:
         raise InputError(
             str(path), f"a MAT-file of at most {max_bytes >> 20} MB of data", "more, inflated"
         )
-    from scipy import io as sio
-
-    try:
-        data = sio.loadmat(io.BytesIO(raw), squeeze_me=True, simplify_cells=True)
-    except Exception as exc:  # scipy's MatReadError, ValueError, zlib.error, ...
-        said = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise InputError(str(path), "a readable MAT-file", said) from None
-    saved = {k: v for k, v in data.items() if not k.startswith("__")}
+    saved = _load(raw, path)
     signals = _signals(saved)
     structs = [k for k, v in saved.items() if isinstance(v, dict)]
     if not signals and len(structs) == 1:
@@ -122,12 +120,12 @@ def _signals(saved: dict) -> dict:
 def _what(saved: dict) -> str:
     """What a MAT-file with no named signals holds, and how to save it so that it is read."""
     for k, v in saved.items():
-        if isinstance(v, np.ndarray) and v.ndim == 2 and v.dtype.kind in "biuf":
+        if isinstance(v, _Matrix):
             return (
                 f"a matrix '{k}' of {v.shape[0]} x {v.shape[1]} without names for its signals "
                 f"(QUARC's To File writes one, time in its first row): {_SAVE}"
             )
-    if any(type(v).__name__.startswith("Matlab") for v in saved.values()):
+    if any(isinstance(v, _Object) for v in saved.values()):
         return f"a MATLAB object (a table or a timeseries?), which cannot be read: {_SAVE}"
     return f"no vector of numbers (variables: {', '.join(saved) or 'none'}): {_SAVE}"
 
@@ -153,3 +151,103 @@ def _inflated(raw: bytes, limit: int) -> int:
             total += len(body)
         pos += 8 + size
     return total
+
+
+#: Longest a MAT-file's reading may take [s] (a log of the bounded size loads in about one).
+LOAD_SECONDS = 120
+
+
+class _Matrix:
+    """A numeric matrix of a MAT-file, by its shape (its values are not read)."""
+
+    def __init__(self, shape):
+        self.shape = tuple(shape)
+
+
+class _Object:
+    """A MATLAB object of a MAT-file (a table, a timeseries): nothing scipy can read."""
+
+
+def _load(raw: bytes, path: Path) -> dict:
+    """The variables of a MAT-file's bytes ``raw``, loaded by ``scipy.io.loadmat`` in a process
+    of its own: scipy's reader crashes the process on some corrupt files (a data element of an
+    unknown type ends it with a segmentation fault), which would end the command without a
+    line. Vectors come back as arrays, a matrix as its shape (:class:`_Matrix`), a struct as a
+    dict of its fields, a MATLAB object as :class:`_Object`, anything else as None."""
+    root = str(Path(__file__).resolve().parents[2])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([root, os.environ.get("PYTHONPATH", "")])}
+    try:
+        child = subprocess.run(
+            [sys.executable, "-c", "from coop.identification import mat_logs; mat_logs._child()"],
+            input=raw,
+            capture_output=True,
+            env=env,
+            timeout=LOAD_SECONDS,
+        )
+    except subprocess.TimeoutExpired:
+        raise InputError(
+            str(path), "a readable MAT-file", f"no answer from its reader in {LOAD_SECONDS} s"
+        ) from None
+    if child.returncode != 0:
+        raise InputError(
+            str(path),
+            "a readable MAT-file",
+            "a file the MAT reader (scipy) could not parse: it "
+            + ("crashed on it (a corrupt file?)" if child.returncode < 0 else "failed on it"),
+        )
+    arrays = np.load(io.BytesIO(child.stdout), allow_pickle=False)
+    meta = json.loads(str(arrays["meta"]))
+    if "error" in meta:
+        raise InputError(str(path), "a readable MAT-file", meta["error"])
+
+    def build(entries: list) -> dict:
+        out = {}
+        for e in entries:
+            kind = e["kind"]
+            out[e["name"]] = (
+                arrays[e["key"]]
+                if kind == "vector"
+                else _Matrix(e["shape"])
+                if kind == "matrix"
+                else build(e["fields"])
+                if kind == "struct"
+                else _Object()
+                if kind == "object"
+                else None
+            )
+        return out
+
+    return build(meta["variables"])
+
+
+def _child() -> None:
+    """The child process of :func:`_load`: a MAT-file's bytes on stdin, its variables described
+    on stdout (an ``.npz`` of the vectors and a JSON ``meta``, no pickles)."""
+    from scipy import io as sio
+
+    arrays: dict = {}
+
+    def describe(name, value, depth=0) -> dict:
+        if isinstance(value, np.ndarray) and value.dtype.kind in "biufc" and value.ndim <= 2:
+            if value.ndim == 1:
+                arrays[key := f"a{len(arrays)}"] = value
+                return {"name": name, "kind": "vector", "key": key}
+            if value.ndim == 2:
+                return {"name": name, "kind": "matrix", "shape": list(value.shape)}
+        if isinstance(value, dict) and depth == 0:
+            fields = [describe(str(k), v, 1) for k, v in value.items()]
+            return {"name": name, "kind": "struct", "fields": fields}
+        if type(value).__name__.startswith("Matlab"):
+            return {"name": name, "kind": "object"}
+        return {"name": name, "kind": "other"}
+
+    raw = sys.stdin.buffer.read()
+    try:
+        data = sio.loadmat(io.BytesIO(raw), squeeze_me=True, simplify_cells=True)
+        saved = [(str(k), v) for k, v in data.items() if not str(k).startswith("__")]
+        meta = {"variables": [describe(k, v) for k, v in saved]}
+    except Exception as exc:  # scipy's MatReadError, ValueError, zlib.error, ...
+        meta = {"error": str(exc).splitlines()[0] if str(exc) else type(exc).__name__}
+    out = io.BytesIO()
+    np.savez(out, meta=np.array(json.dumps(meta)), **arrays)
+    sys.stdout.buffer.write(out.getvalue())

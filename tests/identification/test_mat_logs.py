@@ -7,6 +7,7 @@ hold what a rig's MATLAB leaves that is not named signals, each expected to say 
 """
 
 import json
+import struct
 import subprocess
 import sys
 import tracemalloc
@@ -148,3 +149,21 @@ def test_a_mat_file_that_would_inflate_past_the_bound_is_refused_before_it_is_lo
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert peak < 4 << 20, peak
+
+
+def test_a_corrupt_mat_file_that_crashes_scipys_reader_is_one_line(tmp_path):
+    """A data element whose type byte is not one of MAT's (found by fuzzing the readers: scipy
+    1.17's loadmat ends the process with a segmentation fault on it). Expected: this process
+    lives on, and the file is refused in one line saying its reader could not parse it."""
+    t = 0.01 * np.arange(300)
+    savemat(tmp_path / "run.mat", {"time_s": t, "pendulum_angle_rad": np.sin(t)})
+    raw = bytearray((tmp_path / "run.mat").read_bytes())
+    tag = struct.pack("<II", 9, 8 * t.size)  # miDOUBLE, 300 doubles: a vector's data
+    at = raw.rindex(tag)
+    raw[at] = 176  # a type MAT does not have
+    (tmp_path / "run.mat").write_bytes(bytes(raw))
+    with pytest.raises(InputError) as exc:
+        logs.read(tmp_path / "run.mat", "pendulum")
+    said = str(exc.value)
+    assert said.startswith(f"{tmp_path / 'run.mat'}: expected a readable MAT-file, got ")
+    assert "\n" not in said
