@@ -14,6 +14,7 @@ some corrupt files; a file it cannot parse is refused in one line all the same.
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import os
@@ -168,7 +169,23 @@ class _Object:
     """A MATLAB object of a MAT-file (a table, a timeseries): nothing scipy can read."""
 
 
+#: The last MAT-files loaded, by the SHA-256 of their bytes: a command reads a log more than
+#: once (its fit, then the units it converted), and each load starts a process.
+_LOADED: dict = {}
+
+
 def _load(raw: bytes, path: Path) -> dict:
+    """:func:`_load_apart`, remembered for the last two files."""
+    digest = hashlib.sha256(raw).hexdigest()
+    if digest not in _LOADED:
+        loaded = _load_apart(raw, path)
+        while len(_LOADED) >= 2:
+            _LOADED.pop(next(iter(_LOADED)))
+        _LOADED[digest] = loaded
+    return _LOADED[digest]
+
+
+def _load_apart(raw: bytes, path: Path) -> dict:
     """The variables of a MAT-file's bytes ``raw``, loaded by ``scipy.io.loadmat`` in a process
     of its own: scipy's reader crashes the process on some corrupt files (a data element of an
     unknown type ends it with a segmentation fault), which would end the command without a
