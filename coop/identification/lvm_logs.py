@@ -14,6 +14,7 @@ to write it.
 from __future__ import annotations
 
 import io
+import re
 from pathlib import Path
 
 import numpy as np
@@ -87,6 +88,12 @@ def read(path: str | Path) -> pd.DataFrame | None:
             part = pd.read_csv(io.StringIO(body), sep=sep, decimal=decimal, index_col=False)
         except Exception as exc:  # pandas' ParserError, EmptyDataError, ...
             said = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            fields = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", said)
+            if fields:  # a row longer than the names: a corrupt line
+                want, row, saw = fields.groups()
+                said = (
+                    f"{saw} fields in its sample {int(row) - 1}, where its names line has {want}"
+                )
             raise InputError(
                 f"{path.name}: segment {k}", "samples under its names", said
             ) from None

@@ -288,6 +288,61 @@ def test_any_car_log_is_identified_physically_or_refused(
             assert value is not None and math.isfinite(value) and value > 0, (key, d)
 
 
+# --- MAT-files and LVM files ------------------------------------------------------------------
+
+
+def _log_file_bytes(kind: str) -> bytes:
+    """A valid free-swing log of 100 samples as a MAT-file (compressed or not) or an LVM file."""
+    import io
+
+    from scipy.io import savemat
+
+    t = 0.01 * np.arange(100)
+    angle = 0.3 * np.cos(4.7 * t)
+    if kind == "lvm":
+        head = (
+            "LabVIEW Measurement\t\nSeparator\tTab\nDecimal_Separator\t.\nX_Columns\tOne\n"
+            "***End_of_Header***\t\n\t\nChannels\t1\t\nSamples\t100\t\nX0\t0\t\n"
+            "Delta_X\t0.01\t\n***End_of_Header***\t\nX_Value\tpendulum_angle_rad\tComment\n"
+        )
+        return (head + "".join(f"{a!r}\t{b!r}\n" for a, b in zip(t, angle))).encode()
+    out = io.BytesIO()
+    columns = {"time_s": t, "pendulum_angle_rad": angle}
+    savemat(out, columns, do_compression=kind == "mat-compressed")
+    return out.getvalue()
+
+
+@settings(max_examples=8 * SCALE)
+@given(
+    st.sampled_from(["lvm", "mat", "mat-compressed"]),
+    st.lists(st.tuples(st.integers(0, 1 << 30), st.integers(0, 255)), min_size=1, max_size=12),
+    st.one_of(st.none(), st.integers(0, 1 << 30)),
+)
+def test_a_corrupted_mat_or_lvm_file_is_read_or_refused_in_one_line(
+    tmp_path_factory, kind, flips, cut
+):
+    """Bytes of a valid MAT-file or LVM file overwritten at random (past a MAT-file's text
+    header), and the file perhaps cut short. Expected: read, or refused with a CoopError; never
+    another exception or a crash of this process (scipy's reader crashed on some: issue 20's
+    "every input works or gets one clear line")."""
+    from coop.errors import CoopError
+    from coop.identification import logs
+
+    raw = bytearray(_log_file_bytes(kind))
+    start = 0 if kind == "lvm" else 128
+    for at, value in flips:
+        raw[start + at % (len(raw) - start)] = value
+    if cut is not None:
+        raw = raw[: start + cut % (len(raw) - start)]
+    path = tmp_path_factory.mktemp("formats") / ("run.lvm" if kind == "lvm" else "run.mat")
+    path.write_bytes(bytes(raw))
+    for gaps in (False, True):
+        try:
+            logs.read_columns(path, logs.KINDS["pendulum"], missing=gaps, restarts=gaps)
+        except CoopError as exc:
+            assert "\n" not in str(exc), str(exc)
+
+
 # --- The API -----------------------------------------------------------------------------------
 
 junk = st.one_of(

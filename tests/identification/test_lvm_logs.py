@@ -130,7 +130,8 @@ def test_identify_pendulum_reads_an_lvm_file_as_its_csv(tmp_path):
 
 def test_what_is_not_an_lvm_file_of_one_time_column_is_refused_saying_so(tmp_path):
     """Expected one line each, naming the file: one X column per channel (``Multi``), a file
-    header with no segment, and no X column with a ``Delta_X`` that is not a number."""
+    header with no segment, a sample with more fields than the names line (naming the sample),
+    and no X column with a ``Delta_X`` that is not a number."""
     table = pd.read_csv(FREE).iloc[:50]
     multi = _lvm(tmp_path / "multi.lvm", table, x_columns="Multi")
     with pytest.raises(InputError, match=r"multi\.lvm: X_Columns: expected One or No"):
@@ -139,6 +140,10 @@ def test_what_is_not_an_lvm_file_of_one_time_column_is_refused_saying_so(tmp_pat
     (tmp_path / "head.lvm").write_text(head + "\n")
     with pytest.raises(InputError, match=r"head\.lvm: expected an LVM file header and a segment"):
         logs.read(tmp_path / "head.lvm", "pendulum")
+    long_row = _lvm(tmp_path / "long.lvm", table)
+    long_row.write_text(long_row.read_text() + "0.5\t0.1\t0.2\t0.3\n")
+    with pytest.raises(InputError, match=r"long\.lvm: segment 1: .*4 fields in its sample 51, "):
+        logs.read(long_row, "pendulum")
     bad = _lvm(tmp_path / "bad.lvm", table, x_columns="No")
     bad.write_text(bad.read_text().replace("Delta_X\t0.01", "Delta_X\tnone"))
     with pytest.raises(InputError, match=r"bad\.lvm: segment 1: Delta_X: expected a positive"):
