@@ -269,9 +269,34 @@ def _identify_ip02(args) -> int:
     return _emit(args, out, report.ip02_run)
 
 
+def _folders_as_logs(paths, option: str) -> list:
+    """``paths`` with each folder among them replaced by the logs it holds, sorted by name
+    (:func:`coop.identification.logs.files`: CSV, MAT and LVM files)."""
+    from coop.identification import logs
+
+    out = []
+    for path in paths:
+        if not os.path.isdir(path):
+            out.append(path)
+            continue
+        found = [str(f) for f in logs.files(path)]
+        if not found:
+            raise InputError(
+                option,
+                f"a log, or a folder holding logs ({', '.join(logs.LOG_FILES)})",
+                f"the folder {path}, which holds none",
+            )
+        out += found
+    return out
+
+
 def cmd_identify(args) -> int:
     from coop.identification import thesis_ip02
 
+    args.logs = _folders_as_logs(args.logs, "LOG")
+    args.validate = _folders_as_logs(args.validate, "--validate")
+    args.without_mass = _folders_as_logs(args.without_mass, "--without-mass")
+    args.with_mass = _folders_as_logs(args.with_mass, "--with-mass")
     if args.what == "suspension":
         return _identify_suspension(args)
     if args.what == "ip02":
@@ -751,7 +776,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "logs",
         nargs="*",
-        help="pendulum: the free-oscillation log; ip02, suspension: training logs",
+        help="pendulum: the free-oscillation log; ip02, suspension: training logs (a folder "
+        "stands for the CSV, MAT and LVM files it holds)",
     )
     p.add_argument(
         "--validate",

@@ -806,6 +806,26 @@ def test_a_wrapped_angle_is_reported_and_a_free_swing_from_upright_says_so(tmp_p
     assert "the angle from upright?" in res.stderr
 
 
+def test_a_folder_given_for_logs_stands_for_the_logs_it_holds(tmp_path):
+    """``identify pendulum DIR``, DIR holding the free swing beside its sidecar: expected the
+    very JSON of ``identify pendulum DIR/pendulum_free.csv`` (the folder is its one log; the
+    sidecar is not a log). An empty folder is refused in one line naming the option."""
+    import shutil
+
+    shutil.copy(_IP02 / "pendulum_free.csv", tmp_path)
+    shutil.copy(_IP02 / "pendulum_free.json", tmp_path)
+    folder, file = (
+        run("identify", "pendulum", str(tmp_path), "--json"),
+        run("identify", "pendulum", str(tmp_path / "pendulum_free.csv"), "--json"),
+    )
+    assert folder.returncode == 0, folder.stderr
+    assert json.loads(folder.stdout) == json.loads(file.stdout)
+    (tmp_path / "empty").mkdir()
+    res = run("identify", "ip02", str(tmp_path / "empty"))
+    assert res.returncode == 2 and res.stderr.count("\n") == 1
+    assert "LOG: expected a log, or a folder holding logs" in res.stderr
+
+
 def test_identify_ip02_splits_a_log_at_its_gaps_and_says_so(tmp_path):
     """A real run with rows 260-265 dropped and a missing cell at data row 400 (a logger that
     missed deadlines and a sensor read). Expected: exit 0; the JSON's ``gaps`` lists the file's
