@@ -81,9 +81,9 @@ def read(path: str | Path, max_bytes: int) -> pd.DataFrame | None:
             str(path), f"a MAT-file of at most {max_bytes >> 20} MB of data", "more, inflated"
         )
     saved = _load(raw, path)
-    signals = _signals(saved)
+    source = saved  # the signals' variables: the file's, or its one struct's fields
     structs = [k for k, v in saved.items() if isinstance(v, dict)]
-    if not signals and len(structs) == 1:
+    if not _signals(saved) and len(structs) == 1:
         if {"time", "signals"} <= set(saved[structs[0]]):
             raise InputError(
                 str(path),
@@ -91,10 +91,11 @@ def read(path: str | Path, max_bytes: int) -> pd.DataFrame | None:
                 f"a Simulink structure with time, '{structs[0]}', whose signals have no "
                 f"names to read: {_SAVE}",
             )
-        signals = _signals(saved[structs[0]])
+        source = saved[structs[0]]
+    signals = _signals(source)
     if not signals:
         raise InputError(str(path), "named signals (numeric vectors)", _what(saved))
-    for k, v in {**saved, **(saved[structs[0]] if len(structs) == 1 else {})}.items():
+    for k, v in source.items():
         if isinstance(v, np.ndarray) and v.ndim == 1 and v.dtype.kind == "c":
             raise InputError(f"{path.name}: {k}", "real numbers", "complex values")
     n = max(v.size for v in signals.values())
