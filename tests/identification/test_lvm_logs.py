@@ -107,10 +107,19 @@ def test_an_lvm_file_without_x_column_in_another_locale_is_timed_by_its_delta_x(
     assert said == {"header": "Pendulum Angle (deg)", "factor": np.pi / 180}
 
 
-def test_identify_pendulum_reads_an_lvm_file_as_its_csv(tmp_path):
-    """The command line on an LVM file of the free swing: expected the very JSON of the CSV,
-    but for the file's name."""
-    path = _lvm(tmp_path / "free.lvm", pd.read_csv(FREE), h=0.005)
+@pytest.mark.parametrize("fmt", ["lvm", "mat"])
+def test_identify_pendulum_reads_an_lvm_or_mat_file_as_its_csv(tmp_path, fmt):
+    """The command line on the free swing as an LVM file, and as a MAT-file of named vectors
+    (scipy's ``savemat``): expected the very JSON of the CSV (the same samples), but for the
+    file's name."""
+    free = pd.read_csv(FREE)
+    if fmt == "lvm":
+        path = _lvm(tmp_path / "free.lvm", free, h=0.005)
+    else:
+        from scipy.io import savemat
+
+        path = tmp_path / "free.mat"
+        savemat(path, {c: free[c].to_numpy() for c in free.columns})
 
     def identify(log):
         res = subprocess.run(

@@ -6,15 +6,11 @@ back, bit for bit (a MAT-file stores doubles exactly); the refusals are of files
 hold what a rig's MATLAB leaves that is not named signals, each expected to say what it holds.
 """
 
-import json
 import struct
-import subprocess
-import sys
 import tracemalloc
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
 from scipy.io import savemat
 
@@ -80,28 +76,6 @@ def test_a_real_run_saved_as_a_mat_file_reads_as_its_csv(tmp_path, layout):
     if layout == "other-names":
         said = got.attrs["units_converted"]["pendulum_angle_rad"]
         assert said["header"] == "PendulumAngle_deg" and said["factor"] == np.pi / 180
-
-
-def test_identify_pendulum_reads_a_mat_file_as_its_csv(tmp_path):
-    """The command line on a MAT-file of the free swing: expected the very JSON of the CSV
-    (the same samples), but for the file's name."""
-    free = pd.read_csv(FREE)
-    savemat(tmp_path / "free.mat", {c: free[c].to_numpy() for c in free.columns})
-
-    def identify(log):
-        res = subprocess.run(
-            [sys.executable, "-m", "coop", "identify", "pendulum", str(log), "--json"],
-            capture_output=True,
-            text=True,
-            cwd=ROOT,
-            timeout=120,
-        )
-        assert res.returncode == 0, res.stderr
-        out = json.loads(res.stdout)
-        out.pop("file", None)
-        return out
-
-    assert identify(tmp_path / "free.mat") == identify(FREE)
 
 
 def _refusal(tmp_path, variables, **kw):
