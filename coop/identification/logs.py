@@ -477,8 +477,9 @@ def read_columns(
     (``cart_position_mm``); a unit that :data:`UNIT_FACTORS` lists is converted (``time [ms]``,
     ``angle [deg]``), another is refused naming the column. A time column of ISO 8601 clock
     timestamps (``2026-12-22 10:00:00.010``, as a logger that writes the wall clock leaves it; with
-    the decimal comma, ``10:00:00,010``; with a dotted date, day first, ``22.12.2026``; or the
-    time of day alone, which may pass midnight) is read
+    the decimal comma, ``10:00:00,010``; with a dotted date, day first, ``22.12.2026``; with a
+    slashed one in the order its column shows, ``22/12/2026`` or ``12/22/2026``, on a 12- or
+    24-hour clock; or the time of day alone, which may pass midnight) is read
     as seconds since its first (:data:`TIMESTAMPS`), under a header with a unit or one of
     :data:`TIMESTAMP_HEADERS` (``time``, ``Timestamp``); a bare ``time`` over numbers is refused
     (seconds or milliseconds?). So is a time column of durations that state their unit
@@ -812,6 +813,45 @@ def _iso_date(day_month_year: re.Match) -> str:
     return f"{year}-{int(month):02d}-{int(day):02d}"
 
 
+#: A date written with slashes, day or month first (``22/12/2026``, ``12/22/2026``).
+_SLASHED_DATE = re.compile(r"^(\d{1,2})/(\d{1,2})/(\d{4})(?=[ T]|$)")
+#: A time on a 12-hour clock (``11:59:59.990 PM``).
+_TWELVE_HOUR = re.compile(r"(\d{1,2})(:\d\d:\d\d(?:\.\d+)?)\s*([AaPp])\.?[Mm]\.?$")
+
+
+def _slashed_dates_as_iso(stamps: pd.Series, name: str) -> pd.Series:
+    """A column's slashed dates in ISO 8601's order. Day or month first is read from the column:
+    a first field above 12 is a day, a second one a month; where neither is, the dates are read
+    only if they never change (either order then gives the same seconds), and are otherwise
+    refused."""
+    fields = stamps.str.extract(_SLASHED_DATE)
+    if fields[0].isna().all():
+        return stamps
+    first, second = (pd.to_numeric(fields[k], errors="coerce") for k in (0, 1))
+    day_first, month_first = bool((first > 12).any()), bool((second > 12).any())
+    if day_first == month_first and (day_first or fields.dropna().drop_duplicates().shape[0] > 1):
+        raise InputError(
+            f"{name}: column time_s",
+            "dates in one order, day or month first (ISO 8601, 2026-12-22, says which)",
+            "fields above 12 both first and second"
+            if day_first
+            else "dates that change, no field above 12 showing which is the day",
+        )
+    day, month = (1, 2) if day_first or not month_first else (2, 1)
+
+    def iso(date: re.Match) -> str:
+        return f"{date[3]}-{int(date[month]):02d}-{int(date[day]):02d}"
+
+    return stamps.str.replace(_SLASHED_DATE, iso, regex=True)
+
+
+def _hours_of_the_day(time: re.Match) -> str:
+    """A 12-hour clock's time (:data:`_TWELVE_HOUR`) on the 24-hour clock: 12 AM is midnight,
+    12 PM noon."""
+    hour = int(time[1]) % 12 + (12 if time[3].lower() == "p" else 0)
+    return f"{hour:02d}{time[2]}"
+
+
 #: A time of day without a date (ISO 8601's extended format, ``10:00:00.010``).
 _TIME_OF_DAY = r"\d{1,2}:\d\d:\d\d(?:\.\d+)?"
 _DAY_S = 86400.0
@@ -831,7 +871,9 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> tuple[pd.Series, st
     a cell that is not one as missing (the caller refuses it, naming its row). Timestamps are
     seconds since the first (the fits need seconds from any origin); a cell that is not one is
     refused, naming its row. The decimal comma is read as a point, a dotted date day first
-    (``22.12.2026``); times of day without a date
+    (``22.12.2026``), a slashed one in the order its column shows
+    (:func:`_slashed_dates_as_iso`), a 12-hour clock's time on the 24-hour clock; times of day
+    without a date
     are seconds of the day, and a step back by more than half a day is the clock passing
     midnight."""
     if _is_duration(stamps.dropna().iloc[0]):
@@ -843,6 +885,8 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> tuple[pd.Series, st
         return seconds, DURATIONS
     stamps = stamps.str.strip().str.replace(_DECIMAL_COMMA, r"\1.", regex=True)
     stamps = stamps.str.replace(_DOTTED_DATE, _iso_date, regex=True)
+    stamps = _slashed_dates_as_iso(stamps, name)
+    stamps = stamps.str.replace(_TWELVE_HOUR, _hours_of_the_day, regex=True)
     if stamps.dropna().str.fullmatch(_TIME_OF_DAY).all():
         t = pd.to_timedelta(stamps, errors="coerce").dt.total_seconds()
         timed = t.notna().to_numpy()

@@ -475,17 +475,48 @@ def test_timestamps_across_a_change_to_summer_time_read_as_one_clock(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "stamp, words",
+    "stamps",
     [
-        ("22/12/2026 10:00:00", "clock timestamps in ISO 8601"),  # a date, not ISO: ambiguous
-        ("ten", "finite numeric values"),
+        # month first, a 12-hour clock passing noon (the date the same throughout: either
+        # order gives the same seconds)
+        ["12/22/2026 11:59:59.990 AM", "12/22/2026 11:59:59.995 AM", "12/22/2026 12:00:00.000 PM"],
+        # day first (22 is no month), passing midnight, with a decimal comma
+        ["22/12/2026 23:59:59,990", "22/12/2026 23:59:59,995", "23/12/2026 00:00:00,000"],
+        # month first (22 is no month), a 12-hour clock passing midnight
+        ["12/22/2026 11:59:59.990 PM", "12/22/2026 11:59:59.995 PM", "12/23/2026 12:00:00.000 AM"],
     ],
+    ids=["us-noon", "day-first-midnight", "month-first-midnight"],
 )
+def test_slashed_dates_read_where_the_column_says_their_order(tmp_path, stamps):
+    """Dates with slashes are day or month first: a column whose days and months cannot be
+    told apart is read only if its date never changes (then either order gives the same
+    seconds); a day above 12 (or a month field above 12) says the order. Expected: 5 ms steps
+    (the stamps' own arithmetic), 12 PM being noon and 12 AM midnight."""
+    p = tmp_path / "run.csv"
+    p.write_text(
+        "time;pendulum_angle_rad\n" + "".join(f"{st};0,{k}\n" for k, st in enumerate(stamps))
+    )
+    got = logs.read(p, "pendulum")
+    np.testing.assert_allclose(got.time_s, [0.0, 0.005, 0.01], rtol=0, atol=1e-9)
+
+
+def test_slashed_dates_that_change_and_cannot_say_their_order_are_refused(tmp_path):
+    """5/12 to 6/12: the 5th to the 6th of December, or May to June? Expected: refused in one
+    line naming the column and what to write instead (ISO 8601)."""
+    p = tmp_path / "run.csv"
+    p.write_text(
+        "time,pendulum_angle_rad\n5/12/2026 23:59:59.995,0.1\n6/12/2026 00:00:00.000,0.2\n"
+        "6/12/2026 00:00:00.005,0.3\n"
+    )
+    with pytest.raises(InputError, match=r"column time_s: expected dates in one order.*ISO 8601"):
+        logs.read(p, "pendulum")
+
+
+@pytest.mark.parametrize("stamp, words", [("ten", "finite numeric values")])
 def test_a_time_column_that_is_neither_seconds_nor_iso_timestamps_is_refused(
     tmp_path, stamp, words
 ):
-    """Day-first dates are ambiguous (22/12 or 12/22?): refused, saying what is read; another
-    word is not numeric. One line naming the column and data row 1 either way."""
+    """A word is not numeric: one line naming the column and data row 1."""
     p = _copy(tmp_path)
     _rewrite(p, lambda ls: [ls[0]] + [stamp + "," + ln.split(",", 1)[1] for ln in ls[1:]])
     with pytest.raises(InputError, match=f"time_s: expected {words}.* at data row 1"):
