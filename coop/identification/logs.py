@@ -802,33 +802,24 @@ def _is_timestamp(value) -> bool:
 
 #: ISO 8601's decimal comma after the seconds (``10:00:00,010``, as Python's ``logging`` writes).
 _DECIMAL_COMMA = re.compile(r"(:\d\d),(?=\d)")
-#: A date written with dots, day first wherever it is written (``22.12.2026``: DIN 5008, most
-#: of Europe); the slashed ``22/12/2026`` and ``12/22/2026`` stay ambiguous, and are refused.
-_DOTTED_DATE = re.compile(r"^(\d{1,2})\.(\d{1,2})\.(\d{4})(?=[ T]|$)")
-
-
-def _iso_date(day_month_year: re.Match) -> str:
-    """A dotted date (:data:`_DOTTED_DATE`) in ISO 8601's order."""
-    day, month, year = day_month_year.groups()
-    return f"{year}-{int(month):02d}-{int(day):02d}"
-
-
-#: A date written with slashes, day or month first (``22/12/2026``, ``12/22/2026``).
-_SLASHED_DATE = re.compile(r"^(\d{1,2})/(\d{1,2})/(\d{4})(?=[ T]|$)")
+#: A date of day, month and year: dotted, day first wherever it is written (``22.12.2026``:
+#: DIN 5008, most of Europe), or slashed, day or month first (``22/12/2026``, ``12/22/2026``).
+_DATE = re.compile(r"^(\d{1,2})([./])(\d{1,2})\2(\d{4})(?=[ T]|$)")
 #: A time on a 12-hour clock (``11:59:59.990 PM``).
 _TWELVE_HOUR = re.compile(r"(\d{1,2})(:\d\d:\d\d(?:\.\d+)?)\s*([AaPp])\.?[Mm]\.?$")
 
 
-def _slashed_dates_as_iso(stamps: pd.Series, name: str) -> pd.Series:
-    """A column's slashed dates in ISO 8601's order. Day or month first is read from the column:
-    a first field above 12 is a day, a second one a month; where neither is, the dates are read
-    only if they never change (either order then gives the same seconds), and are otherwise
-    refused."""
-    fields = stamps.str.extract(_SLASHED_DATE)
+def _dates_as_iso(stamps: pd.Series, name: str) -> pd.Series:
+    """A column's dates (:data:`_DATE`) in ISO 8601's order. Dotted dates are day first; for
+    slashed ones the column shows the order: a first field above 12 is a day, a second one a
+    month; where neither is, the dates are read only if they never change (either order then
+    gives the same seconds), and are otherwise refused."""
+    fields = stamps.str.extract(_DATE)
     if fields[0].isna().all():
         return stamps
-    first, second = (pd.to_numeric(fields[k], errors="coerce") for k in (0, 1))
-    day_first, month_first = bool((first > 12).any()), bool((second > 12).any())
+    first, second = (pd.to_numeric(fields[k], errors="coerce") for k in (0, 2))
+    day_first = bool((first > 12).any() or (fields[1] == ".").any())
+    month_first = bool((second > 12).any())
     if day_first == month_first and (day_first or fields.dropna().drop_duplicates().shape[0] > 1):
         raise InputError(
             f"{name}: column time_s",
@@ -837,12 +828,12 @@ def _slashed_dates_as_iso(stamps: pd.Series, name: str) -> pd.Series:
             if day_first
             else "dates that change, no field above 12 showing which is the day",
         )
-    day, month = (1, 2) if day_first or not month_first else (2, 1)
+    day, month = (1, 3) if day_first or not month_first else (3, 1)
 
     def iso(date: re.Match) -> str:
-        return f"{date[3]}-{int(date[month]):02d}-{int(date[day]):02d}"
+        return f"{date[4]}-{int(date[month]):02d}-{int(date[day]):02d}"
 
-    return stamps.str.replace(_SLASHED_DATE, iso, regex=True)
+    return stamps.str.replace(_DATE, iso, regex=True)
 
 
 def _hours_of_the_day(time: re.Match) -> str:
@@ -872,7 +863,7 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> tuple[pd.Series, st
     seconds since the first (the fits need seconds from any origin); a cell that is not one is
     refused, naming its row. The decimal comma is read as a point, a dotted date day first
     (``22.12.2026``), a slashed one in the order its column shows
-    (:func:`_slashed_dates_as_iso`), a 12-hour clock's time on the 24-hour clock; times of day
+    (:func:`_dates_as_iso`), a 12-hour clock's time on the 24-hour clock; times of day
     without a date
     are seconds of the day, and a step back by more than half a day is the clock passing
     midnight."""
@@ -884,8 +875,7 @@ def _seconds(stamps: pd.Series, name: str, missing: bool) -> tuple[pd.Series, st
         seconds[pandas] = pd.to_timedelta(stamps[pandas], errors="coerce").dt.total_seconds()
         return seconds, DURATIONS
     stamps = stamps.str.strip().str.replace(_DECIMAL_COMMA, r"\1.", regex=True)
-    stamps = stamps.str.replace(_DOTTED_DATE, _iso_date, regex=True)
-    stamps = _slashed_dates_as_iso(stamps, name)
+    stamps = _dates_as_iso(stamps, name)
     stamps = stamps.str.replace(_TWELVE_HOUR, _hours_of_the_day, regex=True)
     if stamps.dropna().str.fullmatch(_TIME_OF_DAY).all():
         t = pd.to_timedelta(stamps, errors="coerce").dt.total_seconds()

@@ -116,7 +116,7 @@ def _keys(lines: list[str]) -> dict:
     """The ``key<TAB>value`` lines of a header, first value of each (one per channel after)."""
     out = {}
     for line in lines:
-        cells = line.replace(",", "\t").split("\t") if "\t" not in line else line.split("\t")
+        cells = line.split("\t" if "\t" in line else ",")
         if cells and cells[0].strip() and len(cells) > 1:
             out.setdefault(cells[0].strip(), cells[1].strip())
     return out
